@@ -1,0 +1,373 @@
+r"""The proposed law (eq. 5-8, Remark 3) and the three comparison controllers of section 6.
+
+All controllers share one interface::
+
+    tau = controller.torque(t, q, dq, qd, dqd, ddqd)
+
+with ``q, dq`` the *measured* joint angles [rad] and velocities [rad/s] (noise is added before the
+controller sees them), ``qd, dqd, ddqd`` the reference of eq. (67); every argument has shape
+``(2,)`` or ``(N, 2)`` and ``tau`` [N m] has the same shape. Errors follow the paper:
+``e = qd - q``, ``e' = qd' - q'`` (eq. 5-6), ``s = e' + c e`` (eq. 7).
+
+The control laws themselves are the elementwise kernels ``*_terms`` below: plain numpy code,
+registered with numba so that the batch simulator compiles the very same source.
+Model-based controllers (CTC, SMC) carry their own *nominal* model (Table 2), which stays nominal
+when the plant is perturbed (scenario 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+from numba.extending import register_jitable
+
+from ._config import as_joint_array, check_keys, data_path, pair, positive_float, read_toml
+from .plant import Plant, coriolis_terms, friction_terms, inertia_terms
+
+__all__ = [
+    "Controller",
+    "ProposedController",
+    "ComputedTorqueController",
+    "SlidingModeController",
+    "PDSMCController",
+    "ZeroController",
+    "CONTROLLER_NAMES",
+    "load_controllers",
+    "sat",
+]
+
+CONTROLLER_NAMES = ("proposed", "ctc", "smc", "pdsmc", "zero")
+#: integer codes used by the compiled simulator
+CODES = {name: i for i, name in enumerate(CONTROLLER_NAMES)}
+N_GAINS = 8
+
+
+# --------------------------------------------------------------------------------------------
+# Elementwise laws (numpy and numba share these)
+# --------------------------------------------------------------------------------------------
+
+
+@register_jitable
+def sat(x):
+    """Saturation sat(x) = min(1, max(-1, x)): the paper's replacement for sgn (Remark 3)."""
+    return np.minimum(1.0, np.maximum(-1.0, x))
+
+
+@register_jitable
+def proposed_terms(kp1, kp2, h1, h2, c1, c2, phi, e1, e2, de1, de2):
+    """Proposed law, eq. (8) with sgn -> sat(s/phi): tau_i = kp_i e_i + h_i sat(s_i / phi)."""
+    s1 = de1 + c1 * e1
+    s2 = de2 + c2 * e2
+    return kp1 * e1 + h1 * sat(s1 / phi), kp2 * e2 + h2 * sat(s2 / phi)
+
+
+@register_jitable
+def model_terms(nom, q2, w1, w2, a1, a2):
+    """M^(q) a + N^(q, q') + F^(q') with the nominal model ``nom`` (array m1..p2)."""
+    m11, m12, m22 = inertia_terms(nom[0], nom[1], nom[2], nom[3], q2)
+    n1, n2 = coriolis_terms(nom[1], nom[2], nom[3], q2, w1, w2)
+    f1, f2 = friction_terms(nom[4], nom[5], nom[6], nom[7], w1, w2)
+    return m11 * a1 + m12 * a2 + n1 + f1, m12 * a1 + m22 * a2 + n2 + f2
+
+
+@register_jitable
+def ctc_terms(nom, kp1, kp2, kv1, kv2, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Computed torque [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^."""
+    return model_terms(nom, q2, w1, w2,
+                       ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2)
+
+
+@register_jitable
+def smc_terms(nom, c1, c2, k1, k2, phi, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi), s = e' + c e."""
+    u1, u2 = model_terms(nom, q2, w1, w2, ddqd1 + c1 * de1, ddqd2 + c2 * de2)
+    return u1 + k1 * sat((de1 + c1 * e1) / phi), u2 + k2 * sat((de2 + c2 * e2) / phi)
+
+
+@register_jitable
+def pdsmc_terms(kp1, kp2, kd1, kd2, k1, k2, c1, c2, e1, e2, de1, de2):
+    """PD-SMC [29]: tau = Kp e + Kd e' + K sgn(s), s = e' + c e (discontinuous, by design)."""
+    return (kp1 * e1 + kd1 * de1 + k1 * np.sign(de1 + c1 * e1),
+            kp2 * e2 + kd2 * de2 + k2 * np.sign(de2 + c2 * e2))
+
+
+@register_jitable
+def control_terms(code, g, nom, q1, q2, w1, w2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+    """Dispatch on the controller code (see ``CODES``); ``g`` is the packed gain vector."""
+    e1 = qd1 - q1
+    e2 = qd2 - q2
+    de1 = dqd1 - w1
+    de2 = dqd2 - w2
+    if code == 0:
+        return proposed_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], e1, e2, de1, de2)
+    if code == 1:
+        return ctc_terms(nom, g[0], g[1], g[2], g[3], q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
+    if code == 2:
+        return smc_terms(nom, g[0], g[1], g[2], g[3], g[4], q2, w1, w2, e1, e2, de1, de2,
+                         ddqd1, ddqd2)
+    if code == 3:
+        return pdsmc_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], e1, e2, de1, de2)
+    return 0.0 * e1, 0.0 * e2
+
+
+# --------------------------------------------------------------------------------------------
+# Controller objects
+# --------------------------------------------------------------------------------------------
+
+
+class Controller:
+    """Common interface: ``torque(t, q, dq, qd, dqd, ddqd)``; see the module docstring."""
+
+    name: ClassVar[str]
+    label: ClassVar[str]
+
+    def packed(self) -> tuple[int, np.ndarray, np.ndarray]:
+        """(code, gains[8], nominal model[8]) for the compiled simulator."""
+        raise NotImplementedError
+
+    def torque(self, t, q, dq, qd, dqd, ddqd) -> np.ndarray:
+        """Joint torques [N m]; arguments of shape (2,) or (N, 2), see the module docstring."""
+        arrs = [as_joint_array(a, n) for a, n in
+                zip((q, dq, qd, dqd, ddqd), ("q", "dq", "qd", "dqd", "ddqd"), strict=True)]
+        shape = arrs[0].shape
+        for a, n in zip(arrs, ("q", "dq", "qd", "dqd", "ddqd"), strict=True):
+            if a.shape != shape:
+                raise ValueError(f"{n} must have shape {shape} like q, got {a.shape}")
+        code, g, nom = self.packed()
+        cols = [a[..., j] for a in arrs for j in (0, 1)]
+        t1, t2 = control_terms(code, g, nom, *cols)
+        return np.stack(np.broadcast_arrays(t1, t2), -1)
+
+    def stiffness(self, q2) -> tuple[np.ndarray, np.ndarray]:
+        """Torque-space gains (Kp_eff, Kd_eff), shape (..., 2, 2), of the law's linear region.
+
+        Near e = e' = 0 (inside any boundary layer) the law is tau ~ Kp_eff e + Kd_eff e' + ...;
+        the simulator uses this to bound the stable RK4 step.
+        """
+        raise NotImplementedError
+
+
+def _diag(a, b, q2):
+    z = np.zeros(np.shape(q2) + (2, 2))
+    z[..., 0, 0] = a
+    z[..., 1, 1] = b
+    return z
+
+
+def _model_matrix(model: Plant, q2) -> np.ndarray:
+    m11, m12, m22 = inertia_terms(model.m1, model.m2, model.L1, model.L2, np.asarray(q2, float))
+    return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+
+
+@dataclass(frozen=True)
+class ProposedController(Controller):
+    """Proposed model-free law, eq. (8) with the boundary layer of Remark 3.
+
+    ``tau_i = kp_i e_i + h_i sat(s_i / phi)``, ``s_i = e_i' + c_i e_i``. The paper replaces sgn by
+    "a saturation function with boundary values of +-0.05", read here as phi = 0.05. Inside the
+    layer the law is a stiff PD: ``tau = (kp + h c / phi) e + (h / phi) e'`` (5505 e + 1100 e').
+
+    Parameters
+    ----------
+    kp, h, c : pair of float
+        Proportional gain [N m/rad], switching gain [N m], sliding slope [1/s], all > 0
+        (Remark 3: 5, 55, 5).
+    phi : float
+        Boundary-layer width [rad/s], > 0.
+    """
+
+    kp: tuple = (5.0, 5.0)
+    h: tuple = (55.0, 55.0)
+    c: tuple = (5.0, 5.0)
+    phi: float = 0.05
+    name: ClassVar[str] = "proposed"
+    label: ClassVar[str] = "Proposed P+SMC"
+
+    def __post_init__(self):
+        object.__setattr__(self, "kp", pair(self.kp, "kp", nonnegative=True))
+        object.__setattr__(self, "h", pair(self.h, "h", nonnegative=True))
+        object.__setattr__(self, "c", pair(self.c, "c", positive=True))
+        object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
+
+    def packed(self):
+        g = np.zeros(N_GAINS)
+        g[:7] = [*self.kp, *self.h, *self.c, self.phi]
+        return CODES["proposed"], g, np.zeros(8)
+
+    def stiffness(self, q2):
+        kp, h, c, phi = np.array(self.kp), np.array(self.h), np.array(self.c), self.phi
+        kpe, kde = kp + h * c / phi, h / phi
+        return _diag(kpe[0], kpe[1], q2), _diag(kde[0], kde[1], q2)
+
+
+@dataclass(frozen=True)
+class ComputedTorqueController(Controller):
+    """Computed torque control [28]: ``tau = M^(q)(qd'' + Kv e' + Kp e) + N^(q, q') + F^(q')``.
+
+    Parameters
+    ----------
+    kp : pair of float
+        Position gains [1/s^2], > 0.
+    kv : pair of float
+        Velocity gains [1/s], > 0.
+    model : Plant
+        The nominal model M^, N^, F^ (Table 2), kept when the real plant is perturbed.
+    """
+
+    kp: tuple = (400.0, 400.0)
+    kv: tuple = (40.0, 40.0)
+    model: Plant = field(default_factory=Plant)
+    name: ClassVar[str] = "ctc"
+    label: ClassVar[str] = "CTC"
+
+    def __post_init__(self):
+        object.__setattr__(self, "kp", pair(self.kp, "kp", positive=True))
+        object.__setattr__(self, "kv", pair(self.kv, "kv", positive=True))
+        if not isinstance(self.model, Plant):
+            raise ValueError(f"model must be a Plant, got {type(self.model).__name__}")
+
+    def packed(self):
+        g = np.zeros(N_GAINS)
+        g[:4] = [*self.kp, *self.kv]
+        return CODES["ctc"], g, self.model.as_array()
+
+    def stiffness(self, q2):
+        M = _model_matrix(self.model, q2)
+        return M @ np.diag(self.kp), M @ np.diag(self.kv)
+
+
+@dataclass(frozen=True)
+class SlidingModeController(Controller):
+    """Standard SMC: ``tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi)``, ``s = e' + c e``.
+
+    Equivalent control from the nominal model plus a switching term in a boundary layer phi.
+
+    Parameters
+    ----------
+    c : pair of float
+        Sliding slope [1/s], > 0.
+    k : pair of float
+        Switching gain [N m], >= 0.
+    phi : float
+        Boundary layer [rad/s], > 0.
+    model : Plant
+        Nominal model (Table 2).
+    """
+
+    c: tuple = (5.0, 5.0)
+    k: tuple = (10.0, 10.0)
+    phi: float = 0.05
+    model: Plant = field(default_factory=Plant)
+    name: ClassVar[str] = "smc"
+    label: ClassVar[str] = "SMC"
+
+    def __post_init__(self):
+        object.__setattr__(self, "c", pair(self.c, "c", positive=True))
+        object.__setattr__(self, "k", pair(self.k, "k", nonnegative=True))
+        object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
+        if not isinstance(self.model, Plant):
+            raise ValueError(f"model must be a Plant, got {type(self.model).__name__}")
+
+    def packed(self):
+        g = np.zeros(N_GAINS)
+        g[:5] = [*self.c, *self.k, self.phi]
+        return CODES["smc"], g, self.model.as_array()
+
+    def stiffness(self, q2):
+        M = _model_matrix(self.model, q2)
+        c, k = np.array(self.c), np.array(self.k)
+        kd = M @ np.diag(c) + _diag(*(k / self.phi), q2)
+        return _diag(*(k * c / self.phi), q2), kd
+
+
+@dataclass(frozen=True)
+class PDSMCController(Controller):
+    """PD-SMC [29] (Ouyang, Acob, Pano 2014): ``tau = Kp e + Kd e' + K sgn(s)``, ``s = e' + c e``.
+
+    The switching term uses sgn, as the paper's report of heavy chattering suggests.
+
+    Parameters
+    ----------
+    kp, kd : pair of float
+        PD gains [N m/rad], [N m s/rad], >= 0.
+    k : pair of float
+        Switching gain [N m], >= 0.
+    c : pair of float
+        Sliding slope [1/s], > 0.
+    """
+
+    kp: tuple = (100.0, 100.0)
+    kd: tuple = (20.0, 20.0)
+    k: tuple = (10.0, 10.0)
+    c: tuple = (5.0, 5.0)
+    name: ClassVar[str] = "pdsmc"
+    label: ClassVar[str] = "PD-SMC"
+
+    def __post_init__(self):
+        for n in ("kp", "kd", "k"):
+            object.__setattr__(self, n, pair(getattr(self, n), n, nonnegative=True))
+        object.__setattr__(self, "c", pair(self.c, "c", positive=True))
+
+    def packed(self):
+        g = np.array([*self.kp, *self.kd, *self.k, *self.c], dtype=float)
+        return CODES["pdsmc"], g, np.zeros(8)
+
+    def stiffness(self, q2):
+        return _diag(*self.kp, q2), _diag(*self.kd, q2)
+
+
+@dataclass(frozen=True)
+class ZeroController(Controller):
+    """No torque: the free arm (for modelling checks and teaching)."""
+
+    name: ClassVar[str] = "zero"
+    label: ClassVar[str] = "zero torque"
+
+    def packed(self):
+        return CODES["zero"], np.zeros(N_GAINS), np.zeros(8)
+
+    def stiffness(self, q2):
+        return _diag(0.0, 0.0, q2), _diag(0.0, 0.0, q2)
+
+
+_CLASSES = {cls.name: cls for cls in (ProposedController, ComputedTorqueController,
+                                      SlidingModeController, PDSMCController, ZeroController)}
+_GAIN_KEYS = {"proposed": ("kp", "h", "c", "phi"), "ctc": ("kp", "kv"),
+              "smc": ("c", "k", "phi"), "pdsmc": ("kp", "kd", "k", "c"), "zero": ()}
+
+
+def make_controller(name: str, model: Plant | None = None, **gains) -> Controller:
+    """Controller by name (one of ``CONTROLLER_NAMES``) with the given gains."""
+    if name not in _CLASSES:
+        raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
+    check_keys(gains, _GAIN_KEYS[name], f"gains of {name!r}")
+    if name in ("ctc", "smc"):
+        gains["model"] = model if model is not None else Plant()
+    return _CLASSES[name](**gains)
+
+
+def load_controllers(path=None, model: Plant | None = None) -> dict[str, Controller]:
+    """All controllers with the gains of ``data/gains.toml``; model-based ones get ``model``.
+
+    Each table in the file holds the gains and a ``reason`` string saying why they were chosen.
+    """
+    path = data_path("gains.toml") if path is None else path
+    doc = read_toml(path)
+    check_keys(doc, CONTROLLER_NAMES, str(path))
+    out = {}
+    for name in CONTROLLER_NAMES:
+        table = dict(doc.get(name, {}))
+        table.pop("reason", None)
+        try:
+            out[name] = make_controller(name, model=model, **table)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{path} [{name}]: {exc}") from None
+    return out
+
+
+def gain_reasons(path=None) -> dict[str, str]:
+    """The one-line ``reason`` of each controller's gains in ``data/gains.toml``."""
+    doc = read_toml(data_path("gains.toml") if path is None else path)
+    return {k: str(v.get("reason", "")) for k, v in doc.items()}

@@ -1,0 +1,296 @@
+r"""The planar 2-link arm of the paper: eq. (1)-(4), (66) and Table 2.
+
+Model (horizontal plane, no gravity, point masses at the link tips):
+
+.. math::  M(q)\,\ddot q + N(q, \dot q) + F(\dot q) = \tau + d(t)
+
+==========  =========  ======  ==============================
+parameter   value      unit    source
+==========  =========  ======  ==============================
+m1          10         kg      Table 2
+m2          1          kg      Table 2
+L1, L2      1          m       Table 2
+v1, v2      0.1        N m s   Table 2 (viscous friction)
+p1, p2      0.1        N m     Table 2 (Coulomb friction)
+==========  =========  ======  ==============================
+
+Batch convention (everywhere in ptsmc): joint vectors have shape ``(2,)`` or ``(N, 2)`` (batch axis
+first); matrices then have shape ``(2, 2)`` or ``(N, 2, 2)``.
+
+The scalar kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms`` and
+``acceleration_terms`` are written with numpy ufuncs only, so the very same source serves numpy
+arrays here and is compiled by numba inside the batch simulator (:mod:`ptsmc.simulate`): there is one
+implementation of the physics.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba.extending import register_jitable
+
+from ._config import as_joint_array, check_keys, data_path, nonnegative_float, positive_float
+from ._config import read_toml
+
+__all__ = [
+    "Plant",
+    "InertiaBounds",
+    "load_plant",
+    "inertia_terms",
+    "coriolis_terms",
+    "friction_terms",
+    "acceleration_terms",
+]
+
+# --------------------------------------------------------------------------------------------
+# Elementwise kernels (numpy and numba share these)
+# --------------------------------------------------------------------------------------------
+
+
+@register_jitable
+def inertia_terms(m1, m2, L1, L2, q2):
+    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``."""
+    c2 = np.cos(q2)
+    m2l2 = m2 * L2 * L2
+    m12c = m2 * L1 * L2 * c2
+    m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
+    m12 = m2l2 + m12c
+    m22 = m2l2 + 0.0 * c2
+    return m11, m12, m22
+
+
+@register_jitable
+def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
+    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66)."""
+    hs = m2 * L1 * L2 * np.sin(q2)
+    n1 = -hs * (2.0 * dq1 * dq2 + dq2 * dq2)
+    n2 = hs * dq1 * dq1
+    return n1, n2
+
+
+@register_jitable
+def friction_terms(v1, v2, p1, p2, dq1, dq2):
+    """Friction F(q') = (v1 q1' + p1 sgn q1', v2 q2' + p2 sgn q2'), eq. (66)."""
+    return v1 * dq1 + p1 * np.sign(dq1), v2 * dq2 + p2 * np.sign(dq2)
+
+
+@register_jitable
+def acceleration_terms(m11, m12, m22, r1, r2):
+    """Solve M a = r for a 2x2 symmetric M (exact closed form of ``np.linalg.solve``)."""
+    det = m11 * m22 - m12 * m12
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+
+
+# --------------------------------------------------------------------------------------------
+# Parameters
+# --------------------------------------------------------------------------------------------
+
+_FIELDS = ("m1", "m2", "L1", "L2", "v1", "v2", "p1", "p2")
+
+
+@dataclass(frozen=True)
+class InertiaBounds:
+    """Bounds m_ij^- <= m_ij(q) <= m_ij^+ of Assumption 1, eq. (11), over a q2 range [kg m^2]."""
+
+    m11: tuple[float, float]
+    m12: tuple[float, float]
+    m22: tuple[float, float]
+    q2_range: tuple[float, float]
+
+    def lower(self) -> np.ndarray:
+        """Matrix of lower bounds [[m11-, m12-], [m12-, m22-]]."""
+        return np.array([[self.m11[0], self.m12[0]], [self.m12[0], self.m22[0]]])
+
+    def upper(self) -> np.ndarray:
+        """Matrix of upper bounds [[m11+, m12+], [m12+, m22+]]."""
+        return np.array([[self.m11[1], self.m12[1]], [self.m12[1], self.m22[1]]])
+
+
+@dataclass(frozen=True)
+class Plant:
+    """Table 2 arm, eq. (66): validated physical parameters (SI units).
+
+    Parameters
+    ----------
+    m1, m2 : float
+        Link masses [kg], > 0.
+    L1, L2 : float
+        Link lengths [m], > 0.
+    v1, v2 : float
+        Viscous friction coefficients [N m s], >= 0.
+    p1, p2 : float
+        Coulomb friction levels [N m], >= 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter is not a finite number in its range, or M(q) is not positive definite.
+    """
+
+    m1: float = 10.0
+    m2: float = 1.0
+    L1: float = 1.0
+    L2: float = 1.0
+    v1: float = 0.1
+    v2: float = 0.1
+    p1: float = 0.1
+    p2: float = 0.1
+
+    def __post_init__(self):
+        for name in ("m1", "m2", "L1", "L2"):
+            object.__setattr__(self, name, positive_float(getattr(self, name), name))
+        for name in ("v1", "v2", "p1", "p2"):
+            object.__setattr__(self, name, nonnegative_float(getattr(self, name), name))
+        # det M(q) = m1 m2 L1^2 L2^2 + m2^2 L1^2 L2^2 sin^2 q2: its minimum over q2 (at q2 = 0).
+        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, 0.0)
+        if not (m11 > 0 and m11 * m22 - m12 * m12 > 0):
+            raise ValueError(f"inertia matrix M(q) of {self} is not positive definite")
+
+    # ---- construction -------------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, table: dict, where: str = "plant") -> Plant:
+        """Build from a mapping with keys m1, m2, L1, L2, v1, v2, p1, p2 (all optional)."""
+        check_keys(table, _FIELDS, where)
+        return cls(**table)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Plant:
+        """Load the ``[plant]`` table of a TOML file (see ``data/plant.toml``)."""
+        doc = read_toml(path)
+        check_keys(doc, ["plant"], str(path))
+        if "plant" not in doc:
+            raise ValueError(f"{path}: missing [plant] table")
+        return cls.from_dict(doc["plant"], where=f"{path} [plant]")
+
+    def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
+                  friction_scale: float = 1.0) -> Plant:
+        """A copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1)."""
+        ms = positive_float(mass_scale, "mass_scale")
+        ls = positive_float(length_scale, "length_scale")
+        fs = nonnegative_float(friction_scale, "friction_scale")
+        return dataclasses.replace(
+            self, m1=self.m1 * ms, m2=self.m2 * ms, L1=self.L1 * ls, L2=self.L2 * ls,
+            v1=self.v1 * fs, v2=self.v2 * fs, p1=self.p1 * fs, p2=self.p2 * fs)
+
+    def frictionless(self) -> Plant:
+        """A copy with v = p = 0 (energy is then conserved under tau = 0)."""
+        return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
+
+    def as_array(self) -> np.ndarray:
+        """Parameters as a float array in the order m1, m2, L1, L2, v1, v2, p1, p2."""
+        return np.array([getattr(self, f) for f in _FIELDS], dtype=float)
+
+    # ---- dynamics ---------------------------------------------------------------------------
+    def mass_matrix(self, q) -> np.ndarray:
+        """Inertia matrix M(q), eq. (66).
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (N, 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (2, 2) or (N, 2, 2)
+            Symmetric positive definite M(q) [kg m^2].
+        """
+        q = as_joint_array(q, "q")
+        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q[..., 1])
+        return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+
+    def coriolis(self, q, dq) -> np.ndarray:
+        """Coriolis and centrifugal vector N(q, q'), eq. (66); shape like ``q`` [N m]."""
+        q, dq = self._pair(q, dq)
+        return np.stack(coriolis_terms(self.m2, self.L1, self.L2, q[..., 1],
+                                       dq[..., 0], dq[..., 1]), -1)
+
+    def coriolis_matrix(self, q, dq) -> np.ndarray:
+        """Matrix C(q, q') with N = C(q, q') q' and M' - 2C skew-symmetric (Christoffel form).
+
+        ``C = m2 L1 L2 sin(q2) [[-q2', -(q1' + q2')], [q1', 0]]``; shape (2, 2) or (N, 2, 2).
+        """
+        q, dq = self._pair(q, dq)
+        hs = self.m2 * self.L1 * self.L2 * np.sin(q[..., 1])
+        w1, w2 = dq[..., 0], dq[..., 1]
+        row1 = np.stack([-hs * w2, -hs * (w1 + w2)], -1)
+        row2 = np.stack([hs * w1, 0.0 * hs], -1)
+        return np.stack([row1, row2], -2)
+
+    def mass_matrix_dot(self, q, dq) -> np.ndarray:
+        """Time derivative M'(q, q') = dM/dq2 * q2'; shape (2, 2) or (N, 2, 2)."""
+        q, dq = self._pair(q, dq)
+        g = -self.m2 * self.L1 * self.L2 * np.sin(q[..., 1]) * dq[..., 1]
+        row1 = np.stack([2.0 * g, g], -1)
+        row2 = np.stack([g, 0.0 * g], -1)
+        return np.stack([row1, row2], -2)
+
+    def friction(self, dq) -> np.ndarray:
+        """Friction torque F(q') = v q' + p sgn(q'), eq. (66); shape like ``dq`` [N m]."""
+        dq = as_joint_array(dq, "dq")
+        return np.stack(friction_terms(self.v1, self.v2, self.p1, self.p2,
+                                       dq[..., 0], dq[..., 1]), -1)
+
+    def forward_dynamics(self, q, dq, tau, disturbance=None) -> np.ndarray:
+        """Joint accelerations q'' = M(q)^-1 (tau + d - N - F), eq. (1).
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+        tau : array_like, same shape
+            Joint torques [N m].
+        disturbance : array_like, same shape, optional
+            External torque d(t) [N m] (scenario 3).
+        """
+        q, dq = self._pair(q, dq)
+        tau = as_joint_array(tau, "tau")
+        if tau.shape != q.shape:
+            raise ValueError(f"tau must have shape {q.shape}, got {tau.shape}")
+        r = tau - self.coriolis(q, dq) - self.friction(dq)
+        if disturbance is not None:
+            d = as_joint_array(disturbance, "disturbance")
+            if d.shape != q.shape:
+                raise ValueError(f"disturbance must have shape {q.shape}, got {d.shape}")
+            r = r + d
+        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q[..., 1])
+        return np.stack(acceleration_terms(m11, m12, m22, r[..., 0], r[..., 1]), -1)
+
+    def kinetic_energy(self, q, dq) -> np.ndarray:
+        """Kinetic energy T = 1/2 q'^T M(q) q' [J]; the arm's total energy (no gravity)."""
+        q, dq = self._pair(q, dq)
+        M = self.mass_matrix(q)
+        return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
+
+    def inertia_bounds(self, q2_range: tuple[float, float] = (-math.pi, math.pi)) -> InertiaBounds:
+        """Bounds of Assumption 1, eq. (11), over ``q2_range`` [rad] (exact: M is affine in cos q2).
+
+        For Table 2 over all q2: M11 in [10, 14], M12 in [0, 2], M22 = 1.
+        """
+        lo, hi = (float(v) for v in q2_range)
+        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+            raise ValueError(f"q2_range must be finite with low <= high, got {q2_range}")
+        cands = [lo, hi] + [k * math.pi for k in range(math.ceil(lo / math.pi),
+                                                       math.floor(hi / math.pi) + 1)]
+        c = np.cos(np.array(cands))
+        cmin, cmax = float(c.min()), float(c.max())
+        m11a, m12a, m22a = inertia_terms(self.m1, self.m2, self.L1, self.L2, np.arccos([cmin]))
+        m11b, m12b, m22b = inertia_terms(self.m1, self.m2, self.L1, self.L2, np.arccos([cmax]))
+        return InertiaBounds(m11=(float(m11a[0]), float(m11b[0])),
+                             m12=(float(m12a[0]), float(m12b[0])),
+                             m22=(float(m22a[0]), float(m22b[0])), q2_range=(lo, hi))
+
+    def _pair(self, q, dq):
+        q = as_joint_array(q, "q")
+        dq = as_joint_array(dq, "dq")
+        if q.shape != dq.shape:
+            raise ValueError(f"q and dq must have the same shape, got {q.shape} and {dq.shape}")
+        return q, dq
+
+
+def load_plant(path: str | Path | None = None) -> Plant:
+    """The Table 2 plant from ``data/plant.toml`` (or another TOML file with a [plant] table)."""
+    return Plant.from_toml(data_path("plant.toml") if path is None else path)

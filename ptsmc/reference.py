@@ -1,0 +1,78 @@
+r"""Desired trajectory, eq. (67): qd1 = 0.3 + 0.1 sin t, qd2 = 0.3 + 0.1 cos t."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba.extending import register_jitable
+
+from ._config import finite_float, nonnegative_float
+
+__all__ = ["Reference", "reference_terms"]
+
+
+@register_jitable
+def reference_terms(o1, o2, a1, a2, w, t):
+    """(qd1, qd2, qd1', qd2', qd1'', qd2'') of eq. (67), elementwise in ``t`` (numpy and numba)."""
+    s = np.sin(w * t)
+    c = np.cos(w * t)
+    return (o1 + a1 * s, o2 + a2 * c,
+            a1 * w * c, -a2 * w * s,
+            -a1 * w * w * s, -a2 * w * w * c)
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Reference of eq. (67): ``qd1 = o1 + a1 sin(w t)``, ``qd2 = o2 + a2 cos(w t)``.
+
+    Parameters
+    ----------
+    o1, o2 : float
+        Offsets [rad] (paper: 0.3, 0.3).
+    a1, a2 : float
+        Amplitudes [rad] (paper: 0.1, 0.1), >= 0.
+    w : float
+        Angular frequency [rad/s] (paper: 1), >= 0.
+    """
+
+    o1: float = 0.3
+    o2: float = 0.3
+    a1: float = 0.1
+    a2: float = 0.1
+    w: float = 1.0
+
+    def __post_init__(self):
+        for name in ("o1", "o2"):
+            object.__setattr__(self, name, finite_float(getattr(self, name), name))
+        for name in ("a1", "a2", "w"):
+            object.__setattr__(self, name, nonnegative_float(getattr(self, name), name))
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.o1, self.o2, self.a1, self.a2, self.w])
+
+    def __call__(self, t):
+        """Desired position, velocity and acceleration at time(s) ``t``, eq. (67).
+
+        Parameters
+        ----------
+        t : float or array_like, shape (T,)
+            Time [s].
+
+        Returns
+        -------
+        qd, dqd, ddqd : ndarray, shape (2,) or (T, 2)
+            [rad], [rad/s], [rad/s^2].
+        """
+        t = np.asarray(t, dtype=float)
+        if t.ndim > 1:
+            raise ValueError(f"t must be a scalar or 1-D, got shape {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise ValueError("t must be finite")
+        r = reference_terms(self.o1, self.o2, self.a1, self.a2, self.w, t)
+        return (np.stack(r[0:2], -1), np.stack(r[2:4], -1), np.stack(r[4:6], -1))
+
+    def bounds(self) -> dict[str, np.ndarray]:
+        """Upper bounds of |qd|, |qd'|, |qd''| per joint (used by Theorem 1's condition (18))."""
+        a = np.array([self.a1, self.a2])
+        return {"qd": np.abs([self.o1, self.o2]) + a, "dqd": a * self.w, "ddqd": a * self.w**2}

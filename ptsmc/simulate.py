@@ -1,0 +1,524 @@
+r"""Closed-loop simulation: a compiled fixed-step RK4 over a batch of (plant, controller, scenario).
+
+One batch row is one closed loop, eq. (1) with a control law of :mod:`ptsmc.controllers`:
+
+.. math::  M(q)\,\ddot q + N(q,\dot q) + F(\dot q) = \tau(t, q + n_q, \dot q + n_{\dot q}) + d(t)
+
+where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance. The kernel is
+compiled with numba (``cache=True``: the first call in a fresh environment compiles for a few
+seconds, later runs load it from ``ptsmc/__pycache__``) and runs the rows in parallel
+(``workers`` threads). Each row is computed independently, so results are bit-identical whatever
+the number of workers.
+
+Metrics (see :mod:`ptsmc.metrics`) accumulate while the batch steps, so a run needs no trajectory
+memory when ``record_every=0``.
+
+Default step: ``DEFAULT_DT = 1e-3`` s, chosen by the convergence study kept in
+``tests/test_simulate.py`` (the proposed law's boundary layer makes the loop stiff: eigenvalues near
+-1.6e3 1/s at q2 = 0, RK4 stable only below about 1.8 ms). :func:`stable_step_limit` computes the
+limit for any row and :func:`simulate` refuses a larger step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from ._config import pair, positive_float
+from .controllers import Controller, control_terms
+from .metrics import METRIC_NAMES, N_METRICS
+from .plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
+from .reference import Reference, reference_terms
+from .scenarios import Scenario
+
+__all__ = [
+    "DEFAULT_DT",
+    "Row",
+    "SimulationError",
+    "SimulationResult",
+    "make_rows",
+    "simulate",
+    "simulate_reference",
+    "stable_step_limit",
+]
+
+DEFAULT_DT = 1e-3
+#: a state component beyond this magnitude counts as an explosion [rad, rad/s]
+MAX_STATE = 1e6
+
+
+class SimulationError(RuntimeError):
+    """The state of a row became non-finite or exploded; the message names the time and row."""
+
+
+@dataclass(frozen=True)
+class Row:
+    """One closed loop of a batch: the real plant, the controller and the scenario.
+
+    ``plant`` is the arm as it really is (already perturbed for scenario 1); the controller keeps
+    its own nominal model. ``noise_stream`` selects the noise realisation: rows with equal
+    ``(seed, noise_stream)`` see identical noise (fair comparison of controllers).
+    """
+
+    plant: Plant
+    controller: Controller
+    scenario: Scenario
+    noise_stream: int = 0
+
+    def __post_init__(self):
+        if not isinstance(self.plant, Plant):
+            raise ValueError(f"plant must be a Plant, got {type(self.plant).__name__}")
+        if not isinstance(self.controller, Controller):
+            raise ValueError(f"controller must be a Controller, got {type(self.controller).__name__}")
+        if not isinstance(self.scenario, Scenario):
+            raise ValueError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
+
+    @property
+    def label(self) -> str:
+        return f"{self.controller.name}/{self.scenario.name}"
+
+
+def make_rows(controllers, scenarios, nominal: Plant | None = None) -> list[Row]:
+    """Every controller x scenario combination, the plant perturbed as each scenario says.
+
+    Parameters
+    ----------
+    controllers : sequence of Controller (or dict name -> Controller)
+    scenarios : sequence of Scenario (or dict name -> Scenario)
+    nominal : Plant, optional
+        The Table 2 plant (default).
+    """
+    nominal = Plant() if nominal is None else nominal
+    cs = list(controllers.values()) if isinstance(controllers, dict) else list(controllers)
+    ss = list(scenarios.values()) if isinstance(scenarios, dict) else list(scenarios)
+    return [Row(sc.true_plant(nominal), c, sc) for c in cs for sc in ss]
+
+
+# --------------------------------------------------------------------------------------------
+# The compiled kernel
+# --------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _closed_loop(p, code, g, nom, ref, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3):
+    """State derivative and applied torque of one row at time t (measured = true + noise)."""
+    qd1, qd2, dqd1, dqd2, ddqd1, ddqd2 = reference_terms(ref[0], ref[1], ref[2], ref[3], ref[4], t)
+    tau1, tau2 = control_terms(code, g, nom, q1 + n0, q2 + n1, w1 + n2, w2 + n3,
+                               qd1, qd2, dqd1, dqd2, ddqd1, ddqd2)
+    d = da * math.sin(dw * t)
+    m11, m12, m22 = inertia_terms(p[0], p[1], p[2], p[3], q2)
+    c1, c2 = coriolis_terms(p[1], p[2], p[3], q2, w1, w2)
+    f1, f2 = friction_terms(p[4], p[5], p[6], p[7], w1, w2)
+    a1, a2 = acceleration_terms(m11, m12, m22, tau1 + d - c1 - f1, tau2 + d - c2 - f2)
+    return a1, a2, tau1, tau2
+
+
+@njit(cache=True, parallel=True)
+def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, transient,
+            stride, XREC, TREC, MET, FAIL, max_state):
+    n_rows = P.shape[0]
+    for i in prange(n_rows):
+        p = P[i]
+        nom = NOM[i]
+        g = G[i]
+        code = CODE[i]
+        da = DIST[i, 0]
+        dw = DIST[i, 1]
+        ni = NIDX[i]
+        q1, q2, w1, w2 = X0[i, 0], X0[i, 1], X0[i, 2], X0[i, 3]
+        acc = np.zeros((N_METRICS, 2))
+        n_after = 0
+        prev1 = 0.0
+        prev2 = 0.0
+        FAIL[i] = -1
+        for k in range(n_steps + 1):
+            t = k * dt
+            if ni >= 0:
+                j = int(t / hold)
+                n0, n1, n2, n3 = NOISE[ni, j, 0], NOISE[ni, j, 1], NOISE[ni, j, 2], NOISE[ni, j, 3]
+            else:
+                n0 = n1 = n2 = n3 = 0.0
+            a1, a2, tau1, tau2 = _closed_loop(p, code, g, nom, REF, da, dw, t,
+                                              q1, q2, w1, w2, n0, n1, n2, n3)
+            # ---- metrics on the grid point t_k (trapezoid weights) ----
+            qd1, qd2, _, _, _, _ = reference_terms(REF[0], REF[1], REF[2], REF[3], REF[4], t)
+            e1 = qd1 - q1
+            e2 = qd2 - q2
+            wt = 0.5 * dt if (k == 0 or k == n_steps) else dt
+            ae1, ae2 = abs(e1), abs(e2)
+            acc[0, 0] += wt * ae1
+            acc[0, 1] += wt * ae2
+            acc[1, 0] += wt * e1 * e1
+            acc[1, 1] += wt * e2 * e2
+            acc[2, 0] += wt * t * ae1
+            acc[2, 1] += wt * t * ae2
+            if t >= transient - 1e-12:
+                n_after += 1
+                acc[3, 0] += e1 * e1
+                acc[3, 1] += e2 * e2
+                acc[4, 0] = max(acc[4, 0], ae1)
+                acc[4, 1] = max(acc[4, 1], ae2)
+            acc[5, 0] = max(acc[5, 0], abs(tau1))
+            acc[5, 1] = max(acc[5, 1], abs(tau2))
+            acc[6, 0] += wt * tau1 * tau1
+            acc[6, 1] += wt * tau2 * tau2
+            if k > 0:
+                acc[7, 0] += abs(tau1 - prev1)
+                acc[7, 1] += abs(tau2 - prev2)
+            prev1 = tau1
+            prev2 = tau2
+            if stride > 0 and k % stride == 0:
+                r = k // stride
+                XREC[i, r, 0] = q1
+                XREC[i, r, 1] = q2
+                XREC[i, r, 2] = w1
+                XREC[i, r, 3] = w2
+                TREC[i, r, 0] = tau1
+                TREC[i, r, 1] = tau2
+            if k == n_steps:
+                break
+            # ---- one RK4 step; the noise sample is held over the step ----
+            h2 = 0.5 * dt
+            th = t + h2
+            b1, b2, _, _ = _closed_loop(p, code, g, nom, REF, da, dw, th, q1 + h2 * w1,
+                                        q2 + h2 * w2, w1 + h2 * a1, w2 + h2 * a2, n0, n1, n2, n3)
+            y3, y4 = w1 + h2 * a1, w2 + h2 * a2
+            c1, c2, _, _ = _closed_loop(p, code, g, nom, REF, da, dw, th, q1 + h2 * y3,
+                                        q2 + h2 * y4, w1 + h2 * b1, w2 + h2 * b2, n0, n1, n2, n3)
+            z3, z4 = w1 + h2 * b1, w2 + h2 * b2
+            u3, u4 = w1 + dt * c1, w2 + dt * c2
+            d1, d2, _, _ = _closed_loop(p, code, g, nom, REF, da, dw, t + dt, q1 + dt * z3,
+                                        q2 + dt * z4, u3, u4, n0, n1, n2, n3)
+            q1 = q1 + dt / 6.0 * (w1 + 2.0 * y3 + 2.0 * z3 + u3)
+            q2 = q2 + dt / 6.0 * (w2 + 2.0 * y4 + 2.0 * z4 + u4)
+            w1 = w1 + dt / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+            w2 = w2 + dt / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+            if not (abs(q1) < max_state and abs(q2) < max_state
+                    and abs(w1) < max_state and abs(w2) < max_state):
+                FAIL[i] = k + 1
+                break
+        T = n_steps * dt
+        for jj in range(2):
+            MET[i, 0, jj] = acc[0, jj]
+            MET[i, 1, jj] = acc[1, jj]
+            MET[i, 2, jj] = acc[2, jj]
+            MET[i, 3, jj] = math.sqrt(acc[3, jj] / n_after) if n_after > 0 else math.nan
+            MET[i, 4, jj] = acc[4, jj] if n_after > 0 else math.nan
+            MET[i, 5, jj] = acc[5, jj]
+            MET[i, 6, jj] = acc[6, jj]
+            MET[i, 7, jj] = acc[7, jj] / T
+        if FAIL[i] >= 0:
+            for m in range(N_METRICS):
+                MET[i, m, 0] = math.nan
+                MET[i, m, 1] = math.nan
+
+
+@contextmanager
+def _threads(workers):
+    if workers is None:
+        yield
+        return
+    old = numba.get_num_threads()
+    numba.set_num_threads(workers)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Trajectories and metrics of a batch run (batch axis first).
+
+    Attributes
+    ----------
+    rows : list of Row
+    t : ndarray, shape (T,)
+        Recorded times [s].
+    x : ndarray, shape (N, T, 4)
+        True state (q1, q2, q1', q2') [rad, rad/s]; empty (N, 0, 4) when not recorded.
+    tau : ndarray, shape (N, T, 2)
+        Applied torque [N m].
+    qd, dqd : ndarray, shape (T, 2)
+        Reference of eq. (67) at ``t``.
+    metrics : ndarray, shape (N, 8, 2)
+        Per row, metric (order ``METRIC_NAMES``) and joint; accumulated on every step.
+    dt : float
+        Integration step [s].
+    """
+
+    rows: list
+    t: np.ndarray
+    x: np.ndarray
+    tau: np.ndarray
+    qd: np.ndarray
+    dqd: np.ndarray
+    metrics: np.ndarray
+    dt: float
+    transient: float
+    failed: np.ndarray = field(repr=False)
+
+    @property
+    def q(self) -> np.ndarray:
+        """Joint angles [rad], shape (N, T, 2)."""
+        return self.x[..., :2]
+
+    @property
+    def dq(self) -> np.ndarray:
+        """Joint velocities [rad/s], shape (N, T, 2)."""
+        return self.x[..., 2:]
+
+    @property
+    def e(self) -> np.ndarray:
+        """Tracking error e = qd - q [rad], eq. (5), shape (N, T, 2)."""
+        return self.qd[None] - self.q
+
+    @property
+    def de(self) -> np.ndarray:
+        """Error rate e' = qd' - q' [rad/s], eq. (6), shape (N, T, 2)."""
+        return self.dqd[None] - self.dq
+
+    def metric(self, name: str) -> np.ndarray:
+        """One metric for every row, shape (N, 2) (joint 1, joint 2)."""
+        if name not in METRIC_NAMES:
+            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+        return self.metrics[:, METRIC_NAMES.index(name), :]
+
+    def index(self, controller: str, scenario: str) -> int:
+        """Row index of (controller name, scenario name)."""
+        for i, r in enumerate(self.rows):
+            if r.controller.name == controller and r.scenario.name == scenario:
+                return i
+        raise ValueError(f"no row {controller}/{scenario} in this result")
+
+
+# --------------------------------------------------------------------------------------------
+# Step-size limit
+# --------------------------------------------------------------------------------------------
+
+_RK4_GRID_Q2 = np.linspace(-math.pi, math.pi, 73)
+
+
+def _rk4_stable(z) -> np.ndarray:
+    r = 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+    return np.abs(r) <= 1 + 1e-12
+
+
+def stable_step_limit(row: Row) -> float:
+    """Largest RK4 step [s] for which the row's linearised closed loop is stable.
+
+    The linear part of each law (``Controller.stiffness``: inside any boundary layer) gives
+    ``e'' = -M(q)^-1 (Kp_eff e + (Kd_eff + V) e')``; its eigenvalues over q2 in [-pi, pi], scaled by
+    dt, must lie in the RK4 stability region ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit
+    is found by bisection (relative accuracy 1e-6). It bounds the stiffness, not the accuracy.
+    """
+    q2 = _RK4_GRID_Q2
+    m11, m12, m22 = inertia_terms(row.plant.m1, row.plant.m2, row.plant.L1, row.plant.L2, q2)
+    M = np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+    kp, kd = row.controller.stiffness(q2)
+    kd = kd + np.diag([row.plant.v1, row.plant.v2])
+    A = np.zeros((q2.size, 4, 4))
+    A[:, :2, 2:] = np.eye(2)
+    A[:, 2:, :2] = -np.linalg.solve(M, kp)
+    A[:, 2:, 2:] = -np.linalg.solve(M, kd)
+    lam = np.linalg.eigvals(A).ravel()
+    lam = lam[np.abs(lam) > 1e-12]
+    if lam.size == 0:
+        return math.inf
+    lo, hi = 0.0, 10.0 / np.abs(lam).max()
+    if np.all(_rk4_stable(lam * hi)):
+        return math.inf if np.all(lam.real >= 0) else hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.all(_rk4_stable(lam * mid)) else (lo, mid)
+        if hi - lo < 1e-6 * hi:
+            break
+    return lo
+
+
+# --------------------------------------------------------------------------------------------
+# The public simulator
+# --------------------------------------------------------------------------------------------
+
+
+def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
+    n = len(rows)
+    P = np.empty((n, 8))
+    NOM = np.empty((n, 8))
+    CODE = np.empty(n, np.int64)
+    G = np.empty((n, 8))
+    DIST = np.empty((n, 2))
+    X0 = np.empty((n, 4))
+    NIDX = np.full(n, -1, np.int64)
+    noise_keys: dict = {}
+    noises = []
+    holds = set()
+    for i, r in enumerate(rows):
+        P[i] = r.plant.as_array()
+        CODE[i], G[i], NOM[i] = r.controller.packed()
+        DIST[i] = r.scenario.disturbance_amplitude, r.scenario.disturbance_frequency
+        X0[i, :2] = r.scenario.q0 if q0 is None else q0
+        X0[i, 2:] = r.scenario.dq0 if dq0 is None else dq0
+        sc = r.scenario
+        if sc.noise_amplitude > 0:
+            key = (sc.noise_amplitude, sc.noise_hold, sc.noise_signals, r.noise_stream)
+            if key not in noise_keys:
+                noise_keys[key] = len(noises)
+                noises.append(sc.noise(seed, r.noise_stream, duration))
+            NIDX[i] = noise_keys[key]
+            holds.add(sc.noise_hold)
+    if len(holds) > 1:
+        raise ValueError(f"rows of one batch must share noise_hold, got {sorted(holds)}")
+    hold = holds.pop() if holds else 1.0
+    NOISE = np.stack(noises) if noises else np.zeros((1, 1, 4))
+    return P, NOM, CODE, G, DIST, NOISE, NIDX, hold, X0, reference.as_array()
+
+
+def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
+             q0=None, dq0=None, reference: Reference | None = None, record_every: int = 1,
+             workers: int | None = None, on_failure: str = "raise",
+             check_step: bool = True) -> SimulationResult:
+    """Simulate a batch of closed loops with fixed-step RK4 (eq. 1 with eq. 8 or a comparison law).
+
+    Parameters
+    ----------
+    rows : Row or sequence of Row
+        The closed loops; see :func:`make_rows`.
+    duration : float, optional
+        Simulated time [s]; default the scenarios' (which must then agree).
+    dt : float
+        RK4 step [s], > 0 and below :func:`stable_step_limit` of every row (``check_step``).
+    seed : int
+        Seed of the noise generator (scenario 2); same seed, bit-identical result.
+    q0, dq0 : pair of float, optional
+        Initial angles [rad] / velocities [rad/s] for every row; default each scenario's.
+    reference : Reference, optional
+        Desired trajectory; default eq. (67).
+    record_every : int
+        Record every k-th step (1: all; 0: nothing, metrics only).
+    workers : int, optional
+        Threads for the row loop (default: numba's, i.e. all cores).
+    on_failure : {"raise", "nan"}
+        What an exploding or non-finite row does: raise :class:`SimulationError` naming the time
+        and the row, or leave NaN metrics and state for that row (``result.failed``).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    if isinstance(rows, Row):
+        rows = [rows]
+    rows = list(rows)
+    if not rows:
+        raise ValueError("rows must contain at least one Row")
+    for i, r in enumerate(rows):
+        if not isinstance(r, Row):
+            raise ValueError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+    if duration is None:
+        durs = {r.scenario.duration for r in rows}
+        if len(durs) > 1:
+            raise ValueError(f"rows have different durations {sorted(durs)}; pass duration=")
+        duration = durs.pop()
+    duration = positive_float(duration, "duration")
+    dt = positive_float(dt, "dt")
+    if dt > duration:
+        raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
+    q0 = None if q0 is None else pair(q0, "q0")
+    dq0 = None if dq0 is None else pair(dq0, "dq0")
+    reference = Reference() if reference is None else reference
+    if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
+            or record_every < 0:
+        raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
+    if on_failure not in ("raise", "nan"):
+        raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= numba.config.NUMBA_NUM_THREADS):
+        raise ValueError(f"workers must be an integer in 1..{numba.config.NUMBA_NUM_THREADS}, "
+                         f"got {workers!r}")
+    if check_step:
+        seen = {}
+        for i, r in enumerate(rows):
+            key = (r.plant, r.controller)
+            if key not in seen:
+                seen[key] = stable_step_limit(r)
+            if dt > seen[key]:
+                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
+                                 f"{seen[key]:.3g} s of row {i} ({r.label})")
+    n_steps = int(round(duration / dt))
+    if abs(n_steps * dt - duration) > 1e-9 * duration:
+        raise ValueError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
+    transient = min(r.scenario.transient for r in rows)
+    P, NOM, CODE, G, DIST, NOISE, NIDX, hold, X0, REF = _pack(rows, seed, duration, q0, dq0,
+                                                             reference)
+    n = len(rows)
+    stride = int(record_every)
+    n_rec = n_steps // stride + 1 if stride > 0 else 0
+    XREC = np.zeros((n, n_rec, 4))
+    TREC = np.zeros((n, n_rec, 2))
+    MET = np.zeros((n, N_METRICS, 2))
+    FAIL = np.full(n, -1, np.int64)
+    with _threads(workers):
+        _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, transient,
+                stride, XREC, TREC, MET, FAIL, MAX_STATE)
+    failed = FAIL >= 0
+    if failed.any():
+        if on_failure == "raise":
+            i = int(np.flatnonzero(failed)[0])
+            raise SimulationError(
+                f"row {i} ({rows[i].label}): state non-finite or beyond {MAX_STATE:g} "
+                f"at t = {FAIL[i] * dt:.4f} s")
+        for i in np.flatnonzero(failed):
+            if stride > 0:
+                XREC[i, FAIL[i] // stride + 1:] = np.nan
+                TREC[i, FAIL[i] // stride + 1:] = np.nan
+    t = np.arange(n_rec) * (dt * stride) if stride > 0 else np.zeros(0)
+    qd, dqd, _ = reference(t)
+    return SimulationResult(rows=rows, t=t, x=XREC, tau=TREC, qd=qd.reshape(-1, 2),
+                            dqd=dqd.reshape(-1, 2), metrics=MET, dt=dt, transient=transient,
+                            failed=failed)
+
+
+def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0,
+                       t_eval=None, rtol: float = 1e-10, atol: float = 1e-12,
+                       method: str = "RK45", reference: Reference | None = None,
+                       q0=None, dq0=None):
+    """The same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances), for cross-checks.
+
+    Uses only the numpy API (``Plant.forward_dynamics``, ``Controller.torque``,
+    ``Scenario.noise``/``disturbance``), so it checks the compiled kernel independently.
+
+    Returns
+    -------
+    scipy.integrate.OdeResult
+        ``t`` (T,), ``y`` (4, T) as from solve_ivp.
+    """
+    from scipy.integrate import solve_ivp
+
+    if not isinstance(row, Row):
+        raise ValueError(f"row must be a Row, got {type(row).__name__}")
+    sc = row.scenario
+    duration = sc.duration if duration is None else positive_float(duration, "duration")
+    reference = Reference() if reference is None else reference
+    noise = sc.noise(seed, row.noise_stream, duration)
+    x0 = np.r_[sc.q0 if q0 is None else pair(q0, "q0"), sc.dq0 if dq0 is None else pair(dq0, "dq0")]
+
+    def rhs(t, x):
+        n = noise[int(t / sc.noise_hold)]
+        qd, dqd, ddqd = reference(t)
+        tau = row.controller.torque(t, x[:2] + n[:2], x[2:] + n[2:], qd, dqd, ddqd)
+        acc = row.plant.forward_dynamics(x[:2], x[2:], tau, sc.disturbance(t))
+        return np.r_[x[2:], acc]
+
+    return solve_ivp(rhs, (0.0, duration), x0, method=method, rtol=rtol, atol=atol,
+                     t_eval=t_eval)
