@@ -522,3 +522,40 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
 
     return solve_ivp(rhs, (0.0, duration), x0, method=method, rtol=rtol, atol=atol,
                      t_eval=t_eval)
+
+
+def simulate_named(controller: str, scenario: str, *, duration: float | None = None,
+                   dt: float | None = None, q0=None, dq0=None, seed: int = 0,
+                   nominal: Plant | None = None) -> SimulationResult:
+    """One controller (by name, gains of ``data/gains.toml``) in one scenario (by name)."""
+    from .controllers import load_controllers
+    from .scenarios import load_scenarios
+
+    nominal = Plant() if nominal is None else nominal
+    ctrls = load_controllers(model=nominal)
+    scens = load_scenarios()
+    if controller not in ctrls:
+        raise ValueError(f"unknown controller {controller!r}; choose one of {', '.join(ctrls)}")
+    if scenario not in scens:
+        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
+    sc = scens[scenario]
+    row = Row(sc.true_plant(nominal), ctrls[controller], sc)
+    return simulate([row], duration=duration, dt=DEFAULT_DT if dt is None else dt, q0=q0,
+                    dq0=dq0, seed=seed)
+
+
+CSV_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "qd1", "qd2", "e1", "e2", "tau1", "tau2")
+
+
+def write_csv(path, result: SimulationResult | None = None, row: int = 0, **named) -> str:
+    """Write one row of a result (or of ``simulate_named(**named)``) as CSV columns
+    ``t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2``; returns the path."""
+    from pathlib import Path
+
+    if result is None:
+        result = simulate_named(**named)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
+    np.savetxt(path, data, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.10g")
+    return str(path)

@@ -1,0 +1,113 @@
+"""Command line: ``python -m ptsmc {simulate,reproduce,...}``.
+
+Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML) prints one
+line ``ptsmc: error: ...`` and exits with status 2, without a traceback.
+
+Sub-commands live next to the code they drive: each module in ``_EXTENSIONS`` provides
+``register(subparsers)``, adding its parser with ``set_defaults(func=handler)``; a handler takes
+the parsed ``argparse.Namespace`` and returns an exit status.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+__all__ = ["main", "parse_pair", "UsageError"]
+
+#: modules that add sub-commands (``register(subparsers)``)
+_EXTENSIONS: list[str] = []
+
+
+class UsageError(ValueError):
+    """Bad command-line input; printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2 (argparse prints usage otherwise)
+        raise UsageError(message)
+
+
+def parse_pair(text: str, name: str) -> tuple[float, float]:
+    """Parse ``"a,b"`` into two finite floats, or raise UsageError naming ``name``."""
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise UsageError(f"{name} must be two numbers separated by a comma, got {text!r}")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"{name} must be two numbers separated by a comma, got {text!r}") from None
+    if not all(v == v and abs(v) != float("inf") for v in vals):
+        raise UsageError(f"{name} must be finite, got {text!r}")
+    return vals
+
+
+def _pair_type(name):
+    def conv(text):
+        try:
+            return parse_pair(text, name)
+        except UsageError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    conv.__name__ = name
+    return conv
+
+
+def _simulate(args) -> int:
+    from .simulate import write_csv
+    path = write_csv(args.csv, controller=args.controller, scenario=args.scenario,
+                     duration=args.duration, dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed)
+    print(f"wrote {path}")
+    return 0
+
+
+def _reproduce(args) -> int:
+    from .reproduce import reproduce
+    reproduce(out=args.out, quiet=args.quiet)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .controllers import CONTROLLER_NAMES
+    from .scenarios import SCENARIO_NAMES
+
+    p = _Parser(prog="python -m ptsmc", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    s = sub.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
+    s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)
+    s.add_argument("--scenario", required=True, choices=SCENARIO_NAMES)
+    s.add_argument("--duration", type=float, default=None, help="[s], default the scenario's")
+    s.add_argument("--dt", type=float, default=None, help="RK4 step [s], default 1e-3")
+    s.add_argument("--q0", type=_pair_type("--q0"), default=None,
+                   help="initial angles Q1,Q2 [rad]")
+    s.add_argument("--dq0", type=_pair_type("--dq0"), default=None,
+                   help="initial velocities W1,W2 [rad/s]")
+    s.add_argument("--seed", type=int, default=0, help="noise seed (scenario noise)")
+    s.add_argument("--csv", required=True, help="output file")
+    s.set_defaults(func=_simulate)
+
+    r = sub.add_parser("reproduce", help="run every controller x scenario; write tables, figures")
+    r.add_argument("--out", default=None, help="project folder to write into (default: the repo)")
+    r.add_argument("--quiet", action="store_true")
+    r.set_defaults(func=_reproduce)
+
+    for mod in _EXTENSIONS:
+        importlib.import_module(mod).register(sub)
+    return p
+
+
+def main(argv=None) -> int:
+    """Entry point; returns the exit status (0 ok, 2 usage or input error)."""
+    from .simulate import SimulationError
+
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except (ValueError, SimulationError, OSError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"ptsmc: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ptsmc: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,58 @@
+"""``python -m ptsmc reproduce``: the paper's section 6 in one command.
+
+Runs the four controllers x four scenarios as one batch, prints the metrics table and writes it to
+``data/results/metrics.csv``; the steps in ``STEPS`` add the figures and the LMI summary.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ._config import DATA_DIR
+from .controllers import load_controllers
+from .metrics import format_table, write_metrics_csv
+from .plant import load_plant
+from .scenarios import SCENARIO_NAMES, load_scenarios
+from .simulate import make_rows, simulate
+
+__all__ = ["reproduce", "paper_batch", "COMPARED"]
+
+#: the controllers compared in section 6, in the paper's order
+COMPARED = ("proposed", "ctc", "smc", "pdsmc")
+
+
+def paper_batch(seed: int = 0, dt: float | None = None, record_every: int = 1):
+    """Simulate the 4 controllers x 4 scenarios of section 6 as one batch (16 rows)."""
+    nominal = load_plant()
+    ctrls = load_controllers(model=nominal)
+    scens = load_scenarios()
+    rows = make_rows([ctrls[c] for c in COMPARED], [scens[s] for s in SCENARIO_NAMES], nominal)
+    kw = {} if dt is None else {"dt": dt}
+    return simulate(rows, seed=seed, record_every=record_every, **kw)
+
+
+def _metrics_step(result, root: Path, say):
+    path = write_metrics_csv(result, root / "data" / "results" / "metrics.csv")
+    say(format_table(result))
+    return [path]
+
+
+#: steps run after the batch: ``step(result, root, say) -> list of written paths``
+STEPS = [_metrics_step]
+
+
+def reproduce(out=None, quiet: bool = False, seed: int = 0) -> list[Path]:
+    """Run the batch and every step; return the written paths (also printed)."""
+    root = DATA_DIR.parent if out is None else Path(out)
+    say = (lambda *a: None) if quiet else print
+    t0 = time.perf_counter()
+    result = paper_batch(seed=seed)
+    say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
+        f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
+    written = []
+    for step in STEPS:
+        written += step(result, root, say)
+    for p in written:
+        say(f"wrote {p}")
+    return written
