@@ -33,8 +33,14 @@ from pathlib import Path
 import numpy as np
 from numba.extending import register_jitable
 
-from ._config import as_joint_array, check_keys, data_path, nonnegative_float, positive_float
-from ._config import read_toml
+from ._config import (
+    as_joint_array,
+    check_keys,
+    data_path,
+    nonnegative_float,
+    positive_float,
+    read_toml,
+)
 
 __all__ = [
     "Plant",
