@@ -140,7 +140,7 @@ def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, tran
         for k in range(n_steps + 1):
             t = k * dt
             if ni >= 0:
-                j = int(t / hold)
+                j = int(t / hold + 1e-9)  # sample j acts from the first step at t >= j*hold
                 n0, n1, n2, n3 = NOISE[ni, j, 0], NOISE[ni, j, 1], NOISE[ni, j, 2], NOISE[ni, j, 3]
             else:
                 n0 = n1 = n2 = n3 = 0.0
@@ -514,7 +514,7 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
     x0 = np.r_[sc.q0 if q0 is None else pair(q0, "q0"), sc.dq0 if dq0 is None else pair(dq0, "dq0")]
 
     def rhs(t, x):
-        n = noise[int(t / sc.noise_hold)]
+        n = noise[int(t / sc.noise_hold + 1e-9)]
         qd, dqd, ddqd = reference(t)
         tau = row.controller.torque(t, x[:2] + n[:2], x[2:] + n[2:], qd, dqd, ddqd)
         acc = row.plant.forward_dynamics(x[:2], x[2:], tau, sc.disturbance(t))
