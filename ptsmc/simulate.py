@@ -35,7 +35,7 @@ from .controllers import Controller, control_terms
 from .metrics import METRIC_NAMES, N_METRICS
 from .plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from .reference import Reference, reference_terms
-from .scenarios import Scenario
+from .scenarios import Scenario, _seed
 
 __all__ = [
     "DEFAULT_DT",
@@ -106,11 +106,13 @@ def make_rows(controllers, scenarios, nominal: Plant | None = None) -> list[Row]
 
 
 @njit(cache=True, inline="always")
-def _closed_loop(p, code, g, nom, ref, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3):
-    """State derivative and applied torque of one row at time t (measured = true + noise)."""
-    qd1, qd2, dqd1, dqd2, ddqd1, ddqd2 = reference_terms(ref[0], ref[1], ref[2], ref[3], ref[4], t)
+def _closed_loop(p, code, g, nom, r, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3):
+    """State derivative and applied torque of one row at time t (measured = true + noise).
+
+    ``r`` holds the reference (qd1, qd2, qd1', qd2', qd1'', qd2'') at ``t``, eq. (67).
+    """
     tau1, tau2 = control_terms(code, g, nom, q1 + n0, q2 + n1, w1 + n2, w2 + n3,
-                               qd1, qd2, dqd1, dqd2, ddqd1, ddqd2)
+                               r[0], r[1], r[2], r[3], r[4], r[5])
     d = da * math.sin(dw * t)
     m11, m12, m22 = inertia_terms(p[0], p[1], p[2], p[3], q2)
     c1, c2 = coriolis_terms(p[1], p[2], p[3], q2, w1, w2)
@@ -122,7 +124,22 @@ def _closed_loop(p, code, g, nom, ref, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3
 @njit(cache=True, parallel=True)
 def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, transient,
             stride, XREC, TREC, MET, FAIL, max_state):
+    """Integrate every row (``prange``: rows are independent) with RK4; metrics on the fly.
+
+    The reference of eq. (67) depends on time only, so it is evaluated once per batch on the
+    three RK4 stage times of every step (``RT[k, 0]`` at t_k, ``RT[k, 1]`` at t_k + dt/2,
+    ``RT[k, 2]`` at t_k + dt, the very expressions the stages use) and shared by all rows.
+    """
     n_rows = P.shape[0]
+    h2 = 0.5 * dt
+    RT = np.empty((n_steps + 1, 3, 6))
+    for kk in range(n_steps + 1):
+        tk = kk * dt
+        for st in range(3):
+            ts = tk if st == 0 else (tk + h2 if st == 1 else tk + dt)
+            rr = reference_terms(REF[0], REF[1], REF[2], REF[3], REF[4], ts)
+            for m in range(6):
+                RT[kk, st, m] = rr[m]
     for i in prange(n_rows):
         p = P[i]
         nom = NOM[i]
@@ -144,12 +161,12 @@ def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, tran
                 n0, n1, n2, n3 = NOISE[ni, j, 0], NOISE[ni, j, 1], NOISE[ni, j, 2], NOISE[ni, j, 3]
             else:
                 n0 = n1 = n2 = n3 = 0.0
-            a1, a2, tau1, tau2 = _closed_loop(p, code, g, nom, REF, da, dw, t,
+            rk = RT[k]
+            a1, a2, tau1, tau2 = _closed_loop(p, code, g, nom, rk[0], da, dw, t,
                                               q1, q2, w1, w2, n0, n1, n2, n3)
             # ---- metrics on the grid point t_k (trapezoid weights) ----
-            qd1, qd2, _, _, _, _ = reference_terms(REF[0], REF[1], REF[2], REF[3], REF[4], t)
-            e1 = qd1 - q1
-            e2 = qd2 - q2
+            e1 = rk[0, 0] - q1
+            e2 = rk[0, 1] - q2
             wt = 0.5 * dt if (k == 0 or k == n_steps) else dt
             ae1, ae2 = abs(e1), abs(e2)
             acc[0, 0] += wt * ae1
@@ -184,16 +201,15 @@ def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, tran
             if k == n_steps:
                 break
             # ---- one RK4 step; the noise sample is held over the step ----
-            h2 = 0.5 * dt
             th = t + h2
-            b1, b2, _, _ = _closed_loop(p, code, g, nom, REF, da, dw, th, q1 + h2 * w1,
+            b1, b2, _, _ = _closed_loop(p, code, g, nom, rk[1], da, dw, th, q1 + h2 * w1,
                                         q2 + h2 * w2, w1 + h2 * a1, w2 + h2 * a2, n0, n1, n2, n3)
             y3, y4 = w1 + h2 * a1, w2 + h2 * a2
-            c1, c2, _, _ = _closed_loop(p, code, g, nom, REF, da, dw, th, q1 + h2 * y3,
+            c1, c2, _, _ = _closed_loop(p, code, g, nom, rk[1], da, dw, th, q1 + h2 * y3,
                                         q2 + h2 * y4, w1 + h2 * b1, w2 + h2 * b2, n0, n1, n2, n3)
             z3, z4 = w1 + h2 * b1, w2 + h2 * b2
             u3, u4 = w1 + dt * c1, w2 + dt * c2
-            d1, d2, _, _ = _closed_loop(p, code, g, nom, REF, da, dw, t + dt, q1 + dt * z3,
+            d1, d2, _, _ = _closed_loop(p, code, g, nom, rk[2], da, dw, t + dt, q1 + dt * z3,
                                         q2 + dt * z4, u3, u4, n0, n1, n2, n3)
             q1 = q1 + dt / 6.0 * (w1 + 2.0 * y3 + 2.0 * z3 + u3)
             q2 = q2 + dt / 6.0 * (w2 + 2.0 * y4 + 2.0 * z4 + u4)
@@ -440,6 +456,7 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
             or record_every < 0:
         raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
+    seed = _seed(seed, "seed")  # validated even when no row draws noise: nothing ignored silently
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
@@ -480,8 +497,9 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
                 f"at t = {FAIL[i] * dt:.4f} s")
         for i in np.flatnonzero(failed):
             if stride > 0:
-                XREC[i, FAIL[i] // stride + 1:] = np.nan
-                TREC[i, FAIL[i] // stride + 1:] = np.nan
+                first = -(-FAIL[i] // stride)  # first record not written: step FAIL[i] onwards
+                XREC[i, first:] = np.nan
+                TREC[i, first:] = np.nan
     t = np.arange(n_rec) * (dt * stride) if stride > 0 else np.zeros(0)
     qd, dqd, _ = reference(t)
     return SimulationResult(rows=rows, t=t, x=XREC, tau=TREC, qd=qd.reshape(-1, 2),

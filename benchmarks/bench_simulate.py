@@ -1,0 +1,123 @@
+"""Throughput of ptsmc's batch simulator beside scipy solve_ivp and python-control.
+
+Closed loop: the proposed law, eq. (8) with the gains of Remark 3, on the Table 2 plant with
+masses and lengths scaled from 1.0 to 1.1 across the rows (as ``/work/shared/bench/limit_rk4.c``),
+nominal reference eq. (67), 5 s simulated, RK4 dt = 1e-3 s (5,000 steps per trajectory).
+
+Throughput is counted in trajectory-steps per second at dt = 1e-3; for the adaptive solvers
+(solve_ivp RK45 rtol 1e-6, and python-control's input_output_response, which calls solve_ivp)
+"steps" means simulated time / 1e-3, so the ratios are ratios of simulated seconds per wall second.
+The first call of the compiled kernel in a process (compilation, or loading numba's on-disk cache)
+is timed separately. "no step check" passes ``check_step=False``: it times the compiled kernel
+alone, without the per-row RK4 stability check (an eigenvalue scan per distinct plant) that
+``simulate`` runs in Python first.
+
+Run:  python benchmarks/bench_simulate.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+DT = 1e-3
+DURATION = 5.0
+STEPS = round(DURATION / DT)
+
+
+def rows_for(n):
+    from ptsmc.controllers import ProposedController
+    from ptsmc.plant import Plant
+    from ptsmc.scenarios import Scenario
+    from ptsmc.simulate import Row
+
+    sc = Scenario("bench", duration=DURATION)
+    ctrl = ProposedController()
+    base = Plant()
+    return [Row(base.perturbed(1.0 + 0.1 * j / n, 1.0 + 0.1 * j / n), ctrl, sc) for j in range(n)]
+
+
+def best_of(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def numpy_rhs(row):
+    """The closed loop through ptsmc's numpy API (as in ``simulate_reference``)."""
+    from ptsmc.reference import Reference
+
+    ref = Reference()
+
+    def rhs(t, x):
+        qd, dqd, ddqd = ref(t)
+        tau = row.controller.torque(t, x[:2], x[2:], qd, dqd, ddqd)
+        return np.r_[x[2:], row.plant.forward_dynamics(x[:2], x[2:], tau)]
+
+    return rhs
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="N up to 1,000 only, one repeat")
+    args = ap.parse_args(argv)
+
+    import numba
+
+    t0 = time.perf_counter()
+    from ptsmc.simulate import simulate
+    t_import = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    simulate(rows_for(1), dt=DT, record_every=0)
+    t_first = time.perf_counter() - t0
+    print(f"ptsmc import {t_import:.2f} s; first simulate() call (compile or cache load + run) "
+          f"{t_first:.2f} s; numba threads {numba.get_num_threads()}")
+
+    results = []   # (label, trajectories, wall seconds)
+    sizes = (1, 16, 1000) if args.quick else (1, 16, 1000, 10000)
+    for n in sizes:
+        rows = rows_for(n)
+        for rec, check, tag in ((0, True, "metrics only"), (1, True, "recorded"),
+                                (0, False, "metrics, no step check")):
+            if n == 10000 and rec == 1:
+                continue   # 10,000 x 5,001 x 6 doubles = 2.4 GB: metrics only at this size
+            repeat = 1 if args.quick or n >= 1000 else 5
+            wall = best_of(lambda rows=rows, rec=rec, check=check: simulate(
+                rows, dt=DT, record_every=rec, check_step=check), repeat)
+            results.append((f"ptsmc RK4, N = {n:>5} ({tag})", n, wall))
+
+    row = rows_for(1)[0]
+    x0 = np.array([0.3, 0.4, 0.0, 0.0])
+    rhs = numpy_rhs(row)
+    wall = best_of(lambda: solve_ivp(rhs, (0, DURATION), x0, method="RK45", rtol=1e-6), 1)
+    results.append(("scipy solve_ivp RK45 rtol 1e-6, N = 1", 1, wall))
+
+    import control as ct
+
+    from ptsmc.interop import closed_loop
+
+    sys = closed_loop(row.controller, row.plant)
+    T = np.linspace(0.0, DURATION, 501)
+    wall = best_of(lambda: ct.input_output_response(sys, T, 0, x0, solve_ivp_method="RK45",
+                                                    solve_ivp_kwargs={"rtol": 1e-6}), 1)
+    results.append(("python-control input_output_response, N = 1", 1, wall))
+
+    ivp_rate = next(n * DURATION / w for lab, n, w in results if lab.startswith("scipy"))
+    print(f"\n5 s trajectories, dt = {DT:g} s ({STEPS} steps each)\n")
+    head = f"{'method':<52} {'wall [s]':>9} {'traj-steps/s':>13} {'sim-s/s':>10} {'x solve_ivp':>12}"
+    print(head)
+    print("-" * len(head))
+    for lab, n, w in results:
+        sim_rate = n * DURATION / w
+        print(f"{lab:<52} {w:>9.4f} {n * STEPS / w:>13.3g} {sim_rate:>10.4g} {sim_rate / ivp_rate:>12.4g}")
+    print("\nAims (issue 2): 16-row batch over 5 s well under 1 s; at N = 10,000 >= 1,000x solve_ivp.")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,159 @@
+"""ptsmc.cli: ``python -m ptsmc simulate|reproduce`` and its one-line errors (exit status 2)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from ptsmc import _config
+from ptsmc.cli import UsageError, main, parse_pair
+from ptsmc.simulate import simulate_named
+
+COLUMNS = "t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2"
+
+
+def run_module(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "ptsmc", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=120)
+
+
+def assert_one_line_error(err: str, *fragments: str):
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("ptsmc: error: "), err
+    assert "Traceback" not in err
+    for f in fragments:
+        assert f in lines[0], (f, lines[0])
+
+
+# ---- through a real subprocess ----------------------------------------------------------
+
+
+def test_simulate_subprocess_writes_the_csv(tmp_path):
+    out = tmp_path / "run.csv"
+    p = run_module("simulate", "--controller", "proposed", "--scenario", "disturbance",
+                   "--duration", "0.5", "--q0", "0.25,0.45", "--csv", str(out), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == f"wrote {out}"
+    with out.open() as fh:
+        assert fh.readline().strip() == COLUMNS
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (501, 11)
+    np.testing.assert_allclose(data[0, :5], [0.0, 0.25, 0.45, 0.0, 0.0])
+    np.testing.assert_allclose(data[-1, 0], 0.5)
+    # qd and e columns are eq. (67) and qd - q
+    t = data[:, 0]
+    np.testing.assert_allclose(data[:, 5], 0.3 + 0.1 * np.sin(t), atol=1e-9)
+    np.testing.assert_allclose(data[:, 7], data[:, 5] - data[:, 1], atol=1e-9)
+    # the same numbers as the library call (CSV keeps 10 significant digits)
+    res = simulate_named("proposed", "disturbance", duration=0.5, q0=(0.25, 0.45))
+    np.testing.assert_allclose(data[:, 9:], res.tau[0], rtol=1e-8, atol=1e-9)
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["simulate", "--controller", "lqr", "--scenario", "nominal", "--csv", "x.csv"],
+     ["--controller", "invalid choice", "'lqr'"]),
+    (["simulate", "--controller", "ctc", "--scenario", "nominal", "--dt", "0.01abc", "--csv", "x.csv"],
+     ["--dt", "invalid float value"]),
+], ids=["unknown-controller", "malformed-dt"])
+def test_subprocess_errors_are_one_line_exit_2(tmp_path, args, fragments):
+    p = run_module(*args, cwd=tmp_path)
+    assert p.returncode == 2
+    assert p.stdout == ""
+    assert_one_line_error(p.stderr, *fragments)
+    assert not (tmp_path / "x.csv").exists()
+
+
+# ---- in-process ------------------------------------------------------------------------
+
+
+def test_simulate_in_process(tmp_path, capsys):
+    out = tmp_path / "z.csv"
+    assert main(["simulate", "--controller", "zero", "--scenario", "nominal", "--duration", "0.2",
+                 "--dq0", "1,0", "--dt", "5e-4", "--csv", str(out)]) == 0
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (401, 11)
+    assert np.all(data[:, 9:] == 0)                 # zero controller: no torque
+    assert data[-1, 1] > 0.3                         # the free arm moved on its initial speed
+    assert capsys.readouterr().out.startswith("wrote ")
+
+
+BASE = ["simulate", "--controller", "proposed", "--scenario", "nominal"]
+
+
+@pytest.mark.parametrize("extra, fragments", [
+    (["--scenario", "storm"], ["--scenario", "invalid choice", "'storm'"]),
+    (["--q0", "0.1"], ["--q0 must be two numbers separated by a comma, got '0.1'"]),
+    (["--q0", "a,b"], ["--q0 must be two numbers"]),
+    (["--dq0", "1,nan"], ["--dq0 must be finite"]),
+    (["--duration", "x"], ["--duration", "invalid float value"]),
+    (["--duration", "-1"], ["duration must be > 0, got -1.0"]),
+    (["--duration", "inf"], ["duration must be finite"]),
+    (["--dt", "0"], ["dt must be > 0, got 0.0"]),
+    (["--dt", "-0.001"], ["dt must be > 0"]),
+    (["--dt", "0.002"], ["dt = 0.002 s is above the RK4 stability limit 0.00178 s"]),
+    (["--dt", "0.0003"], ["must be a whole number of steps"]),
+    (["--seed", "1.5"], ["--seed", "invalid int value"]),
+    (["--seed", "-3"], ["seed must be a non-negative integer, got -3"]),
+    (["--frobnicate"], ["unrecognized arguments: --frobnicate"]),
+], ids=lambda x: str(x[0]) if isinstance(x, list) else None)
+def test_bad_input_one_line_exit_2(tmp_path, capsys, extra, fragments):
+    args = BASE + ["--csv", str(tmp_path / "x.csv")] + extra
+    assert main(args) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    assert_one_line_error(cap.err, *fragments)
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_missing_arguments_exit_2(capsys):
+    assert main([]) == 2
+    assert_one_line_error(capsys.readouterr().err, "required")
+    assert main(["simulate", "--controller", "ctc"]) == 2
+    assert_one_line_error(capsys.readouterr().err, "required", "--scenario", "--csv")
+
+
+@pytest.mark.parametrize("name, text, fragments", [
+    ("gains.toml", "[proposed\nkp = 5\n", ["gains.toml: invalid TOML"]),
+    ("gains.toml", "[proposed]\nkq = 5.0\n", ["gains.toml [proposed]", "unknown key(s) kq"]),
+    ("scenarios.toml", "[nominal]\nmass_scale = -1.0\n",
+     ["scenarios.toml [nominal]: mass_scale must be > 0"]),
+    ("scenarios.toml", "[nominal]\n", ["missing scenario(s) uncertainty, noise, disturbance"]),
+], ids=["gains-malformed", "gains-unknown-key", "scenario-value", "scenario-missing"])
+def test_bad_toml_in_data_one_line_exit_2(tmp_path, monkeypatch, capsys, name, text, fragments):
+    data = tmp_path / "data"
+    data.mkdir()
+    for f in ("plant.toml", "gains.toml", "scenarios.toml"):
+        (data / f).write_text((_config.DATA_DIR / f).read_text())
+    (data / name).write_text(text)
+    monkeypatch.setattr(_config, "DATA_DIR", data)
+    assert main(BASE + ["--csv", str(tmp_path / "x.csv")]) == 2
+    assert_one_line_error(capsys.readouterr().err, *fragments)
+
+
+def test_unwritable_output_exit_2(tmp_path, capsys):
+    (tmp_path / "file").write_text("")
+    assert main(BASE + ["--duration", "0.01", "--csv", str(tmp_path / "file" / "x.csv")]) == 2
+    assert_one_line_error(capsys.readouterr().err)
+
+
+def test_reproduce_writes_the_metrics_table(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "simulated 16 closed loops x 5 s" in out
+    path = tmp_path / "data" / "results" / "metrics.csv"
+    assert path.is_file() and f"wrote {path}" in out
+    lines = path.read_text().splitlines()
+    assert lines[0].startswith("controller,scenario,joint,iae,ise,itae,rms")
+    assert len(lines) == 1 + 16 * 2
+
+
+def test_parse_pair():
+    assert parse_pair("1,-2.5e-1", "--x") == (1.0, -0.25)
+    with pytest.raises(UsageError, match="--x must be two numbers separated by a comma, got '1,2,3'"):
+        parse_pair("1,2,3", "--x")
+    with pytest.raises(UsageError, match="--x must be finite, got 'inf,0'"):
+        parse_pair("inf,0", "--x")

@@ -1,0 +1,248 @@
+"""ptsmc.plant: eq. (66) and Table 2 — structural properties, hand values, batching, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ptsmc.plant import InertiaBounds, Plant, load_plant
+
+angle = st.floats(-10.0, 10.0, allow_nan=False)
+speed = st.floats(-50.0, 50.0, allow_nan=False)
+positive = st.floats(0.05, 20.0, allow_nan=False)
+plants = st.builds(Plant, m1=positive, m2=positive, L1=positive, L2=positive)
+
+
+def test_table2_loaded_from_toml(plant):
+    assert plant == Plant(m1=10, m2=1, L1=1, L2=1, v1=0.1, v2=0.1, p1=0.1, p2=0.1)
+    assert plant.as_array().tolist() == [10, 1, 1, 1, 0.1, 0.1, 0.1, 0.1]
+
+
+# ---- structural properties (hypothesis) --------------------------------------------------
+
+
+@settings(max_examples=200, deadline=None)
+@given(p=plants, q1=angle, q2=angle)
+def test_mass_matrix_symmetric_positive_definite(p, q1, q2):
+    M = p.mass_matrix([q1, q2])
+    assert M[0, 1] == M[1, 0]
+    eig = np.linalg.eigvalsh(M)
+    # det M = m1 m2 L1^2 L2^2 + m2^2 L1^2 L2^2 sin^2 q2 >= m1 m2 L1^2 L2^2 > 0
+    assert eig.min() > 0
+    det = p.m1 * p.m2 * p.L1**2 * p.L2**2 + (p.m2 * p.L1 * p.L2 * math.sin(q2)) ** 2
+    # the eigenvalues carry rounding relative to the largest one (M can be ill-conditioned)
+    assert np.prod(eig) == pytest.approx(det, abs=1e-13 * eig.max() ** 2, rel=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(p=plants, q1=angle, q2=angle, w1=speed, w2=speed)
+def test_mdot_minus_2c_is_skew_symmetric_and_c_factors_n(p, q1, q2, w1, w2):
+    q, dq = [q1, q2], [w1, w2]
+    C = p.coriolis_matrix(q, dq)
+    S = p.mass_matrix_dot(q, dq) - 2.0 * C
+    scale = p.m2 * p.L1 * p.L2 * (abs(w1) + abs(w2) + 1.0)
+    np.testing.assert_allclose(S + S.T, 0.0, atol=1e-12 * scale)
+    np.testing.assert_allclose(C @ np.array(dq), p.coriolis(q, dq), rtol=1e-12,
+                               atol=1e-12 * scale * (abs(w1) + abs(w2)))
+
+
+@settings(max_examples=50, deadline=None)
+@given(q2=angle, w1=speed, w2=speed)
+def test_mass_matrix_dot_is_the_time_derivative(plant, q2, w1, w2):
+    # central difference of M(q(t)) along q(t) = q + t dq
+    q, dq, h = np.array([0.3, q2]), np.array([w1, w2]), 1e-6
+    fd = (plant.mass_matrix(q + h * dq) - plant.mass_matrix(q - h * dq)) / (2 * h)
+    np.testing.assert_allclose(plant.mass_matrix_dot(q, dq), fd, atol=1e-6 * (1 + abs(w2)))
+
+
+# ---- hand-computed values ---------------------------------------------------------------
+
+
+def test_mass_matrix_by_hand(plant):
+    # Table 2 at q2 = pi/2 (cos = 0): M11 = (10+1)*1 + 1*1 + 0 = 12, M12 = 1 + 0 = 1, M22 = 1
+    np.testing.assert_allclose(plant.mass_matrix([0.7, math.pi / 2]), [[12, 1], [1, 1]], atol=1e-15)
+    # q2 = 0 (cos = 1): M11 = 11 + 1 + 2 = 14, M12 = 1 + 1 = 2
+    np.testing.assert_allclose(plant.mass_matrix([0.0, 0.0]), [[14, 2], [2, 1]])
+    # q2 = pi/3 (cos = 1/2): M11 = 12 + 1 = 13, M12 = 1.5
+    np.testing.assert_allclose(plant.mass_matrix([0.0, math.pi / 3]), [[13, 1.5], [1.5, 1]])
+    # m1 = 2, m2 = 3, L1 = 0.5, L2 = 2 at q2 = 0:
+    # M11 = 5*0.25 + 3*4 + 2*3*0.5*2 = 1.25 + 12 + 6 = 19.25, M12 = 12 + 3 = 15, M22 = 12
+    p = Plant(m1=2, m2=3, L1=0.5, L2=2)
+    np.testing.assert_allclose(p.mass_matrix([0.0, 0.0]), [[19.25, 15], [15, 12]])
+
+
+def test_coriolis_by_hand(plant):
+    # q2 = pi/2 (sin = 1), dq = (1, 2): n1 = -1*(2*1*2 + 2^2) = -8, n2 = 1*1^2 = 1
+    np.testing.assert_allclose(plant.coriolis([0.0, math.pi / 2], [1.0, 2.0]), [-8.0, 1.0])
+    # q2 = pi/6 (sin = 1/2), dq = (-2, 1): n1 = -0.5*(2*(-2)*1 + 1) = 1.5, n2 = 0.5*4 = 2
+    np.testing.assert_allclose(plant.coriolis([0.0, math.pi / 6], [-2.0, 1.0]), [1.5, 2.0])
+    # q2 = 0: no Coriolis/centrifugal torque at any speed
+    np.testing.assert_allclose(plant.coriolis([1.0, 0.0], [3.0, -4.0]), [0.0, 0.0], atol=0)
+
+
+def test_friction_by_hand(plant):
+    # dq = (1, -2): f1 = 0.1*1 + 0.1*1 = 0.2, f2 = 0.1*(-2) + 0.1*(-1) = -0.3
+    np.testing.assert_allclose(plant.friction([1.0, -2.0]), [0.2, -0.3])
+    # at rest sgn(0) = 0: no friction torque
+    assert plant.friction([0.0, 0.0]).tolist() == [0.0, 0.0]
+    np.testing.assert_allclose(Plant(v1=2, v2=0, p1=0, p2=3).friction([0.5, 0.5]), [1.0, 3.0])
+
+
+def test_forward_dynamics_by_hand(plant):
+    # q2 = pi/2, dq = (1, 2), tau = (1, 0): N = (-8, 1), F = (0.2, 0.3)
+    # r = tau - N - F = (1 + 8 - 0.2, 0 - 1 - 0.3) = (8.8, -1.3); M = [[12, 1], [1, 1]], det 11
+    # a1 = (1*8.8 - 1*(-1.3))/11 = 10.1/11, a2 = (12*(-1.3) - 1*8.8)/11 = -24.4/11
+    a = plant.forward_dynamics([0.0, math.pi / 2], [1.0, 2.0], [1.0, 0.0])
+    np.testing.assert_allclose(a, [10.1 / 11, -24.4 / 11], rtol=1e-14)
+    # a disturbance adds to the torque
+    a2 = plant.forward_dynamics([0.0, math.pi / 2], [1.0, 2.0], [0.5, -0.5], [0.5, 0.5])
+    np.testing.assert_allclose(a2, a, rtol=1e-14)
+    # and M a + N + F = tau holds at a random point
+    q, dq, tau = np.array([0.1, 0.9]), np.array([-0.4, 1.3]), np.array([2.0, -3.0])
+    acc = plant.forward_dynamics(q, dq, tau)
+    np.testing.assert_allclose(plant.mass_matrix(q) @ acc + plant.coriolis(q, dq)
+                               + plant.friction(dq), tau, rtol=1e-13)
+
+
+def test_kinetic_energy_by_hand(plant):
+    # q2 = pi/2, dq = (1, 2): T = 1/2 (12*1 + 2*1*1*2 + 1*4) = 10
+    assert plant.kinetic_energy([0.0, math.pi / 2], [1.0, 2.0]) == pytest.approx(10.0, rel=1e-15)
+
+
+def test_inertia_bounds_table2(plant):
+    b = plant.inertia_bounds()
+    assert isinstance(b, InertiaBounds)
+    # SPEC: M11 in [10, 14], M12 in [0, 2], M22 = 1 over all q2
+    np.testing.assert_allclose([b.m11, b.m12, b.m22], [[10, 14], [0, 2], [1, 1]], atol=1e-12)
+    np.testing.assert_allclose(b.lower(), [[10, 0], [0, 1]], atol=1e-12)
+    np.testing.assert_allclose(b.upper(), [[14, 2], [2, 1]], atol=1e-12)
+    # q2 in [0, pi/2]: cos in [0, 1] -> M11 in [12, 14], M12 in [1, 2]
+    b2 = plant.inertia_bounds((0.0, math.pi / 2))
+    np.testing.assert_allclose([b2.m11, b2.m12], [[12, 14], [1, 2]], atol=1e-12)
+    # the bounds enclose M(q) on a fine grid
+    q2 = np.linspace(0.0, math.pi / 2, 101)
+    M = plant.mass_matrix(np.column_stack([0 * q2, q2]))
+    assert np.all(M >= b2.lower() - 1e-12) and np.all(M <= b2.upper() + 1e-12)
+
+
+def test_perturbed_and_frictionless(plant):
+    p = plant.perturbed(1.1, 1.1)
+    np.testing.assert_allclose(p.as_array(), [11, 1.1, 1.1, 1.1, 0.1, 0.1, 0.1, 0.1])
+    f = plant.frictionless()
+    assert (f.v1, f.v2, f.p1, f.p2) == (0, 0, 0, 0) and f.m1 == plant.m1
+    assert plant.perturbed(friction_scale=2.0).p2 == pytest.approx(0.2)
+
+
+# ---- batch convention -------------------------------------------------------------------
+
+
+def test_batched_equals_looped(plant, rng):
+    q = rng.uniform(-3, 3, (7, 2))
+    dq = rng.uniform(-5, 5, (7, 2))
+    tau = rng.uniform(-20, 20, (7, 2))
+    d = rng.uniform(-5, 5, (7, 2))
+    cases = {
+        "mass_matrix": ((q,), (7, 2, 2)),
+        "coriolis": ((q, dq), (7, 2)),
+        "coriolis_matrix": ((q, dq), (7, 2, 2)),
+        "mass_matrix_dot": ((q, dq), (7, 2, 2)),
+        "friction": ((dq,), (7, 2)),
+        "forward_dynamics": ((q, dq, tau, d), (7, 2)),
+        "kinetic_energy": ((q, dq), (7,)),
+    }
+    for name, (args, shape) in cases.items():
+        f = getattr(plant, name)
+        batched = f(*args)
+        assert batched.shape == shape, name
+        looped = np.stack([f(*(a[i] for a in args)) for i in range(7)])
+        # equal up to rounding (numpy may vectorise a batch with SIMD code paths)
+        np.testing.assert_allclose(batched, looped, rtol=1e-14, atol=1e-14, err_msg=name)
+        assert f(*(a[0] for a in args)).shape == shape[1:], name
+
+
+# ---- bad input --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("field, value, msg", [
+    ("m1", 0.0, "m1 must be > 0, got 0.0"),
+    ("m2", -1.0, "m2 must be > 0, got -1.0"),
+    ("L1", -0.5, "L1 must be > 0, got -0.5"),
+    ("L2", 0, "L2 must be > 0, got 0.0"),
+    ("v1", -0.1, "v1 must be >= 0, got -0.1"),
+    ("v2", -1e-9, "v2 must be >= 0"),
+    ("p1", -0.1, "p1 must be >= 0, got -0.1"),
+    ("p2", -2.0, "p2 must be >= 0, got -2.0"),
+    ("m1", math.nan, "m1 must be finite, got nan"),
+    ("L2", math.inf, "L2 must be finite, got inf"),
+    ("v1", "fast", "v1 must be a number, got 'fast'"),
+    ("m2", True, "m2 must be a number, got True"),
+], ids=lambda x: str(x))
+def test_plant_rejects_bad_parameters(field, value, msg):
+    with pytest.raises(ValueError, match="^" + msg.replace("(", r"\(").replace(")", r"\)")):
+        Plant(**{field: value})
+
+
+def test_plant_rejects_numerically_singular_inertia():
+    # det M(0) = m1 m2 L1^2 L2^2 = 1e-20 is lost to rounding next to M11 M22 = 4: M(0) = [[4, 2], [2, 1]]
+    with pytest.raises(ValueError, match="inertia matrix M\\(q\\) .* is not positive definite"):
+        Plant(m1=1e-20)
+
+
+def test_plant_is_frozen(plant):
+    with pytest.raises(AttributeError):
+        plant.m1 = 2.0
+
+
+def test_perturbed_rejects_bad_scales(plant):
+    with pytest.raises(ValueError, match="mass_scale must be > 0, got -1.0"):
+        plant.perturbed(mass_scale=-1)
+    with pytest.raises(ValueError, match="length_scale must be > 0, got 0.0"):
+        plant.perturbed(length_scale=0)
+    with pytest.raises(ValueError, match="friction_scale must be >= 0"):
+        plant.perturbed(friction_scale=-0.5)
+
+
+@pytest.mark.parametrize("call, msg", [
+    (lambda p: p.mass_matrix([0.0, 1.0, 2.0]), r"q must have shape \(2,\) or \(N, 2\), got \(3,\)"),
+    (lambda p: p.mass_matrix([[0.0, np.nan]]), "q must be finite"),
+    (lambda p: p.coriolis([0.0, 0.0], np.zeros((3, 2))), "q and dq must have the same shape"),
+    (lambda p: p.friction([np.inf, 0.0]), "dq must be finite"),
+    (lambda p: p.forward_dynamics([0, 0], [0, 0], np.zeros((2, 2))), r"tau must have shape \(2,\)"),
+    (lambda p: p.forward_dynamics([0, 0], [0, 0], [0, 0], np.zeros((1, 2))),
+     r"disturbance must have shape \(2,\)"),
+    (lambda p: p.forward_dynamics([0, 0], [0, 0], [0, np.nan]), "tau must be finite"),
+    (lambda p: p.kinetic_energy(np.zeros((2, 2)), np.zeros((3, 2))), "q and dq must have the same"),
+    (lambda p: p.inertia_bounds((1.0, 0.0)), "q2_range must be finite with low <= high"),
+    (lambda p: p.inertia_bounds((0.0, math.inf)), "q2_range must be finite"),
+], ids=["q-shape", "q-nan", "dq-shape", "dq-inf", "tau-shape", "d-shape", "tau-nan", "T-shape",
+        "range-order", "range-inf"])
+def test_dynamics_reject_bad_arrays(plant, call, msg):
+    with pytest.raises(ValueError, match=msg):
+        call(plant)
+
+
+def test_from_dict_and_toml_bad_input(tmp_path):
+    with pytest.raises(ValueError, match=r"plant: unknown key\(s\) mass"):
+        Plant.from_dict({"mass": 1.0})
+    p = tmp_path / "p.toml"
+    p.write_text("[plant]\nm1 = 2.0\nL3 = 1.0\n")
+    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: unknown key\(s\) L3"):
+        load_plant(p)
+    p.write_text("[arm]\nm1 = 2.0\n")
+    with pytest.raises(ValueError, match=r"p\.toml: unknown key\(s\) arm"):
+        load_plant(p)
+    p.write_text("")
+    with pytest.raises(ValueError, match=r"p\.toml: missing \[plant\] table"):
+        load_plant(p)
+    p.write_text("[plant]\nm1 = -2.0\n")
+    with pytest.raises(ValueError, match="m1 must be > 0, got -2.0"):
+        load_plant(p)
+    p.write_text("[plant\nm1 = 2.0\n")
+    with pytest.raises(ValueError, match="invalid TOML"):
+        load_plant(p)
+    p.write_text("[plant]\nm1 = 2.0\nm2 = 0.5\n")
+    assert load_plant(p) == Plant(m1=2.0, m2=0.5)
