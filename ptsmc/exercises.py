@@ -584,22 +584,22 @@ def _condition18_rhs(traj: Trajectory, plant: Plant, bounds: InertiaBounds, kp, 
                      variant: str = "") -> np.ndarray:
     r"""Right side of eq. (18) minus kp_i |e_i| at every sample, shape (T, 2).
 
-    ``m_ii^+ [c_i |e_i'| + |qd_i''| + (|n_i| + |f_i| + m_ij^+ |q_j''|) / m_ii^-] - kp_i |e_i|``,
-    j != i, with n = N(q, q') and f = F(q') evaluated on the trajectory (g = 0: no gravity) and
-    q_j'' = qd_j'' - e_j''. ``variant`` names typical mistakes (for hints only).
+    The correct value is :func:`ptsmc.theorem1.condition18_rhs`. ``variant`` names a typical
+    mistake (for hints only), made by feeding that same function the wrong ingredient:
+    ``no_kp`` (kp = 0), ``own_ddq`` (the joint's own acceleration as the coupling term),
+    ``no_inverse`` (no division by m_ii^-), ``lower_outside`` (m_ii^- in front of the bracket).
     """
-    mp = np.array([bounds.m11[1], bounds.m22[1]])
-    mm = np.array([bounds.m11[0], bounds.m22[0]])
-    mij = max(abs(bounds.m12[0]), abs(bounds.m12[1]))
-    nf = np.abs(plant.coriolis(traj.q, traj.dq)) + np.abs(plant.friction(traj.dq))
-    other = traj.ddq[:, ::-1] if variant != "own_ddq" else traj.ddq
+    from .theorem1 import condition18_rhs
+
+    ddq = traj.ddq[:, ::-1] if variant == "own_ddq" else traj.ddq
     if variant == "no_inverse":
-        mm = np.ones(2)
-    if variant == "lower_outside":
-        mp = mm
-    inner = np.asarray(c) * np.abs(traj.de) + np.abs(traj.ddqd) + (nf + mij * np.abs(other)) / mm
-    kp_term = 0.0 if variant == "no_kp" else np.asarray(kp) * np.abs(traj.e)
-    return mp * inner - kp_term
+        bounds = InertiaBounds(m11=(1.0, bounds.m11[1]), m12=bounds.m12, m22=(1.0, bounds.m22[1]),
+                               q2_range=bounds.q2_range)
+    elif variant == "lower_outside":
+        bounds = InertiaBounds(m11=(bounds.m11[0],) * 2, m12=bounds.m12, m22=(bounds.m22[0],) * 2,
+                               q2_range=bounds.q2_range)
+    return condition18_rhs(traj.q, traj.dq, ddq, traj.ddqd, traj.e, traj.de, plant=plant,
+                           kp=(0.0, 0.0) if variant == "no_kp" else kp, c=c, bounds=bounds)
 
 
 def _h_min_condition18(traj, plant, bounds, kp, c, variant="") -> np.ndarray:

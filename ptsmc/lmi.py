@@ -1,0 +1,746 @@
+r"""The paper's LMI (eq. 57-65) in picos, its audit, and a boundary-layer design that certifies.
+
+Three parts.
+
+1. **The paper's problem, eq. (64)-(65).** Minimise ``beta = 1/gamma^2`` subject to
+
+   .. math::  \begin{bmatrix} P A_I - X C + A_I^T P - C^T X^T + I & P \\ P & -\beta I \end{bmatrix}
+              \prec 0, \quad P \succ 0, \quad \beta > 0,
+
+   ``A_I = [[0, I], [0, 0]]``, ``C = I``, ``X = P K``, ``K = [[0, 0], [Kp, 0]]``. Strict
+   inequalities become ``<< -eps I``, ``>> eps I``, ``beta >= eps`` (``eps`` explicit, > 0).
+
+   *How the structure is imposed.* With ``Kp`` unknown, ``X = P K`` is bilinear:
+   ``X = [P[:, n:] Kp, 0]``. There is no convex encoding of "``P^-1 X`` has the pattern of K" with
+   both unknown (it is static output feedback through ``C = [I 0]``). Its only linear consequence,
+   ``X[:, n:] = 0``, is a relaxation that is *feasible* (it lets ``P^-1 X`` grow a top-left block,
+   i.e. a term ``x1' = -K11 x1 + x2`` that no torque can produce), so it proves nothing. The
+   encoding used here is exact: ``Kp`` is a given diagonal gain (the paper's 5, 5 by default, or
+   any value of a sweep) and ``X = [P[:, n:] Kp, 0]`` is then a *linear* equality in P. For every
+   fixed Kp the SDP is the paper's problem exactly; :func:`anew_eigenvalues` and
+   :func:`eq49_on_eigenvectors` cover all Kp > 0 analytically (``A_new`` has eigenvalues
+   ``+-j sqrt(kp_i)``, so eq. (49) fails for every P). cvxopt reports it infeasible.
+
+   ``kp_structure=False`` (:func:`paper_lmi_free_X`) leaves X free: then ``beta`` runs to its floor
+   ``eps`` and ``K = P^-1 X`` is large and full, not a proportional controller.
+
+2. **Proof check** of the fact above: :func:`anew_eigenvalues`, :func:`eq49_on_eigenvectors`.
+
+3. **A corrected design** (:func:`certify_boundary_layer`, :func:`design_boundary_layer`), derived
+   below. It returns a certificate (gains, gamma, P, the vertex matrices A) that passes
+   :func:`ptsmc.verify.check_certificate` independently.
+
+Derivation of the corrected design
+----------------------------------
+Inside the boundary layer ``|s_i| <= phi`` the law (8) with ``sat`` is the stiff PD
+``tau = Kt e + Kd e'``, ``Kt = diag(kp + h c / phi)``, ``Kd = diag(h / phi)``. With
+``e = qd - q`` the plant (1) gives ``M(q) e'' = -Kt e - Kd e' + w``, ``w = M qd'' + N + F - d``.
+For ``x = (e, e')``:
+
+.. math::  E(M)\,\dot x = \bar A x + E(M) g, \qquad E(M) = \mathrm{diag}(I, M),\quad
+           \bar A = \begin{bmatrix} 0 & I \\ -K_t & -K_d \end{bmatrix},
+
+i.e. ``x' = A(M) x + g`` with ``A(M) = E(M)^-1 Abar = [[0, I], [-M^-1 Kt, -M^-1 Kd]]`` and
+``g = (0, M^-1 w)`` the paper's perturbation. ``A(M)`` depends on ``M^-1``, not affinely on M, so
+checking eq. (49) at inertia vertices proves nothing for the interior. The descriptor form is
+affine in M. Eq. (49) for ``A(M)`` says ``2 x^T P y + x^T (I + gamma^2 P P) x < 0`` for all
+``x != 0`` with ``Abar x - E(M) y = 0`` (``y = x'``). By Finsler's lemma this holds if (and, for
+one M, only if) some ``G = [G1; G2]`` (2n x n each) gives
+
+.. math::  \begin{bmatrix} I + G_1 \bar A + \bar A^T G_1^T & P - G_1 E + \bar A^T G_2^T & P \\
+           \star & -(G_2 E + E^T G_2^T) & 0 \\ P & 0 & -\beta I \end{bmatrix} \prec 0,
+           \qquad \beta = 1/\gamma^2
+
+(the last row/column is the Schur complement of ``gamma^2 P P``). This is linear in
+``(P, G1, G2, beta)`` and affine in ``E(M)``. Imposing it with one common ``(P, G, beta)`` at every
+vertex of the Assumption 1 box ``m_ij^- <= m_ij <= m_ij^+`` (eq. 11) makes it hold on the whole
+box by convexity. So ``V = x^T P x`` satisfies eq. (49) for every ``M`` in the box, also when
+``M(q(t))`` varies in time (a common quadratic Lyapunov function). The formulation is therefore
+**conservative, not exact**: a common G for all vertices, and the box is larger than the set of
+``M(q)`` the arm really reaches. It certifies only the boundary-layer dynamics: reaching the layer
+is Theorem 1's job, eq. (18) (:mod:`ptsmc.theorem1`).
+
+Two facts bound what it can say:
+
+* ``gamma < 1`` for *any* gains. Eq. (49) is the bounded-real inequality
+  ``||(sI - A)^-1||_inf < 1/gamma``, and ``A^-1 = [[*, *], [I, 0]]`` has norm >= 1 at ``s = 0``.
+  The kinematic row ``e' = e'`` cannot be sped up.
+* ``kp`` barely matters: ``Kt = kp + h c / phi = kp + 5500``. The gains are designed by a
+  line search over kp (a convex SDP for each value, ``design_boundary_layer``); gamma is flat in
+  kp, and that flatness is the finding.
+
+Each certificate is computed in two stages. Stage 1 minimises beta. cvxopt often ends this
+degenerate problem with status "unknown" near the optimum. Stage 2 fixes
+``beta = (1 + backoff) beta_1`` and maximises the margin ``t`` (``LMI << -t I``, ``P >> t I``,
+``trace P <= p_trace``). Only an "optimal" stage 2 whose (P, gamma) pass the numpy check at every
+vertex is returned. Anything else raises :class:`LMIInfeasible` with the solver's words.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import picos as pc
+
+from ._config import pair, positive_float
+from .plant import InertiaBounds, Plant
+from .verify import check_certificate, hurwitz_check
+
+__all__ = [
+    "LMIInfeasible",
+    "PaperLMIResult",
+    "BoundaryLayerCertificate",
+    "BoundaryLayerDesign",
+    "anew",
+    "anew_eigenvalues",
+    "eq49_on_eigenvectors",
+    "paper_lmi",
+    "paper_lmi_free_X",
+    "boundary_layer_matrices",
+    "inertia_vertices",
+    "closed_loop_A",
+    "finsler_block",
+    "certify_boundary_layer",
+    "design_boundary_layer",
+]
+
+N_JOINTS = 2
+
+
+class LMIInfeasible(ValueError):
+    """No certificate: the solver's status words (and the reason) say why.
+
+    Attributes
+    ----------
+    status : dict
+        ``claimedStatus``, ``problemStatus``, ``primalStatus`` as reported by picos (or
+        ``"solver error"``).
+    reason : str
+    """
+
+    def __init__(self, message: str, status: dict | None = None, reason: str = ""):
+        super().__init__(message)
+        self.status = dict(status or {})
+        self.reason = reason or message
+
+
+# --------------------------------------------------------------------------------------------
+# Helpers
+# --------------------------------------------------------------------------------------------
+
+
+def _check_solver(solver) -> str:
+    if not isinstance(solver, str):
+        raise ValueError(f"solver must be a string, got {solver!r}")
+    avail = pc.available_solvers()
+    if solver not in avail:
+        raise ValueError(f"solver must be one of {', '.join(sorted(avail))}, got {solver!r}")
+    return solver
+
+
+def _eps(eps) -> float:
+    return positive_float(eps, "eps")
+
+
+def _solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
+    """Solve; return (status words, reason). Solver exceptions become a status, not a crash."""
+    try:
+        sol = problem.solve(solver=solver, primals=None, verbosity=0, **options)
+    except pc.SolutionFailure as exc:
+        return {"claimedStatus": "failure", "problemStatus": "unknown",
+                "primalStatus": "unknown"}, f"picos SolutionFailure: {exc}"
+    except ArithmeticError as exc:
+        return {"claimedStatus": "solver error", "problemStatus": "unknown",
+                "primalStatus": "unknown"}, f"{solver} raised ArithmeticError: {exc!r}"
+    except ValueError as exc:  # cvxopt's "Rank(A) < p ..." / "math domain error"
+        return {"claimedStatus": "solver error", "problemStatus": "unknown",
+                "primalStatus": "unknown"}, f"{solver} raised ValueError: {exc}"
+    status = {"claimedStatus": str(sol.claimedStatus), "problemStatus": str(sol.problemStatus),
+              "primalStatus": str(sol.primalStatus)}
+    reason = "" if status["claimedStatus"] == "optimal" else (
+        f"{solver}: claimedStatus={status['claimedStatus']}, "
+        f"problemStatus={status['problemStatus']}, primalStatus={status['primalStatus']}")
+    return status, reason
+
+
+def _value(var) -> np.ndarray | None:
+    return np.array(var.value, dtype=float) if var.valued else None
+
+
+def _gains(value, name, *, positive=False) -> np.ndarray:
+    return np.array(pair(value, name, positive=positive, nonnegative=not positive))
+
+
+# --------------------------------------------------------------------------------------------
+# The paper's matrices and the eigenvector argument, eq. (42)-(45), (49), (57)
+# --------------------------------------------------------------------------------------------
+
+
+def anew(kp) -> np.ndarray:
+    """``A_new = A_I - K C = [[0, I], [-Kp, 0]]``, eq. (43) and (57); shape (4, 4).
+
+    Parameters
+    ----------
+    kp : float or pair of float
+        Diagonal of Kp [N m/rad], > 0.
+    """
+    k = _gains(kp, "kp", positive=True)
+    Z, I2 = np.zeros((2, 2)), np.eye(2)
+    return np.block([[Z, I2], [-np.diag(k), Z]])
+
+
+def anew_eigenvalues(kp) -> np.ndarray:
+    """Eigenvalues of ``A_new``, eq. (43): exactly ``+-j sqrt(kp_i)``, never in the open left half.
+
+    Returns
+    -------
+    ndarray of complex, shape (4,)
+        ``numpy.linalg.eigvals(anew(kp))`` sorted by imaginary part.
+    """
+    ev = np.linalg.eigvals(anew(kp))
+    return ev[np.argsort(ev.imag)]
+
+
+def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
+    r"""Eq. (49) evaluated on the eigenvectors of ``A_new``: why it fails for *every* P.
+
+    For ``A v = j w v`` (w real) and symmetric P, ``v^* (P A + A^T P) v = j w v^*P v - j w v^*P v
+    = 0``, hence
+
+    .. math:: v^*(P A + A^T P + \gamma^2 P P + I) v = \gamma^2 |P v|^2 + |v|^2 > 0,
+
+    so the matrix of eq. (49) is never negative definite.
+
+    Parameters
+    ----------
+    P : array_like, shape (4, 4)
+        Any symmetric matrix.
+    kp : float or pair of float
+        Diagonal of Kp, > 0.
+    gamma : float
+        > 0.
+
+    Returns
+    -------
+    ndarray, shape (4, 2)
+        Per eigenvector (unit norm): column 0 the real part of ``v^* L v`` with L the matrix of
+        eq. (49), column 1 ``gamma^2 |P v|^2 + |v|^2``. The columns agree and are > 0.
+    """
+    from .verify import _symmetric
+
+    P = _symmetric(P, "P", 4)
+    g = positive_float(gamma, "gamma")
+    A = anew(kp)
+    L = P @ A + A.T @ P + g**2 * P @ P + np.eye(4)
+    _, V = np.linalg.eig(A)
+    out = np.empty((4, 2))
+    for i in range(4):
+        v = V[:, i] / np.linalg.norm(V[:, i])
+        out[i, 0] = float(np.real(np.conj(v) @ L @ v))
+        out[i, 1] = float(g**2 * np.linalg.norm(P @ v) ** 2 + np.linalg.norm(v) ** 2)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# The paper's problem (64)-(65)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PaperLMIResult:
+    """Outcome of problem (64)-(65) as the solver reports it (values only when valued).
+
+    Attributes
+    ----------
+    structure : str
+        ``"X = P[:, n:] Kp (Kp given)"`` or ``"X free"``.
+    kp : ndarray or None
+        The Kp used for the structured problem.
+    claimed_status, problem_status, primal_status : str
+        picos ``Solution.claimedStatus``, ``.problemStatus``, ``.primalStatus`` (or a solver error).
+    beta, gamma : float or None
+        ``beta`` and ``gamma = 1/sqrt(beta)``, eq. (63)-(64).
+    P, X, K : ndarray, shape (4, 4), or None
+        ``K = P^-1 X`` (``numpy.linalg.solve``).
+    proportional : bool or None
+        Whether K has the pattern ``[[0, 0], [Kp, 0]]`` with Kp diagonal (rtol 1e-6 of max |K|).
+    reason : str
+        Why there is no design ("" when the solver claims optimal).
+    """
+
+    structure: str
+    kp: np.ndarray | None
+    claimed_status: str
+    problem_status: str
+    primal_status: str
+    beta: float | None
+    gamma: float | None
+    P: np.ndarray | None = field(repr=False)
+    X: np.ndarray | None = field(repr=False)
+    K: np.ndarray | None = field(repr=False)
+    proportional: bool | None
+    reason: str
+
+    @property
+    def feasible(self) -> bool:
+        """The solver claims an optimal solution and the values are there."""
+        return self.claimed_status == "optimal" and self.P is not None
+
+    def design(self) -> tuple[np.ndarray, np.ndarray]:
+        """The design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
+
+        Raises
+        ------
+        LMIInfeasible
+            No optimal solution (with the solver's status words), or K is not ``[[0, 0], [Kp, 0]]``.
+        """
+        status = {"claimedStatus": self.claimed_status, "problemStatus": self.problem_status,
+                  "primalStatus": self.primal_status}
+        if not self.feasible:
+            raise LMIInfeasible(f"paper LMI ({self.structure}) has no certificate: {self.reason}",
+                                status, self.reason)
+        if not self.proportional:
+            why = "K = P^-1 X is not of the form [[0, 0], [Kp, 0]]: not a P controller"
+            raise LMIInfeasible(f"paper LMI ({self.structure}): {why}", status, why)
+        return np.diag(self.K[2:, :2]).copy(), self.P
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (the ``paper`` / ``paper_free_X`` entries of ``ptsmc lmi --json``)."""
+        return {"structure": self.structure,
+                "kp": None if self.kp is None else self.kp.tolist(),
+                "status": self.claimed_status, "problem_status": self.problem_status,
+                "primal_status": self.primal_status, "beta": self.beta, "gamma": self.gamma,
+                "K": None if self.K is None else self.K.tolist(),
+                "proportional": self.proportional, "reason": self.reason}
+
+
+def _is_proportional(K: np.ndarray, rtol: float = 1e-6) -> bool:
+    tol = rtol * max(1.0, float(np.max(np.abs(K))))
+    off = np.abs(K[:2, :]).max() > tol or np.abs(K[2:, 2:]).max() > tol
+    offdiag = abs(K[2, 1]) > tol or abs(K[3, 0]) > tol
+    return not (off or offdiag)
+
+
+def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
+              solver: str = "cvxopt") -> PaperLMIResult:
+    """Problem (64)-(65) of Theorem 3 in picos, exactly as the paper states it.
+
+    ``min beta`` s.t. ``[[P A_I - X C + A_I^T P - C^T X^T + I, P], [P, -beta I]] << -eps I``,
+    ``P >> eps I``, ``beta >= eps``, with ``A_I = [[0, I], [0, 0]]``, ``C = I`` and, when
+    ``kp_structure``, ``X = P K = [P[:, n:] Kp, 0]`` for the given diagonal ``Kp`` (a linear
+    equality in P: see the module docstring for why this is the honest convex encoding).
+
+    Parameters
+    ----------
+    kp_structure : bool
+        Keep ``X = P K`` with ``K = [[0, 0], [Kp, 0]]`` (True) or leave X free (False).
+    kp : float or pair of float
+        Diagonal of Kp, > 0 (used only with ``kp_structure``); default the paper's (5, 5).
+    eps : float
+        Strictness margin, > 0.
+    solver : str
+        A picos solver name (default ``"cvxopt"``).
+
+    Returns
+    -------
+    PaperLMIResult
+        Does not raise for infeasibility: the status words say it. Use
+        :meth:`PaperLMIResult.design` to get gains, which raises :class:`LMIInfeasible`.
+
+    Raises
+    ------
+    ValueError
+        ``eps <= 0``, ``kp`` not positive, unknown solver.
+    """
+    eps = _eps(eps)
+    solver = _check_solver(solver)
+    n = N_JOINTS
+    k = _gains(kp, "kp", positive=True) if kp_structure else None
+    A_I = pc.Constant("A_I", np.block([[np.zeros((n, n)), np.eye(n)],
+                                       [np.zeros((n, n)), np.zeros((n, n))]]))
+    C = pc.Constant("C", np.eye(2 * n))
+    I2n = pc.Constant("I", np.eye(2 * n))
+    P = pc.SymmetricVariable("P", 2 * n)
+    beta = pc.RealVariable("beta")
+    prob = pc.Problem()
+    if kp_structure:
+        Kp = pc.Constant("Kp", np.diag(k))
+        X = (P[:, n:] * Kp) & pc.Constant("0", np.zeros((2 * n, n)))
+        structure = "X = P[:, n:] Kp (Kp given)"
+    else:
+        X = pc.RealVariable("X", (2 * n, 2 * n))
+        structure = "X free"
+    top = P * A_I - X * C + A_I.T * P - C.T * X.T + I2n
+    prob.add_constraint(pc.block([[top, P], [P, -beta * I2n]]) << -eps * np.eye(4 * n))
+    prob.add_constraint(P >> eps * np.eye(2 * n))
+    prob.add_constraint(beta >= eps)
+    prob.set_objective("min", beta)
+    status, reason = _solve(prob, solver)
+    Pv = _value(P) if status["claimedStatus"] == "optimal" else None
+    b = float(beta.value) if (Pv is not None and beta.valued) else None
+    Xv = np.array(X.value, dtype=float) if Pv is not None else None
+    Kv = np.linalg.solve(Pv, Xv) if Pv is not None else None
+    if Pv is None and not reason:
+        reason = "solver returned no values"
+    return PaperLMIResult(
+        structure=structure, kp=k, claimed_status=status["claimedStatus"],
+        problem_status=status["problemStatus"], primal_status=status["primalStatus"],
+        beta=b, gamma=None if b is None else 1.0 / math.sqrt(b), P=Pv, X=Xv, K=Kv,
+        proportional=None if Kv is None else _is_proportional(Kv), reason=reason)
+
+
+def paper_lmi_free_X(eps: float = 1e-6, solver: str = "cvxopt") -> PaperLMIResult:
+    """Problem (64)-(65) with X free (the structure ``X = P K`` dropped), eq. (62)-(65).
+
+    What it is: a relaxation whose optimum is ``beta = eps`` (the floor) with a huge, full
+    ``K = P^-1 X``, which is not of the form ``[[0, 0], [Kp, 0]]``: not a P controller.
+    """
+    return paper_lmi(kp_structure=False, eps=eps, solver=solver)
+
+
+# --------------------------------------------------------------------------------------------
+# The corrected (boundary-layer, polytopic descriptor) design
+# --------------------------------------------------------------------------------------------
+
+
+def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Inside-the-layer PD gains of eq. (8) with sat: ``Kt = kp + h c/phi``, ``Kd = h/phi``.
+
+    Parameters
+    ----------
+    kp, h : pair of float
+        Proportional gain [N m/rad] (>= 0) and switching gain [N m] (> 0).
+    c : pair of float
+        Sliding slope [1/s], > 0.
+    phi : float
+        Boundary-layer width [rad/s], > 0 (Remark 3: 0.05).
+
+    Returns
+    -------
+    Abar : ndarray, shape (4, 4)
+        ``[[0, I], [-Kt, -Kd]]`` (the descriptor matrix: ``E(M) x' = Abar x``).
+    Kt, Kd : ndarray, shape (2, 2)
+        Diagonal stiffness [N m/rad] and damping [N m s/rad].
+    """
+    kp = _gains(kp, "kp")
+    h = _gains(h, "h", positive=True)
+    c = _gains(c, "c", positive=True)
+    phi = positive_float(phi, "phi")
+    Kt = np.diag(kp + h * c / phi)
+    Kd = np.diag(h / phi)
+    Abar = np.block([[np.zeros((2, 2)), np.eye(2)], [-Kt, -Kd]])
+    return Abar, Kt, Kd
+
+
+def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
+    """Vertices of the Assumption 1 box, eq. (11): every (m11, m12, m22) bound combination.
+
+    Returns
+    -------
+    ndarray, shape (V, 2, 2)
+        Distinct symmetric vertex matrices (a degenerate range gives one value).
+
+    Raises
+    ------
+    ValueError
+        ``bounds`` is not an InertiaBounds, or a vertex is not positive definite (then the box
+        contains singular inertias and no certificate can cover it).
+    """
+    if not isinstance(bounds, InertiaBounds):
+        raise ValueError(f"bounds must be an InertiaBounds, got {type(bounds).__name__}")
+    out: list[np.ndarray] = []
+    for a, m, d in itertools.product(sorted(set(bounds.m11)), sorted(set(bounds.m12)),
+                                     sorted(set(bounds.m22))):
+        M = np.array([[a, m], [m, d]], dtype=float)
+        if np.linalg.eigvalsh(M).min() <= 0:
+            raise ValueError(f"inertia box vertex {M.tolist()} is not positive definite")
+        out.append(M)
+    return np.array(out)
+
+
+def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
+    """Boundary-layer closed loop ``A(M) = [[0, I], [-M^-1 Kt, -M^-1 Kd]]`` for x = (e, e').
+
+    Parameters
+    ----------
+    M : array_like, shape (2, 2) or (V, 2, 2)
+        Inertia matrix (matrices) [kg m^2].
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (V, 4, 4)
+    """
+    Abar, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
+    M = np.asarray(M, dtype=float)
+    if M.shape[-2:] != (2, 2) or M.ndim not in (2, 3):
+        raise ValueError(f"M must have shape (2, 2) or (V, 2, 2), got {M.shape}")
+    if not np.all(np.isfinite(M)):
+        raise ValueError("M must be finite")
+    Ms = M.reshape(-1, 2, 2)
+    out = np.empty((Ms.shape[0], 4, 4))
+    for i, Mi in enumerate(Ms):
+        out[i] = np.block([[np.zeros((2, 2)), np.eye(2)],
+                           [-np.linalg.solve(Mi, Kt), -np.linalg.solve(Mi, Kd)]])
+    return out[0] if M.ndim == 2 else out
+
+
+def finsler_block(Abar, M, P, G, beta) -> np.ndarray:
+    """The descriptor (Finsler) LMI block of the corrected design at one inertia M (numpy).
+
+    ``[[I + G1 Abar + Abar^T G1^T, P - G1 E + Abar^T G2^T, P], [*, -(G2 E + E^T G2^T), 0],
+    [P, 0, -beta I]]`` with ``E = diag(I, M)`` and ``G = [G1; G2]``; shape (12, 12).
+    """
+    n = Abar.shape[0]
+    E = np.block([[np.eye(2), np.zeros((2, 2))], [np.zeros((2, 2)), np.asarray(M, float)]])
+    G1, G2 = G[:n], G[n:]
+    L12 = P - G1 @ E + Abar.T @ G2.T
+    Z = np.zeros((n, n))
+    S = np.block([[np.eye(n) + G1 @ Abar + Abar.T @ G1.T, L12, P],
+                  [L12.T, -(G2 @ E + E.T @ G2.T), Z],
+                  [P, Z, -beta * np.eye(n)]])
+    return 0.5 * (S + S.T)
+
+
+@dataclass(frozen=True)
+class BoundaryLayerCertificate:
+    """A verified certificate for the boundary-layer closed loop over the inertia box.
+
+    Attributes
+    ----------
+    kp, h, c : ndarray, shape (2,)
+    phi : float
+    gamma : float
+        Certified perturbation gain: any ``||g(x)|| <= gamma ||x||`` in ``x' = A(M(t)) x + g``
+        keeps the origin exponentially stable for every M(t) in the box.
+    gamma_opt : float
+        ``1/sqrt(beta_1)`` of stage 1 (the solver's best, before the back-off).
+    P : ndarray, shape (4, 4)
+    G : ndarray, shape (8, 4)
+        Finsler multiplier ``[G1; G2]``.
+    M_vertices : ndarray, shape (V, 2, 2)
+    A_vertices : ndarray, shape (V, 4, 4)
+        ``A(M)`` at the vertices; each passes :func:`ptsmc.verify.check_certificate`.
+    A : ndarray, shape (4, 4)
+        The vertex matrix with the largest eq. (61) eigenvalue (the binding one).
+    lmi_max_eig : float
+        Largest eigenvalue of the eq. (61) block over the vertices (numpy, < 0).
+    finsler_max_eig : float
+        Largest eigenvalue of the descriptor block over the vertices (numpy, < 0): this is what
+        proves the claim for the whole box.
+    hurwitz : bool
+        Every ``A_vertices`` is Hurwitz (python-control and numpy agree).
+    status_stage1, status_stage2 : dict
+        Solver status words of both stages.
+    """
+
+    kp: np.ndarray
+    h: np.ndarray
+    c: np.ndarray
+    phi: float
+    gamma: float
+    gamma_opt: float
+    P: np.ndarray = field(repr=False)
+    G: np.ndarray = field(repr=False)
+    M_vertices: np.ndarray = field(repr=False)
+    A_vertices: np.ndarray = field(repr=False)
+    A: np.ndarray = field(repr=False)
+    lmi_max_eig: float
+    finsler_max_eig: float
+    hurwitz: bool
+    status_stage1: dict
+    status_stage2: dict
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (the ``design`` entry of ``ptsmc lmi --json``)."""
+        return {"kp": self.kp.tolist(), "h": self.h.tolist(), "c": self.c.tolist(),
+                "phi": self.phi, "gamma": self.gamma, "gamma_opt": self.gamma_opt,
+                "A": self.A.tolist(), "P": self.P.tolist(),
+                "A_vertices": self.A_vertices.tolist(),
+                "M_vertices": self.M_vertices.tolist(),
+                "lmi_max_eig": self.lmi_max_eig, "finsler_max_eig": self.finsler_max_eig,
+                "hurwitz": self.hurwitz, "status": self.status_stage2["claimedStatus"]}
+
+
+def _descriptor_problem(Abar, Ms, eps, *, beta_fixed=None, p_trace=1e3):
+    n = Abar.shape[0]
+    P = pc.SymmetricVariable("P", n)
+    G1 = pc.RealVariable("G1", (n, n))
+    G2 = pc.RealVariable("G2", (n, n))
+    beta = pc.RealVariable("beta")
+    t = pc.RealVariable("t")
+    Ab = pc.Constant("Abar", Abar)
+    In = pc.Constant("I", np.eye(n))
+    Z = pc.Constant("0", np.zeros((n, n)))
+    prob = pc.Problem()
+    margin = eps if beta_fixed is None else t
+    for i, M in enumerate(Ms):
+        E = pc.Constant(f"E{i}", np.block([[np.eye(2), np.zeros((2, 2))],
+                                            [np.zeros((2, 2)), M]]))
+        L12 = P - G1 * E + Ab.T * G2.T
+        L = pc.block([[In + G1 * Ab + Ab.T * G1.T, L12, P],
+                      [L12.T, -(G2 * E + E.T * G2.T), Z],
+                      [P, Z, -beta * In]])
+        prob.add_constraint(L << -margin * np.eye(3 * n))
+    prob.add_constraint(P >> margin * np.eye(n))
+    prob.add_constraint(pc.trace(P) <= p_trace)
+    if beta_fixed is None:
+        prob.add_constraint(beta >= eps)
+        prob.set_objective("min", beta)
+    else:
+        prob.add_constraint(beta == beta_fixed)
+        prob.add_constraint(t <= 1.0)
+        prob.set_objective("max", t)
+    return prob, P, G1, G2, beta, t
+
+
+def _stage1(Abar, Ms, eps, solver):
+    prob, P, G1, G2, beta, _ = _descriptor_problem(Abar, Ms, eps)
+    status, reason = _solve(prob, solver, max_iterations=100)
+    if status["claimedStatus"] in ("infeasible", "failure", "solver error") or \
+            status["problemStatus"] == "infeasible" or not beta.valued:
+        raise LMIInfeasible(f"boundary-layer LMI (stage 1, min beta) has no solution: "
+                            f"{reason or 'no values'}", status, reason)
+    return float(beta.value), status
+
+
+def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
+                           bounds: InertiaBounds | None = None, eps: float = 1e-6,
+                           backoff: float = 0.1, solver: str = "cvxopt",
+                           p_trace: float = 1e3) -> BoundaryLayerCertificate:
+    """Certify eq. (49) for the boundary-layer closed loop over the Assumption 1 inertia box.
+
+    Polytopic descriptor LMI of the module docstring (conservative), solved in two stages and
+    re-checked with numpy and python-control.
+
+    Parameters
+    ----------
+    kp, h, c : pair of float
+        Gains of eq. (8) (Remark 3: 5, 55, 5).
+    phi : float
+        Boundary-layer width, > 0 (0.05).
+    bounds : InertiaBounds, optional
+        Assumption 1 box; default ``Plant().inertia_bounds()`` (Table 2, all q2).
+    eps : float
+        Strictness margin of stage 1, > 0.
+    backoff : float
+        Relative back-off of beta for stage 2, > 0: ``beta = (1 + backoff) beta_1``, doubled up to
+        three times if cvxopt does not reach "optimal".
+    solver : str
+        picos solver (default ``"cvxopt"``).
+    p_trace : float
+        Normalisation ``trace P <= p_trace`` of both stages, > 0.
+
+    Returns
+    -------
+    BoundaryLayerCertificate
+
+    Raises
+    ------
+    LMIInfeasible
+        Stage 1 or 2 has no solution, stage 2 is not "optimal", or the independent check fails.
+    ValueError
+        Invalid gains, eps, backoff, solver or bounds.
+    """
+    Abar, _, _ = boundary_layer_matrices(kp, h, c, phi)
+    eps = _eps(eps)
+    backoff = positive_float(backoff, "backoff")
+    p_trace = positive_float(p_trace, "p_trace")
+    solver = _check_solver(solver)
+    bounds = Plant().inertia_bounds() if bounds is None else bounds
+    Ms = inertia_vertices(bounds)
+    beta1, status1 = _stage1(Abar, Ms, eps, solver)
+    for attempt in range(4):  # back off further (x2) while cvxopt stalls on the boundary
+        beta2 = beta1 * (1.0 + backoff * 2**attempt)
+        prob, P, G1, G2, beta, t = _descriptor_problem(Abar, Ms, eps, beta_fixed=beta2,
+                                                       p_trace=p_trace)
+        status2, reason2 = _solve(prob, solver, max_iterations=100)
+        margin = float(t.value) if t.valued else float("nan")
+        if status2["claimedStatus"] == "optimal" and P.valued and margin > 0:
+            break
+    else:
+        raise LMIInfeasible(
+            f"boundary-layer LMI (stage 2, beta = {beta2:.6g}) gave no certificate: "
+            f"{reason2 or f'margin t = {margin:.3g} <= 0'}", status2, reason2)
+    Pv, Gv = _value(P), np.vstack([_value(G1), _value(G2)])
+    Pv = 0.5 * (Pv + Pv.T)
+    gamma = 1.0 / math.sqrt(beta2)
+    As = closed_loop_A(Ms, kp, h, c, phi)
+    checks = [check_certificate(A, Pv, gamma) for A in As]
+    fins = [float(np.linalg.eigvalsh(finsler_block(Abar, M, Pv, Gv, beta2)).max()) for M in Ms]
+    hur = [hurwitz_check(A) for A in As]
+    worst = int(np.argmax([ch.max_block_eig for ch in checks]))
+    if not (all(ch.ok for ch in checks) and max(fins) < 0 and all(x.hurwitz for x in hur)):
+        raise LMIInfeasible(
+            "solver claimed a certificate but the independent numpy check fails: "
+            f"max eq. (61) eigenvalue {checks[worst].max_block_eig:.3g}, "
+            f"max descriptor eigenvalue {max(fins):.3g}", status2, "independent check failed")
+    return BoundaryLayerCertificate(
+        kp=_gains(kp, "kp"), h=_gains(h, "h"), c=_gains(c, "c"), phi=float(phi),
+        gamma=gamma, gamma_opt=1.0 / math.sqrt(beta1), P=Pv, G=Gv, M_vertices=Ms,
+        A_vertices=As, A=As[worst], lmi_max_eig=checks[worst].max_block_eig,
+        finsler_max_eig=max(fins), hurwitz=all(x.hurwitz and x.agree for x in hur),
+        status_stage1=status1, status_stage2=status2)
+
+
+@dataclass(frozen=True)
+class BoundaryLayerDesign:
+    """Line search over kp (kp1 = kp2) with h, c, phi fixed; each kp a convex SDP.
+
+    Attributes
+    ----------
+    kp_grid : ndarray, shape (K,)
+    gamma_opt : ndarray, shape (K,)
+        Stage-1 gamma for each kp (nan where infeasible).
+    certificate : BoundaryLayerCertificate
+        Verified certificate at the kp with the largest gamma_opt.
+    """
+
+    kp_grid: np.ndarray
+    gamma_opt: np.ndarray
+    certificate: BoundaryLayerCertificate
+
+
+def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
+                          kp_grid: Sequence[float] = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0),
+                          bounds: InertiaBounds | None = None, eps: float = 1e-6,
+                          backoff: float = 0.1, solver: str = "cvxopt") -> BoundaryLayerDesign:
+    """Design kp for eq. (8) by a line search of the polytopic boundary-layer LMI (max gamma).
+
+    For each kp of ``kp_grid`` (kp1 = kp2) stage 1 of :func:`certify_boundary_layer` gives
+    gamma_opt(kp). The kp with the largest value is then certified. Expect a flat curve: inside the
+    layer ``Kt = kp + h c/phi`` is dominated by ``h c/phi``.
+
+    Raises
+    ------
+    LMIInfeasible
+        No kp of the grid is feasible.
+    ValueError
+        Empty or invalid grid, or invalid h, c, phi, eps, solver.
+    """
+    try:
+        grid = np.asarray(kp_grid, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
+    if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
+        raise ValueError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
+    eps = _eps(eps)
+    solver = _check_solver(solver)
+    bounds = Plant().inertia_bounds() if bounds is None else bounds
+    Ms = inertia_vertices(bounds)
+    gam = np.full(grid.size, np.nan)
+    for i, k in enumerate(grid):
+        Abar, _, _ = boundary_layer_matrices((k, k), h, c, phi)
+        try:
+            gam[i] = 1.0 / math.sqrt(_stage1(Abar, Ms, eps, solver)[0])
+        except LMIInfeasible:
+            continue
+    if np.all(np.isnan(gam)):
+        raise LMIInfeasible("no kp of kp_grid gives a feasible boundary-layer LMI")
+    best = float(grid[int(np.nanargmax(gam))])
+    cert = certify_boundary_layer((best, best), h, c, phi, bounds=bounds, eps=eps,
+                                  backoff=backoff, solver=solver)
+    return BoundaryLayerDesign(grid, gam, cert)

@@ -1,0 +1,337 @@
+r"""Theorem 1, eq. (15)-(18): the switching-gain condition and the reaching check V' = s s' < 0.
+
+Reading of eq. (16)-(18) (the extraction scrambles them)
+---------------------------------------------------------
+Joint i sees ``m_ii q_i'' + sum_{j != i} m_ij q_j'' + n_i + f_i + g_i = tau_i`` (eq. 2-4), with
+``s_i = e_i' + c_i e_i`` (eq. 7) and ``tau_i = kp_i e_i + h_i sgn(s_i)`` (eq. 8). Then
+
+.. math::  \dot s_i = c_i \dot e_i + \ddot q_{di} - \frac{1}{m_{ii}}\Big(k_{pi} e_i
+           + h_i\,\mathrm{sgn}(s_i) - \sum_{j\ne i} m_{ij}\ddot q_j - n_i - f_i - g_i\Big)
+           \qquad (16)
+
+and ``V_i = s_i^2 / 2`` (eq. 15) has ``V_i' = s_i s_i'``. The paper bounds every term by
+Assumption 1 (eq. 11-14) and reads ``-s_i kp_i e_i`` as ``-|s_i| kp_i |e_i|``. That is valid
+only when ``sgn e_i = sgn s_i``; it is kept here because it is the paper's condition. This gives
+condition (18), used here as printed:
+
+.. math::  h_i + k_{pi}|e_i| > m_{ii}^+\Big[c_i|\dot e_i| + |\ddot q_{di}| + \frac{1}{m_{ii}^-}
+           \Big(\eta_i + n_i^+ + f_i^+ + g_i^+ + \sum_{j\ne i} m_{ij}^+ |\ddot q_{dj} - \ddot e_j|
+           \Big)\Big]   \qquad (18)
+
+with ``qd_j'' - e_j'' = q_j''``. Eq. (17) writes ``n_i^+`` where the extraction of (18) shows
+``eta``. Here ``n_i^+`` is always included and ``eta_i >= 0`` is an optional extra reaching
+margin (default 0). Bounds used: ``m_ii^+-`` and ``|m_ij|^+`` from
+:meth:`ptsmc.plant.Plant.inertia_bounds` (all q2 by default). Along a trajectory ``n_i^+`` and
+``f_i^+`` are the state's own ``|n_i(q, q')|`` and ``|f_i(q')|``. ``g = 0`` (horizontal plane).
+``d_max`` adds an external torque bound (scenario 3: 5 N m).
+
+The condition is *implicit*: ``q_j''`` depends on the torque, hence on h. Along a simulated
+trajectory the measured ``q''`` is used. On a grid (:func:`condition18_grid`) ``|q''|`` is either
+given or bounded self-consistently by ``|M^-1| (|tau|_max + |N| + |F| + d)`` with
+``|tau_i| <= kp_i e_max + h_i``. The smallest h is then the least solution of ``h >= a + B h``,
+found by a linear program. It is infinite when no h satisfies that.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._config import pair, positive_float
+from .plant import InertiaBounds, Plant
+from .reference import Reference
+
+__all__ = [
+    "Condition18Result",
+    "ReachingCheck",
+    "condition18_rhs",
+    "condition18_trajectory",
+    "condition18_grid",
+    "sliding_derivative",
+    "reaching_check",
+]
+
+
+def _arrays(names_values, allow_same=True):
+    """Validate joint arrays of shape (T, 2) or (N, T, 2), all the same shape; return (M, 2) views."""
+    shape = None
+    out = []
+    for name, val in names_values:
+        try:
+            arr = np.asarray(val, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a numeric array of shape (T, 2) or (N, T, 2)") from None
+        if arr.ndim not in (1, 2, 3) or arr.shape[-1] != 2:
+            raise ValueError(f"{name} must have shape (2,), (T, 2) or (N, T, 2), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite")
+        if shape is None:
+            shape = arr.shape
+        elif arr.shape != shape:
+            raise ValueError(f"{name} must have shape {shape} like {names_values[0][0]}, "
+                             f"got {arr.shape}")
+        out.append(arr.reshape(-1, 2))
+    return shape, out
+
+
+def _bounds(plant: Plant, bounds: InertiaBounds | None) -> InertiaBounds:
+    if not isinstance(plant, Plant):
+        raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
+    b = plant.inertia_bounds() if bounds is None else bounds
+    if not isinstance(b, InertiaBounds):
+        raise ValueError(f"bounds must be an InertiaBounds, got {type(b).__name__}")
+    if b.m11[0] <= 0 or b.m22[0] <= 0:
+        raise ValueError(f"bounds must have m11^-, m22^- > 0, got {b.m11[0]}, {b.m22[0]}")
+    return b
+
+
+def _coeffs(b: InertiaBounds):
+    mii_hi = np.array([b.m11[1], b.m22[1]])
+    mii_lo = np.array([b.m11[0], b.m22[0]])
+    mij = max(abs(b.m12[0]), abs(b.m12[1]))
+    return mii_hi, mii_lo, mij
+
+
+def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant | None = None, kp=(5.0, 5.0),
+                    c=(5.0, 5.0), bounds: InertiaBounds | None = None, eta=(0.0, 0.0),
+                    d_max=(0.0, 0.0)) -> np.ndarray:
+    """Smallest h_i allowed by eq. (18) at each sample: its right-hand side minus ``kp_i |e_i|``.
+
+    Parameters
+    ----------
+    q, dq, ddq : array_like, shape (T, 2) or (N, T, 2)
+        Joint angles [rad], velocities [rad/s], accelerations [rad/s^2].
+    ddqd : array_like, same shape
+        Desired accelerations [rad/s^2].
+    e, de : array_like, same shape
+        Tracking error [rad] and its rate [rad/s] (eq. 5-6).
+    plant : Plant, optional
+        Gives N, F and the inertia bounds (default Table 2).
+    kp, c : pair of float
+        Proportional gain [N m/rad] (>= 0) and sliding slope [1/s] (> 0).
+    bounds : InertiaBounds, optional
+        Assumption 1 bounds, default ``plant.inertia_bounds()``.
+    eta, d_max : pair of float
+        Extra margin and external-torque bound [N m], >= 0.
+
+    Returns
+    -------
+    ndarray, same shape as ``q``
+        Per sample and joint: h_i must exceed this value [N m].
+    """
+    plant = Plant() if plant is None else plant
+    b = _bounds(plant, bounds)
+    shape, (q, dq, ddq, ddqd, e, de) = _arrays(
+        [("q", q), ("dq", dq), ("ddq", ddq), ("ddqd", ddqd), ("e", e), ("de", de)])
+    kp = np.array(pair(kp, "kp", nonnegative=True))
+    c = np.array(pair(c, "c", positive=True))
+    eta = np.array(pair(eta, "eta", nonnegative=True))
+    d_max = np.array(pair(d_max, "d_max", nonnegative=True))
+    mii_hi, mii_lo, mij = _coeffs(b)
+    n = np.abs(plant.coriolis(q, dq))
+    f = np.abs(plant.friction(dq))
+    coupling = mij * np.abs(ddq[:, ::-1])  # sum over j != i of m_ij^+ |q_j''|
+    lumped = eta + n + f + d_max + coupling
+    rhs = mii_hi * (c * np.abs(de) + np.abs(ddqd) + lumped / mii_lo)
+    return (rhs - kp * np.abs(e)).reshape(shape)
+
+
+@dataclass(frozen=True)
+class Condition18Result:
+    """Smallest h per joint satisfying eq. (18) on a set of states, and whether a given h does.
+
+    Attributes
+    ----------
+    h_required : ndarray, shape (2,)
+        Supremum over the states of the right-hand side minus ``kp |e|`` [N m] (inf: none).
+    h : ndarray, shape (2,)
+        The gain tested (Remark 3: 55, 55).
+    satisfied : ndarray of bool, shape (2,)
+        ``h > h_required`` per joint.
+    n_states : int
+    where : str
+        "trajectory" or "grid".
+    detail : dict
+        Extra information (grid ranges, spectral radius of the coupling, argmax sample...).
+    """
+
+    h_required: np.ndarray
+    h: np.ndarray
+    satisfied: np.ndarray
+    n_states: int
+    where: str
+    detail: dict = field(default_factory=dict, repr=False)
+
+
+def condition18_trajectory(q, dq, ddq, qd, dqd, ddqd, *, h=(55.0, 55.0), kp=(5.0, 5.0),
+                           c=(5.0, 5.0), phi: float | None = None, plant: Plant | None = None,
+                           bounds: InertiaBounds | None = None, eta=(0.0, 0.0),
+                           d_max=(0.0, 0.0)) -> Condition18Result:
+    """Eq. (18) along a trajectory: the smallest h per joint and whether ``h`` satisfies it.
+
+    Parameters
+    ----------
+    q, dq, ddq, qd, dqd, ddqd : array_like, shape (T, 2) or (N, T, 2)
+        True joint state and accelerations, reference and its derivatives (e = qd - q).
+    h : pair of float
+        Switching gain to test [N m].
+    phi : float, optional
+        If given, only samples outside the boundary layer (some ``|s_i| > phi``, per joint) count:
+        with sat the condition is only needed for reaching the layer.
+    Other parameters as in :func:`condition18_rhs`.
+
+    Returns
+    -------
+    Condition18Result
+    """
+    shape, _ = _arrays([("q", q), ("dq", dq), ("ddq", ddq), ("qd", qd), ("dqd", dqd),
+                        ("ddqd", ddqd)])
+    e = np.asarray(qd, float) - np.asarray(q, float)
+    de = np.asarray(dqd, float) - np.asarray(dq, float)
+    h = np.array(pair(h, "h", nonnegative=True))
+    rhs = condition18_rhs(q, dq, ddq, ddqd, e, de, plant=plant, kp=kp, c=c, bounds=bounds,
+                          eta=eta, d_max=d_max).reshape(-1, 2)
+    if phi is not None:
+        phi = positive_float(phi, "phi")
+        cc = np.array(pair(c, "c", positive=True))
+        s = (de + cc * e).reshape(-1, 2)
+        rhs = np.where(np.abs(s) > phi, rhs, -np.inf)
+    req = rhs.max(axis=0) if rhs.size else np.full(2, -np.inf)
+    return Condition18Result(req, h, h > req, int(rhs.shape[0]), "trajectory",
+                             {"argmax": rhs.argmax(axis=0).tolist() if rhs.size else None,
+                              "outside_layer_only": phi is not None})
+
+
+def condition18_grid(plant: Plant | None = None, *, h=(55.0, 55.0), kp=(5.0, 5.0),
+                     c=(5.0, 5.0), reference: Reference | None = None, e_max: float = 0.05,
+                     de_max: float = 0.5, ddq_max=None, q2_points: int = 25,
+                     dq_points: int = 9, bounds: InertiaBounds | None = None,
+                     eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> Condition18Result:
+    """Eq. (18) over a grid of states within the workspace and reference bounds.
+
+    Grid: ``q2`` over ``[min qd2 - e_max, max qd2 + e_max]`` and ``q1', q2'`` over
+    ``|q_i'| <= max|qd_i'| + de_max``. The remaining quantities enter (18) monotonically and take
+    their worst values exactly: ``|e_i'| = de_max``, ``|qd_i''| = max|qd_i''|``, ``|e_i| = 0``
+    (no ``kp |e|`` credit). With ``ddq_max`` given, ``|q_j''| <= ddq_max_j``. Otherwise
+    ``|q''| <= |M(q)^-1| (kp e_max + h + |N| + |F| + d_max)`` entrywise, evaluated at each grid
+    state, and the least h with ``h >= a(x) + B(x) h`` at every state comes from a linear
+    program (inf when infeasible, e.g. when the coupling gain ``B`` has spectral radius >= 1).
+
+    Returns
+    -------
+    Condition18Result
+        ``detail`` holds the ranges, ``ddq_max`` mode and ``max spectral radius`` of B.
+    """
+    from scipy.optimize import linprog
+
+    plant = Plant() if plant is None else plant
+    b = _bounds(plant, bounds)
+    ref = Reference() if reference is None else reference
+    if not isinstance(ref, Reference):
+        raise ValueError(f"reference must be a Reference, got {type(ref).__name__}")
+    e_max = positive_float(e_max, "e_max")
+    de_max = positive_float(de_max, "de_max")
+    for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 2:
+            raise ValueError(f"{name} must be an integer >= 2, got {v!r}")
+    h = np.array(pair(h, "h", nonnegative=True))
+    kp_ = np.array(pair(kp, "kp", nonnegative=True))
+    c_ = np.array(pair(c, "c", positive=True))
+    eta_ = np.array(pair(eta, "eta", nonnegative=True))
+    d_ = np.array(pair(d_max, "d_max", nonnegative=True))
+    rb = ref.bounds()
+    q2 = np.linspace(ref.o2 - ref.a2 - e_max, ref.o2 + ref.a2 + e_max, q2_points)
+    w1 = np.linspace(-(rb["dqd"][0] + de_max), rb["dqd"][0] + de_max, dq_points)
+    w2 = np.linspace(-(rb["dqd"][1] + de_max), rb["dqd"][1] + de_max, dq_points)
+    G2, W1, W2 = np.meshgrid(q2, w1, w2, indexing="ij")
+    qq = np.stack([np.zeros(G2.size), G2.ravel()], -1)
+    dq = np.stack([W1.ravel(), W2.ravel()], -1)
+    n = np.abs(plant.coriolis(qq, dq))
+    f = np.abs(plant.friction(dq))
+    mii_hi, mii_lo, mij = _coeffs(b)
+    base = mii_hi * (c_ * de_max + rb["ddqd"] + (eta_ + n + f + d_) / mii_lo)   # (S, 2)
+    k = mii_hi * mij / mii_lo          # factor of |q_j''|, j != i
+    detail = {"q2_range": [float(q2[0]), float(q2[-1])],
+              "dq_max": [float(w1[-1]), float(w2[-1])], "e_max": e_max, "de_max": de_max}
+    if ddq_max is not None:
+        dd = np.array(pair(ddq_max, "ddq_max", nonnegative=True))
+        req = (base + k * dd[::-1]).max(axis=0)
+        detail["ddq_max"] = dd.tolist()
+        return Condition18Result(req, h, h > req, int(base.shape[0]), "grid", detail)
+    Winv = np.abs(np.linalg.inv(plant.mass_matrix(qq)))           # (S, 2, 2)
+    rest = kp_ * e_max + n + f + d_                                  # torque bound minus h
+    ddq_rest = np.einsum("sjk,sk->sj", Winv, rest)                   # (S, 2)
+    a = base + k * ddq_rest[:, ::-1]                                 # (S, 2)
+    B = np.empty_like(Winv)                                          # h_req = a + B h
+    B[:, 0, :] = k[0] * Winv[:, 1, :]
+    B[:, 1, :] = k[1] * Winv[:, 0, :]
+    rho = float(np.max(np.abs(np.linalg.eigvals(B))))
+    detail.update({"ddq_max": "self-consistent |M^-1| (kp e_max + h + |N| + |F| + d)",
+                   "max_spectral_radius_B": rho})
+    A_ub = (B - np.eye(2)[None]).reshape(-1, 2)
+    b_ub = -a.reshape(-1)
+    lp = linprog(np.ones(2), A_ub=A_ub, b_ub=b_ub, bounds=[(0, None), (0, None)],
+                 method="highs")
+    req = np.asarray(lp.x, float) if lp.status == 0 else np.full(2, np.inf)
+    detail["lp_status"] = lp.message
+    sat = bool(np.all(a + np.einsum("sij,j->si", B, h) < h))
+    return Condition18Result(req, h, np.array([sat, sat]), int(a.shape[0]), "grid", detail)
+
+
+# --------------------------------------------------------------------------------------------
+# Reaching: V' = s s' along trajectories
+# --------------------------------------------------------------------------------------------
+
+
+def sliding_derivative(e, de, dde, c=(5.0, 5.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``s = e' + c e`` (eq. 7), ``s' = e'' + c e'`` and ``V' = s s'`` (eq. 15), elementwise.
+
+    Parameters
+    ----------
+    e, de, dde : array_like, shape (T, 2) or (N, T, 2)
+        Error, its rate and its acceleration ``e'' = qd'' - q''``.
+
+    Returns
+    -------
+    s, sdot, vdot : ndarray, same shape
+    """
+    shape, (e, de, dde) = _arrays([("e", e), ("de", de), ("dde", dde)])
+    c = np.array(pair(c, "c", positive=True))
+    s = de + c * e
+    sd = dde + c * de
+    return s.reshape(shape), sd.reshape(shape), (s * sd).reshape(shape)
+
+
+@dataclass(frozen=True)
+class ReachingCheck:
+    """V_i' = s_i s_i' on the samples outside the boundary layer ``|s_i| > phi``.
+
+    Attributes
+    ----------
+    n_outside : ndarray of int, shape (2,)
+    max_vdot : ndarray, shape (2,)
+        Largest ``s s'`` outside the layer (nan if no sample is outside).
+    fraction_negative : ndarray, shape (2,)
+        Share of outside samples with ``s s' < 0``.
+    ok : bool
+        Every outside sample has ``s s' < 0``.
+    """
+
+    n_outside: np.ndarray
+    max_vdot: np.ndarray
+    fraction_negative: np.ndarray
+    ok: bool
+
+
+def reaching_check(e, de, dde, c=(5.0, 5.0), phi: float = 0.05) -> ReachingCheck:
+    """Numerical check of Theorem 1's ``V' = s s' < 0`` outside the boundary layer, eq. (15)-(17)."""
+    phi = positive_float(phi, "phi")
+    s, _, vd = sliding_derivative(e, de, dde, c)
+    s, vd = s.reshape(-1, 2), vd.reshape(-1, 2)
+    out = np.abs(s) > phi
+    n_out = out.sum(axis=0)
+    mx = np.array([vd[out[:, i], i].max() if n_out[i] else np.nan for i in range(2)])
+    frac = np.array([(vd[out[:, i], i] < 0).mean() if n_out[i] else np.nan for i in range(2)])
+    ok = bool(np.all(vd[out] < 0))
+    return ReachingCheck(n_out, mx, frac, ok)
