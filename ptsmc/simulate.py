@@ -46,6 +46,7 @@ __all__ = [
     "simulate",
     "simulate_reference",
     "stable_step_limit",
+    "stable_step_limits",
 ]
 
 DEFAULT_DT = 1e-3
@@ -113,7 +114,7 @@ def _closed_loop(p, code, g, nom, r, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3):
     """
     tau1, tau2 = control_terms(code, g, nom, q1 + n0, q2 + n1, w1 + n2, w2 + n3,
                                r[0], r[1], r[2], r[3], r[4], r[5])
-    d = da * math.sin(dw * t)
+    d = da * math.sin(dw * t) if da != 0.0 else 0.0  # no sin() call without a disturbance
     m11, m12, m22 = inertia_terms(p[0], p[1], p[2], p[3], q2)
     c1, c2 = coriolis_terms(p[1], p[2], p[3], q2, w1, w2)
     f1, f2 = friction_terms(p[4], p[5], p[6], p[7], w1, w2)
@@ -323,44 +324,62 @@ class SimulationResult:
 # Step-size limit
 # --------------------------------------------------------------------------------------------
 
-_RK4_GRID_Q2 = np.linspace(-math.pi, math.pi, 73)
+#: M(q) depends on cos q2 only, so q2 in [0, pi] covers the whole circle (10 degree steps)
+_RK4_GRID_Q2 = np.linspace(0.0, math.pi, 19)
 
 
 def _rk4_stable(z) -> np.ndarray:
-    r = 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
-    return np.abs(r) <= 1 + 1e-12
+    """``|R(z)| <= 1`` for the RK4 amplification factor R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24."""
+    r = 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0))))
+    return r.real * r.real + r.imag * r.imag <= 1.0 + 1e-12
 
 
 def stable_step_limit(row: Row) -> float:
     """Largest RK4 step [s] for which the row's linearised closed loop is stable.
 
     The linear part of each law (``Controller.stiffness``: inside any boundary layer) gives
-    ``e'' = -M(q)^-1 (Kp_eff e + (Kd_eff + V) e')``; its eigenvalues over q2 in [-pi, pi], scaled by
-    dt, must lie in the RK4 stability region ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit
-    is found by bisection (relative accuracy 1e-6). It bounds the stiffness, not the accuracy.
+    ``e'' = -M(q)^-1 (Kp_eff e + (Kd_eff + V) e')``; its eigenvalues over q2 in [0, pi] (M depends
+    on cos q2 only), scaled by dt, must lie in the RK4 stability region
+    ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit is found by bisection (relative accuracy
+    1e-4). It bounds the stiffness, not the accuracy. See :func:`stable_step_limits` for a batch.
     """
+    return float(stable_step_limits([row])[0])
+
+
+def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
+    """:func:`stable_step_limit` of every row, shape (N,), vectorised over distinct rows [s]."""
+    keys: dict = {}
+    index = np.empty(len(rows), np.int64)
+    for i, r in enumerate(rows):
+        index[i] = keys.setdefault((r.plant, r.controller), len(keys))
     q2 = _RK4_GRID_Q2
-    m11, m12, m22 = inertia_terms(row.plant.m1, row.plant.m2, row.plant.L1, row.plant.L2, q2)
-    M = np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
-    kp, kd = row.controller.stiffness(q2)
-    kd = kd + np.diag([row.plant.v1, row.plant.v2])
-    A = np.zeros((q2.size, 4, 4))
-    A[:, :2, 2:] = np.eye(2)
-    A[:, 2:, :2] = -np.linalg.solve(M, kp)
-    A[:, 2:, 2:] = -np.linalg.solve(M, kd)
-    lam = np.linalg.eigvals(A).ravel()
-    lam = lam[np.abs(lam) > 1e-12]
-    if lam.size == 0:
-        return math.inf
-    lo, hi = 0.0, 10.0 / np.abs(lam).max()
-    if np.all(_rk4_stable(lam * hi)):
-        return math.inf if np.all(lam.real >= 0) else hi
-    for _ in range(60):
+    A = np.zeros((len(keys), q2.size, 4, 4))
+    A[:, :, :2, 2:] = np.eye(2)
+    for k, (plant, ctrl) in enumerate(keys):
+        m11, m12, m22 = inertia_terms(plant.m1, plant.m2, plant.L1, plant.L2, q2)
+        M = np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+        kp, kd = ctrl.stiffness(q2)
+        A[k, :, 2:, :2] = -np.linalg.solve(M, kp)
+        A[k, :, 2:, 2:] = -np.linalg.solve(M, kd + np.diag([plant.v1, plant.v2]))
+    lam = np.linalg.eigvals(A).reshape(len(keys), -1)
+    lam = np.where(np.abs(lam) > 1e-12, lam, 0.0)
+    big = np.abs(lam).max(axis=1)
+    limit = np.full(len(keys), math.inf)
+    live = big > 0
+    lam, big = lam[live], big[live]
+    hi = 10.0 / big
+    lo = np.zeros_like(hi)
+    unbounded = np.all(_rk4_stable(lam * hi[:, None]), axis=1)
+    for _ in range(50):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if np.all(_rk4_stable(lam * mid)) else (lo, mid)
-        if hi - lo < 1e-6 * hi:
+        ok = np.all(_rk4_stable(lam * mid[:, None]), axis=1)
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+        if np.all(hi - lo < 1e-4 * hi):
             break
-    return lo
+    out = np.where(unbounded, np.where(np.all(lam.real >= 0, axis=1), math.inf, 10.0 / big), lo)
+    limit[live] = out
+    return limit[index]
 
 
 # --------------------------------------------------------------------------------------------
@@ -464,14 +483,12 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
         raise ValueError(f"workers must be an integer in 1..{numba.config.NUMBA_NUM_THREADS}, "
                          f"got {workers!r}")
     if check_step:
-        seen = {}
-        for i, r in enumerate(rows):
-            key = (r.plant, r.controller)
-            if key not in seen:
-                seen[key] = stable_step_limit(r)
-            if dt > seen[key]:
-                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
-                                 f"{seen[key]:.3g} s of row {i} ({r.label})")
+        limits = stable_step_limits(rows)
+        bad = np.flatnonzero(dt > limits)
+        if bad.size:
+            i = int(bad[0])
+            raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
+                             f"{limits[i]:.3g} s of row {i} ({rows[i].label})")
     n_steps = int(round(duration / dt))
     if abs(n_steps * dt - duration) > 1e-9 * duration:
         raise ValueError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
