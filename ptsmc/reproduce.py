@@ -13,6 +13,7 @@ from ._config import DATA_DIR
 from .controllers import load_controllers
 from .metrics import format_table, write_metrics_csv
 from .plant import load_plant
+from .plots import figures_step
 from .scenarios import SCENARIO_NAMES, load_scenarios
 from .simulate import make_rows, simulate
 
@@ -38,8 +39,21 @@ def _metrics_step(result, root: Path, say):
     return [path]
 
 
+def _lmi_step(result, root: Path, say):
+    import json
+
+    from .lmi_cli import format_summary, lmi_summary
+
+    out = lmi_summary()
+    path = root / "data" / "results" / "lmi.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    say(format_summary(out))
+    return [path]
+
+
 #: steps run after the batch: ``step(result, root, say) -> list of written paths``
-STEPS = [_metrics_step]
+STEPS = [_metrics_step, _lmi_step, figures_step]
 
 
 def reproduce(out=None, quiet: bool = False, seed: int = 0) -> list[Path]:

@@ -1,0 +1,105 @@
+"""Tests of ptsmc.claims: the ledger's verdicts follow from the metrics by the stated rules."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from ptsmc import claims
+from ptsmc.metrics import METRIC_NAMES
+from ptsmc.reproduce import paper_batch
+
+
+@pytest.fixture(scope="module")
+def batch():
+    return paper_batch()
+
+
+@pytest.fixture(scope="module")
+def ledger(batch):
+    return {c.key: c for c in claims.build_ledger(batch)}
+
+
+def _with_metric(result, name, controller, scenario, value):
+    met = result.metrics.copy()
+    met[result.index(controller, scenario), METRIC_NAMES.index(name), :] = value
+    return dataclasses.replace(result, metrics=met)
+
+
+def test_every_claim_has_a_known_verdict_and_text(ledger):
+    assert len(ledger) >= 15
+    for c in ledger.values():
+        assert c.verdict in claims.VERDICTS
+        assert c.claim and c.metric and c.measured and c.criterion
+
+
+def test_known_verdicts_of_the_paper_batch(ledger):
+    # facts that do not depend on tuning: A_new is never Hurwitz, the law carries no model
+    assert ledger["kp_from_lmi"].verdict == "refuted"
+    assert ledger["model_free"].verdict == "supported"
+    assert ledger["h_satisfies_18"].verdict == "not checked"
+
+
+def test_smoothness_verdict_follows_the_chattering_index(batch):
+    smooth = _with_metric(batch, "chattering", "proposed", "noise", 1e-3)
+    rough = _with_metric(batch, "chattering", "proposed", "noise", 1e9)
+    get = {k: {c.key: c for c in claims.build_ledger(r)} for k, r in
+           (("smooth", smooth), ("rough", rough))}
+    assert get["smooth"]["noise_smoother"].verdict == "supported"
+    assert get["rough"]["noise_smoother"].verdict == "refuted"
+
+
+def test_steady_state_verdict_follows_the_rms_error(batch):
+    bad = _with_metric(batch, "rms", "ctc", "uncertainty", 10 * claims.NEGLIGIBLE_ERROR)
+    good = batch
+    for c in ("proposed", "ctc", "smc", "pdsmc"):
+        good = _with_metric(good, "rms", c, "uncertainty", 0.1 * claims.NEGLIGIBLE_ERROR)
+    v = lambda r: {c.key: c for c in claims.build_ledger(r)}["unc_steady_state"].verdict  # noqa: E731
+    assert v(good) == "supported"
+    assert v(bad) == "partly supported"
+
+
+def test_sensitivity_verdict_is_a_ratio_to_nominal(batch):
+    r = _with_metric(batch, "chattering", "pdsmc", "nominal", 1.0)
+    r = _with_metric(r, "chattering", "pdsmc", "noise", 100.0)
+    led = {c.key: c for c in claims.build_ledger(r)}
+    assert led["noise_pdsmc_sensitive"].verdict == "supported"
+    assert "PD-SMC 100/100" in led["noise_pdsmc_sensitive"].measured
+
+
+def test_optional_inputs(batch):
+    led = {c.key: c for c in claims.build_ledger(batch, paper_lmi_status="infeasible", h_min=12.5)}
+    assert "infeasible" in led["kp_from_lmi"].measured
+    assert led["h_satisfies_18"].verdict == "supported"
+    assert led["h_satisfies_18"].measured == "h_min = 12.5"
+    led = {c.key: c for c in claims.build_ledger(batch, h_min=80.0)}
+    assert led["h_satisfies_18"].verdict == "refuted"
+
+
+def test_verdict_rule():
+    assert claims._verdict([True, True]) == "supported"
+    assert claims._verdict([True, False]) == "partly supported"
+    assert claims._verdict([False]) == "refuted"
+
+
+def test_recovery_time():
+    t = np.linspace(0, 1, 101)
+    e = np.column_stack([np.exp(-10 * t), np.ones_like(t)])
+    rec = claims.recovery_time(t, e)
+    assert rec[0] == pytest.approx(0.24, abs=0.011)
+    assert rec[1] == np.inf
+
+
+def test_format_ledger_is_plain_text(ledger):
+    text = claims.format_ledger(list(ledger.values()))
+    assert "kp_from_lmi: REFUTED" in text
+    assert text.splitlines()[-1].startswith("summary: ")
+    counts = claims.verdict_counts(list(ledger.values()))
+    assert sum(counts.values()) == len(ledger)
+
+
+def test_missing_trajectories_is_an_error():
+    with pytest.raises(ValueError, match="no recorded trajectories"):
+        claims.build_ledger(paper_batch(record_every=0))
