@@ -17,7 +17,7 @@ import sys
 __all__ = ["main", "parse_pair", "UsageError"]
 
 #: modules that add sub-commands (``register(subparsers)``)
-_EXTENSIONS: list[str] = ["ptsmc.edition", "ptsmc.lmi_cli"]
+_EXTENSIONS: list[str] = ["ptsmc.edition", "ptsmc.montecarlo", "ptsmc.lmi_cli"]
 
 
 class UsageError(ValueError):

@@ -93,7 +93,7 @@ def pdsmc_terms(kp1, kp2, kd1, kd2, k1, k2, c1, c2, e1, e2, de1, de2):
             kp2 * e2 + kd2 * de2 + k2 * np.sign(de2 + c2 * e2))
 
 
-@register_jitable
+@register_jitable(inline="always")
 def control_terms(code, g, nom, q1, q2, w1, w2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
     """Dispatch on the controller code (see ``CODES``); ``g`` is the packed gain vector."""
     e1 = qd1 - q1

@@ -21,10 +21,12 @@ limit for any row and :func:`simulate` refuses a larger step.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -104,6 +106,34 @@ def make_rows(controllers, scenarios, nominal: Plant | None = None) -> list[Row]
 # --------------------------------------------------------------------------------------------
 # The compiled kernel
 # --------------------------------------------------------------------------------------------
+
+
+def _drop_stale_kernel_cache() -> None:
+    """Delete numba's cached kernel when the physics or control-law sources changed.
+
+    numba keys its cache on ``simulate.py`` alone, but the kernel inlines the kernels of
+    ``plant.py``, ``controllers.py`` and ``reference.py``: an edit there would otherwise run an old
+    compiled kernel. A hash of the four sources is kept beside the cache; on mismatch the cached
+    ``simulate.*.nbi/nbc`` files are removed (the kernel then recompiles once).
+    """
+    here = Path(__file__).resolve().parent
+    try:
+        digest = hashlib.sha256(b"".join(
+            (here / n).read_bytes()
+            for n in ("plant.py", "controllers.py", "reference.py", "simulate.py"))).hexdigest()
+        cache = here / "__pycache__"
+        stamp = cache / "simulate-kernel.sha256"
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for f in list(cache.glob("simulate.*.nbi")) + list(cache.glob("simulate.*.nbc")):
+            f.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # read-only install: numba then falls back to its own cache locations
+        pass
+
+
+_drop_stale_kernel_cache()
 
 
 @njit(cache=True, inline="always")

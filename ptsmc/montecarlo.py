@@ -1,0 +1,680 @@
+r"""Monte Carlo robustness: many perturbed arms, every compared controller, metrics only.
+
+The paper tests one +10 % perturbation (section 6, scenario 1). Here each *sample* is a plausible
+arm: its parameters m1, m2, L1, L2, v1, v2, p1, p2 are drawn independently and uniformly within
+``+-spread`` of Table 2,
+
+.. math::  \theta_k = \bar\theta_k\,(1 + u_k), \qquad u_k \sim \mathcal U(-\mathrm{spread}, \mathrm{spread}),
+
+and every chosen controller runs on it (the model-based ones, CTC and SMC, keep the *nominal*
+Table 2 model, as in scenario 1). The scenario's own scaling (``mass_scale``, ``length_scale``)
+applies on top of the draw; for ``nominal`` it is 1.
+
+Reproducibility
+---------------
+Sample ``i`` of seed ``s`` draws its parameters from
+``Generator(PCG64(SeedSequence([s, i], spawn_key=(1,))))`` and uses the noise stream ``i``
+(``Row(noise_stream=i)``, i.e. ``SeedSequence([s, i])`` in :meth:`Scenario.noise`); the distinct
+spawn key keeps parameters and noise independent. So a sample is a pure function of ``(seed, i)``,
+and a *chunk* of samples ``[start, stop)`` is a pure function of ``(seed, start, stop)``
+(:func:`run_chunk`). Each batch row is integrated independently by the compiled kernel, so results
+are bit-identical whatever the chunk size and the number of worker threads.
+
+Memory
+------
+Rows are simulated ``chunk`` samples at a time with ``record_every=0``: no trajectory is stored,
+the metrics accumulate while the batch steps, and per chunk only the rows and (noise scenario) one
+held-noise array of shape (n_hold, 4) per sample are alive.
+
+Scale-out
+---------
+Chunks can be mapped by any engine (Dask, multiprocessing, a batch queue); concatenating their
+results in ``start`` order with :meth:`MonteCarloResult.concat` gives the same arrays as one
+:func:`monte_carlo` call.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._config import finite_float, pair, positive_float
+from .controllers import CONTROLLER_NAMES, ProposedController, load_controllers
+from .metrics import METRIC_NAMES, METRIC_UNITS
+from .plant import _FIELDS as PARAM_NAMES
+from .plant import Plant, load_plant
+from .scenarios import SCENARIO_NAMES, Scenario, load_scenarios
+from .simulate import DEFAULT_DT, Row, simulate, stable_step_limit
+
+__all__ = [
+    "COMPARED",
+    "PARAM_NAMES",
+    "PARAM_UNITS",
+    "MonteCarloResult",
+    "GainSweep",
+    "monte_carlo",
+    "run_chunk",
+    "draw_parameters",
+    "write_csv",
+    "gain_sweep",
+    "compare_controllers",
+    "register",
+]
+
+#: the controllers compared in section 6, in the paper's order
+COMPARED = ("proposed", "ctc", "smc", "pdsmc")
+#: units of PARAM_NAMES (m1, m2, L1, L2, v1, v2, p1, p2)
+PARAM_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
+#: default number of samples per simulated chunk (bounds the memory; see module docstring)
+DEFAULT_CHUNK = 1000
+#: spawn key of the parameter generator (the noise generator has none): keeps them independent
+_PARAM_SPAWN_KEY = (1,)
+
+
+# --------------------------------------------------------------------------------------------
+# Validation
+# --------------------------------------------------------------------------------------------
+
+
+def _int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _spread(value) -> float:
+    s = finite_float(value, "spread")
+    if not 0.0 <= s < 1.0:
+        raise ValueError(f"spread must be in [0, 1), got {s}")
+    return s
+
+
+def _controllers(names) -> tuple[str, ...]:
+    if isinstance(names, str):
+        names = [n.strip() for n in names.split(",")]
+    names = tuple(names)
+    if not names:
+        raise ValueError(f"controllers must name at least one of {', '.join(CONTROLLER_NAMES)}")
+    bad = [n for n in names if n not in CONTROLLER_NAMES]
+    if bad:
+        raise ValueError(f"unknown controller(s) {', '.join(map(repr, bad))}; "
+                         f"choose from {', '.join(CONTROLLER_NAMES)}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"controllers must be distinct, got {', '.join(names)}")
+    return names
+
+
+def _scenario(scenario) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario
+    scens = load_scenarios()
+    if scenario not in scens:
+        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
+    return scens[scenario]
+
+
+def _workers(workers):
+    if workers is None:
+        return None
+    return _int(workers, "workers", 1)
+
+
+# --------------------------------------------------------------------------------------------
+# Draws
+# --------------------------------------------------------------------------------------------
+
+
+def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
+                    nominal: Plant | None = None) -> np.ndarray:
+    """Plant parameters of samples ``start .. stop-1``, uniform within +-spread of Table 2.
+
+    Parameters
+    ----------
+    seed : int
+        Monte Carlo seed, >= 0.
+    start, stop : int
+        Sample index range, 0 <= start < stop.
+    spread : float
+        Relative half-width, 0 <= spread < 1: ``theta = nominal * (1 + u)``, u ~ U(-spread, spread).
+    nominal : Plant, optional
+        Centre of the box (default Table 2).
+
+    Returns
+    -------
+    ndarray, shape (stop - start, 8)
+        Columns :data:`PARAM_NAMES` (m1, m2, L1, L2, v1, v2, p1, p2) in :data:`PARAM_UNITS`.
+        Row ``i - start`` depends on ``(seed, i)`` only.
+    """
+    seed = _int(seed, "seed", 0)
+    start = _int(start, "start", 0)
+    stop = _int(stop, "stop", start + 1)
+    spread = _spread(spread)
+    centre = (Plant() if nominal is None else nominal).as_array()
+    out = np.empty((stop - start, len(PARAM_NAMES)))
+    for r, i in enumerate(range(start, stop)):
+        ss = np.random.SeedSequence([seed, i], spawn_key=_PARAM_SPAWN_KEY)
+        u = np.random.Generator(np.random.PCG64(ss)).uniform(-spread, spread, len(PARAM_NAMES))
+        out[r] = centre * (1.0 + u)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """Metrics of a Monte Carlo run: one row per (sample, controller), sample-major.
+
+    Attributes
+    ----------
+    seed : int
+    spread : float
+    scenario : str
+    controllers : tuple of str
+        Controller names, in the order each sample's rows follow.
+    sample : ndarray of int, shape (R,)
+        Sample index of each row (R = samples x len(controllers)).
+    controller : ndarray of str, shape (R,)
+    params : ndarray, shape (R, 8)
+        The drawn plant parameters (:data:`PARAM_NAMES`, before the scenario's own scaling).
+    metrics : ndarray, shape (R, 8, 2)
+        Metric (order :data:`ptsmc.metrics.METRIC_NAMES`) per joint; NaN for failed rows.
+    failed : ndarray of bool, shape (R,)
+        Rows whose state exploded (left as NaN metrics).
+    elapsed : float
+        Wall time of the simulation [s] (not compared by ``==``).
+    """
+
+    seed: int
+    spread: float
+    scenario: str
+    controllers: tuple
+    sample: np.ndarray
+    controller: np.ndarray
+    params: np.ndarray
+    metrics: np.ndarray
+    failed: np.ndarray
+    dt: float = DEFAULT_DT
+    duration: float = 5.0
+    elapsed: float = field(default=0.0, compare=False)
+
+    @property
+    def n_samples(self) -> int:
+        return len(np.unique(self.sample))
+
+    def __len__(self) -> int:
+        return len(self.sample)
+
+    def select(self, controller: str) -> np.ndarray:
+        """Boolean mask of the rows of one controller, shape (R,)."""
+        if controller not in self.controllers:
+            raise ValueError(f"controller {controller!r} not in this result; "
+                             f"choose from {', '.join(self.controllers)}")
+        return self.controller == controller
+
+    def metric(self, name: str, controller: str | None = None, joint: int | None = None):
+        """One metric: shape (R, 2), or (S, 2) for one controller, or (.,) for one joint (1 or 2)."""
+        if name not in METRIC_NAMES:
+            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+        m = self.metrics[:, METRIC_NAMES.index(name), :]
+        if controller is not None:
+            m = m[self.select(controller)]
+        if joint is not None:
+            if joint not in (1, 2):
+                raise ValueError(f"joint must be 1 or 2, got {joint!r}")
+            m = m[:, joint - 1]
+        return m
+
+    def param(self, name: str, controller: str | None = None) -> np.ndarray:
+        """One drawn parameter (m1 .. p2) of every row, or of one controller's rows."""
+        if name not in PARAM_NAMES:
+            raise ValueError(f"unknown parameter {name!r}; choose one of {', '.join(PARAM_NAMES)}")
+        v = self.params[:, PARAM_NAMES.index(name)]
+        return v if controller is None else v[self.select(controller)]
+
+    def worst(self, metric: str = "rms", controller: str = "proposed", joint: int | None = None,
+              n: int = 5) -> np.ndarray:
+        """Row indices of the ``n`` worst rows of one controller (largest metric; max over joints
+        unless ``joint`` is given; failed rows first)."""
+        idx = np.flatnonzero(self.select(controller))
+        m = self.metric(metric)[idx]
+        score = m.max(axis=1) if joint is None else m[:, joint - 1]
+        score = np.where(np.isnan(score), np.inf, score)
+        order = np.argsort(-score, kind="stable")
+        return idx[order[:_int(n, "n", 1)]]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Flat columns: sample, controller, scenario, parameters, ``<metric>_<joint>``, failed."""
+        cols = {"sample": self.sample, "controller": self.controller,
+                "scenario": np.full(len(self), self.scenario)}
+        for k, p in enumerate(PARAM_NAMES):
+            cols[p] = self.params[:, k]
+        for k, m in enumerate(METRIC_NAMES):
+            for j in range(2):
+                cols[f"{m}_{j + 1}"] = self.metrics[:, k, j]
+        cols["failed"] = self.failed.astype(int)
+        return cols
+
+    @classmethod
+    def concat(cls, parts: Sequence[MonteCarloResult]) -> MonteCarloResult:
+        """Join chunk results (in sample order) of one run into one result."""
+        parts = sorted(parts, key=lambda r: int(r.sample[0]) if len(r) else -1)
+        if not parts:
+            raise ValueError("parts must contain at least one MonteCarloResult")
+        a = parts[0]
+        for b in parts[1:]:
+            if (b.seed, b.spread, b.scenario, b.controllers, b.dt, b.duration) != \
+                    (a.seed, a.spread, a.scenario, a.controllers, a.dt, a.duration):
+                raise ValueError("parts come from different runs (seed, spread, scenario, "
+                                 "controllers, dt or duration differ)")
+        cat = np.concatenate
+        return cls(seed=a.seed, spread=a.spread, scenario=a.scenario, controllers=a.controllers,
+                   sample=cat([p.sample for p in parts]),
+                   controller=cat([p.controller for p in parts]),
+                   params=cat([p.params for p in parts]), metrics=cat([p.metrics for p in parts]),
+                   failed=cat([p.failed for p in parts]), dt=a.dt, duration=a.duration,
+                   elapsed=sum(p.elapsed for p in parts))
+
+    def summary(self, metrics=("rms", "peak_tau", "chattering")) -> str:
+        """Median and 95th percentile per controller (max over joints), 3 significant digits."""
+        head = f"{'controller':<10} {'failed':>6} " + " ".join(
+            f"{m + ' p50':>14} {m + ' p95':>14}" for m in metrics)
+        lines = [head, "-" * len(head)]
+        for c in self.controllers:
+            sel = self.select(c)
+            cells = []
+            for m in metrics:
+                v = self.metric(m, c).max(axis=1)
+                v = v[np.isfinite(v)]
+                p50, p95 = (np.percentile(v, [50, 95]) if v.size else (math.nan, math.nan))
+                cells.append(f"{p50:>14.3g} {p95:>14.3g}")
+            lines.append(f"{c:<10} {int(self.failed[sel].sum()):>6} " + " ".join(cells))
+        return "\n".join(lines)
+
+    def __eq__(self, other):  # arrays compared bit for bit (NaN equal to NaN)
+        if not isinstance(other, MonteCarloResult):
+            return NotImplemented
+        return ((self.seed, self.spread, self.scenario, self.controllers, self.dt, self.duration)
+                == (other.seed, other.spread, other.scenario, other.controllers, other.dt,
+                    other.duration)
+                and all(np.array_equal(getattr(self, k), getattr(other, k), equal_nan=k in
+                                       ("params", "metrics"))
+                        for k in ("sample", "controller", "params", "metrics", "failed")))
+
+    __hash__ = None
+
+
+# --------------------------------------------------------------------------------------------
+# Running
+# --------------------------------------------------------------------------------------------
+
+
+def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: float) -> None:
+    """RK4 stability at dt for the corners of the (m1, m2, L1, L2) box, lowest friction.
+
+    The linearised stiffness grows as the inertia falls; the corners bracket it (exact where M
+    is monotone in the parameters). A row that still blows up is reported as failed (NaN).
+    """
+    lo, hi = 1.0 - spread, 1.0 + spread
+    for bits in range(16):
+        f = [hi if bits >> k & 1 else lo for k in range(4)]
+        p = Plant(m1=centre.m1 * f[0], m2=centre.m2 * f[1], L1=centre.L1 * f[2],
+                  L2=centre.L2 * f[3], v1=centre.v1 * lo, v2=centre.v2 * lo,
+                  p1=centre.p1 * lo, p2=centre.p2 * lo)
+        for c in ctrls:
+            lim = stable_step_limit(Row(scenario.true_plant(p), c, scenario))
+            if dt > lim:
+                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit {lim:.3g} s of "
+                                 f"{c.name} at a corner of spread {spread:g}; lower dt or spread")
+
+
+def _setup(seed, spread, controllers, scenario, workers, dt, duration):
+    seed = _int(seed, "seed", 0)
+    spread = _spread(spread)
+    names = _controllers(controllers)
+    sc = _scenario(scenario)
+    workers = _workers(workers)
+    dt = positive_float(dt, "dt")
+    duration = sc.duration if duration is None else positive_float(duration, "duration")
+    return seed, spread, names, sc, workers, dt, duration
+
+
+def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
+              controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
+              workers: int | None = None, dt: float = DEFAULT_DT, duration: float | None = None,
+              check_step: bool = True) -> MonteCarloResult:
+    """Samples ``start .. stop-1`` of a Monte Carlo run: a pure function of its arguments.
+
+    Parameters are those of :func:`monte_carlo`; ``start``/``stop`` (0 <= start < stop) select
+    the samples. Mapping this over disjoint ranges (any engine: Dask, multiprocessing) and joining
+    with :meth:`MonteCarloResult.concat` gives the result of one :func:`monte_carlo` call, bit for
+    bit.
+    """
+    seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
+                                                            workers, dt, duration)
+    start = _int(start, "start", 0)
+    stop = _int(stop, "stop", start + 1)
+    nominal = load_plant()
+    table = load_controllers(model=nominal)
+    ctrls = [table[n] for n in names]
+    if check_step:
+        _check_step(nominal, spread, ctrls, sc, dt)
+    params = draw_parameters(seed, start, stop, spread, nominal)
+    rows = []
+    for k, i in enumerate(range(start, stop)):
+        plant = sc.true_plant(Plant(*params[k]))
+        rows += [Row(plant, c, sc, noise_stream=i) for c in ctrls]
+    t0 = time.perf_counter()
+    res = simulate(rows, duration=duration, dt=dt, seed=seed, record_every=0, workers=workers,
+                   on_failure="nan", check_step=False)
+    elapsed = time.perf_counter() - t0
+    nc = len(names)
+    return MonteCarloResult(
+        seed=seed, spread=spread, scenario=sc.name, controllers=names,
+        sample=np.repeat(np.arange(start, stop), nc),
+        controller=np.tile(np.array(names), stop - start),
+        params=np.repeat(params, nc, axis=0), metrics=res.metrics, failed=res.failed,
+        dt=dt, duration=duration, elapsed=elapsed)
+
+
+def _progress_enabled(progress) -> bool:
+    if progress is None:
+        return sys.stderr.isatty()
+    return bool(progress) and sys.stderr.isatty()
+
+
+def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
+                controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
+                workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
+                dt: float = DEFAULT_DT, duration: float | None = None) -> MonteCarloResult:
+    """Run every chosen controller on ``samples`` randomly perturbed arms (metrics only).
+
+    Parameters
+    ----------
+    samples : int
+        Number of arms, >= 1.
+    seed : int
+        Seed, >= 0: sample i depends on (seed, i) only (see the module docstring).
+    spread : float
+        Each of m1, m2, L1, L2, v1, v2, p1, p2 is drawn uniformly within +-spread (relative) of
+        Table 2; 0 <= spread < 1.
+    controllers : sequence of str or comma-separated str
+        Names from ``CONTROLLER_NAMES``; gains from ``data/gains.toml``. Default the four compared.
+    scenario : str or Scenario
+        ``nominal``, ``uncertainty``, ``noise`` or ``disturbance`` (``data/scenarios.toml``).
+    workers : int, optional
+        Threads of the compiled kernel, >= 1 (default all cores). Results do not depend on it.
+    chunk : int
+        Samples simulated per batch, >= 1 (bounds the memory). Results do not depend on it.
+    progress : bool, optional
+        tqdm bar on stderr; shown only when stderr is a terminal (None: whenever it is).
+    dt, duration : float
+        RK4 step [s] and simulated time [s] (default the scenario's, 5 s).
+
+    Returns
+    -------
+    MonteCarloResult
+        ``samples x len(controllers)`` rows, sample-major.
+
+    Raises
+    ------
+    ValueError
+        samples <= 0, spread outside [0, 1), unknown controllers or scenario, workers <= 0,
+        chunk <= 0, or dt above the RK4 stability limit of a corner of the parameter box.
+    """
+    samples = _int(samples, "samples", 1)
+    chunk = _int(chunk, "chunk", 1)
+    seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
+                                                            workers, dt, duration)
+    nominal = load_plant()
+    table = load_controllers(model=nominal)
+    _check_step(nominal, spread, [table[n] for n in names], sc, dt)
+    from tqdm.auto import tqdm
+
+    parts = []
+    with tqdm(total=samples, unit="sample", disable=not _progress_enabled(progress),
+              desc=f"monte carlo ({sc.name})", file=sys.stderr) as bar:
+        for start in range(0, samples, chunk):
+            stop = min(samples, start + chunk)
+            parts.append(run_chunk(seed, start, stop, spread=spread, controllers=names,
+                                   scenario=sc, workers=workers, dt=dt, duration=duration,
+                                   check_step=False))
+            bar.update(stop - start)
+    return MonteCarloResult.concat(parts)
+
+
+def write_csv(result: MonteCarloResult, path) -> Path:
+    """Write one line per (sample, controller): :meth:`MonteCarloResult.columns`.
+
+    Floats are written with ``repr`` (shortest exact round trip), so equal results give
+    byte-identical files.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cols = result.columns()
+    names = list(cols)
+    data = [cols[n].tolist() for n in names]
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for line in zip(*data, strict=True):
+            w.writerow([repr(v) if isinstance(v, float) else v for v in line])
+    return path
+
+
+def read_csv(path) -> dict[str, np.ndarray]:
+    """Columns of a file written by :func:`write_csv` (floats exact)."""
+    with Path(path).open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    head, body = rows[0], rows[1:]
+    out = {}
+    for k, name in enumerate(head):
+        vals = [r[k] for r in body]
+        if name in ("controller", "scenario"):
+            out[name] = np.array(vals)
+        elif name in ("sample", "failed"):
+            out[name] = np.array(vals, dtype=int)
+        else:
+            out[name] = np.array(vals, dtype=float)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Gain sweep and the interactive re-simulation
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GainSweep:
+    """Metrics of the proposed law over a (phi, kp, h) grid, both joints sharing each gain.
+
+    Attributes
+    ----------
+    kp : ndarray, shape (K,)
+        Proportional gains [N m/rad].
+    h : ndarray, shape (H,)
+        Switching gains [N m].
+    phi : ndarray, shape (F,)
+        Boundary-layer widths [rad/s].
+    metrics : ndarray, shape (F, K, H, 8, 2)
+        Metric (``METRIC_NAMES``) per joint; NaN where the row failed.
+    failed : ndarray of bool, shape (F, K, H)
+    c : pair of float
+        Sliding slope [1/s].
+    scenario : str
+    dt : float
+        The RK4 step used [s].
+    """
+
+    kp: np.ndarray
+    h: np.ndarray
+    phi: np.ndarray
+    c: tuple
+    scenario: str
+    dt: float
+    metrics: np.ndarray
+    failed: np.ndarray
+
+    def metric(self, name: str, joint: int | None = None) -> np.ndarray:
+        """Shape (F, K, H, 2), or (F, K, H) for one joint (1 or 2)."""
+        if name not in METRIC_NAMES:
+            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+        m = self.metrics[..., METRIC_NAMES.index(name), :]
+        if joint is None:
+            return m
+        if joint not in (1, 2):
+            raise ValueError(f"joint must be 1 or 2, got {joint!r}")
+        return m[..., joint - 1]
+
+
+def _values(v, name) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(v, dtype=float))
+    if a.ndim != 1 or a.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
+    if not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError(f"{name} must be finite and >= 0, got {a.tolist()}")
+    return a
+
+
+def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
+               scenario: str | Scenario = "nominal", seed: int = 0, dt: float | None = None,
+               duration: float | None = None, workers: int | None = None) -> GainSweep:
+    """The proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
+
+    Parameters
+    ----------
+    kp_values : sequence of float, shape (K,)
+        kp [N m/rad], >= 0 (both joints).
+    h_values : sequence of float, shape (H,)
+        h [N m], >= 0 (both joints).
+    phi_values : sequence of float, shape (F,)
+        Boundary layer phi [rad/s], > 0 (paper: 0.05).
+    c : pair of float
+        Sliding slope [1/s] (paper: 5).
+    scenario : str or Scenario
+        The test condition (the plant as the scenario says).
+    seed : int
+        Noise seed (noise scenario): all grid points see the same noise.
+    dt : float, optional
+        RK4 step [s]. Default: ``DEFAULT_DT`` (1 ms), or, when a grid point's stiffness
+        (h / phi) puts 1 ms above its RK4 stability limit, the largest step ``duration / n``
+        below 0.8 x the smallest limit of the grid (``GainSweep.dt`` says which).
+    duration : float, optional
+        Simulated time [s] (default the scenario's).
+
+    Returns
+    -------
+    GainSweep
+        ``metrics`` of shape (F, K, H, 8, 2).
+
+    Raises
+    ------
+    ValueError
+        Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
+        (the message names the row).
+    """
+    kp = _values(kp_values, "kp_values")
+    h = _values(h_values, "h_values")
+    phi = _values(phi_values, "phi_values")
+    if np.any(phi <= 0):
+        raise ValueError(f"phi_values must be > 0, got {phi.tolist()}")
+    c = pair(c, "c", positive=True)
+    sc = _scenario(scenario)
+    plant = sc.true_plant(load_plant())
+    rows = [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), sc)
+            for f in phi for a in kp for b in h]
+    duration = sc.duration if duration is None else positive_float(duration, "duration")
+    if dt is None:
+        lim = min(stable_step_limit(r) for r in rows)
+        dt = DEFAULT_DT if DEFAULT_DT <= lim else duration / math.ceil(duration / (0.8 * lim))
+    res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
+                   workers=_workers(workers), on_failure="nan")
+    shape = (phi.size, kp.size, h.size)
+    return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=res.dt,
+                     metrics=res.metrics.reshape(shape + res.metrics.shape[1:]),
+                     failed=res.failed.reshape(shape))
+
+
+def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict | None = None,
+                        controllers: Sequence[str] = COMPARED, record_every: int = 5,
+                        seed: int = 0, workers: int | None = None):
+    """All compared controllers in one scenario, re-simulated (the function behind a gain slider).
+
+    Parameters
+    ----------
+    scenario : str or Scenario
+    proposed : dict, optional
+        Gains of the proposed law (keys kp, h, c, phi); default ``data/gains.toml``.
+    controllers : sequence of str
+    record_every : int
+        Record every k-th step of the 1 ms grid (5: 1001 points over 5 s).
+
+    Returns
+    -------
+    SimulationResult
+        One row per controller, in ``controllers`` order. Takes a few milliseconds for 4 x 5 s.
+    """
+    names = _controllers(controllers)
+    sc = _scenario(scenario)
+    nominal = load_plant()
+    table = load_controllers(model=nominal)
+    if proposed:
+        table["proposed"] = ProposedController(**{**_gains(table["proposed"]), **proposed})
+    rows = [Row(sc.true_plant(nominal), table[n], sc) for n in names]
+    return simulate(rows, seed=_int(seed, "seed", 0), record_every=record_every,
+                    workers=_workers(workers), on_failure="nan")
+
+
+def _gains(c: ProposedController) -> dict:
+    return {"kp": c.kp, "h": c.h, "c": c.c, "phi": c.phi}
+
+
+# --------------------------------------------------------------------------------------------
+# Command line
+# --------------------------------------------------------------------------------------------
+
+
+def _cli(args) -> int:
+    res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
+                      controllers=args.controllers, scenario=args.scenario, workers=args.workers,
+                      chunk=args.chunk, progress=not args.quiet)
+    path = write_csv(res, args.csv)
+    if not args.quiet:
+        print(res.summary())
+        print(f"wrote {path}: {res.n_samples} samples x {len(res.controllers)} controllers "
+              f"({int(res.failed.sum())} failed), {res.duration:g} s each, simulated in "
+              f"{res.elapsed:.2f} s")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``montecarlo`` to the ``python -m ptsmc`` sub-commands (see :mod:`ptsmc.cli`)."""
+    p = subparsers.add_parser(
+        "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
+        description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
+                    "of Table 2; every controller runs on it; one CSV line per (sample, "
+                    "controller). Same seed, byte-identical file, whatever --workers.")
+    p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
+    p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
+    p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
+    p.add_argument("--controllers", default=",".join(COMPARED),
+                   help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
+    p.add_argument("--scenario", default="nominal", help=f"one of {', '.join(SCENARIO_NAMES)}")
+    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.add_argument("--csv", required=True, help="output file")
+    p.set_defaults(func=_cli)
+
+
+#: the metric units, re-exported for plotting code
+METRIC_UNIT = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))

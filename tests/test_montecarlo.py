@@ -1,0 +1,258 @@
+"""ptsmc.montecarlo: reproducible parameter draws, chunk/worker invariance, sweeps, CLI errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numba
+import numpy as np
+import pytest
+
+from ptsmc.cli import main
+from ptsmc.metrics import METRIC_NAMES
+from ptsmc.montecarlo import (
+    COMPARED,
+    PARAM_NAMES,
+    MonteCarloResult,
+    compare_controllers,
+    draw_parameters,
+    gain_sweep,
+    monte_carlo,
+    read_csv,
+    run_chunk,
+    write_csv,
+)
+from ptsmc.plant import Plant
+
+DUR = 1.5  # [s] (> the 1 s transient): short runs keep the module fast
+
+
+@pytest.fixture(scope="module")
+def small_run() -> MonteCarloResult:
+    """12 samples x the 4 compared controllers, noise scenario (noise streams matter), 0.5 s."""
+    return monte_carlo(12, seed=11, spread=0.1, scenario="noise", chunk=5, duration=DUR,
+                       progress=False)
+
+
+# ---- draws ---------------------------------------------------------------------------------
+
+
+def test_draws_within_spread_and_cover_the_box():
+    spread = 0.2
+    p = draw_parameters(5, 0, 4000, spread)
+    rel = p / Plant().as_array() - 1.0
+    assert p.shape == (4000, len(PARAM_NAMES))
+    assert np.all(np.abs(rel) <= spread)
+    # uniform on [-spread, spread]: mean 0, variance spread^2 / 3, both ends reached
+    np.testing.assert_allclose(rel.mean(axis=0), 0.0, atol=0.01)
+    np.testing.assert_allclose(rel.var(axis=0), spread**2 / 3, rtol=0.08)
+    assert np.all(rel.min(axis=0) < -0.99 * spread) and np.all(rel.max(axis=0) > 0.99 * spread)
+    # independent parameters: correlations near 0
+    corr = np.corrcoef(rel.T) - np.eye(len(PARAM_NAMES))
+    assert np.abs(corr).max() < 0.06
+
+
+def test_draws_are_a_function_of_seed_and_index():
+    a = draw_parameters(3, 0, 10)
+    b = draw_parameters(3, 6, 12)
+    np.testing.assert_array_equal(a[6:], b[:4])
+    assert not np.array_equal(draw_parameters(4, 0, 10), a)
+
+
+def test_spread_zero_is_table2():
+    np.testing.assert_array_equal(draw_parameters(0, 0, 3, 0.0), np.tile(Plant().as_array(), (3, 1)))
+
+
+def test_parameter_and_noise_generators_differ():
+    """SeedSequence([seed, i]) feeds the noise; the parameters use their own spawn key."""
+    from ptsmc.scenarios import load_scenarios
+
+    u = draw_parameters(2, 7, 8, 0.5)[0] / Plant().as_array() - 1.0
+    noise = load_scenarios()["noise"].noise(2, 7)
+    # with one shared generator the two would be the same uniform numbers, rescaled
+    assert not np.allclose(u / 0.5, noise.ravel()[:8] / 0.015)
+
+
+# ---- runs ----------------------------------------------------------------------------------
+
+
+def test_one_row_per_sample_and_controller(small_run):
+    r = small_run
+    assert len(r) == 12 * len(COMPARED) and r.n_samples == 12
+    np.testing.assert_array_equal(r.sample, np.repeat(np.arange(12), 4))
+    np.testing.assert_array_equal(r.controller, np.tile(COMPARED, 12))
+    assert r.metrics.shape == (48, len(METRIC_NAMES), 2)
+    # every controller of a sample sees the same drawn plant
+    for s in range(12):
+        rows = r.params[r.sample == s]
+        assert np.all(rows == rows[0])
+    np.testing.assert_array_equal(r.params[::4], draw_parameters(11, 0, 12, 0.1))
+    assert not r.failed.any() and np.all(np.isfinite(r.metrics))
+
+
+@pytest.mark.parametrize("chunk, workers", [(1, 1), (12, 2), (7, None)],
+                         ids=["chunk1-w1", "chunk12-w2", "chunk7-default"])
+def test_bit_identical_whatever_chunk_and_workers(small_run, chunk, workers):
+    if workers is not None and workers > numba.config.NUMBA_NUM_THREADS:
+        pytest.skip("not enough threads")
+    again = monte_carlo(12, seed=11, spread=0.1, scenario="noise", chunk=chunk, workers=workers,
+                        duration=DUR, progress=False)
+    assert again == small_run
+    assert np.array_equal(again.metrics, small_run.metrics)  # bit for bit
+
+
+def test_chunks_map_and_concat(small_run):
+    parts = [run_chunk(11, a, b, scenario="noise", duration=DUR) for a, b in [(8, 12), (0, 3), (3, 8)]]
+    assert MonteCarloResult.concat(parts) == small_run
+
+
+def test_different_seed_differs(small_run):
+    other = monte_carlo(12, seed=12, scenario="noise", duration=DUR, progress=False)
+    assert other != small_run
+
+
+def test_csv_is_exact_and_byte_identical(small_run, tmp_path):
+    a = write_csv(small_run, tmp_path / "a.csv")
+    again = monte_carlo(12, seed=11, scenario="noise", chunk=2, workers=1, duration=DUR,
+                        progress=False)
+    b = write_csv(again, tmp_path / "b.csv")
+    assert a.read_bytes() == b.read_bytes()
+    cols = read_csv(a)
+    np.testing.assert_array_equal(cols["rms_1"], small_run.metric("rms")[:, 0])
+    np.testing.assert_array_equal(cols["m1"], small_run.param("m1"))
+    assert list(cols["controller"][:4]) == list(COMPARED)
+
+
+def test_worst_rows_are_sorted(small_run):
+    idx = small_run.worst("rms", "proposed", n=3)
+    v = small_run.metric("rms").max(axis=1)[idx]
+    assert np.all(np.diff(v) <= 0) and np.all(small_run.controller[idx] == "proposed")
+    assert v[0] == small_run.metric("rms", "proposed").max()
+
+
+def test_summary_is_a_table(small_run):
+    text = small_run.summary()
+    assert text.splitlines()[0].startswith("controller") and len(text.splitlines()) == 2 + 4
+
+
+# ---- sweep ---------------------------------------------------------------------------------
+
+
+def test_gain_sweep_shapes():
+    g = gain_sweep([2.0, 5.0, 10.0], [30.0, 55.0], [0.05, 0.1], duration=DUR)
+    assert g.metrics.shape == (2, 3, 2, len(METRIC_NAMES), 2)
+    assert g.metric("rms").shape == (2, 3, 2, 2) and g.metric("rms", joint=1).shape == (2, 3, 2)
+    assert g.failed.shape == (2, 3, 2) and not g.failed.any()
+    # the sweep's paper point equals a plain simulation of the proposed law
+    row = compare_controllers("nominal", controllers=["proposed"], record_every=0)
+    full = gain_sweep([5.0], [55.0], [0.05])
+    np.testing.assert_array_equal(full.metrics[0, 0, 0], row.metrics[0])
+
+
+def test_phi_trades_chattering_for_tracking_under_noise():
+    """Checked first (notebook 06): under feedback noise a wider boundary layer strictly lowers the
+    chattering index; the RMS error sits on a noise floor up to phi ~ 0.05 and rises beyond.
+    (On the nominal case chattering is flat up to phi ~ 0.1 and only then falls, so the noise
+    case is the one with a monotone chattering curve.)"""
+    phi = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
+    g = gain_sweep([5.0], [55.0], phi, scenario="noise", duration=2.0)
+    chat = g.metric("chattering").max(axis=-1)[:, 0, 0]
+    rms = g.metric("rms").max(axis=-1)[:, 0, 0]
+    assert np.all(np.diff(chat) < 0), chat
+    assert np.all(np.diff(rms[2:]) > 0) and rms[-1] > 1.5 * rms.min(), rms
+
+
+def test_gain_sweep_picks_a_stable_step_for_stiff_points():
+    g = gain_sweep([5.0], [55.0], [0.01], duration=DUR)
+    assert g.dt < 1e-3 and not g.failed.any()
+    with pytest.raises(ValueError, match="stability limit"):
+        gain_sweep([5.0], [55.0], [0.01], dt=1e-3, duration=DUR)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"kp_values": []}, "kp_values must be a non-empty"),
+    ({"h_values": [-1.0]}, "h_values must be finite and >= 0"),
+    ({"phi_values": [0.0]}, "phi_values must be > 0"),
+    ({"scenario": "storm"}, "unknown scenario 'storm'"),
+], ids=["empty-kp", "negative-h", "zero-phi", "scenario"])
+def test_gain_sweep_bad_input(kw, match):
+    args = {"kp_values": [5.0], "h_values": [55.0], "phi_values": [0.05], **kw}
+    with pytest.raises(ValueError, match=match):
+        gain_sweep(**args)
+
+
+def test_compare_controllers_is_interactive_fast():
+    import time
+
+    compare_controllers("noise")
+    t0 = time.perf_counter()
+    res = compare_controllers("noise", proposed={"kp": (8.0, 8.0), "phi": 0.1})
+    assert time.perf_counter() - t0 < 0.5
+    assert [r.controller.name for r in res.rows] == list(COMPARED)
+    assert res.rows[0].controller.kp == (8.0, 8.0) and res.rows[0].controller.h == (55.0, 55.0)
+
+
+# ---- bad input -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"samples": 0}, r"samples must be an integer >= 1, got 0"),
+    ({"samples": 2.5}, r"samples must be an integer >= 1, got 2.5"),
+    ({"spread": 1.0}, r"spread must be in \[0, 1\), got 1.0"),
+    ({"spread": -0.1}, r"spread must be in \[0, 1\), got -0.1"),
+    ({"controllers": ["proposed", "lqr"]}, r"unknown controller\(s\) 'lqr'; choose from proposed"),
+    ({"controllers": []}, r"controllers must name at least one"),
+    ({"scenario": "storm"}, r"unknown scenario 'storm'; choose one of nominal"),
+    ({"workers": 0}, r"workers must be an integer >= 1, got 0"),
+    ({"chunk": 0}, r"chunk must be an integer >= 1, got 0"),
+    ({"seed": -1}, r"seed must be an integer >= 0, got -1"),
+], ids=["samples0", "samples-float", "spread1", "spread-neg", "controller", "no-controllers",
+        "scenario", "workers0", "chunk0", "seed-neg"])
+def test_bad_input(kw, match):
+    args = {"samples": 2, "seed": 0, "duration": DUR, "progress": False, **kw}
+    with pytest.raises(ValueError, match=match):
+        monte_carlo(**args)
+
+
+def test_spread_too_wide_for_the_step():
+    with pytest.raises(ValueError, match="stability limit .* lower dt or spread"):
+        monte_carlo(2, seed=0, spread=0.95, controllers=["proposed"], duration=DUR)
+
+
+# ---- command line --------------------------------------------------------------------------
+
+
+def test_cli_writes_identical_files(tmp_path, capsys):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    base = ["montecarlo", "--samples", "3", "--seed", "4", "--controllers", "proposed,smc",
+            "--scenario", "noise", "--quiet"]
+    assert main([*base, "--workers", "1", "--csv", str(a)]) == 0
+    assert main([*base, "--chunk", "2", "--csv", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()
+    cols = read_csv(a)
+    assert list(cols["controller"]) == ["proposed", "smc"] * 3
+    assert capsys.readouterr().out == ""
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--samples", "0"], "samples must be an integer >= 1, got 0"),
+    (["--samples", "2", "--spread", "1.5"], "spread must be in [0, 1), got 1.5"),
+    (["--samples", "2", "--controllers", "proposed,foo"], "unknown controller(s) 'foo'"),
+    (["--samples", "2", "--workers", "0"], "workers must be an integer >= 1, got 0"),
+    (["--samples", "2", "--scenario", "storm"], "unknown scenario 'storm'"),
+    (["--samples", "many"], "argument --samples: invalid int value"),
+], ids=["samples", "spread", "controllers", "workers", "scenario", "not-int"])
+def test_cli_one_line_errors(tmp_path, capsys, args, fragment):
+    assert main(["montecarlo", "--seed", "1", "--csv", str(tmp_path / "x.csv"), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ptsmc: error: ") and fragment in err[0], err
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_cli_module_exit_status(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "ptsmc", "montecarlo", "--samples", "-3",
+                           "--seed", "0", "--csv", str(tmp_path / "x.csv")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "ptsmc: error: samples must be an integer >= 1, got -3"
