@@ -1,13 +1,18 @@
 """``python -m ptsmc reproduce``: the paper's section 6 in one command.
 
 Runs the four controllers x four scenarios as one batch, prints the metrics table and writes it to
-``data/results/metrics.csv``; the steps in ``STEPS`` add the figures and the LMI summary.
+``data/results/metrics.csv``; the steps in ``STEPS`` add the LMI summary (``lmi.json``), the claims
+ledger (``claims.txt``) and the paper's figures (``figures/``).
 """
 
 from __future__ import annotations
 
+import functools
+import json
 import time
 from pathlib import Path
+
+import numpy as np
 
 from ._config import DATA_DIR
 from .controllers import load_controllers
@@ -39,12 +44,18 @@ def _metrics_step(result, root: Path, say):
     return [path]
 
 
+@functools.cache
+def _lmi_summary() -> dict:
+    """The ``ptsmc lmi --json`` object for the paper's gains (solved once per process)."""
+    from .lmi_cli import lmi_summary
+
+    return lmi_summary()
+
+
 def _lmi_step(result, root: Path, say):
-    import json
+    from .lmi_cli import format_summary
 
-    from .lmi_cli import format_summary, lmi_summary
-
-    out = lmi_summary()
+    out = _lmi_summary()
     path = root / "data" / "results" / "lmi.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1) + "\n")
@@ -52,8 +63,23 @@ def _lmi_step(result, root: Path, say):
     return [path]
 
 
+def _claims_step(result, root: Path, say):
+    from .claims import build_ledger, format_ledger
+    from .theorem1 import condition18_grid
+
+    law = result.rows[result.index("proposed", "nominal")].controller
+    h_min = condition18_grid(load_plant(), h=law.h, kp=law.kp, c=law.c).h_required
+    ledger = build_ledger(result, paper_lmi_status=_lmi_summary()["paper"]["problem_status"],
+                          h_min=float(np.max(h_min)), h_paper=float(min(law.h)))
+    text = format_ledger(ledger)
+    path = root / "data" / "results" / "claims.txt"
+    path.write_text(text + "\n")
+    say(text.splitlines()[-1])
+    return [path]
+
+
 #: steps run after the batch: ``step(result, root, say) -> list of written paths``
-STEPS = [_metrics_step, _lmi_step, figures_step]
+STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step]
 
 
 def reproduce(out=None, quiet: bool = False, seed: int = 0) -> list[Path]:
