@@ -24,8 +24,6 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-import numpy as np
-
 __all__ = ["METRIC_NAMES", "METRIC_UNITS", "N_METRICS", "metrics_rows", "write_metrics_csv",
            "format_table"]
 
@@ -68,7 +66,3 @@ def format_table(result, metrics=("rms", "peak_e", "peak_tau", "chattering")) ->
                      + " ".join(f"{d[m]:>11.3g}" for m in metrics))
     return "\n".join(lines)
 
-
-def summary(result, name: str) -> np.ndarray:
-    """Alias of ``result.metric(name)``: shape (N, 2)."""
-    return result.metric(name)

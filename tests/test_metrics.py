@@ -7,7 +7,7 @@ import csv
 import numpy as np
 import pytest
 
-from ptsmc.metrics import METRIC_NAMES, format_table, metrics_rows, summary, write_metrics_csv
+from ptsmc.metrics import METRIC_NAMES, format_table, metrics_rows, write_metrics_csv
 from ptsmc.simulate import Row, simulate
 
 
@@ -87,4 +87,4 @@ def test_metrics_rows_csv_and_table(runs, tmp_path):
                                 "chattering"]
     assert len(table) == 2 + len(rows)
     assert table[2].split()[:3] == ["proposed", "disturbance", "1"]
-    np.testing.assert_array_equal(summary(runs, "energy"), runs.metrics[:, 6])
+    np.testing.assert_array_equal(runs.metric("energy"), runs.metrics[:, 6])
