@@ -38,6 +38,7 @@ __all__ = [
     "build_ledger",
     "format_ledger",
     "verdict_counts",
+    "check_verdicts",
     "NEGLIGIBLE_ERROR",
     "SIMILAR",
     "SIGNIFICANT",
@@ -354,6 +355,41 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
 def verdict_counts(claims: list[Claim]) -> dict[str, int]:
     """Number of claims per verdict, in the order of :data:`VERDICTS`."""
     return {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+
+
+def check_verdicts(claims: list[Claim], **expected) -> None:
+    """Assert the verdicts of named claims: ``check_verdicts(ledger, refuted=("kp_from_lmi",))``.
+
+    Parameters
+    ----------
+    claims : list of Claim
+        A ledger from :func:`build_ledger`.
+    **expected : iterable of str
+        One keyword per verdict, spelled with underscores (``supported``, ``partly_supported``,
+        ``refuted``, ``not_checked``); its value lists the claim keys expected to carry it.
+
+    Raises
+    ------
+    ValueError
+        A keyword is not a verdict, or a key is not in the ledger.
+    AssertionError
+        Some claims carry another verdict; the message lists each key, expected and got.
+    """
+    by_key = {c.key: c.verdict for c in claims}
+    wrong = []
+    for word, keys in expected.items():
+        verdict = word.replace("_", " ")
+        if verdict not in VERDICTS:
+            raise ValueError(f"verdict keyword must be one of "
+                             f"{', '.join(v.replace(' ', '_') for v in VERDICTS)}, got {word!r}")
+        keys = [keys] if isinstance(keys, str) else list(keys)
+        unknown = [k for k in keys if k not in by_key]
+        if unknown:
+            raise ValueError(f"claim key(s) not in the ledger: {', '.join(map(repr, unknown))}")
+        wrong += [f"{k}: expected {verdict!r}, got {by_key[k]!r}" for k in keys
+                  if by_key[k] != verdict]
+    if wrong:
+        raise AssertionError("claim verdicts differ: " + "; ".join(wrong))
 
 
 def format_ledger(claims: list[Claim], width: int = 100) -> str:

@@ -265,6 +265,46 @@ class Plant:
         m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q[..., 1])
         return np.stack(acceleration_terms(m11, m12, m22, r[..., 0], r[..., 1]), -1)
 
+    def coupling_torque(self, q, dq, ddq) -> dict[str, np.ndarray]:
+        r"""Independent joint decomposition, eq. (2)-(4): ``m_ii(q) q_i'' + d_i = tau_i``.
+
+        Each joint is seen as a single inertia ``m_ii(q)`` driven by its torque and disturbed
+        by the coupling torque ``d_i``, eq. (4); with no gravity
+
+        .. math::  d_i = \sum_{j \neq i} m_{ij}(q)\,\ddot q_j + n_i(q, \dot q) + f_i(\dot q),
+
+        so ``m_ii q_i'' + d_i`` equals ``tau_i = (M(q) q'' + N(q, q') + F(q'))_i`` of eq. (1).
+
+        Parameters
+        ----------
+        q, dq, ddq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad], velocities [rad/s] and accelerations [rad/s^2], one shape.
+
+        Returns
+        -------
+        dict of str to ndarray, each shaped like ``q`` [N m]
+            ``"inertial"`` (m_ii q_i''), ``"cross"`` (sum_{j != i} m_ij q_j''), ``"coriolis"``
+            (n_i), ``"friction"`` (f_i), ``"d"`` (cross + coriolis + friction, eq. 4) and
+            ``"tau"`` (inertial + d, the torque of eq. 1).
+
+        Raises
+        ------
+        ValueError
+            An argument is not finite or not of shape (2,) or (N, 2), or the shapes differ.
+        """
+        q, dq = self._pair(q, dq)
+        ddq = as_joint_array(ddq, "ddq")
+        if ddq.shape != q.shape:
+            raise ValueError(f"ddq must have shape {q.shape} like q, got {ddq.shape}")
+        M = self.mass_matrix(q)
+        inertial = np.diagonal(M, axis1=-2, axis2=-1) * ddq
+        cross = np.einsum("...ij,...j->...i", M, ddq) - inertial
+        cor = self.coriolis(q, dq)
+        fr = self.friction(dq)
+        d = cross + cor + fr
+        return {"inertial": inertial, "cross": cross, "coriolis": cor, "friction": fr, "d": d,
+                "tau": inertial + d}
+
     def kinetic_energy(self, q, dq) -> np.ndarray:
         """Kinetic energy T = 1/2 q'^T M(q) q' [J]; the arm's total energy (no gravity)."""
         q, dq = self._pair(q, dq)

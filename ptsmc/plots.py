@@ -62,7 +62,6 @@ __all__ = [
     "schematic_figure",
     "paper_figure",
     "save_paper_figures",
-    "coupling_torque",
     "inertia_figure",
     "coupling_figure",
     "pole_figure",
@@ -348,38 +347,6 @@ def figures_step(result, root: Path, say) -> list[Path]:
 # --------------------------------------------------------------------------------------------
 
 
-def coupling_torque(plant: Plant, q, dq, ddq) -> dict[str, np.ndarray]:
-    r"""The independent joint decomposition of eq. (2)-(4): ``m_ii(q) q_i'' + d_i = tau_i``.
-
-    With no gravity, ``d_i = sum_{j != i} m_ij(q) q_j'' + n_i(q, q') + f_i(q')``; by construction
-    ``m_ii q_i'' + d_i`` equals ``tau_i = (M q'' + N + F)_i``, eq. (1).
-
-    Parameters
-    ----------
-    plant : Plant
-    q, dq, ddq : array_like, shape (2,) or (N, 2)
-        Joint angles [rad], velocities [rad/s], accelerations [rad/s^2].
-
-    Returns
-    -------
-    dict of ndarray, each shaped like ``q`` [N m]
-        ``"inertial"`` (m_ii q_i''), ``"cross"`` (sum_{j != i} m_ij q_j''), ``"coriolis"`` (n_i),
-        ``"friction"`` (f_i), ``"d"`` (cross + coriolis + friction) and ``"tau"`` (inertial + d).
-    """
-    M = plant.mass_matrix(q)
-    ddq = np.asarray(ddq, float)
-    if ddq.shape != np.shape(q):
-        raise ValueError(f"ddq must have shape {np.shape(q)} like q, got {ddq.shape}")
-    diag = np.diagonal(M, axis1=-2, axis2=-1)
-    inertial = diag * ddq
-    cross = np.einsum("...ij,...j->...i", M, ddq) - inertial
-    cor = plant.coriolis(q, dq)
-    fr = plant.friction(dq)
-    d = cross + cor + fr
-    return {"inertial": inertial, "cross": cross, "coriolis": cor, "friction": fr, "d": d,
-            "tau": inertial + d}
-
-
 def inertia_figure(plant: Plant | None = None, q2_band: tuple[float, float] | None = None,
                    title: str | None = None) -> Figure:
     r"""Entries m_11, m_12, m_22 of M(q) over q2 in [-pi, pi] with the bounds of Assumption 1.
@@ -416,13 +383,13 @@ def coupling_figure(plant: Plant | None = None, reference: Reference | None = No
     r"""Coupling torque d_i of eq. (2)-(4) and its parts along the reference q = qd(t), eq. (67).
 
     One axis per joint: ``d_i`` (solid black) and its parts ``sum_{j != i} m_ij qd_j''``,
-    ``n_i`` and ``f_i``; also ``m_ii qd_i''`` for scale. Computed by :func:`coupling_torque`.
+    ``n_i`` and ``f_i``; also ``m_ii qd_i''`` for scale. Computed by :meth:`Plant.coupling_torque`.
     """
     plant = Plant() if plant is None else plant
     reference = Reference() if reference is None else reference
     t = np.linspace(0.0, duration, 2001)
     qd, dqd, ddqd = reference(t)
-    parts = coupling_torque(plant, qd, dqd, ddqd)
+    parts = plant.coupling_torque(qd, dqd, ddqd)
     fig = Figure(figsize=(7.0, 5.6), dpi=_DPI, layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
 

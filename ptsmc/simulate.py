@@ -297,8 +297,8 @@ class SimulationResult:
         True state (q1, q2, q1', q2') [rad, rad/s]; empty (N, 0, 4) when not recorded.
     tau : ndarray, shape (N, T, 2)
         Applied torque [N m].
-    qd, dqd : ndarray, shape (T, 2)
-        Reference of eq. (67) at ``t``.
+    qd, dqd, ddqd : ndarray, shape (T, 2)
+        Reference of eq. (67) at ``t`` [rad, rad/s, rad/s^2].
     metrics : ndarray, shape (N, 8, 2)
         Per row, metric (order ``METRIC_NAMES``) and joint; accumulated on every step.
     dt : float
@@ -311,6 +311,7 @@ class SimulationResult:
     tau: np.ndarray
     qd: np.ndarray
     dqd: np.ndarray
+    ddqd: np.ndarray
     metrics: np.ndarray
     dt: float
     transient: float
@@ -335,6 +336,30 @@ class SimulationResult:
     def de(self) -> np.ndarray:
         """Error rate e' = qd' - q' [rad/s], eq. (6), shape (N, T, 2)."""
         return self.dqd[None] - self.dq
+
+    @property
+    def ddq(self) -> np.ndarray:
+        """Joint accelerations q'' [rad/s^2] of eq. (1), shape (N, T, 2).
+
+        ``q'' = M(q)^-1 (tau + d(t) - N(q, q') - F(q'))`` from each row's true plant
+        (``Row.plant``), the recorded torque ``tau`` and the scenario's disturbance d(t), by
+        :meth:`Plant.forward_dynamics`: the derivative the integrator used at each recorded sample
+        (feedback noise enters through ``tau`` only). Computed on access; NaN where the state is
+        NaN (rows of ``failed`` under ``on_failure="nan"``).
+        """
+        out = np.full(self.tau.shape, np.nan)
+        for i, row in enumerate(self.rows):
+            ok = np.isfinite(self.x[i]).all(axis=1) & np.isfinite(self.tau[i]).all(axis=1)
+            if ok.any():
+                out[i, ok] = row.plant.forward_dynamics(
+                    self.q[i, ok], self.dq[i, ok], self.tau[i, ok],
+                    row.scenario.disturbance(self.t[ok]))
+        return out
+
+    @property
+    def dde(self) -> np.ndarray:
+        """Error acceleration e'' = qd'' - q'' [rad/s^2], shape (N, T, 2); see :attr:`ddq`."""
+        return self.ddqd[None] - self.ddq
 
     def metric(self, name: str) -> np.ndarray:
         """One metric for every row, shape (N, 2) (joint 1, joint 2)."""
@@ -548,10 +573,10 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
                 XREC[i, first:] = np.nan
                 TREC[i, first:] = np.nan
     t = np.arange(n_rec) * (dt * stride) if stride > 0 else np.zeros(0)
-    qd, dqd, _ = reference(t)
+    qd, dqd, ddqd = reference(t)
     return SimulationResult(rows=rows, t=t, x=XREC, tau=TREC, qd=qd.reshape(-1, 2),
-                            dqd=dqd.reshape(-1, 2), metrics=MET, dt=dt, transient=transient,
-                            failed=failed)
+                            dqd=dqd.reshape(-1, 2), ddqd=ddqd.reshape(-1, 2), metrics=MET, dt=dt,
+                            transient=transient, failed=failed)
 
 
 def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0,

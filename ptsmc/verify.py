@@ -35,6 +35,7 @@ __all__ = [
     "schur_block",
     "check_certificate",
     "schur_complement_demo",
+    "perturbation_ratio",
 ]
 
 
@@ -356,3 +357,67 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
     parts_d = bool(dmax < 0 and cdmax < 0)
     return SchurDemo(smax, amax, cmax, dmax, cdmax, bool(neg), parts, parts_d,
                      bool(neg == parts == parts_d))
+
+
+# --------------------------------------------------------------------------------------------
+# The perturbed linear system along a trajectory, eq. (29)-(35) and (40)-(45)
+# --------------------------------------------------------------------------------------------
+
+
+def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
+    r"""Measured perturbation gain ``||g(x)|| / ||x||`` along a simulated row, eq. (40)-(45).
+
+    Section 4 writes the closed loop as the perturbed linear system ``x' = A x + g(x)`` of
+    eq. (29)-(30) and asks for ``||g(x)|| <= gamma ||x||`` with gamma below the bound (35) or the
+    certified gamma of eq. (49). Here ``A = A(M(q(t)))`` is the boundary-layer loop of
+    :func:`ptsmc.lmi.closed_loop_A` (numpy only, no solver) at the row's true inertia, and
+
+    .. math::  x = (e, \dot e), \qquad \dot x = (\dot e, \ddot e), \qquad
+               g = \dot x - A(M(q))\,x,
+
+    with ``e'' = qd'' - q''`` from :attr:`ptsmc.simulate.SimulationResult.dde` (eq. 1). A ratio
+    above gamma at a sample means the assumption behind the certificate fails there.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run with recorded trajectories (``record_every >= 1``).
+    row : int
+        Row index into ``result.rows``, ``0 <= row < len(result.rows)``.
+    certificate : BoundaryLayerCertificate
+        Supplies the gains ``kp``, ``h``, ``c`` [pairs] and ``phi`` of ``A(M)``; any object with
+        these attributes will do (e.g. the row's :class:`ProposedController`).
+
+    Returns
+    -------
+    ndarray, shape (T,)
+        ``||g(x(t))|| / ||x(t)||`` per recorded sample [1/s]; ``inf`` where ``x = 0`` and
+        ``g != 0``, NaN where the state is NaN (a failed row).
+
+    Raises
+    ------
+    ValueError
+        No recorded trajectories, ``row`` out of range, or ``certificate`` lacks a gain.
+    """
+    from .lmi import closed_loop_A  # lmi imports this module
+
+    if result.x.shape[1] == 0:
+        raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
+    n = len(result.rows)
+    if isinstance(row, bool) or not isinstance(row, int | np.integer) or not 0 <= row < n:
+        raise ValueError(f"row must be an integer in 0..{n - 1}, got {row!r}")
+    missing = [k for k in ("kp", "h", "c", "phi") if not hasattr(certificate, k)]
+    if missing:
+        raise ValueError(f"certificate must have attributes kp, h, c, phi; "
+                         f"{type(certificate).__name__} lacks {', '.join(missing)}")
+    q = result.q[row]
+    ok = np.isfinite(result.x[row]).all(axis=1)
+    M = np.full((q.shape[0], 2, 2), np.nan)
+    M[ok] = result.rows[row].plant.mass_matrix(q[ok])
+    A = np.full((q.shape[0], 4, 4), np.nan)
+    A[ok] = closed_loop_A(M[ok], certificate.kp, certificate.h, certificate.c, certificate.phi)
+    x = np.concatenate([result.e[row], result.de[row]], axis=1)
+    xdot = np.concatenate([result.de[row], result.dde[row]], axis=1)
+    g = xdot - np.einsum("tij,tj->ti", A, x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.linalg.norm(g, axis=1) / np.linalg.norm(x, axis=1)

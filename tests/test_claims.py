@@ -103,3 +103,23 @@ def test_format_ledger_is_plain_text(ledger):
 def test_missing_trajectories_is_an_error():
     with pytest.raises(ValueError, match="no recorded trajectories"):
         claims.build_ledger(paper_batch(record_every=0))
+
+
+def test_check_verdicts(ledger):
+    led = list(ledger.values())
+    claims.check_verdicts(led, refuted=("kp_from_lmi",), supported=["model_free"],
+                          not_checked="h_satisfies_18")
+    claims.check_verdicts(led)                       # nothing expected, nothing to fail
+    with pytest.raises(AssertionError, match="claim verdicts differ: kp_from_lmi: expected "
+                                             "'supported', got 'refuted'; model_free: expected "
+                                             "'refuted', got 'supported'$"):
+        claims.check_verdicts(led, supported=("kp_from_lmi", "model_free"), refuted=["model_free"])
+
+
+def test_check_verdicts_bad_input(ledger):
+    led = list(ledger.values())
+    with pytest.raises(ValueError, match="verdict keyword must be one of supported, partly_supported, "
+                                         "refuted, not_checked, got 'wrong'"):
+        claims.check_verdicts(led, wrong=("model_free",))
+    with pytest.raises(ValueError, match=r"claim key\(s\) not in the ledger: 'no_such_claim'"):
+        claims.check_verdicts(led, supported=("model_free", "no_such_claim"))

@@ -108,6 +108,34 @@ def test_forward_dynamics_by_hand(plant):
                                + plant.friction(dq), tau, rtol=1e-13)
 
 
+def test_coupling_torque_by_hand(plant):
+    # q2 = pi/2, dq = (1, 2), ddq = (1, -1): M = [[12, 1], [1, 1]], N = (-8, 1), F = (0.2, 0.3)
+    # inertial m_ii q_i'' = (12, -1), cross m_12 q_2'', m_21 q_1'' = (-1, 1)
+    # d = cross + N + F = (-8.8, 2.3), tau = inertial + d = (3.2, 1.3) = M q'' + N + F
+    parts = plant.coupling_torque([0.0, math.pi / 2], [1.0, 2.0], [1.0, -1.0])
+    expected = {"inertial": [12.0, -1.0], "cross": [-1.0, 1.0], "coriolis": [-8.0, 1.0],
+                "friction": [0.2, 0.3], "d": [-8.8, 2.3], "tau": [3.2, 1.3]}
+    assert sorted(parts) == sorted(expected)
+    for key, value in expected.items():
+        np.testing.assert_allclose(parts[key], value, rtol=1e-14, atol=1e-14, err_msg=key)
+
+
+def test_coupling_torque_reassembles_eq1(plant, reference, rng):
+    # along the reference (the torque a perfect tracker needs) and at random states
+    q, dq, ddq = reference(rng.uniform(0, 10, 7))
+    for args in ((q, dq, ddq), (rng.uniform(-3, 3, (7, 2)), rng.uniform(-5, 5, (7, 2)),
+                                rng.uniform(-9, 9, (7, 2)))):
+        parts = plant.coupling_torque(*args)
+        M = plant.mass_matrix(args[0])
+        tau = np.einsum("nij,nj->ni", M, args[2]) + plant.coriolis(*args[:2]) + plant.friction(args[1])
+        np.testing.assert_allclose(parts["tau"], tau, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(parts["d"], parts["cross"] + parts["coriolis"] + parts["friction"])
+        np.testing.assert_allclose(parts["inertial"], np.diagonal(M, axis1=1, axis2=2) * args[2])
+        # and forward dynamics inverts it: the eq. (1) torque gives back q''
+        np.testing.assert_allclose(plant.forward_dynamics(*args[:2], parts["tau"]), args[2],
+                                   rtol=1e-10, atol=1e-10)
+
+
 def test_kinetic_energy_by_hand(plant):
     # q2 = pi/2, dq = (1, 2): T = 1/2 (12*1 + 2*1*1*2 + 1*4) = 10
     assert plant.kinetic_energy([0.0, math.pi / 2], [1.0, 2.0]) == pytest.approx(10.0, rel=1e-15)
@@ -162,6 +190,12 @@ def test_batched_equals_looped(plant, rng):
         # equal up to rounding (numpy may vectorise a batch with SIMD code paths)
         np.testing.assert_allclose(batched, looped, rtol=1e-14, atol=1e-14, err_msg=name)
         assert f(*(a[0] for a in args)).shape == shape[1:], name
+    ddq = rng.uniform(-9, 9, (7, 2))
+    batched = plant.coupling_torque(q, dq, ddq)
+    for key, value in batched.items():
+        assert value.shape == (7, 2), key
+        looped = np.stack([plant.coupling_torque(q[i], dq[i], ddq[i])[key] for i in range(7)])
+        np.testing.assert_allclose(value, looped, rtol=1e-14, atol=1e-14, err_msg=key)
 
 
 # ---- bad input --------------------------------------------------------------------------
@@ -216,10 +250,16 @@ def test_perturbed_rejects_bad_scales(plant):
      r"disturbance must have shape \(2,\)"),
     (lambda p: p.forward_dynamics([0, 0], [0, 0], [0, np.nan]), "tau must be finite"),
     (lambda p: p.kinetic_energy(np.zeros((2, 2)), np.zeros((3, 2))), "q and dq must have the same"),
+    (lambda p: p.coupling_torque([0.1, 0.2], [0, 0], [1.0, 2.0, 3.0]),
+     r"ddq must have shape \(2,\) or \(N, 2\), got \(3,\)"),
+    (lambda p: p.coupling_torque(np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((4, 2))),
+     r"ddq must have shape \(3, 2\) like q, got \(4, 2\)"),
+    (lambda p: p.coupling_torque([0, 0], np.zeros((2, 2)), [0, 0]), "q and dq must have the same"),
+    (lambda p: p.coupling_torque([0, 0], [0, 0], [np.nan, 0]), "ddq must be finite"),
     (lambda p: p.inertia_bounds((1.0, 0.0)), "q2_range must be finite with low <= high"),
     (lambda p: p.inertia_bounds((0.0, math.inf)), "q2_range must be finite"),
 ], ids=["q-shape", "q-nan", "dq-shape", "dq-inf", "tau-shape", "d-shape", "tau-nan", "T-shape",
-        "range-order", "range-inf"])
+        "ddq-shape", "ddq-batch", "coupling-dq", "ddq-nan", "range-order", "range-inf"])
 def test_dynamics_reject_bad_arrays(plant, call, msg):
     with pytest.raises(ValueError, match=msg):
         call(plant)

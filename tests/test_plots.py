@@ -79,16 +79,14 @@ def test_schematic_inertia_coupling_pole_figures(plant):
     assert len(plots.inertia_figure(plant).axes[0].get_lines()) == 3 + 6 + 1
 
 
-def test_coupling_torque_reassembles_eq1(plant, reference, rng):
-    t = rng.uniform(0, 10, 7)
-    q, dq, ddq = reference(t)
-    parts = plots.coupling_torque(plant, q, dq, ddq)
-    M = plant.mass_matrix(q)
-    tau = np.einsum("nij,nj->ni", M, ddq) + plant.coriolis(q, dq) + plant.friction(dq)
-    np.testing.assert_allclose(parts["tau"], tau, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(parts["d"], parts["cross"] + parts["coriolis"] + parts["friction"])
-    single = plots.coupling_torque(plant, q[0], dq[0], ddq[0])
-    np.testing.assert_allclose(single["d"], parts["d"][0])
+def test_coupling_figure_draws_the_plant_decomposition(plant, reference):
+    fig = plots.coupling_figure(plant, reference, duration=10.0)
+    t = np.linspace(0.0, 10.0, 2001)
+    parts = plant.coupling_torque(*reference(t))
+    for i, ax in enumerate(fig.axes):
+        d_line = [ln for ln in ax.get_lines() if "coupling, eq. 4" in ln.get_label()]
+        assert len(d_line) == 1
+        np.testing.assert_array_equal(d_line[0].get_ydata(), parts["d"][:, i])
 
 
 def test_errors_name_the_argument(batch, plant, scenarios):
@@ -104,8 +102,6 @@ def test_errors_name_the_argument(batch, plant, scenarios):
         plots.noise_figure(scenarios["nominal"])
     with pytest.raises(ValueError, match="signal must be one of"):
         plots.noise_figure(scenarios["noise"], signal="q3")
-    with pytest.raises(ValueError, match="ddq must have shape"):
-        plots.coupling_torque(plant, [0.1, 0.2], [0.0, 0.0], [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="q must have shape"):
         plots.schematic_figure(plant, q=[1.0, 2.0, 3.0])
 

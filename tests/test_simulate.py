@@ -327,6 +327,65 @@ def test_result_accessors(batch_default):
         batch_default.index("lqr", "nominal")
 
 
+# ---- accelerations q'' and e'' ------------------------------------------------------------
+
+
+def test_ddq_is_forward_dynamics_row_by_row(batch_default, reference):
+    r = batch_default
+    assert r.ddq.shape == r.dde.shape == r.tau.shape == (16, r.t.size, 2)
+    np.testing.assert_array_equal(r.ddqd, reference(r.t)[2])
+    for i, row in enumerate(r.rows):
+        d = row.scenario.disturbance(r.t)
+        expected = row.plant.forward_dynamics(r.q[i], r.dq[i], r.tau[i], d)
+        np.testing.assert_array_equal(r.ddq[i], expected, err_msg=row.label)
+        np.testing.assert_array_equal(r.dde[i], r.ddqd - expected, err_msg=row.label)
+    # the true (perturbed) plant and the disturbance d(t) are the ones used
+    i = r.index("proposed", "disturbance")
+    without_d = r.rows[i].plant.forward_dynamics(r.q[i], r.dq[i], r.tau[i])
+    assert np.abs(r.ddq[i] - without_d).max() > 0.3
+    j = r.index("proposed", "uncertainty")
+    assert r.rows[j].plant != Plant()
+    nominal = Plant().forward_dynamics(r.q[j], r.dq[j], r.tau[j])
+    assert np.abs(r.ddq[j] - nominal).max() > 0.01
+
+
+def _fd_error(res, t0=0.1, quiet=0.03):
+    """Max |central difference of q' - q''| per row, for t >= t0 and farther than ``quiet`` s from
+    a sign change of q' (Coulomb friction makes q'' jump there; the stiff loop then rings)."""
+    fd = (res.dq[:, 2:] - res.dq[:, :-2]) / (2 * res.dt)
+    tm = res.t[1:-1]
+    out = []
+    for i in range(len(res.rows)):
+        t_flip = res.t[1:][np.diff(np.sign(res.dq[i]), axis=0).any(axis=1)]
+        near = (np.abs(tm[:, None] - t_flip[None, :]) < quiet).any(axis=1)
+        ok = (tm >= t0) & ~near
+        assert ok.mean() > 0.9
+        out.append(np.abs(fd[i] - res.ddq[i, 1:-1])[ok].max())
+    return np.array(out)
+
+
+def test_ddq_agrees_with_a_finite_difference_of_dq(batch_default):
+    # away from the stiff start and the friction switches, the recorded q' has derivative q''
+    # to O(dt^2); measured at dt = 1e-3: 4e-5 rad/s^2 at most, with |q''| of order 0.1-10
+    r = batch_default
+    rows = [r.rows[r.index(c, s)] for c, s in (("proposed", "nominal"), ("proposed", "disturbance"),
+                                               ("ctc", "uncertainty"), ("smc", "nominal"))]
+    assert _fd_error(simulate(rows, dt=r.dt)).max() < 1e-4
+    # halving the step quarters the error (below dt = 5e-4, past the proposed law's stiff regime)
+    coarse, fine = _fd_error(simulate(rows, dt=r.dt / 2)), _fd_error(simulate(rows, dt=r.dt / 4))
+    assert np.all(coarse / fine > 3.0), coarse / fine
+
+
+def test_ddq_nan_on_failed_rows_and_empty_without_records(plant, proposed_row):
+    boom = Scenario("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
+    res = simulate([proposed_row, Row(plant, ZeroController(), boom)], on_failure="nan")
+    bad = np.isnan(res.x[1]).any(axis=1)
+    assert bad.any() and np.isnan(res.ddq[1][bad]).all() and np.isfinite(res.ddq[1][~bad]).all()
+    assert np.isfinite(res.ddq[0]).all()
+    empty = simulate(proposed_row, record_every=0)
+    assert empty.ddq.shape == empty.dde.shape == (1, 0, 2)
+
+
 def test_make_rows_order(plant, controllers, scenarios):
     rows = make_rows(controllers, scenarios, plant)
     assert len(rows) == 5 * 4

@@ -1,11 +1,15 @@
-"""Tests of ptsmc.verify: Hurwitz, Lyapunov (eq. 31-35), certificate and Schur checks."""
+"""Tests of ptsmc.verify: Hurwitz, Lyapunov (eq. 31-35), certificate, Schur and ||g||/||x|| checks."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
-from ptsmc import verify
+from ptsmc import lmi, verify
+from ptsmc.reference import Reference
+from ptsmc.simulate import Row, SimulationResult, simulate
 
 A_STABLE = np.array([[0.0, 1.0], [-2.0, -3.0]])  # poles -1, -2
 
@@ -102,3 +106,75 @@ def test_schur_complement_demo_agrees(rng):
 def test_schur_complement_demo_bad_k():
     with pytest.raises(ValueError, match="k must be an integer with 0 < k < 4"):
         verify.schur_complement_demo(np.eye(4), 4)
+
+
+# ---- perturbation ratio ||g(x)|| / ||x|| along a trajectory, eq. (40)-(45) --------------------
+
+
+def _hand_built_result(row, t, q, dq, ddq):
+    """A SimulationResult whose recorded torque is the inverse dynamics of (q, q', q''), eq. (1)."""
+    qd, dqd, ddqd = Reference()(t)
+    tau = row.plant.coupling_torque(q, dq, ddq)["tau"] - row.scenario.disturbance(t)
+    return SimulationResult(rows=[row], t=t, x=np.concatenate([q, dq], axis=1)[None],
+                            tau=tau[None], qd=qd, dqd=dqd, ddqd=ddqd, metrics=np.zeros((1, 8, 2)),
+                            dt=float(t[1] - t[0]), transient=0.0, failed=np.zeros(1, bool))
+
+
+@pytest.fixture
+def linear_case(plant, controllers, scenarios, rng):
+    """Random states, the perturbed plant, d(t) = 5 sin 3t, and x' = A(M(q)) x at every sample."""
+    law = controllers["proposed"]
+    row = Row(plant.perturbed(1.1, 1.1), law, scenarios["disturbance"])
+    t = np.linspace(0.0, 2.0, 41)
+    qd, dqd, ddqd = Reference()(t)
+    q, dq = qd + rng.uniform(-0.2, 0.2, (41, 2)), dqd + rng.uniform(-1.0, 1.0, (41, 2))
+    x = np.concatenate([qd - q, dqd - dq], axis=1)
+    A = lmi.closed_loop_A(row.plant.mass_matrix(q), law.kp, law.h, law.c, law.phi)
+    dde = np.einsum("tij,tj->ti", A, x)[:, 2:]   # e'' of the linear loop
+    return row, t, q, dq, ddqd - dde, x
+
+
+def test_perturbation_ratio_vanishes_on_a_linear_trajectory(linear_case, controllers):
+    row, t, q, dq, ddq, x = linear_case
+    res = _hand_built_result(row, t, q, dq, ddq)
+    np.testing.assert_allclose(res.ddq[0], ddq, rtol=1e-12, atol=1e-9)
+    ratio = verify.perturbation_ratio(res, 0, controllers["proposed"])
+    assert ratio.shape == (41,)
+    # ||A x|| / ||x|| is of order 1e3 here: the residual is rounding
+    assert np.all(ratio < 1e-8), ratio.max()
+
+
+def test_perturbation_ratio_by_hand(linear_case, controllers):
+    # add w = (3, -4) N m/kg to e'': g = (0, 0, 3, -4), ||g|| = 5 at every sample
+    row, t, q, dq, ddq, x = linear_case
+    qd, dqd, ddqd = Reference()(t)
+    q[7], dq[7], ddq[7], x[7] = qd[7], dqd[7], ddqd[7], 0.0     # x = 0 at sample 7
+    res = _hand_built_result(row, t, q, dq, ddq - np.array([3.0, -4.0]))
+    ratio = verify.perturbation_ratio(res, 0, controllers["proposed"])
+    live = np.arange(41) != 7
+    np.testing.assert_allclose(ratio[live], 5.0 / np.linalg.norm(x[live], axis=1), rtol=1e-9)
+    assert ratio[7] == np.inf                    # g != 0 at x = 0: no gamma can bound it
+
+
+def test_perturbation_ratio_uses_the_certificate_gains(linear_case, controllers):
+    # the same trajectory measured against another A(M) (h = 80) is not linear any more
+    row, t, q, dq, ddq, _ = linear_case
+    res = _hand_built_result(row, t, q, dq, ddq)
+    other = dataclasses.replace(controllers["proposed"], h=(80.0, 80.0))
+    assert np.nanmin(verify.perturbation_ratio(res, 0, other)) > 1.0
+
+
+def test_perturbation_ratio_bad_input(linear_case, controllers):
+    row, t, q, dq, ddq, _ = linear_case
+    res = _hand_built_result(row, t, q, dq, ddq)
+    law = controllers["proposed"]
+    with pytest.raises(ValueError, match=r"row must be an integer in 0..0, got 1"):
+        verify.perturbation_ratio(res, 1, law)
+    with pytest.raises(ValueError, match=r"row must be an integer in 0..0, got True"):
+        verify.perturbation_ratio(res, True, law)
+    with pytest.raises(ValueError, match="certificate must have attributes kp, h, c, phi; "
+                                         "ComputedTorqueController lacks h, c, phi"):
+        verify.perturbation_ratio(res, 0, controllers["ctc"])
+    empty = simulate(row, record_every=0)
+    with pytest.raises(ValueError, match="result has no recorded trajectories"):
+        verify.perturbation_ratio(empty, 0, law)
