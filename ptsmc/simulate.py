@@ -547,7 +547,11 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     n_steps = int(round(duration / dt))
     if abs(n_steps * dt - duration) > 1e-9 * duration:
         raise ValueError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
-    transient = min(r.scenario.transient for r in rows)
+    transients = {r.scenario.transient for r in rows}
+    if len(transients) > 1:
+        raise ValueError(f"rows have different metric transients {sorted(transients)} s; "
+                         "simulate them in separate batches")
+    transient = transients.pop()
     P, NOM, CODE, G, DIST, NOISE, NIDX, hold, X0, REF = _pack(rows, seed, duration, q0, dq0,
                                                              reference)
     n = len(rows)

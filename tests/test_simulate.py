@@ -298,6 +298,9 @@ def test_simulate_rejects_bad_rows(proposed_row, plant, controllers, scenarios):
     short = Scenario("short", duration=1.0, transient=0.5)
     with pytest.raises(ValueError, match=r"rows have different durations \[1.0, 5.0\]; pass duration="):
         simulate([proposed_row, Row(plant, controllers["proposed"], short)])
+    quick = Scenario("quick-transient", transient=0.5)
+    with pytest.raises(ValueError, match=r"rows have different metric transients \[0.5, 1.0\] s"):
+        simulate([proposed_row, Row(plant, controllers["proposed"], quick)])
     slow = Scenario("slow-noise", noise_amplitude=0.01, noise_hold=0.02)
     with pytest.raises(ValueError, match=r"rows of one batch must share noise_hold, got \[0.01, 0.02\]"):
         simulate([Row(plant, controllers["proposed"], scenarios["noise"]),
