@@ -33,6 +33,18 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ValueError(f"{path}: file not found") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: invalid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: invalid TOML (not UTF-8: {exc.reason} at byte {exc.start})") \
+            from None
+    except IsADirectoryError:
+        raise ValueError(f"{path}: is a folder, not a TOML file") from None
+
+
+def table(value: Any, where: str) -> Mapping[str, Any]:
+    """``value`` if it is a TOML table (a mapping), else ``ValueError`` naming ``where``."""
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{where} must be a table, got {type(value).__name__} {value!r}")
+    return value
 
 
 def check_keys(table: Mapping[str, Any], allowed: Iterable[str], where: str) -> None:
@@ -56,6 +68,23 @@ def finite_float(value: Any, name: str) -> float:
     if not math.isfinite(out):
         raise ValueError(f"{name} must be finite, got {out}")
     return out
+
+
+#: most RK4 steps one simulation may take (duration / dt): 10,000 s at the default 1 ms step
+MAX_STEPS = 10_000_000
+
+
+def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration", "dt")) -> None:
+    """Raise ``ValueError`` if ``duration / dt`` exceeds :data:`MAX_STEPS` (finite, > 0 inputs).
+
+    Non-finite or non-positive values are left to the caller's own checks.
+    """
+    if math.isfinite(duration) and math.isfinite(dt) and duration > 0 and dt > 0:
+        steps = duration / dt
+        if steps > MAX_STEPS:
+            raise ValueError(f"{names[0]} / {names[1]} = {duration:g} / {dt:g} = {steps:.3g} RK4 "
+                             f"steps; at most {MAX_STEPS:,} allowed (raise {names[1]} or lower "
+                             f"{names[0]})")
 
 
 def positive_float(value: Any, name: str) -> float:

@@ -1,7 +1,10 @@
 """Command line: ``python -m ptsmc {simulate,reproduce,...}``.
 
-Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML) prints one
-line ``ptsmc: error: ...`` and exits with status 2, without a traceback.
+Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML, an output
+path that cannot be written) prints one line ``ptsmc: error: ...`` and exits with status 2,
+without a traceback. Output paths are checked before any simulation runs. When the reader of
+stdout goes away (``python -m ptsmc lmi | head -1``) the command stops quietly with status 141
+(128 + SIGPIPE, as a shell tool would).
 
 Sub-commands live next to the code they drive: each module in ``_EXTENSIONS`` provides
 ``register(subparsers)``, adding its parser with ``set_defaults(func=handler)``; a handler takes
@@ -12,9 +15,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import re
 import sys
+from pathlib import Path
 
-__all__ = ["main", "parse_pair", "UsageError"]
+__all__ = ["main", "parse_pair", "check_output", "UsageError"]
 
 #: modules that add sub-commands (``register(subparsers)``)
 _EXTENSIONS: list[str] = ["ptsmc.edition", "ptsmc.montecarlo", "ptsmc.lmi_cli"]
@@ -25,8 +31,39 @@ class UsageError(ValueError):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse takes "-0.1,0.2", "-1e-3" or "-inf" for an option; no option here starts
+        # with "-" and a digit, ".digit", "inf" or "nan", so such an argument is a value
+        # (``--q0 -0.1,0.2``), parsed and checked by its option's type.
+        self._negative_number_matcher = re.compile(r"^-(?:\.?\d|inf|nan)", re.IGNORECASE)
+
     def error(self, message):  # one line, status 2 (argparse prints usage otherwise)
         raise UsageError(message)
+
+
+def check_output(path: str, option: str, *, folder: bool = False) -> Path:
+    """Refuse, before any work, an output path that cannot be written.
+
+    ``path`` must be non-empty; for a file (``folder=False``) it must not be a folder, for a
+    folder it must not be a file; its nearest existing parent must be a writable folder.
+    Raises :class:`UsageError` naming ``option``.
+    """
+    if not path or not str(path).strip():
+        raise UsageError(f"{option} must name a {'folder' if folder else 'file'}, got {path!r}")
+    p = Path(path)
+    if not folder and (p.is_dir() or str(path).endswith(os.sep)):
+        raise UsageError(f"{option} {str(path)!r} is a folder; give a file name")
+    if folder and p.exists() and not p.is_dir():
+        raise UsageError(f"{option} {str(path)!r} exists and is not a folder")
+    parent = p.parent if not folder else p
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"{option} {str(path)!r}: {str(parent)!r} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {str(path)!r}: folder {str(parent)!r} is not writable")
+    return p
 
 
 def parse_pair(text: str, name: str) -> tuple[float, float]:
@@ -54,15 +91,28 @@ def _pair_type(name):
 
 
 def _simulate(args) -> int:
-    from .simulate import write_csv
+    from ._config import check_steps
+    from .plant import load_plant
+    from .scenarios import load_scenarios
+    from .simulate import DEFAULT_DT, write_csv
+
+    check_output(args.csv, "--csv")
+    nominal = load_plant()  # data/plant.toml, as reproduce and montecarlo use
+    duration = (load_scenarios()[args.scenario].duration if args.duration is None
+                else args.duration)
+    dt = DEFAULT_DT if args.dt is None else args.dt
+    check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
     path = write_csv(args.csv, controller=args.controller, scenario=args.scenario,
-                     duration=args.duration, dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed)
+                     duration=args.duration, dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed,
+                     nominal=nominal)
     print(f"wrote {path}")
     return 0
 
 
 def _reproduce(args) -> int:
     from .reproduce import reproduce
+    if args.out is not None:
+        check_output(args.out, "--out", folder=True)
     reproduce(out=args.out, quiet=args.quiet)
     return 0
 
@@ -103,10 +153,23 @@ def main(argv=None) -> int:
 
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return status
+    except BrokenPipeError:
+        # the reader of stdout left (``| head``): stop quietly; keep the exit flush quiet too
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):  # stdout without a file descriptor (captured)
+            pass
+        return 141
     except (ValueError, SimulationError, OSError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ptsmc: error: {msg}", file=sys.stderr)
+        return 2
+    except MemoryError as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else "allocation failed"
+        print(f"ptsmc: error: out of memory ({msg}); lower the size of the run", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("ptsmc: interrupted", file=sys.stderr)

@@ -24,6 +24,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ._config import as_joint_array, check_keys, data_path, pair, positive_float, read_toml
+from ._config import table as _table
 from .plant import Plant, coriolis_terms, friction_terms, inertia_terms
 
 __all__ = [
@@ -128,7 +129,12 @@ class Controller:
         raise NotImplementedError
 
     def torque(self, t, q, dq, qd, dqd, ddqd) -> np.ndarray:
-        """Joint torques [N m]; arguments of shape (2,) or (N, 2), see the module docstring."""
+        """Joint torques [N m]; arguments of shape (2,) or (N, 2), see the module docstring.
+
+        ``t`` [s] (a finite number or array) is validated although every law here is
+        time-invariant.
+        """
+        _finite(t, "t")
         arrs = [as_joint_array(a, n) for a, n in
                 zip((q, dq, qd, dqd, ddqd), ("q", "dq", "qd", "dqd", "ddqd"), strict=True)]
         shape = arrs[0].shape
@@ -149,7 +155,26 @@ class Controller:
         raise NotImplementedError
 
 
+def _finite(x, name: str) -> np.ndarray:
+    """``x`` as a float array, else ``ValueError`` naming ``name`` (NaN/inf rejected)."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number or array, got {x!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def _check_stiffness(ctrl, kp_eff, kd_eff) -> None:
+    """The linear-region gains must be finite (huge h / phi would overflow the simulator)."""
+    if not (np.all(np.isfinite(kp_eff)) and np.all(np.isfinite(kd_eff))):
+        raise ValueError(f"{type(ctrl).__name__}: effective stiffness of the boundary layer "
+                         f"overflows (gains over phi must stay finite), got {ctrl}")
+
+
 def _diag(a, b, q2):
+    q2 = _finite(q2, "q2")
     z = np.zeros(np.shape(q2) + (2, 2))
     z[..., 0, 0] = a
     z[..., 1, 1] = b
@@ -157,7 +182,7 @@ def _diag(a, b, q2):
 
 
 def _model_matrix(model: Plant, q2) -> np.ndarray:
-    m11, m12, m22 = inertia_terms(model.m1, model.m2, model.L1, model.L2, np.asarray(q2, float))
+    m11, m12, m22 = inertia_terms(model.m1, model.m2, model.L1, model.L2, _finite(q2, "q2"))
     return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
 
 
@@ -172,8 +197,8 @@ class ProposedController(Controller):
     Parameters
     ----------
     kp, h, c : pair of float
-        Proportional gain [N m/rad], switching gain [N m], sliding slope [1/s], all > 0
-        (Remark 3: 5, 55, 5).
+        Proportional gain [N m/rad] and switching gain [N m], >= 0, and sliding slope [1/s],
+        > 0 (Remark 3: 5, 55, 5).
     phi : float
         Boundary-layer width [rad/s], > 0.
     """
@@ -190,6 +215,8 @@ class ProposedController(Controller):
         object.__setattr__(self, "h", pair(self.h, "h", nonnegative=True))
         object.__setattr__(self, "c", pair(self.c, "c", positive=True))
         object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
+        with np.errstate(over="ignore", invalid="ignore"):
+            _check_stiffness(self, *self.stiffness(0.0))
 
     def packed(self):
         g = np.zeros(N_GAINS)
@@ -269,6 +296,8 @@ class SlidingModeController(Controller):
         object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
         if not isinstance(self.model, Plant):
             raise ValueError(f"model must be a Plant, got {type(self.model).__name__}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            _check_stiffness(self, *self.stiffness(0.0))
 
     def packed(self):
         g = np.zeros(N_GAINS)
@@ -339,10 +368,16 @@ _GAIN_KEYS = {"proposed": ("kp", "h", "c", "phi"), "ctc": ("kp", "kv"),
 
 
 def make_controller(name: str, model: Plant | None = None, **gains) -> Controller:
-    """Controller by name (one of ``CONTROLLER_NAMES``) with the given gains."""
-    if name not in _CLASSES:
+    """Controller by name (one of ``CONTROLLER_NAMES``) with the given gains.
+
+    ``model`` (a Plant, default Table 2) is the nominal model of the model-based laws (ctc,
+    smc); the others do not use it, but it is validated for every name.
+    """
+    if not isinstance(name, str) or name not in _CLASSES:
         raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
     check_keys(gains, _GAIN_KEYS[name], f"gains of {name!r}")
+    if model is not None and not isinstance(model, Plant):
+        raise ValueError(f"model must be a Plant or None, got {type(model).__name__}")
     if name in ("ctc", "smc"):
         gains["model"] = model if model is not None else Plant()
     return _CLASSES[name](**gains)
@@ -358,8 +393,10 @@ def load_controllers(path=None, model: Plant | None = None) -> dict[str, Control
     check_keys(doc, CONTROLLER_NAMES, str(path))
     out = {}
     for name in CONTROLLER_NAMES:
-        table = dict(doc.get(name, {}))
-        table.pop("reason", None)
+        table = dict(_table(doc.get(name, {}), f"{path} [{name}]"))
+        reason = table.pop("reason", "")
+        if not isinstance(reason, str):
+            raise ValueError(f"{path} [{name}]: reason must be a string, got {reason!r}")
         try:
             out[name] = make_controller(name, model=model, **table)
         except (TypeError, ValueError) as exc:
@@ -369,5 +406,6 @@ def load_controllers(path=None, model: Plant | None = None) -> dict[str, Control
 
 def gain_reasons(path=None) -> dict[str, str]:
     """The one-line ``reason`` of each controller's gains in ``data/gains.toml``."""
-    doc = read_toml(data_path("gains.toml") if path is None else path)
-    return {k: str(v.get("reason", "")) for k, v in doc.items()}
+    path = data_path("gains.toml") if path is None else path
+    doc = read_toml(path)
+    return {k: str(_table(v, f"{path} [{k}]").get("reason", "")) for k, v in doc.items()}

@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import ast
 import textwrap
+from collections.abc import Iterable
 from pathlib import Path
 
 __all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines", "register"]
@@ -47,6 +48,8 @@ def _meaningful(line: str) -> bool:
 
 def solution_lines(nb) -> set[str]:
     """The stripped, meaningful source lines of every ``solution`` cell of a notebook node."""
+    if not hasattr(nb, "cells"):
+        raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
     out = set()
     for cell in nb.cells:
         if _is_solution(cell):
@@ -108,6 +111,8 @@ def _stub(cell_type: str, number: int, names: list[str], hint: str) -> str:
 
 
 def _collect(src) -> list[Path]:
+    if isinstance(src, str) and not src.strip():
+        raise ValueError(f"source must name a folder or a notebook, got {src!r}")
     if isinstance(src, str | Path):
         path = Path(src)
         if not path.exists():
@@ -116,6 +121,9 @@ def _collect(src) -> list[Path]:
         if path.is_dir() and not paths:
             raise ValueError(f"no notebooks (*.ipynb) in {str(path)!r}")
     else:
+        if not all(isinstance(p, str | Path) for p in src):
+            raise ValueError(f"src must be a folder, a notebook or a list of notebook paths, "
+                             f"got {src!r}")
         paths = [Path(p) for p in src]
         if not paths:
             raise ValueError("no notebooks given")
@@ -125,6 +133,12 @@ def _collect(src) -> list[Path]:
     for p in paths:
         if p.suffix != ".ipynb":
             raise ValueError(f"{str(p)!r} is not a notebook (*.ipynb)")
+    seen = {}
+    for p in paths:
+        if p.name in seen:
+            raise ValueError(f"two source notebooks are named {p.name!r} ({str(seen[p.name])!r} "
+                             f"and {str(p)!r}); the second would overwrite the first")
+        seen[p.name] = p
     return paths
 
 
@@ -176,11 +190,17 @@ def student_edition(src, out_dir) -> list[Path]:
     Raises
     ------
     ValueError
-        Missing source, no notebooks, ``out_dir`` equal to a source folder, a solution cell
-        without valid ``exercise`` metadata, or a solution line that would leak.
+        Missing or empty source, no notebooks, two sources with one file name, an empty
+        ``out_dir`` or one equal to a source folder, a solution cell without valid ``exercise``
+        metadata, or a solution line that would leak.
     """
     import nbformat
 
+    if not isinstance(src, str | Path) and not isinstance(src, Iterable):
+        raise ValueError(f"src must be a folder, a notebook or a list of notebook paths, "
+                         f"got {type(src).__name__}")
+    if not isinstance(out_dir, str | Path) or not str(out_dir).strip():
+        raise ValueError(f"--out must name a folder, got {out_dir!r}")
     paths = _collect(src if isinstance(src, str | Path) else list(src))
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -208,6 +228,9 @@ def student_edition(src, out_dir) -> list[Path]:
 
 
 def _handler(args: argparse.Namespace) -> int:
+    from .cli import check_output
+
+    check_output(args.out, "--out", folder=True)
     paths = student_edition(args.src, args.out)
     print(f"wrote {len(paths)} student notebook(s) to {args.out}")
     return 0

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._config import check_steps
 from .controllers import Controller, ProposedController
 from .plant import InertiaBounds, Plant
 
@@ -183,6 +184,9 @@ def check_inertia_bounds(M_of, M_bounds, arm: Plant = EX1_ARM,
         An entry differs from the package's value by more than rtol 1e-6 (abs 1e-9).
     """
     n = 1
+    if not isinstance(arm, Plant):
+        raise ValueError(f"arm must be a Plant, got {type(arm).__name__}")
+    arm.inertia_bounds(q2_range)  # validates q2_range (a finite pair, low <= high)
     _given(n, "M_of", M_of)
     for q2, tag in ((math.pi / 2, "pi/2"), (0.0, "0"), (q2_range[1], "2 pi/3"),
                     (q2_range[0], "-pi/3"), (1.0, "1.0")):
@@ -274,6 +278,15 @@ def check_controller(fn: Callable, reference, *, n_checks: int = 200, seed: int 
         _fail(n, f"{name} should be a function, got {type(fn).__name__}")
     if isinstance(n_checks, bool) or not isinstance(n_checks, int) or n_checks < 2:
         raise ValueError(f"n_checks must be an integer >= 2, got {n_checks!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    for tol_name, tol in (("rtol", rtol), ("atol", atol)):
+        if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating) \
+                or not (math.isfinite(tol) and tol >= 0):
+            raise ValueError(f"{tol_name} must be a finite number >= 0, got {tol!r}")
+    if not (isinstance(reference, Controller) or callable(reference)):
+        raise ValueError(f"reference must be a Controller or a callable "
+                         f"(t, q, dq, qd, dqd, ddqd) -> tau, got {type(reference).__name__}")
     ref = reference.torque if isinstance(reference, Controller) else reference
     rng = np.random.Generator(np.random.PCG64(seed))
     args = _random_states(rng, n_checks)
@@ -485,7 +498,12 @@ def check_lyapunov_lmi(P_lyap, lmi_status, gamma_bound, A=EX4_A, eps: float = EX
         certificate, or ``gamma_bound`` off by more than rtol 1e-4.
     """
     n = 4
+    if isinstance(eps, bool) or not isinstance(eps, int | float | np.floating) \
+            or not (math.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps must be a finite number > 0, got {eps!r}")
     A = np.asarray(A, float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or not np.all(np.isfinite(A)):
+        raise ValueError(f"A must be a finite square matrix, got shape {A.shape}")
     _given(n, "lmi_status", lmi_status)
     if str(lmi_status) != "optimal":
         _fail(n, f"lmi_status should be 'optimal' (picos solution.claimedStatus), got "
@@ -632,6 +650,9 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
     """
     n = 5
     traj = exercise5_trajectory() if traj is None else traj
+    if not isinstance(traj, Trajectory):
+        raise ValueError(f"traj must be a Trajectory (see exercise5_trajectory), got "
+                         f"{type(traj).__name__}")
     plant = Plant()
     bounds = plant.inertia_bounds()
     kp, c = EX5_GAINS["kp"], EX5_GAINS["c"]
@@ -680,6 +701,7 @@ def _step_for(controller: ProposedController) -> float:
     dt = _EX6_DT
     while dt > 0.95 * limit:
         dt /= 2.0
+    check_steps(sc.duration, dt, ("duration", f"the stable RK4 step at phi = {controller.phi:g}"))
     return dt
 
 
@@ -693,7 +715,14 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.n
     from .scenarios import load_scenarios
     from .simulate import make_rows, simulate
 
-    phis = [float(p) for p in np.atleast_1d(phis)]
+    try:
+        arr = np.atleast_1d(np.asarray(phis, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(f"phis must be a number or a 1-D sequence of numbers > 0 [rad/s], "
+                         f"got {phis!r}") from None
+    if arr.ndim != 1:
+        raise ValueError(f"phis must be a number or a 1-D sequence, got shape {arr.shape}")
+    phis = [float(p) for p in arr]
     sc = load_scenarios()["noise"]
     rms, chat = np.empty(len(phis)), np.empty(len(phis))
     for k, phi in enumerate(phis):
@@ -728,12 +757,18 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice) -> None:
     n = 6
     _given(n, "phi_choice", phi_choice)
     try:
+        if isinstance(phi_choice, bool | np.bool_):
+            raise TypeError
         phi = float(phi_choice)
     except (TypeError, ValueError):
         _fail(n, f"phi_choice should be a number [rad/s], got {phi_choice!r}")
     if not (math.isfinite(phi) and phi > 0):
         _fail(n, f"phi_choice should be a finite number > 0 [rad/s], got {phi}")
-    rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi]))
+    try:
+        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi]))
+    except ValueError as exc:  # a layer so thin that RK4 needs too many steps
+        _fail(n, f"phi_choice = {phi:g} cannot be simulated ({exc}) -- a layer this thin "
+                 f"is sgn-like and chatters far above the bound; choose a larger phi")
     if chat > EX6_CHATTERING_MAX:
         _fail(n, f"with phi_choice = {phi:g} the chattering index is {chat:.4g} N m/s, above the "
                  f"bound {EX6_CHATTERING_MAX:g} -- a wider boundary layer (larger phi) smooths "

@@ -36,16 +36,17 @@ results in ``start`` order with :meth:`MonteCarloResult.concat` gives the same a
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ._config import finite_float, pair, positive_float
+from ._config import MAX_STEPS, check_keys, check_steps, finite_float, pair, positive_float
 from .controllers import CONTROLLER_NAMES, ProposedController, load_controllers
 from .metrics import METRIC_NAMES, METRIC_UNITS
 from .plant import _FIELDS as PARAM_NAMES
@@ -99,6 +100,9 @@ def _spread(value) -> float:
 def _controllers(names) -> tuple[str, ...]:
     if isinstance(names, str):
         names = [n.strip() for n in names.split(",")]
+    if not isinstance(names, Iterable):
+        raise ValueError(f"controllers must be a comma-separated string or a sequence of names "
+                         f"from {', '.join(CONTROLLER_NAMES)}, got {names!r}")
     names = tuple(names)
     if not names:
         raise ValueError(f"controllers must name at least one of {', '.join(CONTROLLER_NAMES)}")
@@ -115,7 +119,7 @@ def _scenario(scenario) -> Scenario:
     if isinstance(scenario, Scenario):
         return scenario
     scens = load_scenarios()
-    if scenario not in scens:
+    if not isinstance(scenario, str) or scenario not in scens:
         raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
     return scens[scenario]
 
@@ -123,7 +127,26 @@ def _scenario(scenario) -> Scenario:
 def _workers(workers):
     if workers is None:
         return None
-    return _int(workers, "workers", 1)
+    import numba
+
+    top = numba.config.NUMBA_NUM_THREADS
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) \
+            or not 1 <= workers <= top:
+        raise ValueError(f"workers must be an integer in 1..{top} (the cores numba sees), "
+                         f"got {workers!r}")
+    return int(workers)
+
+
+def _joint(joint) -> int:
+    if isinstance(joint, bool) or not isinstance(joint, int | np.integer) or joint not in (1, 2):
+        raise ValueError(f"joint must be 1 or 2, got {joint!r}")
+    return int(joint)
+
+
+def _plant(nominal, name: str = "nominal") -> Plant:
+    if not isinstance(nominal, Plant):
+        raise ValueError(f"{name} must be a Plant, got {type(nominal).__name__}")
+    return nominal
 
 
 # --------------------------------------------------------------------------------------------
@@ -156,7 +179,7 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
     start = _int(start, "start", 0)
     stop = _int(stop, "stop", start + 1)
     spread = _spread(spread)
-    centre = (Plant() if nominal is None else nominal).as_array()
+    centre = (Plant() if nominal is None else _plant(nominal)).as_array()
     out = np.empty((stop - start, len(PARAM_NAMES)))
     for r, i in enumerate(range(start, stop)):
         ss = np.random.SeedSequence([seed, i], spawn_key=_PARAM_SPAWN_KEY)
@@ -229,9 +252,7 @@ class MonteCarloResult:
         if controller is not None:
             m = m[self.select(controller)]
         if joint is not None:
-            if joint not in (1, 2):
-                raise ValueError(f"joint must be 1 or 2, got {joint!r}")
-            m = m[:, joint - 1]
+            m = m[:, _joint(joint) - 1]
         return m
 
     def param(self, name: str, controller: str | None = None) -> np.ndarray:
@@ -247,7 +268,7 @@ class MonteCarloResult:
         unless ``joint`` is given; failed rows first)."""
         idx = np.flatnonzero(self.select(controller))
         m = self.metric(metric)[idx]
-        score = m.max(axis=1) if joint is None else m[:, joint - 1]
+        score = m.max(axis=1) if joint is None else m[:, _joint(joint) - 1]
         score = np.where(np.isnan(score), np.inf, score)
         order = np.argsort(-score, kind="stable")
         return idx[order[:_int(n, "n", 1)]]
@@ -266,10 +287,30 @@ class MonteCarloResult:
 
     @classmethod
     def concat(cls, parts: Sequence[MonteCarloResult]) -> MonteCarloResult:
-        """Join chunk results (in sample order) of one run into one result."""
-        parts = sorted(parts, key=lambda r: int(r.sample[0]) if len(r) else -1)
+        """Join chunk results of one run into one result, in sample order.
+
+        Raises
+        ------
+        ValueError
+            ``parts`` is empty or holds something else than MonteCarloResult, the parts come
+            from different runs, or their sample ranges overlap or leave a gap.
+        """
+        if isinstance(parts, MonteCarloResult) or not isinstance(parts, Iterable):
+            raise ValueError(f"parts must be a sequence of MonteCarloResult, got "
+                             f"{type(parts).__name__}")
+        parts = list(parts)
+        bad = [type(p).__name__ for p in parts if not isinstance(p, MonteCarloResult)]
+        if bad:
+            raise ValueError(f"parts must all be MonteCarloResult, got {', '.join(bad)}")
+        parts = sorted((p for p in parts if len(p)), key=lambda r: int(r.sample[0]))
         if not parts:
-            raise ValueError("parts must contain at least one MonteCarloResult")
+            raise ValueError("parts must contain at least one non-empty MonteCarloResult")
+        for prev, nxt in itertools.pairwise(parts):
+            end, start = int(prev.sample[-1]), int(nxt.sample[0])
+            if start != end + 1:
+                raise ValueError(f"parts must cover consecutive sample ranges: a part starting "
+                                 f"at sample {start} follows one ending at sample {end} "
+                                 f"({'overlap' if start <= end else 'gap'})")
         a = parts[0]
         for b in parts[1:]:
             if (b.seed, b.spread, b.scenario, b.controllers, b.dt, b.duration) != \
@@ -345,6 +386,7 @@ def _setup(seed, spread, controllers, scenario, workers, dt, duration):
     workers = _workers(workers)
     dt = positive_float(dt, "dt")
     duration = sc.duration if duration is None else positive_float(duration, "duration")
+    check_steps(duration, dt)
     return seed, spread, names, sc, workers, dt, duration
 
 
@@ -387,6 +429,8 @@ def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
 
 
 def _progress_enabled(progress) -> bool:
+    if progress is not None and not isinstance(progress, bool | np.bool_):
+        raise ValueError(f"progress must be True, False or None, got {progress!r}")
     if progress is None:
         return sys.stderr.isatty()
     return bool(progress) and sys.stderr.isatty()
@@ -458,6 +502,8 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     Floats are written with ``repr`` (shortest exact round trip), so equal results give
     byte-identical files.
     """
+    if not isinstance(result, MonteCarloResult):
+        raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = result.columns()
@@ -531,13 +577,15 @@ class GainSweep:
         m = self.metrics[..., METRIC_NAMES.index(name), :]
         if joint is None:
             return m
-        if joint not in (1, 2):
-            raise ValueError(f"joint must be 1 or 2, got {joint!r}")
-        return m[..., joint - 1]
+        return m[..., _joint(joint) - 1]
 
 
 def _values(v, name) -> np.ndarray:
-    a = np.atleast_1d(np.asarray(v, dtype=float))
+    try:
+        a = np.atleast_1d(np.asarray(v, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers, got {v!r}") \
+            from None
     if a.ndim != 1 or a.size == 0:
         raise ValueError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
     if not np.all(np.isfinite(a)) or np.any(a < 0):
@@ -595,7 +643,13 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
     duration = sc.duration if duration is None else positive_float(duration, "duration")
     if dt is None:
         lim = min(stable_step_limit(r) for r in rows)
+        if duration / (0.8 * lim) > MAX_STEPS:
+            raise ValueError(f"the stiffest grid point (h / phi up to {h.max() / phi.min():.3g}) "
+                             f"needs dt < {lim:.3g} s: more than {MAX_STEPS:,} RK4 steps over "
+                             f"{duration:g} s; lower h_values or raise phi_values")
         dt = DEFAULT_DT if DEFAULT_DT <= lim else duration / math.ceil(duration / (0.8 * lim))
+    else:
+        check_steps(duration, positive_float(dt, "dt"))
     res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
                    workers=_workers(workers), on_failure="nan")
     shape = (phi.size, kp.size, h.size)
@@ -627,7 +681,11 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
     sc = _scenario(scenario)
     nominal = load_plant()
     table = load_controllers(model=nominal)
-    if proposed:
+    if proposed is not None:
+        if not isinstance(proposed, Mapping):
+            raise ValueError(f"proposed must be a dict of gains (keys kp, h, c, phi), got "
+                             f"{type(proposed).__name__}")
+        check_keys(proposed, ("kp", "h", "c", "phi"), "proposed")
         table["proposed"] = ProposedController(**{**_gains(table["proposed"]), **proposed})
     rows = [Row(sc.true_plant(nominal), table[n], sc) for n in names]
     return simulate(rows, seed=_int(seed, "seed", 0), record_every=record_every,
@@ -644,6 +702,9 @@ def _gains(c: ProposedController) -> dict:
 
 
 def _cli(args) -> int:
+    from .cli import check_output
+
+    check_output(args.csv, "--csv")  # before the (long) run
     res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
                       controllers=args.controllers, scenario=args.scenario, workers=args.workers,
                       chunk=args.chunk, progress=not args.quiet)

@@ -41,6 +41,7 @@ from ._config import (
     positive_float,
     read_toml,
 )
+from ._config import table as _table
 
 __all__ = [
     "Plant",
@@ -152,16 +153,31 @@ class Plant:
         for name in ("v1", "v2", "p1", "p2"):
             object.__setattr__(self, name, nonnegative_float(getattr(self, name), name))
         # det M(q) = m1 m2 L1^2 L2^2 + m2^2 L1^2 L2^2 sin^2 q2: its minimum over q2 (at q2 = 0).
-        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, 0.0)
-        if not (m11 > 0 and m11 * m22 - m12 * m12 > 0):
+        with np.errstate(over="ignore", invalid="ignore"):
+            m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, 0.0)
+            det = m11 * m22 - m12 * m12
+        if not all(math.isfinite(v) for v in (m11, m12, m22, det)):
+            raise ValueError(f"inertia matrix M(q) of {self} overflows (entries must be finite); "
+                             f"use SI units of a realistic arm")
+        if not (m11 > 0 and det > 0):
             raise ValueError(f"inertia matrix M(q) of {self} is not positive definite")
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
     def from_dict(cls, table: dict, where: str = "plant") -> Plant:
-        """Build from a mapping with keys m1, m2, L1, L2, v1, v2, p1, p2 (all optional)."""
-        check_keys(table, _FIELDS, where)
-        return cls(**table)
+        """Build from a mapping with keys m1, m2, L1, L2, v1, v2, p1, p2 (all optional).
+
+        Raises
+        ------
+        ValueError
+            ``table`` is not a mapping, has an unknown key or a bad value; the message starts
+            with ``where`` (e.g. the file and table).
+        """
+        check_keys(_table(table, where), _FIELDS, where)
+        try:
+            return cls(**table)
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Plant:
@@ -316,11 +332,18 @@ class Plant:
 
         For Table 2 over all q2: M11 in [10, 14], M12 in [0, 2], M22 = 1.
         """
-        lo, hi = (float(v) for v in q2_range)
+        try:
+            lo, hi = (float(v) for v in q2_range)
+        except (TypeError, ValueError):
+            raise ValueError(f"q2_range must be a pair (low, high) of numbers [rad], "
+                             f"got {q2_range!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
             raise ValueError(f"q2_range must be finite with low <= high, got {q2_range}")
-        cands = [lo, hi] + [k * math.pi for k in range(math.ceil(lo / math.pi),
-                                                       math.floor(hi / math.pi) + 1)]
+        if hi - lo >= 2.0 * math.pi:  # a whole turn: cos q2 takes every value in [-1, 1]
+            cands = [0.0, math.pi]
+        else:  # the ends and the (at most three) multiples of pi between them
+            cands = [lo, hi] + [k * math.pi for k in range(math.ceil(lo / math.pi),
+                                                           math.floor(hi / math.pi) + 1)]
         c = np.cos(np.array(cands))
         cmin, cmax = float(c.min()), float(c.max())
         m11a, m12a, m22a = inertia_terms(self.m1, self.m2, self.L1, self.L2, np.arccos([cmin]))

@@ -7,11 +7,13 @@ with the reasons; this module reads and validates them.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
 from ._config import (
+    MAX_STEPS,
     check_keys,
     data_path,
     finite_float,
@@ -20,6 +22,7 @@ from ._config import (
     positive_float,
     read_toml,
 )
+from ._config import table as _table
 from .plant import Plant
 
 __all__ = ["Scenario", "load_scenarios", "SCENARIO_NAMES", "NOISE_SIGNALS"]
@@ -73,10 +76,17 @@ class Scenario:
 
     def __post_init__(self):
         s = object.__setattr__
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name must be a non-empty string, got {self.name!r}")
+        if not isinstance(self.description, str):
+            raise ValueError(f"description must be a string, got {self.description!r}")
         s(self, "mass_scale", positive_float(self.mass_scale, "mass_scale"))
         s(self, "length_scale", positive_float(self.length_scale, "length_scale"))
         s(self, "noise_amplitude", nonnegative_float(self.noise_amplitude, "noise_amplitude"))
         s(self, "noise_hold", positive_float(self.noise_hold, "noise_hold"))
+        if isinstance(self.noise_signals, str) or not isinstance(self.noise_signals, Iterable):
+            raise ValueError(f"noise_signals must be a list of names from {NOISE_SIGNALS}, "
+                             f"got {self.noise_signals!r}")
         sig = tuple(self.noise_signals)
         bad = [x for x in sig if x not in NOISE_SIGNALS]
         if bad or len(set(sig)) != len(sig):
@@ -90,11 +100,17 @@ class Scenario:
         s(self, "q0", pair(self.q0, "q0"))
         s(self, "dq0", pair(self.dq0, "dq0"))
         s(self, "transient", nonnegative_float(self.transient, "transient"))
+        if self.duration / self.noise_hold > MAX_STEPS:
+            raise ValueError(f"noise_hold = {self.noise_hold:g} s gives "
+                             f"{self.duration / self.noise_hold:.3g} held samples over duration "
+                             f"{self.duration:g} s; at most {MAX_STEPS:,} allowed")
         if self.transient >= self.duration:
             raise ValueError(f"transient must be < duration ({self.duration}), got {self.transient}")
 
     def true_plant(self, nominal: Plant) -> Plant:
         """The plant the arm really is in this scenario (the controllers' model stays nominal)."""
+        if not isinstance(nominal, Plant):
+            raise ValueError(f"nominal must be a Plant, got {type(nominal).__name__}")
         return nominal.perturbed(self.mass_scale, self.length_scale)
 
     def noise_mask(self) -> np.ndarray:
@@ -108,6 +124,9 @@ class Scenario:
         pure function of (seed, stream): rows with the same stream see the same noise.
         """
         duration = self.duration if duration is None else positive_float(duration, "duration")
+        if duration / self.noise_hold > MAX_STEPS:
+            raise ValueError(f"noise_hold = {self.noise_hold:g} s gives {duration / self.noise_hold:.3g} "
+                             f"held samples over {duration:g} s; at most {MAX_STEPS:,} allowed")
         n_hold = int(math.floor(duration / self.noise_hold)) + 2
         if self.noise_amplitude == 0.0:
             return np.zeros((n_hold, 4))
@@ -118,8 +137,18 @@ class Scenario:
         return rng.uniform(-a, a, size=(n_hold, 4)) * self.noise_mask()
 
     def disturbance(self, t) -> np.ndarray:
-        """d(t) = a sin(w t) on each joint [N m], shape (2,) or (T, 2)."""
-        d = self.disturbance_amplitude * np.sin(self.disturbance_frequency * np.asarray(t, float))
+        """d(t) = a sin(w t) on each joint [N m]; ``t`` [s] finite, scalar or shape (T,).
+
+        Returns shape (2,) or (T, 2).
+        """
+        try:
+            t = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"t must be a finite number or 1-D array [s], got {t!r}") from None
+        if t.ndim > 1 or not np.all(np.isfinite(t)):
+            raise ValueError(f"t must be a finite number or 1-D array [s], got shape {t.shape}"
+                             + ("" if t.ndim > 1 else f", values {t.tolist()}"))
+        d = self.disturbance_amplitude * np.sin(self.disturbance_frequency * t)
         return np.stack([d, d], -1)
 
 
@@ -133,7 +162,7 @@ def load_scenarios(path=None) -> dict[str, Scenario]:
     """Scenarios of ``data/scenarios.toml``: each table over the ``[defaults]`` table."""
     path = data_path("scenarios.toml") if path is None else path
     doc = read_toml(path)
-    defaults = dict(doc.pop("defaults", {}))
+    defaults = dict(_table(doc.pop("defaults", {}), f"{path} [defaults]"))
     check_keys(defaults, _KEYS, f"{path} [defaults]")
     out = {}
     for name, table in doc.items():

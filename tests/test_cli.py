@@ -10,6 +10,7 @@ import pytest
 
 from ptsmc import _config
 from ptsmc.cli import UsageError, main, parse_pair
+from ptsmc.plant import Plant
 from ptsmc.simulate import simulate_named
 
 COLUMNS = "t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2"
@@ -99,6 +100,12 @@ BASE = ["simulate", "--controller", "proposed", "--scenario", "nominal"]
     (["--seed", "1.5"], ["--seed", "invalid int value"]),
     (["--seed", "-3"], ["seed must be a non-negative integer, got -3"]),
     (["--frobnicate"], ["unrecognized arguments: --frobnicate"]),
+    (["--duration", "1e9"], ["--duration / --dt = 1e+09 / 0.001 = 1e+12 RK4 steps; at most "
+                             "10,000,000 allowed"]),
+    (["--dt", "1e-300"], ["--duration / --dt = 5 / 1e-300"]),
+    (["--dt", "5e-324"], ["= inf RK4 steps"]),
+    (["--dt", "nan"], ["dt must be finite, got nan"]),
+    (["--q0", "-0.1,nan"], ["--q0 must be finite, got '-0.1,nan'"]),
 ], ids=lambda x: str(x[0]) if isinstance(x, list) else None)
 def test_bad_input_one_line_exit_2(tmp_path, capsys, extra, fragments):
     args = BASE + ["--csv", str(tmp_path / "x.csv")] + extra
@@ -122,13 +129,19 @@ def test_missing_arguments_exit_2(capsys):
     ("scenarios.toml", "[nominal]\nmass_scale = -1.0\n",
      ["scenarios.toml [nominal]: mass_scale must be > 0"]),
     ("scenarios.toml", "[nominal]\n", ["missing scenario(s) uncertainty, noise, disturbance"]),
-], ids=["gains-malformed", "gains-unknown-key", "scenario-value", "scenario-missing"])
+    ("scenarios.toml", "defaults = 3\n", ["scenarios.toml [defaults] must be a table, got int"]),
+    ("gains.toml", "proposed = 3\n", ["gains.toml [proposed] must be a table, got int 3"]),
+    ("plant.toml", "plant = 3\n", ["plant.toml [plant] must be a table, got int 3"]),
+    ("plant.toml", "[plant]\nm1 = -1.0\n", ["plant.toml [plant]: m1 must be > 0, got -1.0"]),
+    ("plant.toml", "\udcff", ["plant.toml: invalid TOML (not UTF-8"]),
+], ids=["gains-malformed", "gains-unknown-key", "scenario-value", "scenario-missing",
+        "scenario-defaults", "gains-not-table", "plant-not-table", "plant-value", "plant-bytes"])
 def test_bad_toml_in_data_one_line_exit_2(tmp_path, monkeypatch, capsys, name, text, fragments):
     data = tmp_path / "data"
     data.mkdir()
     for f in ("plant.toml", "gains.toml", "scenarios.toml"):
         (data / f).write_text((_config.DATA_DIR / f).read_text())
-    (data / name).write_text(text)
+    (data / name).write_text(text, errors="surrogateescape")
     monkeypatch.setattr(_config, "DATA_DIR", data)
     assert main(BASE + ["--csv", str(tmp_path / "x.csv")]) == 2
     assert_one_line_error(capsys.readouterr().err, *fragments)
@@ -157,3 +170,58 @@ def test_parse_pair():
         parse_pair("1,2,3", "--x")
     with pytest.raises(UsageError, match="--x must be finite, got 'inf,0'"):
         parse_pair("inf,0", "--x")
+
+
+def test_simulate_uses_data_plant_toml(tmp_path, monkeypatch):
+    """simulate reads data/plant.toml like reproduce and montecarlo (it used to use Plant())."""
+    data = tmp_path / "data"
+    data.mkdir()
+    for f in ("gains.toml", "scenarios.toml"):
+        (data / f).write_text((_config.DATA_DIR / f).read_text())
+    (data / "plant.toml").write_text("[plant]\nm1 = 20.0\n")
+    monkeypatch.setattr(_config, "DATA_DIR", data)
+    out = tmp_path / "z.csv"
+    assert main(["simulate", "--controller", "zero", "--scenario", "nominal", "--duration", "0.2",
+                 "--dq0", "1,0", "--csv", str(out)]) == 0
+    data_q = np.loadtxt(out, delimiter=",", skiprows=1)[:, 1:3]
+    want = simulate_named("zero", "nominal", duration=0.2, dq0=(1.0, 0.0),
+                          nominal=Plant(m1=20.0)).q[0]
+    np.testing.assert_allclose(data_q, want, rtol=1e-8, atol=1e-9)
+
+
+def test_negative_pair_values_are_values(tmp_path, capsys):
+    out = tmp_path / "n.csv"
+    assert main(BASE + ["--duration", "0.01", "--q0", "-0.1,-0.2", "--csv", str(out)]) == 0
+    np.testing.assert_allclose(np.loadtxt(out, delimiter=",", skiprows=1)[0, 1:3], [-0.1, -0.2])
+    assert main(BASE + ["--dt", "-1e-3", "--csv", str(out)]) == 2
+    assert_one_line_error(capsys.readouterr().err, "dt must be > 0, got -0.001")
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda d: ["simulate", "--controller", "ctc", "--scenario", "nominal", "--csv", str(d)],
+     "--csv {d!r} is a folder; give a file name"),
+    (lambda d: ["simulate", "--controller", "ctc", "--scenario", "nominal", "--csv", ""],
+     "--csv must name a file, got ''"),
+    (lambda d: ["simulate", "--controller", "ctc", "--scenario", "nominal", "--csv",
+                str(d / "f" / "x.csv")], "--csv {f!r}: {fp!r} is a file, not a folder"),
+    (lambda d: ["reproduce", "--out", str(d / "f")], "--out {fp!r} exists and is not a folder"),
+], ids=["csv-folder", "csv-empty", "csv-under-file", "out-file"])
+def test_output_paths_are_checked_before_running(tmp_path, capsys, make, fragment):
+    (tmp_path / "f").write_text("")
+    assert main(make(tmp_path)) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""        # nothing simulated first
+    d, fp = str(tmp_path), str(tmp_path / "f")
+    assert_one_line_error(cap.err, fragment.format(d=d, fp=fp, f=str(tmp_path / "f" / "x.csv")))
+
+
+def test_closed_stdout_is_quiet(tmp_path):
+    """A reader that leaves (``| head``) gives no error message and status 141."""
+    proc = subprocess.Popen([sys.executable, "-m", "ptsmc", "simulate", "--controller", "zero",
+                             "--scenario", "nominal", "--duration", "0.01", "--csv",
+                             str(tmp_path / "x.csv")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=tmp_path)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141, err
+    assert err == ""

@@ -96,3 +96,28 @@ def test_as_joint_array_shapes():
         _config.as_joint_array(["a", "b"], "q")
     with pytest.raises(ValueError, match=r"q must be finite"):
         _config.as_joint_array([1.0, np.inf], "q")
+
+
+def test_read_toml_not_utf8_or_a_folder(tmp_path):
+    p = tmp_path / "bin.toml"
+    p.write_bytes(b"\xff\xfe\n")
+    with pytest.raises(ValueError, match=r"bin\.toml: invalid TOML \(not UTF-8"):
+        _config.read_toml(p)
+    with pytest.raises(ValueError, match="is a folder, not a TOML file"):
+        _config.read_toml(tmp_path)
+
+
+def test_table_rejects_non_tables():
+    assert _config.table({"a": 1}, "x") == {"a": 1}
+    with pytest.raises(ValueError, match=r"f\.toml \[plant\] must be a table, got int 3"):
+        _config.table(3, "f.toml [plant]")
+
+
+def test_check_steps_bounds_the_step_count():
+    _config.check_steps(5.0, 1e-3)  # 5000 steps: fine
+    _config.check_steps(float("nan"), 1e-3)  # left to the caller's own checks
+    with pytest.raises(ValueError, match=r"duration / dt = 5 / 1e-300 = 5e\+300 RK4 steps; at "
+                                         r"most 10,000,000 allowed"):
+        _config.check_steps(5.0, 1e-300)
+    with pytest.raises(ValueError, match=r"--duration / --dt = 1e\+09 / 0.001"):
+        _config.check_steps(1e9, 1e-3, ("--duration", "--dt"))

@@ -200,3 +200,40 @@ def test_load_controllers_bad_files(tmp_path):
     p.write_text("")
     cs = load_controllers(p, model=Plant(m1=3.0))
     assert cs["ctc"].model.m1 == 3.0 and cs["proposed"] == ProposedController()
+
+
+@pytest.mark.parametrize("make, msg", [
+    (lambda: make_controller(["ctc"]), r"unknown controller \['ctc'\]; choose one of proposed"),
+    (lambda: make_controller("proposed", model=3), "model must be a Plant or None, got int"),
+    (lambda: ProposedController(h=1e308, c=1e308, phi=1e-300),
+     "ProposedController: effective stiffness of the boundary layer overflows"),
+    (lambda: SlidingModeController(k=1e308, phi=1e-300),
+     "SlidingModeController: effective stiffness of the boundary layer overflows"),
+], ids=["name-list", "model-free-model", "proposed-overflow", "smc-overflow"])
+def test_bad_controller_arguments(make, msg):
+    with pytest.raises(ValueError, match=msg):
+        make()
+
+
+def test_torque_and_stiffness_reject_non_finite_time_and_angle(controllers):
+    z = np.zeros(2)
+    with pytest.raises(ValueError, match=r"t must be finite, got nan"):
+        controllers["proposed"].torque(math.nan, z, z, z, z, z)
+    with pytest.raises(ValueError, match="t must be a finite number or array, got 'a'"):
+        controllers["proposed"].torque("a", z, z, z, z, z)
+    with pytest.raises(ValueError, match=r"q2 must be finite, got nan"):
+        controllers["ctc"].stiffness(math.nan)
+    with pytest.raises(ValueError, match="q2 must be a finite number or array, got 'a'"):
+        controllers["pdsmc"].stiffness("a")
+
+
+def test_gains_file_tables_and_reasons_are_checked(tmp_path):
+    p = tmp_path / "g.toml"
+    p.write_text("proposed = 3\n")
+    with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table, got int 3"):
+        load_controllers(p)
+    with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table"):
+        gain_reasons(p)
+    p.write_text("[ctc]\nreason = 3\n")
+    with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: reason must be a string, got 3"):
+        load_controllers(p)

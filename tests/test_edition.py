@@ -208,3 +208,32 @@ def test_cli_bad_input_exits_2_with_one_line(case, message, src, tmp_path, capsy
 def test_cli_requires_out(capsys):
     assert main(["student-edition"]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("src, out, match", [
+    (SOLUTION_NB, "", "--out must name a folder, got ''"),
+    (SOLUTION_NB, None, "--out must name a folder, got None"),
+    ("", "OUT", "source must name a folder or a notebook, got ''"),
+    (3, "OUT", "src must be a folder, a notebook or a list of notebook paths, got int"),
+    ([SOLUTION_NB, 3], "OUT", r"src must be a folder, a notebook or a list of notebook paths"),
+    ([SOLUTION_NB, SOLUTION_NB.parent / "." / SOLUTION_NB.name], "OUT",
+     "two source notebooks are named '07_exercises.ipynb'"),
+], ids=["out-empty", "out-None", "src-empty", "src-int", "src-list-int", "src-same-name"])
+def test_student_edition_rejects_bad_paths(tmp_path, monkeypatch, src, out, match):
+    monkeypatch.chdir(tmp_path)  # an empty path would mean the current folder: keep it empty
+    out = str(tmp_path / "student") if out == "OUT" else out
+    with pytest.raises(ValueError, match=match):
+        student_edition(src, out)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_solution_lines_needs_a_notebook():
+    with pytest.raises(ValueError, match="nb must be a notebook node .*got int"):
+        solution_lines(3)
+
+
+def test_cli_empty_out_is_refused(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["student-edition", "--out", "", "--src", str(SOLUTION_NB)]) == 2
+    assert capsys.readouterr().err.strip() == "ptsmc: error: --out must name a folder, got ''"
+    assert list(tmp_path.iterdir()) == []

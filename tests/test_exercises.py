@@ -380,3 +380,46 @@ def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
         ex.check_boundary_layer(0.6, rms, chat / 2)
     with pytest.raises(ExerciseError, match=r"chat_choice is None"):
         ex.check_boundary_layer(0.6, rms, None)
+
+
+# --------------------------------------------------------------------------------------------
+# Bad arguments of the checkers (instructor-facing) and of the student's phi
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), seed=-1),
+     "seed must be an integer >= 0, got -1"),
+    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), seed=1.5),
+     "seed must be an integer >= 0, got 1.5"),
+    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), rtol=-1.0),
+     "rtol must be a finite number >= 0, got -1.0"),
+    (lambda: ex.check_controller(ProposedController().torque, ProposedController(),
+                                 atol=math.nan), "atol must be a finite number >= 0, got nan"),
+    (lambda: ex.check_controller(ProposedController().torque, 3),
+     r"reference must be a Controller or a callable .*got int"),
+    (lambda: ex.boundary_layer_metrics(["a"]), r"phis must be a number or a 1-D sequence of "
+                                               r"numbers > 0 \[rad/s\], got \['a'\]"),
+    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]]), r"phis must be .* got shape \(1, 2\)"),
+    (lambda: ex.check_inertia_bounds(_M_of(), {}, arm=3), "arm must be a Plant, got int"),
+    (lambda: ex.check_inertia_bounds(_M_of(), {}, q2_range=(1.0,)),
+     r"q2_range must be a pair \(low, high\)"),
+    (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, eps=-1.0),
+     "eps must be a finite number > 0, got -1.0"),
+    (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, A=np.ones(3)),
+     r"A must be a finite square matrix, got shape \(3,\)"),
+    (lambda: ex.check_smallest_h([1.0, 1.0], True, traj=3), "traj must be a Trajectory"),
+], ids=["seed-neg", "seed-float", "rtol", "atol", "reference", "phis-str", "phis-2d", "arm",
+        "q2-range", "eps", "A-shape", "traj"])
+def test_checker_arguments_are_validated(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_boundary_layer_rejects_bool_and_unsimulable_phi():
+    with pytest.raises(ExerciseError, match="Exercise 6: phi_choice should be a number "
+                                            r"\[rad/s\], got True"):
+        ex.check_boundary_layer(True, 1.0, 1.0)
+    with pytest.raises(ExerciseError, match="Exercise 6: phi_choice = 1e-300 cannot be simulated "
+                                            r"\(.*RK4 steps.*\) -- a layer this thin is sgn-like"):
+        ex.check_boundary_layer(1e-300, 1.0, 1.0)

@@ -204,7 +204,7 @@ def test_compare_controllers_is_interactive_fast():
     ({"controllers": ["proposed", "lqr"]}, r"unknown controller\(s\) 'lqr'; choose from proposed"),
     ({"controllers": []}, r"controllers must name at least one"),
     ({"scenario": "storm"}, r"unknown scenario 'storm'; choose one of nominal"),
-    ({"workers": 0}, r"workers must be an integer >= 1, got 0"),
+    ({"workers": 0}, r"workers must be an integer in 1\.\.\d+ \(the cores numba sees\), got 0"),
     ({"chunk": 0}, r"chunk must be an integer >= 1, got 0"),
     ({"seed": -1}, r"seed must be an integer >= 0, got -1"),
 ], ids=["samples0", "samples-float", "spread1", "spread-neg", "controller", "no-controllers",
@@ -239,7 +239,7 @@ def test_cli_writes_identical_files(tmp_path, capsys):
     (["--samples", "0"], "samples must be an integer >= 1, got 0"),
     (["--samples", "2", "--spread", "1.5"], "spread must be in [0, 1), got 1.5"),
     (["--samples", "2", "--controllers", "proposed,foo"], "unknown controller(s) 'foo'"),
-    (["--samples", "2", "--workers", "0"], "workers must be an integer >= 1, got 0"),
+    (["--samples", "2", "--workers", "0"], "workers must be an integer in 1.."),
     (["--samples", "2", "--scenario", "storm"], "unknown scenario 'storm'"),
     (["--samples", "many"], "argument --samples: invalid int value"),
 ], ids=["samples", "spread", "controllers", "workers", "scenario", "not-int"])
@@ -256,3 +256,76 @@ def test_cli_module_exit_status(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.strip() == "ptsmc: error: samples must be an integer >= 1, got -3"
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"controllers": 3}, r"controllers must be a comma-separated string or a sequence of names"),
+    ({"controllers": None}, r"controllers must be a comma-separated string .*got None"),
+    ({"scenario": ["nominal"]}, r"unknown scenario \['nominal'\]; choose one of nominal"),
+    ({"dt": 1e-300}, r"duration / dt = 1.5 / 1e-300 = 1.5e\+300 RK4 steps; at most 10,000,000"),
+    ({"dt": 5e-324}, r"duration / dt = .* = inf RK4 steps"),
+    ({"workers": 1.0}, r"workers must be an integer in 1\.\.\d+ .*got 1.0"),
+    ({"progress": "no"}, r"progress must be True, False or None, got 'no'"),
+], ids=["controllers-int", "controllers-None", "scenario-list", "dt-tiny", "dt-denormal",
+        "workers-float", "progress-str"])
+def test_bad_input_types(kw, match):
+    args = {"samples": 1, "seed": 0, "duration": DUR, "progress": False,
+            "controllers": ["zero"], **kw}
+    with pytest.raises(ValueError, match=match):
+        monte_carlo(**args)
+
+
+@pytest.fixture(scope="module")
+def zero_chunks():
+    return [run_chunk(0, a, b, controllers="zero", duration=DUR) for a, b in ((0, 2), (1, 3),
+                                                                            (3, 4))]
+
+
+def test_concat_rejects_bad_parts(zero_chunks):
+    first, overlapping, gapped = zero_chunks
+    with pytest.raises(ValueError, match="parts must be a sequence of MonteCarloResult, got int"):
+        MonteCarloResult.concat(3)
+    with pytest.raises(ValueError, match="parts must all be MonteCarloResult, got int"):
+        MonteCarloResult.concat([first, 3])
+    with pytest.raises(ValueError, match=r"a part starting at sample 1 follows one ending at "
+                                         r"sample 1 \(overlap\)"):
+        MonteCarloResult.concat([first, overlapping])
+    with pytest.raises(ValueError, match=r"starting at sample 3 follows one ending at sample 1 "
+                                         r"\(gap\)"):
+        MonteCarloResult.concat([gapped, first])
+    joined = MonteCarloResult.concat([gapped, run_chunk(0, 2, 3, controllers="zero",
+                                                        duration=DUR), first])
+    assert joined.sample.tolist() == [0, 1, 2, 3]   # consecutive parts, in any order
+
+
+def test_result_accessors_reject_bad_arguments(zero_chunks, tmp_path):
+    res = zero_chunks[0]
+    for joint in (1.0, True, 3):
+        with pytest.raises(ValueError, match=f"joint must be 1 or 2, got {joint!r}"):
+            res.metric("rms", joint=joint)
+    with pytest.raises(ValueError, match="joint must be 1 or 2, got 0"):
+        res.worst(controller="zero", joint=0)
+    with pytest.raises(ValueError, match="result must be a MonteCarloResult, got int"):
+        write_csv(3, tmp_path / "x.csv")
+    with pytest.raises(ValueError, match="nominal must be a Plant, got int"):
+        draw_parameters(0, 0, 2, nominal=3)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: gain_sweep("a", [55.0]), r"kp_values must be a non-empty 1-D sequence of numbers, "
+                                      r"got 'a'"),
+    (lambda: gain_sweep([5.0], [55.0], dt=1e-300), r"duration / dt = 5 / 1e-300"),
+    (lambda: gain_sweep([5.0], [1e9], [1e-9]), r"the stiffest grid point \(h / phi up to 1e\+18\)"),
+    (lambda: compare_controllers(proposed={"kq": 1.0}), r"proposed: unknown key\(s\) kq; allowed: c, "
+                                                        r"h, kp, phi"),
+    (lambda: compare_controllers(proposed=3), r"proposed must be a dict of gains .*got int"),
+], ids=["sweep-str", "sweep-dt", "sweep-stiff", "compare-key", "compare-type"])
+def test_sweep_and_compare_bad_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_cli_checks_the_csv_path_before_running(tmp_path, capsys):
+    assert main(["montecarlo", "--samples", "2", "--seed", "0", "--csv", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"ptsmc: error: --csv {str(tmp_path)!r} is a folder; give a file name"]

@@ -286,3 +286,38 @@ def test_from_dict_and_toml_bad_input(tmp_path):
         load_plant(p)
     p.write_text("[plant]\nm1 = 2.0\nm2 = 0.5\n")
     assert load_plant(p) == Plant(m1=2.0, m2=0.5)
+
+
+def test_plant_rejects_an_overflowing_inertia_matrix():
+    with pytest.raises(ValueError, match=r"inertia matrix M\(q\) of .* overflows"):
+        Plant(m1=1e308, m2=1e308, L1=1e200, L2=1e200)
+
+
+@pytest.mark.parametrize("q2_range, msg", [
+    ((0.0, 1.0, 2.0), r"q2_range must be a pair \(low, high\) of numbers \[rad\], got \(0.0, 1.0, 2.0\)"),
+    ("ab", r"q2_range must be a pair \(low, high\) of numbers \[rad\], got 'ab'"),
+    (3.0, r"q2_range must be a pair \(low, high\) of numbers \[rad\], got 3.0"),
+    ((math.nan, 1.0), "q2_range must be finite with low <= high"),
+], ids=["three", "str", "scalar", "nan"])
+def test_inertia_bounds_rejects_bad_ranges(plant, q2_range, msg):
+    with pytest.raises(ValueError, match=msg):
+        plant.inertia_bounds(q2_range)
+
+
+def test_inertia_bounds_of_a_huge_range_is_the_full_turn(plant):
+    # used to build a list of every multiple of pi in the range (and run out of memory)
+    b = plant.inertia_bounds((0.0, 1e300))
+    full = plant.inertia_bounds()
+    assert (b.m11, b.m12, b.m22) == (full.m11, full.m12, full.m22)
+
+
+def test_toml_value_errors_name_the_file_and_table(tmp_path):
+    p = tmp_path / "p.toml"
+    p.write_text("[plant]\nm1 = -2.0\n")
+    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: m1 must be > 0, got -2.0"):
+        load_plant(p)
+    p.write_text("plant = 3\n")
+    with pytest.raises(ValueError, match=r"p\.toml \[plant\] must be a table, got int 3"):
+        load_plant(p)
+    with pytest.raises(ValueError, match="plant must be a table, got list"):
+        Plant.from_dict([1, 2])

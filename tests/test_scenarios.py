@@ -182,3 +182,39 @@ def test_true_plant_scales(scenarios):
     p = Plant(m1=2, m2=4, L1=0.5, L2=2, v1=1, v2=1, p1=1, p2=1)
     t = Scenario("x", mass_scale=2.0, length_scale=0.5).true_plant(p)
     np.testing.assert_allclose(t.as_array(), [4, 8, 0.25, 1, 1, 1, 1, 1])
+
+
+@pytest.mark.parametrize("kw, msg", [
+    ({"name": 3}, "name must be a non-empty string, got 3"),
+    ({"name": ""}, "name must be a non-empty string, got ''"),
+    ({"description": 5}, "description must be a string, got 5"),
+    ({"noise_signals": "q1"}, r"noise_signals must be a list of names from \('q1', .*got 'q1'"),
+    ({"noise_signals": 5}, "noise_signals must be a list of names from .*got 5"),
+    ({"noise_signals": None}, "noise_signals must be a list of names from .*got None"),
+    ({"noise_hold": 1e-300}, r"noise_hold = 1e-300 s gives 5e\+300 held samples over duration 5 s"),
+], ids=["name-int", "name-empty", "description", "signals-str", "signals-int", "signals-None",
+        "hold-tiny"])
+def test_scenario_rejects_bad_types(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        Scenario(**{"name": "bad", **kw})
+
+
+def test_scenario_methods_reject_bad_arguments(scenarios):
+    with pytest.raises(ValueError, match="nominal must be a Plant, got int"):
+        scenarios["uncertainty"].true_plant(3)
+    with pytest.raises(ValueError, match=r"t must be a finite number or 1-D array \[s\], got 'a'"):
+        scenarios["disturbance"].disturbance("a")
+    with pytest.raises(ValueError, match=r"t must be a finite number or 1-D array .*, values nan"):
+        scenarios["disturbance"].disturbance(math.nan)
+    with pytest.raises(ValueError, match=r"held samples over 1e\+09 s; at most 10,000,000"):
+        scenarios["noise"].noise(0, duration=1e9)
+
+
+def test_load_scenarios_defaults_must_be_a_table(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text("defaults = 3\n[a]\n")
+    with pytest.raises(ValueError, match=r"s\.toml \[defaults\] must be a table, got int 3"):
+        load_scenarios(p)
+    p.write_text("[a]\nnoise_signals = 'q1'\n")
+    with pytest.raises(ValueError, match=r"s\.toml \[a\]: noise_signals must be a list of names"):
+        load_scenarios(p)
