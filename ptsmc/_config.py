@@ -57,6 +57,14 @@ def check_keys(table: Mapping[str, Any], allowed: Iterable[str], where: str) -> 
         )
 
 
+def check_complete(table: Mapping[str, Any], required: Iterable[str], where: str) -> None:
+    """Raise ``ValueError`` if ``table`` lacks any key of ``required`` (data files are complete:
+    a value left out is an error, not a silent default)."""
+    missing = [k for k in required if k not in table]
+    if missing:
+        raise ValueError(f"{where}: missing key(s) {', '.join(missing)}")
+
+
 def finite_float(value: Any, name: str) -> float:
     """``value`` as a finite float, else ``ValueError`` naming ``name``."""
     if isinstance(value, bool):

@@ -23,7 +23,15 @@ from typing import ClassVar
 import numpy as np
 from numba.extending import register_jitable
 
-from ._config import as_joint_array, check_keys, data_path, pair, positive_float, read_toml
+from ._config import (
+    as_joint_array,
+    check_complete,
+    check_keys,
+    data_path,
+    pair,
+    positive_float,
+    read_toml,
+)
 from ._config import table as _table
 from .plant import Plant, coriolis_terms, friction_terms, inertia_terms
 
@@ -386,21 +394,27 @@ def make_controller(name: str, model: Plant | None = None, **gains) -> Controlle
 def load_controllers(path=None, model: Plant | None = None) -> dict[str, Controller]:
     """All controllers with the gains of ``data/gains.toml``; model-based ones get ``model``.
 
-    Each table in the file holds the gains and a ``reason`` string saying why they were chosen.
+    Each table in the file holds every gain of its law and a ``reason`` string saying why they
+    were chosen; a missing table or key is an error (no silent default).
     """
     path = data_path("gains.toml") if path is None else path
     doc = read_toml(path)
     check_keys(doc, CONTROLLER_NAMES, str(path))
     out = {}
     for name in CONTROLLER_NAMES:
-        table = dict(_table(doc.get(name, {}), f"{path} [{name}]"))
-        reason = table.pop("reason", "")
+        if name not in doc:
+            raise ValueError(f"{path}: missing table [{name}]")
+        where = f"{path} [{name}]"
+        table = dict(_table(doc[name], where))
+        check_keys(table, _GAIN_KEYS[name] + ("reason",), where)
+        check_complete(table, _GAIN_KEYS[name] + ("reason",), where)
+        reason = table.pop("reason")
         if not isinstance(reason, str):
-            raise ValueError(f"{path} [{name}]: reason must be a string, got {reason!r}")
+            raise ValueError(f"{where}: reason must be a string, got {reason!r}")
         try:
             out[name] = make_controller(name, model=model, **table)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"{path} [{name}]: {exc}") from None
+            raise ValueError(f"{where}: {exc}") from None
     return out
 
 

@@ -35,6 +35,7 @@ from numba.extending import register_jitable
 
 from ._config import (
     as_joint_array,
+    check_complete,
     check_keys,
     data_path,
     nonnegative_float,
@@ -181,12 +182,15 @@ class Plant:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Plant:
-        """Load the ``[plant]`` table of a TOML file (see ``data/plant.toml``)."""
+        """Load the ``[plant]`` table of a TOML file (see ``data/plant.toml``); all 8 keys required."""
         doc = read_toml(path)
         check_keys(doc, ["plant"], str(path))
         if "plant" not in doc:
             raise ValueError(f"{path}: missing [plant] table")
-        return cls.from_dict(doc["plant"], where=f"{path} [plant]")
+        where = f"{path} [plant]"
+        check_keys(_table(doc["plant"], where), _FIELDS, where)
+        check_complete(doc["plant"], _FIELDS, where)
+        return cls.from_dict(doc["plant"], where=where)
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:

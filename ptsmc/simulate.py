@@ -32,7 +32,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ._config import pair, positive_float
+from ._config import check_steps, pair, positive_float
 from .controllers import Controller, control_terms
 from .metrics import METRIC_NAMES, N_METRICS
 from .plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
@@ -524,6 +524,7 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     dt = positive_float(dt, "dt")
     if dt > duration:
         raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
+    check_steps(duration, dt)
     q0 = None if q0 is None else pair(q0, "q0")
     dq0 = None if dq0 is None else pair(dq0, "dq0")
     reference = Reference() if reference is None else reference
@@ -621,11 +622,15 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
 def simulate_named(controller: str, scenario: str, *, duration: float | None = None,
                    dt: float | None = None, q0=None, dq0=None, seed: int = 0,
                    nominal: Plant | None = None) -> SimulationResult:
-    """One controller (by name, gains of ``data/gains.toml``) in one scenario (by name)."""
+    """One controller (by name, gains of ``data/gains.toml``) in one scenario (by name).
+
+    ``nominal`` defaults to ``data/plant.toml`` (Table 2), like ``reproduce`` and ``montecarlo``.
+    """
     from .controllers import load_controllers
+    from .plant import load_plant
     from .scenarios import load_scenarios
 
-    nominal = Plant() if nominal is None else nominal
+    nominal = load_plant() if nominal is None else nominal
     ctrls = load_controllers(model=nominal)
     scens = load_scenarios()
     if controller not in ctrls:

@@ -60,3 +60,4 @@ def _no_global_state_change():
     yield
     assert np.geterr() == err, "test changed numpy's error state"
     assert numba.get_num_threads() == threads, "test changed numba's thread count"
+

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import data_file_with
 
 from ptsmc import _config
 from ptsmc.cli import UsageError, main, parse_pair
@@ -132,10 +133,16 @@ def test_missing_arguments_exit_2(capsys):
     ("scenarios.toml", "defaults = 3\n", ["scenarios.toml [defaults] must be a table, got int"]),
     ("gains.toml", "proposed = 3\n", ["gains.toml [proposed] must be a table, got int 3"]),
     ("plant.toml", "plant = 3\n", ["plant.toml [plant] must be a table, got int 3"]),
-    ("plant.toml", "[plant]\nm1 = -1.0\n", ["plant.toml [plant]: m1 must be > 0, got -1.0"]),
+    ("plant.toml", data_file_with("plant.toml", "plant", "m1", "-1.0"),
+     ["plant.toml [plant]: m1 must be > 0, got -1.0"]),
+    ("plant.toml", data_file_with("plant.toml", "plant", "m2", None),
+     ["plant.toml [plant]: missing key(s) m2"]),
+    ("gains.toml", data_file_with("gains.toml", "ctc", "kv", None),
+     ["gains.toml [ctc]: missing key(s) kv"]),
     ("plant.toml", "\udcff", ["plant.toml: invalid TOML (not UTF-8"]),
 ], ids=["gains-malformed", "gains-unknown-key", "scenario-value", "scenario-missing",
-        "scenario-defaults", "gains-not-table", "plant-not-table", "plant-value", "plant-bytes"])
+        "scenario-defaults", "gains-not-table", "plant-not-table", "plant-value", "plant-missing-key",
+        "gains-missing-key", "plant-bytes"])
 def test_bad_toml_in_data_one_line_exit_2(tmp_path, monkeypatch, capsys, name, text, fragments):
     data = tmp_path / "data"
     data.mkdir()
@@ -178,7 +185,7 @@ def test_simulate_uses_data_plant_toml(tmp_path, monkeypatch):
     data.mkdir()
     for f in ("gains.toml", "scenarios.toml"):
         (data / f).write_text((_config.DATA_DIR / f).read_text())
-    (data / "plant.toml").write_text("[plant]\nm1 = 20.0\n")
+    (data / "plant.toml").write_text(data_file_with("plant.toml", "plant", "m1", "20.0"))
     monkeypatch.setattr(_config, "DATA_DIR", data)
     out = tmp_path / "z.csv"
     assert main(["simulate", "--controller", "zero", "--scenario", "nominal", "--duration", "0.2",

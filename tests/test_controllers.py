@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import data_file_with
 
 from ptsmc.controllers import (
     CONTROLLER_NAMES,
@@ -182,24 +183,33 @@ def test_torque_rejects_bad_arrays():
 def test_load_controllers_bad_files(tmp_path):
     p = tmp_path / "g.toml"
     p.write_text("[proposed]\nkp = [5.0, 5.0]\nki = 1.0\n")
-    with pytest.raises(ValueError, match=r"g\.toml \[proposed\]: gains of 'proposed': unknown key"):
+    with pytest.raises(ValueError, match=r"g\.toml \[proposed\]: unknown key\(s\) ki"):
         load_controllers(p)
     p.write_text("[lqr]\nq = 1.0\n")
     with pytest.raises(ValueError, match=r"g\.toml: unknown key\(s\) lqr"):
         load_controllers(p)
-    p.write_text("[ctc]\nkp = [400.0, -1.0]\n")
+    p.write_text(data_file_with("gains.toml", "ctc", "kp", "[400.0, -1.0]"))
     with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: kp\[1\] must be > 0, got -1.0"):
         load_controllers(p)
-    p.write_text("[ctc]\nkp = 'high'\n")
+    p.write_text(data_file_with("gains.toml", "ctc", "kp", "'high'"))
     with pytest.raises(ValueError, match=r"\[ctc\]: kp\[0\] must be a number, got 'high'"):
         load_controllers(p)
     p.write_text("[ctc\n")
     with pytest.raises(ValueError, match="invalid TOML"):
         load_controllers(p)
-    # an empty file gives every controller its class defaults
+    # the data file is complete: a missing table or gain is an error, not a silent default
     p.write_text("")
+    with pytest.raises(ValueError, match=r"g\.toml: missing table \[proposed\]"):
+        load_controllers(p)
+    p.write_text(data_file_with("gains.toml", "smc", "phi", None))
+    with pytest.raises(ValueError, match=r"g\.toml \[smc\]: missing key\(s\) phi"):
+        load_controllers(p)
+    p.write_text(data_file_with("gains.toml", "pdsmc", "reason", None))
+    with pytest.raises(ValueError, match=r"g\.toml \[pdsmc\]: missing key\(s\) reason"):
+        load_controllers(p)
+    p.write_text(data_file_with("gains.toml", "proposed", "kp", "[6.0, 7.0]"))
     cs = load_controllers(p, model=Plant(m1=3.0))
-    assert cs["ctc"].model.m1 == 3.0 and cs["proposed"] == ProposedController()
+    assert cs["ctc"].model.m1 == 3.0 and cs["proposed"].kp == (6.0, 7.0)
 
 
 @pytest.mark.parametrize("make, msg", [
@@ -234,6 +244,6 @@ def test_gains_file_tables_and_reasons_are_checked(tmp_path):
         load_controllers(p)
     with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table"):
         gain_reasons(p)
-    p.write_text("[ctc]\nreason = 3\n")
+    p.write_text(data_file_with("gains.toml", "ctc", "reason", "3"))
     with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: reason must be a string, got 3"):
         load_controllers(p)

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import data_file_with
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -269,7 +270,7 @@ def test_from_dict_and_toml_bad_input(tmp_path):
     with pytest.raises(ValueError, match=r"plant: unknown key\(s\) mass"):
         Plant.from_dict({"mass": 1.0})
     p = tmp_path / "p.toml"
-    p.write_text("[plant]\nm1 = 2.0\nL3 = 1.0\n")
+    p.write_text(data_file_with("plant.toml", "plant", "m1", "2.0") + "L3 = 1.0\n")
     with pytest.raises(ValueError, match=r"p\.toml \[plant\]: unknown key\(s\) L3"):
         load_plant(p)
     p.write_text("[arm]\nm1 = 2.0\n")
@@ -278,14 +279,17 @@ def test_from_dict_and_toml_bad_input(tmp_path):
     p.write_text("")
     with pytest.raises(ValueError, match=r"p\.toml: missing \[plant\] table"):
         load_plant(p)
-    p.write_text("[plant]\nm1 = -2.0\n")
+    p.write_text(data_file_with("plant.toml", "plant", "m1", "-2.0"))
     with pytest.raises(ValueError, match="m1 must be > 0, got -2.0"):
         load_plant(p)
     p.write_text("[plant\nm1 = 2.0\n")
     with pytest.raises(ValueError, match="invalid TOML"):
         load_plant(p)
-    p.write_text("[plant]\nm1 = 2.0\nm2 = 0.5\n")
-    assert load_plant(p) == Plant(m1=2.0, m2=0.5)
+    p.write_text("[plant]\nm1 = 2.0\nm2 = 0.5\n")   # the file must be complete: no silent defaults
+    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: missing key\(s\) L1, L2, v1, v2, p1, p2"):
+        load_plant(p)
+    p.write_text(data_file_with("plant.toml", "plant", "m2", "0.5"))
+    assert load_plant(p) == Plant(m2=0.5)
 
 
 def test_plant_rejects_an_overflowing_inertia_matrix():
@@ -313,7 +317,7 @@ def test_inertia_bounds_of_a_huge_range_is_the_full_turn(plant):
 
 def test_toml_value_errors_name_the_file_and_table(tmp_path):
     p = tmp_path / "p.toml"
-    p.write_text("[plant]\nm1 = -2.0\n")
+    p.write_text(data_file_with("plant.toml", "plant", "m1", "-2.0"))
     with pytest.raises(ValueError, match=r"p\.toml \[plant\]: m1 must be > 0, got -2.0"):
         load_plant(p)
     p.write_text("plant = 3\n")

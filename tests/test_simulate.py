@@ -283,6 +283,8 @@ def test_on_failure_nan_marks_the_row(plant, proposed_row, record_every):
     ({"workers": 1.0}, "workers must be an integer in 1.."),
     ({"seed": -1}, "seed must be a non-negative integer, got -1"),
     ({"seed": 2.5}, "seed must be a non-negative integer, got 2.5"),
+    ({"dt": 1e-300}, r"duration / dt = 5 / 1e-300 = 5e\+300 RK4 steps; at most 10,000,000 allowed"),
+    ({"duration": 1e9}, r"duration / dt = 1e\+09 / 0.001 = 1e\+12 RK4 steps"),
     ({"seed": "7"}, "seed must be a non-negative integer, got '7'"),
 ], ids=lambda x: str(x))
 def test_simulate_rejects_bad_arguments(proposed_row, kw, msg):
