@@ -18,7 +18,14 @@ sensitive to noise     torque variation (chattering index) under noise at least
                        ``SENSITIVE`` = 10 times the noise-free (nominal) one
 chatters               chattering index at least ``SIGNIFICANT`` x that of every other controller,
                        and above ``CHATTER_LEVEL`` = 100 N m/s
+avoids chattering      chattering index at most 1/``CHATTER_FREE`` = 1/10 of the sgn law's (PD-SMC)
+quickest recovery      smallest recovery time, compared on the links with a visible transient:
+                       some controller's transient peak |e| above ``NEGLIGIBLE_ERROR``
 =====================  ==========================================================================
+
+Condition (18) is checked two ways (:func:`build_ledger`, ``h_min`` and ``h_min_observed``): a
+priori over a grid of states with the accelerations bounded from the torque, as the proof needs,
+and a posteriori along the simulated runs with their measured accelerations.
 
 Verdicts: ``supported`` (every comparison the claim makes holds), ``refuted`` (none holds),
 ``partly supported`` (some hold: the ``measured`` text says which) and ``not checked`` (the
@@ -44,6 +51,7 @@ __all__ = [
     "SIGNIFICANT",
     "SENSITIVE",
     "CHATTER_LEVEL",
+    "CHATTER_FREE",
 ]
 
 VERDICTS = ("supported", "partly supported", "refuted", "not checked")
@@ -52,6 +60,7 @@ SIMILAR = 1.5
 SIGNIFICANT = 2.0
 SENSITIVE = 10.0
 CHATTER_LEVEL = 100.0     # [N m/s]
+CHATTER_FREE = 10.0
 _NAMES = {"proposed": "proposed", "ctc": "CTC", "smc": "SMC", "pdsmc": "PD-SMC"}
 _COMPARED = ("proposed", "ctc", "smc", "pdsmc")
 
@@ -144,7 +153,7 @@ def _per(vals: dict, fmt=_g) -> str:
 
 
 def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | None = None,
-                 h_paper: float = 55.0) -> list[Claim]:
+                 h_paper: float = 55.0, h_min_observed: float | None = None) -> list[Claim]:
     """Every claim of sections 6-7 (and Remark 3) with the measured metric and a computed verdict.
 
     Parameters
@@ -158,10 +167,14 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         (e.g. ``"infeasible"`` from the LMI module). The claim "kp = 5 comes from the LMI" is
         always checked against the eigenvalues of A_new (numpy); the status is added when given.
     h_min : float, optional
-        Smallest switching gain satisfying condition (18) of Theorem 1 (from the Theorem 1 module);
-        without it the claim "h = 55 satisfies (18)" is ``not checked``.
+        Smallest switching gain satisfying condition (18) of Theorem 1 a priori, over a grid of
+        states (:func:`ptsmc.theorem1.condition18_grid`, accelerations bounded from the torque).
     h_paper : float
         The paper's h (Remark 3).
+    h_min_observed : float, optional
+        The same a posteriori, along the simulated runs with their measured accelerations
+        (:func:`ptsmc.theorem1.condition18_runs`). With neither value the claim "h = 55 satisfies
+        (18)" is ``not checked``; with both, each is one comparison of the verdict.
 
     Returns
     -------
@@ -192,12 +205,17 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         _verdict([bool(np.all(v < NEGLIGIBLE_ERROR)) for v in rms.values()]))
 
     rec = {c: M.window(lambda t, e, tau: recovery_time(t, e), c, "uncertainty") for c in _COMPARED}
-    fastest = [min(rec, key=lambda c, j=j: rec[c][j]) for j in (0, 1)]
+    pk = {c: M.window(lambda t, e, tau: np.abs(e).max(axis=0), c, "uncertainty") for c in _COMPARED}
+    visible = [j for j in (0, 1) if max(pk[c][j] for c in _COMPARED) > NEGLIGIBLE_ERROR]
+    fastest = [min(rec, key=lambda c, j=j: rec[c][j]) for j in visible]
     add("unc_ctc_fastest", "6.1",
         "In transient, CTC has the quickest recovery toward the desired track.",
-        "recovery time: |e| back below 10 % of its transient peak [s]", _per(rec),
-        "CTC has the smallest recovery time, per link",
-        _verdict([f == "ctc" for f in fastest]))
+        "recovery time: |e| back below 10 % of its transient peak [s]; transient peak |e| [rad]",
+        _per(rec) + "; peak " + _per(pk),
+        f"CTC has the smallest recovery time on each link whose transient peak |e| exceeds "
+        f"{NEGLIGIBLE_ERROR:g} rad for some controller (compared: "
+        f"{', '.join(f'link {j + 1}' for j in visible) or 'none'})",
+        _verdict([f == "ctc" for f in fastest]) if visible else "not checked")
 
     iae = {c: M.window(_iae, c, "uncertainty") for c in _COMPARED}
     add("unc_transient_vs_smc", "6.1",
@@ -301,15 +319,18 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
 
     # ---- Remark 3 and the design -------------------------------------------------------------
     free = [s for s in ("nominal", "uncertainty", "disturbance")]
-    sat_ok = [bool(M.m("chattering", "proposed", s)[j] * 10 <= M.m("chattering", "pdsmc", s)[j])
+    sat_ok = [bool(M.m("chattering", "proposed", s)[j] * CHATTER_FREE
+                   <= M.m("chattering", "pdsmc", s)[j])
               for s in free for j in (0, 1)]
     add("sat_avoids_chattering", "Remark 3",
         "Replacing sgn by a saturation of boundary +-0.05 avoids chattering.",
         "chattering index of the proposed law (sat) vs PD-SMC (sgn), noise-free scenarios [N m/s]",
         "; ".join(f"{s}: proposed {_g(M.m('chattering', 'proposed', s)[0])}/"
-                  f"{_g(M.m('chattering', 'proposed', s)[1])}" for s in free),
-        "proposed <= 1/10 of PD-SMC's in nominal, uncertainty, disturbance (6 comparisons); "
-        "under noise see 'noise_smoother'",
+                  f"{_g(M.m('chattering', 'proposed', s)[1])}, PD-SMC "
+                  f"{_g(M.m('chattering', 'pdsmc', s)[0])}/{_g(M.m('chattering', 'pdsmc', s)[1])}"
+                  for s in free),
+        f"proposed <= 1/{CHATTER_FREE:g} of PD-SMC's in nominal, uncertainty, disturbance "
+        "(6 comparisons); under noise see 'noise_smoother'",
         _verdict(sat_ok))
 
     row = result.rows[result.index("proposed", "uncertainty")]
@@ -339,16 +360,16 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         meas, "A_new Hurwitz (max Re < 0) and, when supplied, the LMI solved as feasible",
         _verdict(ok))
 
-    if h_min is None:
-        add("h_satisfies_18", "Remark 3",
-            f"h = {h_paper:g}, c = 5 satisfy condition (18) of Theorem 1.",
-            "smallest sufficient h of condition (18) [N m]", "not supplied",
-            f"h_min <= {h_paper:g}", "not checked")
-    else:
-        add("h_satisfies_18", "Remark 3",
-            f"h = {h_paper:g}, c = 5 satisfy condition (18) of Theorem 1.",
-            "smallest sufficient h of condition (18) [N m]", f"h_min = {_g(h_min)}",
-            f"h_min <= {h_paper:g}", _verdict([bool(h_min <= h_paper)]))
+    given = [(name, v) for name, v in (("h_min", h_min), ("h_min_observed", h_min_observed))
+             if v is not None]
+    label = {"h_min": "a priori, grid of states", "h_min_observed": "a posteriori, along the noise-free runs"}
+    add("h_satisfies_18", "Remark 3",
+        f"h = {h_paper:g}, c = 5 satisfy condition (18) of Theorem 1.",
+        "smallest sufficient h of condition (18) [N m]",
+        "; ".join(f"{n} = {_g(v)}" + (f" ({label[n]})" if len(given) > 1 else "")
+                  for n, v in given) or "not supplied",
+        " and ".join(f"{n} <= {h_paper:g}" for n, _ in given) or f"h_min <= {h_paper:g}",
+        _verdict([bool(v <= h_paper) for _, v in given]) if given else "not checked")
     return out
 
 

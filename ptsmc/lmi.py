@@ -11,10 +11,11 @@ Three parts.
    inequalities become ``<< -eps I``, ``>> eps I``, ``beta >= eps`` (``eps`` explicit, > 0).
 
    *How the structure is imposed.* With ``Kp`` unknown, ``X = P K`` is bilinear:
-   ``X = [P[:, n:] Kp, 0]``. There is no convex encoding of "``P^-1 X`` has the pattern of K" with
-   both unknown (it is static output feedback through ``C = [I 0]``). Its only linear consequence,
-   ``X[:, n:] = 0``, is a relaxation that is *feasible* (it lets ``P^-1 X`` grow a top-left block,
-   i.e. a term ``x1' = -K11 x1 + x2`` that no torque can produce), so it proves nothing. The
+   ``X = [P[:, n:] Kp, 0]``. No exact convex encoding of "``P^-1 X`` has the pattern of K" with
+   both unknown is known in general (it is static output feedback through ``C = [I 0]``). Its
+   obvious linear consequence, ``X[:, n:] = 0``, is a relaxation, not the paper's problem: it lets
+   ``P^-1 X`` grow a top-left block, i.e. a term ``x1' = -K11 x1 + x2`` that no torque can produce
+   (cvxopt then returns such a K, with beta near 1), so it proves nothing. The
    encoding used here is exact: ``Kp`` is a given diagonal gain (the paper's 5, 5 by default, or
    any value of a sweep) and ``X = [P[:, n:] Kp, 0]`` is then a *linear* equality in P. For every
    fixed Kp the SDP is the paper's problem exactly; :func:`anew_eigenvalues` and
@@ -60,14 +61,27 @@ box by convexity. So ``V = x^T P x`` satisfies eq. (49) for every ``M`` in the b
 ``M(q)`` the arm really reaches. It certifies only the boundary-layer dynamics: reaching the layer
 is Theorem 1's job, eq. (18) (:mod:`ptsmc.theorem1`).
 
-Two facts bound what it can say:
+What it can and cannot say about the gains
+------------------------------------------
+* **A ceiling, below 1 for any gains.** Eq. (49) with ``P > 0`` implies the bounded-real bound
+  ``||(sI - A)^-1||_inf < 1/gamma`` (:func:`ptsmc.verify.gamma_ceiling`), so at ``s = 0``
+  ``gamma < 1/||A^-1||_2``. Here ``A(M)^-1 = [[-Kt^-1 Kd, -Kt^-1 M], [I, 0]]``; applied to
+  ``(w1, 0)`` it gives ``(-Kt^-1 Kd w1, w1)``, hence for every M
 
-* ``gamma < 1`` for *any* gains. Eq. (49) is the bounded-real inequality
-  ``||(sI - A)^-1||_inf < 1/gamma``, and ``A^-1 = [[*, *], [I, 0]]`` has norm >= 1 at ``s = 0``.
+  .. math::  \gamma < \frac{c'}{\sqrt{1 + c'^2}} < 1, \qquad
+             c' = \min_i \frac{K_{t,i}}{K_{d,i}} = \min_i \Big(c_i + \frac{k_{p,i}\,\phi}{h_i}\Big).
+
   The kinematic row ``e' = e'`` cannot be sped up.
-* ``kp`` barely matters: ``Kt = kp + h c / phi = kp + 5500``. The gains are designed by a
-  line search over kp (a convex SDP for each value, ``design_boundary_layer``); gamma is flat in
-  kp, and that flatness is the finding.
+* **The LMI optimum meets the ceiling.** Over the Table 2 box the stage-1 gamma equals
+  ``min over vertices of 1/||A(M)^-1||_2`` to solver accuracy (:class:`BoundaryLayerDesign`
+  reports both; the test suite checks it). So gamma depends on the gains only through ``c'``:
+  it rises with kp and c, falls with h, and tends to 1 as ``c' -> oo`` with no maximiser. With
+  the paper's h and phi, ``kp phi / h = kp / 1100`` 1/s against ``c = 5`` 1/s: kp moves gamma in
+  the fourth digit. "Maximise gamma" over a grid of kp therefore returns the grid's largest kp,
+  an artefact of the grid. The LMI cannot decide kp (nor h or c: maximising gamma over them runs
+  away the same way, c -> oo). :func:`design_boundary_layer` applies the least-gain rule stated
+  there instead; h and c stay those of Remark 3, to be decided by what this LMI does not see
+  (reaching, condition (18), noise on s against phi).
 
 Each certificate is computed in two stages. Stage 1 minimises beta. cvxopt often ends this
 degenerate problem with status "unknown" near the optimum. Stage 2 fixes
@@ -86,7 +100,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ._config import pair, positive_float
+from ._config import nonnegative_float, pair, positive_float
 from .plant import InertiaBounds, Plant
 from .verify import check_certificate, hurwitz_check
 
@@ -693,54 +707,114 @@ class BoundaryLayerDesign:
     Attributes
     ----------
     kp_grid : ndarray, shape (K,)
+        The grid, in the order given [N m/rad].
     gamma_opt : ndarray, shape (K,)
         Stage-1 gamma for each kp (nan where infeasible).
+    gamma_ceiling : ndarray, shape (K,)
+        ``min over the vertices of 1/||A(M)^-1||_2`` (:func:`ptsmc.verify.gamma_ceiling`, numpy
+        only): no gamma of eq. (49) can exceed it, and ``gamma_opt`` meets it.
+    gamma_rtol : float
+        Certificates with ``gamma_opt >= (1 - gamma_rtol) max(gamma_opt)`` count as equal.
+    equal : ndarray of bool, shape (K,)
+        Which kp of the grid have a certificate equal to the best in that sense.
     certificate : BoundaryLayerCertificate
-        Verified certificate at the kp with the largest gamma_opt.
+        Verified certificate at the chosen kp, the smallest kp among the ``equal`` ones.
     """
 
     kp_grid: np.ndarray
     gamma_opt: np.ndarray
+    gamma_ceiling: np.ndarray
+    gamma_rtol: float
+    equal: np.ndarray
     certificate: BoundaryLayerCertificate
+
+    @property
+    def kp(self) -> float:
+        """The chosen kp (both joints) [N m/rad]."""
+        return float(self.certificate.kp[0])
 
 
 def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
                           kp_grid: Sequence[float] = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0),
                           bounds: InertiaBounds | None = None, eps: float = 1e-6,
-                          backoff: float = 0.1, solver: str = "cvxopt") -> BoundaryLayerDesign:
-    """Design kp for eq. (8) by a line search of the polytopic boundary-layer LMI (max gamma).
+                          backoff: float = 0.1, solver: str = "cvxopt",
+                          gamma_rtol: float = 0.01) -> BoundaryLayerDesign:
+    r"""Choose kp for eq. (8) with the polytopic boundary-layer LMI: least gain among equal gammas.
 
     For each kp of ``kp_grid`` (kp1 = kp2) stage 1 of :func:`certify_boundary_layer` gives
-    gamma_opt(kp). The kp with the largest value is then certified. Expect a flat curve: inside the
-    layer ``Kt = kp + h c/phi`` is dominated by ``h c/phi``.
+    gamma_opt(kp), the largest perturbation gain eq. (49) certifies over the inertia box.
+
+    Design rule
+    -----------
+    Among the kp whose certificate is as good as the best one within ``gamma_rtol``,
+
+    .. math::  \gamma_{opt}(k_p) \ge (1 - \mathrm{gamma\_rtol})\,\max_{grid}\gamma_{opt},
+
+    take the *smallest* kp, and certify it. Why not the largest gamma: gamma_opt meets the numpy
+    ceiling ``1/||A^-1||_2 <= c'/sqrt(1 + c'^2)``, ``c' = c + kp phi/h`` (module docstring), which
+    rises with kp for ever, so its maximiser on a grid is the grid's top value, an artefact. Why a
+    tolerance: differences far below 1 % in gamma are not a robustness difference anyone can use,
+    since gamma bounds an unknown perturbation gain and the certified gamma already gives away
+    ``1 - 1/sqrt(1 + backoff)`` (4.7 % at the default back-off). Why the least gain: a larger kp buys
+    nothing the certificate can see, but costs torque (kp |e| outside the layer) and passes more
+    measurement noise. The result says what the LMI can decide: if every grid point is equal, the
+    rule returns the grid's smallest kp, i.e. the certificate gives no reason for a larger kp; it
+    does *not* say that this kp is better than the paper's 5.
+
+    Parameters
+    ----------
+    h, c : pair of float
+        Switching gain [N m] and sliding slope [1/s], > 0 (Remark 3: 55, 5).
+    phi : float
+        Boundary-layer width, > 0 (0.05).
+    kp_grid : sequence of float
+        Candidate kp values, finite, >= 0.
+    bounds, eps, backoff, solver
+        As in :func:`certify_boundary_layer`.
+    gamma_rtol : float
+        Relative tolerance of "equal certificate", ``0 <= gamma_rtol < 1`` (0: plain argmax, ties
+        to the smaller kp).
+
+    Returns
+    -------
+    BoundaryLayerDesign
 
     Raises
     ------
     LMIInfeasible
-        No kp of the grid is feasible.
+        No kp of the grid is feasible, or the chosen one fails :func:`certify_boundary_layer`.
     ValueError
-        Empty or invalid grid, or invalid h, c, phi, eps, solver.
+        Empty or invalid grid, gamma_rtol outside [0, 1), or invalid h, c, phi, eps, solver.
     """
+    from .verify import gamma_ceiling
+
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         raise ValueError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
         raise ValueError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
+    gamma_rtol = nonnegative_float(gamma_rtol, "gamma_rtol")
+    if gamma_rtol >= 1.0:
+        raise ValueError(f"gamma_rtol must be < 1, got {gamma_rtol}")
     eps = _eps(eps)
     solver = _check_solver(solver)
     bounds = Plant().inertia_bounds() if bounds is None else bounds
     Ms = inertia_vertices(bounds)
     gam = np.full(grid.size, np.nan)
+    ceil = np.empty(grid.size)
     for i, k in enumerate(grid):
         Abar, _, _ = boundary_layer_matrices((k, k), h, c, phi)
+        ceil[i] = min(gamma_ceiling(A) for A in closed_loop_A(Ms, (k, k), h, c, phi))
         try:
             gam[i] = 1.0 / math.sqrt(_stage1(Abar, Ms, eps, solver)[0])
         except LMIInfeasible:
             continue
     if np.all(np.isnan(gam)):
         raise LMIInfeasible("no kp of kp_grid gives a feasible boundary-layer LMI")
-    best = float(grid[int(np.nanargmax(gam))])
-    cert = certify_boundary_layer((best, best), h, c, phi, bounds=bounds, eps=eps,
+    with np.errstate(invalid="ignore"):
+        equal = gam >= (1.0 - gamma_rtol) * np.nanmax(gam)
+    chosen = float(grid[equal].min())
+    cert = certify_boundary_layer((chosen, chosen), h, c, phi, bounds=bounds, eps=eps,
                                   backoff=backoff, solver=solver)
-    return BoundaryLayerDesign(grid, gam, cert)
+    return BoundaryLayerDesign(grid, gam, ceil, gamma_rtol, equal, cert)

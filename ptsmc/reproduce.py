@@ -65,12 +65,14 @@ def _lmi_step(result, root: Path, say):
 
 def _claims_step(result, root: Path, say):
     from .claims import build_ledger, format_ledger
-    from .theorem1 import condition18_grid
+    from .theorem1 import condition18_grid, condition18_runs
 
     law = result.rows[result.index("proposed", "nominal")].controller
     h_min = condition18_grid(load_plant(), h=law.h, kp=law.kp, c=law.c).h_required
+    h_obs = max(float(np.max(r.h_required)) for r in condition18_runs(result).values())
     ledger = build_ledger(result, paper_lmi_status=_lmi_summary()["paper"]["problem_status"],
-                          h_min=float(np.max(h_min)), h_paper=float(min(law.h)))
+                          h_min=float(np.max(h_min)), h_paper=float(min(law.h)),
+                          h_min_observed=h_obs)
     text = format_ledger(ledger)
     path = root / "data" / "results" / "claims.txt"
     path.write_text(text + "\n")

@@ -48,6 +48,7 @@ __all__ = [
     "condition18_rhs",
     "condition18_trajectory",
     "condition18_grid",
+    "condition18_runs",
     "sliding_derivative",
     "reaching_check",
 ]
@@ -277,6 +278,55 @@ def condition18_grid(plant: Plant | None = None, *, h=(55.0, 55.0), kp=(5.0, 5.0
     detail["lp_status"] = lp.message
     sat = bool(np.all(a + np.einsum("sij,j->si", B, h) < h))
     return Condition18Result(req, h, np.array([sat, sat]), int(a.shape[0]), "grid", detail)
+
+
+def condition18_runs(result, controller: str = "proposed",
+                     bounds: InertiaBounds | None = None) -> dict[str, Condition18Result]:
+    """Eq. (18) a posteriori along every noise-free run of ``controller`` in a simulated batch.
+
+    For each row of ``controller`` whose scenario has no measurement noise (Theorem 1 assumes
+    exact measurements), :func:`condition18_trajectory` with the row's true plant, the row's gains
+    ``kp, h, c``, its measured ``q''`` (:attr:`ptsmc.simulate.SimulationResult.ddq`) and
+    ``d_max`` = the scenario's disturbance amplitude. Every sample counts (also inside the layer).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch with recorded trajectories, e.g. :func:`ptsmc.reproduce.paper_batch`.
+    controller : str
+        Controller name; its law must have ``kp``, ``h``, ``c`` (eq. 8).
+    bounds : InertiaBounds, optional
+        Assumption 1 bounds; default each row plant's own.
+
+    Returns
+    -------
+    dict
+        Scenario name -> :class:`Condition18Result`, in the batch's order.
+
+    Raises
+    ------
+    ValueError
+        No recorded trajectories, no noise-free row of ``controller``, or a law without kp, h, c.
+    """
+    if result.x.shape[1] == 0:
+        raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
+    out = {}
+    ddq = result.ddq
+    for i, row in enumerate(result.rows):
+        if row.controller.name != controller or row.scenario.noise_amplitude != 0:
+            continue
+        law = row.controller
+        missing = [k for k in ("kp", "h", "c") if not hasattr(law, k)]
+        if missing:
+            raise ValueError(f"controller {controller!r} has no {', '.join(missing)}: "
+                             "condition (18) is for the law of eq. (8)")
+        d = row.scenario.disturbance_amplitude
+        out[row.scenario.name] = condition18_trajectory(
+            result.q[i], result.dq[i], ddq[i], result.qd, result.dqd, result.ddqd, h=law.h,
+            kp=law.kp, c=law.c, plant=row.plant, bounds=bounds, d_max=(abs(d), abs(d)))
+    if not out:
+        raise ValueError(f"result has no noise-free row of controller {controller!r}")
+    return out
 
 
 # --------------------------------------------------------------------------------------------

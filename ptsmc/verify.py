@@ -32,6 +32,7 @@ __all__ = [
     "lyapunov_P",
     "lyapunov_residual",
     "gamma_bound",
+    "gamma_ceiling",
     "schur_block",
     "check_certificate",
     "schur_complement_demo",
@@ -214,6 +215,41 @@ def gamma_bound(P, Q) -> float:
     if lq.min() <= 0:
         raise ValueError(f"Q must be positive definite, got lambda_min(Q) = {lq.min():.6g}")
     return float(lq.min() / (2.0 * lp.max()))
+
+
+def gamma_ceiling(A) -> float:
+    r"""Upper bound on any gamma that eq. (49) can certify for ``A``: ``1 / ||A^-1||_2``.
+
+    If ``P A + A^T P + gamma^2 P P + I < 0`` with ``P > 0`` (eq. 49), then along
+    ``x' = A x + w``, ``V = x^T P x`` has ``V' < -|x|^2 - gamma^2 |P x|^2 + 2 x^T P w
+    <= -|x|^2 + |w|^2 / gamma^2``, so the L2 gain from w to x is below ``1/gamma`` (the
+    bounded-real lemma with B = C = I): ``||(j omega I - A)^-1||_2 < 1/gamma`` at every frequency
+    omega. At ``omega = 0`` this gives
+
+    .. math::  \gamma < 1 / \|A^{-1}\|_2 .
+
+    It is a *necessary* condition, computed with numpy only (no solver): a certificate whose gamma
+    exceeds it is wrong, and an LMI optimum that meets it is the best eq. (49) can do.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+
+    Returns
+    -------
+    float
+        ``1 / ||A^-1||_2``; 0.0 when ``A`` is not Hurwitz (eq. 49 then holds for no gamma).
+
+    Raises
+    ------
+    ValueError
+        ``A`` is not a finite square matrix.
+    """
+    A = _square(A, "A")
+    if not hurwitz_check(A).hurwitz:
+        return 0.0
+    return float(1.0 / np.linalg.norm(np.linalg.solve(A, np.eye(A.shape[0])), 2))
 
 
 # --------------------------------------------------------------------------------------------

@@ -78,6 +78,28 @@ def test_optional_inputs(batch):
     assert led["h_satisfies_18"].verdict == "refuted"
 
 
+@pytest.mark.parametrize("h_min, h_obs, verdict", [
+    (np.inf, 43.0, "partly supported"), (50.0, 43.0, "supported"), (np.inf, 60.0, "refuted"),
+    (None, 43.0, "supported"),
+], ids=["a-posteriori-only", "both", "neither", "observed-only"])
+def test_condition18_is_judged_a_priori_and_a_posteriori(batch, h_min, h_obs, verdict):
+    c = {c.key: c for c in claims.build_ledger(batch, h_min=h_min, h_min_observed=h_obs)}
+    c = c["h_satisfies_18"]
+    assert c.verdict == verdict
+    assert f"h_min_observed = {h_obs:g}" in c.measured and "h_min_observed <= 55" in c.criterion
+    if h_min is not None:
+        assert "(a priori, grid of states)" in c.measured and "h_min <= 55 and" in c.criterion
+
+
+def test_recovery_is_compared_only_where_a_transient_is_visible(ledger, batch, monkeypatch):
+    # link 2 starts on the reference: every transient peak there is below 1 mrad
+    c = ledger["unc_ctc_fastest"]
+    assert c.verdict == "supported" and "(compared: link 1)" in c.criterion
+    monkeypatch.setattr(claims, "NEGLIGIBLE_ERROR", 1.0)      # no transient counts as visible
+    c = {c.key: c for c in claims.build_ledger(batch)}["unc_ctc_fastest"]
+    assert c.verdict == "not checked" and "(compared: none)" in c.criterion
+
+
 def test_verdict_rule():
     assert claims._verdict([True, True]) == "supported"
     assert claims._verdict([True, False]) == "partly supported"

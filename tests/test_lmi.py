@@ -170,11 +170,46 @@ def test_certify_bad_input(kw, match):
         lmi.certify_boundary_layer(**kw)
 
 
-def test_design_line_search_is_flat_in_kp():
-    d = lmi.design_boundary_layer(kp_grid=(0.0, 5.0, 50.0))
-    assert np.all(np.isfinite(d.gamma_opt))
-    assert np.ptp(d.gamma_opt) < 0.01 * d.gamma_opt.max()
-    assert d.certificate.kp[0] == 50.0 and d.certificate.lmi_max_eig < 0
+@pytest.fixture(scope="module")
+def design():
+    """The least-gain design over a small kp grid (given out of order), Remark 3 h, c, phi."""
+    return lmi.design_boundary_layer(kp_grid=(50.0, 0.0, 5.0))
+
+
+def test_design_gamma_meets_the_numpy_ceiling(design):
+    # the SDP optimum is the bounded-real ceiling 1/||A^-1||_2 (numpy, no solver), and that
+    # ceiling is below the closed form c'/sqrt(1 + c'^2), c' = c + kp phi/h (lmi docstring)
+    assert np.all(np.isfinite(design.gamma_opt))
+    np.testing.assert_allclose(design.gamma_opt, design.gamma_ceiling, rtol=1e-4)
+    assert np.all(design.gamma_opt <= design.gamma_ceiling * (1 + 1e-6))
+    cprime = 5.0 + design.kp_grid * 0.05 / 55.0
+    assert np.all(design.gamma_ceiling <= cprime / np.sqrt(1 + cprime**2) * (1 + 1e-12))
+    # flat in kp, but strictly increasing: "max gamma" would pick the grid's top value
+    assert np.ptp(design.gamma_opt) < 1e-3 * design.gamma_opt.max()
+    order = np.argsort(design.kp_grid)
+    assert np.all(np.diff(design.gamma_opt[order]) > 0)
+
+
+def test_design_prefers_least_gain_among_equal_certificates(design):
+    assert design.equal.all() and design.gamma_rtol == 0.01
+    assert design.kp == 0.0 and np.all(design.certificate.kp == 0.0)
+    cert = design.certificate
+    assert cert.hurwitz and cert.lmi_max_eig < 0 and cert.finsler_max_eig < 0
+    for A in cert.A_vertices:
+        assert check_certificate(A, cert.P, cert.gamma).ok
+
+
+def test_design_without_tolerance_is_the_argmax():
+    d = lmi.design_boundary_layer(kp_grid=(0.0, 50.0), gamma_rtol=0.0)
+    assert d.equal.tolist() == [False, True] and d.kp == 50.0
+
+
+@pytest.mark.parametrize("rtol, match", [(1.0, "gamma_rtol must be < 1"),
+                                         (-0.1, "gamma_rtol must be >= 0"),
+                                         (float("nan"), "gamma_rtol must be finite")])
+def test_design_bad_tolerance(rtol, match):
+    with pytest.raises(ValueError, match=match):
+        lmi.design_boundary_layer(kp_grid=(5.0,), gamma_rtol=rtol)
 
 
 def test_design_bad_grid():
@@ -193,10 +228,12 @@ def test_json_summary_shape():
     assert check_certificate(np.array(d["A"]), np.array(d["P"]), d["gamma"]).ok
 
 
-@pytest.mark.parametrize("kp", [5.0, 50.0], ids=["paper-kp", "designed-kp"])
-def test_certified_gains_track_in_all_four_scenarios(kp, scenarios):
+@pytest.mark.parametrize("source", ["paper", "design"], ids=["paper-kp", "designed-kp"])
+def test_certified_gains_track_in_all_four_scenarios(source, scenarios, request):
     from ptsmc.controllers import ProposedController
     from ptsmc.simulate import make_rows, simulate
+
+    kp = 5.0 if source == "paper" else request.getfixturevalue("design").kp
 
     rows = make_rows([ProposedController(kp=(kp, kp))], scenarios, Plant())
     res = simulate(rows, duration=5.0, dt=1e-3, seed=0)

@@ -115,3 +115,31 @@ def test_grid_bad_input(plant):
         th.condition18_grid(plant, q2_points=1)
     with pytest.raises(ValueError, match="e_max must be > 0"):
         th.condition18_grid(plant, e_max=0.0)
+
+
+@pytest.fixture(scope="module")
+def batch():
+    from ptsmc.reproduce import paper_batch
+    return paper_batch()
+
+
+def test_condition18_runs_matches_trajectory_calls(batch):
+    runs = th.condition18_runs(batch)
+    assert list(runs) == ["nominal", "uncertainty", "disturbance"]      # noise rows left out
+    i = batch.index("proposed", "disturbance")
+    row = batch.rows[i]
+    direct = th.condition18_trajectory(batch.q[i], batch.dq[i], batch.ddq[i], batch.qd, batch.dqd,
+                                       batch.ddqd, h=(55, 55), kp=(5, 5), c=(5, 5),
+                                       plant=row.plant, d_max=(5.0, 5.0))
+    np.testing.assert_allclose(runs["disturbance"].h_required, direct.h_required, rtol=1e-12)
+    # d_max enters (18) through m_ii^+ / m_ii^- (eq. 18 as printed): 5 N m x 14/10 on joint 1
+    gap = runs["disturbance"].h_required - runs["nominal"].h_required
+    np.testing.assert_allclose(gap, [5.0 * 14.0 / 10.0, 5.0], rtol=1e-9)
+    assert all(r.satisfied.all() for r in runs.values())                # h = 55 holds here
+
+
+def test_condition18_runs_bad_input(batch):
+    with pytest.raises(ValueError, match="no noise-free row of controller 'nobody'"):
+        th.condition18_runs(batch, controller="nobody")
+    with pytest.raises(ValueError, match="controller 'ctc' has no h, c"):
+        th.condition18_runs(batch, controller="ctc")

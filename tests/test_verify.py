@@ -66,6 +66,21 @@ def test_gamma_bound_rejects_indefinite_p():
         verify.gamma_bound(np.diag([1.0, -4.0]), np.eye(2))
 
 
+@pytest.mark.parametrize("a", [0.5, 2.0, 30.0])
+def test_gamma_ceiling_is_exact_for_a_scaled_identity(a):
+    # A = -a I: with P = p I eq. (49) reads -2 a p + gamma^2 p^2 + 1 < 0, feasible iff gamma < a
+    A = -a * np.eye(3)
+    assert verify.gamma_ceiling(A) == pytest.approx(a)
+    assert verify.check_certificate(A, np.eye(3) / a, 0.999 * a).ok
+    assert not verify.check_certificate(A, np.eye(3) / a, 1.001 * a).ok
+
+
+def test_gamma_ceiling_of_a_non_hurwitz_matrix_is_zero():
+    assert verify.gamma_ceiling(lmi.anew((5.0, 5.0))) == 0.0
+    with pytest.raises(ValueError, match="A must be a non-empty square matrix"):
+        verify.gamma_ceiling(np.ones((2, 3)))
+
+
 def test_check_certificate_hand_computed():
     # A = -I, P = I, gamma = 0.5: block [[-I, I], [I, -4I]] has eigenvalues (-5 +- sqrt(13))/2 < 0
     chk = verify.check_certificate(-np.eye(2), np.eye(2), 0.5)
