@@ -52,7 +52,7 @@ from .metrics import METRIC_NAMES, METRIC_UNITS
 from .plant import _FIELDS as PARAM_NAMES
 from .plant import Plant, load_plant
 from .scenarios import SCENARIO_NAMES, Scenario, load_scenarios
-from .simulate import DEFAULT_DT, Row, simulate, stable_step_limit
+from .simulate import DEFAULT_DT, Row, simulate, stable_step_limit, stable_step_limits
 
 __all__ = [
     "COMPARED",
@@ -642,12 +642,7 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
             for f in phi for a in kp for b in h]
     duration = sc.duration if duration is None else positive_float(duration, "duration")
     if dt is None:
-        lim = min(stable_step_limit(r) for r in rows)
-        if duration / (0.8 * lim) > MAX_STEPS:
-            raise ValueError(f"the stiffest grid point (h / phi up to {h.max() / phi.min():.3g}) "
-                             f"needs dt < {lim:.3g} s: more than {MAX_STEPS:,} RK4 steps over "
-                             f"{duration:g} s; lower h_values or raise phi_values")
-        dt = DEFAULT_DT if DEFAULT_DT <= lim else duration / math.ceil(duration / (0.8 * lim))
+        dt = auto_step(rows, duration)
     else:
         check_steps(duration, positive_float(dt, "dt"))
     res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
@@ -670,7 +665,8 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
         Gains of the proposed law (keys kp, h, c, phi); default ``data/gains.toml``.
     controllers : sequence of str
     record_every : int
-        Record every k-th step of the 1 ms grid (5: 1001 points over 5 s).
+        Record every k-th point of the 1 ms grid (5: 1001 points over 5 s), also when stiff gains
+        need a finer step (:func:`auto_step`; the result's ``dt`` says which).
 
     Returns
     -------
@@ -688,8 +684,29 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
         check_keys(proposed, ("kp", "h", "c", "phi"), "proposed")
         table["proposed"] = ProposedController(**{**_gains(table["proposed"]), **proposed})
     rows = [Row(sc.true_plant(nominal), table[n], sc) for n in names]
-    return simulate(rows, seed=_int(seed, "seed", 0), record_every=record_every,
+    dt = auto_step(rows, sc.duration)
+    every = _int(record_every, "record_every", 0)
+    return simulate(rows, seed=_int(seed, "seed", 0), dt=dt,
+                    record_every=every * int(round(DEFAULT_DT / dt)),
                     workers=_workers(workers), on_failure="nan")
+
+
+def auto_step(rows: Sequence[Row], duration: float) -> float:
+    """The RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
+
+    The smallest k >= 0 with ``dt <= 0.8 x`` the stiffest row's :func:`stable_step_limits`
+    (a stiff boundary layer, large h / phi, needs a finer step); halving keeps every 1 ms grid
+    point on the grid. Raises ``ValueError`` when that takes more than ``MAX_STEPS`` steps.
+    """
+    limits = stable_step_limits(rows)
+    lim = float(limits.min())
+    k = 0 if DEFAULT_DT <= lim else math.ceil(math.log2(DEFAULT_DT / (0.8 * lim)))
+    dt = DEFAULT_DT / 2**k
+    if duration / dt > MAX_STEPS:
+        raise ValueError(f"the stiffest row ({rows[int(np.argmin(limits))].label}) "
+                         f"needs dt < {lim:.3g} s: more than {MAX_STEPS:,} RK4 steps over "
+                         f"{duration:g} s; lower h or raise phi")
+    return dt
 
 
 def _gains(c: ProposedController) -> dict:

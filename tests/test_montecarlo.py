@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -10,11 +11,13 @@ import numpy as np
 import pytest
 
 from ptsmc.cli import main
+from ptsmc.controllers import ProposedController
 from ptsmc.metrics import METRIC_NAMES
 from ptsmc.montecarlo import (
     COMPARED,
     PARAM_NAMES,
     MonteCarloResult,
+    auto_step,
     compare_controllers,
     draw_parameters,
     gain_sweep,
@@ -24,7 +27,10 @@ from ptsmc.montecarlo import (
     write_csv,
 )
 from ptsmc.plant import Plant
+from ptsmc.scenarios import load_scenarios
+from ptsmc.simulate import DEFAULT_DT, Row, stable_step_limits
 
+SCENARIOS = load_scenarios()
 DUR = 1.5  # [s] (> the 1 s transient): short runs keep the module fast
 
 
@@ -166,8 +172,23 @@ def test_phi_trades_chattering_for_tracking_under_noise():
 def test_gain_sweep_picks_a_stable_step_for_stiff_points():
     g = gain_sweep([5.0], [55.0], [0.01], duration=DUR)
     assert g.dt < 1e-3 and not g.failed.any()
+    assert g.dt == auto_step([Row(Plant(), ProposedController(phi=0.01), SCENARIOS["nominal"])], DUR)
     with pytest.raises(ValueError, match="stability limit"):
         gain_sweep([5.0], [55.0], [0.01], dt=1e-3, duration=DUR)
+
+
+def test_auto_step_halves_the_default_until_stable():
+    nom = SCENARIOS["nominal"]
+    assert auto_step([Row(Plant(), ProposedController(), nom)], 5.0) == DEFAULT_DT  # limit 1.78 ms
+    for phi in (0.02, 0.01, 0.002):
+        rows = [Row(Plant(), ProposedController(), nom), Row(Plant(), ProposedController(phi=phi), nom)]
+        dt = auto_step(rows, 5.0)
+        k = math.log2(DEFAULT_DT / dt)
+        assert k == int(k) and k >= 1                       # the 1 ms grid stays on the grid
+        assert dt <= 0.8 * stable_step_limits(rows).min() < 2 * dt / 0.8 * 1.0001
+    with pytest.raises(ValueError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
+                                         r"more than 10,000,000 RK4 steps"):
+        auto_step([Row(Plant(), ProposedController(h=1e6, phi=1e-6), nom)], 5.0)
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -315,7 +336,8 @@ def test_result_accessors_reject_bad_arguments(zero_chunks, tmp_path):
     (lambda: gain_sweep("a", [55.0]), r"kp_values must be a non-empty 1-D sequence of numbers, "
                                       r"got 'a'"),
     (lambda: gain_sweep([5.0], [55.0], dt=1e-300), r"duration / dt = 5 / 1e-300"),
-    (lambda: gain_sweep([5.0], [1e9], [1e-9]), r"the stiffest grid point \(h / phi up to 1e\+18\)"),
+    (lambda: gain_sweep([5.0], [1e9], [1e-9]),
+     r"the stiffest row \(proposed/nominal\) needs dt < .* more than 10,000,000 RK4 steps"),
     (lambda: compare_controllers(proposed={"kq": 1.0}), r"proposed: unknown key\(s\) kq; allowed: c, "
                                                         r"h, kp, phi"),
     (lambda: compare_controllers(proposed=3), r"proposed must be a dict of gains .*got int"),
