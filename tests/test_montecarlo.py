@@ -203,13 +203,9 @@ def test_gain_sweep_bad_input(kw, match):
         gain_sweep(**args)
 
 
-def test_compare_controllers_is_interactive_fast():
-    import time
-
-    compare_controllers("noise")
-    t0 = time.perf_counter()
+def test_compare_controllers_overrides_only_the_given_gains():
+    # its speed (the 0.5 s interactive budget) is measured in benchmarks/bench_montecarlo.py
     res = compare_controllers("noise", proposed={"kp": (8.0, 8.0), "phi": 0.1})
-    assert time.perf_counter() - t0 < 0.5
     assert [r.controller.name for r in res.rows] == list(COMPARED)
     assert res.rows[0].controller.kp == (8.0, 8.0) and res.rows[0].controller.h == (55.0, 55.0)
 
