@@ -32,7 +32,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._config import check_steps
 from .controllers import Controller, ProposedController
 from .plant import InertiaBounds, Plant
 
@@ -91,7 +90,6 @@ EX5_Q0 = (0.25, 0.45)
 EX6_RMS_MAX = 2.5e-3
 EX6_CHATTERING_MAX = 1000.0
 EX6_SEED = 0
-_EX6_DT = 1e-3
 
 # tolerances, stated once
 _RTOL = 1e-6  # relative, exercises 1, 3, 5
@@ -692,17 +690,12 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
 
 
 def _step_for(controller: ProposedController) -> float:
-    """1 ms, halved until below the RK4 stability limit of the row (small phi is stiff)."""
+    """1 ms, halved until below 0.95 x the RK4 stability limit of the row (small phi is stiff)."""
     from .scenarios import load_scenarios
-    from .simulate import Row, stable_step_limit
+    from .simulate import Row, auto_step
 
     sc = load_scenarios()["noise"]
-    limit = stable_step_limit(Row(sc.true_plant(Plant()), controller, sc))
-    dt = _EX6_DT
-    while dt > 0.95 * limit:
-        dt /= 2.0
-    check_steps(sc.duration, dt, ("duration", f"the stable RK4 step at phi = {controller.phi:g}"))
-    return dt
+    return auto_step([Row(sc.true_plant(Plant()), controller, sc)], sc.duration, margin=0.95)
 
 
 def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.ndarray]:
@@ -727,7 +720,8 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.n
     rms, chat = np.empty(len(phis)), np.empty(len(phis))
     for k, phi in enumerate(phis):
         ctrl = ProposedController(kp=EX2_GAINS["kp"], h=EX2_GAINS["h"], c=EX2_GAINS["c"], phi=phi)
-        res = simulate(make_rows([ctrl], [sc]), dt=_step_for(ctrl), seed=seed, record_every=0)
+        res = simulate(make_rows([ctrl], [sc]), dt=_step_for(ctrl), seed=seed, record_every=0,
+                       check_step=False)
         rms[k] = res.metric("rms")[0].max()
         chat[k] = res.metric("chattering")[0].max()
     return rms, chat

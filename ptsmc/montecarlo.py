@@ -46,13 +46,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._config import MAX_STEPS, check_keys, check_steps, finite_float, pair, positive_float
+from ._config import check_keys, check_steps, finite_float, pair, positive_float
 from .controllers import CONTROLLER_NAMES, ProposedController, load_controllers
 from .metrics import METRIC_NAMES, METRIC_UNITS
 from .plant import _FIELDS as PARAM_NAMES
 from .plant import Plant, load_plant
 from .scenarios import SCENARIO_NAMES, Scenario, load_scenarios
-from .simulate import DEFAULT_DT, Row, simulate, stable_step_limit, stable_step_limits
+from .simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
 
 __all__ = [
     "COMPARED",
@@ -366,16 +366,18 @@ def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: flo
     is monotone in the parameters). A row that still blows up is reported as failed (NaN).
     """
     lo, hi = 1.0 - spread, 1.0 + spread
+    rows = []
     for bits in range(16):
         f = [hi if bits >> k & 1 else lo for k in range(4)]
         p = Plant(m1=centre.m1 * f[0], m2=centre.m2 * f[1], L1=centre.L1 * f[2],
                   L2=centre.L2 * f[3], v1=centre.v1 * lo, v2=centre.v2 * lo,
                   p1=centre.p1 * lo, p2=centre.p2 * lo)
-        for c in ctrls:
-            lim = stable_step_limit(Row(scenario.true_plant(p), c, scenario))
-            if dt > lim:
-                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit {lim:.3g} s of "
-                                 f"{c.name} at a corner of spread {spread:g}; lower dt or spread")
+        rows += [Row(scenario.true_plant(p), c, scenario) for c in ctrls]
+    limits = stable_step_limits(rows)
+    for r, lim in zip(rows, limits, strict=True):
+        if dt > lim:
+            raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit {lim:.3g} s of "
+                             f"{r.controller.name} at a corner of spread {spread:g}; lower dt or spread")
 
 
 def _setup(seed, spread, controllers, scenario, workers, dt, duration):
@@ -641,12 +643,13 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
     rows = [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), sc)
             for f in phi for a in kp for b in h]
     duration = sc.duration if duration is None else positive_float(duration, "duration")
-    if dt is None:
-        dt = auto_step(rows, duration)
+    auto = dt is None
+    if auto:
+        dt = auto_step(rows, duration)  # already below every row's stability limit
     else:
         check_steps(duration, positive_float(dt, "dt"))
     res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
-                   workers=_workers(workers), on_failure="nan")
+                   workers=_workers(workers), on_failure="nan", check_step=not auto)
     shape = (phi.size, kp.size, h.size)
     return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=res.dt,
                      metrics=res.metrics.reshape(shape + res.metrics.shape[1:]),
@@ -688,25 +691,7 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
     every = _int(record_every, "record_every", 0)
     return simulate(rows, seed=_int(seed, "seed", 0), dt=dt,
                     record_every=every * int(round(DEFAULT_DT / dt)),
-                    workers=_workers(workers), on_failure="nan")
-
-
-def auto_step(rows: Sequence[Row], duration: float) -> float:
-    """The RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
-
-    The smallest k >= 0 with ``dt <= 0.8 x`` the stiffest row's :func:`stable_step_limits`
-    (a stiff boundary layer, large h / phi, needs a finer step); halving keeps every 1 ms grid
-    point on the grid. Raises ``ValueError`` when that takes more than ``MAX_STEPS`` steps.
-    """
-    limits = stable_step_limits(rows)
-    lim = float(limits.min())
-    k = 0 if DEFAULT_DT <= lim else math.ceil(math.log2(DEFAULT_DT / (0.8 * lim)))
-    dt = DEFAULT_DT / 2**k
-    if duration / dt > MAX_STEPS:
-        raise ValueError(f"the stiffest row ({rows[int(np.argmin(limits))].label}) "
-                         f"needs dt < {lim:.3g} s: more than {MAX_STEPS:,} RK4 steps over "
-                         f"{duration:g} s; lower h or raise phi")
-    return dt
+                    workers=_workers(workers), on_failure="nan", check_step=False)
 
 
 def _gains(c: ProposedController) -> dict:

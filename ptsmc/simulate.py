@@ -32,7 +32,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ._config import check_steps, pair, positive_float
+from ._config import MAX_STEPS, check_steps, pair, positive_float
 from .controllers import Controller, control_terms
 from .metrics import METRIC_NAMES, N_METRICS
 from .plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
@@ -42,6 +42,7 @@ from .scenarios import Scenario, _seed
 __all__ = [
     "DEFAULT_DT",
     "Row",
+    "auto_step",
     "SimulationError",
     "SimulationResult",
     "make_rows",
@@ -435,6 +436,25 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
     out = np.where(unbounded, np.where(np.all(lam.real >= 0, axis=1), math.inf, 10.0 / big), lo)
     limit[live] = out
     return limit[index]
+
+
+def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> float:
+    """The RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
+
+    ``DEFAULT_DT`` when every row's :func:`stable_step_limits` allows it; otherwise the smallest
+    k >= 1 with ``dt <= margin x`` the stiffest row's limit (a stiff boundary layer, large h / phi,
+    needs a finer step). Halving keeps every 1 ms grid point on the grid. Raises ``ValueError``
+    when that takes more than ``MAX_STEPS`` steps over ``duration``.
+    """
+    limits = stable_step_limits(rows)
+    lim = float(limits.min())
+    k = 0 if DEFAULT_DT <= lim else math.ceil(math.log2(DEFAULT_DT / (margin * lim)))
+    dt = DEFAULT_DT / 2**k
+    if duration / dt > MAX_STEPS:
+        raise ValueError(f"the stiffest row ({rows[int(np.argmin(limits))].label}) "
+                         f"needs dt < {lim:.3g} s: more than {MAX_STEPS:,} RK4 steps over "
+                         f"{duration:g} s; lower h or raise phi")
+    return dt
 
 
 # --------------------------------------------------------------------------------------------
