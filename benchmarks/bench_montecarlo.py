@@ -33,11 +33,11 @@ import time
 
 import numba
 
-from ptsmc.controllers import load_controllers
-from ptsmc.montecarlo import COMPARED, compare_controllers
-from ptsmc.plant import load_plant
-from ptsmc.scenarios import load_scenarios
-from ptsmc.simulate import Row, simulate, simulate_reference
+from ptsmc.analysis.montecarlo import COMPARED, compare_controllers
+from ptsmc.control.controllers import load_controllers
+from ptsmc.model.plant import load_plant
+from ptsmc.simulation.scenarios import load_scenarios
+from ptsmc.simulation.simulate import Row, simulate, simulate_reference
 
 DURATION = 5.0
 DT = 1e-3
@@ -86,10 +86,10 @@ def c_throughput(binary: str, n: int = 2000) -> float:
 _COMPILE_SNIPPET = textwrap.dedent("""
     import time
     t0 = time.perf_counter()
-    from ptsmc.controllers import load_controllers
-    from ptsmc.plant import Plant
-    from ptsmc.scenarios import load_scenarios
-    from ptsmc.simulate import Row, simulate
+    from ptsmc.control.controllers import load_controllers
+    from ptsmc.model.plant import Plant
+    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.simulation.simulate import Row, simulate
     row = Row(Plant(), load_controllers()["proposed"], load_scenarios()["nominal"])
     t1 = time.perf_counter()
     simulate([row], record_every=0)
@@ -114,7 +114,7 @@ def compile_times() -> tuple[float, float]:
 
 _MEMORY_SNIPPET = textwrap.dedent("""
     import resource, time, tracemalloc
-    from ptsmc.montecarlo import monte_carlo
+    from ptsmc.analysis.montecarlo import monte_carlo
     monte_carlo(2, seed=0, controllers=["proposed"])            # kernel loaded, imports done
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     tracemalloc.start()

@@ -29,10 +29,10 @@ STEPS = round(DURATION / DT)
 
 
 def rows_for(n):
-    from ptsmc.controllers import ProposedController
-    from ptsmc.plant import Plant
-    from ptsmc.scenarios import Scenario
-    from ptsmc.simulate import Row
+    from ptsmc.control.controllers import ProposedController
+    from ptsmc.model.plant import Plant
+    from ptsmc.simulation.scenarios import Scenario
+    from ptsmc.simulation.simulate import Row
 
     sc = Scenario("bench", duration=DURATION)
     ctrl = ProposedController()
@@ -51,7 +51,7 @@ def best_of(fn, repeat):
 
 def numpy_rhs(row):
     """The closed loop through ptsmc's numpy API (as in ``simulate_reference``)."""
-    from ptsmc.reference import Reference
+    from ptsmc.model.reference import Reference
 
     ref = Reference()
 
@@ -71,7 +71,7 @@ def main(argv=None):
     import numba
 
     t0 = time.perf_counter()
-    from ptsmc.simulate import simulate
+    from ptsmc.simulation.simulate import simulate
     t_import = time.perf_counter() - t0
     t0 = time.perf_counter()
     simulate(rows_for(1), dt=DT, record_every=0)
@@ -100,7 +100,7 @@ def main(argv=None):
 
     import control as ct
 
-    from ptsmc.interop import closed_loop
+    from ptsmc.simulation.interop import closed_loop
 
     sys = closed_loop(row.controller, row.plant)
     T = np.linspace(0.0, DURATION, 501)

@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._config import DATA_DIR
-from .controllers import load_controllers
-from .metrics import format_table, write_metrics_csv
-from .plant import load_plant
-from .plots import figures_step
-from .scenarios import SCENARIO_NAMES, load_scenarios
-from .simulate import make_rows, simulate
+from ptsmc._config import DATA_DIR
+from ptsmc.control.controllers import load_controllers
+from ptsmc.model.plant import load_plant
+from ptsmc.simulation.metrics import format_table, write_metrics_csv
+from ptsmc.simulation.scenarios import SCENARIO_NAMES, load_scenarios
+from ptsmc.simulation.simulate import make_rows, simulate
+from ptsmc.teaching.plots import figures_step
 
 __all__ = ["reproduce", "paper_batch", "COMPARED"]
 
@@ -47,13 +47,13 @@ def _metrics_step(result, root: Path, say):
 @functools.cache
 def _lmi_summary() -> dict:
     """The ``ptsmc lmi --json`` object for the paper's gains (solved once per process)."""
-    from .lmi_cli import lmi_summary
+    from ptsmc.cli.lmi import lmi_summary
 
     return lmi_summary()
 
 
 def _lmi_step(result, root: Path, say):
-    from .lmi_cli import format_summary
+    from ptsmc.cli.lmi import format_summary
 
     out = _lmi_summary()
     path = root / "data" / "results" / "lmi.json"
@@ -64,8 +64,8 @@ def _lmi_step(result, root: Path, say):
 
 
 def _claims_step(result, root: Path, say):
-    from .claims import build_ledger, format_ledger
-    from .theorem1 import condition18_grid, condition18_runs
+    from ptsmc.analysis.claims import build_ledger, format_ledger
+    from ptsmc.analysis.theorem1 import condition18_grid, condition18_runs
 
     law = result.rows[result.index("proposed", "nominal")].controller
     h_min = condition18_grid(load_plant(), h=law.h, kp=law.kp, c=law.c).h_required

@@ -8,11 +8,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ptsmc.controllers import load_controllers
-from ptsmc.plant import Plant, load_plant
-from ptsmc.reference import Reference
-from ptsmc.scenarios import load_scenarios
-from ptsmc.simulate import Row
+from ptsmc.control.controllers import load_controllers
+from ptsmc.model.plant import Plant, load_plant
+from ptsmc.model.reference import Reference
+from ptsmc.simulation.scenarios import load_scenarios
+from ptsmc.simulation.simulate import Row
 
 
 @pytest.fixture(scope="session")

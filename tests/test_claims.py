@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ptsmc import claims
-from ptsmc.metrics import METRIC_NAMES
+from ptsmc.analysis import claims
 from ptsmc.reproduce import paper_batch
+from ptsmc.simulation.metrics import METRIC_NAMES
 
 
 @pytest.fixture(scope="module")

@@ -10,9 +10,9 @@ import pytest
 from helpers import data_file_with
 
 from ptsmc import _config
-from ptsmc.cli import UsageError, main, parse_pair
-from ptsmc.plant import Plant
-from ptsmc.simulate import simulate_named
+from ptsmc.cli.main import UsageError, main, parse_pair
+from ptsmc.model.plant import Plant
+from ptsmc.simulation.simulate import simulate_named
 
 COLUMNS = "t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2"
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from helpers import data_file_with
 
-from ptsmc.controllers import (
+from ptsmc.control.controllers import (
     CONTROLLER_NAMES,
     ComputedTorqueController,
     PDSMCController,
@@ -20,7 +20,7 @@ from ptsmc.controllers import (
     make_controller,
     sat,
 )
-from ptsmc.plant import Plant
+from ptsmc.model.plant import Plant
 
 # A point where M, N, F are easy by hand: q2 = pi/2, so M = [[12, 1], [1, 1]] (Table 2),
 # and with dq = (0, 1): N = (-1*(2*0*1 + 1), 1*0) = (-1, 0), F = (0 + 0, 0.1 + 0.1) = (0, 0.2).

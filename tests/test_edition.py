@@ -10,8 +10,8 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
-from ptsmc.cli import main
-from ptsmc.edition import EXERCISE_KEY, SOLUTION_TAG, solution_lines, student_edition
+from ptsmc.cli.main import main
+from ptsmc.teaching.edition import EXERCISE_KEY, SOLUTION_TAG, solution_lines, student_edition
 
 SOLUTION_NB = Path(__file__).resolve().parent.parent / "notebooks" / "07_exercises.ipynb"
 N_EXERCISES = 6

@@ -8,9 +8,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from ptsmc import exercises as ex
-from ptsmc.controllers import ProposedController
-from ptsmc.exercises import ExerciseError
+from ptsmc.control.controllers import ProposedController
+from ptsmc.teaching import exercises as ex
+from ptsmc.teaching.exercises import ExerciseError
 
 # --------------------------------------------------------------------------------------------
 # Exercise 1

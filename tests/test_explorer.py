@@ -7,10 +7,10 @@ import math
 import pytest
 from matplotlib.figure import Figure
 
-from ptsmc.explorer import SLIDER_RANGES, default_gains, explorer_update, gain_explorer
-from ptsmc.metrics import METRIC_NAMES
-from ptsmc.plots import CONTROLLER_LABELS
 from ptsmc.reproduce import COMPARED
+from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.teaching.explorer import SLIDER_RANGES, default_gains, explorer_update, gain_explorer
+from ptsmc.teaching.plots import CONTROLLER_LABELS
 
 REMARK3 = {"kp": 5.0, "h": 55.0, "c": 5.0, "phi": 0.05}
 

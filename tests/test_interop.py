@@ -13,8 +13,8 @@ import control as ct
 import numpy as np
 import pytest
 
-from ptsmc.controllers import ZeroController
-from ptsmc.interop import (
+from ptsmc.control.controllers import ZeroController
+from ptsmc.simulation.interop import (
     REFERENCE_NAMES,
     STATE_NAMES,
     closed_loop,
@@ -22,7 +22,7 @@ from ptsmc.interop import (
     plant_system,
     reference_system,
 )
-from ptsmc.simulate import Row, simulate
+from ptsmc.simulation.simulate import Row, simulate
 
 
 def test_plant_system_is_forward_dynamics(plant):

@@ -7,8 +7,8 @@ import csv
 import numpy as np
 import pytest
 
-from ptsmc.metrics import METRIC_NAMES, format_table, metrics_rows, write_metrics_csv
-from ptsmc.simulate import Row, simulate
+from ptsmc.simulation.metrics import METRIC_NAMES, format_table, metrics_rows, write_metrics_csv
+from ptsmc.simulation.simulate import Row, simulate
 
 
 def trapezoid(y, dt):
@@ -55,8 +55,8 @@ def test_kernel_metrics_equal_a_recomputation(runs):
 
 def test_metrics_by_hand_on_a_constant_error(plant, scenarios):
     # the free arm held at rest away from the reference gives e(t) = qd(t) - q0 exactly, tau = 0
-    from ptsmc.controllers import ZeroController
-    from ptsmc.reference import Reference
+    from ptsmc.control.controllers import ZeroController
+    from ptsmc.model.reference import Reference
 
     ref = Reference(o1=0.5, o2=-0.2, a1=0.0, a2=0.0)            # qd = (0.5, -0.2) constant
     res = simulate(Row(plant, ZeroController(), scenarios["nominal"]), q0=(0.3, 0.4),

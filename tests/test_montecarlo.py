@@ -10,10 +10,7 @@ import numba
 import numpy as np
 import pytest
 
-from ptsmc.cli import main
-from ptsmc.controllers import ProposedController
-from ptsmc.metrics import METRIC_NAMES
-from ptsmc.montecarlo import (
+from ptsmc.analysis.montecarlo import (
     COMPARED,
     PARAM_NAMES,
     MonteCarloResult,
@@ -26,9 +23,12 @@ from ptsmc.montecarlo import (
     run_chunk,
     write_csv,
 )
-from ptsmc.plant import Plant
-from ptsmc.scenarios import load_scenarios
-from ptsmc.simulate import DEFAULT_DT, Row, stable_step_limits
+from ptsmc.cli.main import main
+from ptsmc.control.controllers import ProposedController
+from ptsmc.model.plant import Plant
+from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.scenarios import load_scenarios
+from ptsmc.simulation.simulate import DEFAULT_DT, Row, stable_step_limits
 
 SCENARIOS = load_scenarios()
 DUR = 1.5  # [s] (> the 1 s transient): short runs keep the module fast
@@ -72,7 +72,7 @@ def test_spread_zero_is_table2():
 
 def test_parameter_and_noise_generators_differ():
     """SeedSequence([seed, i]) feeds the noise; the parameters use their own spawn key."""
-    from ptsmc.scenarios import load_scenarios
+    from ptsmc.simulation.scenarios import load_scenarios
 
     u = draw_parameters(2, 7, 8, 0.5)[0] / Plant().as_array() - 1.0
     noise = load_scenarios()["noise"].noise(2, 7)

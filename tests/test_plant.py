@@ -10,7 +10,7 @@ from helpers import data_file_with
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ptsmc.plant import InertiaBounds, Plant, load_plant
+from ptsmc.model.plant import InertiaBounds, Plant, load_plant
 
 angle = st.floats(-10.0, 10.0, allow_nan=False)
 speed = st.floats(-50.0, 50.0, allow_nan=False)

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from ptsmc import plots
 from ptsmc.reproduce import COMPARED, paper_batch
+from ptsmc.teaching import plots
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ptsmc.reference import Reference
+from ptsmc.model.reference import Reference
 
 
 def test_values_by_hand(reference):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ptsmc import reproduce as rp
-from ptsmc.verify import check_certificate
+from ptsmc.analysis.verify import check_certificate
 
 
 @pytest.fixture(scope="module")

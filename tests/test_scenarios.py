@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from ptsmc.controllers import ZeroController
-from ptsmc.plant import Plant
-from ptsmc.scenarios import NOISE_SIGNALS, SCENARIO_NAMES, Scenario, load_scenarios
-from ptsmc.simulate import Row, make_rows, simulate
+from ptsmc.control.controllers import ZeroController
+from ptsmc.model.plant import Plant
+from ptsmc.simulation.scenarios import NOISE_SIGNALS, SCENARIO_NAMES, Scenario, load_scenarios
+from ptsmc.simulation.simulate import Row, make_rows, simulate
 
 
 def test_the_four_scenarios(scenarios):

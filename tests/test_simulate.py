@@ -19,11 +19,11 @@ import math
 import numpy as np
 import pytest
 
-from ptsmc.controllers import ComputedTorqueController, ProposedController, ZeroController
-from ptsmc.plant import Plant
+from ptsmc.control.controllers import ComputedTorqueController, ProposedController, ZeroController
+from ptsmc.model.plant import Plant
 from ptsmc.reproduce import paper_batch
-from ptsmc.scenarios import Scenario
-from ptsmc.simulate import (
+from ptsmc.simulation.scenarios import Scenario
+from ptsmc.simulation.simulate import (
     CSV_COLUMNS,
     DEFAULT_DT,
     Row,

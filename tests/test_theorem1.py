@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ptsmc import theorem1 as th
-from ptsmc.plant import InertiaBounds
-from ptsmc.reference import Reference
-from ptsmc.simulate import Row, simulate
+from ptsmc.analysis import theorem1 as th
+from ptsmc.model.plant import InertiaBounds
+from ptsmc.model.reference import Reference
+from ptsmc.simulation.simulate import Row, simulate
 
 STATE = dict(q=[[0.0, 0.0]], dq=[[1.0, 0.0]], ddq=[[0.5, -1.0]], ddqd=[[0.1, 0.0]],
              e=[[0.01, -0.02]], de=[[0.2, 0.3]])

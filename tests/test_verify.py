@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ptsmc import lmi, verify
-from ptsmc.reference import Reference
-from ptsmc.simulate import Row, SimulationResult, simulate
+from ptsmc.analysis import lmi_design, lmi_paper, verify
+from ptsmc.model.reference import Reference
+from ptsmc.simulation.simulate import Row, SimulationResult, simulate
 
 A_STABLE = np.array([[0.0, 1.0], [-2.0, -3.0]])  # poles -1, -2
 
@@ -76,7 +76,7 @@ def test_gamma_ceiling_is_exact_for_a_scaled_identity(a):
 
 
 def test_gamma_ceiling_of_a_non_hurwitz_matrix_is_zero():
-    assert verify.gamma_ceiling(lmi.anew((5.0, 5.0))) == 0.0
+    assert verify.gamma_ceiling(lmi_paper.anew((5.0, 5.0))) == 0.0
     with pytest.raises(ValueError, match="A must be a non-empty square matrix"):
         verify.gamma_ceiling(np.ones((2, 3)))
 
@@ -144,7 +144,7 @@ def linear_case(plant, controllers, scenarios, rng):
     qd, dqd, ddqd = Reference()(t)
     q, dq = qd + rng.uniform(-0.2, 0.2, (41, 2)), dqd + rng.uniform(-1.0, 1.0, (41, 2))
     x = np.concatenate([qd - q, dqd - dq], axis=1)
-    A = lmi.closed_loop_A(row.plant.mass_matrix(q), law.kp, law.h, law.c, law.phi)
+    A = lmi_design.closed_loop_A(row.plant.mass_matrix(q), law.kp, law.h, law.c, law.phi)
     dde = np.einsum("tij,tj->ti", A, x)[:, 2:]   # e'' of the linear loop
     return row, t, q, dq, ddqd - dde, x
 

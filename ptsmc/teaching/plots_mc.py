@@ -11,9 +11,9 @@ import numpy as np
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
-from .metrics import METRIC_NAMES, METRIC_UNITS
-from .montecarlo import PARAM_NAMES, PARAM_UNITS, GainSweep, MonteCarloResult
-from .plots import CONTROLLER_COLORS, CONTROLLER_LABELS
+from ptsmc.analysis.montecarlo import PARAM_NAMES, PARAM_UNITS, GainSweep, MonteCarloResult
+from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
+from ptsmc.teaching.plots import CONTROLLER_COLORS, CONTROLLER_LABELS
 
 __all__ = ["distribution_figure", "sensitivity", "sensitivity_figure", "sweep_heatmaps",
            "phi_tradeoff_figure", "METRIC_LABELS"]

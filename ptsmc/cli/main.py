@@ -23,7 +23,7 @@ from pathlib import Path
 __all__ = ["main", "parse_pair", "check_output", "UsageError"]
 
 #: modules that add sub-commands (``register(subparsers)``)
-_EXTENSIONS: list[str] = ["ptsmc.edition", "ptsmc.montecarlo", "ptsmc.lmi_cli"]
+_EXTENSIONS: list[str] = ["ptsmc.teaching.edition", "ptsmc.analysis.montecarlo", "ptsmc.cli.lmi"]
 
 
 class UsageError(ValueError):
@@ -91,10 +91,10 @@ def _pair_type(name):
 
 
 def _simulate(args) -> int:
-    from ._config import check_steps
-    from .plant import load_plant
-    from .scenarios import load_scenarios
-    from .simulate import DEFAULT_DT, write_csv
+    from ptsmc._config import check_steps
+    from ptsmc.model.plant import load_plant
+    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.simulation.simulate import DEFAULT_DT, write_csv
 
     check_output(args.csv, "--csv")
     nominal = load_plant()  # data/plant.toml, as reproduce and montecarlo use
@@ -110,7 +110,7 @@ def _simulate(args) -> int:
 
 
 def _reproduce(args) -> int:
-    from .reproduce import reproduce
+    from ptsmc.reproduce import reproduce
     if args.out is not None:
         check_output(args.out, "--out", folder=True)
     reproduce(out=args.out, quiet=args.quiet)
@@ -118,8 +118,8 @@ def _reproduce(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .controllers import CONTROLLER_NAMES
-    from .scenarios import SCENARIO_NAMES
+    from ptsmc.control.controllers import CONTROLLER_NAMES
+    from ptsmc.simulation.scenarios import SCENARIO_NAMES
 
     p = _Parser(prog="python -m ptsmc", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -149,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point; returns the exit status (0 ok, 2 usage or input error)."""
-    from .simulate import SimulationError
+    from ptsmc.simulation.simulate import SimulationError
 
     try:
         args = build_parser().parse_args(argv)

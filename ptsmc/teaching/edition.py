@@ -228,7 +228,7 @@ def student_edition(src, out_dir) -> list[Path]:
 
 
 def _handler(args: argparse.Namespace) -> int:
-    from .cli import check_output
+    from ptsmc.cli.main import check_output
 
     check_output(args.out, "--out", folder=True)
     paths = student_edition(args.src, args.out)

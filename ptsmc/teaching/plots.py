@@ -40,16 +40,16 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .controllers import (
+from ptsmc.control.controllers import (
     ComputedTorqueController,
     PDSMCController,
     ProposedController,
     SlidingModeController,
     ZeroController,
 )
-from .plant import Plant
-from .reference import Reference
-from .scenarios import Scenario
+from ptsmc.model.plant import Plant
+from ptsmc.model.reference import Reference
+from ptsmc.simulation.scenarios import Scenario
 
 __all__ = [
     "CONTROLLER_COLORS",
@@ -315,7 +315,7 @@ def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | N
         return schematic_figure(title=spec.title)
     if spec.kind == "noise":
         if scenarios is None:
-            from .scenarios import load_scenarios
+            from ptsmc.simulation.scenarios import load_scenarios
             scenarios = load_scenarios()
         return noise_figure(scenarios[spec.scenario], seed=seed, title=spec.title)
     if result is None:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ._config import positive_float
+from ptsmc._config import positive_float
 
 __all__ = [
     "HurwitzCheck",
@@ -435,7 +435,7 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     ValueError
         No recorded trajectories, ``row`` out of range, or ``certificate`` lacks a gain.
     """
-    from .lmi import closed_loop_A  # lmi imports this module
+    from ptsmc.analysis.lmi_design import closed_loop_A  # lmi_design imports this module
 
     if result.x.shape[1] == 0:
         raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")

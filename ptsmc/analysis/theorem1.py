@@ -38,9 +38,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._config import pair, positive_float
-from .plant import InertiaBounds, Plant
-from .reference import Reference
+from ptsmc._config import pair, positive_float
+from ptsmc.model.plant import InertiaBounds, Plant
+from ptsmc.model.reference import Reference
 
 __all__ = [
     "Condition18Result",

@@ -46,13 +46,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._config import check_keys, check_steps, finite_float, pair, positive_float
-from .controllers import CONTROLLER_NAMES, ProposedController, load_controllers
-from .metrics import METRIC_NAMES, METRIC_UNITS
-from .plant import _FIELDS as PARAM_NAMES
-from .plant import Plant, load_plant
-from .scenarios import SCENARIO_NAMES, Scenario, load_scenarios
-from .simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
+from ptsmc._config import check_keys, check_steps, finite_float, pair, positive_float
+from ptsmc.control.controllers import CONTROLLER_NAMES, ProposedController, load_controllers
+from ptsmc.model.plant import _FIELDS as PARAM_NAMES
+from ptsmc.model.plant import Plant, load_plant
+from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
+from ptsmc.simulation.scenarios import SCENARIO_NAMES, Scenario, load_scenarios
+from ptsmc.simulation.simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
 
 __all__ = [
     "COMPARED",
@@ -704,7 +704,7 @@ def _gains(c: ProposedController) -> dict:
 
 
 def _cli(args) -> int:
-    from .cli import check_output
+    from ptsmc.cli.main import check_output
 
     check_output(args.csv, "--csv")  # before the (long) run
     res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from numba.extending import register_jitable
 
-from ._config import (
+from ptsmc._config import (
     as_joint_array,
     check_complete,
     check_keys,
@@ -42,7 +42,7 @@ from ._config import (
     positive_float,
     read_toml,
 )
-from ._config import table as _table
+from ptsmc._config import table as _table
 
 __all__ = [
     "Plant",

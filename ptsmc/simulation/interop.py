@@ -19,8 +19,8 @@ insert a summing block between the plant's outputs and the controller's inputs.
 Examples
 --------
 >>> import control as ct
->>> from ptsmc.controllers import ProposedController
->>> from ptsmc.plant import Plant
+>>> from ptsmc.control.controllers import ProposedController
+>>> from ptsmc.model.plant import Plant
 >>> sys = closed_loop(ProposedController(), Plant())
 >>> resp = ct.input_output_response(sys, [0.0, 1.0], 0, [0.3, 0.4, 0.0, 0.0])  # doctest: +SKIP
 """
@@ -30,9 +30,9 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from .controllers import Controller
-from .plant import Plant
-from .reference import Reference
+from ptsmc.control.controllers import Controller
+from ptsmc.model.plant import Plant
+from ptsmc.model.reference import Reference
 
 __all__ = [
     "STATE_NAMES",

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._config import (
+from ptsmc._config import (
     MAX_STEPS,
     check_keys,
     data_path,
@@ -22,8 +22,8 @@ from ._config import (
     positive_float,
     read_toml,
 )
-from ._config import table as _table
-from .plant import Plant
+from ptsmc._config import table as _table
+from ptsmc.model.plant import Plant
 
 __all__ = ["Scenario", "load_scenarios", "SCENARIO_NAMES", "NOISE_SIGNALS"]
 

@@ -1,31 +1,4 @@
-r"""The paper's LMI (eq. 57-65) in picos, its audit, and a boundary-layer design that certifies.
-
-Three parts.
-
-1. **The paper's problem, eq. (64)-(65).** Minimise ``beta = 1/gamma^2`` subject to
-
-   .. math::  \begin{bmatrix} P A_I - X C + A_I^T P - C^T X^T + I & P \\ P & -\beta I \end{bmatrix}
-              \prec 0, \quad P \succ 0, \quad \beta > 0,
-
-   ``A_I = [[0, I], [0, 0]]``, ``C = I``, ``X = P K``, ``K = [[0, 0], [Kp, 0]]``. Strict
-   inequalities become ``<< -eps I``, ``>> eps I``, ``beta >= eps`` (``eps`` explicit, > 0).
-
-   *How the structure is imposed.* With ``Kp`` unknown, ``X = P K`` is bilinear:
-   ``X = [P[:, n:] Kp, 0]``. No exact convex encoding of "``P^-1 X`` has the pattern of K" with
-   both unknown is known in general (it is static output feedback through ``C = [I 0]``). Its
-   obvious linear consequence, ``X[:, n:] = 0``, is a relaxation, not the paper's problem: it lets
-   ``P^-1 X`` grow a top-left block, i.e. a term ``x1' = -K11 x1 + x2`` that no torque can produce
-   (cvxopt then returns such a K, with beta near 1), so it proves nothing. The
-   encoding used here is exact: ``Kp`` is a given diagonal gain (the paper's 5, 5 by default, or
-   any value of a sweep) and ``X = [P[:, n:] Kp, 0]`` is then a *linear* equality in P. For every
-   fixed Kp the SDP is the paper's problem exactly; :func:`anew_eigenvalues` and
-   :func:`eq49_on_eigenvectors` cover all Kp > 0 analytically (``A_new`` has eigenvalues
-   ``+-j sqrt(kp_i)``, so eq. (49) fails for every P). cvxopt reports it infeasible.
-
-   ``kp_structure=False`` (:func:`paper_lmi_free_X`) leaves X free: then ``beta`` runs to its floor
-   ``eps`` and ``K = P^-1 X`` is large and full, not a proportional controller.
-
-2. **Proof check** of the fact above: :func:`anew_eigenvalues`, :func:`eq49_on_eigenvectors`.
+r"""A boundary-layer design that certifies: a polytopic descriptor LMI (Finsler's lemma).
 
 3. **A corrected design** (:func:`certify_boundary_layer`, :func:`design_boundary_layer`), derived
    below. It returns a certificate (gains, gamma, P, the vertex matrices A) that passes
@@ -100,20 +73,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ._config import nonnegative_float, pair, positive_float
-from .plant import InertiaBounds, Plant
-from .verify import check_certificate, hurwitz_check
+from ptsmc._config import nonnegative_float, positive_float
+from ptsmc.analysis.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
+from ptsmc.analysis.verify import check_certificate, gamma_ceiling, hurwitz_check
+from ptsmc.model.plant import InertiaBounds, Plant
 
 __all__ = [
-    "LMIInfeasible",
-    "PaperLMIResult",
     "BoundaryLayerCertificate",
     "BoundaryLayerDesign",
-    "anew",
-    "anew_eigenvalues",
-    "eq49_on_eigenvectors",
-    "paper_lmi",
-    "paper_lmi_free_X",
     "boundary_layer_matrices",
     "inertia_vertices",
     "closed_loop_A",
@@ -121,300 +88,6 @@ __all__ = [
     "certify_boundary_layer",
     "design_boundary_layer",
 ]
-
-N_JOINTS = 2
-
-
-class LMIInfeasible(ValueError):
-    """No certificate: the solver's status words (and the reason) say why.
-
-    Attributes
-    ----------
-    status : dict
-        ``claimedStatus``, ``problemStatus``, ``primalStatus`` as reported by picos (or
-        ``"solver error"``).
-    reason : str
-    """
-
-    def __init__(self, message: str, status: dict | None = None, reason: str = ""):
-        super().__init__(message)
-        self.status = dict(status or {})
-        self.reason = reason or message
-
-
-# --------------------------------------------------------------------------------------------
-# Helpers
-# --------------------------------------------------------------------------------------------
-
-
-def _check_solver(solver) -> str:
-    if not isinstance(solver, str):
-        raise ValueError(f"solver must be a string, got {solver!r}")
-    avail = pc.available_solvers()
-    if solver not in avail:
-        raise ValueError(f"solver must be one of {', '.join(sorted(avail))}, got {solver!r}")
-    return solver
-
-
-def _eps(eps) -> float:
-    return positive_float(eps, "eps")
-
-
-def _solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
-    """Solve; return (status words, reason). Solver exceptions become a status, not a crash."""
-    try:
-        sol = problem.solve(solver=solver, primals=None, verbosity=0, **options)
-    except pc.SolutionFailure as exc:
-        return {"claimedStatus": "failure", "problemStatus": "unknown",
-                "primalStatus": "unknown"}, f"picos SolutionFailure: {exc}"
-    except ArithmeticError as exc:
-        return {"claimedStatus": "solver error", "problemStatus": "unknown",
-                "primalStatus": "unknown"}, f"{solver} raised ArithmeticError: {exc!r}"
-    except ValueError as exc:  # cvxopt's "Rank(A) < p ..." / "math domain error"
-        return {"claimedStatus": "solver error", "problemStatus": "unknown",
-                "primalStatus": "unknown"}, f"{solver} raised ValueError: {exc}"
-    status = {"claimedStatus": str(sol.claimedStatus), "problemStatus": str(sol.problemStatus),
-              "primalStatus": str(sol.primalStatus)}
-    reason = "" if status["claimedStatus"] == "optimal" else (
-        f"{solver}: claimedStatus={status['claimedStatus']}, "
-        f"problemStatus={status['problemStatus']}, primalStatus={status['primalStatus']}")
-    return status, reason
-
-
-def _value(var) -> np.ndarray | None:
-    return np.array(var.value, dtype=float) if var.valued else None
-
-
-def _gains(value, name, *, positive=False) -> np.ndarray:
-    return np.array(pair(value, name, positive=positive, nonnegative=not positive))
-
-
-# --------------------------------------------------------------------------------------------
-# The paper's matrices and the eigenvector argument, eq. (42)-(45), (49), (57)
-# --------------------------------------------------------------------------------------------
-
-
-def anew(kp) -> np.ndarray:
-    """``A_new = A_I - K C = [[0, I], [-Kp, 0]]``, eq. (43) and (57); shape (4, 4).
-
-    Parameters
-    ----------
-    kp : float or pair of float
-        Diagonal of Kp [N m/rad], > 0.
-    """
-    k = _gains(kp, "kp", positive=True)
-    Z, I2 = np.zeros((2, 2)), np.eye(2)
-    return np.block([[Z, I2], [-np.diag(k), Z]])
-
-
-def anew_eigenvalues(kp) -> np.ndarray:
-    """Eigenvalues of ``A_new``, eq. (43): exactly ``+-j sqrt(kp_i)``, never in the open left half.
-
-    Returns
-    -------
-    ndarray of complex, shape (4,)
-        ``numpy.linalg.eigvals(anew(kp))`` sorted by imaginary part.
-    """
-    ev = np.linalg.eigvals(anew(kp))
-    return ev[np.argsort(ev.imag)]
-
-
-def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
-    r"""Eq. (49) evaluated on the eigenvectors of ``A_new``: why it fails for *every* P.
-
-    For ``A v = j w v`` (w real) and symmetric P, ``v^* (P A + A^T P) v = j w v^*P v - j w v^*P v
-    = 0``, hence
-
-    .. math:: v^*(P A + A^T P + \gamma^2 P P + I) v = \gamma^2 |P v|^2 + |v|^2 > 0,
-
-    so the matrix of eq. (49) is never negative definite.
-
-    Parameters
-    ----------
-    P : array_like, shape (4, 4)
-        Any symmetric matrix.
-    kp : float or pair of float
-        Diagonal of Kp, > 0.
-    gamma : float
-        > 0.
-
-    Returns
-    -------
-    ndarray, shape (4, 2)
-        Per eigenvector (unit norm): column 0 the real part of ``v^* L v`` with L the matrix of
-        eq. (49), column 1 ``gamma^2 |P v|^2 + |v|^2``. The columns agree and are > 0.
-    """
-    from .verify import _symmetric
-
-    P = _symmetric(P, "P", 4)
-    g = positive_float(gamma, "gamma")
-    A = anew(kp)
-    L = P @ A + A.T @ P + g**2 * P @ P + np.eye(4)
-    _, V = np.linalg.eig(A)
-    out = np.empty((4, 2))
-    for i in range(4):
-        v = V[:, i] / np.linalg.norm(V[:, i])
-        out[i, 0] = float(np.real(np.conj(v) @ L @ v))
-        out[i, 1] = float(g**2 * np.linalg.norm(P @ v) ** 2 + np.linalg.norm(v) ** 2)
-    return out
-
-
-# --------------------------------------------------------------------------------------------
-# The paper's problem (64)-(65)
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class PaperLMIResult:
-    """Outcome of problem (64)-(65) as the solver reports it (values only when valued).
-
-    Attributes
-    ----------
-    structure : str
-        ``"X = P[:, n:] Kp (Kp given)"`` or ``"X free"``.
-    kp : ndarray or None
-        The Kp used for the structured problem.
-    claimed_status, problem_status, primal_status : str
-        picos ``Solution.claimedStatus``, ``.problemStatus``, ``.primalStatus`` (or a solver error).
-    beta, gamma : float or None
-        ``beta`` and ``gamma = 1/sqrt(beta)``, eq. (63)-(64).
-    P, X, K : ndarray, shape (4, 4), or None
-        ``K = P^-1 X`` (``numpy.linalg.solve``).
-    proportional : bool or None
-        Whether K has the pattern ``[[0, 0], [Kp, 0]]`` with Kp diagonal (rtol 1e-6 of max |K|).
-    reason : str
-        Why there is no design ("" when the solver claims optimal).
-    """
-
-    structure: str
-    kp: np.ndarray | None
-    claimed_status: str
-    problem_status: str
-    primal_status: str
-    beta: float | None
-    gamma: float | None
-    P: np.ndarray | None = field(repr=False)
-    X: np.ndarray | None = field(repr=False)
-    K: np.ndarray | None = field(repr=False)
-    proportional: bool | None
-    reason: str
-
-    @property
-    def feasible(self) -> bool:
-        """The solver claims an optimal solution and the values are there."""
-        return self.claimed_status == "optimal" and self.P is not None
-
-    def design(self) -> tuple[np.ndarray, np.ndarray]:
-        """The design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
-
-        Raises
-        ------
-        LMIInfeasible
-            No optimal solution (with the solver's status words), or K is not ``[[0, 0], [Kp, 0]]``.
-        """
-        status = {"claimedStatus": self.claimed_status, "problemStatus": self.problem_status,
-                  "primalStatus": self.primal_status}
-        if not self.feasible:
-            raise LMIInfeasible(f"paper LMI ({self.structure}) has no certificate: {self.reason}",
-                                status, self.reason)
-        if not self.proportional:
-            why = "K = P^-1 X is not of the form [[0, 0], [Kp, 0]]: not a P controller"
-            raise LMIInfeasible(f"paper LMI ({self.structure}): {why}", status, why)
-        return np.diag(self.K[2:, :2]).copy(), self.P
-
-    def to_dict(self) -> dict:
-        """JSON-ready summary (the ``paper`` / ``paper_free_X`` entries of ``ptsmc lmi --json``)."""
-        return {"structure": self.structure,
-                "kp": None if self.kp is None else self.kp.tolist(),
-                "status": self.claimed_status, "problem_status": self.problem_status,
-                "primal_status": self.primal_status, "beta": self.beta, "gamma": self.gamma,
-                "K": None if self.K is None else self.K.tolist(),
-                "proportional": self.proportional, "reason": self.reason}
-
-
-def _is_proportional(K: np.ndarray, rtol: float = 1e-6) -> bool:
-    tol = rtol * max(1.0, float(np.max(np.abs(K))))
-    off = np.abs(K[:2, :]).max() > tol or np.abs(K[2:, 2:]).max() > tol
-    offdiag = abs(K[2, 1]) > tol or abs(K[3, 0]) > tol
-    return not (off or offdiag)
-
-
-def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
-              solver: str = "cvxopt") -> PaperLMIResult:
-    """Problem (64)-(65) of Theorem 3 in picos, exactly as the paper states it.
-
-    ``min beta`` s.t. ``[[P A_I - X C + A_I^T P - C^T X^T + I, P], [P, -beta I]] << -eps I``,
-    ``P >> eps I``, ``beta >= eps``, with ``A_I = [[0, I], [0, 0]]``, ``C = I`` and, when
-    ``kp_structure``, ``X = P K = [P[:, n:] Kp, 0]`` for the given diagonal ``Kp`` (a linear
-    equality in P: see the module docstring for why this is the honest convex encoding).
-
-    Parameters
-    ----------
-    kp_structure : bool
-        Keep ``X = P K`` with ``K = [[0, 0], [Kp, 0]]`` (True) or leave X free (False).
-    kp : float or pair of float
-        Diagonal of Kp, > 0 (used only with ``kp_structure``); default the paper's (5, 5).
-    eps : float
-        Strictness margin, > 0.
-    solver : str
-        A picos solver name (default ``"cvxopt"``).
-
-    Returns
-    -------
-    PaperLMIResult
-        Does not raise for infeasibility: the status words say it. Use
-        :meth:`PaperLMIResult.design` to get gains, which raises :class:`LMIInfeasible`.
-
-    Raises
-    ------
-    ValueError
-        ``eps <= 0``, ``kp`` not positive, unknown solver.
-    """
-    eps = _eps(eps)
-    solver = _check_solver(solver)
-    n = N_JOINTS
-    k = _gains(kp, "kp", positive=True) if kp_structure else None
-    A_I = pc.Constant("A_I", np.block([[np.zeros((n, n)), np.eye(n)],
-                                       [np.zeros((n, n)), np.zeros((n, n))]]))
-    C = pc.Constant("C", np.eye(2 * n))
-    I2n = pc.Constant("I", np.eye(2 * n))
-    P = pc.SymmetricVariable("P", 2 * n)
-    beta = pc.RealVariable("beta")
-    prob = pc.Problem()
-    if kp_structure:
-        Kp = pc.Constant("Kp", np.diag(k))
-        X = (P[:, n:] * Kp) & pc.Constant("0", np.zeros((2 * n, n)))
-        structure = "X = P[:, n:] Kp (Kp given)"
-    else:
-        X = pc.RealVariable("X", (2 * n, 2 * n))
-        structure = "X free"
-    top = P * A_I - X * C + A_I.T * P - C.T * X.T + I2n
-    prob.add_constraint(pc.block([[top, P], [P, -beta * I2n]]) << -eps * np.eye(4 * n))
-    prob.add_constraint(P >> eps * np.eye(2 * n))
-    prob.add_constraint(beta >= eps)
-    prob.set_objective("min", beta)
-    status, reason = _solve(prob, solver)
-    Pv = _value(P) if status["claimedStatus"] == "optimal" else None
-    b = float(beta.value) if (Pv is not None and beta.valued) else None
-    Xv = np.array(X.value, dtype=float) if Pv is not None else None
-    Kv = np.linalg.solve(Pv, Xv) if Pv is not None else None
-    if Pv is None and not reason:
-        reason = "solver returned no values"
-    return PaperLMIResult(
-        structure=structure, kp=k, claimed_status=status["claimedStatus"],
-        problem_status=status["problemStatus"], primal_status=status["primalStatus"],
-        beta=b, gamma=None if b is None else 1.0 / math.sqrt(b), P=Pv, X=Xv, K=Kv,
-        proportional=None if Kv is None else _is_proportional(Kv), reason=reason)
-
-
-def paper_lmi_free_X(eps: float = 1e-6, solver: str = "cvxopt") -> PaperLMIResult:
-    """Problem (64)-(65) with X free (the structure ``X = P K`` dropped), eq. (62)-(65).
-
-    What it is: a relaxation whose optimum is ``beta = eps`` (the floor) with a huge, full
-    ``K = P^-1 X``, which is not of the form ``[[0, 0], [Kp, 0]]``: not a P controller.
-    """
-    return paper_lmi(kp_structure=False, eps=eps, solver=solver)
-
 
 # --------------------------------------------------------------------------------------------
 # The corrected (boundary-layer, polytopic descriptor) design
@@ -440,9 +113,9 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
     Kt, Kd : ndarray, shape (2, 2)
         Diagonal stiffness [N m/rad] and damping [N m s/rad].
     """
-    kp = _gains(kp, "kp")
-    h = _gains(h, "h", positive=True)
-    c = _gains(c, "c", positive=True)
+    kp = gain_pair(kp, "kp")
+    h = gain_pair(h, "h", positive=True)
+    c = gain_pair(c, "c", positive=True)
     phi = positive_float(phi, "phi")
     Kt = np.diag(kp + h * c / phi)
     Kd = np.diag(h / phi)
@@ -613,7 +286,7 @@ def _descriptor_problem(Abar, Ms, eps, *, beta_fixed=None, p_trace=1e3):
 
 def _stage1(Abar, Ms, eps, solver):
     prob, P, G1, G2, beta, _ = _descriptor_problem(Abar, Ms, eps)
-    status, reason = _solve(prob, solver, max_iterations=100)
+    status, reason = solve(prob, solver, max_iterations=100)
     if status["claimedStatus"] in ("infeasible", "failure", "solver error") or \
             status["problemStatus"] == "infeasible" or not beta.valued:
         raise LMIInfeasible(f"boundary-layer LMI (stage 1, min beta) has no solution: "
@@ -660,10 +333,10 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
         Invalid gains, eps, backoff, solver or bounds.
     """
     Abar, _, _ = boundary_layer_matrices(kp, h, c, phi)
-    eps = _eps(eps)
+    eps = check_eps(eps)
     backoff = positive_float(backoff, "backoff")
     p_trace = positive_float(p_trace, "p_trace")
-    solver = _check_solver(solver)
+    solver = check_solver(solver)
     bounds = Plant().inertia_bounds() if bounds is None else bounds
     Ms = inertia_vertices(bounds)
     beta1, status1 = _stage1(Abar, Ms, eps, solver)
@@ -671,7 +344,7 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
         beta2 = beta1 * (1.0 + backoff * 2**attempt)
         prob, P, G1, G2, beta, t = _descriptor_problem(Abar, Ms, eps, beta_fixed=beta2,
                                                        p_trace=p_trace)
-        status2, reason2 = _solve(prob, solver, max_iterations=100)
+        status2, reason2 = solve(prob, solver, max_iterations=100)
         margin = float(t.value) if t.valued else float("nan")
         if status2["claimedStatus"] == "optimal" and P.valued and margin > 0:
             break
@@ -679,7 +352,7 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
         raise LMIInfeasible(
             f"boundary-layer LMI (stage 2, beta = {beta2:.6g}) gave no certificate: "
             f"{reason2 or f'margin t = {margin:.3g} <= 0'}", status2, reason2)
-    Pv, Gv = _value(P), np.vstack([_value(G1), _value(G2)])
+    Pv, Gv = variable_value(P), np.vstack([variable_value(G1), variable_value(G2)])
     Pv = 0.5 * (Pv + Pv.T)
     gamma = 1.0 / math.sqrt(beta2)
     As = closed_loop_A(Ms, kp, h, c, phi)
@@ -693,7 +366,7 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
             f"max eq. (61) eigenvalue {checks[worst].max_block_eig:.3g}, "
             f"max descriptor eigenvalue {max(fins):.3g}", status2, "independent check failed")
     return BoundaryLayerCertificate(
-        kp=_gains(kp, "kp"), h=_gains(h, "h"), c=_gains(c, "c"), phi=float(phi),
+        kp=gain_pair(kp, "kp"), h=gain_pair(h, "h"), c=gain_pair(c, "c"), phi=float(phi),
         gamma=gamma, gamma_opt=1.0 / math.sqrt(beta1), P=Pv, G=Gv, M_vertices=Ms,
         A_vertices=As, A=As[worst], lmi_max_eig=checks[worst].max_block_eig,
         finsler_max_eig=max(fins), hurwitz=all(x.hurwitz and x.agree for x in hur),
@@ -786,7 +459,6 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
     ValueError
         Empty or invalid grid, gamma_rtol outside [0, 1), or invalid h, c, phi, eps, solver.
     """
-    from .verify import gamma_ceiling
 
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
@@ -797,8 +469,8 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
     gamma_rtol = nonnegative_float(gamma_rtol, "gamma_rtol")
     if gamma_rtol >= 1.0:
         raise ValueError(f"gamma_rtol must be < 1, got {gamma_rtol}")
-    eps = _eps(eps)
-    solver = _check_solver(solver)
+    eps = check_eps(eps)
+    solver = check_solver(solver)
     bounds = Plant().inertia_bounds() if bounds is None else bounds
     Ms = inertia_vertices(bounds)
     gam = np.full(grid.size, np.nan)

@@ -23,7 +23,7 @@ from typing import ClassVar
 import numpy as np
 from numba.extending import register_jitable
 
-from ._config import (
+from ptsmc._config import (
     as_joint_array,
     check_complete,
     check_keys,
@@ -32,8 +32,8 @@ from ._config import (
     positive_float,
     read_toml,
 )
-from ._config import table as _table
-from .plant import Plant, coriolis_terms, friction_terms, inertia_terms
+from ptsmc._config import table as _table
+from ptsmc.model.plant import Plant, coriolis_terms, friction_terms, inertia_terms
 
 __all__ = [
     "Controller",

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba.extending import register_jitable
 
-from ._config import finite_float, nonnegative_float
+from ptsmc._config import finite_float, nonnegative_float
 
 __all__ = ["Reference", "reference_terms"]
 

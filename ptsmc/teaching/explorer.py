@@ -18,12 +18,12 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-from .controllers import ProposedController, load_controllers
-from .metrics import METRIC_NAMES, METRIC_UNITS
-from .montecarlo import COMPARED, _scenario, compare_controllers
-from .plots import tracking_figure
-from .scenarios import SCENARIO_NAMES
-from .simulate import DEFAULT_DT
+from ptsmc.analysis.montecarlo import COMPARED, _scenario, compare_controllers
+from ptsmc.control.controllers import ProposedController, load_controllers
+from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
+from ptsmc.simulation.scenarios import SCENARIO_NAMES
+from ptsmc.simulation.simulate import DEFAULT_DT
+from ptsmc.teaching.plots import tracking_figure
 
 __all__ = ["explorer_update", "gain_explorer", "default_gains", "SLIDER_RANGES"]
 

@@ -32,12 +32,12 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ._config import MAX_STEPS, check_steps, pair, positive_float
-from .controllers import Controller, control_terms
-from .metrics import METRIC_NAMES, N_METRICS
-from .plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
-from .reference import Reference, reference_terms
-from .scenarios import Scenario, _seed
+from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
+from ptsmc.control.controllers import Controller, control_terms
+from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
+from ptsmc.model.reference import Reference, reference_terms
+from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
+from ptsmc.simulation.scenarios import Scenario, _seed
 
 __all__ = [
     "DEFAULT_DT",
@@ -118,10 +118,12 @@ def _drop_stale_kernel_cache() -> None:
     ``simulate.*.nbi/nbc`` files are removed (the kernel then recompiles once).
     """
     here = Path(__file__).resolve().parent
+    root = here.parent
     try:
         digest = hashlib.sha256(b"".join(
-            (here / n).read_bytes()
-            for n in ("plant.py", "controllers.py", "reference.py", "simulate.py"))).hexdigest()
+            (root / n).read_bytes()
+            for n in ("model/plant.py", "control/controllers.py", "model/reference.py",
+                      "simulation/simulate.py"))).hexdigest()
         cache = here / "__pycache__"
         stamp = cache / "simulate-kernel.sha256"
         if stamp.is_file() and stamp.read_text() == digest:
@@ -646,9 +648,9 @@ def simulate_named(controller: str, scenario: str, *, duration: float | None = N
 
     ``nominal`` defaults to ``data/plant.toml`` (Table 2), like ``reproduce`` and ``montecarlo``.
     """
-    from .controllers import load_controllers
-    from .plant import load_plant
-    from .scenarios import load_scenarios
+    from ptsmc.control.controllers import load_controllers
+    from ptsmc.model.plant import load_plant
+    from ptsmc.simulation.scenarios import load_scenarios
 
     nominal = load_plant() if nominal is None else nominal
     ctrls = load_controllers(model=nominal)

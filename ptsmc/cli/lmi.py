@@ -24,7 +24,8 @@ def lmi_summary(eps: float = 1e-6, solver: str = "cvxopt", kp=(5.0, 5.0), h=(55.
     ValueError
         Invalid eps, solver or gains.
     """
-    from .lmi import certify_boundary_layer, paper_lmi, paper_lmi_free_X
+    from ptsmc.analysis.lmi_design import certify_boundary_layer
+    from ptsmc.analysis.lmi_paper import paper_lmi, paper_lmi_free_X
 
     paper = paper_lmi(kp_structure=True, kp=kp, eps=eps, solver=solver)
     free = paper_lmi_free_X(eps=eps, solver=solver)
@@ -37,7 +38,7 @@ def _fmt(x) -> str:
 
 
 def _handler(args) -> int:
-    from .cli import parse_pair
+    from ptsmc.cli.main import parse_pair
 
     kp = parse_pair(args.kp, "--kp")
     h = parse_pair(args.h, "--h")

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .controllers import Controller, ProposedController
-from .plant import InertiaBounds, Plant
+from ptsmc.control.controllers import Controller, ProposedController
+from ptsmc.model.plant import InertiaBounds, Plant
 
 __all__ = [
     "ExerciseError",
@@ -391,7 +391,7 @@ def _a_new(kp) -> np.ndarray:
 
 def _poles(A: np.ndarray) -> np.ndarray:
     """Poles of x' = A x with python-control (:func:`ptsmc.verify.poles`), not the student's code."""
-    from .verify import poles
+    from ptsmc.analysis.verify import poles
     return poles(A)
 
 
@@ -528,7 +528,7 @@ def check_lyapunov_lmi(P_lyap, lmi_status, gamma_bound, A=EX4_A, eps: float = EX
         _fail(n, f"A^T P + P A should be negative definite (eigenvalues <= {-eps / 2:g}), its "
                  f"eigenvalues for P_lyap are {_g(lam_l)}{hint}")
     _given(n, "gamma_bound", gamma_bound)
-    from .verify import gamma_bound as eq35
+    from ptsmc.analysis.verify import gamma_bound as eq35
     gamma = eq35(P, -0.5 * (L + L.T))
     try:
         got = float(gamma_bound)
@@ -580,9 +580,9 @@ def exercise5_trajectory() -> Trajectory:
     ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of (18) matters);
     accelerations from :meth:`Plant.forward_dynamics` with the recorded torque.
     """
-    from .reference import Reference
-    from .scenarios import load_scenarios
-    from .simulate import make_rows, simulate
+    from ptsmc.model.reference import Reference
+    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.simulation.simulate import make_rows, simulate
 
     plant = Plant()
     res = simulate(make_rows([ProposedController(**EX5_GAINS)], [load_scenarios()["nominal"]],
@@ -605,7 +605,7 @@ def _condition18_rhs(traj: Trajectory, plant: Plant, bounds: InertiaBounds, kp, 
     ``no_kp`` (kp = 0), ``own_ddq`` (the joint's own acceleration as the coupling term),
     ``no_inverse`` (no division by m_ii^-), ``lower_outside`` (m_ii^- in front of the bracket).
     """
-    from .theorem1 import condition18_rhs
+    from ptsmc.analysis.theorem1 import condition18_rhs
 
     ddq = traj.ddq[:, ::-1] if variant == "own_ddq" else traj.ddq
     if variant == "no_inverse":
@@ -691,8 +691,8 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
 
 def _step_for(controller: ProposedController) -> float:
     """1 ms, halved until below 0.95 x the RK4 stability limit of the row (small phi is stiff)."""
-    from .scenarios import load_scenarios
-    from .simulate import Row, auto_step
+    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.simulation.simulate import Row, auto_step
 
     sc = load_scenarios()["noise"]
     return auto_step([Row(sc.true_plant(Plant()), controller, sc)], sc.duration, margin=0.95)
@@ -705,8 +705,8 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.n
     scenario of ``data/scenarios.toml``, Table 2 arm, noise seed ``seed``, RK4 at 1 ms (halved
     for very small phi, see the stability limit). Returns two arrays of shape ``(len(phis),)``.
     """
-    from .scenarios import load_scenarios
-    from .simulate import make_rows, simulate
+    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.simulation.simulate import make_rows, simulate
 
     try:
         arr = np.atleast_1d(np.asarray(phis, dtype=float))
