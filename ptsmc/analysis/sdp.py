@@ -6,6 +6,7 @@ import numpy as np
 import picos as pc
 
 from ptsmc._config import pair, positive_float
+from ptsmc.errors import LMIInfeasible
 
 __all__ = ["LMIInfeasible", "N_JOINTS", "check_solver", "check_eps", "solve", "variable_value",
            "gain_pair"]
@@ -13,21 +14,6 @@ __all__ = ["LMIInfeasible", "N_JOINTS", "check_solver", "check_eps", "solve", "v
 N_JOINTS = 2
 
 
-class LMIInfeasible(ValueError):
-    """No certificate: the solver's status words (and the reason) say why.
-
-    Attributes
-    ----------
-    status : dict
-        ``claimedStatus``, ``problemStatus``, ``primalStatus`` as reported by picos (or
-        ``"solver error"``).
-    reason : str
-    """
-
-    def __init__(self, message: str, status: dict | None = None, reason: str = ""):
-        super().__init__(message)
-        self.status = dict(status or {})
-        self.reason = reason or message
 
 
 # --------------------------------------------------------------------------------------------

@@ -34,6 +34,7 @@ from numba import njit, prange
 
 from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
 from ptsmc.control.controllers import Controller, control_terms
+from ptsmc.errors import SimulationError
 from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from ptsmc.model.reference import Reference, reference_terms
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
@@ -55,10 +56,6 @@ __all__ = [
 DEFAULT_DT = 1e-3
 #: a state component beyond this magnitude counts as an explosion [rad, rad/s]
 MAX_STATE = 1e6
-
-
-class SimulationError(RuntimeError):
-    """The state of a row became non-finite or exploded; the message names the time and row."""
 
 
 @dataclass(frozen=True)
