@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -115,7 +116,8 @@ def test_coupling_torque_by_hand(plant):
     # d = cross + N + F = (-8.8, 2.3), tau = inertial + d = (3.2, 1.3) = M q'' + N + F
     parts = plant.coupling_torque([0.0, math.pi / 2], [1.0, 2.0], [1.0, -1.0])
     expected = {"inertial": [12.0, -1.0], "cross": [-1.0, 1.0], "coriolis": [-8.0, 1.0],
-                "friction": [0.2, 0.3], "d": [-8.8, 2.3], "tau": [3.2, 1.3]}
+                "friction": [0.2, 0.3], "gravity": [0.0, 0.0], "d": [-8.8, 2.3],
+                "tau": [3.2, 1.3]}
     assert sorted(parts) == sorted(expected)
     for key, value in expected.items():
         np.testing.assert_allclose(parts[key], value, rtol=1e-14, atol=1e-14, err_msg=key)
@@ -166,10 +168,93 @@ def test_perturbed_and_frictionless(plant):
     assert plant.perturbed(friction_scale=2.0).p2 == pytest.approx(0.2)
 
 
+# ---- gravity (vertical plane) -----------------------------------------------------------
+
+G = 9.81
+
+
+def test_table2_is_the_horizontal_plane(plant):
+    assert plant.gravity == 0.0
+    q = np.array([[0.3, 0.4], [-1.2, 2.5]])
+    np.testing.assert_array_equal(plant.gravity_torque(q), 0.0)
+    np.testing.assert_array_equal(plant.potential_energy(q), 0.0)
+
+
+def test_gravity_torque_by_hand(plant):
+    arm = dataclasses.replace(plant, gravity=G)
+    # q = (0, 0): both links horizontal, G1 = (m1 + m2) g L1 + m2 g L2 = 12 g, G2 = m2 g L2 = g
+    np.testing.assert_allclose(arm.gravity_torque([0.0, 0.0]), [12 * G, G], rtol=1e-15)
+    # link 1 up, link 2 horizontal (q1 + q2 = 0): only link 2's lever arm counts on joint 1
+    np.testing.assert_allclose(arm.gravity_torque([math.pi / 2, -math.pi / 2]), [G, G],
+                               rtol=1e-14)
+    # hanging straight down: no torque, V = -(m1 + m2) g L1 - m2 g L2 = -12 g
+    np.testing.assert_allclose(arm.gravity_torque([-math.pi / 2, 0.0]), [0.0, 0.0], atol=1e-13)
+    assert arm.potential_energy([-math.pi / 2, 0.0]) == pytest.approx(-12 * G, rel=1e-15)
+    assert arm.energy([-math.pi / 2, 0.0], [0.0, 0.0]) == pytest.approx(-12 * G, rel=1e-15)
+
+
+@settings(max_examples=50, deadline=None)
+@given(p=plants, q1=angle, q2=angle)
+def test_gravity_is_the_gradient_of_the_potential(p, q1, q2):
+    arm = dataclasses.replace(p, gravity=G)
+    h = 1e-6
+    grad = [(arm.potential_energy([q1 + h, q2]) - arm.potential_energy([q1 - h, q2])) / (2 * h),
+            (arm.potential_energy([q1, q2 + h]) - arm.potential_energy([q1, q2 - h])) / (2 * h)]
+    scale = (p.m1 + p.m2) * G * p.L1 + p.m2 * G * p.L2
+    np.testing.assert_allclose(arm.gravity_torque([q1, q2]), grad, rtol=0, atol=1e-7 * scale)
+
+
+def test_forward_dynamics_with_gravity(plant, rng):
+    arm = dataclasses.replace(plant, gravity=G)
+    # at rest, tau = G(q) holds the arm (a = 0); tau = 0 lets it fall: M a = -G
+    for q in rng.uniform(-3, 3, (5, 2)):
+        np.testing.assert_allclose(arm.forward_dynamics(q, [0.0, 0.0], arm.gravity_torque(q)),
+                                   [0.0, 0.0], atol=1e-12)
+        a = arm.forward_dynamics(q, [0.0, 0.0], [0.0, 0.0])
+        np.testing.assert_allclose(arm.mass_matrix(q) @ a, -arm.gravity_torque(q), rtol=1e-12,
+                                   atol=1e-12)
+    # released horizontal from rest: M(0) = [[14, 2], [2, 1]], G = (12 g, g) -> a = -M^-1 G
+    np.testing.assert_allclose(arm.forward_dynamics([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
+                               [-G, G], rtol=1e-14)   # M^-1 G = (12g - 2g, -24g + 14g) / 10
+    # eq. (2)-(4): the coupling decomposition carries G and reassembles eq. (1)
+    q, dq, ddq = rng.uniform(-3, 3, (4, 2)), rng.uniform(-3, 3, (4, 2)), rng.uniform(-3, 3, (4, 2))
+    parts = arm.coupling_torque(q, dq, ddq)
+    np.testing.assert_allclose(parts["gravity"], arm.gravity_torque(q))
+    np.testing.assert_allclose(arm.forward_dynamics(q, dq, parts["tau"]), ddq, rtol=1e-10,
+                               atol=1e-10)
+
+
+def test_gravity_is_kept_by_perturbed_and_frictionless(plant):
+    arm = dataclasses.replace(plant, gravity=G)
+    assert arm.perturbed(1.1, 1.1).gravity == G and arm.frictionless().gravity == G
+    assert arm.as_array().size == 8                      # the Table 2 parameters only
+    np.testing.assert_array_equal(arm.packed(), [10, 1, 1, 1, 0.1, 0.1, 0.1, 0.1, G])
+
+
+@pytest.mark.parametrize("value, msg", [(-9.81, "gravity must be >= 0, got -9.81"),
+                                        (math.nan, "gravity must be finite, got nan"),
+                                        ("down", "gravity must be a number, got 'down'")],
+                         ids=["negative", "nan", "str"])
+def test_plant_rejects_bad_gravity(value, msg):
+    with pytest.raises(ValueError, match=msg):
+        Plant(gravity=value)
+
+
+def test_toml_gravity_key(tmp_path):
+    p = tmp_path / "p.toml"
+    p.write_text(data_file_with("plant.toml", "plant", "gravity", "9.81"))
+    assert load_plant(p).gravity == 9.81
+    p.write_text(data_file_with("plant.toml", "plant", "gravity", None))
+    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: missing key\(s\) gravity"):
+        load_plant(p)
+
+
 # ---- batch convention -------------------------------------------------------------------
 
 
-def test_batched_equals_looped(plant, rng):
+@pytest.mark.parametrize("gravity", [0.0, G], ids=["horizontal", "vertical"])
+def test_batched_equals_looped(plant, rng, gravity):
+    plant = dataclasses.replace(plant, gravity=gravity)
     q = rng.uniform(-3, 3, (7, 2))
     dq = rng.uniform(-5, 5, (7, 2))
     tau = rng.uniform(-20, 20, (7, 2))
@@ -182,6 +267,9 @@ def test_batched_equals_looped(plant, rng):
         "friction": ((dq,), (7, 2)),
         "forward_dynamics": ((q, dq, tau, d), (7, 2)),
         "kinetic_energy": ((q, dq), (7,)),
+        "gravity_torque": ((q,), (7, 2)),
+        "potential_energy": ((q,), (7,)),
+        "energy": ((q, dq), (7,)),
     }
     for name, (args, shape) in cases.items():
         f = getattr(plant, name)

@@ -14,6 +14,7 @@ Measured on this machine (numbers the tolerances below hold with margin):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -63,6 +64,36 @@ def test_energy_conserved_to_fourth_order(free_row):
     # O(dt^4): halving dt divides the drift by 2^4 = 16 (measured 16.3, 16.2)
     np.testing.assert_allclose(ratios, 16.0, rtol=0.1)
     assert drift[-1] < 1e-10   # measured 2.7e-11 J of E0 = 5.08 J
+
+
+def test_energy_with_gravity_conserved_to_fourth_order(plant, scenarios):
+    # vertical plane, frictionless, tau = 0: the double pendulum falls from q0 = (0.3, 0.4) rad and
+    # swings through 3.6 rad; T + V is conserved up to the RK4 error, O(dt^4)
+    arm = dataclasses.replace(plant.frictionless(), gravity=9.81)
+    row = Row(arm, ZeroController(), scenarios["nominal"])
+    drift = []
+    for dt in (0.005, 0.0025, 0.00125):
+        res = simulate(row, dt=dt, duration=2.0)
+        E = arm.energy(res.q[0], res.dq[0])
+        drift.append(np.abs(E - E[0]).max())
+    assert np.ptp(res.q[0, :, 0]) > 3.0          # it really falls (potential energy exchanged)
+    ratios = np.array(drift[:-1]) / np.array(drift[1:])
+    np.testing.assert_allclose(ratios, 16.0, rtol=0.1)   # measured 16.7, 15.8
+    assert drift[-1] < 1e-8                      # J, measured 2.6e-9 of E0 = 38.2 J
+
+
+def test_ctc_with_the_gravity_model_linearises_the_vertical_arm(plant, scenarios):
+    # exact model (gravity included): e'' + kv e' + kp e = 0, e(0) = 0, e'(0) = qd'(0) - 0 = (0.1, 0)
+    # -> e1 = 0.1 t exp(-20 t) (double pole at -20), e2 = 0; without G^ the error settles near
+    # M^-1 G / kp instead (measured 0.026 rad)
+    arm = dataclasses.replace(plant, gravity=9.81)
+    sc = scenarios["nominal"]
+    exact = simulate(Row(arm, ComputedTorqueController((400.0, 400.0), (40.0, 40.0), arm), sc))
+    t = exact.t
+    expected = np.stack([0.1 * t * np.exp(-20.0 * t), 0.0 * t], -1)
+    np.testing.assert_allclose(exact.e[0], expected, rtol=0, atol=1e-10)   # measured 1.0e-11
+    blind = simulate(Row(arm, ComputedTorqueController((400.0, 400.0), (40.0, 40.0), plant), sc))
+    assert np.abs(blind.e[0, t > 2.0]).max() > 0.02
 
 
 def test_friction_dissipates_energy_monotonically(plant, scenarios):

@@ -33,7 +33,7 @@ from ptsmc._config import (
     read_toml,
 )
 from ptsmc._config import table as _table
-from ptsmc.model.plant import Plant, coriolis_terms, friction_terms, inertia_terms
+from ptsmc.model.plant import Plant, coriolis_terms, friction_terms, gravity_terms, inertia_terms
 
 __all__ = [
     "Controller",
@@ -73,25 +73,31 @@ def proposed_terms(kp1, kp2, h1, h2, c1, c2, phi, e1, e2, de1, de2):
 
 
 @register_jitable
-def model_terms(nom, q2, w1, w2, a1, a2):
-    """M^(q) a + N^(q, q') + F^(q') with the nominal model ``nom`` (array m1..p2)."""
+def model_terms(nom, q1, q2, w1, w2, a1, a2):
+    """M^(q) a + N^(q, q') + F^(q') + G^(q) with the nominal model ``nom`` (m1..p2, gravity)."""
     m11, m12, m22 = inertia_terms(nom[0], nom[1], nom[2], nom[3], q2)
     n1, n2 = coriolis_terms(nom[1], nom[2], nom[3], q2, w1, w2)
     f1, f2 = friction_terms(nom[4], nom[5], nom[6], nom[7], w1, w2)
-    return m11 * a1 + m12 * a2 + n1 + f1, m12 * a1 + m22 * a2 + n2 + f2
+    u1 = m11 * a1 + m12 * a2 + n1 + f1
+    u2 = m12 * a1 + m22 * a2 + n2 + f2
+    if nom[8] != 0.0:  # no cos() calls on the horizontal plane
+        g1, g2 = gravity_terms(nom[0], nom[1], nom[2], nom[3], nom[8], q1, q2)
+        u1 = u1 + g1
+        u2 = u2 + g2
+    return u1, u2
 
 
 @register_jitable
-def ctc_terms(nom, kp1, kp2, kv1, kv2, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Computed torque [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^."""
-    return model_terms(nom, q2, w1, w2,
+def ctc_terms(nom, kp1, kp2, kv1, kv2, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Computed torque [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^ + G^."""
+    return model_terms(nom, q1, q2, w1, w2,
                        ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2)
 
 
 @register_jitable
-def smc_terms(nom, c1, c2, k1, k2, phi, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi), s = e' + c e."""
-    u1, u2 = model_terms(nom, q2, w1, w2, ddqd1 + c1 * de1, ddqd2 + c2 * de2)
+def smc_terms(nom, c1, c2, k1, k2, phi, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi), s = e' + c e."""
+    u1, u2 = model_terms(nom, q1, q2, w1, w2, ddqd1 + c1 * de1, ddqd2 + c2 * de2)
     return u1 + k1 * sat((de1 + c1 * e1) / phi), u2 + k2 * sat((de2 + c2 * e2) / phi)
 
 
@@ -112,9 +118,9 @@ def control_terms(code, g, nom, q1, q2, w1, w2, qd1, qd2, dqd1, dqd2, ddqd1, ddq
     if code == 0:
         return proposed_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], e1, e2, de1, de2)
     if code == 1:
-        return ctc_terms(nom, g[0], g[1], g[2], g[3], q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
+        return ctc_terms(nom, g[0], g[1], g[2], g[3], q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
     if code == 2:
-        return smc_terms(nom, g[0], g[1], g[2], g[3], g[4], q2, w1, w2, e1, e2, de1, de2,
+        return smc_terms(nom, g[0], g[1], g[2], g[3], g[4], q1, q2, w1, w2, e1, e2, de1, de2,
                          ddqd1, ddqd2)
     if code == 3:
         return pdsmc_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], e1, e2, de1, de2)
@@ -133,7 +139,11 @@ class Controller:
     label: ClassVar[str]
 
     def packed(self) -> tuple[int, np.ndarray, np.ndarray]:
-        """(code, gains[8], nominal model[8]) for the compiled simulator."""
+        """(code, gains[8], nominal model) for the compiled simulator.
+
+        The nominal model is :meth:`Plant.packed` (m1..p2, gravity; 9 values) for the model-based
+        laws (CTC, SMC) and zeros(8) for the model-free ones, which carry no model parameter.
+        """
         raise NotImplementedError
 
     def torque(self, t, q, dq, qd, dqd, ddqd) -> np.ndarray:
@@ -239,7 +249,7 @@ class ProposedController(Controller):
 
 @dataclass(frozen=True)
 class ComputedTorqueController(Controller):
-    """Computed torque control [28]: ``tau = M^(q)(qd'' + Kv e' + Kp e) + N^(q, q') + F^(q')``.
+    """Computed torque control [28]: ``tau = M^(q)(qd'' + Kv e' + Kp e) + N^(q, q') + F^(q') + G^(q)``.
 
     Parameters
     ----------
@@ -266,7 +276,7 @@ class ComputedTorqueController(Controller):
     def packed(self):
         g = np.zeros(N_GAINS)
         g[:4] = [*self.kp, *self.kv]
-        return CODES["ctc"], g, self.model.as_array()
+        return CODES["ctc"], g, self.model.packed()
 
     def stiffness(self, q2):
         M = _model_matrix(self.model, q2)
@@ -275,7 +285,7 @@ class ComputedTorqueController(Controller):
 
 @dataclass(frozen=True)
 class SlidingModeController(Controller):
-    """Standard SMC: ``tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi)``, ``s = e' + c e``.
+    """Standard SMC: ``tau = M^(q)(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi)``, ``s = e' + c e``.
 
     Equivalent control from the nominal model plus a switching term in a boundary layer phi.
 
@@ -310,7 +320,7 @@ class SlidingModeController(Controller):
     def packed(self):
         g = np.zeros(N_GAINS)
         g[:5] = [*self.c, *self.k, self.phi]
-        return CODES["smc"], g, self.model.as_array()
+        return CODES["smc"], g, self.model.packed()
 
     def stiffness(self, q2):
         M = _model_matrix(self.model, q2)

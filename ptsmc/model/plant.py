@@ -1,8 +1,13 @@
 r"""The planar 2-link arm of the paper: eq. (1)-(4), (66) and Table 2.
 
-Model (horizontal plane, no gravity, point masses at the link tips):
+Model (point masses at the link tips):
 
-.. math::  M(q)\,\ddot q + N(q, \dot q) + F(\dot q) = \tau + d(t)
+.. math::  M(q)\,\ddot q + N(q, \dot q) + F(\dot q) + G(q) = \tau + d(t)
+
+The paper's arm moves in a horizontal plane (G = 0, ``gravity = 0`` in ``data/plant.toml``). With
+``gravity = g > 0`` the arm moves in a vertical plane, angles measured from the horizontal:
+``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``, the gradient of
+the potential energy ``V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2)``.
 
 ==========  =========  ======  ==============================
 parameter   value      unit    source
@@ -12,13 +17,14 @@ m2          1          kg      Table 2
 L1, L2      1          m       Table 2
 v1, v2      0.1        N m s   Table 2 (viscous friction)
 p1, p2      0.1        N m     Table 2 (Coulomb friction)
+gravity     0          m/s^2   horizontal plane (section 6)
 ==========  =========  ======  ==============================
 
 Batch convention (everywhere in ptsmc): joint vectors have shape ``(2,)`` or ``(N, 2)`` (batch axis
 first); matrices then have shape ``(2, 2)`` or ``(N, 2, 2)``.
 
-The scalar kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms`` and
-``acceleration_terms`` are written with numpy ufuncs only, so the very same source serves numpy
+The scalar kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms``, ``gravity_terms``
+and ``acceleration_terms`` are written with numpy ufuncs only, so the very same source serves numpy
 arrays here and is compiled by numba inside the batch simulator (:mod:`ptsmc.simulate`): there is one
 implementation of the physics.
 """
@@ -51,6 +57,7 @@ __all__ = [
     "inertia_terms",
     "coriolis_terms",
     "friction_terms",
+    "gravity_terms",
     "acceleration_terms",
 ]
 
@@ -87,6 +94,17 @@ def friction_terms(v1, v2, p1, p2, dq1, dq2):
 
 
 @register_jitable
+def gravity_terms(m1, m2, L1, L2, g, q1, q2):
+    """Gravity vector G(q) = (G1, G2) [N m] of a vertical-plane arm, angles from the horizontal.
+
+    ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``: the gradient
+    of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`).
+    """
+    g2 = m2 * g * L2 * np.cos(q1 + q2)
+    return (m1 + m2) * g * L1 * np.cos(q1) + g2, g2
+
+
+@register_jitable
 def acceleration_terms(m11, m12, m22, r1, r2):
     """Solve M a = r for a 2x2 symmetric M (exact closed form of ``np.linalg.solve``)."""
     det = m11 * m22 - m12 * m12
@@ -97,7 +115,10 @@ def acceleration_terms(m11, m12, m22, r1, r2):
 # Parameters
 # --------------------------------------------------------------------------------------------
 
+#: the eight Table 2 parameters (``as_array`` order; Monte Carlo perturbs these)
 _FIELDS = ("m1", "m2", "L1", "L2", "v1", "v2", "p1", "p2")
+#: every key of a ``[plant]`` table: Table 2 and the gravitational acceleration
+_ALL_FIELDS = _FIELDS + ("gravity",)
 
 
 @dataclass(frozen=True)
@@ -132,6 +153,9 @@ class Plant:
         Viscous friction coefficients [N m s], >= 0.
     p1, p2 : float
         Coulomb friction levels [N m], >= 0.
+    gravity : float
+        Gravitational acceleration g [m/s^2] in the plane of motion, >= 0: 0 for the paper's
+        horizontal plane, 9.81 for a vertical plane (see :meth:`gravity_torque`).
 
     Raises
     ------
@@ -147,11 +171,12 @@ class Plant:
     v2: float = 0.1
     p1: float = 0.1
     p2: float = 0.1
+    gravity: float = 0.0
 
     def __post_init__(self):
         for name in ("m1", "m2", "L1", "L2"):
             object.__setattr__(self, name, positive_float(getattr(self, name), name))
-        for name in ("v1", "v2", "p1", "p2"):
+        for name in ("v1", "v2", "p1", "p2", "gravity"):
             object.__setattr__(self, name, nonnegative_float(getattr(self, name), name))
         # det M(q) = m1 m2 L1^2 L2^2 + m2^2 L1^2 L2^2 sin^2 q2: its minimum over q2 (at q2 = 0).
         with np.errstate(over="ignore", invalid="ignore"):
@@ -166,7 +191,7 @@ class Plant:
     # ---- construction -------------------------------------------------------------------
     @classmethod
     def from_dict(cls, table: dict, where: str = "plant") -> Plant:
-        """Build from a mapping with keys m1, m2, L1, L2, v1, v2, p1, p2 (all optional).
+        """Build from a mapping with keys m1, m2, L1, L2, v1, v2, p1, p2, gravity (all optional).
 
         Raises
         ------
@@ -174,7 +199,7 @@ class Plant:
             ``table`` is not a mapping, has an unknown key or a bad value; the message starts
             with ``where`` (e.g. the file and table).
         """
-        check_keys(_table(table, where), _FIELDS, where)
+        check_keys(_table(table, where), _ALL_FIELDS, where)
         try:
             return cls(**table)
         except ValueError as exc:
@@ -182,19 +207,22 @@ class Plant:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Plant:
-        """Load the ``[plant]`` table of a TOML file (see ``data/plant.toml``); all 8 keys required."""
+        """Load the ``[plant]`` table of a TOML file (see ``data/plant.toml``); all 9 keys required."""
         doc = read_toml(path)
         check_keys(doc, ["plant"], str(path))
         if "plant" not in doc:
             raise ValueError(f"{path}: missing [plant] table")
         where = f"{path} [plant]"
-        check_keys(_table(doc["plant"], where), _FIELDS, where)
-        check_complete(doc["plant"], _FIELDS, where)
+        check_keys(_table(doc["plant"], where), _ALL_FIELDS, where)
+        check_complete(doc["plant"], _ALL_FIELDS, where)
         return cls.from_dict(doc["plant"], where=where)
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
-        """A copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1)."""
+        """A copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1).
+
+        Gravity is kept: it is the environment, not a parameter of the arm.
+        """
         ms = positive_float(mass_scale, "mass_scale")
         ls = positive_float(length_scale, "length_scale")
         fs = nonnegative_float(friction_scale, "friction_scale")
@@ -207,8 +235,15 @@ class Plant:
         return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 
     def as_array(self) -> np.ndarray:
-        """Parameters as a float array in the order m1, m2, L1, L2, v1, v2, p1, p2."""
+        """The eight Table 2 parameters as a float array, order m1, m2, L1, L2, v1, v2, p1, p2.
+
+        ``gravity`` is not included (see :meth:`packed`).
+        """
         return np.array([getattr(self, f) for f in _FIELDS], dtype=float)
+
+    def packed(self) -> np.ndarray:
+        """All nine parameters, order m1, m2, L1, L2, v1, v2, p1, p2, gravity (for the kernel)."""
+        return np.array([getattr(self, f) for f in _ALL_FIELDS], dtype=float)
 
     # ---- dynamics ---------------------------------------------------------------------------
     def mass_matrix(self, q) -> np.ndarray:
@@ -260,8 +295,18 @@ class Plant:
         return np.stack(friction_terms(self.v1, self.v2, self.p1, self.p2,
                                        dq[..., 0], dq[..., 1]), -1)
 
+    def gravity_torque(self, q) -> np.ndarray:
+        """Gravity vector G(q) [N m], shape like ``q``; zero for the horizontal plane.
+
+        ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)`` (angles
+        from the horizontal), the gradient of :meth:`potential_energy`.
+        """
+        q = as_joint_array(q, "q")
+        return np.stack(gravity_terms(self.m1, self.m2, self.L1, self.L2, self.gravity,
+                                      q[..., 0], q[..., 1]), -1)
+
     def forward_dynamics(self, q, dq, tau, disturbance=None) -> np.ndarray:
-        """Joint accelerations q'' = M(q)^-1 (tau + d - N - F), eq. (1).
+        """Joint accelerations q'' = M(q)^-1 (tau + d - N - F - G), eq. (1) with gravity.
 
         Parameters
         ----------
@@ -276,7 +321,7 @@ class Plant:
         tau = as_joint_array(tau, "tau")
         if tau.shape != q.shape:
             raise ValueError(f"tau must have shape {q.shape}, got {tau.shape}")
-        r = tau - self.coriolis(q, dq) - self.friction(dq)
+        r = tau - self.coriolis(q, dq) - self.friction(dq) - self.gravity_torque(q)
         if disturbance is not None:
             d = as_joint_array(disturbance, "disturbance")
             if d.shape != q.shape:
@@ -289,11 +334,12 @@ class Plant:
         r"""Independent joint decomposition, eq. (2)-(4): ``m_ii(q) q_i'' + d_i = tau_i``.
 
         Each joint is seen as a single inertia ``m_ii(q)`` driven by its torque and disturbed
-        by the coupling torque ``d_i``, eq. (4); with no gravity
+        by the coupling torque ``d_i``, eq. (4):
 
-        .. math::  d_i = \sum_{j \neq i} m_{ij}(q)\,\ddot q_j + n_i(q, \dot q) + f_i(\dot q),
+        .. math::  d_i = \sum_{j \neq i} m_{ij}(q)\,\ddot q_j + n_i(q, \dot q) + f_i(\dot q) + g_i(q),
 
-        so ``m_ii q_i'' + d_i`` equals ``tau_i = (M(q) q'' + N(q, q') + F(q'))_i`` of eq. (1).
+        so ``m_ii q_i'' + d_i`` equals ``tau_i = (M(q) q'' + N(q, q') + F(q') + G(q))_i`` of eq. (1)
+        (``g_i = 0`` on the paper's horizontal plane).
 
         Parameters
         ----------
@@ -304,7 +350,8 @@ class Plant:
         -------
         dict of str to ndarray, each shaped like ``q`` [N m]
             ``"inertial"`` (m_ii q_i''), ``"cross"`` (sum_{j != i} m_ij q_j''), ``"coriolis"``
-            (n_i), ``"friction"`` (f_i), ``"d"`` (cross + coriolis + friction, eq. 4) and
+            (n_i), ``"friction"`` (f_i), ``"gravity"`` (g_i), ``"d"`` (cross + coriolis +
+            friction + gravity, eq. 4) and
             ``"tau"`` (inertial + d, the torque of eq. 1).
 
         Raises
@@ -321,15 +368,30 @@ class Plant:
         cross = np.einsum("...ij,...j->...i", M, ddq) - inertial
         cor = self.coriolis(q, dq)
         fr = self.friction(dq)
-        d = cross + cor + fr
-        return {"inertial": inertial, "cross": cross, "coriolis": cor, "friction": fr, "d": d,
-                "tau": inertial + d}
+        gr = self.gravity_torque(q)
+        d = cross + cor + fr + gr
+        return {"inertial": inertial, "cross": cross, "coriolis": cor, "friction": fr,
+                "gravity": gr, "d": d, "tau": inertial + d}
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
-        """Kinetic energy T = 1/2 q'^T M(q) q' [J]; the arm's total energy (no gravity)."""
+        """Kinetic energy T = 1/2 q'^T M(q) q' [J]."""
         q, dq = self._pair(q, dq)
         M = self.mass_matrix(q)
         return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
+
+    def potential_energy(self, q) -> np.ndarray:
+        """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) [J] (0 at q1 = q1 + q2 = 0).
+
+        Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`).
+        """
+        q = as_joint_array(q, "q")
+        g = self.gravity
+        return ((self.m1 + self.m2) * g * self.L1 * np.sin(q[..., 0])
+                + self.m2 * g * self.L2 * np.sin(q[..., 0] + q[..., 1]))
+
+    def energy(self, q, dq) -> np.ndarray:
+        """Total mechanical energy T + V [J]: conserved when frictionless with tau = d = 0."""
+        return self.kinetic_energy(q, dq) + self.potential_energy(q)
 
     def inertia_bounds(self, q2_range: tuple[float, float] = (-math.pi, math.pi)) -> InertiaBounds:
         """Bounds of Assumption 1, eq. (11), over ``q2_range`` [rad] (exact: M is affine in cos q2).

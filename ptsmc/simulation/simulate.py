@@ -35,7 +35,14 @@ from numba import njit, prange
 from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
 from ptsmc.control.controllers import Controller, control_terms
 from ptsmc.errors import SimulationError
-from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
+from ptsmc.model.plant import (
+    Plant,
+    acceleration_terms,
+    coriolis_terms,
+    friction_terms,
+    gravity_terms,
+    inertia_terms,
+)
 from ptsmc.model.reference import Reference, reference_terms
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
 from ptsmc.simulation.scenarios import Scenario, _seed
@@ -148,7 +155,13 @@ def _closed_loop(p, code, g, nom, r, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3):
     m11, m12, m22 = inertia_terms(p[0], p[1], p[2], p[3], q2)
     c1, c2 = coriolis_terms(p[1], p[2], p[3], q2, w1, w2)
     f1, f2 = friction_terms(p[4], p[5], p[6], p[7], w1, w2)
-    a1, a2 = acceleration_terms(m11, m12, m22, tau1 + d - c1 - f1, tau2 + d - c2 - f2)
+    r1 = tau1 + d - c1 - f1
+    r2 = tau2 + d - c2 - f2
+    if p[8] != 0.0:  # vertical plane: G(q); no cos() calls on the paper's horizontal plane
+        g1, g2 = gravity_terms(p[0], p[1], p[2], p[3], p[8], q1, q2)
+        r1 = r1 - g1
+        r2 = r2 - g2
+    a1, a2 = acceleration_terms(m11, m12, m22, r1, r2)
     return a1, a2, tau1, tau2
 
 
@@ -463,8 +476,8 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
 
 def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
     n = len(rows)
-    P = np.empty((n, 8))
-    NOM = np.empty((n, 8))
+    P = np.empty((n, 9))
+    NOM = np.empty((n, 9))
     CODE = np.empty(n, np.int64)
     G = np.empty((n, 8))
     DIST = np.empty((n, 2))
@@ -474,8 +487,10 @@ def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
     noises = []
     holds = set()
     for i, r in enumerate(rows):
-        P[i] = r.plant.as_array()
-        CODE[i], G[i], NOM[i] = r.controller.packed()
+        P[i] = r.plant.packed()
+        CODE[i], G[i], nom = r.controller.packed()
+        NOM[i] = 0.0
+        NOM[i, :nom.size] = nom  # model-free laws carry zeros(8): no gravity slot
         DIST[i] = r.scenario.disturbance_amplitude, r.scenario.disturbance_frequency
         X0[i, :2] = r.scenario.q0 if q0 is None else q0
         X0[i, 2:] = r.scenario.dq0 if dq0 is None else dq0
