@@ -413,3 +413,8 @@ def test_toml_value_errors_name_the_file_and_table(tmp_path):
         load_plant(p)
     with pytest.raises(ValueError, match="plant must be a table, got list"):
         Plant.from_dict([1, 2])
+
+
+def test_repr_shows_gravity_only_on_a_vertical_plane(plant):
+    assert repr(plant) == "Plant(m1=10.0, m2=1.0, L1=1.0, L2=1.0, v1=0.1, v2=0.1, p1=0.1, p2=0.1)"
+    assert repr(dataclasses.replace(plant, gravity=9.81)).endswith("p2=0.1, gravity=9.81)")

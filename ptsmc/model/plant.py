@@ -139,7 +139,7 @@ class InertiaBounds:
         return np.array([[self.m11[1], self.m12[1]], [self.m12[1], self.m22[1]]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Plant:
     """Table 2 arm, eq. (66): validated physical parameters (SI units).
 
@@ -187,6 +187,11 @@ class Plant:
                              f"use SI units of a realistic arm")
         if not (m11 > 0 and det > 0):
             raise ValueError(f"inertia matrix M(q) of {self} is not positive definite")
+
+    def __repr__(self) -> str:
+        """Table 2 fields; ``gravity`` only when nonzero (the paper's horizontal plane reads as Table 2)."""
+        fields = _FIELDS if self.gravity == 0.0 else _ALL_FIELDS
+        return f"Plant({', '.join(f'{f}={getattr(self, f)!r}' for f in fields)})"
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
