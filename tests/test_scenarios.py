@@ -218,3 +218,66 @@ def test_load_scenarios_defaults_must_be_a_table(tmp_path):
     p.write_text("[a]\nnoise_signals = 'q1'\n")
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: noise_signals must be a list of names"):
         load_scenarios(p)
+
+
+# ---- digital implementation keys (issue 15) -----------------------------------------------
+
+
+def test_the_paper_scenarios_are_continuous_with_ideal_sensors_and_actuators(scenarios):
+    for s in scenarios.values():
+        assert (s.control_period, s.control_delay, s.torque_limit, s.encoder_counts,
+                s.velocity_estimate, s.velocity_cutoff) == (0.0, 0, (math.inf, math.inf), 0,
+                                                            "true", math.inf)
+        assert not s.sampled and s.encoder_step == 0.0 and s.velocity_filter_gain == 1.0
+
+
+def test_digital_settings_by_hand():
+    s = Scenario("d", control_period=1e-3, control_delay=1, torque_limit=(150, 50),
+                 encoder_counts=2**16, velocity_estimate="difference", velocity_cutoff=100.0)
+    assert s.sampled and s.torque_limit == (150.0, 50.0)
+    assert s.encoder_step == pytest.approx(9.587379924285257e-05, rel=1e-15)   # 2 pi / 65536
+    # a = 1 - exp(-2 pi 100 Hz 1 ms) = 1 - exp(-0.6283...) = 0.46651...
+    assert s.velocity_filter_gain == pytest.approx(1.0 - math.exp(-0.2 * math.pi), rel=1e-15)
+    assert Scenario("one", torque_limit=80.0).torque_limit == (80.0, 80.0)
+
+
+def test_digital_keys_load_from_toml(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text("[defaults]\ncontrol_period = 0.0\ntorque_limit = [inf, inf]\n"
+                 "velocity_cutoff = inf\n[d]\ncontrol_period = 2e-3\ncontrol_delay = 1\n"
+                 "torque_limit = [100.0, inf]\nencoder_counts = 4096\n"
+                 "velocity_estimate = \"difference\"\nvelocity_cutoff = 50.0\n")
+    d = load_scenarios(p)["d"]
+    assert (d.control_period, d.control_delay, d.torque_limit, d.encoder_counts,
+            d.velocity_estimate, d.velocity_cutoff) == (2e-3, 1, (100.0, math.inf), 4096,
+                                                        "difference", 50.0)
+
+
+@pytest.mark.parametrize("kw, msg", [
+    ({"control_period": -1e-3}, "control_period must be >= 0"),
+    ({"control_period": math.nan}, "control_period must be finite"),
+    ({"control_period": 6.0}, r"control_period must be <= duration \(5.0 s\), got 6.0"),
+    ({"control_period": 1e-12}, "control_period = 1e-12 s gives 5e\\+12 samples"),
+    ({"control_period": 1e-3, "control_delay": 2}, r"control_delay \[samples\] must be one of 0, 1, got 2"),
+    ({"control_period": 1e-3, "control_delay": True}, "control_delay .* must be one of 0, 1, got True"),
+    ({"control_period": 1e-3, "control_delay": 1.0}, "control_delay .* must be one of 0, 1, got 1.0"),
+    ({"control_delay": 1}, r"control_delay = 1 needs a sampled controller \(control_period > 0\)"),
+    ({"encoder_counts": 4096}, "encoder_counts = 4096 needs a sampled controller"),
+    ({"velocity_estimate": "difference"}, "velocity_estimate = 'difference' needs a sampled"),
+    ({"velocity_estimate": "kalman"}, "velocity_estimate must be one of true, difference, got 'kalman'"),
+    ({"encoder_counts": -1}, "encoder_counts must be an integer >= 0"),
+    ({"encoder_counts": 4096.0}, "encoder_counts must be an integer >= 0 .*got 4096.0"),
+    ({"torque_limit": (0.0, 10.0)}, r"torque_limit must be > 0 per joint \[N m\] \(inf: no limit\)"),
+    ({"torque_limit": (math.nan, 10.0)}, "torque_limit must be > 0 per joint"),
+    ({"torque_limit": (-math.inf, 10.0)}, "torque_limit must be > 0 per joint"),
+    ({"torque_limit": "big"}, "torque_limit must be > 0 per joint"),
+    ({"torque_limit": (1.0, 2.0, 3.0)}, "torque_limit must be a number or a pair"),
+    ({"velocity_cutoff": 0.0}, r"velocity_cutoff must be a number > 0 \[Hz\] \(inf: no filter\)"),
+    ({"velocity_cutoff": math.nan}, "velocity_cutoff must be a number > 0"),
+    ({"velocity_cutoff": "50"}, "velocity_cutoff must be a number > 0 .*got '50'"),
+    ({"control_period": 1e-3, "velocity_cutoff": 50.0},
+     "velocity_cutoff = 50 Hz filters the differenced velocity: it needs velocity_estimate"),
+], ids=lambda x: str(x))
+def test_digital_keys_reject_bad_values(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        Scenario("bad", **kw)

@@ -1,7 +1,35 @@
-r"""Test scenarios of section 6: nominal, model uncertainty, feedback noise, external disturbance.
+r"""Test scenarios of section 6, and the digital-implementation settings of issue 15.
 
-The choices the paper leaves open (initial state, noise model) are kept in ``data/scenarios.toml``
-with the reasons; this module reads and validates them.
+Section 6: nominal, model uncertainty, feedback noise, external disturbance. The choices the paper
+leaves open (initial state, noise model) are kept in ``data/scenarios.toml`` with the reasons; this
+module reads and validates them.
+
+Digital implementation (every key has an explicit value in ``[defaults]``: the paper's continuous
+controller with perfect measurements):
+
+``control_period`` [s]
+    0: continuous-time controller, evaluated at every RK4 stage (the paper). T_s > 0: a sampled-data
+    controller. At t_k = k T_s it reads the reference qd(t_k) and the measurement, computes u_k and a
+    zero-order hold keeps the command constant until the next update; the plant and d(t) are still
+    integrated with RK4 at the simulator's step ``dt`` (``T_s`` must be a whole multiple of it).
+``control_delay`` [samples], 0 or 1
+    0: u_k acts on [t_k, t_k+1). 1 (one-sample computation delay): u_k acts on [t_k+1, t_k+2);
+    the command on [0, T_s) is 0 N m (nothing computed yet).
+``torque_limit`` [N m], per joint, > 0 (``inf``: none)
+    Actuator saturation: the applied torque is ``clip(command, -limit, limit)``, in continuous and
+    sampled mode. The simulator's torque metrics and recorded torque are the applied torque.
+``encoder_counts`` [counts per turn], integer >= 0 (0: exact position)
+    Position quantised by a mid-tread quantiser, ``q_m = D floor(q / D + 1/2)``, ``D = 2 pi /
+    counts`` (``|q_m - q| <= D / 2``, no bias).
+``velocity_estimate``: ``"true"`` or ``"difference"``
+    The fed-back velocity: the true q'(t_k), or the backward difference of the (quantised)
+    positions ``v_k = (q_m,k - q_m,k-1) / T_s`` with ``q_m,-1 = q_m,0`` (so ``v_0 = 0``).
+``velocity_cutoff`` [Hz], > 0 (``inf``: no filter)
+    First-order low-pass on the differenced velocity, the pole matched at the sample rate:
+    ``v_f,k = v_f,k-1 + a (v_k - v_f,k-1)``, ``a = 1 - exp(-2 pi f_c T_s)``, ``v_f,-1 = 0``.
+
+Encoders and velocity differencing need a sampled controller (``control_period > 0``). The
+additive noise of scenario 2 (the held sample at t_k) is added on top of q_m and v.
 """
 
 from __future__ import annotations
@@ -25,13 +53,15 @@ from ptsmc._config import (
 from ptsmc._config import table as _table
 from ptsmc.model.plant import Plant
 
-__all__ = ["Scenario", "load_scenarios", "SCENARIO_NAMES", "NOISE_SIGNALS"]
+__all__ = ["Scenario", "load_scenarios", "SCENARIO_NAMES", "NOISE_SIGNALS", "VELOCITY_ESTIMATES"]
 
 SCENARIO_NAMES = ("nominal", "uncertainty", "noise", "disturbance")
 NOISE_SIGNALS = ("q1", "q2", "dq1", "dq2")
+VELOCITY_ESTIMATES = ("true", "difference")
 _KEYS = ("description", "mass_scale", "length_scale", "noise_amplitude", "noise_hold",
          "noise_signals", "disturbance_amplitude", "disturbance_frequency", "duration", "q0",
-         "dq0", "transient")
+         "dq0", "transient", "control_period", "control_delay", "torque_limit", "encoder_counts",
+         "velocity_estimate", "velocity_cutoff")
 
 
 @dataclass(frozen=True)
@@ -58,6 +88,21 @@ class Scenario:
         Initial joint angles [rad] and velocities [rad/s].
     transient : float
         Start [s] of the window used by "after the transient" metrics, 0 <= transient < duration.
+    control_period : float
+        Controller sample period T_s [s], >= 0; 0 = continuous-time controller (the paper).
+    control_delay : int
+        Computation delay [samples], 0 or 1 (1 needs ``control_period > 0``).
+    torque_limit : pair of float
+        Actuator saturation per joint [N m], > 0; ``inf`` = none.
+    encoder_counts : int
+        Encoder resolution [counts per turn], >= 0; 0 = exact positions (> 0 needs a sampled
+        controller).
+    velocity_estimate : {"true", "difference"}
+        Fed-back velocity: exact, or backward difference of the encoder positions (sampled only).
+    velocity_cutoff : float
+        Cut-off [Hz] of the first-order filter on the differenced velocity, > 0; ``inf`` = none.
+
+    See the module docstring for the exact sampled-data, hold, delay and encoder semantics.
     """
 
     name: str
@@ -73,6 +118,12 @@ class Scenario:
     q0: tuple = (0.3, 0.4)
     dq0: tuple = (0.0, 0.0)
     transient: float = 1.0
+    control_period: float = 0.0
+    control_delay: int = 0
+    torque_limit: tuple = (math.inf, math.inf)
+    encoder_counts: int = 0
+    velocity_estimate: str = "true"
+    velocity_cutoff: float = math.inf
 
     def __post_init__(self):
         s = object.__setattr__
@@ -106,6 +157,62 @@ class Scenario:
                              f"{self.duration:g} s; at most {MAX_STEPS:,} allowed")
         if self.transient >= self.duration:
             raise ValueError(f"transient must be < duration ({self.duration}), got {self.transient}")
+        self._check_digital()
+
+    def _check_digital(self) -> None:
+        s = object.__setattr__
+        s(self, "control_period", nonnegative_float(self.control_period, "control_period"))
+        if self.control_period > self.duration:
+            raise ValueError(f"control_period must be <= duration ({self.duration} s), "
+                             f"got {self.control_period}")
+        if self.control_period > 0 and self.duration / self.control_period > MAX_STEPS:
+            raise ValueError(f"control_period = {self.control_period:g} s gives "
+                             f"{self.duration / self.control_period:.3g} samples over duration "
+                             f"{self.duration:g} s; at most {MAX_STEPS:,} allowed")
+        s(self, "control_delay", _int_in(self.control_delay, "control_delay [samples]", (0, 1)))
+        s(self, "torque_limit", _limits(self.torque_limit, "torque_limit"))
+        counts = self.encoder_counts
+        if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts < 0:
+            raise ValueError(f"encoder_counts must be an integer >= 0 (counts per turn; 0 = exact "
+                             f"positions), got {counts!r}")
+        s(self, "encoder_counts", int(counts))
+        if self.velocity_estimate not in VELOCITY_ESTIMATES:
+            raise ValueError(f"velocity_estimate must be one of {', '.join(VELOCITY_ESTIMATES)}, "
+                             f"got {self.velocity_estimate!r}")
+        fc = self.velocity_cutoff
+        if isinstance(fc, bool) or not isinstance(fc, int | float | np.floating | np.integer) \
+                or not fc > 0:
+            raise ValueError(f"velocity_cutoff must be a number > 0 [Hz] (inf: no filter), "
+                             f"got {fc!r}")
+        s(self, "velocity_cutoff", float(fc))
+        if self.control_period == 0.0:
+            need = [f"{k} = {v!r}" for k, v, off in (
+                ("control_delay", self.control_delay, 0),
+                ("encoder_counts", self.encoder_counts, 0),
+                ("velocity_estimate", self.velocity_estimate, "true")) if v != off]
+            if need:
+                raise ValueError(f"{', '.join(need)} needs a sampled controller "
+                                 "(control_period > 0); the continuous controller has none")
+        if self.velocity_cutoff != math.inf and self.velocity_estimate != "difference":
+            raise ValueError(f"velocity_cutoff = {self.velocity_cutoff:g} Hz filters the "
+                             "differenced velocity: it needs velocity_estimate = 'difference'")
+
+    @property
+    def sampled(self) -> bool:
+        """True for a sampled-data controller (``control_period > 0``)."""
+        return self.control_period > 0.0
+
+    @property
+    def encoder_step(self) -> float:
+        """Quantisation step D = 2 pi / encoder_counts [rad]; 0 for exact positions."""
+        return 2.0 * math.pi / self.encoder_counts if self.encoder_counts else 0.0
+
+    @property
+    def velocity_filter_gain(self) -> float:
+        """Filter coefficient a = 1 - exp(-2 pi f_c T_s) of the velocity low-pass; 1 = no filter."""
+        if self.velocity_cutoff == math.inf or not self.sampled:
+            return 1.0
+        return -math.expm1(-2.0 * math.pi * self.velocity_cutoff * self.control_period)
 
     def true_plant(self, nominal: Plant) -> Plant:
         """The plant the arm really is in this scenario (the controllers' model stays nominal)."""
@@ -150,6 +257,27 @@ class Scenario:
                              + ("" if t.ndim > 1 else f", values {t.tolist()}"))
         d = self.disturbance_amplitude * np.sin(self.disturbance_frequency * t)
         return np.stack([d, d], -1)
+
+
+def _int_in(value, name, allowed) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value not in allowed:
+        raise ValueError(f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}")
+    return int(value)
+
+
+def _limits(value, name) -> tuple:
+    """A pair of limits > 0 [N m]; ``inf`` (no limit) allowed, NaN not; a scalar serves both joints."""
+    items = [value, value] if np.ndim(value) == 0 else list(value) if np.shape(value) == (2,) else None
+    if items is None:
+        raise ValueError(f"{name} must be a number or a pair [N m] (inf: no limit), "
+                         f"got {value!r}")
+    out = []
+    for v in items:
+        if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer) \
+                or not v > 0:
+            raise ValueError(f"{name} must be > 0 per joint [N m] (inf: no limit), got {value!r}")
+        out.append(float(v))
+    return tuple(out)
 
 
 def _seed(value, name) -> int:

@@ -495,6 +495,8 @@ def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
         X0[i, :2] = r.scenario.q0 if q0 is None else q0
         X0[i, 2:] = r.scenario.dq0 if dq0 is None else dq0
         sc = r.scenario
+        if sc.sampled or sc.torque_limit != (math.inf, math.inf):  # until the digital kernel lands
+            raise ValueError(f"row {i} ({r.label}): digital scenarios are not simulated yet")
         if sc.noise_amplitude > 0:
             key = (sc.noise_amplitude, sc.noise_hold, sc.noise_signals, r.noise_stream)
             if key not in noise_keys:
