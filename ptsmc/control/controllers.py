@@ -33,7 +33,14 @@ from ptsmc._config import (
     read_toml,
 )
 from ptsmc._config import table as _table
-from ptsmc.model.plant import Plant, coriolis_terms, friction_terms, gravity_terms, inertia_terms
+from ptsmc.model.plant import (
+    Plant,
+    coriolis_from_sin,
+    friction_terms,
+    gravity_from_cos,
+    inertia_from_cos,
+    inertia_terms,
+)
 
 __all__ = [
     "Controller",
@@ -75,30 +82,61 @@ def proposed_terms(kp1, kp2, h1, h2, c1, c2, phi, e1, e2, de1, de2):
 @register_jitable
 def model_terms(nom, q1, q2, w1, w2, a1, a2):
     """M^(q) a + N^(q, q') + F^(q') + G^(q) with the nominal model ``nom`` (m1..p2, gravity)."""
-    m11, m12, m22 = inertia_terms(nom[0], nom[1], nom[2], nom[3], q2)
-    n1, n2 = coriolis_terms(nom[1], nom[2], nom[3], q2, w1, w2)
-    f1, f2 = friction_terms(nom[4], nom[5], nom[6], nom[7], w1, w2)
+    gnom = nom[8] if nom.size > 8 else 0.0     # model-free laws carry zeros(8)
+    return model_from_trig(nom[0], nom[1], nom[2], nom[3], nom[4], nom[5], nom[6], nom[7], gnom,
+                           np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2), w1, w2, a1, a2)
+
+
+@register_jitable
+def model_from_trig(m1, m2, L1, L2, v1, v2, p1, p2, gnom, s2, c2, c1, c12, w1, w2, a1, a2):
+    """:func:`model_terms` given the nominal parameters, sin q2, cos q2, cos q1 and cos(q1 + q2).
+
+    On the horizontal plane (``gnom = 0``) the gravity term is skipped (c1, c12 unused). The
+    batch simulator calls this with its vectorised sine and cosine.
+    """
+    m11, m12, m22 = inertia_from_cos(m1, m2, L1, L2, c2)
+    n1, n2 = coriolis_from_sin(m2, L1, L2, s2, w1, w2)
+    f1, f2 = friction_terms(v1, v2, p1, p2, w1, w2)
     u1 = m11 * a1 + m12 * a2 + n1 + f1
     u2 = m12 * a1 + m22 * a2 + n2 + f2
-    if nom[8] != 0.0:  # no cos() calls on the horizontal plane
-        g1, g2 = gravity_terms(nom[0], nom[1], nom[2], nom[3], nom[8], q1, q2)
+    if gnom != 0.0:
+        g1, g2 = gravity_from_cos(m1, m2, L1, L2, gnom, c1, c12)
         u1 = u1 + g1
         u2 = u2 + g2
     return u1, u2
 
 
 @register_jitable
+def ctc_acceleration(kp1, kp2, kv1, kv2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """The acceleration command of computed torque: qd'' + Kv e' + Kp e."""
+    return ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2
+
+
+@register_jitable
 def ctc_terms(nom, kp1, kp2, kv1, kv2, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
     """Computed torque [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^ + G^."""
-    return model_terms(nom, q1, q2, w1, w2,
-                       ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2)
+    a1, a2 = ctc_acceleration(kp1, kp2, kv1, kv2, e1, e2, de1, de2, ddqd1, ddqd2)
+    return model_terms(nom, q1, q2, w1, w2, a1, a2)
+
+
+@register_jitable
+def smc_acceleration(c1, c2, de1, de2, ddqd1, ddqd2):
+    """The equivalent-control acceleration of the standard SMC: qd'' + c e'."""
+    return ddqd1 + c1 * de1, ddqd2 + c2 * de2
+
+
+@register_jitable
+def smc_switching(u1, u2, c1, c2, k1, k2, phi, e1, e2, de1, de2):
+    """Add the switching term K sat(s / phi), s = e' + c e, to the model torque u."""
+    return u1 + k1 * sat((de1 + c1 * e1) / phi), u2 + k2 * sat((de2 + c2 * e2) / phi)
 
 
 @register_jitable
 def smc_terms(nom, c1, c2, k1, k2, phi, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
     """Standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi), s = e' + c e."""
-    u1, u2 = model_terms(nom, q1, q2, w1, w2, ddqd1 + c1 * de1, ddqd2 + c2 * de2)
-    return u1 + k1 * sat((de1 + c1 * e1) / phi), u2 + k2 * sat((de2 + c2 * e2) / phi)
+    a1, a2 = smc_acceleration(c1, c2, de1, de2, ddqd1, ddqd2)
+    u1, u2 = model_terms(nom, q1, q2, w1, w2, a1, a2)
+    return smc_switching(u1, u2, c1, c2, k1, k2, phi, e1, e2, de1, de2)
 
 
 @register_jitable

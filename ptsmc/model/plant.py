@@ -55,9 +55,12 @@ __all__ = [
     "InertiaBounds",
     "load_plant",
     "inertia_terms",
+    "inertia_from_cos",
     "coriolis_terms",
+    "coriolis_from_sin",
     "friction_terms",
     "gravity_terms",
+    "gravity_from_cos",
     "acceleration_terms",
 ]
 
@@ -69,7 +72,12 @@ __all__ = [
 @register_jitable
 def inertia_terms(m1, m2, L1, L2, q2):
     """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``."""
-    c2 = np.cos(q2)
+    return inertia_from_cos(m1, m2, L1, L2, np.cos(q2))
+
+
+@register_jitable
+def inertia_from_cos(m1, m2, L1, L2, c2):
+    """:func:`inertia_terms` given ``c2 = cos q2`` (the simulator brings its own vector cosine)."""
     m2l2 = m2 * L2 * L2
     m12c = m2 * L1 * L2 * c2
     m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
@@ -81,7 +89,13 @@ def inertia_terms(m1, m2, L1, L2, q2):
 @register_jitable
 def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
     """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66)."""
-    hs = m2 * L1 * L2 * np.sin(q2)
+    return coriolis_from_sin(m2, L1, L2, np.sin(q2), dq1, dq2)
+
+
+@register_jitable
+def coriolis_from_sin(m2, L1, L2, s2, dq1, dq2):
+    """:func:`coriolis_terms` given ``s2 = sin q2``."""
+    hs = m2 * L1 * L2 * s2
     n1 = -hs * (2.0 * dq1 * dq2 + dq2 * dq2)
     n2 = hs * dq1 * dq1
     return n1, n2
@@ -100,8 +114,14 @@ def gravity_terms(m1, m2, L1, L2, g, q1, q2):
     ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``: the gradient
     of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`).
     """
-    g2 = m2 * g * L2 * np.cos(q1 + q2)
-    return (m1 + m2) * g * L1 * np.cos(q1) + g2, g2
+    return gravity_from_cos(m1, m2, L1, L2, g, np.cos(q1), np.cos(q1 + q2))
+
+
+@register_jitable
+def gravity_from_cos(m1, m2, L1, L2, g, c1, c12):
+    """:func:`gravity_terms` given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``."""
+    g2 = m2 * g * L2 * c12
+    return (m1 + m2) * g * L1 * c1 + g2, g2
 
 
 @register_jitable

@@ -21,29 +21,20 @@ limit for any row and :func:`simulate` refuses a larger step.
 
 from __future__ import annotations
 
-import hashlib
 import math
 from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numba
 import numpy as np
-from numba import njit, prange
 
 from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
-from ptsmc.control.controllers import Controller, control_terms
+from ptsmc.control.controllers import Controller
 from ptsmc.errors import SimulationError
-from ptsmc.model.plant import (
-    Plant,
-    acceleration_terms,
-    coriolis_terms,
-    friction_terms,
-    gravity_terms,
-    inertia_terms,
-)
-from ptsmc.model.reference import Reference, reference_terms
+from ptsmc.model.plant import Plant, inertia_terms
+from ptsmc.model.reference import Reference
+from ptsmc.simulation import kernel as _k
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
 from ptsmc.simulation.scenarios import Scenario, _seed
 
@@ -111,172 +102,6 @@ def make_rows(controllers, scenarios, nominal: Plant | None = None) -> list[Row]
 # --------------------------------------------------------------------------------------------
 # The compiled kernel
 # --------------------------------------------------------------------------------------------
-
-
-def _drop_stale_kernel_cache() -> None:
-    """Delete numba's cached kernel when the physics or control-law sources changed.
-
-    numba keys its cache on ``simulate.py`` alone, but the kernel inlines the kernels of
-    ``plant.py``, ``controllers.py`` and ``reference.py``: an edit there would otherwise run an old
-    compiled kernel. A hash of the four sources is kept beside the cache; on mismatch the cached
-    ``simulate.*.nbi/nbc`` files are removed (the kernel then recompiles once).
-    """
-    here = Path(__file__).resolve().parent
-    root = here.parent
-    try:
-        digest = hashlib.sha256(b"".join(
-            (root / n).read_bytes()
-            for n in ("model/plant.py", "control/controllers.py", "model/reference.py",
-                      "simulation/simulate.py"))).hexdigest()
-        cache = here / "__pycache__"
-        stamp = cache / "simulate-kernel.sha256"
-        if stamp.is_file() and stamp.read_text() == digest:
-            return
-        for f in list(cache.glob("simulate.*.nbi")) + list(cache.glob("simulate.*.nbc")):
-            f.unlink(missing_ok=True)
-        cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:  # read-only install: numba then falls back to its own cache locations
-        pass
-
-
-_drop_stale_kernel_cache()
-
-
-@njit(cache=True, inline="always")
-def _closed_loop(p, code, g, nom, r, da, dw, t, q1, q2, w1, w2, n0, n1, n2, n3):
-    """State derivative and applied torque of one row at time t (measured = true + noise).
-
-    ``r`` holds the reference (qd1, qd2, qd1', qd2', qd1'', qd2'') at ``t``, eq. (67).
-    """
-    tau1, tau2 = control_terms(code, g, nom, q1 + n0, q2 + n1, w1 + n2, w2 + n3,
-                               r[0], r[1], r[2], r[3], r[4], r[5])
-    d = da * math.sin(dw * t) if da != 0.0 else 0.0  # no sin() call without a disturbance
-    m11, m12, m22 = inertia_terms(p[0], p[1], p[2], p[3], q2)
-    c1, c2 = coriolis_terms(p[1], p[2], p[3], q2, w1, w2)
-    f1, f2 = friction_terms(p[4], p[5], p[6], p[7], w1, w2)
-    r1 = tau1 + d - c1 - f1
-    r2 = tau2 + d - c2 - f2
-    if p[8] != 0.0:  # vertical plane: G(q); no cos() calls on the paper's horizontal plane
-        g1, g2 = gravity_terms(p[0], p[1], p[2], p[3], p[8], q1, q2)
-        r1 = r1 - g1
-        r2 = r2 - g2
-    a1, a2 = acceleration_terms(m11, m12, m22, r1, r2)
-    return a1, a2, tau1, tau2
-
-
-@njit(cache=True, parallel=True)
-def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, transient,
-            stride, XREC, TREC, MET, FAIL, max_state):
-    """Integrate every row (``prange``: rows are independent) with RK4; metrics on the fly.
-
-    The reference of eq. (67) depends on time only, so it is evaluated once per batch on the
-    three RK4 stage times of every step (``RT[k, 0]`` at t_k, ``RT[k, 1]`` at t_k + dt/2,
-    ``RT[k, 2]`` at t_k + dt, the very expressions the stages use) and shared by all rows.
-    """
-    n_rows = P.shape[0]
-    h2 = 0.5 * dt
-    RT = np.empty((n_steps + 1, 3, 6))
-    for kk in range(n_steps + 1):
-        tk = kk * dt
-        for st in range(3):
-            ts = tk if st == 0 else (tk + h2 if st == 1 else tk + dt)
-            rr = reference_terms(REF[0], REF[1], REF[2], REF[3], REF[4], ts)
-            for m in range(6):
-                RT[kk, st, m] = rr[m]
-    for i in prange(n_rows):
-        p = P[i]
-        nom = NOM[i]
-        g = G[i]
-        code = CODE[i]
-        da = DIST[i, 0]
-        dw = DIST[i, 1]
-        ni = NIDX[i]
-        q1, q2, w1, w2 = X0[i, 0], X0[i, 1], X0[i, 2], X0[i, 3]
-        acc = np.zeros((N_METRICS, 2))
-        n_after = 0
-        prev1 = 0.0
-        prev2 = 0.0
-        FAIL[i] = -1
-        for k in range(n_steps + 1):
-            t = k * dt
-            if ni >= 0:
-                j = int(t / hold + 1e-9)  # sample j acts from the first step at t >= j*hold
-                n0, n1, n2, n3 = NOISE[ni, j, 0], NOISE[ni, j, 1], NOISE[ni, j, 2], NOISE[ni, j, 3]
-            else:
-                n0 = n1 = n2 = n3 = 0.0
-            rk = RT[k]
-            a1, a2, tau1, tau2 = _closed_loop(p, code, g, nom, rk[0], da, dw, t,
-                                              q1, q2, w1, w2, n0, n1, n2, n3)
-            # ---- metrics on the grid point t_k (trapezoid weights) ----
-            e1 = rk[0, 0] - q1
-            e2 = rk[0, 1] - q2
-            wt = 0.5 * dt if (k == 0 or k == n_steps) else dt
-            ae1, ae2 = abs(e1), abs(e2)
-            acc[0, 0] += wt * ae1
-            acc[0, 1] += wt * ae2
-            acc[1, 0] += wt * e1 * e1
-            acc[1, 1] += wt * e2 * e2
-            acc[2, 0] += wt * t * ae1
-            acc[2, 1] += wt * t * ae2
-            if t >= transient - 1e-12:
-                n_after += 1
-                acc[3, 0] += e1 * e1
-                acc[3, 1] += e2 * e2
-                acc[4, 0] = max(acc[4, 0], ae1)
-                acc[4, 1] = max(acc[4, 1], ae2)
-            acc[5, 0] = max(acc[5, 0], abs(tau1))
-            acc[5, 1] = max(acc[5, 1], abs(tau2))
-            acc[6, 0] += wt * tau1 * tau1
-            acc[6, 1] += wt * tau2 * tau2
-            if k > 0:
-                acc[7, 0] += abs(tau1 - prev1)
-                acc[7, 1] += abs(tau2 - prev2)
-            prev1 = tau1
-            prev2 = tau2
-            if stride > 0 and k % stride == 0:
-                r = k // stride
-                XREC[i, r, 0] = q1
-                XREC[i, r, 1] = q2
-                XREC[i, r, 2] = w1
-                XREC[i, r, 3] = w2
-                TREC[i, r, 0] = tau1
-                TREC[i, r, 1] = tau2
-            if k == n_steps:
-                break
-            # ---- one RK4 step; the noise sample is held over the step ----
-            th = t + h2
-            b1, b2, _, _ = _closed_loop(p, code, g, nom, rk[1], da, dw, th, q1 + h2 * w1,
-                                        q2 + h2 * w2, w1 + h2 * a1, w2 + h2 * a2, n0, n1, n2, n3)
-            y3, y4 = w1 + h2 * a1, w2 + h2 * a2
-            c1, c2, _, _ = _closed_loop(p, code, g, nom, rk[1], da, dw, th, q1 + h2 * y3,
-                                        q2 + h2 * y4, w1 + h2 * b1, w2 + h2 * b2, n0, n1, n2, n3)
-            z3, z4 = w1 + h2 * b1, w2 + h2 * b2
-            u3, u4 = w1 + dt * c1, w2 + dt * c2
-            d1, d2, _, _ = _closed_loop(p, code, g, nom, rk[2], da, dw, t + dt, q1 + dt * z3,
-                                        q2 + dt * z4, u3, u4, n0, n1, n2, n3)
-            q1 = q1 + dt / 6.0 * (w1 + 2.0 * y3 + 2.0 * z3 + u3)
-            q2 = q2 + dt / 6.0 * (w2 + 2.0 * y4 + 2.0 * z4 + u4)
-            w1 = w1 + dt / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-            w2 = w2 + dt / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
-            if not (abs(q1) < max_state and abs(q2) < max_state
-                    and abs(w1) < max_state and abs(w2) < max_state):
-                FAIL[i] = k + 1
-                break
-        T = n_steps * dt
-        for jj in range(2):
-            MET[i, 0, jj] = acc[0, jj]
-            MET[i, 1, jj] = acc[1, jj]
-            MET[i, 2, jj] = acc[2, jj]
-            MET[i, 3, jj] = math.sqrt(acc[3, jj] / n_after) if n_after > 0 else math.nan
-            MET[i, 4, jj] = acc[4, jj] if n_after > 0 else math.nan
-            MET[i, 5, jj] = acc[5, jj]
-            MET[i, 6, jj] = acc[6, jj]
-            MET[i, 7, jj] = acc[7, jj] / T
-        if FAIL[i] >= 0:
-            for m in range(N_METRICS):
-                MET[i, m, 0] = math.nan
-                MET[i, m, 1] = math.nan
 
 
 @contextmanager
@@ -474,41 +299,103 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
 # --------------------------------------------------------------------------------------------
 
 
-def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
+def _control_substeps(sc: Scenario, dt: float, label: str) -> int:
+    """RK4 steps per controller sample (0: continuous controller); T_s must be a multiple of dt."""
+    if not sc.sampled:
+        return 0
+    nsub = round(sc.control_period / dt)
+    if nsub < 1 or abs(nsub * dt - sc.control_period) > 1e-9 * sc.control_period:
+        raise ValueError(f"{label}: control_period = {sc.control_period:g} s must be a whole "
+                         f"multiple of the RK4 step dt = {dt:g} s (the substeps between samples)")
+    return nsub
+
+
+def _pack(rows: Sequence[Row], seed, duration, dt, q0, dq0, reference):
+    """Lane tables of the compiled kernel: rows grouped into blocks of equal law, sampling, gravity.
+
+    Groups keep the order of first appearance and each group keeps the rows' order; a group's
+    last block is padded with copies of its last row (padding lanes write no output).
+    """
     n = len(rows)
-    P = np.empty((n, 9))
-    NOM = np.empty((n, 9))
-    CODE = np.empty(n, np.int64)
-    G = np.empty((n, 8))
-    DIST = np.empty((n, 2))
-    X0 = np.empty((n, 4))
-    NIDX = np.full(n, -1, np.int64)
+    B = _k.BLOCK
+    rowF = np.zeros((n, _k.N_FIELDS))
+    rowI = np.empty((n, _k.N_IFIELDS), np.int64)
+    rowI[:, _k.I_ROW] = np.arange(n)
+    rowF[:, _k.F_PLANT:_k.F_PLANT + 9] = [
+        (p.m1, p.m2, p.L1, p.L2, p.v1, p.v2, p.p1, p.p2, p.gravity) for p in (r.plant for r in rows)]
+    ctrl: dict = {}      # id -> (code, gains, nominal)
+    scen: dict = {}      # id -> (nsub, scenario fields, disturbance index)
+    dist = {(0.0, 0.0): 0}
     noise_keys: dict = {}
     noises = []
     holds = set()
+    keys = np.empty((n, 3), np.int64)
     for i, r in enumerate(rows):
-        P[i] = r.plant.packed()
-        CODE[i], G[i], nom = r.controller.packed()
-        NOM[i] = 0.0
-        NOM[i, :nom.size] = nom  # model-free laws carry zeros(8): no gravity slot
-        DIST[i] = r.scenario.disturbance_amplitude, r.scenario.disturbance_frequency
-        X0[i, :2] = r.scenario.q0 if q0 is None else q0
-        X0[i, 2:] = r.scenario.dq0 if dq0 is None else dq0
+        c = ctrl.get(id(r.controller))
+        if c is None:
+            code, g, nom = r.controller.packed()
+            full = np.zeros(9)
+            full[:nom.size] = nom  # model-free laws carry zeros(8): no gravity slot
+            c = ctrl[id(r.controller)] = (code, g, full, r.controller)
         sc = r.scenario
-        if sc.sampled or sc.torque_limit != (math.inf, math.inf):  # until the digital kernel lands
-            raise ValueError(f"row {i} ({r.label}): digital scenarios are not simulated yet")
+        v = scen.get(id(sc))
+        if v is None:
+            dkey = (sc.disturbance_amplitude, sc.disturbance_frequency)
+            if sc.disturbance_amplitude == 0.0:
+                dkey = (0.0, 0.0)
+            di = dist.setdefault(dkey, len(dist))
+            f = np.zeros(_k.N_FIELDS)
+            f[_k.F_X0:_k.F_X0 + 2] = sc.q0 if q0 is None else q0
+            f[_k.F_X0 + 2:_k.F_X0 + 4] = sc.dq0 if dq0 is None else dq0
+            f[_k.F_LIM:_k.F_LIM + 2] = sc.torque_limit
+            f[_k.F_ENC] = sc.encoder_step
+            f[_k.F_VDIFF] = 1.0 if sc.velocity_estimate == "difference" else 0.0
+            f[_k.F_VFILT] = 1.0 if sc.velocity_cutoff != math.inf else 0.0
+            f[_k.F_VGAIN] = sc.velocity_filter_gain
+            f[_k.F_DELAY] = float(sc.control_delay)
+            v = scen[id(sc)] = (_control_substeps(sc, dt, f"row {i} ({r.label})"), f, di, sc)
+        code, g, nom, _ = c
+        nsub, f, di, _ = v
+        rowF[i, _k.F_X0:] = f[_k.F_X0:]
+        rowF[i, _k.F_NOM:_k.F_NOM + 9] = nom
+        rowF[i, _k.F_GAIN:_k.F_GAIN + 8] = g
+        rowI[i, _k.I_DIST] = di
+        rowI[i, _k.I_NOISE] = -1
         if sc.noise_amplitude > 0:
-            key = (sc.noise_amplitude, sc.noise_hold, sc.noise_signals, r.noise_stream)
-            if key not in noise_keys:
-                noise_keys[key] = len(noises)
+            nk = (sc.noise_amplitude, sc.noise_hold, sc.noise_signals, r.noise_stream)
+            if nk not in noise_keys:
+                noise_keys[nk] = len(noises)
                 noises.append(sc.noise(seed, r.noise_stream, duration))
-            NIDX[i] = noise_keys[key]
+            rowI[i, _k.I_NOISE] = noise_keys[nk]
             holds.add(sc.noise_hold)
+        keys[i] = code, nsub, 0
+    keys[:, 2] = (rowF[:, _k.F_PLANT + 8] != 0.0) | (rowF[:, _k.F_NOM + 8] != 0.0)
     if len(holds) > 1:
         raise ValueError(f"rows of one batch must share noise_hold, got {sorted(holds)}")
     hold = holds.pop() if holds else 1.0
     NOISE = np.stack(noises) if noises else np.zeros((1, 1, 4))
-    return P, NOM, CODE, G, DIST, NOISE, NIDX, hold, X0, reference.as_array()
+    DIST = np.array(list(dist), float).reshape(-1, 2)
+    # ---- group rows by block key (stable), pad each group to whole blocks ----
+    uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")      # groups in order of first appearance
+    lanes, kblocks = [], []
+    for gidx in order:
+        members = np.flatnonzero(inverse.reshape(-1) == gidx)
+        nb = -(-members.size // B)
+        padded = np.concatenate([members, np.full(nb * B - members.size, members[-1])])
+        lanes.append(padded.reshape(nb, B))
+        kblocks += [uniq[gidx]] * nb
+    lane_rows = np.concatenate(lanes)                         # (n_blocks, B) row of each lane
+    F = np.ascontiguousarray(rowF[lane_rows].transpose(0, 2, 1))      # (n_blocks, field, lane)
+    IX = np.ascontiguousarray(rowI[lane_rows].transpose(0, 2, 1))
+    pad = np.zeros(lane_rows.shape, bool)
+    for b, members in enumerate(lane_rows):               # padding: repeats of the last row
+        dup = np.flatnonzero(members[1:] == members[:-1]) + 1
+        pad[b, dup] = True
+    IX[:, _k.I_ROW, :][pad] = -1
+    K = np.array(kblocks, np.int64).reshape(-1, _k.N_KFIELDS)
+    nb = K.shape[0]
+    return (K, F.reshape(nb, -1), IX.reshape(nb, -1), reference.as_array(), DIST, NOISE, hold)
 
 
 def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
@@ -589,8 +476,7 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
         raise ValueError(f"rows have different metric transients {sorted(transients)} s; "
                          "simulate them in separate batches")
     transient = transients.pop()
-    P, NOM, CODE, G, DIST, NOISE, NIDX, hold, X0, REF = _pack(rows, seed, duration, q0, dq0,
-                                                             reference)
+    K, F, IX, REF, DIST, NOISE, hold = _pack(rows, seed, duration, dt, q0, dq0, reference)
     n = len(rows)
     stride = int(record_every)
     n_rec = n_steps // stride + 1 if stride > 0 else 0
@@ -599,8 +485,11 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     MET = np.zeros((n, N_METRICS, 2))
     FAIL = np.full(n, -1, np.int64)
     with _threads(workers):
-        _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, transient,
-                stride, XREC, TREC, MET, FAIL, MAX_STATE)
+        RT, DT = _k.tables(REF, DIST, dt, n_steps)
+        for code, grav in sorted({(int(c), bool(g)) for c, g in K[:, [_k.K_CODE, _k.K_GRAV]]}):
+            blocks = np.flatnonzero((K[:, _k.K_CODE] == code) & (K[:, _k.K_GRAV] == grav))
+            _k.run_group(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps,
+                         transient, stride, XREC, TREC, MET, FAIL, MAX_STATE)
     failed = FAIL >= 0
     if failed.any():
         if on_failure == "raise":

@@ -1,0 +1,600 @@
+r"""The compiled batch kernel behind :func:`ptsmc.simulation.simulate.simulate`.
+
+Fixed-step RK4 over a batch of closed loops, written the way a batch vectorises: rows are grouped
+into *blocks* of :data:`BLOCK` lanes that share the controller law, the sampling mode and whether
+gravity is modelled; inside a block the loop over lanes is the inner loop, over a structure of
+arrays (one row of a lane table per parameter), so LLVM compiles it to SIMD code (AVX2 / AVX-512)
+with no branch on the law. The sine and cosine are :func:`ptsmc.simulation.vecmath.sincos` (numba has
+no vector math library). Blocks are independent and run in parallel (``prange``).
+
+Bit-identical results whatever the batch composition, the chunk size or the number of threads:
+every lane of every block runs the same instructions (a block is padded to :data:`BLOCK` lanes
+by repeating its last row; padding lanes write nothing), each lane's arithmetic depends on that
+row's data only, and the block key (law, sampling, gravity) is a property of the row itself.
+
+The kernel never allocates per step and keeps no trajectory unless asked (``stride > 0``); the
+metrics of :mod:`ptsmc.simulation.metrics` accumulate on the step grid as the lanes advance.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import llvmlite.binding as llvm
+import numpy as np
+from numba import literally, njit, prange
+
+from ptsmc.model.reference import reference_terms
+from ptsmc.simulation.metrics import N_METRICS
+from ptsmc.simulation.vecmath import select, sincos
+
+__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group"]
+
+#: lanes per block: a multiple of the widest vector (8 doubles), small enough to stay in L1
+BLOCK = 32
+
+# ---- lane tables: F[block, field * BLOCK + lane] (float), IX[block, ...] (int) --------------
+F_PLANT = 0       # 9: m1 m2 L1 L2 v1 v2 p1 p2 gravity of the real arm
+F_NOM = 9         # 9: the controller's nominal model (zeros for model-free laws)
+F_GAIN = 18       # 8: packed gains of the law
+F_X0 = 26         # 4: initial state q1 q2 q1' q2'
+F_LIM = 30        # 2: torque limits [N m] (inf: none)
+F_ENC = 32        # encoder step D [rad] (0: exact position)
+F_VDIFF = 33      # 1.0: velocity by backward difference of the encoder positions
+F_VFILT = 34      # 1.0: differenced velocity low-pass filtered
+F_VGAIN = 35      # filter coefficient a
+F_DELAY = 36      # 1.0: one-sample computation delay
+N_FIELDS = 37
+I_ROW = 0         # original row index (-1: padding lane)
+I_NOISE = 1       # noise realisation (-1: none)
+I_DIST = 2        # disturbance table (0: none, all zeros)
+N_IFIELDS = 3
+# ---- block table: K[block, field] -----------------------------------------------------------
+K_CODE = 0        # controller code (ptsmc.control.controllers.CODES)
+K_NSUB = 1        # RK4 steps per controller sample; 0: continuous-time controller
+K_GRAV = 2        # 1: gravity in the real arm or in the nominal model
+N_KFIELDS = 3
+# ---- accumulators: ACC[slot, lane] ----------------------------------------------------------
+_N_ACC = 16
+
+
+def drop_stale_kernel_cache() -> None:
+    """Delete numba's cached kernel when a source it inlines changed.
+
+    numba keys its cache on this file alone, but the kernel inlines the physics, the control laws,
+    the reference, the vector sine and the metric count: an edit there would otherwise run an old
+    compiled kernel. A hash of those sources is kept beside the cache; on mismatch the cached
+    ``kernel.*.nbi/nbc`` files are removed (the kernel then recompiles once).
+    """
+    here = Path(__file__).resolve().parent
+    root = here.parent
+    try:
+        digest = hashlib.sha256(b"".join(
+            (root / n).read_bytes()
+            for n in ("model/plant.py", "control/controllers.py", "model/reference.py",
+                      "simulation/vecmath.py", "simulation/metrics.py",
+                      "simulation/kernel.py"))).hexdigest()
+        cache = here / "__pycache__"
+        stamp = cache / "kernel.sha256"
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for f in list(cache.glob("kernel.*.nbi")) + list(cache.glob("kernel.*.nbc")):
+            f.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # read-only install: numba then falls back to its own cache locations
+        pass
+
+
+drop_stale_kernel_cache()
+
+# Each lane loop reads several lane arrays and writes others; LLVM vectorises such a loop only after
+# runtime checks that they do not overlap, and by default gives up beyond 8 checks. The kernel's
+# arrays never overlap, so allow enough checks (a process-wide LLVM option; it only permits more
+# loops to vectorise, never changes a result).
+llvm.set_option("ptsmc", "-runtime-memory-check-threshold=256")
+
+
+# --------------------------------------------------------------------------------------------
+# One lane: the law, the arm, the metrics (inlined into the lane loops)
+# --------------------------------------------------------------------------------------------
+
+
+# The lane versions of eq. (66) and of the laws of ptsmc.control.controllers: the same formulas,
+# operation for operation (so the results agree bit for bit with those numpy functions for the
+# same sine and cosine), written with scalar builtins and branch-free selects so numba types them
+# quickly and LLVM vectorises the lane loops. They take scalars only: an array argument of an
+# inlined function costs reference-count calls inside the loop, which stop vectorisation.
+# tests/test_kernel.py checks them against the numpy API.
+
+_inline = njit(inline="always", error_model="numpy")
+
+
+@_inline
+def _sgn(x):
+    """sgn(x): 1, -1, or x itself for +-0 and NaN (np.sign)."""
+    return select(x > 0.0, 1.0, select(x < 0.0, -1.0, x))
+
+
+@_inline
+def _sat(x):
+    """sat(x) = min(1, max(-1, x)), Remark 3."""
+    return min(1.0, max(-1.0, x))
+
+
+@_inline
+def _clip(x, limit):
+    """Actuator saturation clip(x, -limit, limit); limit = inf leaves x unchanged."""
+    return min(limit, max(-limit, x))
+
+
+@_inline
+def _proposed(grav, g, n, q1, q2, w1, w2, r):
+    """Eq. (8) with the boundary layer: tau = kp e + h sat((e' + c e) / phi) (proposed_terms).
+
+    ``g`` gains (tuple of 8), ``n`` nominal model (tuple of 9), ``r`` reference (qd, qd', qd'').
+    """
+    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
+    return (g[0] * e1 + g[2] * _sat((de1 + g[4] * e1) / g[6]),
+            g[1] * e2 + g[3] * _sat((de2 + g[5] * e2) / g[6]))
+
+
+@_inline
+def _pdsmc(grav, g, n, q1, q2, w1, w2, r):
+    """PD-SMC: tau = kp e + kd e' + k sgn(e' + c e) (pdsmc_terms)."""
+    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
+    return (g[0] * e1 + g[2] * de1 + g[4] * _sgn(de1 + g[6] * e1),
+            g[1] * e2 + g[3] * de2 + g[5] * _sgn(de2 + g[7] * e2))
+
+
+@_inline
+def _zero(grav, g, n, q1, q2, w1, w2, r):
+    """No torque (0 * e: NaN in, NaN out, like the numpy API)."""
+    return 0.0 * (r[0] - q1), 0.0 * (r[1] - q2)
+
+
+@_inline
+def _model(grav, n, q1, q2, w1, w2, a1, a2):
+    """M a + N + F (+ G) of the parameters n = (m1..p2, g) (model_from_trig / eq. 66)."""
+    m1, m2, L1, L2 = n[0], n[1], n[2], n[3]
+    s2, c2 = sincos(q2)
+    m2l2 = m2 * L2 * L2
+    m12c = m2 * L1 * L2 * c2
+    m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
+    m12 = m2l2 + m12c
+    m22 = m2l2 + 0.0 * c2
+    hs = m2 * L1 * L2 * s2
+    u1 = m11 * a1 + m12 * a2 + -hs * (2.0 * w1 * w2 + w2 * w2) + (n[4] * w1 + n[6] * _sgn(w1))
+    u2 = m12 * a1 + m22 * a2 + hs * w1 * w1 + (n[5] * w2 + n[7] * _sgn(w2))
+    if grav:
+        gg = n[8]
+        gv2 = m2 * gg * L2 * sincos(q1 + q2)[1]
+        gv1 = (m1 + m2) * gg * L1 * sincos(q1)[1] + gv2
+        u1 = select(gg != 0.0, u1 + gv1, u1)
+        u2 = select(gg != 0.0, u2 + gv2, u2)
+    return u1, u2
+
+
+@_inline
+def _ctc(grav, g, n, q1, q2, w1, w2, r):
+    """Computed torque: tau = M^(qd'' + Kv e' + Kp e) + N^ + F^ + G^ (ctc_terms)."""
+    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
+    return _model(grav, n, q1, q2, w1, w2, r[4] + g[2] * de1 + g[0] * e1,
+                  r[5] + g[3] * de2 + g[1] * e2)
+
+
+@_inline
+def _smc(grav, g, n, q1, q2, w1, w2, r):
+    """Standard SMC: tau = M^(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi) (smc_terms)."""
+    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
+    u1, u2 = _model(grav, n, q1, q2, w1, w2, r[4] + g[0] * de1, r[5] + g[1] * de2)
+    return (u1 + g[2] * _sat((de1 + g[0] * e1) / g[4]),
+            u2 + g[3] * _sat((de2 + g[1] * e2) / g[4]))
+
+
+@_inline
+def _accel(grav, p, q1, q2, w1, w2, tau1, tau2, d):
+    """q'' of eq. (1): M(q)^-1 (tau + d - N - F - G) of the real arm p = (m1..p2, g)."""
+    m1, m2, L1, L2 = p[0], p[1], p[2], p[3]
+    s2, c2 = sincos(q2)
+    m2l2 = m2 * L2 * L2
+    m12c = m2 * L1 * L2 * c2
+    m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
+    m12 = m2l2 + m12c
+    m22 = m2l2 + 0.0 * c2
+    hs = m2 * L1 * L2 * s2
+    n1 = -hs * (2.0 * w1 * w2 + w2 * w2)
+    n2 = hs * w1 * w1
+    r1 = tau1 + d - n1 - (p[4] * w1 + p[6] * _sgn(w1))
+    r2 = tau2 + d - n2 - (p[5] * w2 + p[7] * _sgn(w2))
+    if grav:
+        gg = p[8]
+        gv2 = m2 * gg * L2 * sincos(q1 + q2)[1]
+        gv1 = (m1 + m2) * gg * L1 * sincos(q1)[1] + gv2
+        r1 = select(gg != 0.0, r1 - gv1, r1)
+        r2 = select(gg != 0.0, r2 - gv2, r2)
+    det = m11 * m22 - m12 * m12
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+
+
+# --------------------------------------------------------------------------------------------
+# Lane loops of one block
+# --------------------------------------------------------------------------------------------
+# A block's working state lives in ONE flat array W of slots of BLOCK lanes at compile-time
+# offsets, and its parameters in one flat array F (field f of lane i at f * BLOCK + i): LLVM then
+# sees every access of a lane loop at a constant distance and vectorises it with a single aliasing
+# check (W against F). RK4 stage s evaluates the derivative at y = x + c_s D_{s-1}
+# (c = 0, dt/2, dt/2, dt) and accumulates S = D1 + 2 D2 + 2 D3 + D4 in that order: the very
+# arithmetic of the classic scalar form.
+
+_L = BLOCK
+W_X = 0 * _L          # 4 slots: q1 q2 q1' q2'
+W_DP = 4 * _L         # 4: the previous stage's derivative (q1', q2', q1'', q2'')
+W_S = 8 * _L          # 4: D1 + 2 D2 + 2 D3 + D4
+W_NZ = 12 * _L        # 4: held feedback noise
+W_DZ = 16 * _L        # 3: disturbance at t_k, t_k + dt/2, t_k + dt
+W_TK = 19 * _L        # 2: applied torque at t_k (sampled: held)
+W_A = 21 * _L         # 16: metric accumulators
+W_TV = 37 * _L        # 2: torque total variation
+W_QP = 39 * _L        # 2: previous encoder positions
+W_VF = 41 * _L        # 2: filtered velocity estimate
+W_UP = 43 * _L        # 2: previous command (delay line)
+N_SLOTS = 45
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_law(code, grav, F, W, c, wgt, first, r, st):
+    """RK4 stage with the continuous law evaluated at the stage state (measured = y + noise).
+
+    ``code`` and ``grav`` are compile-time constants (``literally``): the law chain is pruned.
+    The saturated torque goes to the TK slots (used at the first stage: the torque at t_k).
+    """
+    literally(code)
+    literally(grav)
+    rr = (r[0], r[1], r[2], r[3], r[4], r[5])
+    for i in range(BLOCK):
+        y1 = select(first, W[W_X + i], W[W_X + i] + c * W[W_DP + i])
+        y2 = select(first, W[W_X + _L + i], W[W_X + _L + i] + c * W[W_DP + _L + i])
+        y3 = select(first, W[W_X + 2 * _L + i], W[W_X + 2 * _L + i] + c * W[W_DP + 2 * _L + i])
+        y4 = select(first, W[W_X + 3 * _L + i], W[W_X + 3 * _L + i] + c * W[W_DP + 3 * _L + i])
+        m1 = y1 + W[W_NZ + i]
+        m2 = y2 + W[W_NZ + _L + i]
+        m3 = y3 + W[W_NZ + 2 * _L + i]
+        m4 = y4 + W[W_NZ + 3 * _L + i]
+        g = (F[(F_GAIN) * _L + i], F[(F_GAIN + 1) * _L + i], F[(F_GAIN + 2) * _L + i],
+             F[(F_GAIN + 3) * _L + i], F[(F_GAIN + 4) * _L + i], F[(F_GAIN + 5) * _L + i],
+             F[(F_GAIN + 6) * _L + i], F[(F_GAIN + 7) * _L + i])
+        n = (F[(F_NOM) * _L + i], F[(F_NOM + 1) * _L + i], F[(F_NOM + 2) * _L + i],
+             F[(F_NOM + 3) * _L + i], F[(F_NOM + 4) * _L + i], F[(F_NOM + 5) * _L + i],
+             F[(F_NOM + 6) * _L + i], F[(F_NOM + 7) * _L + i], F[(F_NOM + 8) * _L + i])
+        p = (F[i], F[_L + i], F[2 * _L + i], F[3 * _L + i], F[4 * _L + i], F[5 * _L + i],
+             F[6 * _L + i], F[7 * _L + i], F[8 * _L + i])
+        if code == 0:
+            t1, t2 = _proposed(grav, g, n, m1, m2, m3, m4, rr)
+        elif code == 1:
+            t1, t2 = _ctc(grav, g, n, m1, m2, m3, m4, rr)
+        elif code == 2:
+            t1, t2 = _smc(grav, g, n, m1, m2, m3, m4, rr)
+        elif code == 3:
+            t1, t2 = _pdsmc(grav, g, n, m1, m2, m3, m4, rr)
+        else:
+            t1, t2 = _zero(grav, g, n, m1, m2, m3, m4, rr)
+        t1 = _clip(t1, F[F_LIM * _L + i])
+        t2 = _clip(t2, F[(F_LIM + 1) * _L + i])
+        a1, a2 = _accel(grav, p, y1, y2, y3, y4, t1, t2, W[W_DZ + st * _L + i])
+        W[W_TK + i] = select(first, t1, W[W_TK + i])
+        W[W_TK + _L + i] = select(first, t2, W[W_TK + _L + i])
+        W[W_DP + i] = y3
+        W[W_DP + _L + i] = y4
+        W[W_DP + 2 * _L + i] = a1
+        W[W_DP + 3 * _L + i] = a2
+        W[W_S + i] = select(first, y3, W[W_S + i] + wgt * y3)
+        W[W_S + _L + i] = select(first, y4, W[W_S + _L + i] + wgt * y4)
+        W[W_S + 2 * _L + i] = select(first, a1, W[W_S + 2 * _L + i] + wgt * a1)
+        W[W_S + 3 * _L + i] = select(first, a2, W[W_S + 3 * _L + i] + wgt * a2)
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_held(grav, F, W, c, wgt, first, st):
+    """RK4 stage with the held torque in the TK slots (sampled-data controller)."""
+    literally(grav)
+    for i in range(BLOCK):
+        y1 = select(first, W[W_X + i], W[W_X + i] + c * W[W_DP + i])
+        y2 = select(first, W[W_X + _L + i], W[W_X + _L + i] + c * W[W_DP + _L + i])
+        y3 = select(first, W[W_X + 2 * _L + i], W[W_X + 2 * _L + i] + c * W[W_DP + 2 * _L + i])
+        y4 = select(first, W[W_X + 3 * _L + i], W[W_X + 3 * _L + i] + c * W[W_DP + 3 * _L + i])
+        p = (F[i], F[_L + i], F[2 * _L + i], F[3 * _L + i], F[4 * _L + i], F[5 * _L + i],
+             F[6 * _L + i], F[7 * _L + i], F[8 * _L + i])
+        a1, a2 = _accel(grav, p, y1, y2, y3, y4, W[W_TK + i], W[W_TK + _L + i],
+                        W[W_DZ + st * _L + i])
+        W[W_DP + i] = y3
+        W[W_DP + _L + i] = y4
+        W[W_DP + 2 * _L + i] = a1
+        W[W_DP + 3 * _L + i] = a2
+        W[W_S + i] = select(first, y3, W[W_S + i] + wgt * y3)
+        W[W_S + _L + i] = select(first, y4, W[W_S + _L + i] + wgt * y4)
+        W[W_S + 2 * _L + i] = select(first, a1, W[W_S + 2 * _L + i] + wgt * a1)
+        W[W_S + 3 * _L + i] = select(first, a2, W[W_S + 3 * _L + i] + wgt * a2)
+
+
+@njit(cache=True, error_model="numpy")
+def _combine(W, dt, FK, k1, max_state):
+    """x_{k+1} = x_k + dt/6 (D1 + 2 D2 + 2 D3 + D4); mark lanes whose state left the bound."""
+    h6 = dt / 6.0
+    for i in range(BLOCK):
+        x1 = W[W_X + i] + h6 * W[W_S + i]
+        x2 = W[W_X + _L + i] + h6 * W[W_S + _L + i]
+        x3 = W[W_X + 2 * _L + i] + h6 * W[W_S + 2 * _L + i]
+        x4 = W[W_X + 3 * _L + i] + h6 * W[W_S + 3 * _L + i]
+        W[W_X + i] = x1
+        W[W_X + _L + i] = x2
+        W[W_X + 2 * _L + i] = x3
+        W[W_X + 3 * _L + i] = x4
+        ok = (abs(x1) < max_state) & (abs(x2) < max_state) & (abs(x3) < max_state) \
+            & (abs(x4) < max_state)
+        FK[i] = select(ok | (FK[i] >= 0), FK[i], k1)
+
+
+@njit(cache=True, error_model="numpy")
+def _metrics_pass(W, r, wt, tw, af):
+    """Accumulate every lane's metrics at the grid point t_k (see ptsmc.simulation.metrics).
+
+    ``wt`` trapezoid weight, ``tw = wt t``, ``af`` 1.0 after the transient else 0.0; A[14:16]
+    holds the previous torque (the first torque at k = 0, so no jump into it is counted).
+    """
+    r0 = r[0]
+    r1 = r[1]
+    for i in range(BLOCK):
+        t1 = W[W_TK + i]
+        t2 = W[W_TK + _L + i]
+        e1 = r0 - W[W_X + i]
+        e2 = r1 - W[W_X + _L + i]
+        W[W_TV + i] += abs(t1 - W[W_A + 14 * _L + i])
+        W[W_TV + _L + i] += abs(t2 - W[W_A + 15 * _L + i])
+        ae1 = abs(e1)
+        ae2 = abs(e2)
+        W[W_A + i] += wt * ae1
+        W[W_A + _L + i] += wt * ae2
+        W[W_A + 2 * _L + i] += wt * e1 * e1
+        W[W_A + 3 * _L + i] += wt * e2 * e2
+        W[W_A + 4 * _L + i] += tw * ae1
+        W[W_A + 5 * _L + i] += tw * ae2
+        W[W_A + 6 * _L + i] += af * e1 * e1
+        W[W_A + 7 * _L + i] += af * e2 * e2
+        W[W_A + 8 * _L + i] = max(W[W_A + 8 * _L + i], af * ae1)
+        W[W_A + 9 * _L + i] = max(W[W_A + 9 * _L + i], af * ae2)
+        W[W_A + 10 * _L + i] = max(W[W_A + 10 * _L + i], abs(t1))
+        W[W_A + 11 * _L + i] = max(W[W_A + 11 * _L + i], abs(t2))
+        W[W_A + 12 * _L + i] += wt * t1 * t1
+        W[W_A + 13 * _L + i] += wt * t2 * t2
+        W[W_A + 14 * _L + i] = t1
+        W[W_A + 15 * _L + i] = t2
+
+
+@njit(cache=True, error_model="numpy")
+def _sample(code, grav, F, W, r, Ts, first):
+    """Controller update at a sample instant: encoder, velocity estimate, law, delay, saturation.
+
+    Slots QP: previous encoder positions, VF: filtered velocities, UP: previous command (delay
+    line), TK: the torque held until the next sample. See ptsmc.simulation.scenarios.
+    """
+    literally(code)
+    literally(grav)
+    rr = (r[0], r[1], r[2], r[3], r[4], r[5])
+    for i in range(BLOCK):
+        D = F[F_ENC * _L + i]
+        q1 = W[W_X + i]
+        q2 = W[W_X + _L + i]
+        m1 = select(D > 0.0, D * np.floor(q1 / D + 0.5), q1)
+        m2 = select(D > 0.0, D * np.floor(q2 / D + 0.5), q2)
+        p1 = select(first, m1, W[W_QP + i])
+        p2 = select(first, m2, W[W_QP + _L + i])
+        v1 = (m1 - p1) / Ts
+        v2 = (m2 - p2) / Ts
+        a = F[F_VGAIN * _L + i]
+        filt = F[F_VFILT * _L + i] != 0.0
+        f1 = select(filt, W[W_VF + i] + a * (v1 - W[W_VF + i]), v1)
+        f2 = select(filt, W[W_VF + _L + i] + a * (v2 - W[W_VF + _L + i]), v2)
+        diff = F[F_VDIFF * _L + i] != 0.0
+        v1 = select(diff, f1, W[W_X + 2 * _L + i])
+        v2 = select(diff, f2, W[W_X + 3 * _L + i])
+        W[W_QP + i] = m1
+        W[W_QP + _L + i] = m2
+        W[W_VF + i] = f1
+        W[W_VF + _L + i] = f2
+        y1 = m1 + W[W_NZ + i]
+        y2 = m2 + W[W_NZ + _L + i]
+        y3 = v1 + W[W_NZ + 2 * _L + i]
+        y4 = v2 + W[W_NZ + 3 * _L + i]
+        g = (F[(F_GAIN) * _L + i], F[(F_GAIN + 1) * _L + i], F[(F_GAIN + 2) * _L + i],
+             F[(F_GAIN + 3) * _L + i], F[(F_GAIN + 4) * _L + i], F[(F_GAIN + 5) * _L + i],
+             F[(F_GAIN + 6) * _L + i], F[(F_GAIN + 7) * _L + i])
+        n = (F[(F_NOM) * _L + i], F[(F_NOM + 1) * _L + i], F[(F_NOM + 2) * _L + i],
+             F[(F_NOM + 3) * _L + i], F[(F_NOM + 4) * _L + i], F[(F_NOM + 5) * _L + i],
+             F[(F_NOM + 6) * _L + i], F[(F_NOM + 7) * _L + i], F[(F_NOM + 8) * _L + i])
+        if code == 0:
+            u1, u2 = _proposed(grav, g, n, y1, y2, y3, y4, rr)
+        elif code == 1:
+            u1, u2 = _ctc(grav, g, n, y1, y2, y3, y4, rr)
+        elif code == 2:
+            u1, u2 = _smc(grav, g, n, y1, y2, y3, y4, rr)
+        elif code == 3:
+            u1, u2 = _pdsmc(grav, g, n, y1, y2, y3, y4, rr)
+        else:
+            u1, u2 = _zero(grav, g, n, y1, y2, y3, y4, rr)
+        delay = F[F_DELAY * _L + i] != 0.0
+        c1 = select(delay, W[W_UP + i], u1)
+        c2 = select(delay, W[W_UP + _L + i], u2)
+        W[W_UP + i] = u1
+        W[W_UP + _L + i] = u2
+        W[W_TK + i] = _clip(c1, F[F_LIM * _L + i])
+        W[W_TK + _L + i] = _clip(c2, F[(F_LIM + 1) * _L + i])
+
+
+@njit(cache=True, error_model="numpy")
+def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride,
+               XREC, TREC, MET, FAIL, max_state):
+    """Integrate one block of lanes from t = 0 to n_steps dt; write its rows' outputs.
+
+    ``code`` and ``grav`` are compile-time constants (``numba.literally``): each (law, gravity)
+    pair compiles to its own lane loops, with no branch on the law inside them.
+    """
+    literally(code)
+    literally(grav)
+    h2 = 0.5 * dt
+    W = np.zeros(N_SLOTS * _L)
+    FK = np.full(BLOCK, -1, np.int64)
+    for i in range(BLOCK):
+        for c in range(4):
+            W[W_X + c * _L + i] = F[(F_X0 + c) * _L + i]
+    has_noise = False
+    for i in range(BLOCK):
+        has_noise |= IX[I_NOISE * _L + i] >= 0
+    Ts = nsub * dt
+    j_prev = -1
+    n_after = 0
+    for k in range(n_steps + 1):
+        t = k * dt
+        if has_noise:
+            j = int(t / hold + 1e-9)  # sample j acts from the first step at t >= j*hold
+            if j != j_prev:
+                for i in range(BLOCK):
+                    ni = IX[I_NOISE * _L + i]
+                    for c in range(4):
+                        W[W_NZ + c * _L + i] = NOISE[ni, j, c] if ni >= 0 else 0.0
+                j_prev = j
+        for i in range(BLOCK):
+            di = IX[I_DIST * _L + i]
+            for st in range(3):
+                W[W_DZ + st * _L + i] = DT[di, k, st]
+        rk = RT[k]
+        wt = 0.5 * dt if (k == 0 or k == n_steps) else dt
+        after = t >= transient - 1e-12
+        af = 1.0 if after else 0.0
+        n_after += 1 if after else 0
+        record = stride > 0 and k % stride == 0
+        if record:
+            rr = k // stride
+            for i in range(BLOCK):
+                row = IX[I_ROW * _L + i]
+                if row >= 0:
+                    for c in range(4):
+                        XREC[row, rr, c] = W[W_X + c * _L + i]
+        # ---- the torque at t_k and the first stage ----
+        if nsub == 0:
+            _stage_law(code, grav, F, W, 0.0, 1.0, True, rk[0], 0)
+        else:
+            if k % nsub == 0:
+                _sample(code, grav, F, W, rk[0], Ts, k == 0)
+            if k < n_steps:
+                _stage_held(grav, F, W, 0.0, 1.0, True, 0)
+        if k == 0:  # chattering counts no jump into the first torque
+            for i in range(BLOCK):
+                W[W_A + 14 * _L + i] = W[W_TK + i]
+                W[W_A + 15 * _L + i] = W[W_TK + _L + i]
+        _metrics_pass(W, rk[0], wt, wt * t, af)
+        if record:
+            rr = k // stride
+            for i in range(BLOCK):
+                row = IX[I_ROW * _L + i]
+                if row >= 0:
+                    TREC[row, rr, 0] = W[W_TK + i]
+                    TREC[row, rr, 1] = W[W_TK + _L + i]
+        if k == n_steps:
+            break
+        # ---- stages 2-4 (the noise sample and, sampled, the torque are held over the step) ----
+        if nsub == 0:
+            _stage_law(code, grav, F, W, h2, 2.0, False, rk[1], 1)
+            _stage_law(code, grav, F, W, h2, 2.0, False, rk[1], 1)
+            _stage_law(code, grav, F, W, dt, 1.0, False, rk[2], 2)
+        else:
+            _stage_held(grav, F, W, h2, 2.0, False, 1)
+            _stage_held(grav, F, W, h2, 2.0, False, 1)
+            _stage_held(grav, F, W, dt, 1.0, False, 2)
+        _combine(W, dt, FK, k + 1, max_state)
+        alive = 0
+        for i in range(BLOCK):
+            alive += 1 if FK[i] < 0 else 0
+        if alive == 0:
+            break
+    T = n_steps * dt
+    for i in range(BLOCK):
+        row = IX[I_ROW * _L + i]
+        if row < 0:
+            continue
+        FAIL[row] = FK[i]
+        for jj in range(2):
+            a = W_A + jj * _L + i
+            MET[row, 0, jj] = W[a]
+            MET[row, 1, jj] = W[a + 2 * _L]
+            MET[row, 2, jj] = W[a + 4 * _L]
+            MET[row, 3, jj] = math.sqrt(W[a + 6 * _L] / n_after) if n_after > 0 else math.nan
+            MET[row, 4, jj] = W[a + 8 * _L] if n_after > 0 else math.nan
+            MET[row, 5, jj] = W[a + 10 * _L]
+            MET[row, 6, jj] = W[a + 12 * _L]
+            MET[row, 7, jj] = W[W_TV + jj * _L + i] / T
+        if FK[i] >= 0:
+            for m in range(N_METRICS):
+                MET[row, m, 0] = math.nan
+                MET[row, m, 1] = math.nan
+
+
+@njit(cache=True, error_model="numpy")
+def tables(REF, DIST, dt, n_steps):
+    """Reference and disturbance on the RK4 stage times, shared by every row of the batch.
+
+    The reference of eq. (67) depends on time only: ``RT[k, 0]`` at t_k, ``RT[k, 1]`` at
+    t_k + dt/2, ``RT[k, 2]`` at t_k + dt (the very expressions the stages use), each row
+    (qd1, qd2, qd1', qd2', qd1'', qd2''); ``DT[d, k, st]`` = a_d sin(w_d t) on the same times for
+    each distinct disturbance (row 0 of ``DIST`` is (0, 0): no disturbance).
+    """
+    h2 = 0.5 * dt
+    RT = np.empty((n_steps + 1, 3, 6))
+    DT = np.zeros((DIST.shape[0], n_steps + 1, 3))
+    for kk in range(n_steps + 1):
+        tk = kk * dt
+        for st in range(3):
+            ts = tk if st == 0 else (tk + h2 if st == 1 else tk + dt)
+            rr = reference_terms(REF[0], REF[1], REF[2], REF[3], REF[4], ts)
+            for m in range(6):
+                RT[kk, st, m] = rr[m]
+            for dd in range(DIST.shape[0]):
+                da = DIST[dd, 0]
+                DT[dd, kk, st] = da * math.sin(DIST[dd, 1] * ts) if da != 0.0 else 0.0
+    return RT, DT
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def run_group(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride,
+              XREC, TREC, MET, FAIL, max_state):
+    """Integrate the blocks ``blocks`` (all of law ``code`` and gravity flag ``grav``) in parallel.
+
+    Parameters
+    ----------
+    code, grav : int, bool
+        Controller code (``ptsmc.control.controllers.CODES``) and whether gravity is modelled:
+        compile-time constants, so only the combinations a batch uses are compiled.
+    blocks : int64 (n,)
+        Indices of the blocks to run.
+    K : int64 (n_blocks, N_KFIELDS)
+        Per block: controller code, RK4 steps per controller sample (0: continuous), gravity flag.
+    F : float64 (n_blocks, N_FIELDS * BLOCK)
+        Lane table of parameters: field f of lane i at ``f * BLOCK + i`` (fields ``F_*``).
+    IX : int64 (n_blocks, N_IFIELDS * BLOCK)
+        Lane table of indices, same layout (fields ``I_*``).
+    RT, DT : float64
+        Tables of :func:`tables`.
+    NOISE : float64 (n_noise, n_hold, 4)
+        Held noise realisations, sample j acting on [j hold, (j + 1) hold).
+    XREC, TREC, MET, FAIL
+        Outputs by original row: records (N, T, 4) and (N, T, 2), metrics (N, 8, 2), first failed
+        step (-1: none).
+    """
+    literally(code)
+    literally(grav)
+    for jb in prange(blocks.size):
+        b = blocks[jb]
+        _run_block(code, grav, K[b, K_NSUB], F[b], IX[b], RT, DT, NOISE, hold, dt, n_steps,
+                   transient, stride, XREC, TREC, MET, FAIL, max_state)
