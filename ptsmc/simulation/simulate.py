@@ -516,14 +516,24 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
     """The same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances), for cross-checks.
 
     Uses only the numpy API (``Plant.forward_dynamics``, ``Controller.torque``,
-    ``Scenario.noise``/``disturbance``), so it checks the compiled kernel independently.
+    ``Scenario.noise``/``disturbance``) and its own numpy code for the digital settings, so it
+    checks the compiled kernel independently. A continuous controller is integrated as one ODE
+    (the torque limit clips the law's torque). A sampled-data controller (``control_period`` T_s
+    > 0) is integrated sample by sample: at t_k the encoder, the velocity estimate, the law, the
+    delay line and the limit give the torque held on [t_k, t_k + T_s), and solve_ivp integrates
+    the arm over that interval with the torque fixed (the semantics of
+    :mod:`ptsmc.simulation.scenarios`).
 
     Returns
     -------
     scipy.integrate.OdeResult
-        ``t`` (T,), ``y`` (4, T) as from solve_ivp.
+        Continuous: as from solve_ivp, ``t`` (T,), ``y`` (4, T). Sampled (an OptimizeResult with
+        the same fields): ``t`` the sample times
+        k T_s (k = 0..K), ``y`` (4, K + 1) the state there and ``tau`` (K + 1, 2) the applied
+        torque from each sample on; ``t_eval`` is not used.
     """
     from scipy.integrate import solve_ivp
+    from scipy.optimize import OptimizeResult
 
     if not isinstance(row, Row):
         raise ValueError(f"row must be a Row, got {type(row).__name__}")
@@ -532,16 +542,58 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
     reference = Reference() if reference is None else reference
     noise = sc.noise(seed, row.noise_stream, duration)
     x0 = np.r_[sc.q0 if q0 is None else pair(q0, "q0"), sc.dq0 if dq0 is None else pair(dq0, "dq0")]
+    lim = np.array(sc.torque_limit)
 
-    def rhs(t, x):
+    if not sc.sampled:
+        def rhs(t, x):
+            n = noise[int(t / sc.noise_hold + 1e-9)]
+            qd, dqd, ddqd = reference(t)
+            tau = np.clip(row.controller.torque(t, x[:2] + n[:2], x[2:] + n[2:], qd, dqd, ddqd),
+                          -lim, lim)
+            acc = row.plant.forward_dynamics(x[:2], x[2:], tau, sc.disturbance(t))
+            return np.r_[x[2:], acc]
+
+        return solve_ivp(rhs, (0.0, duration), x0, method=method, rtol=rtol, atol=atol,
+                         t_eval=t_eval)
+
+    Ts = sc.control_period
+    K = int(round(duration / Ts))
+    step = sc.encoder_step
+    ts, xs, taus = [], [], []
+    x = x0.astype(float)
+    q_prev = None
+    v_filt = np.zeros(2)
+    u_prev = np.zeros(2)
+    a = sc.velocity_filter_gain
+    for k in range(K + 1):
+        t = k * Ts
+        q_m = step * np.floor(x[:2] / step + 0.5) if step > 0 else x[:2].copy()
+        q_prev = q_m if q_prev is None else q_prev
+        v = (q_m - q_prev) / Ts
+        if sc.velocity_cutoff != math.inf:
+            v = v_filt + a * (v - v_filt)
+            v_filt = v
+        q_prev = q_m
+        v_fb = v if sc.velocity_estimate == "difference" else x[2:]
         n = noise[int(t / sc.noise_hold + 1e-9)]
         qd, dqd, ddqd = reference(t)
-        tau = row.controller.torque(t, x[:2] + n[:2], x[2:] + n[2:], qd, dqd, ddqd)
-        acc = row.plant.forward_dynamics(x[:2], x[2:], tau, sc.disturbance(t))
-        return np.r_[x[2:], acc]
+        u = row.controller.torque(t, q_m + n[:2], v_fb + n[2:], qd, dqd, ddqd)
+        cmd = u_prev if sc.control_delay else u
+        u_prev = u
+        tau = np.clip(cmd, -lim, lim)
+        ts.append(t)
+        xs.append(x.copy())
+        taus.append(tau)
+        if k == K:
+            break
 
-    return solve_ivp(rhs, (0.0, duration), x0, method=method, rtol=rtol, atol=atol,
-                     t_eval=t_eval)
+        def rhs(t, x, tau=tau):
+            acc = row.plant.forward_dynamics(x[:2], x[2:], tau, sc.disturbance(t))
+            return np.r_[x[2:], acc]
+
+        sol = solve_ivp(rhs, (t, t + Ts), x, method=method, rtol=rtol, atol=atol)
+        x = sol.y[:, -1]
+    return OptimizeResult(t=np.array(ts), y=np.array(xs).T, tau=np.array(taus), success=True)
 
 
 def simulate_named(controller: str, scenario: str, *, duration: float | None = None,
