@@ -10,7 +10,9 @@ controller sees them), ``qd, dqd, ddqd`` the reference of eq. (67); every argume
 ``e = qd - q``, ``e' = qd' - q'`` (eq. 5-6), ``s = e' + c e`` (eq. 7).
 
 The control laws themselves are the elementwise kernels ``*_terms`` below: plain numpy code,
-registered with numba so that the batch simulator compiles the very same source.
+registered with numba. The batch simulator's lane loops (:mod:`ptsmc.simulation.kernel`) restate
+them operation for operation with scalar builtins (so it vectorises and compiles fast); tests
+compare the two.
 Model-based controllers (CTC, SMC) carry their own *nominal* model (Table 2), which stays nominal
 when the plant is perturbed (scenario 1).
 """

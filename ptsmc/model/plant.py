@@ -23,10 +23,12 @@ gravity     0          m/s^2   horizontal plane (section 6)
 Batch convention (everywhere in ptsmc): joint vectors have shape ``(2,)`` or ``(N, 2)`` (batch axis
 first); matrices then have shape ``(2, 2)`` or ``(N, 2, 2)``.
 
-The scalar kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms``, ``gravity_terms``
-and ``acceleration_terms`` are written with numpy ufuncs only, so the very same source serves numpy
-arrays here and is compiled by numba inside the batch simulator (:mod:`ptsmc.simulate`): there is one
-implementation of the physics.
+The elementwise kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms``,
+``gravity_terms`` and ``acceleration_terms`` (and their ``*_from_cos`` / ``*_from_sin`` forms) are
+written with numpy ufuncs only and serve numpy arrays and numba alike. The batch simulator's SIMD
+lane loops (:mod:`ptsmc.simulation.kernel`) restate the same formulas, operation for operation, with
+scalar builtins (numba compiles them far faster and vectorises them); tests check the two against
+each other (``tests/test_digital_sim.py``, ``tests/test_simulate.py``).
 """
 
 from __future__ import annotations

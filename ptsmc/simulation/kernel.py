@@ -22,7 +22,6 @@ import hashlib
 import math
 from pathlib import Path
 
-import llvmlite.binding as llvm
 import numpy as np
 from numba import literally, njit, prange
 
@@ -89,12 +88,6 @@ def drop_stale_kernel_cache() -> None:
 
 
 drop_stale_kernel_cache()
-
-# Each lane loop reads several lane arrays and writes others; LLVM vectorises such a loop only after
-# runtime checks that they do not overlap, and by default gives up beyond 8 checks. The kernel's
-# arrays never overlap, so allow enough checks (a process-wide LLVM option; it only permits more
-# loops to vectorise, never changes a result).
-llvm.set_option("ptsmc", "-runtime-memory-check-threshold=256")
 
 
 # --------------------------------------------------------------------------------------------

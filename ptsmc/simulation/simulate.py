@@ -2,13 +2,15 @@ r"""Closed-loop simulation: a compiled fixed-step RK4 over a batch of (plant, co
 
 One batch row is one closed loop, eq. (1) with a control law of :mod:`ptsmc.controllers`:
 
-.. math::  M(q)\,\ddot q + N(q,\dot q) + F(\dot q) = \tau(t, q + n_q, \dot q + n_{\dot q}) + d(t)
+.. math::  M(q)\,\ddot q + N(q,\dot q) + F(\dot q) + G(q) = \tau(t, q + n_q, \dot q + n_{\dot q}) + d(t)
 
-where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance. The kernel is
-compiled with numba (``cache=True``: the first call in a fresh environment compiles for a few
-seconds, later runs load it from ``ptsmc/__pycache__``) and runs the rows in parallel
-(``workers`` threads). Each row is computed independently, so results are bit-identical whatever
-the number of workers.
+where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance (a sampled-data
+controller, torque limits and encoders as the scenario says: :mod:`ptsmc.simulation.scenarios`).
+The compiled kernel (:mod:`ptsmc.simulation.kernel`, numba, ``cache=True``: the first call of
+each law in a fresh environment compiles for several seconds, later runs load it from
+``ptsmc/simulation/__pycache__``) runs blocks of rows in SIMD lanes and the blocks in parallel
+(``workers`` threads). Each row's arithmetic depends on that row only, so results are
+bit-identical whatever the batch composition and the number of workers.
 
 Metrics (see :mod:`ptsmc.metrics`) accumulate while the batch steps, so a run needs no trajectory
 memory when ``record_every=0``.
