@@ -218,6 +218,8 @@ class Scenario:
         """The plant the arm really is in this scenario (the controllers' model stays nominal)."""
         if not isinstance(nominal, Plant):
             raise ValueError(f"nominal must be a Plant, got {type(nominal).__name__}")
+        if self.mass_scale == 1.0 and self.length_scale == 1.0:
+            return nominal          # frozen: the same arm (saves a validation per Monte Carlo row)
         return nominal.perturbed(self.mass_scale, self.length_scale)
 
     def noise_mask(self) -> np.ndarray:

@@ -301,6 +301,20 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
 # --------------------------------------------------------------------------------------------
 
 
+def _run_group(code: int, grav: bool):
+    """The compiled ``kernel.run_group`` for this (law, gravity) pair, called without dispatch.
+
+    ``run_group`` specialises on literal values (``numba.literally``); a plain call from Python
+    first tries the non-literal signature and retries, some 20 ms per call. Once a pair is
+    compiled, its entry point is called directly.
+    """
+    for sig, cres in list(_k.run_group.overloads.items()):
+        lit = [getattr(t, "literal_value", None) for t in sig[:2]]
+        if lit == [code, grav]:
+            return cres.entry_point
+    return _k.run_group
+
+
 def _control_substeps(sc: Scenario, dt: float, label: str) -> int:
     """RK4 steps per controller sample (0: continuous controller); T_s must be a multiple of dt."""
     if not sc.sampled:
@@ -490,8 +504,8 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
         RT, DT = _k.tables(REF, DIST, dt, n_steps)
         for code, grav in sorted({(int(c), bool(g)) for c, g in K[:, [_k.K_CODE, _k.K_GRAV]]}):
             blocks = np.flatnonzero((K[:, _k.K_CODE] == code) & (K[:, _k.K_GRAV] == grav))
-            _k.run_group(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps,
-                         transient, stride, XREC, TREC, MET, FAIL, MAX_STATE)
+            _run_group(code, grav)(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps,
+                                   transient, stride, XREC, TREC, MET, FAIL, MAX_STATE)
     failed = FAIL >= 0
     if failed.any():
         if on_failure == "raise":

@@ -1,0 +1,119 @@
+"""Issue 13: ptsmc's batch kernel and the Monte Carlo command against the SIMD C limit, in one run.
+
+Usage::
+
+    gcc -O3 -march=native -ffast-math -fopenmp -o /tmp/limit_simd ../shared/bench/limit_simd.c -lm
+    gcc -O2 -march=native -o /tmp/limit ../shared/bench/limit_rk4.c -lm
+    python benchmarks/bench_simd.py [--simd /tmp/limit_simd] [--rk4 /tmp/limit] [--rows 10000 50000]
+
+Closed loop of the C references: proposed law, Table 2 plant with masses and lengths scaled
+1.0 .. 1.1 across the rows, 5 s, RK4 dt = 1 ms. For each N the C reference (one OpenMP thread)
+and ptsmc run back to back, ``--repeat`` times alternately, and the best of each is kept, so a load
+change on the shared machine hits both; the printed ratios are ptsmc / C. Measured:
+
+* kernel: ``simulate(rows, record_every=0, check_step=False, workers=w)`` (metrics accumulated,
+  nothing recorded; the C reference computes no metrics);
+* montecarlo: ``monte_carlo(N, controllers=["proposed"], workers=w)`` -- the whole command's work:
+  drawing N perturbed arms (spread 10 %), the step check, building the rows, the kernel, the
+  result table (its arms differ from the C reference's scaling; the per-row work is the same law).
+
+Run it on an idle machine: ``uptime`` is printed first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numba
+
+DURATION = 5.0
+DT = 1e-3
+STEPS = round(DURATION / DT)
+
+
+def rows(n: int):
+    from ptsmc.control.controllers import load_controllers
+    from ptsmc.model.plant import load_plant
+    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.simulation.simulate import Row
+
+    nominal = load_plant()
+    c = load_controllers(model=nominal)["proposed"]
+    sc = load_scenarios()["nominal"]
+    return [Row(nominal.perturbed(1 + 0.1 * j / n, 1 + 0.1 * j / n), c, sc) for j in range(n)]
+
+
+def c_rate(binary: str, n: int) -> float:
+    out = subprocess.run([binary, str(n)], capture_output=True, text=True, check=True,
+                         env={**os.environ, "OMP_NUM_THREADS": "1"}).stdout
+    m = re.search(r"([0-9.eE+]+) trajectory-steps/s", out)
+    if not m:
+        raise RuntimeError(f"cannot read the throughput from {binary}: {out!r}")
+    return float(m.group(1))
+
+
+def kernel_rate(rs, workers: int) -> float:
+    from ptsmc.simulation.simulate import simulate
+
+    t0 = time.perf_counter()
+    simulate(rs, dt=DT, record_every=0, workers=workers, check_step=False)
+    return len(rs) * STEPS / (time.perf_counter() - t0)
+
+
+def montecarlo_rate(n: int, workers: int) -> float:
+    from ptsmc.analysis.montecarlo import monte_carlo
+
+    t0 = time.perf_counter()
+    monte_carlo(n, seed=0, controllers=["proposed"], workers=workers, progress=False)
+    return n * STEPS / (time.perf_counter() - t0)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--simd", default="/tmp/limit_simd", help="limit_simd.c binary")
+    ap.add_argument("--rk4", default="/tmp/limit", help="limit_rk4.c binary (scalar C, one core)")
+    ap.add_argument("--rows", type=int, nargs="+", default=[10_000, 50_000])
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
+    print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; "
+          f"{STEPS} RK4 steps per trajectory")
+    from ptsmc.analysis.montecarlo import monte_carlo
+    from ptsmc.simulation.simulate import simulate
+
+    simulate(rows(2), record_every=0)                      # compile or load the kernel
+    monte_carlo(2, seed=0, controllers=["proposed"], progress=False)
+    rk4 = c_rate(args.rk4, 1000) if os.path.exists(args.rk4) else None
+    if rk4:
+        print(f"limit_rk4 (scalar C, one core, 1000 rows): {rk4:.3g} trajectory-steps/s")
+    for n in args.rows:
+        rs = rows(n)
+        best: dict[str, float] = {}
+        for _ in range(args.repeat):
+            for key in ("simd", "kernel1", "kernel2", "mc1", "mc2"):
+                w = int(key[-1]) if key != "simd" else 1
+                if w > numba.config.NUMBA_NUM_THREADS:
+                    continue
+                rate = (c_rate(args.simd, n) if key == "simd" else kernel_rate(rs, w)
+                        if key.startswith("kernel") else montecarlo_rate(n, w))
+                best[key] = max(best.get(key, 0.0), rate)
+        simd = best["simd"]
+        print(f"\nN = {n:,}: limit_simd one thread {simd:.3g} trajectory-steps/s")
+        for key, label in (("kernel1", "kernel, 1 worker"), ("kernel2", "kernel, 2 workers"),
+                           ("mc1", "montecarlo, 1 worker"), ("mc2", "montecarlo, 2 workers")):
+            if key in best:
+                extra = f"   x limit_rk4 {best[key] / rk4:6.1f}" if rk4 else ""
+                print(f"  {label:<22} {best[key]:9.3g}   x limit_simd {best[key] / simd:5.2f}{extra}")
+        if "kernel2" in best:
+            print(f"  two workers / one: kernel {best['kernel2'] / best['kernel1']:.2f}, "
+                  f"montecarlo {best['mc2'] / best['mc1']:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
