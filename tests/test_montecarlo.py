@@ -272,7 +272,7 @@ def test_cli_module_exit_status(tmp_path):
                            "--seed", "0", "--csv", str(tmp_path / "x.csv")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == "ptsmc: error: samples must be an integer >= 1, got -3"
+    assert proc.stderr.strip() == "ptsmc: error: --samples must be an integer >= 1, got -3"
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -322,7 +322,7 @@ def test_result_accessors_reject_bad_arguments(zero_chunks, tmp_path):
             res.metric("rms", joint=joint)
     with pytest.raises(ValueError, match="joint must be 1 or 2, got 0"):
         res.worst(controller="zero", joint=0)
-    with pytest.raises(ValueError, match="result must be a MonteCarloResult, got int"):
+    with pytest.raises(TypeError, match="result must be a MonteCarloResult, got int"):
         write_csv(3, tmp_path / "x.csv")
     with pytest.raises(ValueError, match="nominal must be a Plant, got int"):
         draw_parameters(0, 0, 2, nominal=3)

@@ -75,6 +75,17 @@ COMPARED = ("proposed", "ctc", "smc", "pdsmc")
 PARAM_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
 #: default number of samples per simulated chunk (bounds the memory; see module docstring)
 DEFAULT_CHUNK = 1000
+
+#: run-size estimates: assumed throughput [trajectory-steps/s per worker thread]. Measured with
+#: the four compared laws on the project's 2-core machine: 2e6 (loaded) to 1e7 (proposed law
+#: alone, idle; ``benchmarks/bench_montecarlo.py``); the estimate takes a middle value.
+EST_STEPS_PER_SECOND = 4e6
+#: run-size estimates: bytes per (sample, controller) row: the result's arrays (about 240 B)
+#: plus the CSV columns as Python objects while writing (about 1.1 kB), measured with tracemalloc
+EST_BYTES_PER_ROW = 1500
+#: largest run :func:`monte_carlo` starts without ``allow_large=True`` (``--allow-large``)
+MAX_RUN_SECONDS = 3600.0
+MAX_RUN_BYTES = 4 * 1024**3
 #: spawn key of the parameter generator (the noise generator has none): keeps them independent
 _PARAM_SPAWN_KEY = (1,)
 
@@ -430,6 +441,109 @@ def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
         dt=dt, duration=duration, elapsed=elapsed)
 
 
+@dataclass(frozen=True)
+class RunEstimate:
+    """Estimated size of a Monte Carlo run (see :func:`estimate_run`).
+
+    Attributes
+    ----------
+    rows : int
+        Closed loops (samples x controllers).
+    steps : int
+        RK4 steps per closed loop.
+    seconds : float
+        Estimated wall time [s] at :data:`EST_STEPS_PER_SECOND` per worker.
+    bytes : float
+        Estimated peak memory [B] at :data:`EST_BYTES_PER_ROW`.
+    workers : int
+    """
+
+    rows: int
+    steps: int
+    seconds: float
+    bytes: float
+    workers: int
+
+    @property
+    def too_large(self) -> bool:
+        """Beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES`."""
+        return self.seconds > MAX_RUN_SECONDS or self.bytes > MAX_RUN_BYTES
+
+    def describe(self) -> str:
+        """One line: rows, steps, estimated time and memory."""
+        return (f"{self.rows:,} closed loops x {self.steps:,} RK4 steps: estimated "
+                f"{_duration_text(self.seconds)} on {self.workers} worker(s) and "
+                f"{_bytes_text(self.bytes)} of memory")
+
+
+def _duration_text(s: float) -> str:
+    if s < 120:
+        return f"{s:.2g} s"
+    if s < 3600:
+        return f"{s / 60:.3g} min"
+    if s < 3 * 86400:
+        return f"{s / 3600:.3g} h"
+    return f"{s / 86400:.3g} days"
+
+
+def _bytes_text(b: float) -> str:
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if b >= size:
+            return f"{b / size:.3g} {unit}"
+    return f"{b / 2**10:.3g} KiB"
+
+
+def estimate_run(samples: int, n_controllers: int, duration: float, dt: float,
+                 workers: int | None = None) -> RunEstimate:
+    """Estimate the wall time and memory of :func:`monte_carlo` before running it.
+
+    Parameters
+    ----------
+    samples, n_controllers : int
+        Samples (>= 1) and controllers per sample (>= 1).
+    duration, dt : float
+        Simulated time and RK4 step [s], > 0.
+    workers : int, optional
+        Worker threads (default: the cores numba sees).
+
+    Returns
+    -------
+    RunEstimate
+        A rough estimate (within a factor of a few): the throughput depends on the machine,
+        the laws and the load; memory grows linearly with the rows.
+    """
+    import numba
+
+    samples = _int(samples, "samples", 1)
+    n_controllers = _int(n_controllers, "n_controllers", 1)
+    duration = positive_float(duration, "duration")
+    dt = positive_float(dt, "dt")
+    w = numba.config.NUMBA_NUM_THREADS if workers is None else _workers(workers)
+    rows = samples * n_controllers
+    steps = int(math.ceil(duration / dt - 1e-9))
+    return RunEstimate(rows=rows, steps=steps,
+                       seconds=rows * steps / (EST_STEPS_PER_SECOND * w),
+                       bytes=float(rows) * EST_BYTES_PER_ROW, workers=w)
+
+
+def check_run_size(estimate: RunEstimate, allow_large: bool = False,
+                   flag: str = "allow_large=True") -> None:
+    """Refuse a run beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES` unless allowed.
+
+    Raises
+    ------
+    InputError
+        The estimate exceeds a bound and ``allow_large`` is False; the message gives the
+        estimate, the bounds and ``flag`` (how to ask for it anyway).
+    """
+    from ptsmc.errors import InputError
+
+    if estimate.too_large and not allow_large:
+        raise InputError(f"run too large: {estimate.describe()}; the limit is "
+                         f"{_duration_text(MAX_RUN_SECONDS)} and {_bytes_text(MAX_RUN_BYTES)} "
+                         f"(pass {flag} to run it anyway, or lower the samples)")
+
+
 def _progress_enabled(progress) -> bool:
     if progress is not None and not isinstance(progress, bool | np.bool_):
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
@@ -441,7 +555,8 @@ def _progress_enabled(progress) -> bool:
 def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
                 controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
                 workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
-                dt: float = DEFAULT_DT, duration: float | None = None) -> MonteCarloResult:
+                dt: float = DEFAULT_DT, duration: float | None = None,
+                allow_large: bool = False) -> MonteCarloResult:
     """Run every chosen controller on ``samples`` randomly perturbed arms (metrics only).
 
     Parameters
@@ -465,6 +580,9 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
         tqdm bar on stderr; shown only when stderr is a terminal (None: whenever it is).
     dt, duration : float
         RK4 step [s] and simulated time [s] (default the scenario's, 5 s).
+    allow_large : bool
+        Run even if :func:`estimate_run` exceeds :data:`MAX_RUN_SECONDS` (1 h) or
+        :data:`MAX_RUN_BYTES` (4 GiB); otherwise such a run is refused before it starts.
 
     Returns
     -------
@@ -475,12 +593,19 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
     ------
     ValueError
         samples <= 0, spread outside [0, 1), unknown controllers or scenario, workers <= 0,
-        chunk <= 0, or dt above the RK4 stability limit of a corner of the parameter box.
+        chunk <= 0, dt above the RK4 stability limit of a corner of the parameter box, or a run
+        estimated beyond the size bounds without ``allow_large``.
     """
     samples = _int(samples, "samples", 1)
     chunk = _int(chunk, "chunk", 1)
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration)
+    if not isinstance(allow_large, bool):
+        raise TypeError(f"allow_large must be True or False, got {allow_large!r}")
+    est = estimate_run(samples, len(names), duration, dt, workers)
+    check_run_size(est, allow_large)
+    if _progress_enabled(progress):
+        print(f"monte carlo: {est.describe()}", file=sys.stderr)
     nominal = load_plant()
     table = load_controllers(model=nominal)
     _check_step(nominal, spread, [table[n] for n in names], sc, dt)
@@ -502,38 +627,92 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     """Write one line per (sample, controller): :meth:`MonteCarloResult.columns`.
 
     Floats are written with ``repr`` (shortest exact round trip), so equal results give
-    byte-identical files.
+    byte-identical files. ``path`` is a file name (written atomically with
+    :func:`ptsmc._io.atomic_write`, parent folders created) or an open text file
+    (``sys.stdout``).
     """
+    from ptsmc._io import atomic_write
+
     if not isinstance(result, MonteCarloResult):
-        raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+        raise TypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
+
     cols = result.columns()
     names = list(cols)
     data = [cols[n].tolist() for n in names]
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(names)
-        for line in zip(*data, strict=True):
-            w.writerow([repr(v) if isinstance(v, float) else v for v in line])
+    if hasattr(path, "write"):  # an open text file, e.g. sys.stdout for ``--csv -``
+        _write_rows(path, names, data)
+        return path
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(path, "w", newline="") as fh:
+        _write_rows(fh, names, data)
     return path
 
 
+def _write_rows(fh, names, data) -> None:
+    w = csv.writer(fh)
+    w.writerow(names)
+    for line in zip(*data, strict=True):
+        w.writerow([repr(v) if isinstance(v, float) else v for v in line])
+
+
 def read_csv(path) -> dict[str, np.ndarray]:
-    """Columns of a file written by :func:`write_csv` (floats exact)."""
-    with Path(path).open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    """Columns of a file written by :func:`write_csv` (floats exact).
+
+    Raises
+    ------
+    TypeError
+        ``path`` is not a file name.
+    DataError
+        The file is missing, not readable, empty, lacks the header, has a line of another
+        length than the header, or a value that does not parse; the message names the file
+        and the line.
+    """
+    from ptsmc.errors import DataError
+
+    if not isinstance(path, str | Path) or not str(path):
+        raise TypeError(f"path must be a file name, got {path!r}")
+    try:
+        with Path(path).open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise DataError(f"{path}: {(exc.strerror or str(exc)).lower()}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise DataError(f"{path}: not a ptsmc montecarlo CSV ({exc})") from None
+    if not rows:
+        raise DataError(f"{path}: empty file (no header line)")
     head, body = rows[0], rows[1:]
+    want = ("sample", "controller", "scenario", *PARAM_NAMES)
+    if tuple(head[:len(want)]) != want or "failed" not in head:
+        raise DataError(f"{path}: line 1 is not a ptsmc montecarlo header (expected "
+                        f"{','.join(want)},...,failed)")
+    for i, r in enumerate(body):
+        if len(r) != len(head):
+            raise DataError(f"{path}: line {i + 2} has {len(r)} values, the header {len(head)}")
     out = {}
     for k, name in enumerate(head):
         vals = [r[k] for r in body]
-        if name in ("controller", "scenario"):
-            out[name] = np.array(vals)
-        elif name in ("sample", "failed"):
-            out[name] = np.array(vals, dtype=int)
-        else:
-            out[name] = np.array(vals, dtype=float)
+        try:
+            if name in ("controller", "scenario"):
+                out[name] = np.array(vals, dtype=str)
+            elif name in ("sample", "failed"):
+                out[name] = np.array([int(v) for v in vals], dtype=int)
+            else:
+                out[name] = np.array([float(v) for v in vals], dtype=float)
+        except ValueError:
+            bad = next(i for i, v in enumerate(vals) if not _parses(v, name))
+            kind = "an integer" if name in ("sample", "failed") else "a number"
+            raise DataError(f"{path}: line {bad + 2}, column {name}: {vals[bad]!r} is not "
+                            f"{kind}") from None
     return out
+
+
+def _parses(v: str, name: str) -> bool:
+    try:
+        (int if name in ("sample", "failed") else float)(v)
+    except ValueError:
+        return False
+    return True
 
 
 # --------------------------------------------------------------------------------------------
@@ -706,11 +885,21 @@ def _gains(c: ProposedController) -> dict:
 def _cli(args) -> int:
     from ptsmc.cli.main import check_output
 
-    check_output(args.csv, "--csv")  # before the (long) run
-    res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
-                      controllers=args.controllers, scenario=args.scenario, workers=args.workers,
-                      chunk=args.chunk, progress=not args.quiet)
-    path = write_csv(res, args.csv)
+    check_output(args.csv, "--csv", stdout=True)  # before the (long) run
+    samples = _int(args.samples, "--samples", 1)
+    names = _controllers(args.controllers)
+    sc = _scenario(args.scenario)
+    check_run_size(estimate_run(samples, len(names), sc.duration, DEFAULT_DT,
+                                _workers(args.workers)), args.allow_large, "--allow-large")
+    res = monte_carlo(samples, seed=args.seed, spread=args.spread,
+                      controllers=names, scenario=sc, workers=args.workers,
+                      chunk=args.chunk, progress=not args.quiet, allow_large=args.allow_large)
+    to_stdout = args.csv == "-"
+    path = write_csv(res, sys.stdout if to_stdout else args.csv)
+    if to_stdout:  # stdout is the CSV; the summary goes to stderr
+        if not args.quiet:
+            print(res.summary(), file=sys.stderr)
+        return 0
     if not args.quiet:
         print(res.summary())
         print(f"wrote {path}: {res.n_samples} samples x {len(res.controllers)} controllers "
@@ -735,7 +924,10 @@ def register(subparsers) -> None:
     p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    p.add_argument("--csv", required=True, help="output file")
+    p.add_argument("--allow-large", action="store_true",
+                   help=f"run even if estimated beyond {_duration_text(MAX_RUN_SECONDS)} or "
+                        f"{_bytes_text(MAX_RUN_BYTES)} of memory")
+    p.add_argument("--csv", required=True, help="output file, or - for standard output")
     p.set_defaults(func=_cli)
 
 

@@ -17,6 +17,7 @@ import argparse
 import importlib
 import os
 import re
+import signal
 import sys
 from pathlib import Path
 
@@ -42,28 +43,31 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def check_output(path: str, option: str, *, folder: bool = False) -> Path:
-    """Refuse, before any work, an output path that cannot be written.
+def check_output(path: str, option: str, *, folder: bool = False, stdout: bool = False,
+                 inputs=(), make_folders: bool = False) -> Path | None:
+    """Refuse, before any work, an output path that cannot or must not be written.
 
-    ``path`` must be non-empty; for a file (``folder=False``) it must not be a folder, for a
-    folder it must not be a file; its nearest existing parent must be a writable folder.
-    Raises :class:`UsageError` naming ``option``.
+    A thin front of :func:`ptsmc._io.check_outputs` for one output: a file (or, with
+    ``folder``, a folder) that must be writable, must not be an input file (``inputs``, the data
+    TOMLs by default) nor inside the ptsmc package; ``"-"`` is standard output when ``stdout``.
+    Raises :class:`ptsmc.errors.OutputError` naming ``option``.
     """
-    if not path or not str(path).strip():
-        raise UsageError(f"{option} must name a {'folder' if folder else 'file'}, got {path!r}")
-    p = Path(path)
-    if not folder and (p.is_dir() or str(path).endswith(os.sep)):
-        raise UsageError(f"{option} {str(path)!r} is a folder; give a file name")
-    if folder and p.exists() and not p.is_dir():
-        raise UsageError(f"{option} {str(path)!r} exists and is not a folder")
-    parent = p.parent if not folder else p
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir():
-        raise UsageError(f"{option} {str(path)!r}: {str(parent)!r} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise UsageError(f"{option} {str(path)!r}: folder {str(parent)!r} is not writable")
-    return p
+    from ptsmc._io import check_outputs
+
+    inputs = list(inputs) or data_inputs()
+    if folder:
+        check_outputs(folders={option: path}, inputs=inputs)
+        return Path(path)
+    check_outputs({option: path}, inputs=inputs, stdout=[option] if stdout else [],
+                  make_folders=make_folders)
+    return None if stdout and path == "-" else Path(path)
+
+
+def data_inputs() -> list[Path]:
+    """The data files every command reads (no output may overwrite one)."""
+    from ptsmc._config import data_path
+
+    return [data_path(n) for n in ("plant.toml", "gains.toml", "scenarios.toml")]
 
 
 def parse_pair(text: str, name: str) -> tuple[float, float]:
@@ -96,16 +100,17 @@ def _simulate(args) -> int:
     from ptsmc.simulation.scenarios import load_scenarios
     from ptsmc.simulation.simulate import DEFAULT_DT, write_csv
 
-    check_output(args.csv, "--csv")
+    check_output(args.csv, "--csv", stdout=True)
     nominal = load_plant()  # data/plant.toml, as reproduce and montecarlo use
     duration = (load_scenarios()[args.scenario].duration if args.duration is None
                 else args.duration)
     dt = DEFAULT_DT if args.dt is None else args.dt
     check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
-    path = write_csv(args.csv, controller=args.controller, scenario=args.scenario,
-                     duration=args.duration, dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed,
-                     nominal=nominal)
-    print(f"wrote {path}")
+    path = write_csv(sys.stdout if args.csv == "-" else args.csv, controller=args.controller,
+                     scenario=args.scenario, duration=args.duration, dt=args.dt, q0=args.q0,
+                     dq0=args.dq0, seed=args.seed, nominal=nominal)
+    if args.csv != "-":  # with --csv - stdout is the CSV: nothing else goes there
+        print(f"wrote {path}")
     return 0
 
 
@@ -149,6 +154,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point; returns the exit status (0 ok, 2 usage or input error)."""
+    from ptsmc._io import raise_on_sigterm
+
+    try:
+        with raise_on_sigterm():  # SIGTERM unwinds like Ctrl-C: no temporary file is left
+            return _run(argv)
+    except KeyboardInterrupt:
+        print("ptsmc: interrupted", file=sys.stderr)
+        return 130
+    except SystemExit as exc:
+        if exc.code == 128 + signal.SIGTERM:
+            print("ptsmc: terminated", file=sys.stderr)
+        raise
+
+
+def _run(argv) -> int:
+    from ptsmc.errors import PtsmcError
     from ptsmc.simulation.simulate import SimulationError
 
     try:
@@ -163,7 +184,7 @@ def main(argv=None) -> int:
         except (OSError, ValueError):  # stdout without a file descriptor (captured)
             pass
         return 141
-    except (ValueError, SimulationError, OSError) as exc:
+    except (PtsmcError, ValueError, SimulationError, OSError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ptsmc: error: {msg}", file=sys.stderr)
         return 2
@@ -171,6 +192,4 @@ def main(argv=None) -> int:
         msg = str(exc).splitlines()[0] if str(exc) else "allocation failed"
         print(f"ptsmc: error: out of memory ({msg}); lower the size of the run", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("ptsmc: interrupted", file=sys.stderr)
-        return 130
+

@@ -44,11 +44,13 @@ def metrics_rows(result) -> list[dict]:
 
 
 def write_metrics_csv(result, path) -> Path:
-    """Write :func:`metrics_rows` to a CSV file (parent folders created)."""
+    """Write :func:`metrics_rows` to a CSV file atomically (parent folders created)."""
+    from ptsmc._io import atomic_write
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     rows = metrics_rows(result)
-    with path.open("w", newline="") as fh:
+    with atomic_write(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         for d in rows:

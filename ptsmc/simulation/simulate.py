@@ -667,13 +667,39 @@ CSV_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "qd1", "qd2", "e1", "e2", "tau1", 
 
 def write_csv(path, result: SimulationResult | None = None, row: int = 0, **named) -> str:
     """Write one row of a result (or of ``simulate_named(**named)``) as CSV columns
-    ``t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2``; returns the path."""
-    from pathlib import Path
+    ``t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2``; returns the path.
+
+    ``path`` is a file name (written atomically, parent folders created: see
+    :func:`ptsmc._io.atomic_write`) or an open text file such as ``sys.stdout``. ``row`` is an
+    index into ``result.rows``, 0 <= row < len(rows) (a negative index is refused, not wrapped).
+    """
+    import os
+
+    from ptsmc._io import atomic_write
 
     if result is None:
         result = simulate_named(**named)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    elif named:
+        raise TypeError(f"write_csv takes either result or simulate_named arguments, got both "
+                        f"(result and {', '.join(sorted(named))})")
+    if not isinstance(result, SimulationResult):
+        raise TypeError(f"result must be a SimulationResult, got {type(result).__name__}")
+    n = len(result.rows)
+    if isinstance(row, bool) or not isinstance(row, int | np.integer):
+        raise TypeError(f"row must be an integer index in 0..{n - 1}, got {row!r}")
+    if not 0 <= row < n:
+        raise ValueError(f"row must be in 0..{n - 1} (the result has {n} row(s)), got {row}")
+    if result.t.size == 0:
+        raise ValueError("result holds no recorded trajectory (simulated with record_every=0)")
     data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
-    np.savetxt(path, data, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.10g")
+    kw = {"delimiter": ",", "header": ",".join(CSV_COLUMNS), "comments": "", "fmt": "%.10g"}
+    if hasattr(path, "write"):
+        np.savetxt(path, data, **kw)
+        return getattr(path, "name", "<stream>")
+    if not isinstance(path, str | os.PathLike):
+        raise TypeError(f"path must be a file name or an open text file, got "
+                        f"{type(path).__name__}")
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(path, "w", newline="") as fh:
+        np.savetxt(fh, data, **kw)
     return str(path)
