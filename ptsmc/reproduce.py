@@ -14,13 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._config import DATA_DIR
+from ptsmc._config import DATA_DIR, data_path
+from ptsmc._io import check_outputs, staged_outputs, write_text_atomic
 from ptsmc.control.controllers import load_controllers
+from ptsmc.errors import PtsmcError
 from ptsmc.model.plant import load_plant
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
 from ptsmc.simulation.scenarios import SCENARIO_NAMES, load_scenarios
 from ptsmc.simulation.simulate import make_rows, simulate
-from ptsmc.teaching.plots import figures_step
+from ptsmc.teaching.plots import PAPER_FIGURES, figures_step
 
 __all__ = ["reproduce", "paper_batch", "COMPARED"]
 
@@ -58,7 +60,7 @@ def _lmi_step(result, root: Path, say):
     out = _lmi_summary()
     path = root / "data" / "results" / "lmi.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, indent=1) + "\n")
+    write_text_atomic(path, json.dumps(out, indent=1) + "\n")
     say(format_summary(out))
     return [path]
 
@@ -75,7 +77,8 @@ def _claims_step(result, root: Path, say):
                           h_min_observed=h_obs)
     text = format_ledger(ledger)
     path = root / "data" / "results" / "claims.txt"
-    path.write_text(text + "\n")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, text + "\n")
     say(text.splitlines()[-1])
     return [path]
 
@@ -83,18 +86,55 @@ def _claims_step(result, root: Path, say):
 #: steps run after the batch: ``step(result, root, say) -> list of written paths``
 STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step]
 
+#: the files each step writes, relative to the project root (checked before the run starts)
+STEP_OUTPUTS = {
+    _metrics_step: ["data/results/metrics.csv"],
+    _lmi_step: ["data/results/lmi.json"],
+    _claims_step: ["data/results/claims.txt"],
+    figures_step: [f"figures/{f.filename}" for f in PAPER_FIGURES.values()],
+}
+
+#: what reproduce reads: no output may resolve to one of these
+INPUTS = ("plant.toml", "gains.toml", "scenarios.toml")
+
+
+def output_paths(root) -> list[Path]:
+    """Every file :func:`reproduce` writes under ``root`` (in the order it writes them)."""
+    return [Path(root) / rel for step in STEPS for rel in STEP_OUTPUTS.get(step, ())]
+
 
 def reproduce(out=None, quiet: bool = False, seed: int = 0) -> list[Path]:
-    """Run the batch and every step; return the written paths (also printed)."""
+    """Run the batch and every step; write the outputs as one set; return the written paths.
+
+    Every output location is checked first (:func:`ptsmc._io.check_outputs`: writable, not an
+    input, not inside the package, no two outputs the same file). The outputs are then
+    rendered to temporary files beside their targets and renamed only when every step has
+    succeeded (:func:`ptsmc._io.staged_outputs`): a failure or an interrupt before that leaves
+    every previous output untouched; a failure during the renames leaves the previous set plus
+    complete new files, and the error says which.
+
+    Raises
+    ------
+    OutputError
+        An output location is refused (before any work), or a file cannot be written.
+    """
     root = DATA_DIR.parent if out is None else Path(out)
     say = (lambda *a: None) if quiet else print
+    check_outputs([("--out", p) for p in output_paths(root)],
+                  inputs=[data_path(n) for n in INPUTS], make_folders=True)
     t0 = time.perf_counter()
     result = paper_batch(seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
         f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
-    written = []
-    for step in STEPS:
-        written += step(result, root, say)
+    try:
+        with staged_outputs() as written:
+            for step in STEPS:
+                step(result, root, say)
+    except PtsmcError as exc:
+        if not written:  # failed before any rename: say so, keep the error's type
+            exc.args = (f"{exc.args[0] if exc.args else exc}; no output was replaced "
+                        f"(every file keeps its previous content)", *exc.args[1:])
+        raise
     for p in written:
         say(f"wrote {p}")
-    return written
+    return list(written)

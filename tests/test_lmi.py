@@ -55,8 +55,16 @@ def test_paper_lmi_bad_solver():
 
 
 def test_paper_lmi_bad_kp():
-    with pytest.raises(ValueError, match=r"kp\[1\] must be > 0"):
-        lmi_paper.paper_lmi(kp=(5.0, 0.0))
+    with pytest.raises(ValueError, match=r"kp\[1\] must be >= 0, got -1.0"):
+        lmi_paper.paper_lmi(kp=(5.0, -1.0))
+
+
+def test_paper_lmi_accepts_kp_zero_like_gains_toml():
+    # gains.toml allows kp = 0 for the proposed law, so the audit must too: A_new then has a
+    # double eigenvalue 0 (not Hurwitz), and the structured LMI has no certificate
+    np.testing.assert_array_equal(lmi_paper.anew_eigenvalues(0.0), np.zeros(4))
+    res = lmi_paper.paper_lmi(kp=(0.0, 0.0))
+    assert not res.feasible
 
 
 def test_solver_failure_becomes_status(monkeypatch):

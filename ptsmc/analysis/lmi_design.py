@@ -286,7 +286,7 @@ def _descriptor_problem(Abar, Ms, eps, *, beta_fixed=None, p_trace=1e3):
 
 def _stage1(Abar, Ms, eps, solver):
     prob, P, G1, G2, beta, _ = _descriptor_problem(Abar, Ms, eps)
-    status, reason = solve(prob, solver, max_iterations=100)
+    status, reason = solve(prob, solver, max_iterations=100, stall="status")
     if status["claimedStatus"] in ("infeasible", "failure", "solver error") or \
             status["problemStatus"] == "infeasible" or not beta.valued:
         raise LMIInfeasible(f"boundary-layer LMI (stage 1, min beta) has no solution: "
@@ -344,7 +344,7 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
         beta2 = beta1 * (1.0 + backoff * 2**attempt)
         prob, P, G1, G2, beta, t = _descriptor_problem(Abar, Ms, eps, beta_fixed=beta2,
                                                        p_trace=p_trace)
-        status2, reason2 = solve(prob, solver, max_iterations=100)
+        status2, reason2 = solve(prob, solver, max_iterations=100, stall="status")
         margin = float(t.value) if t.valued else float("nan")
         if status2["claimedStatus"] == "optimal" and P.valued and margin > 0:
             break

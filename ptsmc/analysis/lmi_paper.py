@@ -66,9 +66,10 @@ def anew(kp) -> np.ndarray:
     Parameters
     ----------
     kp : float or pair of float
-        Diagonal of Kp [N m/rad], > 0.
+        Diagonal of Kp [N m/rad], >= 0 (as in ``gains.toml``; kp = 0 gives a double
+        eigenvalue 0, as far from Hurwitz as any other kp).
     """
-    k = gain_pair(kp, "kp", positive=True)
+    k = gain_pair(kp, "kp")  # >= 0, as gains.toml allows
     Z, I2 = np.zeros((2, 2)), np.eye(2)
     return np.block([[Z, I2], [-np.diag(k), Z]])
 
@@ -219,7 +220,8 @@ def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
     kp_structure : bool
         Keep ``X = P K`` with ``K = [[0, 0], [Kp, 0]]`` (True) or leave X free (False).
     kp : float or pair of float
-        Diagonal of Kp, > 0 (used only with ``kp_structure``); default the paper's (5, 5).
+        Diagonal of Kp, >= 0 as ``gains.toml`` allows (used only with ``kp_structure``);
+        default the paper's (5, 5).
     eps : float
         Strictness margin, > 0.
     solver : str
@@ -234,12 +236,14 @@ def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
     Raises
     ------
     ValueError
-        ``eps <= 0``, ``kp`` not positive, unknown solver.
+        ``eps <= 0``, ``kp`` negative, unknown solver.
+    SolverError
+        The solver ran out of its iteration or time budget (:func:`ptsmc.analysis.sdp.solve`).
     """
     eps = check_eps(eps)
     solver = check_solver(solver)
     n = N_JOINTS
-    k = gain_pair(kp, "kp", positive=True) if kp_structure else None
+    k = gain_pair(kp, "kp")  # >= 0, as gains.toml allows if kp_structure else None
     A_I = pc.Constant("A_I", np.block([[np.zeros((n, n)), np.eye(n)],
                                        [np.zeros((n, n)), np.zeros((n, n))]]))
     C = pc.Constant("C", np.eye(2 * n))

@@ -1,15 +1,19 @@
-"""Shared SDP plumbing for the LMI modules: solver checks, status words, infeasibility."""
+"""Shared SDP plumbing for the LMI modules: solver checks, bounded solves, status words."""
 
 from __future__ import annotations
+
+import contextlib
+import signal
+import threading
 
 import numpy as np
 import picos as pc
 
 from ptsmc._config import pair, positive_float
-from ptsmc.errors import LMIInfeasible
+from ptsmc.errors import LMIInfeasible, SolverError
 
-__all__ = ["LMIInfeasible", "N_JOINTS", "check_solver", "check_eps", "solve", "variable_value",
-           "gain_pair"]
+__all__ = ["LMIInfeasible", "SolverError", "N_JOINTS", "check_solver", "check_eps", "solve",
+           "variable_value", "gain_pair", "integer_in", "MAX_ITERATIONS", "TIME_LIMIT"]
 
 N_JOINTS = 2
 
@@ -36,10 +40,95 @@ def check_eps(eps) -> float:
     return positive_float(eps, "eps")
 
 
-def solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
-    """Solve; return (status words, reason). Solver exceptions become a status, not a crash."""
+#: iteration budget of one interior-point solve (picos ``max_iterations``; without it picos
+#: lets cvxopt run 1e6 iterations, which is what made ``ptsmc lmi --eps 0.1`` run for minutes).
+#: The LMIs here converge in 10-40 iterations; 500 take under a second at their size.
+MAX_ITERATIONS = 500
+#: wall-time budget of one solve [s] (the LMIs here take well under 2 s each)
+TIME_LIMIT = 60.0
+
+
+class _Deadline(BaseException):
+    """Raised by the SIGALRM handler of :func:`_deadline` (a BaseException: no solver's
+    ``except Exception`` swallows it)."""
+
+
+@contextlib.contextmanager
+def _deadline(seconds: float):
+    """Interrupt the block after ``seconds`` of wall time (main thread, no other timer).
+
+    cvxopt's interior-point loop is Python code, so the SIGALRM handler runs within one
+    iteration. Off the main thread, or when the process already uses ITIMER_REAL, no timer is
+    set and the iteration budget alone bounds the solve.
+    """
+    usable = (threading.current_thread() is threading.main_thread()
+              and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0))
+    if not usable:
+        yield False
+        return
+
+    def alarm(signum, frame):
+        raise _Deadline()
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
-        sol = problem.solve(solver=solver, primals=None, verbosity=0, **options)
+        yield True
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def solve(problem: pc.Problem, solver: str, *, max_iterations: int = MAX_ITERATIONS,
+          time_limit: float = TIME_LIMIT, stall: str = "raise",
+          **options) -> tuple[dict, str]:
+    """Solve a picos problem within an iteration and a wall-time budget.
+
+    Parameters
+    ----------
+    problem : picos.Problem
+    solver : str
+        A picos solver name (see :func:`check_solver`).
+    max_iterations : int
+        Interior-point iterations allowed, 1 .. 100000 (default :data:`MAX_ITERATIONS`).
+    time_limit : float
+        Wall time allowed [s], > 0 (default :data:`TIME_LIMIT`); enforced with SIGALRM in the
+        main thread (elsewhere ``max_iterations`` alone bounds the solve).
+    stall : {"raise", "status"}
+        What running out of iterations without converging does: raise :class:`SolverError`,
+        or return the status words (``claimedStatus`` ``unknown``) with a reason saying so,
+        for callers that retry with other settings.
+    **options
+        Further picos options.
+
+    Returns
+    -------
+    status : dict
+        ``claimedStatus``, ``problemStatus``, ``primalStatus`` as reported by picos (or
+        ``failure`` / ``solver error``: a solver exception is a status, not a crash).
+    reason : str
+        Empty when optimal, else the solver's words.
+
+    Raises
+    ------
+    SolverError
+        The wall-time budget ran out, or (``stall="raise"``) the iteration budget did, without
+        a solution; the message says which and how much was allowed.
+    ValueError
+        Invalid ``max_iterations``, ``time_limit`` or ``stall``.
+    """
+    max_iterations = integer_in(max_iterations, "max_iterations", 1, 100_000)
+    time_limit = positive_float(time_limit, "time_limit")
+    if stall not in ("raise", "status"):
+        raise ValueError(f"stall must be 'raise' or 'status', got {stall!r}")
+    try:
+        with _deadline(time_limit):
+            sol = problem.solve(solver=solver, primals=None, verbosity=0,
+                                max_iterations=max_iterations, **options)
+    except _Deadline:
+        raise SolverError(f"{solver} did not finish within the time limit of {time_limit:g} s "
+                          f"({max_iterations} iterations allowed); the problem is too large or "
+                          f"ill-conditioned at these settings") from None
     except pc.SolutionFailure as exc:
         return {"claimedStatus": "failure", "problemStatus": "unknown",
                 "primalStatus": "unknown"}, f"picos SolutionFailure: {exc}"
@@ -51,10 +140,33 @@ def solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
                 "primalStatus": "unknown"}, f"{solver} raised ValueError: {exc}"
     status = {"claimedStatus": str(sol.claimedStatus), "problemStatus": str(sol.problemStatus),
               "primalStatus": str(sol.primalStatus)}
-    reason = "" if status["claimedStatus"] == "optimal" else (
-        f"{solver}: claimedStatus={status['claimedStatus']}, "
-        f"problemStatus={status['problemStatus']}, primalStatus={status['primalStatus']}")
+    if status["claimedStatus"] == "optimal":
+        return status, ""
+    reason = (f"{solver}: claimedStatus={status['claimedStatus']}, "
+              f"problemStatus={status['problemStatus']}, primalStatus={status['primalStatus']}")
+    iterations = _iterations(sol)
+    if iterations is not None and iterations >= max_iterations:
+        reason = (f"{solver} stopped at the iteration limit ({max_iterations}) without "
+                  f"converging ({reason})")
+        if stall == "raise":
+            raise SolverError(f"{reason}; the problem is ill-conditioned at these settings "
+                              f"(for the LMIs here: try a smaller eps)")
     return status, reason
+
+
+def _iterations(sol) -> int | None:
+    """Iterations the solver reports (cvxopt's ``iterations``), or None if it does not."""
+    info = getattr(sol, "info", None)
+    raw = info.get("cvxopt_sol") if isinstance(info, dict) else None
+    it = raw.get("iterations") if isinstance(raw, dict) else None
+    return int(it) if isinstance(it, int) else None
+
+
+def integer_in(value, name: str, lo: int, hi: int) -> int:
+    """``value`` as an int in ``lo .. hi`` (bool and non-integers refused), else ValueError."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not lo <= value <= hi:
+        raise ValueError(f"{name} must be an integer in {lo}..{hi}, got {value!r}")
+    return int(value)
 
 
 def variable_value(var) -> np.ndarray | None:

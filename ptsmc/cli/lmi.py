@@ -17,20 +17,43 @@ def lmi_summary(eps: float = 1e-6, solver: str = "cvxopt", kp=(5.0, 5.0), h=(55.
     :func:`ptsmc.lmi.certify_boundary_layer`; "A" and "P" are the certificate's binding vertex
     matrix and Lyapunov matrix, "lmi_max_eig" the largest eigenvalue of the eq. (61) block there.
 
+    Every argument is validated before the first solve, the gains by the same rules as
+    ``gains.toml`` (:class:`~ptsmc.control.controllers.ProposedController`: kp >= 0, h >= 0,
+    c > 0, phi > 0). Each solve is bounded in iterations and wall time
+    (:func:`ptsmc.analysis.sdp.solve`).
+
     Raises
     ------
     LMIInfeasible
         The design has no certificate.
+    SolverError
+        A solve ran out of its iteration or time budget; the message names the problem.
     ValueError
         Invalid eps, solver or gains.
     """
     from ptsmc.analysis.lmi_design import certify_boundary_layer
     from ptsmc.analysis.lmi_paper import paper_lmi, paper_lmi_free_X
+    from ptsmc.analysis.sdp import check_eps, check_solver
+    from ptsmc.control.controllers import ProposedController
+    from ptsmc.errors import SolverError
 
-    paper = paper_lmi(kp_structure=True, kp=kp, eps=eps, solver=solver)
-    free = paper_lmi_free_X(eps=eps, solver=solver)
-    cert = certify_boundary_layer(kp, h, c, phi, eps=eps, solver=solver)
-    return {"paper": paper.to_dict(), "paper_free_X": free.to_dict(), "design": cert.to_dict()}
+    eps = check_eps(eps)
+    solver = check_solver(solver)
+    law = ProposedController(kp=kp, h=h, c=c, phi=phi)  # the gains.toml rules, before solving
+    kp, h, c, phi = law.kp, law.h, law.c, law.phi
+    parts = {}
+    for key, what, run in [
+            ("paper", "paper LMI (64)-(65) with K = [[0,0],[Kp,0]]",
+             lambda: paper_lmi(kp_structure=True, kp=kp, eps=eps, solver=solver)),
+            ("paper_free_X", "paper LMI with X free",
+             lambda: paper_lmi_free_X(eps=eps, solver=solver)),
+            ("design", "boundary-layer design",
+             lambda: certify_boundary_layer(kp, h, c, phi, eps=eps, solver=solver))]:
+        try:
+            parts[key] = run().to_dict()
+        except SolverError as exc:
+            raise SolverError(f"{what}, eps = {eps:g}: {exc}") from None
+    return parts
 
 
 def _fmt(x) -> str:

@@ -218,13 +218,15 @@ def student_edition(src, out_dir) -> list[Path]:
                 from None
         _student_notebook(nb, str(p))
         books.append((p, nb))
+    from ptsmc._io import atomic_write, check_outputs
+
+    targets = [out / p.name for p, _ in books]
+    check_outputs([("--out", t) for t in targets], inputs=paths, make_folders=True)
     out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for p, nb in books:
-        target = out / p.name
-        nbformat.write(nb, target)
-        written.append(target)
-    return written
+    for (_, nb), target in zip(books, targets, strict=True):
+        with atomic_write(target, "w") as fh:  # old or complete notebook, never torn
+            nbformat.write(nb, fh)
+    return targets
 
 
 def _handler(args: argparse.Namespace) -> int:

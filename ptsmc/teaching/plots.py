@@ -325,14 +325,21 @@ def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | N
 
 def save_paper_figures(result, folder, numbers: Sequence[int] | None = None,
                        seed: int = 0) -> list[Path]:
-    """Write paper figures as PNG into ``folder`` (created); return the written paths."""
+    """Write paper figures as PNG into ``folder`` (created); return the written paths.
+
+    Each file is written atomically (:func:`ptsmc._io.atomic_write`): an interrupted or failed
+    write leaves the previous figure in place.
+    """
+    from ptsmc._io import atomic_write
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
     for n in (sorted(PAPER_FIGURES) if numbers is None else numbers):
         fig = paper_figure(n, result, seed=seed)
         path = folder / PAPER_FIGURES[n].filename
-        fig.savefig(path)
+        with atomic_write(path, "wb") as fh:
+            fig.savefig(fh, format="png")
         out.append(path)
     return out
 
