@@ -370,8 +370,11 @@ def check_output_file(path, option: str, *, stdout: bool = False,
     text = os.fspath(path)
     if isinstance(text, bytes):
         text = os.fsdecode(text)
-    if stdout and text == STDOUT:
-        return None
+    if text == STDOUT:
+        if stdout:
+            return None
+        raise OutputError(f"{option} '-' (standard output) is not supported here; give a file "
+                          f"name (./- for a file called -)")
     if not text.strip():
         raise OutputError(f"{option} must name a file, got {text!r}")
     if "\0" in text:
@@ -379,6 +382,7 @@ def check_output_file(path, option: str, *, stdout: bool = False,
     p = Path(text)
     if text.endswith(os.sep) or text.endswith(os.sep + ".") or p.name in ("", ".", ".."):
         raise OutputError(f"{option} {text!r} is a folder; give a file name")
+    _check_folder_usable(p.parent, option, text, create=make_folders)  # its folder first
     try:
         st = _stat(p)
     except _Refusal as r:
@@ -394,7 +398,6 @@ def check_output_file(path, option: str, *, stdout: bool = False,
                               f"socket); write to a file" + (" or to '-'" if stdout else ""))
         if not _writable(p, st):
             raise OutputError(f"{option} {text!r} is read-only")
-    _check_folder_usable(p.parent, option, text, create=make_folders)
     return p
 
 

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
+import time
 
 import numba
 import numpy as np
@@ -347,3 +349,86 @@ def test_cli_checks_the_csv_path_before_running(tmp_path, capsys):
     assert main(["montecarlo", "--samples", "2", "--seed", "0", "--csv", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"ptsmc: error: --csv {str(tmp_path)!r} is a folder; give a file name"]
+
+
+# --------------------------------------------------------------------------------------------
+# Run-size estimates and bounds; read_csv of bad files (issue 12)
+# --------------------------------------------------------------------------------------------
+
+
+def test_estimate_run_by_hand():
+    from ptsmc.analysis import montecarlo as mc
+
+    est = mc.estimate_run(10, 4, 5.0, 1e-3, workers=1)
+    assert (est.rows, est.steps, est.workers) == (40, 5000, 1)
+    assert est.seconds == pytest.approx(40 * 5000 / mc.EST_STEPS_PER_SECOND)
+    assert est.bytes == 40 * mc.EST_BYTES_PER_ROW
+    assert not est.too_large
+    big = mc.estimate_run(10**12, 4, 5.0, 1e-3, workers=1)
+    assert big.too_large
+    with pytest.raises(ValueError, match=r"run too large: 4,000,000,000,000 closed loops x 5,000 "
+                                         r"RK4 steps: estimated .* days on 1 worker\(s\) and .* TiB "
+                                         r"of memory; the limit is 1 h and 4 GiB \(pass x to run it anyway"):
+        mc.check_run_size(big, flag="x")
+    mc.check_run_size(big, allow_large=True)  # asked for: no error
+
+
+def test_huge_run_refused_before_it_starts(capsys):
+    from ptsmc.cli.main import main
+
+    t0 = time.perf_counter()
+    assert main(["montecarlo", "--samples", "1000000000000", "--seed", "1", "--csv",
+                 "/nonexistent-folder-is-checked-first/x.csv"]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["montecarlo", "--samples", "1000000000000", "--seed", "1", "--csv", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ptsmc: error: run too large: 4,000,000,000,000 closed loops")
+    assert err.rstrip().endswith("(pass --allow-large to run it anyway, or lower the samples)")
+    with pytest.raises(ValueError, match="run too large"):
+        monte_carlo(10**12, seed=1)
+    with pytest.raises(TypeError, match="allow_large must be True or False, got 1"):
+        monte_carlo(1, seed=1, allow_large=1)
+    assert time.perf_counter() - t0 < 10
+
+
+def test_csv_dash_writes_stdout(capsys):
+    from ptsmc.cli.main import main
+
+    assert main(["montecarlo", "--samples", "2", "--seed", "3", "--controllers", "zero",
+                 "--csv", "-", "--quiet"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("sample,controller,scenario,m1,")
+    assert [ln.split(",")[:2] for ln in lines[1:]] == [["0", "zero"], ["1", "zero"]]
+
+
+@pytest.mark.parametrize("text, msg", [
+    ("", "empty file (no header line)"),
+    ("a,b\n1,2\n", "line 1 is not a ptsmc montecarlo header"),
+], ids=["empty", "foreign"])
+def test_read_csv_refuses_bad_files(tmp_path, text, msg):
+    from ptsmc.errors import DataError
+
+    p = tmp_path / "mc.csv"
+    p.write_text(text)
+    with pytest.raises(DataError, match=re.escape(f"{p}: {msg}")):
+        read_csv(p)
+
+
+def test_read_csv_names_the_bad_line(tmp_path):
+    from ptsmc.errors import DataError
+
+    res = monte_carlo(1, seed=0, controllers="zero", duration=0.01)
+    p = write_csv(res, tmp_path / "mc.csv")
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join([lines[0], lines[1].rsplit(",", 1)[0]]) + "\n")
+    with pytest.raises(DataError, match=r"line 2 has 27 values, the header 28$"):
+        read_csv(p)
+    cells = lines[1].split(",")
+    cells[3] = "ten"
+    p.write_text("\n".join([lines[0], ",".join(cells)]) + "\n")
+    with pytest.raises(DataError, match=r"line 2, column m1: 'ten' is not a number"):
+        read_csv(p)
+    with pytest.raises(DataError, match="no such file or directory"):
+        read_csv(tmp_path / "missing.csv")
+    with pytest.raises(TypeError, match="path must be a file name, got None"):
+        read_csv(None)
