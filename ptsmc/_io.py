@@ -42,7 +42,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO
 
-from ptsmc.errors import OutputError
+from ptsmc.errors import InputTypeError, OutputError
 
 __all__ = [
     "atomic_write",
@@ -163,7 +163,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
     if mode not in ("w", "wb"):
         raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
     if not isinstance(path, str | os.PathLike) or not str(path):
-        raise TypeError(f"path must be a non-empty str or path-like, got {path!r}")
+        raise InputTypeError(f"path must be a non-empty str or path-like, got {path!r}")
     shown = Path(path)
     target = Path(os.path.realpath(shown))  # write where a symlink points, keep the link
     try:
@@ -199,7 +199,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     """Write ``text`` to ``path`` atomically (see :func:`atomic_write`); return the path."""
     if not isinstance(text, str):
-        raise TypeError(f"text must be a str, got {type(text).__name__}")
+        raise InputTypeError(f"text must be a str, got {type(text).__name__}")
     with atomic_write(path, "w") as fh:
         fh.write(text)
     return Path(path)
@@ -208,7 +208,7 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically (see :func:`atomic_write`); return the path."""
     if not isinstance(data, bytes | bytearray | memoryview):
-        raise TypeError(f"data must be bytes, got {type(data).__name__}")
+        raise InputTypeError(f"data must be bytes, got {type(data).__name__}")
     with atomic_write(path, "wb") as fh:
         fh.write(data)
     return Path(path)

@@ -11,6 +11,7 @@ from __future__ import annotations
 __all__ = [
     "PtsmcError",
     "InputError",
+    "InputTypeError",
     "DataError",
     "OutputError",
     "InfeasibleError",
@@ -26,6 +27,14 @@ class PtsmcError(Exception):
 
 class InputError(PtsmcError, ValueError):
     """An argument or a value is invalid; the message names it, its allowed range and the value."""
+
+
+class InputTypeError(InputError, TypeError):
+    """An argument has the wrong type (``simulate(None)``); the message names it and the type.
+
+    Both a ``TypeError`` (Python's convention for a wrong type) and a ``ValueError`` (as every
+    other bad input), so either ``except`` catches it.
+    """
 
 
 class DataError(InputError):

@@ -48,6 +48,7 @@ import numpy as np
 
 from ptsmc._config import check_keys, check_steps, finite_float, pair, positive_float
 from ptsmc.control.controllers import CONTROLLER_NAMES, ProposedController, load_controllers
+from ptsmc.errors import InputTypeError
 from ptsmc.model.plant import _FIELDS as PARAM_NAMES
 from ptsmc.model.plant import Plant, load_plant
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
@@ -601,7 +602,7 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration)
     if not isinstance(allow_large, bool):
-        raise TypeError(f"allow_large must be True or False, got {allow_large!r}")
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
     est = estimate_run(samples, len(names), duration, dt, workers)
     check_run_size(est, allow_large)
     if _progress_enabled(progress):
@@ -634,7 +635,7 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     from ptsmc._io import atomic_write
 
     if not isinstance(result, MonteCarloResult):
-        raise TypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
+        raise InputTypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
 
     cols = result.columns()
     names = list(cols)
@@ -671,7 +672,7 @@ def read_csv(path) -> dict[str, np.ndarray]:
     from ptsmc.errors import DataError
 
     if not isinstance(path, str | Path) or not str(path):
-        raise TypeError(f"path must be a file name, got {path!r}")
+        raise InputTypeError(f"path must be a file name, got {path!r}")
     try:
         with Path(path).open(newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))

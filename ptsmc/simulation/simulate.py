@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,7 +34,7 @@ from numba import njit, prange
 
 from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
 from ptsmc.control.controllers import Controller, control_terms
-from ptsmc.errors import SimulationError
+from ptsmc.errors import InputError, InputTypeError, SimulationError
 from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from ptsmc.model.reference import Reference, reference_terms
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
@@ -528,12 +528,18 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     """
     if isinstance(rows, Row):
         rows = [rows]
+    if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | Iterable):
+        raise InputTypeError(f"rows must be a Row or a sequence of Row, got "
+                             f"{type(rows).__name__}")
     rows = list(rows)
     if not rows:
         raise ValueError("rows must contain at least one Row")
     for i, r in enumerate(rows):
         if not isinstance(r, Row):
-            raise ValueError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+            raise InputTypeError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+    if reference is not None and not isinstance(reference, Reference):
+        raise InputTypeError(f"reference must be a Reference or None, got "
+                             f"{type(reference).__name__}")
     if duration is None:
         durs = {r.scenario.duration for r in rows}
         if len(durs) > 1:
@@ -680,15 +686,15 @@ def write_csv(path, result: SimulationResult | None = None, row: int = 0, **name
     if result is None:
         result = simulate_named(**named)
     elif named:
-        raise TypeError(f"write_csv takes either result or simulate_named arguments, got both "
+        raise InputTypeError(f"write_csv takes either result or simulate_named arguments, got both "
                         f"(result and {', '.join(sorted(named))})")
     if not isinstance(result, SimulationResult):
-        raise TypeError(f"result must be a SimulationResult, got {type(result).__name__}")
+        raise InputTypeError(f"result must be a SimulationResult, got {type(result).__name__}")
     n = len(result.rows)
     if isinstance(row, bool) or not isinstance(row, int | np.integer):
-        raise TypeError(f"row must be an integer index in 0..{n - 1}, got {row!r}")
+        raise InputTypeError(f"row must be an integer index in 0..{n - 1}, got {row!r}")
     if not 0 <= row < n:
-        raise ValueError(f"row must be in 0..{n - 1} (the result has {n} row(s)), got {row}")
+        raise InputError(f"row must be in 0..{n - 1} (the result has {n} row(s)), got {row}")
     if result.t.size == 0:
         raise ValueError("result holds no recorded trajectory (simulated with record_every=0)")
     data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
@@ -697,7 +703,7 @@ def write_csv(path, result: SimulationResult | None = None, row: int = 0, **name
         np.savetxt(path, data, **kw)
         return getattr(path, "name", "<stream>")
     if not isinstance(path, str | os.PathLike):
-        raise TypeError(f"path must be a file name or an open text file, got "
+        raise InputTypeError(f"path must be a file name or an open text file, got "
                         f"{type(path).__name__}")
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path, "w", newline="") as fh:
