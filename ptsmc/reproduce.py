@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -98,6 +99,11 @@ STEP_OUTPUTS = {
 INPUTS = ("plant.toml", "gains.toml", "scenarios.toml")
 
 
+def _progress_line(msg: str) -> None:
+    """Progress on a terminal (stderr), so that stdout keeps only the results."""
+    print(msg, file=sys.stderr, flush=True)
+
+
 def output_paths(root) -> list[Path]:
     """Every file :func:`reproduce` writes under ``root`` (in the order it writes them)."""
     return [Path(root) / rel for step in STEPS for rel in STEP_OUTPUTS.get(step, ())]
@@ -122,13 +128,17 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0) -> list[Path]:
     say = (lambda *a: None) if quiet else print
     check_outputs([("--out", p) for p in output_paths(root)],
                   inputs=[data_path(n) for n in INPUTS], make_folders=True)
+    tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
+    tell("reproduce: simulating the section 6 batch (a fresh environment first compiles the "
+         "kernel, about 8 s)")
     t0 = time.perf_counter()
     result = paper_batch(seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
         f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
     try:
         with staged_outputs() as written:
-            for step in STEPS:
+            for k, step in enumerate(STEPS):
+                tell(f"reproduce: step {k + 1}/{len(STEPS)}: {step.__name__.strip('_')}")
                 step(result, root, say)
     except PtsmcError as exc:
         if not written:  # failed before any rename: say so, keep the error's type

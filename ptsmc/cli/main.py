@@ -106,6 +106,9 @@ def _simulate(args) -> int:
                 else args.duration)
     dt = DEFAULT_DT if args.dt is None else args.dt
     check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
+    if sys.stderr.isatty() and duration / dt > 1e6:  # a long run: say so before it starts
+        print(f"ptsmc: simulating {duration / dt:,.0f} RK4 steps and writing every one...",
+              file=sys.stderr, flush=True)
     path = write_csv(sys.stdout if args.csv == "-" else args.csv, controller=args.controller,
                      scenario=args.scenario, duration=args.duration, dt=args.dt, q0=args.q0,
                      dq0=args.dq0, seed=args.seed, nominal=nominal)

@@ -33,8 +33,9 @@ import numpy as np
 from numba import njit, prange
 
 from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
+from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import Controller, control_terms
-from ptsmc.errors import InputError, InputTypeError, SimulationError
+from ptsmc.errors import InputError, InputTypeError, OutputError, SimulationError
 from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from ptsmc.model.reference import Reference, reference_terms
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
@@ -128,8 +129,8 @@ def _drop_stale_kernel_cache() -> None:
         for f in list(cache.glob("simulate.*.nbi")) + list(cache.glob("simulate.*.nbc")):
             f.unlink(missing_ok=True)
         cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:  # read-only install: numba then falls back to its own cache locations
+        write_text_atomic(stamp, digest)  # two processes starting at once: never a torn stamp
+    except (OSError, OutputError):  # read-only install: numba falls back to its own cache
         pass
 
 
