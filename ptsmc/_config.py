@@ -69,13 +69,48 @@ def finite_float(value: Any, name: str) -> float:
     """``value`` as a finite float, else ``ValueError`` naming ``name``."""
     if isinstance(value, bool):
         raise ValueError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, str | bytes | bytearray):  # m1 = "10" in a TOML file is a mistake
+        raise ValueError(f"{name} must be a number, got the string {_short(value)} (write the number "
+                         f"without quotes)")
     try:
         out = float(value)
+    except OverflowError:
+        digits = int(abs(int(value)).bit_length() * 0.30103) + 1 if isinstance(value, int) else 0
+        got = f"an integer of about {digits} digits" if digits else _short(value)
+        raise ValueError(f"{name} must be a number a float can hold (|x| < 1.8e308), got {got}") \
+            from None
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        raise ValueError(f"{name} must be a number, got {_short(value)}") from None
     if not math.isfinite(out):
         raise ValueError(f"{name} must be finite, got {out}")
     return out
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a message stays one readable line)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond the str-conversion limit
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[:limit - 5] + " ...>"
+
+
+_KIND_WORDS = {"U": "strings", "S": "bytes", "V": "records", "b": "booleans"}
+
+
+def nesting_depth(value: Any, limit: int = 64) -> int:
+    """How deeply lists/tuples nest in ``value`` (0 for a scalar), counted up to ``limit``.
+
+    Iterative, so a deeply nested TOML array gives a number, not a RecursionError.
+    """
+    depth, level = 0, [value]
+    while depth < limit:
+        level = [v for x in level if isinstance(x, list | tuple) for v in x] \
+            if any(isinstance(x, list | tuple) for x in level) else None
+        if level is None:
+            return depth
+        depth += 1
+    return depth
 
 
 #: most RK4 steps one simulation may take (duration / dt): 10,000 s at the default 1 ms step
@@ -111,6 +146,13 @@ def nonnegative_float(value: Any, name: str) -> float:
 
 def pair(value: Any, name: str, *, positive: bool = False, nonnegative: bool = False) -> tuple:
     """A length-2 tuple of finite floats (a scalar is broadcast to both joints)."""
+    depth = nesting_depth(value)
+    if depth > 1:
+        raise ValueError(f"{name} must be a scalar or a pair (2 values), got an array nested "
+                         f"{depth}{'+' if depth >= 64 else ''} deep")
+    if isinstance(value, str | bytes):
+        raise ValueError(f"{name} must be a number or a pair of numbers, got the string "
+                         f"{_short(value)}")
     arr = np.asarray(value, dtype=object)
     if arr.ndim == 0:
         items = [value, value]
@@ -124,9 +166,13 @@ def pair(value: Any, name: str, *, positive: bool = False, nonnegative: bool = F
 
 def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray:
     """Validate a joint-space array: shape (2,) or (N, 2), finite floats."""
+    raw = np.asarray(x) if nesting_depth(x, 3) <= 2 else None
+    if raw is None or raw.dtype.kind in "USVb":  # strings, bytes, records, bools: not numbers
+        raise ValueError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
+                         f"{'a deeper array' if raw is None else _KIND_WORDS[raw.dtype.kind]}")
     try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
+        arr = raw.astype(float)
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
     ok = arr.shape == (2,) or (allow_batch and arr.ndim == 2 and arr.shape[1] == 2)
     if not ok:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -43,22 +44,48 @@ def test_check_keys_names_the_unknown_and_the_allowed():
 
 @pytest.mark.parametrize("value, msg", [
     (True, "must be a number, got True"),
-    ("abc", "must be a number, got 'abc'"),
+    ("abc", "must be a number, got the string 'abc'"),
+    ("10", r"must be a number, got the string '10' \(write the number without quotes\)"),
+    (10**400, r"must be a number a float can hold \(\|x\| < 1.8e308\), got an integer of about "
+              r"401 digits"),
     (None, "must be a number, got None"),
     ([1.0], "must be a number"),
     (math.nan, "must be finite, got nan"),
     (math.inf, "must be finite, got inf"),
     (-math.inf, "must be finite, got -inf"),
-], ids=["bool", "str", "None", "list", "nan", "inf", "-inf"])
+], ids=["bool", "str", "numeric-str", "huge-int", "None", "list", "nan", "inf", "-inf"])
 def test_finite_float_rejects(value, msg):
     with pytest.raises(ValueError, match=f"^x {msg}"):
         _config.finite_float(value, "x")
 
 
-def test_finite_float_accepts_numbers_and_numeric_strings():
+def test_finite_float_accepts_numbers_not_strings():
     assert _config.finite_float(3, "x") == 3.0
     assert _config.finite_float(np.float32(0.5), "x") == 0.5
-    assert _config.finite_float("2.5", "x") == 2.5
+    assert _config.finite_float(np.array(2.5), "x") == 2.5
+    with pytest.raises(ValueError, match="x must be a number, got the string '2.5'"):
+        _config.finite_float("2.5", "x")
+
+
+@pytest.mark.parametrize("value, msg", [
+    ([[[0.3]]], "q must be a scalar or a pair (2 values), got an array nested 3 deep"),
+    (eval("[" * 200 + "1" + "]" * 200), "got an array nested 64+ deep"),
+    ("0.3", "q must be a number or a pair of numbers, got the string '0.3'"),
+    ([0.3, 10**400], "q[1] must be a number a float can hold"),
+    ([0.3, "1"], "q[1] must be a number, got the string '1'"),
+], ids=["nested", "deep", "str", "huge", "str-item"])
+def test_pair_rejects_nesting_strings_huge_ints(value, msg):
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        _config.pair(value, "q")
+
+
+@pytest.mark.parametrize("value, msg", [
+    (["1", "2"], "got strings"), ([True, False], "got booleans"), ([[1, 2, 3]], r"got \(1, 3\)"),
+    ([[[1, 2]]], "got a deeper array"), ([1, 10**400], "numeric array"),
+])
+def test_joint_array_rejects_non_numbers(value, msg):
+    with pytest.raises(ValueError, match=f"^q must .*{msg}"):
+        _config.as_joint_array(value, "q")
 
 
 def test_positive_and_nonnegative():

@@ -192,7 +192,8 @@ def test_load_controllers_bad_files(tmp_path):
     with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: kp\[1\] must be > 0, got -1.0"):
         load_controllers(p)
     p.write_text(data_file_with("gains.toml", "ctc", "kp", "'high'"))
-    with pytest.raises(ValueError, match=r"\[ctc\]: kp\[0\] must be a number, got 'high'"):
+    with pytest.raises(ValueError,
+                       match=r"\[ctc\]: kp must be a number or a pair of numbers, got the string"):
         load_controllers(p)
     p.write_text("[ctc\n")
     with pytest.raises(ValueError, match="invalid TOML"):

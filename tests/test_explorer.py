@@ -45,7 +45,7 @@ def test_update_metrics_follow_h():
     ({"kp": -1.0}, r"kp\[0\] must be >= 0, got -1.0"),
     ({"c": 0.0}, r"c\[0\] must be > 0, got 0.0"),
     ({"phi": 0.0}, r"phi must be > 0, got 0.0"),
-    ({"h": "a"}, r"h\[0\] must be a number, got 'a'"),
+    ({"h": "a"}, r"h must be a number or a pair of numbers, got the string 'a'"),
     ({"scenario": "storm"}, r"unknown scenario 'storm'; choose one of nominal, uncertainty"),
     ({"link": 3}, r"link must be 1 or 2, got 3"),
     ({"link": True}, r"link must be 1 or 2, got True"),

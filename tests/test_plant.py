@@ -213,7 +213,7 @@ def test_batched_equals_looped(plant, rng):
     ("p2", -2.0, "p2 must be >= 0, got -2.0"),
     ("m1", math.nan, "m1 must be finite, got nan"),
     ("L2", math.inf, "L2 must be finite, got inf"),
-    ("v1", "fast", "v1 must be a number, got 'fast'"),
+    ("v1", "fast", "v1 must be a number, got the string 'fast'"),
     ("m2", True, "m2 must be a number, got True"),
 ], ids=lambda x: str(x))
 def test_plant_rejects_bad_parameters(field, value, msg):

@@ -63,7 +63,7 @@ def test_bounds(reference):
     ({"a1": -0.1}, "a1 must be >= 0, got -0.1"),
     ({"w": -1.0}, "w must be >= 0, got -1.0"),
     ({"o2": math.nan}, "o2 must be finite, got nan"),
-    ({"o1": "x"}, "o1 must be a number, got 'x'"),
+    ({"o1": "x"}, "o1 must be a number, got the string 'x'"),
 ], ids=["a1-negative", "w-negative", "o2-nan", "o1-str"])
 def test_rejects_bad_parameters(kw, msg):
     with pytest.raises(ValueError, match=msg):
