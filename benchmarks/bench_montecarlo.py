@@ -33,11 +33,12 @@ import time
 
 import numba
 
-from ptsmc.analysis.montecarlo import COMPARED, compare_controllers
-from ptsmc.control.controllers import load_controllers
-from ptsmc.model.plant import load_plant
-from ptsmc.simulation.scenarios import load_scenarios
+from ptsmc.analysis.montecarlo import compare_controllers
+from ptsmc.control.controllers import COMPARED
+from ptsmc.dataset import load_dataset
 from ptsmc.simulation.simulate import Row, simulate, simulate_reference
+
+DATA = load_dataset()
 
 DURATION = 5.0
 DT = 1e-3
@@ -45,9 +46,9 @@ DT = 1e-3
 
 def rows(n: int) -> list[Row]:
     """n proposed-law rows, plant masses and lengths scaled 1.0 .. 1.1 (as limit_rk4.c)."""
-    nominal = load_plant()
-    c = load_controllers(model=nominal)["proposed"]
-    sc = load_scenarios()["nominal"]
+    nominal = DATA.plant
+    c = DATA.controllers["proposed"]
+    sc = DATA.scenarios["nominal"]
     return [Row(nominal.perturbed(1 + 0.1 * j / n, 1 + 0.1 * j / n), c, sc) for j in range(n)]
 
 
@@ -86,11 +87,10 @@ def c_throughput(binary: str, n: int = 2000) -> float:
 _COMPILE_SNIPPET = textwrap.dedent("""
     import time
     t0 = time.perf_counter()
-    from ptsmc.control.controllers import load_controllers
-    from ptsmc.model.plant import Plant
-    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.dataset import load_dataset
     from ptsmc.simulation.simulate import Row, simulate
-    row = Row(Plant(), load_controllers()["proposed"], load_scenarios()["nominal"])
+    ds = load_dataset()
+    row = Row(ds.plant, ds.controllers["proposed"], ds.scenarios["nominal"])
     t1 = time.perf_counter()
     simulate([row], record_every=0)
     t2 = time.perf_counter()
@@ -115,11 +115,14 @@ def compile_times() -> tuple[float, float]:
 _MEMORY_SNIPPET = textwrap.dedent("""
     import resource, time, tracemalloc
     from ptsmc.analysis.montecarlo import monte_carlo
-    monte_carlo(2, seed=0, controllers=["proposed"])            # kernel loaded, imports done
+    from ptsmc.dataset import load_dataset
+    ds = load_dataset()
+    monte_carlo(2, seed=0, data=ds, controllers=["proposed"])   # kernel loaded, imports done
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     tracemalloc.start()
     t0 = time.perf_counter()
-    res = monte_carlo({n}, seed=0, controllers=["proposed"], scenario="{scenario}", progress=False)
+    res = monte_carlo({n}, seed=0, data=ds, controllers=["proposed"], scenario="{scenario}",
+                      progress=False)
     el = time.perf_counter() - t0
     cur, peak = tracemalloc.get_traced_memory()
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
@@ -135,11 +138,11 @@ def memory(n: int, scenario: str) -> tuple[float, float, float, float, int]:
 
 
 def resimulate_time(repeat: int = 5) -> float:
-    compare_controllers("noise")
+    compare_controllers("noise", data=DATA)
     best = float("inf")
     for _ in range(repeat):
         t0 = time.perf_counter()
-        compare_controllers("noise", proposed={"kp": (6.0, 6.0), "h": (50.0, 50.0)})
+        compare_controllers("noise", data=DATA, proposed={"kp": (6.0, 6.0), "h": (50.0, 50.0)})
         best = min(best, time.perf_counter() - t0)
     return best
 

@@ -29,14 +29,15 @@ STEPS = round(DURATION / DT)
 
 
 def rows_for(n):
-    from ptsmc.control.controllers import ProposedController
-    from ptsmc.model.plant import Plant
-    from ptsmc.simulation.scenarios import Scenario
+    import dataclasses
+
+    from ptsmc.dataset import load_dataset
     from ptsmc.simulation.simulate import Row
 
-    sc = Scenario("bench", duration=DURATION)
-    ctrl = ProposedController()
-    base = Plant()
+    ds = load_dataset()
+    sc = dataclasses.replace(ds.scenarios["nominal"], name="bench", duration=DURATION)
+    ctrl = ds.controllers["proposed"]
+    base = ds.plant
     return [Row(base.perturbed(1.0 + 0.1 * j / n, 1.0 + 0.1 * j / n), ctrl, sc) for j in range(n)]
 
 
@@ -51,9 +52,7 @@ def best_of(fn, repeat):
 
 def numpy_rhs(row):
     """The closed loop through ptsmc's numpy API (as in ``simulate_reference``)."""
-    from ptsmc.model.reference import Reference
-
-    ref = Reference()
+    ref = row.scenario.reference
 
     def rhs(t, x):
         qd, dqd, ddqd = ref(t)

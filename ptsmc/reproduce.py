@@ -1,8 +1,10 @@
 """``python -m ptsmc reproduce``: the paper's section 6 in one command.
 
-Runs the four controllers x four scenarios as one batch, prints the metrics table and writes it to
-``data/results/metrics.csv``; the steps in ``STEPS`` add the LMI summary (``lmi.json``), the claims
-ledger (``claims.txt``) and the paper's figures (``figures/``).
+Runs the four compared controllers x four scenarios as one batch, prints the metrics table and
+writes it to ``OUT/data/results/metrics.csv``; the steps in ``STEPS`` add the LMI summary
+(``lmi.json``), the claims ledger (``claims.txt``) and the paper's figures (``OUT/figures/``).
+``OUT`` defaults to the repository when ptsmc runs from a source checkout
+(:func:`source_checkout`); an installed ptsmc needs an explicit folder.
 """
 
 from __future__ import annotations
@@ -14,87 +16,153 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._config import DATA_DIR
-from ptsmc.control.controllers import load_controllers
-from ptsmc.model.plant import load_plant
+from ptsmc._io import write_text_atomic
+from ptsmc.control.controllers import COMPARED
+from ptsmc.dataset import Dataset, load_dataset
+from ptsmc.errors import InputError, OutputError
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
-from ptsmc.simulation.scenarios import SCENARIO_NAMES, load_scenarios
+from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.simulation.simulate import make_rows, simulate
 from ptsmc.teaching.plots import figures_step
 
-__all__ = ["reproduce", "paper_batch", "COMPARED"]
-
-#: the controllers compared in section 6, in the paper's order
-COMPARED = ("proposed", "ctc", "smc", "pdsmc")
+__all__ = ["reproduce", "paper_batch", "source_checkout", "STEPS"]
 
 
-def paper_batch(seed: int = 0, dt: float | None = None, record_every: int = 1):
-    """Simulate the 4 controllers x 4 scenarios of section 6 as one batch (16 rows)."""
-    nominal = load_plant()
-    ctrls = load_controllers(model=nominal)
-    scens = load_scenarios()
-    rows = make_rows([ctrls[c] for c in COMPARED], [scens[s] for s in SCENARIO_NAMES], nominal)
+def source_checkout() -> Path | None:
+    """Return the repository root when ptsmc is imported from a source checkout, else None.
+
+    A checkout is recognised by ``pyproject.toml``, ``data/plant.toml`` and ``ptsmc/`` side by
+    side above the imported package (an editable install); an installed wheel has none of these.
+
+    Returns
+    -------
+    pathlib.Path or None
+    """
+    root = Path(__file__).resolve().parent.parent
+    ok = ((root / "pyproject.toml").is_file() and (root / "data" / "plant.toml").is_file()
+          and (root / "ptsmc" / "reproduce.py").is_file())
+    return root if ok else None
+
+
+def paper_batch(data: Dataset, seed: int = 0, dt: float | None = None, record_every: int = 1):
+    """Simulate the 4 compared controllers x 4 scenarios of section 6 as one batch (16 rows).
+
+    Parameters
+    ----------
+    data : Dataset
+        Plant, gains and scenarios (:func:`ptsmc.dataset.load_dataset`).
+    seed : int
+        Noise seed.
+    dt : float, optional
+        RK4 step [s]; default :data:`ptsmc.simulation.simulate.DEFAULT_DT`.
+    record_every : int
+        Record every k-th step (0: metrics only).
+
+    Returns
+    -------
+    SimulationResult
+        Rows controller-major in the order of ``COMPARED`` x ``SCENARIO_NAMES``.
+    """
+    if not isinstance(data, Dataset):
+        raise InputError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
+                         f"{type(data).__name__}")
+    rows = make_rows([data.controller(c) for c in COMPARED],
+                     [data.scenario(s) for s in SCENARIO_NAMES], data.plant)
     kw = {} if dt is None else {"dt": dt}
     return simulate(rows, seed=seed, record_every=record_every, **kw)
 
 
-def _metrics_step(result, root: Path, say):
-    path = write_metrics_csv(result, root / "data" / "results" / "metrics.csv")
+def _results(root: Path) -> Path:
+    folder = root / "data" / "results"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def _metrics_step(result, data, root: Path, say):
+    path = write_metrics_csv(result, _results(root) / "metrics.csv")
     say(format_table(result))
     return [path]
 
 
 @functools.cache
-def _lmi_summary() -> dict:
-    """The ``ptsmc lmi --json`` object for the paper's gains (solved once per process)."""
-    from ptsmc.cli.lmi import lmi_summary
+def _lmi_summary(data: Dataset) -> dict:
+    """The ``ptsmc lmi --json`` object for the data's gains (solved once per process)."""
+    from ptsmc.analysis.lmi_report import lmi_summary
 
-    return lmi_summary()
+    return lmi_summary(data.controller("proposed"), data.plant)
 
 
-def _lmi_step(result, root: Path, say):
-    from ptsmc.cli.lmi import format_summary
+def _lmi_step(result, data, root: Path, say):
+    from ptsmc.analysis.lmi_report import format_summary
 
-    out = _lmi_summary()
-    path = root / "data" / "results" / "lmi.json"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, indent=1) + "\n")
+    out = _lmi_summary(data)
+    path = write_text_atomic(_results(root) / "lmi.json", json.dumps(out, indent=1) + "\n")
     say(format_summary(out))
     return [path]
 
 
-def _claims_step(result, root: Path, say):
+def _claims_step(result, data, root: Path, say):
     from ptsmc.analysis.claims import build_ledger, format_ledger
     from ptsmc.analysis.theorem1 import condition18_grid, condition18_runs
 
     law = result.rows[result.index("proposed", "nominal")].controller
-    h_min = condition18_grid(load_plant(), h=law.h, kp=law.kp, c=law.c).h_required
+    h_min = condition18_grid(data.plant, h=law.h, kp=law.kp, c=law.c,
+                             reference=data.reference).h_required
     h_obs = max(float(np.max(r.h_required)) for r in condition18_runs(result).values())
-    ledger = build_ledger(result, paper_lmi_status=_lmi_summary()["paper"]["problem_status"],
+    ledger = build_ledger(result, paper_lmi_status=_lmi_summary(data)["paper"]["problem_status"],
                           h_min=float(np.max(h_min)), h_paper=float(min(law.h)),
                           h_min_observed=h_obs)
     text = format_ledger(ledger)
-    path = root / "data" / "results" / "claims.txt"
-    path.write_text(text + "\n")
+    path = write_text_atomic(_results(root) / "claims.txt", text + "\n")
     say(text.splitlines()[-1])
     return [path]
 
 
-#: steps run after the batch: ``step(result, root, say) -> list of written paths``
+#: steps run after the batch: ``step(result, data, root, say) -> list of written paths``
 STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step]
 
 
-def reproduce(out=None, quiet: bool = False, seed: int = 0) -> list[Path]:
-    """Run the batch and every step; return the written paths (also printed)."""
-    root = DATA_DIR.parent if out is None else Path(out)
+def reproduce(out=None, quiet: bool = False, seed: int = 0,
+              data: Dataset | None = None) -> list[Path]:
+    """Run the section 6 batch and every step of :data:`STEPS`; return the written paths.
+
+    Parameters
+    ----------
+    out : str or pathlib.Path, optional
+        Folder to write into: ``out/data/results/`` and ``out/figures/``. Default the
+        repository (:func:`source_checkout`); required when ptsmc is installed.
+    quiet : bool
+        Print nothing.
+    seed : int
+        Noise seed.
+    data : Dataset, optional
+        Default the packaged data (:func:`ptsmc.dataset.load_dataset`).
+
+    Returns
+    -------
+    list of pathlib.Path
+
+    Raises
+    ------
+    OutputError
+        No ``out`` outside a source checkout, or a file that cannot be written.
+    """
+    if out is None:
+        root = source_checkout()
+        if root is None:
+            raise OutputError("ptsmc is installed, not run from a source checkout: give the "
+                              "folder to write the results and figures into (reproduce --out DIR)")
+    else:
+        root = Path(out)
+    data = load_dataset() if data is None else data
     say = (lambda *a: None) if quiet else print
     t0 = time.perf_counter()
-    result = paper_batch(seed=seed)
+    result = paper_batch(data, seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
         f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
     written = []
     for step in STEPS:
-        written += step(result, root, say)
+        written += step(result, data, root, say)
     for p in written:
         say(f"wrote {p}")
     return written

@@ -1,48 +1,84 @@
-"""Shared fixtures: the paper's parameter set (Table 2), the gains of data/gains.toml, the scenarios.
+"""Shared fixtures: the packaged dataset (Table 2, the gains of gains.toml, the scenarios).
 
-Fixtures build on each other: ``plant`` -> ``controllers`` (nominal model) -> ``rows``.
+Fixtures build on each other: ``dataset`` -> ``plant``, ``controllers`` (nominal model),
+``scenarios``, ``reference`` -> ``rows``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import PAPER
 
-from ptsmc.control.controllers import load_controllers
-from ptsmc.model.plant import Plant, load_plant
+from ptsmc.dataset import Dataset
+from ptsmc.model.plant import Plant
 from ptsmc.model.reference import Reference
-from ptsmc.simulation.scenarios import load_scenarios
 from ptsmc.simulation.simulate import Row
 
 
 @pytest.fixture(scope="session")
-def plant() -> Plant:
-    """The Table 2 arm, read from data/plant.toml."""
-    return load_plant()
+def dataset() -> Dataset:
+    """The packaged data set (``load_dataset()``)."""
+    return PAPER
 
 
 @pytest.fixture(scope="session")
-def controllers(plant) -> dict:
-    """All controllers with the gains of data/gains.toml, model-based ones on the nominal plant."""
-    return load_controllers(model=plant)
+def plant(dataset) -> Plant:
+    """The Table 2 arm, read from plant.toml."""
+    return dataset.plant
 
 
 @pytest.fixture(scope="session")
-def scenarios() -> dict:
-    """The four scenarios of data/scenarios.toml."""
-    return load_scenarios()
+def controllers(dataset) -> dict:
+    """All controllers with the gains of gains.toml, model-based ones on the nominal plant."""
+    return dict(dataset.controllers)
 
 
 @pytest.fixture(scope="session")
-def reference() -> Reference:
-    """Eq. (67)."""
-    return Reference()
+def scenarios(dataset) -> dict:
+    """The four scenarios of scenarios.toml."""
+    return dict(dataset.scenarios)
+
+
+@pytest.fixture(scope="session")
+def reference(dataset) -> Reference:
+    """Eq. (67), from scenarios.toml [reference]."""
+    return dataset.reference
 
 
 @pytest.fixture(scope="session")
 def proposed_row(plant, controllers, scenarios) -> Row:
     """The proposed law, eq. (8), on the nominal plant and reference."""
     return Row(plant, controllers["proposed"], scenarios["nominal"])
+
+
+@pytest.fixture(scope="session")
+def paper_result(dataset):
+    """The section 6 batch (4 compared controllers x 4 scenarios x 5 s, recorded), simulated once
+    for the whole session (``ptsmc.reproduce.paper_batch``)."""
+    from ptsmc.reproduce import paper_batch
+
+    return paper_batch(dataset, seed=0)
+
+
+@pytest.fixture(scope="session")
+def reproduced(tmp_path_factory):
+    """One ``python -m ptsmc reproduce --out ROOT`` run for the session: (root, written paths,
+    captured stdout)."""
+    import contextlib
+    import io
+    from pathlib import Path
+
+    from ptsmc.cli.main import main
+
+    root = tmp_path_factory.mktemp("reproduce")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        status = main(["reproduce", "--out", str(root)])
+    out = buf.getvalue()
+    assert status == 0, out
+    paths = [Path(line[len("wrote "):]) for line in out.splitlines() if line.startswith("wrote ")]
+    return root, paths, out
 
 
 @pytest.fixture

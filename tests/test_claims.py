@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from helpers import PAPER
 
 from ptsmc.analysis import claims
 from ptsmc.reproduce import paper_batch
@@ -13,8 +14,8 @@ from ptsmc.simulation.metrics import METRIC_NAMES
 
 
 @pytest.fixture(scope="module")
-def batch():
-    return paper_batch()
+def batch(paper_result):
+    return paper_result
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +125,7 @@ def test_format_ledger_is_plain_text(ledger):
 
 def test_missing_trajectories_is_an_error():
     with pytest.raises(ValueError, match="no recorded trajectories"):
-        claims.build_ledger(paper_batch(record_every=0))
+        claims.build_ledger(paper_batch(PAPER, record_every=0))
 
 
 def test_check_verdicts(ledger):

@@ -7,12 +7,11 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import data_file_with
+from helpers import PAPER, data_file_with, plant_with
 
-from ptsmc import _config
 from ptsmc.cli.main import UsageError, main, parse_pair
-from ptsmc.model.plant import Plant
-from ptsmc.simulation.simulate import simulate_named
+from ptsmc.dataset import packaged_data_folder
+from ptsmc.simulation.simulate import Row, simulate, simulate_named
 
 COLUMNS = "t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2"
 
@@ -51,7 +50,7 @@ def test_simulate_subprocess_writes_the_csv(tmp_path):
     np.testing.assert_allclose(data[:, 5], 0.3 + 0.1 * np.sin(t), atol=1e-9)
     np.testing.assert_allclose(data[:, 7], data[:, 5] - data[:, 1], atol=1e-9)
     # the same numbers as the library call (CSV keeps 10 significant digits)
-    res = simulate_named("proposed", "disturbance", duration=0.5, q0=(0.25, 0.45))
+    res = simulate_named(PAPER, "proposed", "disturbance", duration=0.5, q0=(0.25, 0.45))
     np.testing.assert_allclose(data[:, 9:], res.tau[0], rtol=1e-8, atol=1e-9)
 
 
@@ -87,7 +86,7 @@ BASE = ["simulate", "--controller", "proposed", "--scenario", "nominal"]
 
 
 @pytest.mark.parametrize("extra, fragments", [
-    (["--scenario", "storm"], ["--scenario", "invalid choice", "'storm'"]),
+    (["--scenario", "storm"], ["unknown scenario 'storm'; choose one of nominal, uncertainty"]),
     (["--q0", "0.1"], ["--q0 must be two numbers separated by a comma, got '0.1'"]),
     (["--q0", "a,b"], ["--q0 must be two numbers"]),
     (["--dq0", "1,nan"], ["--dq0 must be finite"]),
@@ -99,7 +98,7 @@ BASE = ["simulate", "--controller", "proposed", "--scenario", "nominal"]
     (["--dt", "0.002"], ["dt = 0.002 s is above the RK4 stability limit 0.00178 s"]),
     (["--dt", "0.0003"], ["must be a whole number of steps"]),
     (["--seed", "1.5"], ["--seed", "invalid int value"]),
-    (["--seed", "-3"], ["seed must be a non-negative integer, got -3"]),
+    (["--seed", "-3"], ["seed must be an integer >= 0, got -3"]),
     (["--frobnicate"], ["unrecognized arguments: --frobnicate"]),
     (["--duration", "1e9"], ["--duration / --dt = 1e+09 / 0.001 = 1e+12 RK4 steps; at most "
                              "10,000,000 allowed"]),
@@ -127,10 +126,11 @@ def test_missing_arguments_exit_2(capsys):
 @pytest.mark.parametrize("name, text, fragments", [
     ("gains.toml", "[proposed\nkp = 5\n", ["gains.toml: invalid TOML"]),
     ("gains.toml", "[proposed]\nkq = 5.0\n", ["gains.toml [proposed]", "unknown key(s) kq"]),
-    ("scenarios.toml", "[nominal]\nmass_scale = -1.0\n",
+    ("scenarios.toml", data_file_with("scenarios.toml", "nominal", "description", "'x'\nmass_scale = -1.0"),
      ["scenarios.toml [nominal]: mass_scale must be > 0"]),
-    ("scenarios.toml", "[nominal]\n", ["missing scenario(s) uncertainty, noise, disturbance"]),
-    ("scenarios.toml", "defaults = 3\n", ["scenarios.toml [defaults] must be a table, got int"]),
+    ("scenarios.toml", data_file_with("scenarios.toml", "reference", "w", None),
+     ["scenarios.toml [reference]: missing key(s) w"]),
+    ("scenarios.toml", "defaults = 3\n", ["scenarios.toml: missing table [reference]"]),
     ("gains.toml", "proposed = 3\n", ["gains.toml [proposed] must be a table, got int 3"]),
     ("plant.toml", "plant = 3\n", ["plant.toml [plant] must be a table, got int 3"]),
     ("plant.toml", data_file_with("plant.toml", "plant", "m1", "-1.0"),
@@ -147,10 +147,9 @@ def test_bad_toml_in_data_one_line_exit_2(tmp_path, monkeypatch, capsys, name, t
     data = tmp_path / "data"
     data.mkdir()
     for f in ("plant.toml", "gains.toml", "scenarios.toml"):
-        (data / f).write_text((_config.DATA_DIR / f).read_text())
+        (data / f).write_text((packaged_data_folder() / f).read_text())
     (data / name).write_text(text, errors="surrogateescape")
-    monkeypatch.setattr(_config, "DATA_DIR", data)
-    assert main(BASE + ["--csv", str(tmp_path / "x.csv")]) == 2
+    assert main(BASE + ["--data", str(data), "--csv", str(tmp_path / "x.csv")]) == 2
     assert_one_line_error(capsys.readouterr().err, *fragments)
 
 
@@ -160,11 +159,10 @@ def test_unwritable_output_exit_2(tmp_path, capsys):
     assert_one_line_error(capsys.readouterr().err)
 
 
-def test_reproduce_writes_the_metrics_table(tmp_path, capsys):
-    assert main(["reproduce", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
+def test_reproduce_writes_the_metrics_table(reproduced):
+    root, _, out = reproduced
     assert "simulated 16 closed loops x 5 s" in out
-    path = tmp_path / "data" / "results" / "metrics.csv"
+    path = root / "data" / "results" / "metrics.csv"
     assert path.is_file() and f"wrote {path}" in out
     lines = path.read_text().splitlines()
     assert lines[0].startswith("controller,scenario,joint,iae,ise,itae,rms")
@@ -179,20 +177,20 @@ def test_parse_pair():
         parse_pair("inf,0", "--x")
 
 
-def test_simulate_uses_data_plant_toml(tmp_path, monkeypatch):
-    """simulate reads data/plant.toml like reproduce and montecarlo (it used to use Plant())."""
+def test_simulate_uses_the_data_folder_plant_toml(tmp_path):
+    """simulate --data DIR reads DIR/plant.toml."""
     data = tmp_path / "data"
     data.mkdir()
     for f in ("gains.toml", "scenarios.toml"):
-        (data / f).write_text((_config.DATA_DIR / f).read_text())
+        (data / f).write_text((packaged_data_folder() / f).read_text())
     (data / "plant.toml").write_text(data_file_with("plant.toml", "plant", "m1", "20.0"))
-    monkeypatch.setattr(_config, "DATA_DIR", data)
     out = tmp_path / "z.csv"
     assert main(["simulate", "--controller", "zero", "--scenario", "nominal", "--duration", "0.2",
-                 "--dq0", "1,0", "--csv", str(out)]) == 0
+                 "--dq0", "1,0", "--csv", str(out), "--data", str(data)]) == 0
     data_q = np.loadtxt(out, delimiter=",", skiprows=1)[:, 1:3]
-    want = simulate_named("zero", "nominal", duration=0.2, dq0=(1.0, 0.0),
-                          nominal=Plant(m1=20.0)).q[0]
+    sc = PAPER.scenarios["nominal"]
+    want = simulate([Row(plant_with(m1=20.0), PAPER.controllers["zero"], sc)], duration=0.2,
+                    dq0=(1.0, 0.0)).q[0]
     np.testing.assert_allclose(data_q, want, rtol=1e-8, atol=1e-9)
 
 

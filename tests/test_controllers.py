@@ -6,21 +6,15 @@ import math
 
 import numpy as np
 import pytest
-from helpers import data_file_with
+from helpers import PAPER, ctc_with, data_file_with, pdsmc_with, plant_with, proposed_with, smc_with
 
 from ptsmc.control.controllers import (
     CONTROLLER_NAMES,
-    ComputedTorqueController,
-    PDSMCController,
-    ProposedController,
-    SlidingModeController,
     ZeroController,
-    gain_reasons,
-    load_controllers,
     make_controller,
     sat,
 )
-from ptsmc.model.plant import Plant
+from ptsmc.dataset import load_controllers, load_gain_reasons
 
 # A point where M, N, F are easy by hand: q2 = pi/2, so M = [[12, 1], [1, 1]] (Table 2),
 # and with dq = (0, 1): N = (-1*(2*0*1 + 1), 1*0) = (-1, 0), F = (0 + 0, 0.1 + 0.1) = (0, 0.2).
@@ -39,7 +33,7 @@ def test_gains_file_matches_the_paper_and_states_reasons(controllers):
     assert set(controllers) == set(CONTROLLER_NAMES)
     p = controllers["proposed"]
     assert (p.kp, p.h, p.c, p.phi) == ((5, 5), (55, 55), (5, 5), 0.05)   # Remark 3
-    reasons = gain_reasons()
+    reasons = PAPER.gain_reasons
     assert all(len(reasons[n]) > 10 for n in CONTROLLER_NAMES)
 
 
@@ -51,7 +45,7 @@ def test_sat():
 def test_proposed_saturated_by_hand():
     # s = e' + c e = (0.1 + 0.5, 0 + 0.5) = (0.6, 0.5); s/phi = (12, 10) -> sat = (1, 1)
     # tau = kp e + h sat = (5*0.1 + 55, 5*0.1 + 55) = (55.5, 55.5)
-    np.testing.assert_allclose(torque(ProposedController()), [55.5, 55.5], rtol=1e-14)
+    np.testing.assert_allclose(torque(PAPER.controllers["proposed"]), [55.5, 55.5], rtol=1e-14)
 
 
 def test_proposed_inside_boundary_layer_by_hand():
@@ -59,13 +53,13 @@ def test_proposed_inside_boundary_layer_by_hand():
     # s/phi = (0.14, -0.18): tau1 = 5e-3 + 55*0.14 = 7.705, tau2 = -10e-3 - 55*0.18 = -9.91
     # (= 5505 e + 1100 e': 5.505 + 2.2 = 7.705 and -11.01 + 1.1 = -9.91)
     q, dq = np.array([0.3, 0.4]), np.array([0.0, 0.0])
-    t = ProposedController().torque(0.0, q, dq, q + [1e-3, -2e-3], [2e-3, 1e-3], [9.0, 9.0])
+    t = PAPER.controllers["proposed"].torque(0.0, q, dq, q + [1e-3, -2e-3], [2e-3, 1e-3], [9.0, 9.0])
     np.testing.assert_allclose(t, [7.705, -9.91], rtol=1e-12)
 
 
 def test_proposed_is_model_free():
     # no dependence on q itself or on qd'' at equal errors
-    c = ProposedController()
+    c = PAPER.controllers["proposed"]
     a = c.torque(0.0, [0.0, 0.0], [0.0, 0.0], [0.01, 0.02], [0.0, 0.0], [0.0, 0.0])
     b = c.torque(0.0, [2.0, -1.0], [3.0, 3.0], [2.01, -0.98], [3.0, 3.0], [50.0, -50.0])
     np.testing.assert_allclose(a, b, rtol=1e-12)
@@ -82,7 +76,7 @@ def test_smc_by_hand(controllers):
     # + N + F = (10.5, 0.7); s = (0.6, 0.5) -> sat = (1, 1); + K = 10: (20.5, 10.7)
     np.testing.assert_allclose(torque(controllers["smc"]), [20.5, 10.7], rtol=1e-13)
     # inside the layer: s1 = 0.01 -> 10 * 0.01/0.05 = 2 on top of the equivalent control
-    c = SlidingModeController()
+    c = PAPER.controllers["smc"]
     q, dq = np.array([0.0, math.pi / 2]), np.array([0.0, 0.0])
     # e = (0, 0), e' = (0.01, 0): a = (0.05, 0); M a = (0.6, 0.05); N = 0; F = (sgn(0)=0, 0)
     np.testing.assert_allclose(c.torque(0.0, q, dq, q, [0.01, 0.0], [0.0, 0.0]), [2.6, 0.05],
@@ -93,7 +87,7 @@ def test_pdsmc_by_hand(controllers):
     # tau = kp e + kd e' + k sgn(s) = (100*0.1 + 20*0.1 + 10, 100*0.1 + 0 + 10) = (22, 20)
     np.testing.assert_allclose(torque(controllers["pdsmc"]), [22.0, 20.0], rtol=1e-14)
     # sgn, not sat: a tiny s gives the full switching torque
-    c = PDSMCController(kp=0, kd=0, k=3, c=1)
+    c = pdsmc_with(kp=0, kd=0, k=3, c=1)
     np.testing.assert_array_equal(c.torque(0, [0, 0], [0, 0], [1e-9, -1e-9], [0, 0], [0, 0]),
                                   [3.0, -3.0])
 
@@ -109,7 +103,7 @@ def test_model_based_laws_keep_their_nominal_model(plant, controllers, scenarios
     assert true != plant
     assert controllers["ctc"].model == plant and controllers["smc"].model == plant
     # and the torque uses the model it was given, not anything else
-    perturbed = ComputedTorqueController(model=true)
+    perturbed = ctc_with(model=true)
     assert not np.allclose(torque(perturbed), torque(controllers["ctc"]))
 
 
@@ -141,7 +135,7 @@ def test_stiffness_is_the_jacobian_inside_the_layer(controllers, name):
 
 
 def test_proposed_stiffness_by_hand():
-    kp, kd = ProposedController().stiffness(0.0)
+    kp, kd = PAPER.controllers["proposed"].stiffness(0.0)
     np.testing.assert_allclose(kp, np.diag([5505.0, 5505.0]))   # kp + h c / phi = 5 + 55*5/0.05
     np.testing.assert_allclose(kd, np.diag([1100.0, 1100.0]))   # h / phi
 
@@ -150,16 +144,16 @@ def test_proposed_stiffness_by_hand():
 
 
 @pytest.mark.parametrize("make, msg", [
-    (lambda: ProposedController(phi=0), "phi must be > 0, got 0.0"),
-    (lambda: ProposedController(kp=(-1, 5)), r"kp\[0\] must be >= 0, got -1.0"),
-    (lambda: ProposedController(c=(5, 0)), r"c\[1\] must be > 0, got 0.0"),
-    (lambda: ProposedController(h=(1, 2, 3)), "h must be a scalar or a pair"),
-    (lambda: ProposedController(h=math.nan), r"h\[0\] must be finite"),
-    (lambda: ComputedTorqueController(kv=(0, 1)), r"kv\[0\] must be > 0"),
-    (lambda: ComputedTorqueController(model="table2"), "model must be a Plant, got str"),
-    (lambda: SlidingModeController(k=-1), r"k\[0\] must be >= 0"),
-    (lambda: SlidingModeController(model=None), "model must be a Plant, got NoneType"),
-    (lambda: PDSMCController(kd=(1, -1)), r"kd\[1\] must be >= 0"),
+    (lambda: proposed_with(phi=0), "phi must be > 0, got 0.0"),
+    (lambda: proposed_with(kp=(-1, 5)), r"kp\[0\] must be >= 0, got -1.0"),
+    (lambda: proposed_with(c=(5, 0)), r"c\[1\] must be > 0, got 0.0"),
+    (lambda: proposed_with(h=(1, 2, 3)), "h must be a scalar or a pair"),
+    (lambda: proposed_with(h=math.nan), r"h\[0\] must be finite"),
+    (lambda: ctc_with(kv=(0, 1)), r"kv\[0\] must be > 0"),
+    (lambda: ctc_with(model="table2"), "model must be a Plant, got str"),
+    (lambda: smc_with(k=-1), r"k\[0\] must be >= 0"),
+    (lambda: smc_with(model=None), "model must be a Plant, got NoneType"),
+    (lambda: pdsmc_with(kd=(1, -1)), r"kd\[1\] must be >= 0"),
     (lambda: make_controller("lqr"), "unknown controller 'lqr'; choose one of proposed, ctc"),
     (lambda: make_controller("ctc", kd=3), r"gains of 'ctc': unknown key\(s\) kd"),
 ], ids=["phi", "kp", "c", "h-shape", "h-nan", "kv", "ctc-model", "k", "smc-model", "kd", "name",
@@ -170,7 +164,7 @@ def test_bad_gains(make, msg):
 
 
 def test_torque_rejects_bad_arrays():
-    c = ProposedController()
+    c = PAPER.controllers["proposed"]
     z = np.zeros(2)
     with pytest.raises(ValueError, match=r"dqd must have shape \(2,\) like q, got \(1, 2\)"):
         c.torque(0, z, z, z, np.zeros((1, 2)), z)
@@ -184,40 +178,40 @@ def test_load_controllers_bad_files(tmp_path):
     p = tmp_path / "g.toml"
     p.write_text("[proposed]\nkp = [5.0, 5.0]\nki = 1.0\n")
     with pytest.raises(ValueError, match=r"g\.toml \[proposed\]: unknown key\(s\) ki"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text("[lqr]\nq = 1.0\n")
     with pytest.raises(ValueError, match=r"g\.toml: unknown key\(s\) lqr"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "ctc", "kp", "[400.0, -1.0]"))
     with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: kp\[1\] must be > 0, got -1.0"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "ctc", "kp", "'high'"))
     with pytest.raises(ValueError, match=r"\[ctc\]: kp\[0\] must be a number, got 'high'"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text("[ctc\n")
     with pytest.raises(ValueError, match="invalid TOML"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     # the data file is complete: a missing table or gain is an error, not a silent default
     p.write_text("")
     with pytest.raises(ValueError, match=r"g\.toml: missing table \[proposed\]"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "smc", "phi", None))
     with pytest.raises(ValueError, match=r"g\.toml \[smc\]: missing key\(s\) phi"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "pdsmc", "reason", None))
     with pytest.raises(ValueError, match=r"g\.toml \[pdsmc\]: missing key\(s\) reason"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "proposed", "kp", "[6.0, 7.0]"))
-    cs = load_controllers(p, model=Plant(m1=3.0))
+    cs = load_controllers(p, model=plant_with(m1=3.0))
     assert cs["ctc"].model.m1 == 3.0 and cs["proposed"].kp == (6.0, 7.0)
 
 
 @pytest.mark.parametrize("make, msg", [
     (lambda: make_controller(["ctc"]), r"unknown controller \['ctc'\]; choose one of proposed"),
     (lambda: make_controller("proposed", model=3), "model must be a Plant or None, got int"),
-    (lambda: ProposedController(h=1e308, c=1e308, phi=1e-300),
-     "ProposedController: effective stiffness of the boundary layer overflows"),
-    (lambda: SlidingModeController(k=1e308, phi=1e-300),
+    (lambda: proposed_with(h=1e308, c=1e308, phi=1e-300),
+     r"boundary-layer stiffness kp \+ h c / phi, h / phi overflows"),
+    (lambda: smc_with(k=1e308, phi=1e-300),
      "SlidingModeController: effective stiffness of the boundary layer overflows"),
 ], ids=["name-list", "model-free-model", "proposed-overflow", "smc-overflow"])
 def test_bad_controller_arguments(make, msg):
@@ -241,9 +235,9 @@ def test_gains_file_tables_and_reasons_are_checked(tmp_path):
     p = tmp_path / "g.toml"
     p.write_text("proposed = 3\n")
     with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table, got int 3"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)
     with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table"):
-        gain_reasons(p)
+        load_gain_reasons(p)
     p.write_text(data_file_with("gains.toml", "ctc", "reason", "3"))
     with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: reason must be a string, got 3"):
-        load_controllers(p)
+        load_controllers(p, PAPER.plant)

@@ -7,10 +7,33 @@ import math
 import control as ct
 import numpy as np
 import pytest
+from helpers import PAPER, proposed_with
 
-from ptsmc.control.controllers import ProposedController
 from ptsmc.teaching import exercises as ex
 from ptsmc.teaching.exercises import ExerciseError
+
+#: the proposed law with the Remark 3 gains of the packaged data
+PROPOSED = PAPER.controllers["proposed"]
+
+#: the dataset's proposed gains (Remark 3), as the checkers use them
+GAINS = {k: getattr(PROPOSED, k) for k in ("kp", "h", "c", "phi")}
+
+
+def check_proposed_law(*args, **kw):
+    return ex.check_proposed_law(*args, data=PAPER, **kw)
+
+
+def check_smallest_h(*args, **kw):
+    return ex.check_smallest_h(*args, data=PAPER, **kw)
+
+
+def boundary_layer_metrics(*args, **kw):
+    return ex.boundary_layer_metrics(*args, data=PAPER, **kw)
+
+
+def check_boundary_layer(*args, **kw):
+    return ex.check_boundary_layer(*args, data=PAPER, **kw)
+
 
 # --------------------------------------------------------------------------------------------
 # Exercise 1
@@ -46,7 +69,7 @@ def test_exercise1_bounds_agree_with_the_plant():
     (None, EX1_RIGHT, r"Exercise 1: M_of is None -- fill in the cell above"),
     (_M_of(), None, r"M_bounds is None -- fill in the cell above"),
     (_M_of(cos_factor=1.0), EX1_RIGHT, r"M11 at q2 = 0 should be 3.44, got 2.96 .* check the cos"),
-    (_M_of(arm=ex.Plant()), EX1_RIGHT, r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
+    (_M_of(arm=PAPER.plant), EX1_RIGHT, r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
     (lambda q2: np.ones(3), EX1_RIGHT, r"M_of\(pi/2\) should have shape \(2, 2\), got \(3,\)"),
     (lambda q2: 1 / 0, EX1_RIGHT, r"calling M_of raised ZeroDivisionError"),
     (lambda q2: np.array([[1.0, 2.0], [0.0, 1.0]]), EX1_RIGHT, r"should be symmetric"),
@@ -78,7 +101,7 @@ def proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi):
 
 
 def test_exercise2_accepts_the_law(capsys):
-    ex.check_proposed_law(proposed_right)
+    check_proposed_law(proposed_right)
     assert capsys.readouterr().out == "Exercise 2: correct\n"
 
 
@@ -95,7 +118,7 @@ def _wrong(kind):
         if kind == "swap":
             return kp * e + h * np.clip((e + c * de) / phi, -1, 1)
         if kind == "hardcoded":
-            return proposed_right(t, q, dq, qd, dqd, ddqd, **ex.EX2_GAINS)
+            return proposed_right(t, q, dq, qd, dqd, ddqd, **GAINS)
         if kind == "single_only":
             return proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi).ravel()[:2]
         if kind == "row_mix":
@@ -116,14 +139,14 @@ def _wrong(kind):
 ], ids=lambda x: x if x.isidentifier() else "")
 def test_exercise2_rejects(kind, match):
     with pytest.raises(ExerciseError, match="Exercise 2: .*" + match):
-        ex.check_proposed_law(_wrong(kind))
+        check_proposed_law(_wrong(kind))
 
 
 def test_exercise2_rejects_none_and_non_callables():
     with pytest.raises(ExerciseError, match="proposed_torque is None -- fill in the cell above"):
-        ex.check_proposed_law(None)
+        check_proposed_law(None)
     with pytest.raises(ExerciseError, match="calling proposed_torque.* raised TypeError"):
-        ex.check_proposed_law(lambda t, q: q)
+        check_proposed_law(lambda t, q: q)
 
 
 def test_random_states_cover_both_sides_of_the_boundary_layer():
@@ -135,7 +158,7 @@ def test_random_states_cover_both_sides_of_the_boundary_layer():
 
 
 def test_check_controller_with_a_controller_and_a_callable(capsys):
-    law = ProposedController(kp=(1.0, 2.0), phi=0.2)
+    law = proposed_with(kp=(1.0, 2.0), phi=0.2)
 
     def fn(t, q, dq, qd, dqd, ddqd):
         return proposed_right(t, q, dq, qd, dqd, ddqd, (1.0, 2.0), (55.0, 55.0), (5.0, 5.0), 0.2)
@@ -144,14 +167,14 @@ def test_check_controller_with_a_controller_and_a_callable(capsys):
     ex.check_controller(fn, law.torque, n_checks=50, seed=3)
     assert capsys.readouterr().out == ""          # silent: it is a building block
     with pytest.raises(ExerciseError, match=r"Exercise 7: tau from law"):
-        ex.check_controller(fn, ProposedController(), name="law", exercise=7)
+        ex.check_controller(fn, PROPOSED, name="law", exercise=7)
 
 
 def test_check_controller_rejects_bad_arguments():
     with pytest.raises(ValueError, match="n_checks must be an integer >= 2, got 1"):
-        ex.check_controller(lambda *a: a[1], ProposedController(), n_checks=1)
+        ex.check_controller(lambda *a: a[1], PROPOSED, n_checks=1)
     with pytest.raises(ExerciseError, match="controller should be a function, got int"):
-        ex.check_controller(3, ProposedController())
+        ex.check_controller(3, PROPOSED)
 
 
 def test_check_controller_is_reproducible_and_seeded():
@@ -159,12 +182,12 @@ def test_check_controller_is_reproducible_and_seeded():
 
     def spy(t, q, dq, qd, dqd, ddqd):
         calls.append(np.array(q, copy=True))
-        return ProposedController().torque(t, q, dq, qd, dqd, ddqd)
+        return PROPOSED.torque(t, q, dq, qd, dqd, ddqd)
 
-    ex.check_controller(spy, ProposedController(), n_checks=10, seed=5)
+    ex.check_controller(spy, PROPOSED, n_checks=10, seed=5)
     first = calls[0]
     calls.clear()
-    ex.check_controller(spy, ProposedController(), n_checks=10, seed=5)
+    ex.check_controller(spy, PROPOSED, n_checks=10, seed=5)
     np.testing.assert_array_equal(calls[0], first)
 
 
@@ -275,7 +298,7 @@ def test_exercise4_matrix_is_hurwitz_and_the_wrong_P_is_positive_definite():
 
 @pytest.fixture(scope="module")
 def traj():
-    return ex.exercise5_trajectory()
+    return ex.exercise5_trajectory(PAPER)
 
 
 def _h_min_by_loop(traj):
@@ -299,7 +322,7 @@ def _h_min_by_loop(traj):
 def test_exercise5_accepts_and_matches_a_scalar_loop(traj, capsys):
     h = _h_min_by_loop(traj)
     np.testing.assert_allclose(h, [245.14, 31.30], atol=0.01)
-    ex.check_smallest_h(h, False)          # h = 55 < 245: (18) is not met in the reaching phase
+    check_smallest_h(h, False)          # h = 55 < 245: (18) is not met in the reaching phase
     assert capsys.readouterr().out == "Exercise 5: correct\n"
 
 
@@ -317,23 +340,23 @@ def test_exercise5_trajectory_is_read_only_and_consistent(traj):
     ("lower_outside", r"multiplied by the upper bound m_ii\^\+"),
 ])
 def test_exercise5_rejects_typical_mistakes(traj, variant, match):
-    b = ex.Plant().inertia_bounds()
-    h = ex._h_min_condition18(traj, ex.Plant(), b, (5.0, 5.0), (5.0, 5.0), variant)
+    b = PAPER.plant.inertia_bounds()
+    h = ex._h_min_condition18(traj, PAPER.plant, b, (5.0, 5.0), (5.0, 5.0), variant)
     with pytest.raises(ExerciseError, match=r"Exercise 5: h_min\[\d\] \(joint \d\) should be .*"
                                             + match):
-        ex.check_smallest_h(h, True)
+        check_smallest_h(h, True)
 
 
 def test_exercise5_rejects_wrong_flag_and_shapes(traj):
     h = _h_min_by_loop(traj)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be False: the paper's h"):
-        ex.check_smallest_h(h, True)
+        check_smallest_h(h, True)
     with pytest.raises(ExerciseError, match=r"h_min should have shape \(2,\), got \(\)"):
-        ex.check_smallest_h(36.0, True)
+        check_smallest_h(36.0, True)
     with pytest.raises(ExerciseError, match=r"h_min\[0\] \(joint 1\) should be 245.14"):
-        ex.check_smallest_h(h * [1.01, 1.0], True)
+        check_smallest_h(h * [1.01, 1.0], True)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be True or False"):
-        ex.check_smallest_h(h, "yes")
+        check_smallest_h(h, "yes")
 
 
 # --------------------------------------------------------------------------------------------
@@ -343,7 +366,7 @@ def test_exercise5_rejects_wrong_flag_and_shapes(traj):
 
 def test_exercise6_bounds_leave_a_feasible_band():
     phis = np.round(np.arange(0.3, 1.01, 0.05), 2)
-    rms, chat = ex.boundary_layer_metrics(phis)
+    rms, chat = boundary_layer_metrics(phis)
     ok = (rms <= ex.EX6_RMS_MAX) & (chat <= ex.EX6_CHATTERING_MAX)
     band = phis[ok]
     assert band.size >= 5                                   # nonempty, and not a knife edge
@@ -354,8 +377,8 @@ def test_exercise6_bounds_leave_a_feasible_band():
 
 
 def test_exercise6_accepts_a_feasible_phi(capsys):
-    rms, chat = ex.boundary_layer_metrics([0.6])
-    ex.check_boundary_layer(0.6, rms[0], chat[0])
+    rms, chat = boundary_layer_metrics([0.6])
+    check_boundary_layer(0.6, rms[0], chat[0])
     assert capsys.readouterr().out == "Exercise 6: correct\n"
 
 
@@ -369,17 +392,17 @@ def test_exercise6_accepts_a_feasible_phi(capsys):
 ])
 def test_exercise6_rejects_phi(phi, match):
     with pytest.raises(ExerciseError, match="Exercise 6: .*" + match):
-        ex.check_boundary_layer(phi, 1.6e-3, 700.0)
+        check_boundary_layer(phi, 1.6e-3, 700.0)
 
 
 def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
-    rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6]))
+    rms, chat = (a[0] for a in boundary_layer_metrics([0.6]))
     with pytest.raises(ExerciseError, match=r"rms_choice should be the max over both joints"):
-        ex.check_boundary_layer(0.6, rms * 1.05, chat)
+        check_boundary_layer(0.6, rms * 1.05, chat)
     with pytest.raises(ExerciseError, match=r"chat_choice should be .* 738.8 N m/s"):
-        ex.check_boundary_layer(0.6, rms, chat / 2)
+        check_boundary_layer(0.6, rms, chat / 2)
     with pytest.raises(ExerciseError, match=r"chat_choice is None"):
-        ex.check_boundary_layer(0.6, rms, None)
+        check_boundary_layer(0.6, rms, None)
 
 
 # --------------------------------------------------------------------------------------------
@@ -388,19 +411,19 @@ def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), seed=-1),
+    (lambda: ex.check_controller(PROPOSED.torque, PROPOSED, seed=-1),
      "seed must be an integer >= 0, got -1"),
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), seed=1.5),
+    (lambda: ex.check_controller(PROPOSED.torque, PROPOSED, seed=1.5),
      "seed must be an integer >= 0, got 1.5"),
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), rtol=-1.0),
+    (lambda: ex.check_controller(PROPOSED.torque, PROPOSED, rtol=-1.0),
      "rtol must be a finite number >= 0, got -1.0"),
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(),
+    (lambda: ex.check_controller(PROPOSED.torque, PROPOSED,
                                  atol=math.nan), "atol must be a finite number >= 0, got nan"),
-    (lambda: ex.check_controller(ProposedController().torque, 3),
+    (lambda: ex.check_controller(PROPOSED.torque, 3),
      r"reference must be a Controller or a callable .*got int"),
-    (lambda: ex.boundary_layer_metrics(["a"]), r"phis must be a number or a 1-D sequence of "
+    (lambda: boundary_layer_metrics(["a"]), r"phis must be a number or a 1-D sequence of "
                                                r"numbers > 0 \[rad/s\], got \['a'\]"),
-    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]]), r"phis must be .* got shape \(1, 2\)"),
+    (lambda: boundary_layer_metrics([[0.05, 0.1]]), r"phis must be .* got shape \(1, 2\)"),
     (lambda: ex.check_inertia_bounds(_M_of(), {}, arm=3), "arm must be a Plant, got int"),
     (lambda: ex.check_inertia_bounds(_M_of(), {}, q2_range=(1.0,)),
      r"q2_range must be a pair \(low, high\)"),
@@ -408,7 +431,7 @@ def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
      "eps must be a finite number > 0, got -1.0"),
     (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, A=np.ones(3)),
      r"A must be a finite square matrix, got shape \(3,\)"),
-    (lambda: ex.check_smallest_h([1.0, 1.0], True, traj=3), "traj must be a Trajectory"),
+    (lambda: check_smallest_h([1.0, 1.0], True, traj=3), "traj must be a Trajectory"),
 ], ids=["seed-neg", "seed-float", "rtol", "atol", "reference", "phis-str", "phis-2d", "arm",
         "q2-range", "eps", "A-shape", "traj"])
 def test_checker_arguments_are_validated(call, match):
@@ -419,7 +442,7 @@ def test_checker_arguments_are_validated(call, match):
 def test_boundary_layer_rejects_bool_and_unsimulable_phi():
     with pytest.raises(ExerciseError, match="Exercise 6: phi_choice should be a number "
                                             r"\[rad/s\], got True"):
-        ex.check_boundary_layer(True, 1.0, 1.0)
+        check_boundary_layer(True, 1.0, 1.0)
     with pytest.raises(ExerciseError, match="Exercise 6: phi_choice = 1e-300 cannot be simulated "
                                             r"\(.*RK4 steps.*\) -- a layer this thin is sgn-like"):
-        ex.check_boundary_layer(1e-300, 1.0, 1.0)
+        check_boundary_layer(1e-300, 1.0, 1.0)

@@ -5,12 +5,21 @@ from __future__ import annotations
 import math
 
 import pytest
+from helpers import PAPER
 from matplotlib.figure import Figure
 
-from ptsmc.reproduce import COMPARED
+from ptsmc.control.controllers import COMPARED, CONTROLLER_LABELS
 from ptsmc.simulation.metrics import METRIC_NAMES
-from ptsmc.teaching.explorer import SLIDER_RANGES, default_gains, explorer_update, gain_explorer
-from ptsmc.teaching.plots import CONTROLLER_LABELS
+from ptsmc.teaching import explorer as xp
+from ptsmc.teaching.explorer import SLIDER_RANGES
+
+
+def explorer_update(*args, **kw):
+    return xp.explorer_update(*args, data=PAPER, **kw)
+
+
+def gain_explorer(*args, **kw):
+    return xp.gain_explorer(PAPER, *args, **kw)
 
 REMARK3 = {"kp": 5.0, "h": 55.0, "c": 5.0, "phi": 0.05}
 
@@ -66,7 +75,7 @@ def test_stiff_gains_run_with_a_finer_step():
 
 
 def test_widget_defaults_are_the_gains_file():
-    assert default_gains() == REMARK3  # data/gains.toml, Remark 3
+    assert xp.default_gains(PAPER) == REMARK3  # data/gains.toml, Remark 3
     box = gain_explorer("noise", link=2)
     values = {c.description.split()[0]: c.value for c in box.kwargs_widgets}
     assert values == {**REMARK3, "scenario": "noise", "link": 2}

@@ -52,13 +52,13 @@ def test_controller_system_is_the_torque(controllers, reference):
 
 
 def test_reference_system(reference):
-    sys = reference_system()
+    sys = reference_system(reference)
     assert sys.ninputs == 0 and sys.output_labels == list(REFERENCE_NAMES)
     np.testing.assert_array_equal(sys.output(1.3, [], []), np.concatenate(reference(1.3)))
 
 
 def test_input_output_response_agrees_with_ptsmc(proposed_row):
-    sys = closed_loop(proposed_row.controller, proposed_row.plant)
+    sys = closed_loop(proposed_row.controller, proposed_row.plant, reference=proposed_row.scenario.reference)
     assert sys.ninputs == 0 and sys.nstates == 4
     ours = simulate(proposed_row, duration=0.6)
     resp = ct.input_output_response(sys, ours.t, 0, [0.3, 0.4, 0.0, 0.0], solve_ivp_method="RK45",
@@ -78,7 +78,7 @@ def test_disturbance_input_matches_the_disturbance_scenario(plant, scenarios):
     # the free arm under d(t) = 5 sin(3 t) fed as an input signal
     sc = scenarios["disturbance"]
     ours = simulate(Row(plant.frictionless(), ZeroController(), sc), duration=0.5)
-    sys = closed_loop(ZeroController(), plant.frictionless(), disturbance=True)
+    sys = closed_loop(ZeroController(), plant.frictionless(), reference=sc.reference, disturbance=True)
     assert sys.input_labels == ["d1", "d2"]
     U = sc.disturbance(ours.t).T
     resp = ct.input_output_response(sys, ours.t, U, [*sc.q0, *sc.dq0],

@@ -4,16 +4,37 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import PAPER, proposed_with
 
 from ptsmc.analysis import lmi_design, lmi_paper
 from ptsmc.analysis.verify import check_certificate, is_hurwitz, lyapunov_P
-from ptsmc.model.plant import InertiaBounds, Plant
+from ptsmc.model.plant import InertiaBounds
+
+LAW = PAPER.controllers["proposed"]
+
+
+def certify_boundary_layer(**kw):
+    """certify_boundary_layer with the dataset's gains and inertia box, except ``kw``."""
+    base = {"kp": LAW.kp, "h": LAW.h, "c": LAW.c, "phi": LAW.phi,
+            "bounds": PAPER.plant.inertia_bounds()}
+    return lmi_design.certify_boundary_layer(**{**base, **kw})
+
+
+def design_boundary_layer(**kw):
+    """design_boundary_layer with the dataset's h, c, phi and inertia box, except ``kw``."""
+    base = {"h": LAW.h, "c": LAW.c, "phi": LAW.phi, "bounds": PAPER.plant.inertia_bounds()}
+    return lmi_design.design_boundary_layer(**{**base, **kw})
+
+
+def paper_lmi(**kw):
+    """paper_lmi with the dataset's kp unless given."""
+    return lmi_paper.paper_lmi(**{"kp": LAW.kp, **kw})
 
 
 @pytest.fixture(scope="module")
 def certificate():
     """The Remark 3 gains (kp 5, h 55, c 5, phi 0.05) certified over the Table 2 inertia box."""
-    return lmi_design.certify_boundary_layer()
+    return certify_boundary_layer()
 
 
 # ---- the paper's problem ---------------------------------------------------------------------
@@ -46,12 +67,12 @@ def test_free_x_relaxation_is_not_a_p_controller():
                                         (float("nan"), "eps must be finite")])
 def test_paper_lmi_bad_eps(eps, match):
     with pytest.raises(ValueError, match=match):
-        lmi_paper.paper_lmi(eps=eps)
+        paper_lmi(eps=eps)
 
 
 def test_paper_lmi_bad_solver():
     with pytest.raises(ValueError, match="solver must be one of"):
-        lmi_paper.paper_lmi(solver="matlab")
+        paper_lmi(solver="matlab")
 
 
 def test_paper_lmi_bad_kp():
@@ -66,10 +87,10 @@ def test_solver_failure_becomes_status(monkeypatch):
         raise ArithmeticError(21)
 
     monkeypatch.setattr(picos.Problem, "solve", boom)
-    res = lmi_paper.paper_lmi()
+    res = paper_lmi()
     assert res.claimed_status == "solver error" and "ArithmeticError" in res.reason
     with pytest.raises(lmi_paper.LMIInfeasible, match="ArithmeticError"):
-        lmi_design.certify_boundary_layer()
+        certify_boundary_layer()
 
 
 # ---- proof check -----------------------------------------------------------------------------
@@ -140,7 +161,7 @@ def test_gamma_opt_matches_bounded_real_lemma(plant):
     # for one inertia, min beta = ||(sI - A)^-1||_inf^2 (frequency sweep, independent of picos)
     M = plant.mass_matrix([0.0, 0.0])
     b = InertiaBounds((M[0, 0],) * 2, (M[0, 1],) * 2, (M[1, 1],) * 2, (0.0, 0.0))
-    cert = lmi_design.certify_boundary_layer(bounds=b)
+    cert = certify_boundary_layer(bounds=b)
     A = lmi_design.closed_loop_A(M, (5, 5), (55, 55), (5, 5), 0.05)
     w = np.concatenate([[0.0], np.geomspace(1e-3, 1e5, 2000)])
     hinf = max(np.linalg.norm(np.linalg.inv(1j * x * np.eye(4) - A), 2) for x in w)
@@ -155,25 +176,25 @@ def lmi_gamma35(A):
 
 
 def test_perturbed_plant_box_is_also_certified():
-    b = Plant().perturbed(1.1, 1.1).inertia_bounds()
-    cert = lmi_design.certify_boundary_layer(bounds=b)
+    b = PAPER.plant.perturbed(1.1, 1.1).inertia_bounds()
+    cert = certify_boundary_layer(bounds=b)
     assert cert.gamma > 0.9
 
 
 @pytest.mark.parametrize("kw, match", [
-    ({"phi": 0.0}, "phi must be > 0"), ({"h": (55.0, 0.0)}, r"h\[1\] must be > 0"),
+    ({"phi": 0.0}, "phi must be > 0"), ({"h": (55.0, -1.0)}, r"h\[1\] must be >= 0"),
     ({"backoff": 0.0}, "backoff must be > 0"), ({"eps": -1.0}, "eps must be > 0"),
     ({"bounds": "box"}, "bounds must be an InertiaBounds"),
 ])
 def test_certify_bad_input(kw, match):
     with pytest.raises(ValueError, match=match):
-        lmi_design.certify_boundary_layer(**kw)
+        certify_boundary_layer(**kw)
 
 
 @pytest.fixture(scope="module")
 def design():
     """The least-gain design over a small kp grid (given out of order), Remark 3 h, c, phi."""
-    return lmi_design.design_boundary_layer(kp_grid=(50.0, 0.0, 5.0))
+    return design_boundary_layer(kp_grid=(50.0, 0.0, 5.0))
 
 
 def test_design_gamma_meets_the_numpy_ceiling(design):
@@ -200,7 +221,7 @@ def test_design_prefers_least_gain_among_equal_certificates(design):
 
 
 def test_design_without_tolerance_is_the_argmax():
-    d = lmi_design.design_boundary_layer(kp_grid=(0.0, 50.0), gamma_rtol=0.0)
+    d = design_boundary_layer(kp_grid=(0.0, 50.0), gamma_rtol=0.0)
     assert d.equal.tolist() == [False, True] and d.kp == 50.0
 
 
@@ -209,17 +230,17 @@ def test_design_without_tolerance_is_the_argmax():
                                          (float("nan"), "gamma_rtol must be finite")])
 def test_design_bad_tolerance(rtol, match):
     with pytest.raises(ValueError, match=match):
-        lmi_design.design_boundary_layer(kp_grid=(5.0,), gamma_rtol=rtol)
+        design_boundary_layer(kp_grid=(5.0,), gamma_rtol=rtol)
 
 
 def test_design_bad_grid():
     with pytest.raises(ValueError, match="kp_grid must be a non-empty sequence"):
-        lmi_design.design_boundary_layer(kp_grid=())
+        design_boundary_layer(kp_grid=())
 
 
 def test_json_summary_shape():
-    from ptsmc.cli.lmi import lmi_summary
-    out = lmi_summary()
+    from ptsmc.analysis.lmi_report import lmi_summary
+    out = lmi_summary(PAPER.controllers["proposed"], PAPER.plant)
     assert set(out) == {"paper", "paper_free_X", "design"}
     assert out["paper"]["problem_status"] == "infeasible" and out["paper"]["beta"] is None
     d = out["design"]
@@ -230,12 +251,11 @@ def test_json_summary_shape():
 
 @pytest.mark.parametrize("source", ["paper", "design"], ids=["paper-kp", "designed-kp"])
 def test_certified_gains_track_in_all_four_scenarios(source, scenarios, request):
-    from ptsmc.control.controllers import ProposedController
     from ptsmc.simulation.simulate import make_rows, simulate
 
     kp = 5.0 if source == "paper" else request.getfixturevalue("design").kp
 
-    rows = make_rows([ProposedController(kp=(kp, kp))], scenarios, Plant())
+    rows = make_rows([proposed_with(kp=(kp, kp))], scenarios, PAPER.plant)
     res = simulate(rows, duration=5.0, dt=1e-3, seed=0)
     late = res.t >= 1.0
     for i, row in enumerate(rows):

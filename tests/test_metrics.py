@@ -6,6 +6,7 @@ import csv
 
 import numpy as np
 import pytest
+from helpers import reference_with
 
 from ptsmc.simulation.metrics import METRIC_NAMES, format_table, metrics_rows, write_metrics_csv
 from ptsmc.simulation.simulate import Row, simulate
@@ -56,9 +57,8 @@ def test_kernel_metrics_equal_a_recomputation(runs):
 def test_metrics_by_hand_on_a_constant_error(plant, scenarios):
     # the free arm held at rest away from the reference gives e(t) = qd(t) - q0 exactly, tau = 0
     from ptsmc.control.controllers import ZeroController
-    from ptsmc.model.reference import Reference
 
-    ref = Reference(o1=0.5, o2=-0.2, a1=0.0, a2=0.0)            # qd = (0.5, -0.2) constant
+    ref = reference_with(o1=0.5, o2=-0.2, a1=0.0, a2=0.0)            # qd = (0.5, -0.2) constant
     res = simulate(Row(plant, ZeroController(), scenarios["nominal"]), q0=(0.3, 0.4),
                    reference=ref, record_every=0)
     e = np.array([0.2, -0.6])                                    # qd - q0, arm stays at rest

@@ -9,28 +9,47 @@ import sys
 import numba
 import numpy as np
 import pytest
+from helpers import PAPER, proposed_with
 
+from ptsmc.analysis import montecarlo as mc
 from ptsmc.analysis.montecarlo import (
-    COMPARED,
     PARAM_NAMES,
     MonteCarloResult,
     auto_step,
-    compare_controllers,
-    draw_parameters,
-    gain_sweep,
-    monte_carlo,
     read_csv,
-    run_chunk,
     write_csv,
 )
 from ptsmc.cli.main import main
-from ptsmc.control.controllers import ProposedController
-from ptsmc.model.plant import Plant
+from ptsmc.control.controllers import COMPARED
 from ptsmc.simulation.metrics import METRIC_NAMES
-from ptsmc.simulation.scenarios import load_scenarios
 from ptsmc.simulation.simulate import DEFAULT_DT, Row, stable_step_limits
 
-SCENARIOS = load_scenarios()
+#: the proposed law with the Remark 3 gains of the packaged data
+PROPOSED = PAPER.controllers["proposed"]
+
+SCENARIOS = PAPER.scenarios
+
+
+# the computations take the dataset; these pass the packaged one
+def monte_carlo(*args, **kw):
+    return mc.monte_carlo(*args, data=PAPER, **kw)
+
+
+def run_chunk(*args, **kw):
+    return mc.run_chunk(*args, data=PAPER, **kw)
+
+
+def gain_sweep(*args, **kw):
+    return mc.gain_sweep(*args, data=PAPER, **kw)
+
+
+def compare_controllers(*args, **kw):
+    return mc.compare_controllers(*args, data=PAPER, **kw)
+
+
+def draw_parameters(seed, start, stop, spread=0.1, nominal=PAPER.plant):
+    return mc.draw_parameters(seed, start, stop, spread, nominal)
+
 DUR = 1.5  # [s] (> the 1 s transient): short runs keep the module fast
 
 
@@ -47,7 +66,7 @@ def small_run() -> MonteCarloResult:
 def test_draws_within_spread_and_cover_the_box():
     spread = 0.2
     p = draw_parameters(5, 0, 4000, spread)
-    rel = p / Plant().as_array() - 1.0
+    rel = p / PAPER.plant.as_array() - 1.0
     assert p.shape == (4000, len(PARAM_NAMES))
     assert np.all(np.abs(rel) <= spread)
     # uniform on [-spread, spread]: mean 0, variance spread^2 / 3, both ends reached
@@ -67,15 +86,13 @@ def test_draws_are_a_function_of_seed_and_index():
 
 
 def test_spread_zero_is_table2():
-    np.testing.assert_array_equal(draw_parameters(0, 0, 3, 0.0), np.tile(Plant().as_array(), (3, 1)))
+    np.testing.assert_array_equal(draw_parameters(0, 0, 3, 0.0), np.tile(PAPER.plant.as_array(), (3, 1)))
 
 
 def test_parameter_and_noise_generators_differ():
     """SeedSequence([seed, i]) feeds the noise; the parameters use their own spawn key."""
-    from ptsmc.simulation.scenarios import load_scenarios
-
-    u = draw_parameters(2, 7, 8, 0.5)[0] / Plant().as_array() - 1.0
-    noise = load_scenarios()["noise"].noise(2, 7)
+    u = draw_parameters(2, 7, 8, 0.5)[0] / PAPER.plant.as_array() - 1.0
+    noise = PAPER.scenarios["noise"].noise(2, 7)
     # with one shared generator the two would be the same uniform numbers, rescaled
     assert not np.allclose(u / 0.5, noise.ravel()[:8] / 0.015)
 
@@ -172,23 +189,23 @@ def test_phi_trades_chattering_for_tracking_under_noise():
 def test_gain_sweep_picks_a_stable_step_for_stiff_points():
     g = gain_sweep([5.0], [55.0], [0.01], duration=DUR)
     assert g.dt < 1e-3 and not g.failed.any()
-    assert g.dt == auto_step([Row(Plant(), ProposedController(phi=0.01), SCENARIOS["nominal"])], DUR)
+    assert g.dt == auto_step([Row(PAPER.plant, proposed_with(phi=0.01), SCENARIOS["nominal"])], DUR)
     with pytest.raises(ValueError, match="stability limit"):
         gain_sweep([5.0], [55.0], [0.01], dt=1e-3, duration=DUR)
 
 
 def test_auto_step_halves_the_default_until_stable():
     nom = SCENARIOS["nominal"]
-    assert auto_step([Row(Plant(), ProposedController(), nom)], 5.0) == DEFAULT_DT  # limit 1.78 ms
+    assert auto_step([Row(PAPER.plant, PROPOSED, nom)], 5.0) == DEFAULT_DT  # limit 1.78 ms
     for phi in (0.02, 0.01, 0.002):
-        rows = [Row(Plant(), ProposedController(), nom), Row(Plant(), ProposedController(phi=phi), nom)]
+        rows = [Row(PAPER.plant, PROPOSED, nom), Row(PAPER.plant, proposed_with(phi=phi), nom)]
         dt = auto_step(rows, 5.0)
         k = math.log2(DEFAULT_DT / dt)
         assert k == int(k) and k >= 1                       # the 1 ms grid stays on the grid
         assert dt <= 0.8 * stable_step_limits(rows).min() < 2 * dt / 0.8 * 1.0001
     with pytest.raises(ValueError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
                                          r"more than 10,000,000 RK4 steps"):
-        auto_step([Row(Plant(), ProposedController(h=1e6, phi=1e-6), nom)], 5.0)
+        auto_step([Row(PAPER.plant, proposed_with(h=1e6, phi=1e-6), nom)], 5.0)
 
 
 @pytest.mark.parametrize("kw, match", [

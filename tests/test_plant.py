@@ -6,20 +6,21 @@ import math
 
 import numpy as np
 import pytest
-from helpers import data_file_with
+from helpers import data_file_with, plant_with
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ptsmc.model.plant import InertiaBounds, Plant, load_plant
+from ptsmc.dataset import load_plant
+from ptsmc.model.plant import InertiaBounds, Plant
 
 angle = st.floats(-10.0, 10.0, allow_nan=False)
 speed = st.floats(-50.0, 50.0, allow_nan=False)
 positive = st.floats(0.05, 20.0, allow_nan=False)
-plants = st.builds(Plant, m1=positive, m2=positive, L1=positive, L2=positive)
+plants = st.builds(plant_with, m1=positive, m2=positive, L1=positive, L2=positive)
 
 
 def test_table2_loaded_from_toml(plant):
-    assert plant == Plant(m1=10, m2=1, L1=1, L2=1, v1=0.1, v2=0.1, p1=0.1, p2=0.1)
+    assert plant == plant_with(m1=10, m2=1, L1=1, L2=1, v1=0.1, v2=0.1, p1=0.1, p2=0.1)
     assert plant.as_array().tolist() == [10, 1, 1, 1, 0.1, 0.1, 0.1, 0.1]
 
 
@@ -72,7 +73,7 @@ def test_mass_matrix_by_hand(plant):
     np.testing.assert_allclose(plant.mass_matrix([0.0, math.pi / 3]), [[13, 1.5], [1.5, 1]])
     # m1 = 2, m2 = 3, L1 = 0.5, L2 = 2 at q2 = 0:
     # M11 = 5*0.25 + 3*4 + 2*3*0.5*2 = 1.25 + 12 + 6 = 19.25, M12 = 12 + 3 = 15, M22 = 12
-    p = Plant(m1=2, m2=3, L1=0.5, L2=2)
+    p = plant_with(m1=2, m2=3, L1=0.5, L2=2)
     np.testing.assert_allclose(p.mass_matrix([0.0, 0.0]), [[19.25, 15], [15, 12]])
 
 
@@ -90,7 +91,7 @@ def test_friction_by_hand(plant):
     np.testing.assert_allclose(plant.friction([1.0, -2.0]), [0.2, -0.3])
     # at rest sgn(0) = 0: no friction torque
     assert plant.friction([0.0, 0.0]).tolist() == [0.0, 0.0]
-    np.testing.assert_allclose(Plant(v1=2, v2=0, p1=0, p2=3).friction([0.5, 0.5]), [1.0, 3.0])
+    np.testing.assert_allclose(plant_with(v1=2, v2=0, p1=0, p2=3).friction([0.5, 0.5]), [1.0, 3.0])
 
 
 def test_forward_dynamics_by_hand(plant):
@@ -218,13 +219,13 @@ def test_batched_equals_looped(plant, rng):
 ], ids=lambda x: str(x))
 def test_plant_rejects_bad_parameters(field, value, msg):
     with pytest.raises(ValueError, match="^" + msg.replace("(", r"\(").replace(")", r"\)")):
-        Plant(**{field: value})
+        plant_with(**{field: value})
 
 
 def test_plant_rejects_numerically_singular_inertia():
     # det M(0) = m1 m2 L1^2 L2^2 = 1e-20 is lost to rounding next to M11 M22 = 4: M(0) = [[4, 2], [2, 1]]
     with pytest.raises(ValueError, match="inertia matrix M\\(q\\) .* is not positive definite"):
-        Plant(m1=1e-20)
+        plant_with(m1=1e-20)
 
 
 def test_plant_is_frozen(plant):
@@ -269,6 +270,8 @@ def test_dynamics_reject_bad_arrays(plant, call, msg):
 def test_from_dict_and_toml_bad_input(tmp_path):
     with pytest.raises(ValueError, match=r"plant: unknown key\(s\) mass"):
         Plant.from_dict({"mass": 1.0})
+    with pytest.raises(ValueError, match=r"plant: missing key\(s\) L1, L2, v1, v2, p1, p2"):
+        Plant.from_dict({"m1": 1.0, "m2": 1.0})
     p = tmp_path / "p.toml"
     p.write_text(data_file_with("plant.toml", "plant", "m1", "2.0") + "L3 = 1.0\n")
     with pytest.raises(ValueError, match=r"p\.toml \[plant\]: unknown key\(s\) L3"):
@@ -277,7 +280,7 @@ def test_from_dict_and_toml_bad_input(tmp_path):
     with pytest.raises(ValueError, match=r"p\.toml: unknown key\(s\) arm"):
         load_plant(p)
     p.write_text("")
-    with pytest.raises(ValueError, match=r"p\.toml: missing \[plant\] table"):
+    with pytest.raises(ValueError, match=r"p\.toml: missing table \[plant\]"):
         load_plant(p)
     p.write_text(data_file_with("plant.toml", "plant", "m1", "-2.0"))
     with pytest.raises(ValueError, match="m1 must be > 0, got -2.0"):
@@ -289,12 +292,12 @@ def test_from_dict_and_toml_bad_input(tmp_path):
     with pytest.raises(ValueError, match=r"p\.toml \[plant\]: missing key\(s\) L1, L2, v1, v2, p1, p2"):
         load_plant(p)
     p.write_text(data_file_with("plant.toml", "plant", "m2", "0.5"))
-    assert load_plant(p) == Plant(m2=0.5)
+    assert load_plant(p) == plant_with(m2=0.5)
 
 
 def test_plant_rejects_an_overflowing_inertia_matrix():
     with pytest.raises(ValueError, match=r"inertia matrix M\(q\) of .* overflows"):
-        Plant(m1=1e308, m2=1e308, L1=1e200, L2=1e200)
+        plant_with(m1=1e308, m2=1e308, L1=1e200, L2=1e200)
 
 
 @pytest.mark.parametrize("q2_range, msg", [

@@ -5,16 +5,18 @@ from __future__ import annotations
 import matplotlib
 import numpy as np
 import pytest
+from helpers import PAPER
 from matplotlib.figure import Figure
 
-from ptsmc.reproduce import COMPARED, paper_batch
+from ptsmc.control.controllers import COMPARED
+from ptsmc.reproduce import paper_batch
 from ptsmc.teaching import plots
 
 
 @pytest.fixture(scope="module")
-def batch():
-    """The section 6 batch (16 rows x 5 s), simulated once for the module."""
-    return paper_batch()
+def batch(paper_result):
+    """The section 6 batch (16 rows x 5 s), simulated once for the session."""
+    return paper_result
 
 
 def _labelled(ax):
@@ -24,7 +26,7 @@ def _labelled(ax):
 @pytest.mark.parametrize("number", [2, 3, 4, 5, 7, 8], ids=lambda n: f"fig{n}")
 def test_tracking_figures_layout(batch, number):
     spec = plots.PAPER_FIGURES[number]
-    fig = plots.paper_figure(number, batch)
+    fig = plots.paper_figure(number, batch, data=PAPER)
     assert isinstance(fig, Figure)
     axs = fig.axes
     assert len(axs) == 3
@@ -45,7 +47,7 @@ def test_tracking_figures_layout(batch, number):
 def test_colours_are_fixed_per_controller(batch):
     seen = {}
     for number in (2, 5, 8):
-        fig = plots.paper_figure(number, batch)
+        fig = plots.paper_figure(number, batch, data=PAPER)
         for ax in fig.axes:
             for line in ax.get_lines():
                 lab = line.get_label()
@@ -60,7 +62,7 @@ def test_colours_are_fixed_per_controller(batch):
 
 def test_noise_figure_matches_the_batch_noise(scenarios):
     sc = scenarios["noise"]
-    fig = plots.paper_figure(6)
+    fig = plots.paper_figure(6, data=PAPER)
     assert len(fig.axes) == 2 and all(_labelled(ax) for ax in fig.axes)
     x = fig.axes[0].get_lines()[0].get_ydata()
     # the 200 s signal starts with the very samples the 5 s batch used (seed 0, stream 0)
@@ -70,8 +72,8 @@ def test_noise_figure_matches_the_batch_noise(scenarios):
 
 
 def test_schematic_inertia_coupling_pole_figures(plant):
-    for fig in (plots.paper_figure(1), plots.inertia_figure(plant, q2_band=(0.2, 0.4)),
-                plots.coupling_figure(plant), plots.pole_figure({"A": [1j, -1j, -2.0]}),
+    for fig in (plots.paper_figure(1, data=PAPER), plots.inertia_figure(plant, q2_band=(0.2, 0.4)),
+                plots.coupling_figure(plant, PAPER.reference), plots.pole_figure({"A": [1j, -1j, -2.0]}),
                 plots.lyapunov_figure(np.arange(3.0), np.ones((3, 2)), np.zeros((3, 2)), band=0.1),
                 plots.ratio_figure(np.arange(3.0), np.ones(3), 2.0)):
         assert isinstance(fig, Figure)
@@ -93,9 +95,9 @@ def test_errors_name_the_argument(batch, plant, scenarios):
     with pytest.raises(ValueError, match="link must be 1 or 2, got 3"):
         plots.tracking_figure(batch, "noise", 3)
     with pytest.raises(ValueError, match="number must be one of"):
-        plots.paper_figure(9, batch)
+        plots.paper_figure(9, batch, data=PAPER)
     with pytest.raises(ValueError, match="needs result"):
-        plots.paper_figure(2)
+        plots.paper_figure(2, data=PAPER)
     with pytest.raises(ValueError, match="no row of scenario 'windy'"):
         plots.tracking_figure(batch, "windy", 1)
     with pytest.raises(ValueError, match="has no noise"):
@@ -103,17 +105,17 @@ def test_errors_name_the_argument(batch, plant, scenarios):
     with pytest.raises(ValueError, match="signal must be one of"):
         plots.noise_figure(scenarios["noise"], signal="q3")
     with pytest.raises(ValueError, match="q must have shape"):
-        plots.schematic_figure(plant, q=[1.0, 2.0, 3.0])
+        plots.schematic_figure(plant, PAPER.reference, q=[1.0, 2.0, 3.0])
 
 
 def test_no_recorded_trajectories_is_an_error():
-    r = paper_batch(record_every=0)
+    r = paper_batch(PAPER, record_every=0)
     with pytest.raises(ValueError, match="no recorded trajectories"):
         plots.tracking_figure(r, "noise", 1)
 
 
 def test_reproduce_step_writes_one_png_per_paper_figure(batch, tmp_path):
-    paths = plots.figures_step(batch, tmp_path, lambda *a: None)
+    paths = plots.figures_step(batch, PAPER, tmp_path, lambda *a: None)
     names = sorted(p.name for p in paths)
     assert names == sorted(s.filename for s in plots.PAPER_FIGURES.values())
     assert "fig02_uncertainty_link1.png" in names and "fig06_noise_signal.png" in names

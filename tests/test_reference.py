@@ -6,8 +6,7 @@ import math
 
 import numpy as np
 import pytest
-
-from ptsmc.model.reference import Reference
+from helpers import reference_with
 
 
 def test_values_by_hand(reference):
@@ -24,7 +23,7 @@ def test_values_by_hand(reference):
 
 
 def test_other_parameters_by_hand():
-    r = Reference(o1=1.0, o2=-1.0, a1=0.5, a2=2.0, w=2.0)
+    r = reference_with(o1=1.0, o2=-1.0, a1=0.5, a2=2.0, w=2.0)
     # t = pi/4, w t = pi/2: qd = (1 + 0.5, -1 + 0), qd' = (0, -2*2*1), qd'' = (-0.5*4, 0)
     qd, dqd, ddqd = r(math.pi / 4)
     np.testing.assert_allclose(np.r_[qd, dqd, ddqd], [1.5, -1.0, 0.0, -4.0, -2.0, 0.0], atol=1e-14)
@@ -67,7 +66,7 @@ def test_bounds(reference):
 ], ids=["a1-negative", "w-negative", "o2-nan", "o1-str"])
 def test_rejects_bad_parameters(kw, msg):
     with pytest.raises(ValueError, match=msg):
-        Reference(**kw)
+        reference_with(**kw)
 
 
 def test_rejects_bad_times(reference):

@@ -5,21 +5,20 @@ import json
 import numpy as np
 import pytest
 
-from ptsmc import reproduce as rp
 from ptsmc.analysis.verify import check_certificate
+from ptsmc.control.controllers import COMPARED
 
 
 @pytest.fixture(scope="module")
-def written(tmp_path_factory):
-    root = tmp_path_factory.mktemp("repro")
-    return root, rp.reproduce(out=root, quiet=True)
+def written(reproduced):
+    root, paths, _ = reproduced
+    return root, paths
 
 
-def test_paper_batch_is_four_by_four():
-    res = rp.paper_batch(record_every=0)
-    labels = [r.label for r in res.rows]
+def test_paper_batch_is_four_by_four(paper_result):
+    labels = [r.label for r in paper_result.rows]
     assert len(labels) == 16 == len(set(labels))
-    assert {r.controller.name for r in res.rows} == set(rp.COMPARED)
+    assert {r.controller.name for r in paper_result.rows} == set(COMPARED)
 
 
 def test_every_artefact_is_written(written):
@@ -47,3 +46,22 @@ def test_claims_ledger_checks_the_lmi_and_condition_18(written):
     assert "kp_from_lmi: REFUTED" in text and "h_satisfies_18: PARTLY SUPPORTED" in text
     assert "not checked" not in text.split("summary:")[0]
     assert text.rstrip().splitlines()[-1].startswith("summary:")
+
+
+def test_reproduce_outside_a_checkout_needs_out(monkeypatch):
+    """An installed ptsmc has no repository to write into: reproduce asks for --out."""
+    from ptsmc import reproduce as rp
+    from ptsmc.errors import OutputError
+
+    monkeypatch.setattr(rp, "source_checkout", lambda: None)
+    with pytest.raises(OutputError, match=r"give the folder .* \(reproduce --out DIR\)"):
+        rp.reproduce(quiet=True)
+
+
+def test_source_checkout_is_this_repository():
+    from pathlib import Path
+
+    from ptsmc import reproduce as rp
+
+    root = rp.source_checkout()
+    assert root == Path(__file__).resolve().parent.parent

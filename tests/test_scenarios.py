@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from helpers import PAPER, plant_with, reference_with, scenario_with
 
 from ptsmc.control.controllers import ZeroController
-from ptsmc.model.plant import Plant
-from ptsmc.simulation.scenarios import NOISE_SIGNALS, SCENARIO_NAMES, Scenario, load_scenarios
+from ptsmc.dataset import load_scenarios
+from ptsmc.simulation.scenarios import NOISE_SIGNALS, SCENARIO_NAMES
 from ptsmc.simulation.simulate import Row, make_rows, simulate
 
 
@@ -70,11 +71,11 @@ def test_noise_bounds_shape_and_distribution(scenarios):
 
 
 def test_noise_signals_mask():
-    s = Scenario("q-only", noise_amplitude=0.1, noise_signals=("q2",))
+    s = scenario_with("q-only", noise_amplitude=0.1, noise_signals=("q2",))
     x = s.noise(0)
     assert np.all(x[:, [0, 2, 3]] == 0) and np.all(x[:, 1] != 0)
     assert s.noise_mask().tolist() == [0, 1, 0, 0]
-    assert np.all(Scenario("quiet").noise(0) == 0)
+    assert np.all(scenario_with("quiet").noise(0) == 0)
 
 
 def test_noise_hold_period_is_respected_by_the_simulator(plant, controllers, scenarios):
@@ -137,50 +138,73 @@ def test_disturbance_amplitude_and_frequency(plant, scenarios):
 ], ids=lambda x: str(x))
 def test_scenario_rejects_bad_values(kw, msg):
     with pytest.raises(ValueError, match=msg):
-        Scenario("bad", **kw)
+        scenario_with("bad", **kw)
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, "1", True, None], ids=["neg", "float", "str", "bool", "None"])
 def test_noise_rejects_bad_seeds(scenarios, seed):
-    with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
         scenarios["noise"].noise(seed)
 
 
 def test_noise_rejects_bad_stream_and_duration(scenarios):
-    with pytest.raises(ValueError, match="stream must be a non-negative integer, got -2"):
+    with pytest.raises(ValueError, match="stream must be an integer >= 0, got -2"):
         scenarios["noise"].noise(0, stream=-2)
     with pytest.raises(ValueError, match="duration must be > 0"):
         scenarios["noise"].noise(0, duration=-1.0)
 
 
+#: a complete [defaults] table for hand-written scenario files
+DEFAULTS = "[defaults]\nduration = 2.0\nq0 = [0.3, 0.4]\ndq0 = 0.0\ntransient = 1.0\nnoise_hold = 0.01\n"
+
+
 def test_load_scenarios_bad_files(tmp_path):
     p = tmp_path / "s.toml"
-    p.write_text("[defaults]\nduration = 2.0\n[a]\nnoise_amplitude = 0.1\n")
-    out = load_scenarios(p)
+    ref = PAPER.reference
+    p.write_text(DEFAULTS + "[a]\nnoise_amplitude = 0.1\n")
+    out = load_scenarios(p, ref)
     assert out["a"].duration == 2.0 and out["a"].noise_amplitude == 0.1   # defaults merged
+    assert out["a"].reference == ref
     p.write_text("[defaults]\nduraton = 2.0\n")
     with pytest.raises(ValueError, match=r"s\.toml \[defaults\]: unknown key\(s\) duraton"):
-        load_scenarios(p)
-    p.write_text("[a]\nnoise = 0.1\n")
+        load_scenarios(p, ref)
+    p.write_text(DEFAULTS + "[a]\nnoise = 0.1\n")
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: unknown key\(s\) noise"):
-        load_scenarios(p)
+        load_scenarios(p, ref)
     p.write_text("a = 1.0\n")
-    with pytest.raises(ValueError, match=r"s\.toml: 'a' must be a table"):
-        load_scenarios(p)
-    p.write_text("[a]\nmass_scale = -1.0\n")
+    with pytest.raises(ValueError, match=r"s\.toml \[a\] must be a table, got float"):
+        load_scenarios(p, ref)
+    p.write_text(DEFAULTS + "[a]\nmass_scale = -1.0\n")
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: mass_scale must be > 0"):
-        load_scenarios(p)
-    p.write_text("[a]\nq0 = [0.1, 0.2, 0.3]\n")
+        load_scenarios(p, ref)
+    p.write_text(DEFAULTS + "[a]\nq0 = [0.1, 0.2, 0.3]\n")
     with pytest.raises(ValueError, match=r"\[a\]: q0 must be a scalar or a pair"):
-        load_scenarios(p)
+        load_scenarios(p, ref)
     p.write_text("[a\n")
     with pytest.raises(ValueError, match="invalid TOML"):
+        load_scenarios(p, ref)
+    # every scenario needs its initial state, duration, transient and noise hold: no default
+    p.write_text("[defaults]\nduration = 2.0\n[a]\nnoise_amplitude = 0.1\n")
+    with pytest.raises(ValueError, match=r"s\.toml \[a\]: missing key\(s\) noise_hold, q0, dq0, "
+                                         r"transient \(give them in this table or in \[defaults\]\)"):
+        load_scenarios(p, ref)
+    # the reference of eq. (67) comes from the file when not given
+    p.write_text(DEFAULTS + "[a]\n")
+    with pytest.raises(ValueError, match=r"s\.toml: missing table \[reference\]"):
         load_scenarios(p)
+    p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = 2.0\nw = 3.0\n[a]\n")
+    assert load_scenarios(p)["a"].reference == reference_with(o1=0.0, o2=0.0, a1=1.0, a2=2.0, w=3.0)
+    p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = -2.0\nw = 3.0\n[a]\n")
+    with pytest.raises(ValueError, match=r"s\.toml \[reference\]: a2 must be >= 0, got -2.0"):
+        load_scenarios(p)
+    p.write_text(DEFAULTS)
+    with pytest.raises(ValueError, match=r"s\.toml: no scenario"):
+        load_scenarios(p, ref)
 
 
 def test_true_plant_scales(scenarios):
-    p = Plant(m1=2, m2=4, L1=0.5, L2=2, v1=1, v2=1, p1=1, p2=1)
-    t = Scenario("x", mass_scale=2.0, length_scale=0.5).true_plant(p)
+    p = plant_with(m1=2, m2=4, L1=0.5, L2=2, v1=1, v2=1, p1=1, p2=1)
+    t = scenario_with("x", mass_scale=2.0, length_scale=0.5).true_plant(p)
     np.testing.assert_allclose(t.as_array(), [4, 8, 0.25, 1, 1, 1, 1, 1])
 
 
@@ -196,7 +220,7 @@ def test_true_plant_scales(scenarios):
         "hold-tiny"])
 def test_scenario_rejects_bad_types(kw, msg):
     with pytest.raises(ValueError, match=msg):
-        Scenario(**{"name": "bad", **kw})
+        scenario_with(**{"name": "bad", **kw})
 
 
 def test_scenario_methods_reject_bad_arguments(scenarios):
@@ -214,7 +238,7 @@ def test_load_scenarios_defaults_must_be_a_table(tmp_path):
     p = tmp_path / "s.toml"
     p.write_text("defaults = 3\n[a]\n")
     with pytest.raises(ValueError, match=r"s\.toml \[defaults\] must be a table, got int 3"):
-        load_scenarios(p)
-    p.write_text("[a]\nnoise_signals = 'q1'\n")
+        load_scenarios(p, PAPER.reference)
+    p.write_text(DEFAULTS + "[a]\nnoise_signals = 'q1'\n")
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: noise_signals must be a list of names"):
-        load_scenarios(p)
+        load_scenarios(p, PAPER.reference)

@@ -18,11 +18,10 @@ import math
 
 import numpy as np
 import pytest
+from helpers import PAPER, ctc_with, scenario_with
 
-from ptsmc.control.controllers import ComputedTorqueController, ProposedController, ZeroController
-from ptsmc.model.plant import Plant
+from ptsmc.control.controllers import ZeroController
 from ptsmc.reproduce import paper_batch
-from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.simulate import (
     CSV_COLUMNS,
     DEFAULT_DT,
@@ -36,6 +35,9 @@ from ptsmc.simulation.simulate import (
     write_csv,
 )
 
+#: the proposed law with the Remark 3 gains of the packaged data
+PROPOSED = PAPER.controllers["proposed"]
+
 
 @pytest.fixture(scope="module")
 def free_row(plant, scenarios):
@@ -44,9 +46,9 @@ def free_row(plant, scenarios):
 
 
 @pytest.fixture(scope="module")
-def batch_default():
+def batch_default(paper_result):
     """The 16-row reproduction batch (4 controllers x 4 scenarios) at DEFAULT_DT."""
-    return paper_batch()
+    return paper_result
 
 
 # ---- integrator accuracy ----------------------------------------------------------------
@@ -80,8 +82,8 @@ def test_friction_dissipates_energy_monotonically(plant, scenarios):
     assert E[0] - E[-1] == pytest.approx(work, rel=1e-6)
 
 
-@pytest.mark.parametrize("controller", [ZeroController(), ComputedTorqueController(
-    model=Plant().frictionless())], ids=["zero-torque", "ctc-frictionless-model"])
+@pytest.mark.parametrize("controller", [ZeroController(), ctc_with(
+    model=PAPER.plant.frictionless())], ids=["zero-torque", "ctc-frictionless-model"])
 def test_rk4_fourth_order_convergence(plant, scenarios, controller):
     # smooth cases: frictionless plant, and no sgn/sat anywhere in the law
     row = Row(plant.frictionless(), controller, scenarios["nominal"])
@@ -115,7 +117,7 @@ STEP_TOL = {"proposed": (3e-5, 1e-2), "ctc": (2e-5, 1e-3), "smc": (5e-6, 1e-3), 
 
 
 def test_step_study_on_the_whole_reproduction_batch(batch_default):
-    fine = paper_batch(dt=DEFAULT_DT / 4)
+    fine = paper_batch(PAPER, dt=DEFAULT_DT / 4)
     for i, row in enumerate(batch_default.rows):
         d = np.abs(batch_default.x[i] - fine.x[i][::4])
         tq, tdq = STEP_TOL[row.controller.name]
@@ -227,7 +229,7 @@ def test_initial_state_override(proposed_row):
 
 
 def test_exploding_state_raises_naming_time_and_row(plant, proposed_row):
-    boom = Scenario("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
+    boom = scenario_with("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
     rows = [proposed_row, Row(plant, ZeroController(), boom)]
     with pytest.raises(SimulationError, match=r"row 1 \(zero/boom\): state non-finite or beyond "
                                               r"1e\+06 at t = 0\.0\d+ s"):
@@ -242,7 +244,7 @@ def test_unchecked_big_step_raises(plant, controllers, scenarios):
 
 @pytest.mark.parametrize("record_every", [1, 7])
 def test_on_failure_nan_marks_the_row(plant, proposed_row, record_every):
-    boom = Scenario("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
+    boom = scenario_with("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
     rows = [proposed_row, Row(plant, ZeroController(), boom)]
     res = simulate(rows, on_failure="nan", record_every=record_every)   # row 1 fails at 7 ms
     assert res.failed.tolist() == [False, True]
@@ -281,11 +283,11 @@ def test_on_failure_nan_marks_the_row(plant, proposed_row, record_every):
     ({"workers": 0}, "workers must be an integer in 1.."),
     ({"workers": 10_000}, "workers must be an integer in 1.."),
     ({"workers": 1.0}, "workers must be an integer in 1.."),
-    ({"seed": -1}, "seed must be a non-negative integer, got -1"),
-    ({"seed": 2.5}, "seed must be a non-negative integer, got 2.5"),
+    ({"seed": -1}, "seed must be an integer >= 0, got -1"),
+    ({"seed": 2.5}, "seed must be an integer >= 0, got 2.5"),
     ({"dt": 1e-300}, r"duration / dt = 5 / 1e-300 = 5e\+300 RK4 steps; at most 10,000,000 allowed"),
     ({"duration": 1e9}, r"duration / dt = 1e\+09 / 0.001 = 1e\+12 RK4 steps"),
-    ({"seed": "7"}, "seed must be a non-negative integer, got '7'"),
+    ({"seed": "7"}, "seed must be an integer >= 0, got '7'"),
 ], ids=lambda x: str(x))
 def test_simulate_rejects_bad_arguments(proposed_row, kw, msg):
     with pytest.raises(ValueError, match=msg):
@@ -297,13 +299,13 @@ def test_simulate_rejects_bad_rows(proposed_row, plant, controllers, scenarios):
         simulate([])
     with pytest.raises(ValueError, match=r"rows\[1\] must be a Row, got str"):
         simulate([proposed_row, "row"])
-    short = Scenario("short", duration=1.0, transient=0.5)
+    short = scenario_with("short", duration=1.0, transient=0.5)
     with pytest.raises(ValueError, match=r"rows have different durations \[1.0, 5.0\]; pass duration="):
         simulate([proposed_row, Row(plant, controllers["proposed"], short)])
-    quick = Scenario("quick-transient", transient=0.5)
+    quick = scenario_with("quick-transient", transient=0.5)
     with pytest.raises(ValueError, match=r"rows have different metric transients \[0.5, 1.0\] s"):
         simulate([proposed_row, Row(plant, controllers["proposed"], quick)])
-    slow = Scenario("slow-noise", noise_amplitude=0.01, noise_hold=0.02)
+    slow = scenario_with("slow-noise", noise_amplitude=0.01, noise_hold=0.02)
     with pytest.raises(ValueError, match=r"rows of one batch must share noise_hold, got \[0.01, 0.02\]"):
         simulate([Row(plant, controllers["proposed"], scenarios["noise"]),
                   Row(plant, controllers["proposed"], slow)])
@@ -317,7 +319,7 @@ def test_simulate_rejects_bad_rows(proposed_row, plant, controllers, scenarios):
     ({"scenario": {"name": "x"}}, "scenario must be a Scenario, got dict"),
 ], ids=["plant", "controller", "scenario"])
 def test_row_validates(plant, scenarios, kw, msg):
-    args = {"plant": plant, "controller": ProposedController(), "scenario": scenarios["nominal"], **kw}
+    args = {"plant": plant, "controller": PROPOSED, "scenario": scenarios["nominal"], **kw}
     with pytest.raises(ValueError, match=msg):
         Row(**args)
 
@@ -349,8 +351,8 @@ def test_ddq_is_forward_dynamics_row_by_row(batch_default, reference):
     without_d = r.rows[i].plant.forward_dynamics(r.q[i], r.dq[i], r.tau[i])
     assert np.abs(r.ddq[i] - without_d).max() > 0.3
     j = r.index("proposed", "uncertainty")
-    assert r.rows[j].plant != Plant()
-    nominal = Plant().forward_dynamics(r.q[j], r.dq[j], r.tau[j])
+    assert r.rows[j].plant != PAPER.plant
+    nominal = PAPER.plant.forward_dynamics(r.q[j], r.dq[j], r.tau[j])
     assert np.abs(r.ddq[j] - nominal).max() > 0.01
 
 
@@ -382,7 +384,7 @@ def test_ddq_agrees_with_a_finite_difference_of_dq(batch_default):
 
 
 def test_ddq_nan_on_failed_rows_and_empty_without_records(plant, proposed_row):
-    boom = Scenario("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
+    boom = scenario_with("boom", disturbance_amplitude=1e9, disturbance_frequency=1.0)
     res = simulate([proposed_row, Row(plant, ZeroController(), boom)], on_failure="nan")
     bad = np.isnan(res.x[1]).any(axis=1)
     assert bad.any() and np.isnan(res.ddq[1][bad]).all() and np.isfinite(res.ddq[1][~bad]).all()
@@ -399,12 +401,12 @@ def test_make_rows_order(plant, controllers, scenarios):
 
 
 def test_simulate_named_and_csv(tmp_path, batch_default):
-    res = simulate_named("smc", "disturbance")
+    res = simulate_named(PAPER, "smc", "disturbance")
     np.testing.assert_array_equal(res.x[0], batch_default.x[batch_default.index("smc", "disturbance")])
     with pytest.raises(ValueError, match="unknown controller 'pid'"):
-        simulate_named("pid", "nominal")
+        simulate_named(PAPER, "pid", "nominal")
     with pytest.raises(ValueError, match="unknown scenario 'storm'"):
-        simulate_named("ctc", "storm")
+        simulate_named(PAPER, "ctc", "storm")
     path = write_csv(tmp_path / "out" / "r.csv", res)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     assert open(path).readline().strip() == ",".join(CSV_COLUMNS)

@@ -6,9 +6,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from helpers import PAPER
 
 from ptsmc.analysis import lmi_design, lmi_paper, verify
-from ptsmc.model.reference import Reference
 from ptsmc.simulation.simulate import Row, SimulationResult, simulate
 
 A_STABLE = np.array([[0.0, 1.0], [-2.0, -3.0]])  # poles -1, -2
@@ -128,7 +128,7 @@ def test_schur_complement_demo_bad_k():
 
 def _hand_built_result(row, t, q, dq, ddq):
     """A SimulationResult whose recorded torque is the inverse dynamics of (q, q', q''), eq. (1)."""
-    qd, dqd, ddqd = Reference()(t)
+    qd, dqd, ddqd = PAPER.reference(t)
     tau = row.plant.coupling_torque(q, dq, ddq)["tau"] - row.scenario.disturbance(t)
     return SimulationResult(rows=[row], t=t, x=np.concatenate([q, dq], axis=1)[None],
                             tau=tau[None], qd=qd, dqd=dqd, ddqd=ddqd, metrics=np.zeros((1, 8, 2)),
@@ -141,7 +141,7 @@ def linear_case(plant, controllers, scenarios, rng):
     law = controllers["proposed"]
     row = Row(plant.perturbed(1.1, 1.1), law, scenarios["disturbance"])
     t = np.linspace(0.0, 2.0, 41)
-    qd, dqd, ddqd = Reference()(t)
+    qd, dqd, ddqd = PAPER.reference(t)
     q, dq = qd + rng.uniform(-0.2, 0.2, (41, 2)), dqd + rng.uniform(-1.0, 1.0, (41, 2))
     x = np.concatenate([qd - q, dqd - dq], axis=1)
     A = lmi_design.closed_loop_A(row.plant.mass_matrix(q), law.kp, law.h, law.c, law.phi)
@@ -162,7 +162,7 @@ def test_perturbation_ratio_vanishes_on_a_linear_trajectory(linear_case, control
 def test_perturbation_ratio_by_hand(linear_case, controllers):
     # add w = (3, -4) N m/kg to e'': g = (0, 0, 3, -4), ||g|| = 5 at every sample
     row, t, q, dq, ddq, x = linear_case
-    qd, dqd, ddqd = Reference()(t)
+    qd, dqd, ddqd = PAPER.reference(t)
     q[7], dq[7], ddq[7], x[7] = qd[7], dqd[7], ddqd[7], 0.0     # x = 0 at sample 7
     res = _hand_built_result(row, t, q, dq, ddq - np.array([3.0, -4.0]))
     ratio = verify.perturbation_ratio(res, 0, controllers["proposed"])

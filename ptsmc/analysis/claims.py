@@ -39,6 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ptsmc.control.controllers import COMPARED, CONTROLLER_LABELS
+
 __all__ = [
     "Claim",
     "VERDICTS",
@@ -61,8 +63,6 @@ SIGNIFICANT = 2.0
 SENSITIVE = 10.0
 CHATTER_LEVEL = 100.0     # [N m/s]
 CHATTER_FREE = 10.0
-_NAMES = {"proposed": "proposed", "ctc": "CTC", "smc": "SMC", "pdsmc": "PD-SMC"}
-_COMPARED = ("proposed", "ctc", "smc", "pdsmc")
 
 
 @dataclass(frozen=True)
@@ -149,7 +149,7 @@ def recovery_time(t, e) -> np.ndarray:
 
 
 def _per(vals: dict, fmt=_g) -> str:
-    return "; ".join(f"{_NAMES.get(c, c)} {fmt(v[0])}/{fmt(v[1])}" for c, v in vals.items())
+    return "; ".join(f"{CONTROLLER_LABELS.get(c, c)} {fmt(v[0])}/{fmt(v[1])}" for c, v in vals.items())
 
 
 def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | None = None,
@@ -192,7 +192,7 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
     def add(key, section, claim, metric, measured, criterion, verdict):
         out.append(Claim(key, section, claim, metric, measured, criterion, verdict))
 
-    def table(name, scen, ctrls=_COMPARED):
+    def table(name, scen, ctrls=COMPARED):
         return {c: M.m(name, c, scen) for c in ctrls}
 
     # ---- 6.1 model uncertainty ---------------------------------------------------------------
@@ -204,9 +204,9 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         f"every controller's RMS error < {NEGLIGIBLE_ERROR:g} rad on both links",
         _verdict([bool(np.all(v < NEGLIGIBLE_ERROR)) for v in rms.values()]))
 
-    rec = {c: M.window(lambda t, e, tau: recovery_time(t, e), c, "uncertainty") for c in _COMPARED}
-    pk = {c: M.window(lambda t, e, tau: np.abs(e).max(axis=0), c, "uncertainty") for c in _COMPARED}
-    visible = [j for j in (0, 1) if max(pk[c][j] for c in _COMPARED) > NEGLIGIBLE_ERROR]
+    rec = {c: M.window(lambda t, e, tau: recovery_time(t, e), c, "uncertainty") for c in COMPARED}
+    pk = {c: M.window(lambda t, e, tau: np.abs(e).max(axis=0), c, "uncertainty") for c in COMPARED}
+    visible = [j for j in (0, 1) if max(pk[c][j] for c in COMPARED) > NEGLIGIBLE_ERROR]
     fastest = [min(rec, key=lambda c, j=j: rec[c][j]) for j in visible]
     add("unc_ctc_fastest", "6.1",
         "In transient, CTC has the quickest recovery toward the desired track.",
@@ -217,7 +217,7 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         f"{', '.join(f'link {j + 1}' for j in visible) or 'none'})",
         _verdict([f == "ctc" for f in fastest]) if visible else "not checked")
 
-    iae = {c: M.window(_iae, c, "uncertainty") for c in _COMPARED}
+    iae = {c: M.window(_iae, c, "uncertainty") for c in COMPARED}
     add("unc_transient_vs_smc", "6.1",
         "Proposed control and PD-SMC have slightly better transient responses than SMC.",
         "IAE over the transient window 0-1 s [rad s]", _per(iae),
@@ -232,7 +232,7 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         _verdict([bool(peak[c][0] >= SIGNIFICANT * peak["proposed"][0]) for c in ("ctc", "smc")]))
 
     ch = table("chattering", "uncertainty")
-    others = [c for c in _COMPARED if c != "pdsmc"]
+    others = [c for c in COMPARED if c != "pdsmc"]
     chat = [bool(ch["pdsmc"][j] >= CHATTER_LEVEL
                  and all(ch["pdsmc"][j] >= SIGNIFICANT * ch[c][j] for c in others)) for j in (0, 1)]
     add("unc_pdsmc_chatters", "6.1",
@@ -244,7 +244,7 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
 
     # ---- 6.2 noise ---------------------------------------------------------------------------
     chn, ch0 = table("chattering", "noise"), table("chattering", "nominal")
-    ratio = {c: chn[c] / np.maximum(ch0[c], 1e-300) for c in _COMPARED}
+    ratio = {c: chn[c] / np.maximum(ch0[c], 1e-300) for c in COMPARED}
     add("noise_ctc_sensitive", "6.2",
         "CTC is highly sensitive to noise: high variation of the control signal.",
         "chattering index under noise / without noise (nominal) [-]", _per(ratio),
@@ -298,12 +298,12 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
 
     # ---- 7 conclusion ------------------------------------------------------------------------
     tests = ("uncertainty", "noise", "disturbance")
-    tot = {c: np.array([M.m("energy", c, s).sum() for s in tests]) for c in _COMPARED}
+    tot = {c: np.array([M.m("energy", c, s).sum() for s in tests]) for c in COMPARED}
     add("concl_effort", "7",
         "The proposed law is more effective than CTC and slightly better than SMC in the control "
         "effort needed for good tracking.",
         "control energy, both links summed, per scenario uncertainty/noise/disturbance [N^2 m^2 s]",
-        "; ".join(f"{_NAMES[c]} " + "/".join(_g(v) for v in tot[c]) for c in _COMPARED),
+        "; ".join(f"{CONTROLLER_LABELS[c]} " + "/".join(_g(v) for v in tot[c]) for c in COMPARED),
         "proposed below CTC and below SMC, per scenario (6 comparisons)",
         _verdict([bool(tot["proposed"][k] < tot[c][k]) for c in ("ctc", "smc")
                   for k in range(len(tests))]))

@@ -73,10 +73,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ptsmc._config import nonnegative_float, positive_float
 from ptsmc.analysis.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
 from ptsmc.analysis.verify import check_certificate, gamma_ceiling, hurwitz_check
-from ptsmc.model.plant import InertiaBounds, Plant
+from ptsmc.control.controllers import boundary_layer_gains
+from ptsmc.control.linear import closed_loop_matrix
+from ptsmc.model.plant import InertiaBounds
+from ptsmc.validate import nonnegative_float, positive_float
 
 __all__ = [
     "BoundaryLayerCertificate",
@@ -113,12 +115,8 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
     Kt, Kd : ndarray, shape (2, 2)
         Diagonal stiffness [N m/rad] and damping [N m s/rad].
     """
-    kp = gain_pair(kp, "kp")
-    h = gain_pair(h, "h", positive=True)
-    c = gain_pair(c, "c", positive=True)
-    phi = positive_float(phi, "phi")
-    Kt = np.diag(kp + h * c / phi)
-    Kd = np.diag(h / phi)
+    kt, kd = boundary_layer_gains(kp, h, c, phi)
+    Kt, Kd = np.diag(kt), np.diag(kd)
     Abar = np.block([[np.zeros((2, 2)), np.eye(2)], [-Kt, -Kd]])
     return Abar, Kt, Kd
 
@@ -161,18 +159,11 @@ def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
     -------
     ndarray, shape (4, 4) or (V, 4, 4)
     """
-    Abar, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
+    _, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
     M = np.asarray(M, dtype=float)
     if M.shape[-2:] != (2, 2) or M.ndim not in (2, 3):
         raise ValueError(f"M must have shape (2, 2) or (V, 2, 2), got {M.shape}")
-    if not np.all(np.isfinite(M)):
-        raise ValueError("M must be finite")
-    Ms = M.reshape(-1, 2, 2)
-    out = np.empty((Ms.shape[0], 4, 4))
-    for i, Mi in enumerate(Ms):
-        out[i] = np.block([[np.zeros((2, 2)), np.eye(2)],
-                           [-np.linalg.solve(Mi, Kt), -np.linalg.solve(Mi, Kd)]])
-    return out[0] if M.ndim == 2 else out
+    return closed_loop_matrix(M, Kt, Kd)
 
 
 def finsler_block(Abar, M, P, G, beta) -> np.ndarray:
@@ -294,8 +285,7 @@ def _stage1(Abar, Ms, eps, solver):
     return float(beta.value), status
 
 
-def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
-                           bounds: InertiaBounds | None = None, eps: float = 1e-6,
+def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, eps: float = 1e-6,
                            backoff: float = 0.1, solver: str = "cvxopt",
                            p_trace: float = 1e3) -> BoundaryLayerCertificate:
     """Certify eq. (49) for the boundary-layer closed loop over the Assumption 1 inertia box.
@@ -306,11 +296,11 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
     Parameters
     ----------
     kp, h, c : pair of float
-        Gains of eq. (8) (Remark 3: 5, 55, 5).
+        Gains of eq. (8) (the proposed law's: ``load_dataset().controllers["proposed"]``).
     phi : float
-        Boundary-layer width, > 0 (0.05).
-    bounds : InertiaBounds, optional
-        Assumption 1 box; default ``Plant().inertia_bounds()`` (Table 2, all q2).
+        Boundary-layer width, > 0.
+    bounds : InertiaBounds
+        Assumption 1 box (e.g. ``plant.inertia_bounds()``: all q2).
     eps : float
         Strictness margin of stage 1, > 0.
     backoff : float
@@ -337,7 +327,6 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
     backoff = positive_float(backoff, "backoff")
     p_trace = positive_float(p_trace, "p_trace")
     solver = check_solver(solver)
-    bounds = Plant().inertia_bounds() if bounds is None else bounds
     Ms = inertia_vertices(bounds)
     beta1, status1 = _stage1(Abar, Ms, eps, solver)
     for attempt in range(4):  # back off further (x2) while cvxopt stalls on the boundary
@@ -407,9 +396,9 @@ class BoundaryLayerDesign:
         return float(self.certificate.kp[0])
 
 
-def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
+def design_boundary_layer(h, c, phi: float,
                           kp_grid: Sequence[float] = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0),
-                          bounds: InertiaBounds | None = None, eps: float = 1e-6,
+                          *, bounds: InertiaBounds, eps: float = 1e-6,
                           backoff: float = 0.1, solver: str = "cvxopt",
                           gamma_rtol: float = 0.01) -> BoundaryLayerDesign:
     r"""Choose kp for eq. (8) with the polytopic boundary-layer LMI: least gain among equal gammas.
@@ -437,9 +426,9 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
     Parameters
     ----------
     h, c : pair of float
-        Switching gain [N m] and sliding slope [1/s], > 0 (Remark 3: 55, 5).
+        Switching gain [N m] and sliding slope [1/s], > 0.
     phi : float
-        Boundary-layer width, > 0 (0.05).
+        Boundary-layer width, > 0.
     kp_grid : sequence of float
         Candidate kp values, finite, >= 0.
     bounds, eps, backoff, solver
@@ -471,7 +460,6 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
         raise ValueError(f"gamma_rtol must be < 1, got {gamma_rtol}")
     eps = check_eps(eps)
     solver = check_solver(solver)
-    bounds = Plant().inertia_bounds() if bounds is None else bounds
     Ms = inertia_vertices(bounds)
     gam = np.full(grid.size, np.nan)
     ceil = np.empty(grid.size)

@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ptsmc._config import positive_float
 from ptsmc.analysis.sdp import (
     N_JOINTS,
     LMIInfeasible,
@@ -44,6 +43,9 @@ from ptsmc.analysis.sdp import (
     solve,
     variable_value,
 )
+from ptsmc.control.linear import closed_loop_matrix
+from ptsmc.errors import InputError
+from ptsmc.validate import positive_float
 
 __all__ = [
     "LMIInfeasible",
@@ -69,8 +71,7 @@ def anew(kp) -> np.ndarray:
         Diagonal of Kp [N m/rad], > 0.
     """
     k = gain_pair(kp, "kp", positive=True)
-    Z, I2 = np.zeros((2, 2)), np.eye(2)
-    return np.block([[Z, I2], [-np.diag(k), Z]])
+    return closed_loop_matrix(np.eye(2), np.diag(k), np.zeros((2, 2)))
 
 
 def anew_eigenvalues(kp) -> np.ndarray:
@@ -205,7 +206,7 @@ def _is_proportional(K: np.ndarray, rtol: float = 1e-6) -> bool:
     return not (off or offdiag)
 
 
-def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
+def paper_lmi(kp_structure: bool = True, kp=None, eps: float = 1e-6,
               solver: str = "cvxopt") -> PaperLMIResult:
     """Problem (64)-(65) of Theorem 3 in picos, exactly as the paper states it.
 
@@ -219,7 +220,8 @@ def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
     kp_structure : bool
         Keep ``X = P K`` with ``K = [[0, 0], [Kp, 0]]`` (True) or leave X free (False).
     kp : float or pair of float
-        Diagonal of Kp, > 0 (used only with ``kp_structure``); default the paper's (5, 5).
+        Diagonal of Kp, > 0: required with ``kp_structure`` (the paper's is the proposed law's
+        ``kp``), ignored without.
     eps : float
         Strictness margin, > 0.
     solver : str
@@ -239,6 +241,8 @@ def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
     eps = check_eps(eps)
     solver = check_solver(solver)
     n = N_JOINTS
+    if kp_structure and kp is None:
+        raise InputError("paper_lmi(kp_structure=True) needs kp (the diagonal of Kp)")
     k = gain_pair(kp, "kp", positive=True) if kp_structure else None
     A_I = pc.Constant("A_I", np.block([[np.zeros((n, n)), np.eye(n)],
                                        [np.zeros((n, n)), np.zeros((n, n))]]))

@@ -46,13 +46,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._config import check_keys, check_steps, finite_float, pair, positive_float
-from ptsmc.control.controllers import CONTROLLER_NAMES, ProposedController, load_controllers
-from ptsmc.model.plant import _FIELDS as PARAM_NAMES
-from ptsmc.model.plant import Plant, load_plant
-from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
-from ptsmc.simulation.scenarios import SCENARIO_NAMES, Scenario, load_scenarios
+from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES, ProposedController
+from ptsmc.csvfile import float_repr
+from ptsmc.csvfile import write_csv as write_csv_file
+from ptsmc.dataset import Dataset
+from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
+from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
+from ptsmc.model.plant import Plant
+from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.scenarios import SCENARIO_NAMES, Scenario
 from ptsmc.simulation.simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
+from ptsmc.validate import check_keys, check_steps, finite_float, integer, pair, positive_float
+from ptsmc.validate import workers as _workers
 
 __all__ = [
     "COMPARED",
@@ -69,10 +74,6 @@ __all__ = [
     "register",
 ]
 
-#: the controllers compared in section 6, in the paper's order
-COMPARED = ("proposed", "ctc", "smc", "pdsmc")
-#: units of PARAM_NAMES (m1, m2, L1, L2, v1, v2, p1, p2)
-PARAM_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
 #: default number of samples per simulated chunk (bounds the memory; see module docstring)
 DEFAULT_CHUNK = 1000
 #: spawn key of the parameter generator (the noise generator has none): keeps them independent
@@ -82,12 +83,6 @@ _PARAM_SPAWN_KEY = (1,)
 # --------------------------------------------------------------------------------------------
 # Validation
 # --------------------------------------------------------------------------------------------
-
-
-def _int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def _spread(value) -> float:
@@ -115,26 +110,17 @@ def _controllers(names) -> tuple[str, ...]:
     return names
 
 
-def _scenario(scenario) -> Scenario:
+def _data(data) -> Dataset:
+    if not isinstance(data, Dataset):
+        raise ValueError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
+                         f"{type(data).__name__}")
+    return data
+
+
+def _scenario(scenario, data: Dataset) -> Scenario:
     if isinstance(scenario, Scenario):
         return scenario
-    scens = load_scenarios()
-    if not isinstance(scenario, str) or scenario not in scens:
-        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
-    return scens[scenario]
-
-
-def _workers(workers):
-    if workers is None:
-        return None
-    import numba
-
-    top = numba.config.NUMBA_NUM_THREADS
-    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) \
-            or not 1 <= workers <= top:
-        raise ValueError(f"workers must be an integer in 1..{top} (the cores numba sees), "
-                         f"got {workers!r}")
-    return int(workers)
+    return _data(data).scenario(scenario)
 
 
 def _joint(joint) -> int:
@@ -154,9 +140,8 @@ def _plant(nominal, name: str = "nominal") -> Plant:
 # --------------------------------------------------------------------------------------------
 
 
-def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
-                    nominal: Plant | None = None) -> np.ndarray:
-    """Plant parameters of samples ``start .. stop-1``, uniform within +-spread of Table 2.
+def draw_parameters(seed: int, start: int, stop: int, spread: float, nominal: Plant) -> np.ndarray:
+    """Plant parameters of samples ``start .. stop-1``, uniform within +-spread of the nominal.
 
     Parameters
     ----------
@@ -166,8 +151,8 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
         Sample index range, 0 <= start < stop.
     spread : float
         Relative half-width, 0 <= spread < 1: ``theta = nominal * (1 + u)``, u ~ U(-spread, spread).
-    nominal : Plant, optional
-        Centre of the box (default Table 2).
+    nominal : Plant
+        Centre of the box (``load_dataset().plant``: Table 2).
 
     Returns
     -------
@@ -175,11 +160,11 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
         Columns :data:`PARAM_NAMES` (m1, m2, L1, L2, v1, v2, p1, p2) in :data:`PARAM_UNITS`.
         Row ``i - start`` depends on ``(seed, i)`` only.
     """
-    seed = _int(seed, "seed", 0)
-    start = _int(start, "start", 0)
-    stop = _int(stop, "stop", start + 1)
+    seed = integer(seed, "seed", 0)
+    start = integer(start, "start", 0)
+    stop = integer(stop, "stop", start + 1)
     spread = _spread(spread)
-    centre = (Plant() if nominal is None else _plant(nominal)).as_array()
+    centre = _plant(nominal).as_array()
     out = np.empty((stop - start, len(PARAM_NAMES)))
     for r, i in enumerate(range(start, stop)):
         ss = np.random.SeedSequence([seed, i], spawn_key=_PARAM_SPAWN_KEY)
@@ -271,7 +256,7 @@ class MonteCarloResult:
         score = m.max(axis=1) if joint is None else m[:, _joint(joint) - 1]
         score = np.where(np.isnan(score), np.inf, score)
         order = np.argsort(-score, kind="stable")
-        return idx[order[:_int(n, "n", 1)]]
+        return idx[order[:integer(n, "n", 1)]]
 
     def columns(self) -> dict[str, np.ndarray]:
         """Flat columns: sample, controller, scenario, parameters, ``<metric>_<joint>``, failed."""
@@ -380,11 +365,11 @@ def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: flo
                              f"{r.controller.name} at a corner of spread {spread:g}; lower dt or spread")
 
 
-def _setup(seed, spread, controllers, scenario, workers, dt, duration):
-    seed = _int(seed, "seed", 0)
+def _setup(seed, spread, controllers, scenario, workers, dt, duration, data):
+    seed = integer(seed, "seed", 0)
     spread = _spread(spread)
     names = _controllers(controllers)
-    sc = _scenario(scenario)
+    sc = _scenario(scenario, data)
     workers = _workers(workers)
     dt = positive_float(dt, "dt")
     duration = sc.duration if duration is None else positive_float(duration, "duration")
@@ -392,7 +377,7 @@ def _setup(seed, spread, controllers, scenario, workers, dt, duration):
     return seed, spread, names, sc, workers, dt, duration
 
 
-def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
+def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float = 0.1,
               controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
               workers: int | None = None, dt: float = DEFAULT_DT, duration: float | None = None,
               check_step: bool = True) -> MonteCarloResult:
@@ -404,11 +389,11 @@ def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
     bit.
     """
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
-                                                            workers, dt, duration)
-    start = _int(start, "start", 0)
-    stop = _int(stop, "stop", start + 1)
-    nominal = load_plant()
-    table = load_controllers(model=nominal)
+                                                            workers, dt, duration, data)
+    start = integer(start, "start", 0)
+    stop = integer(stop, "stop", start + 1)
+    nominal = data.plant
+    table = data.controllers
     ctrls = [table[n] for n in names]
     if check_step:
         _check_step(nominal, spread, ctrls, sc, dt)
@@ -438,7 +423,7 @@ def _progress_enabled(progress) -> bool:
     return bool(progress) and sys.stderr.isatty()
 
 
-def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
+def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Dataset,
                 controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
                 workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
                 dt: float = DEFAULT_DT, duration: float | None = None) -> MonteCarloResult:
@@ -448,15 +433,17 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
     ----------
     samples : int
         Number of arms, >= 1.
+    data : Dataset
+        Nominal plant, gains and scenarios (:func:`ptsmc.dataset.load_dataset`).
     seed : int
         Seed, >= 0: sample i depends on (seed, i) only (see the module docstring).
     spread : float
         Each of m1, m2, L1, L2, v1, v2, p1, p2 is drawn uniformly within +-spread (relative) of
-        Table 2; 0 <= spread < 1.
+        ``data.plant``; 0 <= spread < 1.
     controllers : sequence of str or comma-separated str
-        Names from ``CONTROLLER_NAMES``; gains from ``data/gains.toml``. Default the four compared.
+        Names from ``CONTROLLER_NAMES``; gains from ``data``. Default the four compared.
     scenario : str or Scenario
-        ``nominal``, ``uncertainty``, ``noise`` or ``disturbance`` (``data/scenarios.toml``).
+        A scenario of ``data`` by name, or a Scenario.
     workers : int, optional
         Threads of the compiled kernel, >= 1 (default all cores). Results do not depend on it.
     chunk : int
@@ -477,12 +464,12 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
         samples <= 0, spread outside [0, 1), unknown controllers or scenario, workers <= 0,
         chunk <= 0, or dt above the RK4 stability limit of a corner of the parameter box.
     """
-    samples = _int(samples, "samples", 1)
-    chunk = _int(chunk, "chunk", 1)
+    samples = integer(samples, "samples", 1)
+    chunk = integer(chunk, "chunk", 1)
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
-                                                            workers, dt, duration)
-    nominal = load_plant()
-    table = load_controllers(model=nominal)
+                                                            workers, dt, duration, data)
+    nominal = data.plant
+    table = data.controllers
     _check_step(nominal, spread, [table[n] for n in names], sc, dt)
     from tqdm.auto import tqdm
 
@@ -491,7 +478,7 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
               desc=f"monte carlo ({sc.name})", file=sys.stderr) as bar:
         for start in range(0, samples, chunk):
             stop = min(samples, start + chunk)
-            parts.append(run_chunk(seed, start, stop, spread=spread, controllers=names,
+            parts.append(run_chunk(seed, start, stop, data=data, spread=spread, controllers=names,
                                    scenario=sc, workers=workers, dt=dt, duration=duration,
                                    check_step=False))
             bar.update(stop - start)
@@ -506,17 +493,10 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     """
     if not isinstance(result, MonteCarloResult):
         raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     cols = result.columns()
     names = list(cols)
     data = [cols[n].tolist() for n in names]
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(names)
-        for line in zip(*data, strict=True):
-            w.writerow([repr(v) if isinstance(v, float) else v for v in line])
-    return path
+    return write_csv_file(Path(path), names, zip(*data, strict=True), float_repr)
 
 
 def read_csv(path) -> dict[str, np.ndarray]:
@@ -595,7 +575,7 @@ def _values(v, name) -> np.ndarray:
     return a
 
 
-def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
+def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
                scenario: str | Scenario = "nominal", seed: int = 0, dt: float | None = None,
                duration: float | None = None, workers: int | None = None) -> GainSweep:
     """The proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
@@ -606,10 +586,12 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         kp [N m/rad], >= 0 (both joints).
     h_values : sequence of float, shape (H,)
         h [N m], >= 0 (both joints).
-    phi_values : sequence of float, shape (F,)
-        Boundary layer phi [rad/s], > 0 (paper: 0.05).
-    c : pair of float
-        Sliding slope [1/s] (paper: 5).
+    phi_values : sequence of float, shape (F,), optional
+        Boundary layer phi [rad/s], > 0; default the proposed law's of ``data`` alone.
+    data : Dataset
+        Nominal plant, the proposed law's gains, the scenarios.
+    c : pair of float, optional
+        Sliding slope [1/s]; default the proposed law's of ``data``.
     scenario : str or Scenario
         The test condition (the plant as the scenario says).
     seed : int
@@ -632,14 +614,15 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
         (the message names the row).
     """
+    law = _data(data).controller("proposed")
     kp = _values(kp_values, "kp_values")
     h = _values(h_values, "h_values")
-    phi = _values(phi_values, "phi_values")
+    phi = _values((law.phi,) if phi_values is None else phi_values, "phi_values")
     if np.any(phi <= 0):
         raise ValueError(f"phi_values must be > 0, got {phi.tolist()}")
-    c = pair(c, "c", positive=True)
-    sc = _scenario(scenario)
-    plant = sc.true_plant(load_plant())
+    c = pair(law.c if c is None else c, "c", positive=True)
+    sc = _scenario(scenario, data)
+    plant = sc.true_plant(data.plant)
     rows = [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), sc)
             for f in phi for a in kp for b in h]
     duration = sc.duration if duration is None else positive_float(duration, "duration")
@@ -648,7 +631,7 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         dt = auto_step(rows, duration)  # already below every row's stability limit
     else:
         check_steps(duration, positive_float(dt, "dt"))
-    res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
+    res = simulate(rows, duration=duration, dt=dt, seed=integer(seed, "seed", 0), record_every=0,
                    workers=_workers(workers), on_failure="nan", check_step=not auto)
     shape = (phi.size, kp.size, h.size)
     return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=res.dt,
@@ -656,7 +639,8 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
                      failed=res.failed.reshape(shape))
 
 
-def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict | None = None,
+def compare_controllers(scenario: str | Scenario = "nominal", *, data: Dataset,
+                        proposed: dict | None = None,
                         controllers: Sequence[str] = COMPARED, record_every: int = 5,
                         seed: int = 0, workers: int | None = None):
     """All compared controllers in one scenario, re-simulated (the function behind a gain slider).
@@ -664,8 +648,11 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
     Parameters
     ----------
     scenario : str or Scenario
+        A scenario of ``data`` by name, or a Scenario.
+    data : Dataset
+        Nominal plant and gains.
     proposed : dict, optional
-        Gains of the proposed law (keys kp, h, c, phi); default ``data/gains.toml``.
+        Gains of the proposed law (keys kp, h, c, phi) that replace ``data``'s.
     controllers : sequence of str
     record_every : int
         Record every k-th point of the 1 ms grid (5: 1001 points over 5 s), also when stiff gains
@@ -677,9 +664,9 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
         One row per controller, in ``controllers`` order. Takes a few milliseconds for 4 x 5 s.
     """
     names = _controllers(controllers)
-    sc = _scenario(scenario)
-    nominal = load_plant()
-    table = load_controllers(model=nominal)
+    sc = _scenario(scenario, data)
+    nominal = data.plant
+    table = dict(data.controllers)
     if proposed is not None:
         if not isinstance(proposed, Mapping):
             raise ValueError(f"proposed must be a dict of gains (keys kp, h, c, phi), got "
@@ -688,8 +675,8 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
         table["proposed"] = ProposedController(**{**_gains(table["proposed"]), **proposed})
     rows = [Row(sc.true_plant(nominal), table[n], sc) for n in names]
     dt = auto_step(rows, sc.duration)
-    every = _int(record_every, "record_every", 0)
-    return simulate(rows, seed=_int(seed, "seed", 0), dt=dt,
+    every = integer(record_every, "record_every", 0)
+    return simulate(rows, seed=integer(seed, "seed", 0), dt=dt,
                     record_every=every * int(round(DEFAULT_DT / dt)),
                     workers=_workers(workers), on_failure="nan", check_step=False)
 
@@ -705,9 +692,11 @@ def _gains(c: ProposedController) -> dict:
 
 def _cli(args) -> int:
     from ptsmc.cli.main import check_output
+    from ptsmc.dataset import load_dataset
 
     check_output(args.csv, "--csv")  # before the (long) run
     res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
+                      data=load_dataset(args.data),
                       controllers=args.controllers, scenario=args.scenario, workers=args.workers,
                       chunk=args.chunk, progress=not args.quiet)
     path = write_csv(res, args.csv)
@@ -736,8 +725,8 @@ def register(subparsers) -> None:
     p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--csv", required=True, help="output file")
+    p.add_argument("--data", default=None, metavar="DIR",
+                   help="folder with plant.toml, gains.toml, scenarios.toml (default: the "
+                        "packaged Table 2 set)")
     p.set_defaults(func=_cli)
 
-
-#: the metric units, re-exported for plotting code
-METRIC_UNIT = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))

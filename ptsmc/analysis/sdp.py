@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import picos as pc
 
-from ptsmc._config import pair, positive_float
 from ptsmc.errors import LMIInfeasible
+from ptsmc.validate import pair, positive_float
 
 __all__ = ["LMIInfeasible", "N_JOINTS", "check_solver", "check_eps", "solve", "variable_value",
            "gain_pair"]

@@ -38,9 +38,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ptsmc._config import pair, positive_float
 from ptsmc.model.plant import InertiaBounds, Plant
 from ptsmc.model.reference import Reference
+from ptsmc.validate import pair, positive_float
 
 __all__ = [
     "Condition18Result",
@@ -94,9 +94,8 @@ def _coeffs(b: InertiaBounds):
     return mii_hi, mii_lo, mij
 
 
-def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant | None = None, kp=(5.0, 5.0),
-                    c=(5.0, 5.0), bounds: InertiaBounds | None = None, eta=(0.0, 0.0),
-                    d_max=(0.0, 0.0)) -> np.ndarray:
+def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant, kp, c,
+                    bounds: InertiaBounds | None = None, eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> np.ndarray:
     """Smallest h_i allowed by eq. (18) at each sample: its right-hand side minus ``kp_i |e_i|``.
 
     Parameters
@@ -107,8 +106,8 @@ def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant | None = None, kp=(
         Desired accelerations [rad/s^2].
     e, de : array_like, same shape
         Tracking error [rad] and its rate [rad/s] (eq. 5-6).
-    plant : Plant, optional
-        Gives N, F and the inertia bounds (default Table 2).
+    plant : Plant
+        Gives N, F and the inertia bounds.
     kp, c : pair of float
         Proportional gain [N m/rad] (>= 0) and sliding slope [1/s] (> 0).
     bounds : InertiaBounds, optional
@@ -121,7 +120,6 @@ def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant | None = None, kp=(
     ndarray, same shape as ``q``
         Per sample and joint: h_i must exceed this value [N m].
     """
-    plant = Plant() if plant is None else plant
     b = _bounds(plant, bounds)
     shape, (q, dq, ddq, ddqd, e, de) = _arrays(
         [("q", q), ("dq", dq), ("ddq", ddq), ("ddqd", ddqd), ("e", e), ("de", de)])
@@ -165,8 +163,8 @@ class Condition18Result:
     detail: dict = field(default_factory=dict, repr=False)
 
 
-def condition18_trajectory(q, dq, ddq, qd, dqd, ddqd, *, h=(55.0, 55.0), kp=(5.0, 5.0),
-                           c=(5.0, 5.0), phi: float | None = None, plant: Plant | None = None,
+def condition18_trajectory(q, dq, ddq, qd, dqd, ddqd, *, h, kp, c, plant: Plant,
+                           phi: float | None = None,
                            bounds: InertiaBounds | None = None, eta=(0.0, 0.0),
                            d_max=(0.0, 0.0)) -> Condition18Result:
     """Eq. (18) along a trajectory: the smallest h per joint and whether ``h`` satisfies it.
@@ -204,8 +202,7 @@ def condition18_trajectory(q, dq, ddq, qd, dqd, ddqd, *, h=(55.0, 55.0), kp=(5.0
                               "outside_layer_only": phi is not None})
 
 
-def condition18_grid(plant: Plant | None = None, *, h=(55.0, 55.0), kp=(5.0, 5.0),
-                     c=(5.0, 5.0), reference: Reference | None = None, e_max: float = 0.05,
+def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
                      de_max: float = 0.5, ddq_max=None, q2_points: int = 25,
                      dq_points: int = 9, bounds: InertiaBounds | None = None,
                      eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> Condition18Result:
@@ -226,9 +223,8 @@ def condition18_grid(plant: Plant | None = None, *, h=(55.0, 55.0), kp=(5.0, 5.0
     """
     from scipy.optimize import linprog
 
-    plant = Plant() if plant is None else plant
     b = _bounds(plant, bounds)
-    ref = Reference() if reference is None else reference
+    ref = reference
     if not isinstance(ref, Reference):
         raise ValueError(f"reference must be a Reference, got {type(ref).__name__}")
     e_max = positive_float(e_max, "e_max")
@@ -334,7 +330,7 @@ def condition18_runs(result, controller: str = "proposed",
 # --------------------------------------------------------------------------------------------
 
 
-def sliding_derivative(e, de, dde, c=(5.0, 5.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sliding_derivative(e, de, dde, c) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``s = e' + c e`` (eq. 7), ``s' = e'' + c e'`` and ``V' = s s'`` (eq. 15), elementwise.
 
     Parameters
@@ -374,7 +370,7 @@ class ReachingCheck:
     ok: bool
 
 
-def reaching_check(e, de, dde, c=(5.0, 5.0), phi: float = 0.05) -> ReachingCheck:
+def reaching_check(e, de, dde, c, phi: float) -> ReachingCheck:
     """Numerical check of Theorem 1's ``V' = s s' < 0`` outside the boundary layer, eq. (15)-(17)."""
     phi = positive_float(phi, "phi")
     s, _, vd = sliding_derivative(e, de, dde, c)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ptsmc._config import positive_float
+from ptsmc.validate import positive_float
 
 __all__ = [
     "HurwitzCheck",

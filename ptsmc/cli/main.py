@@ -91,42 +91,49 @@ def _pair_type(name):
 
 
 def _simulate(args) -> int:
-    from ptsmc._config import check_steps
-    from ptsmc.model.plant import load_plant
-    from ptsmc.simulation.scenarios import load_scenarios
-    from ptsmc.simulation.simulate import DEFAULT_DT, write_csv
+    from ptsmc.dataset import load_dataset
+    from ptsmc.simulation.simulate import DEFAULT_DT, simulate_named, write_csv
+    from ptsmc.validate import check_steps
 
     check_output(args.csv, "--csv")
-    nominal = load_plant()  # data/plant.toml, as reproduce and montecarlo use
-    duration = (load_scenarios()[args.scenario].duration if args.duration is None
-                else args.duration)
+    data = load_dataset(args.data)
+    duration = data.scenario(args.scenario).duration if args.duration is None else args.duration
     dt = DEFAULT_DT if args.dt is None else args.dt
     check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
-    path = write_csv(args.csv, controller=args.controller, scenario=args.scenario,
-                     duration=args.duration, dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed,
-                     nominal=nominal)
+    result = simulate_named(data, args.controller, args.scenario, duration=args.duration,
+                            dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed)
+    path = write_csv(args.csv, result)
     print(f"wrote {path}")
     return 0
 
 
 def _reproduce(args) -> int:
+    from ptsmc.dataset import load_dataset
     from ptsmc.reproduce import reproduce
+
     if args.out is not None:
         check_output(args.out, "--out", folder=True)
-    reproduce(out=args.out, quiet=args.quiet)
+    reproduce(out=args.out, quiet=args.quiet, data=load_dataset(args.data))
     return 0
+
+
+def add_data_option(parser) -> None:
+    """Add ``--data DIR`` (the folder of plant.toml, gains.toml, scenarios.toml) to a parser."""
+    parser.add_argument("--data", default=None, metavar="DIR",
+                        help="folder with plant.toml, gains.toml, scenarios.toml (default: the "
+                             "packaged Table 2 set)")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from ptsmc.control.controllers import CONTROLLER_NAMES
-    from ptsmc.simulation.scenarios import SCENARIO_NAMES
 
     p = _Parser(prog="python -m ptsmc", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
     s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)
-    s.add_argument("--scenario", required=True, choices=SCENARIO_NAMES)
+    s.add_argument("--scenario", required=True,
+                   help="a scenario of the data folder (nominal, uncertainty, noise, disturbance)")
     s.add_argument("--duration", type=float, default=None, help="[s], default the scenario's")
     s.add_argument("--dt", type=float, default=None, help="RK4 step [s], default 1e-3")
     s.add_argument("--q0", type=_pair_type("--q0"), default=None,
@@ -135,11 +142,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="initial velocities W1,W2 [rad/s]")
     s.add_argument("--seed", type=int, default=0, help="noise seed (scenario noise)")
     s.add_argument("--csv", required=True, help="output file")
+    add_data_option(s)
     s.set_defaults(func=_simulate)
 
     r = sub.add_parser("reproduce", help="run every controller x scenario; write tables, figures")
-    r.add_argument("--out", default=None, help="project folder to write into (default: the repo)")
+    r.add_argument("--out", default=None, metavar="DIR",
+                   help="folder to write into (DIR/data/results, DIR/figures); default the "
+                        "repository when run from a source checkout, required otherwise")
     r.add_argument("--quiet", action="store_true")
+    add_data_option(r)
     r.set_defaults(func=_reproduce)
 
     for mod in _EXTENSIONS:
@@ -149,7 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point; returns the exit status (0 ok, 2 usage or input error)."""
-    from ptsmc.simulation.simulate import SimulationError
+    from ptsmc.errors import PtsmcError
 
     try:
         args = build_parser().parse_args(argv)
@@ -163,7 +174,7 @@ def main(argv=None) -> int:
         except (OSError, ValueError):  # stdout without a file descriptor (captured)
             pass
         return 141
-    except (ValueError, SimulationError, OSError) as exc:
+    except (PtsmcError, ValueError, OSError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ptsmc: error: {msg}", file=sys.stderr)
         return 2

@@ -11,29 +11,22 @@ controller sees them), ``qd, dqd, ddqd`` the reference of eq. (67); every argume
 
 The control laws themselves are the elementwise kernels ``*_terms`` below: plain numpy code,
 registered with numba so that the batch simulator compiles the very same source.
-Model-based controllers (CTC, SMC) carry their own *nominal* model (Table 2), which stays nominal
-when the plant is perturbed (scenario 1).
+Model-based controllers (CTC, SMC) carry their own *nominal* model (a :class:`Plant`), which stays
+nominal when the plant is perturbed (scenario 1). No gain has a default: the paper's (Remark 3) and
+the comparison gains are read from ``data/gains.toml`` (``load_dataset().controllers``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 from numba.extending import register_jitable
 
-from ptsmc._config import (
-    as_joint_array,
-    check_complete,
-    check_keys,
-    data_path,
-    pair,
-    positive_float,
-    read_toml,
-)
-from ptsmc._config import table as _table
+from ptsmc.errors import InputError
 from ptsmc.model.plant import Plant, coriolis_terms, friction_terms, inertia_terms
+from ptsmc.validate import as_joint_array, check_keys, pair, positive_float
 
 __all__ = [
     "Controller",
@@ -43,11 +36,17 @@ __all__ = [
     "PDSMCController",
     "ZeroController",
     "CONTROLLER_NAMES",
-    "load_controllers",
+    "CONTROLLER_LABELS",
+    "COMPARED",
+    "boundary_layer_gains",
+    "gain_keys",
+    "make_controller",
     "sat",
 ]
 
 CONTROLLER_NAMES = ("proposed", "ctc", "smc", "pdsmc", "zero")
+#: the controllers compared in section 6, in the paper's order
+COMPARED = ("proposed", "ctc", "smc", "pdsmc")
 #: integer codes used by the compiled simulator
 CODES = {name: i for i, name in enumerate(CONTROLLER_NAMES)}
 N_GAINS = 8
@@ -148,7 +147,7 @@ class Controller:
         shape = arrs[0].shape
         for a, n in zip(arrs, ("q", "dq", "qd", "dqd", "ddqd"), strict=True):
             if a.shape != shape:
-                raise ValueError(f"{n} must have shape {shape} like q, got {a.shape}")
+                raise InputError(f"{n} must have shape {shape} like q, got {a.shape}")
         code, g, nom = self.packed()
         cols = [a[..., j] for a in arrs for j in (0, 1)]
         t1, t2 = control_terms(code, g, nom, *cols)
@@ -168,16 +167,16 @@ def _finite(x, name: str) -> np.ndarray:
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number or array, got {x!r}") from None
+        raise InputError(f"{name} must be a finite number or array, got {x!r}") from None
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+        raise InputError(f"{name} must be finite, got {arr.tolist()}")
     return arr
 
 
 def _check_stiffness(ctrl, kp_eff, kd_eff) -> None:
     """The linear-region gains must be finite (huge h / phi would overflow the simulator)."""
     if not (np.all(np.isfinite(kp_eff)) and np.all(np.isfinite(kd_eff))):
-        raise ValueError(f"{type(ctrl).__name__}: effective stiffness of the boundary layer "
+        raise InputError(f"{type(ctrl).__name__}: effective stiffness of the boundary layer "
                          f"overflows (gains over phi must stay finite), got {ctrl}")
 
 
@@ -189,9 +188,47 @@ def _diag(a, b, q2):
     return z
 
 
-def _model_matrix(model: Plant, q2) -> np.ndarray:
-    m11, m12, m22 = inertia_terms(model.m1, model.m2, model.L1, model.L2, _finite(q2, "q2"))
-    return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+def boundary_layer_gains(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray]:
+    r"""Stiffness and damping of eq. (8) inside the boundary layer ``|s_i| <= phi``.
+
+    There ``sat(s/phi) = s/phi`` and ``s = e' + c e`` (eq. 7), so the law is the PD
+
+    .. math::  \tau_i = (k_{p,i} + h_i c_i / \phi)\, e_i + (h_i / \phi)\, \dot e_i
+               = K_{t,i}\, e_i + K_{d,i}\, \dot e_i .
+
+    The one definition of ``Kt``, ``Kd``: :meth:`ProposedController.stiffness` (the step limit of
+    the simulator) and the boundary-layer LMI (:mod:`ptsmc.analysis.lmi_design`) both use it.
+
+    Parameters
+    ----------
+    kp, h : pair of float
+        Proportional gain [N m/rad] and switching gain [N m], >= 0 (h = 0: no layer, Kd = 0).
+    c : pair of float
+        Sliding slope [1/s], > 0.
+    phi : float
+        Boundary-layer width [rad/s], > 0.
+
+    Returns
+    -------
+    kt, kd : ndarray, shape (2,)
+        Diagonals of Kt [N m/rad] and Kd [N m s/rad].
+
+    Raises
+    ------
+    InputError
+        A gain out of range, or ``h / phi`` so large that Kt or Kd overflows.
+    """
+    kp = np.array(pair(kp, "kp", nonnegative=True))
+    h = np.array(pair(h, "h", nonnegative=True))
+    c = np.array(pair(c, "c", positive=True))
+    phi = positive_float(phi, "phi")
+    with np.errstate(over="ignore", invalid="ignore"):
+        kt, kd = kp + h * c / phi, h / phi
+    if not (np.all(np.isfinite(kt)) and np.all(np.isfinite(kd))):
+        raise InputError(f"boundary-layer stiffness kp + h c / phi, h / phi overflows (gains over "
+                         f"phi must stay finite), got kp={kp.tolist()}, h={h.tolist()}, "
+                         f"c={c.tolist()}, phi={phi}")
+    return kt, kd
 
 
 @dataclass(frozen=True)
@@ -200,21 +237,22 @@ class ProposedController(Controller):
 
     ``tau_i = kp_i e_i + h_i sat(s_i / phi)``, ``s_i = e_i' + c_i e_i``. The paper replaces sgn by
     "a saturation function with boundary values of +-0.05", read here as phi = 0.05. Inside the
-    layer the law is a stiff PD: ``tau = (kp + h c / phi) e + (h / phi) e'`` (5505 e + 1100 e').
+    layer the law is a stiff PD: ``tau = (kp + h c / phi) e + (h / phi) e'``
+    (:func:`boundary_layer_gains`).
 
     Parameters
     ----------
     kp, h, c : pair of float
         Proportional gain [N m/rad] and switching gain [N m], >= 0, and sliding slope [1/s],
-        > 0 (Remark 3: 5, 55, 5).
+        > 0 (Remark 3; read from ``data/gains.toml``).
     phi : float
         Boundary-layer width [rad/s], > 0.
     """
 
-    kp: tuple = (5.0, 5.0)
-    h: tuple = (55.0, 55.0)
-    c: tuple = (5.0, 5.0)
-    phi: float = 0.05
+    kp: tuple
+    h: tuple
+    c: tuple
+    phi: float
     name: ClassVar[str] = "proposed"
     label: ClassVar[str] = "Proposed P+SMC"
 
@@ -223,8 +261,7 @@ class ProposedController(Controller):
         object.__setattr__(self, "h", pair(self.h, "h", nonnegative=True))
         object.__setattr__(self, "c", pair(self.c, "c", positive=True))
         object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
-        with np.errstate(over="ignore", invalid="ignore"):
-            _check_stiffness(self, *self.stiffness(0.0))
+        boundary_layer_gains(self.kp, self.h, self.c, self.phi)  # refuses an overflowing layer
 
     def packed(self):
         g = np.zeros(N_GAINS)
@@ -232,9 +269,8 @@ class ProposedController(Controller):
         return CODES["proposed"], g, np.zeros(8)
 
     def stiffness(self, q2):
-        kp, h, c, phi = np.array(self.kp), np.array(self.h), np.array(self.c), self.phi
-        kpe, kde = kp + h * c / phi, h / phi
-        return _diag(kpe[0], kpe[1], q2), _diag(kde[0], kde[1], q2)
+        kt, kd = boundary_layer_gains(self.kp, self.h, self.c, self.phi)
+        return _diag(kt[0], kt[1], q2), _diag(kd[0], kd[1], q2)
 
 
 @dataclass(frozen=True)
@@ -248,12 +284,12 @@ class ComputedTorqueController(Controller):
     kv : pair of float
         Velocity gains [1/s], > 0.
     model : Plant
-        The nominal model M^, N^, F^ (Table 2), kept when the real plant is perturbed.
+        The nominal model M^, N^, F^, kept when the real plant is perturbed.
     """
 
-    kp: tuple = (400.0, 400.0)
-    kv: tuple = (40.0, 40.0)
-    model: Plant = field(default_factory=Plant)
+    kp: tuple
+    kv: tuple
+    model: Plant
     name: ClassVar[str] = "ctc"
     label: ClassVar[str] = "CTC"
 
@@ -261,7 +297,7 @@ class ComputedTorqueController(Controller):
         object.__setattr__(self, "kp", pair(self.kp, "kp", positive=True))
         object.__setattr__(self, "kv", pair(self.kv, "kv", positive=True))
         if not isinstance(self.model, Plant):
-            raise ValueError(f"model must be a Plant, got {type(self.model).__name__}")
+            raise InputError(f"model must be a Plant, got {type(self.model).__name__}")
 
     def packed(self):
         g = np.zeros(N_GAINS)
@@ -269,7 +305,7 @@ class ComputedTorqueController(Controller):
         return CODES["ctc"], g, self.model.as_array()
 
     def stiffness(self, q2):
-        M = _model_matrix(self.model, q2)
+        M = self.model.mass_matrix_q2(_finite(q2, "q2"))
         return M @ np.diag(self.kp), M @ np.diag(self.kv)
 
 
@@ -288,13 +324,13 @@ class SlidingModeController(Controller):
     phi : float
         Boundary layer [rad/s], > 0.
     model : Plant
-        Nominal model (Table 2).
+        Nominal model.
     """
 
-    c: tuple = (5.0, 5.0)
-    k: tuple = (10.0, 10.0)
-    phi: float = 0.05
-    model: Plant = field(default_factory=Plant)
+    c: tuple
+    k: tuple
+    phi: float
+    model: Plant
     name: ClassVar[str] = "smc"
     label: ClassVar[str] = "SMC"
 
@@ -303,7 +339,7 @@ class SlidingModeController(Controller):
         object.__setattr__(self, "k", pair(self.k, "k", nonnegative=True))
         object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
         if not isinstance(self.model, Plant):
-            raise ValueError(f"model must be a Plant, got {type(self.model).__name__}")
+            raise InputError(f"model must be a Plant, got {type(self.model).__name__}")
         with np.errstate(over="ignore", invalid="ignore"):
             _check_stiffness(self, *self.stiffness(0.0))
 
@@ -313,7 +349,7 @@ class SlidingModeController(Controller):
         return CODES["smc"], g, self.model.as_array()
 
     def stiffness(self, q2):
-        M = _model_matrix(self.model, q2)
+        M = self.model.mass_matrix_q2(_finite(q2, "q2"))
         c, k = np.array(self.c), np.array(self.k)
         kd = M @ np.diag(c) + _diag(*(k / self.phi), q2)
         return _diag(*(k * c / self.phi), q2), kd
@@ -335,10 +371,10 @@ class PDSMCController(Controller):
         Sliding slope [1/s], > 0.
     """
 
-    kp: tuple = (100.0, 100.0)
-    kd: tuple = (20.0, 20.0)
-    k: tuple = (10.0, 10.0)
-    c: tuple = (5.0, 5.0)
+    kp: tuple
+    kd: tuple
+    k: tuple
+    c: tuple
     name: ClassVar[str] = "pdsmc"
     label: ClassVar[str] = "PD-SMC"
 
@@ -373,53 +409,57 @@ _CLASSES = {cls.name: cls for cls in (ProposedController, ComputedTorqueControll
                                       SlidingModeController, PDSMCController, ZeroController)}
 _GAIN_KEYS = {"proposed": ("kp", "h", "c", "phi"), "ctc": ("kp", "kv"),
               "smc": ("c", "k", "phi"), "pdsmc": ("kp", "kd", "k", "c"), "zero": ()}
+#: display name of each controller (plots, tables, the claims ledger)
+CONTROLLER_LABELS: dict[str, str] = {name: cls.label for name, cls in _CLASSES.items()}
+
+
+def gain_keys(name: str) -> tuple[str, ...]:
+    """Return the gains of the law called ``name`` (the keys of its ``gains.toml`` table).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`CONTROLLER_NAMES`.
+
+    Returns
+    -------
+    tuple of str
+    """
+    if not isinstance(name, str) or name not in _CLASSES:
+        raise InputError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
+    return _GAIN_KEYS[name]
 
 
 def make_controller(name: str, model: Plant | None = None, **gains) -> Controller:
-    """Controller by name (one of ``CONTROLLER_NAMES``) with the given gains.
+    """Build a controller by name with the given gains.
 
-    ``model`` (a Plant, default Table 2) is the nominal model of the model-based laws (ctc,
-    smc); the others do not use it, but it is validated for every name.
+    Parameters
+    ----------
+    name : str
+        One of :data:`CONTROLLER_NAMES`.
+    model : Plant, optional
+        Nominal model of the model-based laws (``ctc``, ``smc``: required); validated when
+        given for any law, not used by the others.
+    **gains
+        Exactly the gains of :func:`gain_keys` ``(name)``.
+
+    Returns
+    -------
+    Controller
+
+    Raises
+    ------
+    InputError
+        Unknown name, unknown or missing gain, a gain out of range, or no model for ctc/smc.
     """
-    if not isinstance(name, str) or name not in _CLASSES:
-        raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
-    check_keys(gains, _GAIN_KEYS[name], f"gains of {name!r}")
+    check_keys(gains, gain_keys(name), f"gains of {name!r}")
     if model is not None and not isinstance(model, Plant):
-        raise ValueError(f"model must be a Plant or None, got {type(model).__name__}")
+        raise InputError(f"model must be a Plant or None, got {type(model).__name__}")
     if name in ("ctc", "smc"):
-        gains["model"] = model if model is not None else Plant()
+        if model is None:
+            raise InputError(f"controller {name!r} is model based: give its nominal model (a Plant)")
+        gains["model"] = model
+    missing = [k for k in gain_keys(name) if k not in gains]
+    if missing:
+        raise InputError(f"gains of {name!r}: missing {', '.join(missing)}")
     return _CLASSES[name](**gains)
-
-
-def load_controllers(path=None, model: Plant | None = None) -> dict[str, Controller]:
-    """All controllers with the gains of ``data/gains.toml``; model-based ones get ``model``.
-
-    Each table in the file holds every gain of its law and a ``reason`` string saying why they
-    were chosen; a missing table or key is an error (no silent default).
-    """
-    path = data_path("gains.toml") if path is None else path
-    doc = read_toml(path)
-    check_keys(doc, CONTROLLER_NAMES, str(path))
-    out = {}
-    for name in CONTROLLER_NAMES:
-        if name not in doc:
-            raise ValueError(f"{path}: missing table [{name}]")
-        where = f"{path} [{name}]"
-        table = dict(_table(doc[name], where))
-        check_keys(table, _GAIN_KEYS[name] + ("reason",), where)
-        check_complete(table, _GAIN_KEYS[name] + ("reason",), where)
-        reason = table.pop("reason")
-        if not isinstance(reason, str):
-            raise ValueError(f"{where}: reason must be a string, got {reason!r}")
-        try:
-            out[name] = make_controller(name, model=model, **table)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{where}: {exc}") from None
-    return out
-
-
-def gain_reasons(path=None) -> dict[str, str]:
-    """The one-line ``reason`` of each controller's gains in ``data/gains.toml``."""
-    path = data_path("gains.toml") if path is None else path
-    doc = read_toml(path)
-    return {k: str(_table(v, f"{path} [{k}]").get("reason", "")) for k, v in doc.items()}

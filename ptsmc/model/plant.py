@@ -4,15 +4,17 @@ Model (horizontal plane, no gravity, point masses at the link tips):
 
 .. math::  M(q)\,\ddot q + N(q, \dot q) + F(\dot q) = \tau + d(t)
 
-==========  =========  ======  ==============================
-parameter   value      unit    source
-==========  =========  ======  ==============================
-m1          10         kg      Table 2
-m2          1          kg      Table 2
-L1, L2      1          m       Table 2
-v1, v2      0.1        N m s   Table 2 (viscous friction)
-p1, p2      0.1        N m     Table 2 (Coulomb friction)
-==========  =========  ======  ==============================
+==========  ======  ==============================
+parameter   unit    meaning
+==========  ======  ==============================
+m1, m2      kg      link (tip) masses
+L1, L2      m       link lengths
+v1, v2      N m s   viscous friction
+p1, p2      N m     Coulomb friction
+==========  ======  ==============================
+
+The values of Table 2 live in ``data/plant.toml`` (read by :func:`ptsmc.dataset.load_dataset`),
+never in code.
 
 Batch convention (everywhere in ptsmc): joint vectors have shape ``(2,)`` or ``(N, 2)`` (batch axis
 first); matrices then have shape ``(2, 2)`` or ``(N, 2, 2)``.
@@ -28,26 +30,18 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numba.extending import register_jitable
 
-from ptsmc._config import (
-    as_joint_array,
-    check_complete,
-    check_keys,
-    data_path,
-    nonnegative_float,
-    positive_float,
-    read_toml,
-)
-from ptsmc._config import table as _table
+from ptsmc.errors import InputError
+from ptsmc.validate import as_joint_array, check_complete, check_keys, nonnegative_float, positive_float
+from ptsmc.validate import table as as_table
 
 __all__ = [
     "Plant",
     "InertiaBounds",
-    "load_plant",
+    "PLANT_FIELDS",
     "inertia_terms",
     "coriolis_terms",
     "friction_terms",
@@ -97,7 +91,10 @@ def acceleration_terms(m11, m12, m22, r1, r2):
 # Parameters
 # --------------------------------------------------------------------------------------------
 
-_FIELDS = ("m1", "m2", "L1", "L2", "v1", "v2", "p1", "p2")
+#: the parameters of a Plant, in the order of :meth:`Plant.as_array`
+PLANT_FIELDS = ("m1", "m2", "L1", "L2", "v1", "v2", "p1", "p2")
+#: units of :data:`PLANT_FIELDS`
+PLANT_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
 
 
 @dataclass(frozen=True)
@@ -135,18 +132,23 @@ class Plant:
 
     Raises
     ------
-    ValueError
+    InputError
         A parameter is not a finite number in its range, or M(q) is not positive definite.
+
+    Notes
+    -----
+    No parameter has a default: the paper's values are read from data
+    (``load_dataset().plant``).
     """
 
-    m1: float = 10.0
-    m2: float = 1.0
-    L1: float = 1.0
-    L2: float = 1.0
-    v1: float = 0.1
-    v2: float = 0.1
-    p1: float = 0.1
-    p2: float = 0.1
+    m1: float
+    m2: float
+    L1: float
+    L2: float
+    v1: float
+    v2: float
+    p1: float
+    p2: float
 
     def __post_init__(self):
         for name in ("m1", "m2", "L1", "L2"):
@@ -158,39 +160,38 @@ class Plant:
             m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, 0.0)
             det = m11 * m22 - m12 * m12
         if not all(math.isfinite(v) for v in (m11, m12, m22, det)):
-            raise ValueError(f"inertia matrix M(q) of {self} overflows (entries must be finite); "
+            raise InputError(f"inertia matrix M(q) of {self} overflows (entries must be finite); "
                              f"use SI units of a realistic arm")
         if not (m11 > 0 and det > 0):
-            raise ValueError(f"inertia matrix M(q) of {self} is not positive definite")
+            raise InputError(f"inertia matrix M(q) of {self} is not positive definite")
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
-    def from_dict(cls, table: dict, where: str = "plant") -> Plant:
-        """Build from a mapping with keys m1, m2, L1, L2, v1, v2, p1, p2 (all optional).
+    def from_dict(cls, params: dict, where: str = "plant") -> Plant:
+        """Build from a mapping with exactly the keys of :data:`PLANT_FIELDS`.
+
+        Parameters
+        ----------
+        params : Mapping
+            m1, m2, L1, L2, v1, v2, p1, p2 (all required).
+        where : str
+            Prefix of the error message (e.g. the file and table).
+
+        Returns
+        -------
+        Plant
 
         Raises
         ------
-        ValueError
-            ``table`` is not a mapping, has an unknown key or a bad value; the message starts
-            with ``where`` (e.g. the file and table).
+        InputError
+            ``params`` is not a mapping, lacks a key, has an unknown key or a bad value.
         """
-        check_keys(_table(table, where), _FIELDS, where)
+        check_keys(as_table(params, where), PLANT_FIELDS, where)
+        check_complete(params, PLANT_FIELDS, where)
         try:
-            return cls(**table)
+            return cls(**params)
         except ValueError as exc:
-            raise ValueError(f"{where}: {exc}") from None
-
-    @classmethod
-    def from_toml(cls, path: str | Path) -> Plant:
-        """Load the ``[plant]`` table of a TOML file (see ``data/plant.toml``); all 8 keys required."""
-        doc = read_toml(path)
-        check_keys(doc, ["plant"], str(path))
-        if "plant" not in doc:
-            raise ValueError(f"{path}: missing [plant] table")
-        where = f"{path} [plant]"
-        check_keys(_table(doc["plant"], where), _FIELDS, where)
-        check_complete(doc["plant"], _FIELDS, where)
-        return cls.from_dict(doc["plant"], where=where)
+            raise InputError(f"{where}: {exc}") from None
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
@@ -208,7 +209,7 @@ class Plant:
 
     def as_array(self) -> np.ndarray:
         """Parameters as a float array in the order m1, m2, L1, L2, v1, v2, p1, p2."""
-        return np.array([getattr(self, f) for f in _FIELDS], dtype=float)
+        return np.array([getattr(self, f) for f in PLANT_FIELDS], dtype=float)
 
     # ---- dynamics ---------------------------------------------------------------------------
     def mass_matrix(self, q) -> np.ndarray:
@@ -225,7 +226,31 @@ class Plant:
             Symmetric positive definite M(q) [kg m^2].
         """
         q = as_joint_array(q, "q")
-        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q[..., 1])
+        return self.mass_matrix_q2(q[..., 1])
+
+    def mass_matrix_q2(self, q2) -> np.ndarray:
+        """Inertia matrix M(q) of eq. (66) as a function of q2 alone (M does not depend on q1).
+
+        The one place where the entries of :func:`inertia_terms` are assembled into matrices.
+
+        Parameters
+        ----------
+        q2 : float or array_like
+            Elbow angle(s) [rad], finite.
+
+        Returns
+        -------
+        ndarray, shape ``q2.shape + (2, 2)``
+            [kg m^2].
+        """
+        try:
+            q2 = np.asarray(q2, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"q2 must be a finite number or array [rad], got {q2!r}") from None
+        if not np.all(np.isfinite(q2)):
+            raise InputError(f"q2 must be finite, got {q2.tolist()}")
+        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q2)
+        m22 = np.broadcast_to(m22, np.shape(m11))
         return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
 
     def coriolis(self, q, dq) -> np.ndarray:
@@ -275,12 +300,12 @@ class Plant:
         q, dq = self._pair(q, dq)
         tau = as_joint_array(tau, "tau")
         if tau.shape != q.shape:
-            raise ValueError(f"tau must have shape {q.shape}, got {tau.shape}")
+            raise InputError(f"tau must have shape {q.shape}, got {tau.shape}")
         r = tau - self.coriolis(q, dq) - self.friction(dq)
         if disturbance is not None:
             d = as_joint_array(disturbance, "disturbance")
             if d.shape != q.shape:
-                raise ValueError(f"disturbance must have shape {q.shape}, got {d.shape}")
+                raise InputError(f"disturbance must have shape {q.shape}, got {d.shape}")
             r = r + d
         m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q[..., 1])
         return np.stack(acceleration_terms(m11, m12, m22, r[..., 0], r[..., 1]), -1)
@@ -315,7 +340,7 @@ class Plant:
         q, dq = self._pair(q, dq)
         ddq = as_joint_array(ddq, "ddq")
         if ddq.shape != q.shape:
-            raise ValueError(f"ddq must have shape {q.shape} like q, got {ddq.shape}")
+            raise InputError(f"ddq must have shape {q.shape} like q, got {ddq.shape}")
         M = self.mass_matrix(q)
         inertial = np.diagonal(M, axis1=-2, axis2=-1) * ddq
         cross = np.einsum("...ij,...j->...i", M, ddq) - inertial
@@ -339,10 +364,10 @@ class Plant:
         try:
             lo, hi = (float(v) for v in q2_range)
         except (TypeError, ValueError):
-            raise ValueError(f"q2_range must be a pair (low, high) of numbers [rad], "
+            raise InputError(f"q2_range must be a pair (low, high) of numbers [rad], "
                              f"got {q2_range!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-            raise ValueError(f"q2_range must be finite with low <= high, got {q2_range}")
+            raise InputError(f"q2_range must be finite with low <= high, got {q2_range}")
         if hi - lo >= 2.0 * math.pi:  # a whole turn: cos q2 takes every value in [-1, 1]
             cands = [0.0, math.pi]
         else:  # the ends and the (at most three) multiples of pi between them
@@ -360,10 +385,5 @@ class Plant:
         q = as_joint_array(q, "q")
         dq = as_joint_array(dq, "dq")
         if q.shape != dq.shape:
-            raise ValueError(f"q and dq must have the same shape, got {q.shape} and {dq.shape}")
+            raise InputError(f"q and dq must have the same shape, got {q.shape} and {dq.shape}")
         return q, dq
-
-
-def load_plant(path: str | Path | None = None) -> Plant:
-    """The Table 2 plant from ``data/plant.toml`` (or another TOML file with a [plant] table)."""
-    return Plant.from_toml(data_path("plant.toml") if path is None else path)

@@ -1,4 +1,7 @@
-r"""Desired trajectory, eq. (67): qd1 = 0.3 + 0.1 sin t, qd2 = 0.3 + 0.1 cos t."""
+r"""Desired trajectory, eq. (67): ``qd1 = o1 + a1 sin(w t)``, ``qd2 = o2 + a2 cos(w t)``.
+
+The paper's values are kept in ``data/scenarios.toml`` ``[reference]``.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +10,13 @@ from dataclasses import dataclass
 import numpy as np
 from numba.extending import register_jitable
 
-from ptsmc._config import finite_float, nonnegative_float
+from ptsmc.errors import InputError
+from ptsmc.validate import finite_float, nonnegative_float
 
-__all__ = ["Reference", "reference_terms"]
+__all__ = ["Reference", "REFERENCE_FIELDS", "reference_terms"]
+
+#: the parameters of a Reference, in the order of :meth:`Reference.as_array`
+REFERENCE_FIELDS = ("o1", "o2", "a1", "a2", "w")
 
 
 @register_jitable
@@ -29,18 +36,22 @@ class Reference:
     Parameters
     ----------
     o1, o2 : float
-        Offsets [rad] (paper: 0.3, 0.3).
+        Offsets [rad].
     a1, a2 : float
-        Amplitudes [rad] (paper: 0.1, 0.1), >= 0.
+        Amplitudes [rad], >= 0.
     w : float
-        Angular frequency [rad/s] (paper: 1), >= 0.
+        Angular frequency [rad/s], >= 0.
+
+    Notes
+    -----
+    No parameter has a default: the paper's are read from data (``load_dataset().reference``).
     """
 
-    o1: float = 0.3
-    o2: float = 0.3
-    a1: float = 0.1
-    a2: float = 0.1
-    w: float = 1.0
+    o1: float
+    o2: float
+    a1: float
+    a2: float
+    w: float
 
     def __post_init__(self):
         for name in ("o1", "o2"):
@@ -49,6 +60,12 @@ class Reference:
             object.__setattr__(self, name, nonnegative_float(getattr(self, name), name))
 
     def as_array(self) -> np.ndarray:
+        """Return the parameters as a float array in the order of :data:`REFERENCE_FIELDS`.
+
+        Returns
+        -------
+        ndarray, shape (5,)
+        """
         return np.array([self.o1, self.o2, self.a1, self.a2, self.w])
 
     def __call__(self, t):
@@ -66,9 +83,9 @@ class Reference:
         """
         t = np.asarray(t, dtype=float)
         if t.ndim > 1:
-            raise ValueError(f"t must be a scalar or 1-D, got shape {t.shape}")
+            raise InputError(f"t must be a scalar or 1-D, got shape {t.shape}")
         if not np.all(np.isfinite(t)):
-            raise ValueError("t must be finite")
+            raise InputError("t must be finite")
         r = reference_terms(self.o1, self.o2, self.a1, self.a2, self.w, t)
         return (np.stack(r[0:2], -1), np.stack(r[2:4], -1), np.stack(r[4:6], -1))
 

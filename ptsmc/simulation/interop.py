@@ -19,9 +19,9 @@ insert a summing block between the plant's outputs and the controller's inputs.
 Examples
 --------
 >>> import control as ct
->>> from ptsmc.control.controllers import ProposedController
->>> from ptsmc.model.plant import Plant
->>> sys = closed_loop(ProposedController(), Plant())
+>>> from ptsmc.dataset import load_dataset
+>>> ds = load_dataset()
+>>> sys = closed_loop(ds.controllers["proposed"], ds.plant, reference=ds.reference)
 >>> resp = ct.input_output_response(sys, [0.0, 1.0], 0, [0.3, 0.4, 0.0, 0.0])  # doctest: +SKIP
 """
 
@@ -113,13 +113,12 @@ def controller_system(controller: Controller, *, name: str | None = None) -> ct.
                     outputs=list(TORQUE_NAMES), name=controller.name if name is None else name)
 
 
-def reference_system(reference: Reference | None = None, *,
+def reference_system(reference: Reference, *,
                      name: str = "reference") -> ct.NonlinearIOSystem:
     """The desired trajectory of eq. (67) as a static, input-free python-control system.
 
     Outputs ``qd1, qd2, dqd1, dqd2, ddqd1, ddqd2`` at time t.
     """
-    reference = Reference() if reference is None else reference
     if not isinstance(reference, Reference):
         raise ValueError(f"reference must be a Reference, got {type(reference).__name__}")
 
@@ -129,7 +128,7 @@ def reference_system(reference: Reference | None = None, *,
     return ct.nlsys(None, output, inputs=0, outputs=list(REFERENCE_NAMES), name=name)
 
 
-def closed_loop(controller: Controller, plant: Plant, *, reference: Reference | None = None,
+def closed_loop(controller: Controller, plant: Plant, *, reference: Reference,
                 disturbance: bool = False, name: str = "closed_loop") -> ct.InterconnectedSystem:
     """Reference, controller and plant joined by ``ct.interconnect`` (signals wired by name).
 
@@ -138,8 +137,8 @@ def closed_loop(controller: Controller, plant: Plant, *, reference: Reference | 
     controller : Controller
     plant : Plant
         The real arm (the controller keeps its own nominal model).
-    reference : Reference, optional
-        Default eq. (67).
+    reference : Reference
+        The desired trajectory, eq. (67) (``load_dataset().reference``).
     disturbance : bool
         Expose the plant's ``d1, d2`` as the closed loop's inputs (otherwise it has none).
 

@@ -21,15 +21,49 @@ scores its slope, a switching one scores 2 K per switch.
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
-__all__ = ["METRIC_NAMES", "METRIC_UNITS", "N_METRICS", "metrics_rows", "write_metrics_csv",
-           "format_table"]
+from ptsmc.csvfile import float_g, write_csv
+
+__all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
+           "M_IAE", "M_ISE", "M_ITAE", "M_RMS", "M_PEAK_E", "M_PEAK_TAU", "M_ENERGY",
+           "M_CHATTERING", "metrics_rows", "write_metrics_csv", "format_table"]
 
 METRIC_NAMES = ("iae", "ise", "itae", "rms", "peak_e", "peak_tau", "energy", "chattering")
 METRIC_UNITS = ("rad s", "rad^2 s", "rad s^2", "rad", "rad", "N m", "N^2 m^2 s", "N m/s")
+#: axis and table names of the metrics (matplotlib mathtext allowed)
+METRIC_LABELS = {"iae": "IAE", "ise": "ISE", "itae": "ITAE", "rms": "RMS error after the transient",
+                 "peak_e": "peak |e| after the transient", "peak_tau": r"peak $|\tau|$",
+                 "energy": r"$\int \tau^2 dt$", "chattering": "chattering index"}
 N_METRICS = len(METRIC_NAMES)
+#: slot of each metric in the simulator's metric arrays (``SimulationResult.metrics[:, slot, :]``)
+M_IAE = METRIC_NAMES.index("iae")
+M_ISE = METRIC_NAMES.index("ise")
+M_ITAE = METRIC_NAMES.index("itae")
+M_RMS = METRIC_NAMES.index("rms")
+M_PEAK_E = METRIC_NAMES.index("peak_e")
+M_PEAK_TAU = METRIC_NAMES.index("peak_tau")
+M_ENERGY = METRIC_NAMES.index("energy")
+M_CHATTERING = METRIC_NAMES.index("chattering")
+
+
+def metric_axis_label(name: str) -> str:
+    """Return the axis label of a metric with its unit, e.g. ``"IAE [rad s]"``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`METRIC_NAMES`.
+
+    Returns
+    -------
+    str
+    """
+    from ptsmc.errors import InputError
+
+    if name not in METRIC_NAMES:
+        raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+    return f"{METRIC_LABELS[name]} [{METRIC_UNITS[METRIC_NAMES.index(name)]}]"
 
 
 def metrics_rows(result) -> list[dict]:
@@ -45,15 +79,9 @@ def metrics_rows(result) -> list[dict]:
 
 def write_metrics_csv(result, path) -> Path:
     """Write :func:`metrics_rows` to a CSV file (parent folders created)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     rows = metrics_rows(result)
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        for d in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in d.items()})
-    return path
+    header = list(rows[0])
+    return write_csv(Path(path), header, ([d[k] for k in header] for d in rows), float_g(6))
 
 
 def format_table(result, metrics=("rms", "peak_e", "peak_tau", "chattering")) -> str:

@@ -1,35 +1,38 @@
 r"""Test scenarios of section 6: nominal, model uncertainty, feedback noise, external disturbance.
 
 The choices the paper leaves open (initial state, noise model) are kept in ``data/scenarios.toml``
-with the reasons; this module reads and validates them.
+with the reasons (read by :func:`ptsmc.dataset.load_dataset`); this module validates them.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ptsmc._config import (
+from ptsmc.errors import InputError
+from ptsmc.model.plant import Plant
+from ptsmc.model.reference import Reference
+from ptsmc.validate import (
     MAX_STEPS,
-    check_keys,
-    data_path,
     finite_float,
     nonnegative_float,
+    nonnegative_int,
     pair,
     positive_float,
-    read_toml,
 )
-from ptsmc._config import table as _table
-from ptsmc.model.plant import Plant
 
-__all__ = ["Scenario", "load_scenarios", "SCENARIO_NAMES", "NOISE_SIGNALS"]
+__all__ = ["Scenario", "SCENARIO_NAMES", "SCENARIO_KEYS", "SCENARIO_REQUIRED", "NOISE_SIGNALS"]
 
+#: the scenarios of section 6, in the paper's order (a data folder must define them)
 SCENARIO_NAMES = ("nominal", "uncertainty", "noise", "disturbance")
 NOISE_SIGNALS = ("q1", "q2", "dq1", "dq2")
-_KEYS = ("description", "mass_scale", "length_scale", "noise_amplitude", "noise_hold",
+#: the keys every scenario must have (in its table or in ``[defaults]``): no silent default
+SCENARIO_REQUIRED = ("noise_hold", "duration", "q0", "dq0", "transient")
+#: the keys a scenario table (or ``[defaults]``) of ``scenarios.toml`` may hold
+SCENARIO_KEYS = ("description", "mass_scale", "length_scale", "noise_amplitude", "noise_hold",
          "noise_signals", "disturbance_amplitude", "disturbance_frequency", "duration", "q0",
          "dq0", "transient")
 
@@ -58,6 +61,14 @@ class Scenario:
         Initial joint angles [rad] and velocities [rad/s].
     transient : float
         Start [s] of the window used by "after the transient" metrics, 0 <= transient < duration.
+    reference : Reference
+        The desired trajectory, eq. (67).
+
+    Notes
+    -----
+    ``noise_hold``, ``duration``, ``q0``, ``dq0``, ``transient`` and ``reference`` are required
+    keywords (the paper's choices are read from data); the others default to "absent" (no
+    perturbation, no noise, no disturbance).
     """
 
     name: str
@@ -65,32 +76,35 @@ class Scenario:
     mass_scale: float = 1.0
     length_scale: float = 1.0
     noise_amplitude: float = 0.0
-    noise_hold: float = 0.01
+    noise_hold: float = field(kw_only=True)
     noise_signals: tuple = NOISE_SIGNALS
     disturbance_amplitude: float = 0.0
     disturbance_frequency: float = 0.0
-    duration: float = 5.0
-    q0: tuple = (0.3, 0.4)
-    dq0: tuple = (0.0, 0.0)
-    transient: float = 1.0
+    duration: float = field(kw_only=True)
+    q0: tuple = field(kw_only=True)
+    dq0: tuple = field(kw_only=True)
+    transient: float = field(kw_only=True)
+    reference: Reference = field(kw_only=True)
 
     def __post_init__(self):
         s = object.__setattr__
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"name must be a non-empty string, got {self.name!r}")
+            raise InputError(f"name must be a non-empty string, got {self.name!r}")
+        if not isinstance(self.reference, Reference):
+            raise InputError(f"reference must be a Reference, got {type(self.reference).__name__}")
         if not isinstance(self.description, str):
-            raise ValueError(f"description must be a string, got {self.description!r}")
+            raise InputError(f"description must be a string, got {self.description!r}")
         s(self, "mass_scale", positive_float(self.mass_scale, "mass_scale"))
         s(self, "length_scale", positive_float(self.length_scale, "length_scale"))
         s(self, "noise_amplitude", nonnegative_float(self.noise_amplitude, "noise_amplitude"))
         s(self, "noise_hold", positive_float(self.noise_hold, "noise_hold"))
         if isinstance(self.noise_signals, str) or not isinstance(self.noise_signals, Iterable):
-            raise ValueError(f"noise_signals must be a list of names from {NOISE_SIGNALS}, "
+            raise InputError(f"noise_signals must be a list of names from {NOISE_SIGNALS}, "
                              f"got {self.noise_signals!r}")
         sig = tuple(self.noise_signals)
         bad = [x for x in sig if x not in NOISE_SIGNALS]
         if bad or len(set(sig)) != len(sig):
-            raise ValueError(f"noise_signals must be distinct names from {NOISE_SIGNALS}, got {sig}")
+            raise InputError(f"noise_signals must be distinct names from {NOISE_SIGNALS}, got {sig}")
         s(self, "noise_signals", sig)
         s(self, "disturbance_amplitude",
           finite_float(self.disturbance_amplitude, "disturbance_amplitude"))
@@ -101,16 +115,16 @@ class Scenario:
         s(self, "dq0", pair(self.dq0, "dq0"))
         s(self, "transient", nonnegative_float(self.transient, "transient"))
         if self.duration / self.noise_hold > MAX_STEPS:
-            raise ValueError(f"noise_hold = {self.noise_hold:g} s gives "
+            raise InputError(f"noise_hold = {self.noise_hold:g} s gives "
                              f"{self.duration / self.noise_hold:.3g} held samples over duration "
                              f"{self.duration:g} s; at most {MAX_STEPS:,} allowed")
         if self.transient >= self.duration:
-            raise ValueError(f"transient must be < duration ({self.duration}), got {self.transient}")
+            raise InputError(f"transient must be < duration ({self.duration}), got {self.transient}")
 
     def true_plant(self, nominal: Plant) -> Plant:
         """The plant the arm really is in this scenario (the controllers' model stays nominal)."""
         if not isinstance(nominal, Plant):
-            raise ValueError(f"nominal must be a Plant, got {type(nominal).__name__}")
+            raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
         return nominal.perturbed(self.mass_scale, self.length_scale)
 
     def noise_mask(self) -> np.ndarray:
@@ -125,13 +139,13 @@ class Scenario:
         """
         duration = self.duration if duration is None else positive_float(duration, "duration")
         if duration / self.noise_hold > MAX_STEPS:
-            raise ValueError(f"noise_hold = {self.noise_hold:g} s gives {duration / self.noise_hold:.3g} "
+            raise InputError(f"noise_hold = {self.noise_hold:g} s gives {duration / self.noise_hold:.3g} "
                              f"held samples over {duration:g} s; at most {MAX_STEPS:,} allowed")
         n_hold = int(math.floor(duration / self.noise_hold)) + 2
         if self.noise_amplitude == 0.0:
             return np.zeros((n_hold, 4))
-        seed = _seed(seed, "seed")
-        stream = _seed(stream, "stream")
+        seed = nonnegative_int(seed, "seed")
+        stream = nonnegative_int(stream, "stream")
         rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, stream])))
         a = self.noise_amplitude
         return rng.uniform(-a, a, size=(n_hold, 4)) * self.noise_mask()
@@ -144,36 +158,9 @@ class Scenario:
         try:
             t = np.asarray(t, dtype=float)
         except (TypeError, ValueError):
-            raise ValueError(f"t must be a finite number or 1-D array [s], got {t!r}") from None
+            raise InputError(f"t must be a finite number or 1-D array [s], got {t!r}") from None
         if t.ndim > 1 or not np.all(np.isfinite(t)):
-            raise ValueError(f"t must be a finite number or 1-D array [s], got shape {t.shape}"
+            raise InputError(f"t must be a finite number or 1-D array [s], got shape {t.shape}"
                              + ("" if t.ndim > 1 else f", values {t.tolist()}"))
         d = self.disturbance_amplitude * np.sin(self.disturbance_frequency * t)
         return np.stack([d, d], -1)
-
-
-def _seed(value, name) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
-    return int(value)
-
-
-def load_scenarios(path=None) -> dict[str, Scenario]:
-    """Scenarios of ``data/scenarios.toml``: each table over the ``[defaults]`` table."""
-    path = data_path("scenarios.toml") if path is None else path
-    doc = read_toml(path)
-    defaults = dict(_table(doc.pop("defaults", {}), f"{path} [defaults]"))
-    check_keys(defaults, _KEYS, f"{path} [defaults]")
-    out = {}
-    for name, table in doc.items():
-        if not isinstance(table, dict):
-            raise ValueError(f"{path}: {name!r} must be a table")
-        check_keys(table, _KEYS, f"{path} [{name}]")
-        try:
-            out[name] = Scenario(name=name, **{**defaults, **table})
-        except ValueError as exc:
-            raise ValueError(f"{path} [{name}]: {exc}") from None
-    missing = [n for n in SCENARIO_NAMES if n not in out]
-    if missing and path == data_path("scenarios.toml"):
-        raise ValueError(f"{path}: missing scenario(s) {', '.join(missing)}")
-    return out

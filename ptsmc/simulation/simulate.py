@@ -32,13 +32,28 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
 from ptsmc.control.controllers import Controller, control_terms
-from ptsmc.errors import SimulationError
+from ptsmc.control.linear import closed_loop_matrix
+from ptsmc.csvfile import float_g
+from ptsmc.csvfile import write_csv as write_csv_file
+from ptsmc.errors import InputError, SimulationError
 from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from ptsmc.model.reference import Reference, reference_terms
-from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
-from ptsmc.simulation.scenarios import Scenario, _seed
+from ptsmc.simulation.metrics import (
+    M_CHATTERING,
+    M_ENERGY,
+    M_IAE,
+    M_ISE,
+    M_ITAE,
+    M_PEAK_E,
+    M_PEAK_TAU,
+    M_RMS,
+    METRIC_NAMES,
+    N_METRICS,
+)
+from ptsmc.simulation.scenarios import Scenario
+from ptsmc.validate import MAX_STEPS, check_steps, nonnegative_int, pair, positive_float
+from ptsmc.validate import workers as check_workers
 
 __all__ = [
     "DEFAULT_DT",
@@ -85,17 +100,26 @@ class Row:
         return f"{self.controller.name}/{self.scenario.name}"
 
 
-def make_rows(controllers, scenarios, nominal: Plant | None = None) -> list[Row]:
+def make_rows(controllers, scenarios, nominal: Plant) -> list[Row]:
     """Every controller x scenario combination, the plant perturbed as each scenario says.
 
     Parameters
     ----------
     controllers : sequence of Controller (or dict name -> Controller)
+        The laws.
     scenarios : sequence of Scenario (or dict name -> Scenario)
-    nominal : Plant, optional
-        The Table 2 plant (default).
+        The test conditions.
+    nominal : Plant
+        The nominal arm (``load_dataset().plant``); each row's plant is
+        ``scenario.true_plant(nominal)``.
+
+    Returns
+    -------
+    list of Row
+        Controller-major order.
     """
-    nominal = Plant() if nominal is None else nominal
+    if not isinstance(nominal, Plant):
+        raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
     cs = list(controllers.values()) if isinstance(controllers, dict) else list(controllers)
     ss = list(scenarios.values()) if isinstance(scenarios, dict) else list(scenarios)
     return [Row(sc.true_plant(nominal), c, sc) for c in cs for sc in ss]
@@ -110,7 +134,8 @@ def _drop_stale_kernel_cache() -> None:
     """Delete numba's cached kernel when the physics or control-law sources changed.
 
     numba keys its cache on ``simulate.py`` alone, but the kernel inlines the kernels of
-    ``plant.py``, ``controllers.py`` and ``reference.py``: an edit there would otherwise run an old
+    ``plant.py``, ``controllers.py`` and ``reference.py`` (and the metric slots of ``metrics.py``):
+    an edit there would otherwise run an old
     compiled kernel. A hash of the four sources is kept beside the cache; on mismatch the cached
     ``simulate.*.nbi/nbc`` files are removed (the kernel then recompiles once).
     """
@@ -120,7 +145,7 @@ def _drop_stale_kernel_cache() -> None:
         digest = hashlib.sha256(b"".join(
             (root / n).read_bytes()
             for n in ("model/plant.py", "control/controllers.py", "model/reference.py",
-                      "simulation/simulate.py"))).hexdigest()
+                      "simulation/metrics.py", "simulation/simulate.py"))).hexdigest()
         cache = here / "__pycache__"
         stamp = cache / "simulate-kernel.sha256"
         if stamp.is_file() and stamp.read_text() == digest:
@@ -200,25 +225,25 @@ def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, tran
             e2 = rk[0, 1] - q2
             wt = 0.5 * dt if (k == 0 or k == n_steps) else dt
             ae1, ae2 = abs(e1), abs(e2)
-            acc[0, 0] += wt * ae1
-            acc[0, 1] += wt * ae2
-            acc[1, 0] += wt * e1 * e1
-            acc[1, 1] += wt * e2 * e2
-            acc[2, 0] += wt * t * ae1
-            acc[2, 1] += wt * t * ae2
+            acc[M_IAE, 0] += wt * ae1
+            acc[M_IAE, 1] += wt * ae2
+            acc[M_ISE, 0] += wt * e1 * e1
+            acc[M_ISE, 1] += wt * e2 * e2
+            acc[M_ITAE, 0] += wt * t * ae1
+            acc[M_ITAE, 1] += wt * t * ae2
             if t >= transient - 1e-12:
                 n_after += 1
-                acc[3, 0] += e1 * e1
-                acc[3, 1] += e2 * e2
-                acc[4, 0] = max(acc[4, 0], ae1)
-                acc[4, 1] = max(acc[4, 1], ae2)
-            acc[5, 0] = max(acc[5, 0], abs(tau1))
-            acc[5, 1] = max(acc[5, 1], abs(tau2))
-            acc[6, 0] += wt * tau1 * tau1
-            acc[6, 1] += wt * tau2 * tau2
+                acc[M_RMS, 0] += e1 * e1
+                acc[M_RMS, 1] += e2 * e2
+                acc[M_PEAK_E, 0] = max(acc[M_PEAK_E, 0], ae1)
+                acc[M_PEAK_E, 1] = max(acc[M_PEAK_E, 1], ae2)
+            acc[M_PEAK_TAU, 0] = max(acc[M_PEAK_TAU, 0], abs(tau1))
+            acc[M_PEAK_TAU, 1] = max(acc[M_PEAK_TAU, 1], abs(tau2))
+            acc[M_ENERGY, 0] += wt * tau1 * tau1
+            acc[M_ENERGY, 1] += wt * tau2 * tau2
             if k > 0:
-                acc[7, 0] += abs(tau1 - prev1)
-                acc[7, 1] += abs(tau2 - prev2)
+                acc[M_CHATTERING, 0] += abs(tau1 - prev1)
+                acc[M_CHATTERING, 1] += abs(tau2 - prev2)
             prev1 = tau1
             prev2 = tau2
             if stride > 0 and k % stride == 0:
@@ -252,14 +277,14 @@ def _kernel(P, NOM, CODE, G, REF, DIST, NOISE, NIDX, hold, X0, dt, n_steps, tran
                 break
         T = n_steps * dt
         for jj in range(2):
-            MET[i, 0, jj] = acc[0, jj]
-            MET[i, 1, jj] = acc[1, jj]
-            MET[i, 2, jj] = acc[2, jj]
-            MET[i, 3, jj] = math.sqrt(acc[3, jj] / n_after) if n_after > 0 else math.nan
-            MET[i, 4, jj] = acc[4, jj] if n_after > 0 else math.nan
-            MET[i, 5, jj] = acc[5, jj]
-            MET[i, 6, jj] = acc[6, jj]
-            MET[i, 7, jj] = acc[7, jj] / T
+            MET[i, M_IAE, jj] = acc[M_IAE, jj]
+            MET[i, M_ISE, jj] = acc[M_ISE, jj]
+            MET[i, M_ITAE, jj] = acc[M_ITAE, jj]
+            MET[i, M_RMS, jj] = math.sqrt(acc[M_RMS, jj] / n_after) if n_after > 0 else math.nan
+            MET[i, M_PEAK_E, jj] = acc[M_PEAK_E, jj] if n_after > 0 else math.nan
+            MET[i, M_PEAK_TAU, jj] = acc[M_PEAK_TAU, jj]
+            MET[i, M_ENERGY, jj] = acc[M_ENERGY, jj]
+            MET[i, M_CHATTERING, jj] = acc[M_CHATTERING, jj] / T
         if FAIL[i] >= 0:
             for m in range(N_METRICS):
                 MET[i, m, 0] = math.nan
@@ -409,13 +434,9 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
         index[i] = keys.setdefault((r.plant, r.controller), len(keys))
     q2 = _RK4_GRID_Q2
     A = np.zeros((len(keys), q2.size, 4, 4))
-    A[:, :, :2, 2:] = np.eye(2)
     for k, (plant, ctrl) in enumerate(keys):
-        m11, m12, m22 = inertia_terms(plant.m1, plant.m2, plant.L1, plant.L2, q2)
-        M = np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
         kp, kd = ctrl.stiffness(q2)
-        A[k, :, 2:, :2] = -np.linalg.solve(M, kp)
-        A[k, :, 2:, 2:] = -np.linalg.solve(M, kd + np.diag([plant.v1, plant.v2]))
+        A[k] = closed_loop_matrix(plant.mass_matrix_q2(q2), kp, kd + np.diag([plant.v1, plant.v2]))
     lam = np.linalg.eigvals(A).reshape(len(keys), -1)
     lam = np.where(np.abs(lam) > 1e-12, lam, 0.0)
     big = np.abs(lam).max(axis=1)
@@ -494,6 +515,15 @@ def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
     return P, NOM, CODE, G, DIST, NOISE, NIDX, hold, X0, reference.as_array()
 
 
+def _batch_reference(rows) -> Reference:
+    """The reference every row's scenario shares (the kernel evaluates one per batch)."""
+    refs = {r.scenario.reference for r in rows}
+    if len(refs) > 1:
+        raise InputError(f"rows have different references {sorted(map(repr, refs))}; "
+                         "simulate them in separate batches or pass reference=")
+    return refs.pop()
+
+
 def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
              q0=None, dq0=None, reference: Reference | None = None, record_every: int = 1,
              workers: int | None = None, on_failure: str = "raise",
@@ -513,7 +543,8 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     q0, dq0 : pair of float, optional
         Initial angles [rad] / velocities [rad/s] for every row; default each scenario's.
     reference : Reference, optional
-        Desired trajectory; default eq. (67).
+        Desired trajectory; default the rows' scenarios' (``Scenario.reference``, which must
+        then agree).
     record_every : int
         Record every k-th step (1: all; 0: nothing, metrics only).
     workers : int, optional
@@ -546,17 +577,16 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     check_steps(duration, dt)
     q0 = None if q0 is None else pair(q0, "q0")
     dq0 = None if dq0 is None else pair(dq0, "dq0")
-    reference = Reference() if reference is None else reference
+    reference = _batch_reference(rows) if reference is None else reference
+    if not isinstance(reference, Reference):
+        raise InputError(f"reference must be a Reference, got {type(reference).__name__}")
     if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
             or record_every < 0:
         raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
-    seed = _seed(seed, "seed")  # validated even when no row draws noise: nothing ignored silently
+    seed = nonnegative_int(seed, "seed")  # validated even without noise: nothing ignored silently
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or not 1 <= workers <= numba.config.NUMBA_NUM_THREADS):
-        raise ValueError(f"workers must be an integer in 1..{numba.config.NUMBA_NUM_THREADS}, "
-                         f"got {workers!r}")
+    workers = check_workers(workers)
     if check_step:
         limits = stable_step_limits(rows)
         bad = np.flatnonzero(dt > limits)
@@ -623,7 +653,7 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
         raise ValueError(f"row must be a Row, got {type(row).__name__}")
     sc = row.scenario
     duration = sc.duration if duration is None else positive_float(duration, "duration")
-    reference = Reference() if reference is None else reference
+    reference = sc.reference if reference is None else reference
     noise = sc.noise(seed, row.noise_stream, duration)
     x0 = np.r_[sc.q0 if q0 is None else pair(q0, "q0"), sc.dq0 if dq0 is None else pair(dq0, "dq0")]
 
@@ -638,26 +668,27 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
                      t_eval=t_eval)
 
 
-def simulate_named(controller: str, scenario: str, *, duration: float | None = None,
-                   dt: float | None = None, q0=None, dq0=None, seed: int = 0,
-                   nominal: Plant | None = None) -> SimulationResult:
-    """One controller (by name, gains of ``data/gains.toml``) in one scenario (by name).
+def simulate_named(data, controller: str, scenario: str, *, duration: float | None = None,
+                   dt: float | None = None, q0=None, dq0=None, seed: int = 0) -> SimulationResult:
+    """Simulate one controller in one scenario, both by name, from a dataset.
 
-    ``nominal`` defaults to ``data/plant.toml`` (Table 2), like ``reproduce`` and ``montecarlo``.
+    Parameters
+    ----------
+    data : Dataset
+        The plant, gains and scenarios (:func:`ptsmc.dataset.load_dataset`).
+    controller, scenario : str
+        Keys of ``data.controllers`` and ``data.scenarios``.
+    duration, dt, q0, dq0, seed
+        As for :func:`simulate` (``dt`` default :data:`DEFAULT_DT`).
+
+    Returns
+    -------
+    SimulationResult
+        One row: ``scenario.true_plant(data.plant)`` under the controller.
     """
-    from ptsmc.control.controllers import load_controllers
-    from ptsmc.model.plant import load_plant
-    from ptsmc.simulation.scenarios import load_scenarios
-
-    nominal = load_plant() if nominal is None else nominal
-    ctrls = load_controllers(model=nominal)
-    scens = load_scenarios()
-    if controller not in ctrls:
-        raise ValueError(f"unknown controller {controller!r}; choose one of {', '.join(ctrls)}")
-    if scenario not in scens:
-        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
-    sc = scens[scenario]
-    row = Row(sc.true_plant(nominal), ctrls[controller], sc)
+    ctrl = data.controller(controller)
+    sc = data.scenario(scenario)
+    row = Row(sc.true_plant(data.plant), ctrl, sc)
     return simulate([row], duration=duration, dt=DEFAULT_DT if dt is None else dt, q0=q0,
                     dq0=dq0, seed=seed)
 
@@ -665,15 +696,26 @@ def simulate_named(controller: str, scenario: str, *, duration: float | None = N
 CSV_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "qd1", "qd2", "e1", "e2", "tau1", "tau2")
 
 
-def write_csv(path, result: SimulationResult | None = None, row: int = 0, **named) -> str:
-    """Write one row of a result (or of ``simulate_named(**named)``) as CSV columns
-    ``t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2``; returns the path."""
-    from pathlib import Path
+def write_csv(path, result: SimulationResult, row: int = 0) -> Path:
+    """Write one row of a result as CSV (columns :data:`CSV_COLUMNS`, 10 significant digits).
 
-    if result is None:
-        result = simulate_named(**named)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    Parameters
+    ----------
+    path : str or path-like
+        The file (written atomically; parent folders created).
+    result : SimulationResult
+        A run with recorded trajectories.
+    row : int
+        Row index into ``result.rows``.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if not isinstance(result, SimulationResult):
+        raise InputError(f"result must be a SimulationResult, got {type(result).__name__}")
+    row = nonnegative_int(row, "row")
+    if row >= len(result.rows):
+        raise InputError(f"row must be < {len(result.rows)}, got {row}")
     data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
-    np.savetxt(path, data, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.10g")
-    return str(path)
+    return write_csv_file(path, CSV_COLUMNS, data.tolist(), float_g(10))

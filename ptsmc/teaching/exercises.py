@@ -46,11 +46,9 @@ __all__ = [
     "check_boundary_layer",
     "EX1_ARM",
     "EX1_Q2_RANGE",
-    "EX2_GAINS",
     "EX3_KP_GRID",
     "EX4_A",
     "EX4_EPS",
-    "EX5_GAINS",
     "EX5_Q0",
     "EX6_RMS_MAX",
     "EX6_CHATTERING_MAX",
@@ -70,20 +68,18 @@ class ExerciseError(AssertionError):
 # --------------------------------------------------------------------------------------------
 
 #: Exercise 1: a lighter arm than Table 2 [kg, m], with a joint-2 range of -60 deg .. 120 deg.
-EX1_ARM = Plant(m1=4.0, m2=2.0, L1=0.6, L2=0.4)
+EX1_ARM = Plant(m1=4.0, m2=2.0, L1=0.6, L2=0.4, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 EX1_Q2_RANGE = (-math.pi / 3, 2 * math.pi / 3)
-#: Exercise 2: the gains of Remark 3 (kp [N m/rad], h [N m], c [1/s], phi [rad/s]).
-EX2_GAINS = {"kp": (5.0, 5.0), "h": (55.0, 55.0), "c": (5.0, 5.0), "phi": 0.05}
-#: a second gain set the checker also uses (so hard-coded Remark 3 numbers are caught)
+#: Exercise 2 checks with the dataset's proposed gains (Remark 3) and, so that hard-coded
+#: Remark 3 numbers are caught, with this second gain set
 _EX2_OTHER_GAINS = {"kp": (3.0, 8.0), "h": (20.0, 40.0), "c": (2.0, 7.0), "phi": 0.1}
 #: Exercise 3: the (kp1, kp2) pairs whose A_new poles are computed [N m/rad].
 EX3_KP_GRID = ((0.5, 0.5), (5.0, 5.0), (55.0, 2.0), (1000.0, 10.0))
 #: Exercise 4: a lightly damped joint, e'' + 0.5 e' + 2 e = 0, and the strictness margin.
 EX4_A = np.array([[0.0, 1.0], [-2.0, -0.5]])
 EX4_EPS = 1e-6
-#: Exercise 5: the gains of the recorded closed loop (Remark 3) and its initial angles [rad]
-#: (at rest, 0.05 rad off the reference's start qd(0) = (0.3, 0.4)).
-EX5_GAINS = {"kp": (5.0, 5.0), "h": (55.0, 55.0), "c": (5.0, 5.0), "phi": 0.05}
+#: Exercise 5: the recorded closed loop uses the dataset's proposed gains (Remark 3); its
+#: initial angles [rad] (at rest, 0.05 rad off the reference's start qd(0) = (0.3, 0.4)):
 EX5_Q0 = (0.25, 0.45)
 #: Exercise 6: bounds on max over joints of the RMS error [rad] and the chattering index [N m/s],
 #: noise scenario, seed 0. Feasible for phi in about [0.47, 0.80] rad/s (see tests).
@@ -347,7 +343,13 @@ def _proposed_variants(g: Mapping) -> dict[str, Callable]:
     }
 
 
-def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0) -> None:
+def _paper_gains(data) -> dict:
+    """The proposed law's gains of a dataset as a dict kp, h, c, phi."""
+    p = data.controller("proposed")
+    return {"kp": p.kp, "h": p.h, "c": p.c, "phi": p.phi}
+
+
+def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0, *, data) -> None:
     """Exercise 2: ``proposed_torque`` implements eq. (8) with the boundary layer of Remark 3.
 
     Parameters
@@ -357,6 +359,8 @@ def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0) -> N
         or (N, 2); ``kp, h, c`` pairs, ``phi`` a float.
     n_checks, seed : int
         Size and seed of the random batch (see :func:`check_controller`).
+    data : Dataset
+        Gives the proposed law's gains (Remark 3), the first gain set checked.
 
     Raises
     ------
@@ -366,7 +370,7 @@ def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0) -> N
     """
     n = 2
     _given(n, "proposed_torque", proposed_torque)
-    for gains in (EX2_GAINS, _EX2_OTHER_GAINS):
+    for gains in (_paper_gains(data), _EX2_OTHER_GAINS):
         def fn(t, q, dq, qd, dqd, ddqd, _g=gains):
             return proposed_torque(t, q, dq, qd, dqd, ddqd, **_g)
         label = ", ".join(f"{k} = {v}" for k, v in gains.items())
@@ -382,11 +386,9 @@ def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0) -> N
 
 
 def _a_new(kp) -> np.ndarray:
-    """A_new = [[0, I], [-Kp, 0]] of eq. (42) for Kp = diag(kp)."""
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, :2] = -np.diag(np.asarray(kp, float))
-    return A
+    """A_new = [[0, I], [-Kp, 0]] of eq. (42) for Kp = diag(kp) (:func:`ptsmc.analysis.lmi_paper.anew`)."""
+    from ptsmc.analysis.lmi_paper import anew
+    return anew(kp)
 
 
 def _poles(A: np.ndarray) -> np.ndarray:
@@ -572,24 +574,32 @@ class Trajectory:
         return self.dqd - self.dq
 
 
-@functools.lru_cache(maxsize=1)
-def exercise5_trajectory() -> Trajectory:
+@functools.lru_cache(maxsize=4)
+def exercise5_trajectory(data) -> Trajectory:
     """The trajectory of exercise 5: proposed law (Remark 3), nominal scenario, 0-5 s every 10 ms.
 
-    Simulated with :func:`ptsmc.simulate.simulate` (RK4, dt = 1 ms) on the Table 2 arm from rest at
-    ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of (18) matters);
+    Simulated with :func:`ptsmc.simulate.simulate` (RK4, dt = 1 ms) on the dataset's arm from rest
+    at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of (18) matters);
     accelerations from :meth:`Plant.forward_dynamics` with the recorded torque.
+
+    Parameters
+    ----------
+    data : Dataset
+        Plant, proposed gains and the ``nominal`` scenario (:func:`ptsmc.dataset.load_dataset`).
+
+    Returns
+    -------
+    Trajectory
     """
-    from ptsmc.model.reference import Reference
-    from ptsmc.simulation.scenarios import load_scenarios
     from ptsmc.simulation.simulate import make_rows, simulate
 
-    plant = Plant()
-    res = simulate(make_rows([ProposedController(**EX5_GAINS)], [load_scenarios()["nominal"]],
-                             nominal=plant), record_every=10, q0=EX5_Q0, dq0=(0.0, 0.0))
+    plant = data.plant
+    sc = data.scenario("nominal")
+    res = simulate(make_rows([data.controller("proposed")], [sc], nominal=plant),
+                   record_every=10, q0=EX5_Q0, dq0=(0.0, 0.0))
     q, dq, tau = res.q[0], res.dq[0], res.tau[0]
     ddq = plant.forward_dynamics(q, dq, tau)
-    qd, dqd, ddqd = Reference()(res.t)
+    qd, dqd, ddqd = sc.reference(res.t)
     arrays = [np.array(a, copy=True) for a in (res.t, q, dq, ddq, qd, dqd, ddqd, tau)]
     for a in arrays:
         a.setflags(write=False)
@@ -622,7 +632,7 @@ def _h_min_condition18(traj, plant, bounds, kp, c, variant="") -> np.ndarray:
     return np.maximum(_condition18_rhs(traj, plant, bounds, kp, c, variant).max(axis=0), 0.0)
 
 
-def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> None:
+def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *, data) -> None:
     """Exercise 5: ``h_min`` is the smallest h (per joint) meeting condition (18) on ``traj``.
 
     Condition (18), with the Table 2 inertia bounds of Assumption 1 over all q2 and the Coriolis,
@@ -639,7 +649,9 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
     h_paper_enough : bool
         Whether the paper's h = (55, 55) meets the condition on the whole trajectory.
     traj : Trajectory, optional
-        Default :func:`exercise5_trajectory`.
+        Default :func:`exercise5_trajectory` ``(data)``.
+    data : Dataset
+        The arm (its inertia bounds) and the proposed gains.
 
     Raises
     ------
@@ -647,13 +659,14 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
         ``h_min`` off by more than rtol 1e-6, or a wrong ``h_paper_enough``.
     """
     n = 5
-    traj = exercise5_trajectory() if traj is None else traj
+    traj = exercise5_trajectory(data) if traj is None else traj
     if not isinstance(traj, Trajectory):
         raise ValueError(f"traj must be a Trajectory (see exercise5_trajectory), got "
                          f"{type(traj).__name__}")
-    plant = Plant()
+    plant = data.plant
     bounds = plant.inertia_bounds()
-    kp, c = EX5_GAINS["kp"], EX5_GAINS["c"]
+    gains = _paper_gains(data)
+    kp, c = gains["kp"], gains["c"]
     _given(n, "h_min", h_min)
     got = _as_array(n, "h_min", h_min, shape=(2,))
     want = _h_min_condition18(traj, plant, bounds, kp, c)
@@ -677,9 +690,9 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
     _given(n, "h_paper_enough", h_paper_enough)
     if not isinstance(h_paper_enough, bool | np.bool_):
         _fail(n, f"h_paper_enough should be True or False, got {h_paper_enough!r}")
-    truth = bool(np.all(np.asarray(EX5_GAINS["h"]) > want))
+    truth = bool(np.all(np.asarray(gains["h"]) > want))
     if bool(h_paper_enough) != truth:
-        _fail(n, f"h_paper_enough should be {truth}: the paper's h = {EX5_GAINS['h']} vs the "
+        _fail(n, f"h_paper_enough should be {truth}: the paper's h = {gains['h']} vs the "
                  f"smallest h = {_g(want)} N m")
     _ok(n)
 
@@ -689,23 +702,34 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None) -> N
 # --------------------------------------------------------------------------------------------
 
 
-def _step_for(controller: ProposedController) -> float:
+def _step_for(controller: ProposedController, data) -> float:
     """1 ms, halved until below 0.95 x the RK4 stability limit of the row (small phi is stiff)."""
-    from ptsmc.simulation.scenarios import load_scenarios
     from ptsmc.simulation.simulate import Row, auto_step
 
-    sc = load_scenarios()["noise"]
-    return auto_step([Row(sc.true_plant(Plant()), controller, sc)], sc.duration, margin=0.95)
+    sc = data.scenario("noise")
+    return auto_step([Row(sc.true_plant(data.plant), controller, sc)], sc.duration, margin=0.95)
 
 
-def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.ndarray]:
+def boundary_layer_metrics(phis, seed: int = EX6_SEED, *, data) -> tuple[np.ndarray, np.ndarray]:
     """Max over joints of the RMS error [rad] and of the chattering index [N m/s] for each phi.
 
-    Proposed law with the Remark 3 gains and boundary layer ``phi`` [rad/s], the ``noise``
-    scenario of ``data/scenarios.toml``, Table 2 arm, noise seed ``seed``, RK4 at 1 ms (halved
-    for very small phi, see the stability limit). Returns two arrays of shape ``(len(phis),)``.
+    Proposed law with the dataset's gains (Remark 3) and boundary layer ``phi`` [rad/s], the
+    ``noise`` scenario, the dataset's arm, noise seed ``seed``, RK4 at 1 ms (halved for very
+    small phi, see the stability limit).
+
+    Parameters
+    ----------
+    phis : float or sequence of float
+        Boundary layers [rad/s], > 0.
+    seed : int
+        Noise seed.
+    data : Dataset
+        Plant, proposed gains, the ``noise`` scenario.
+
+    Returns
+    -------
+    rms, chattering : ndarray, shape (len(phis),)
     """
-    from ptsmc.simulation.scenarios import load_scenarios
     from ptsmc.simulation.simulate import make_rows, simulate
 
     try:
@@ -716,18 +740,20 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.n
     if arr.ndim != 1:
         raise ValueError(f"phis must be a number or a 1-D sequence, got shape {arr.shape}")
     phis = [float(p) for p in arr]
-    sc = load_scenarios()["noise"]
+    sc = data.scenario("noise")
+    g = _paper_gains(data)
     rms, chat = np.empty(len(phis)), np.empty(len(phis))
     for k, phi in enumerate(phis):
-        ctrl = ProposedController(kp=EX2_GAINS["kp"], h=EX2_GAINS["h"], c=EX2_GAINS["c"], phi=phi)
-        res = simulate(make_rows([ctrl], [sc]), dt=_step_for(ctrl), seed=seed, record_every=0,
+        ctrl = ProposedController(kp=g["kp"], h=g["h"], c=g["c"], phi=phi)
+        res = simulate(make_rows([ctrl], [sc], data.plant), dt=_step_for(ctrl, data), seed=seed,
+                       record_every=0,
                        check_step=False)
         rms[k] = res.metric("rms")[0].max()
         chat[k] = res.metric("chattering")[0].max()
     return rms, chat
 
 
-def check_boundary_layer(phi_choice, rms_choice, chat_choice) -> None:
+def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, data) -> None:
     """Exercise 6: ``phi_choice`` keeps chattering <= 1000 N m/s and RMS error <= 2.5 mrad.
 
     The checker re-simulates ``phi_choice`` (:func:`boundary_layer_metrics`: noise scenario,
@@ -742,6 +768,8 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice) -> None:
         The student's max-over-joints RMS error for it [rad].
     chat_choice : float
         The student's max-over-joints chattering index for it [N m/s].
+    data : Dataset
+        Plant, proposed gains, the ``noise`` scenario.
 
     Raises
     ------
@@ -759,7 +787,7 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice) -> None:
     if not (math.isfinite(phi) and phi > 0):
         _fail(n, f"phi_choice should be a finite number > 0 [rad/s], got {phi}")
     try:
-        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi]))
+        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi], data=data))
     except ValueError as exc:  # a layer so thin that RK4 needs too many steps
         _fail(n, f"phi_choice = {phi:g} cannot be simulated ({exc}) -- a layer this thin "
                  f"is sgn-like and chatters far above the bound; choose a larger phi")

@@ -18,10 +18,10 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-from ptsmc.analysis.montecarlo import COMPARED, _scenario, compare_controllers
-from ptsmc.control.controllers import ProposedController, load_controllers
+from ptsmc.analysis.montecarlo import compare_controllers
+from ptsmc.control.controllers import COMPARED, ProposedController
+from ptsmc.dataset import Dataset
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
-from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.simulation.simulate import DEFAULT_DT
 from ptsmc.teaching.plots import tracking_figure
 
@@ -34,14 +34,31 @@ SLIDER_RANGES = {"kp": (0.0, 50.0, 0.5), "h": (0.0, 200.0, 1.0), "c": (0.5, 20.0
 _UNITS = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
 
 
-def default_gains() -> dict[str, float]:
-    """The proposed law's gains of ``data/gains.toml`` (Remark 3), joint 1: kp, h, c, phi."""
-    p = load_controllers()["proposed"]
+def _data(data) -> Dataset:
+    if not isinstance(data, Dataset):
+        raise ValueError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
+                         f"{type(data).__name__}")
+    return data
+
+
+def default_gains(data: Dataset) -> dict[str, float]:
+    """Return the proposed law's gains of a dataset (Remark 3), joint 1: kp, h, c, phi.
+
+    Parameters
+    ----------
+    data : Dataset
+        From :func:`ptsmc.dataset.load_dataset`.
+
+    Returns
+    -------
+    dict of str to float
+    """
+    p = _data(data).controller("proposed")
     return {"kp": p.kp[0], "h": p.h[0], "c": p.c[0], "phi": p.phi}
 
 
 def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "disturbance",
-                    link: int = 1) -> tuple[Figure, dict[str, float]]:
+                    link: int = 1, *, data: Dataset) -> tuple[Figure, dict[str, float]]:
     """Re-simulate the four compared controllers with these proposed-law gains; figure + metrics.
 
     Parameters
@@ -55,9 +72,11 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
     phi : float
         Boundary-layer width [rad/s], > 0.
     scenario : str
-        ``nominal``, ``uncertainty``, ``noise`` or ``disturbance`` (``data/scenarios.toml``).
+        A scenario of ``data`` (``nominal``, ``uncertainty``, ``noise``, ``disturbance``).
     link : {1, 2}
         The joint shown and measured.
+    data : Dataset
+        The plant, the other controllers' gains and the scenarios.
 
     Returns
     -------
@@ -66,7 +85,7 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
         layout, fixed controller colours), titled with the gains.
     metrics : dict of str to float
         The proposed law's metrics on ``link``: every name of ``METRIC_NAMES`` (units
-        ``METRIC_UNITS``; e.g. ``rms`` [rad] after 1 s, ``chattering`` [N m/s]).
+        ``METRIC_UNITS``; e.g. ``rms`` [rad] after the transient, ``chattering`` [N m/s]).
 
     Raises
     ------
@@ -77,10 +96,10 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
     """
     if isinstance(link, bool) or link not in (1, 2):
         raise ValueError(f"link must be 1 or 2, got {link!r}")
-    sc = _scenario(scenario)
+    sc = _data(data).scenario(scenario)
     ctrl = ProposedController(kp=kp, h=h, c=c, phi=phi)
     gains = {"kp": ctrl.kp, "h": ctrl.h, "c": ctrl.c, "phi": ctrl.phi}
-    res = compare_controllers(sc, proposed=gains, controllers=COMPARED)  # finer dt if stiff
+    res = compare_controllers(sc, data=data, proposed=gains, controllers=COMPARED)  # finer dt if stiff
     j = int(link) - 1
     i = res.index("proposed", sc.name)
     metrics = {m: float(res.metrics[i, k, j]) for k, m in enumerate(METRIC_NAMES)}
@@ -91,13 +110,22 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
     return fig, metrics
 
 
-def gain_explorer(scenario: str = "disturbance", link: int = 1):
+def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
     """Sliders for the proposed law's gains, redrawing :func:`explorer_update` on release.
 
-    Defaults are the ``data/gains.toml`` gains (:func:`default_gains`); ranges
+    Defaults are the gains of ``data`` (:func:`default_gains`); ranges
     :data:`SLIDER_RANGES` (phi on a log slider). Below the figure it prints the proposed law's
     RMS error and chattering index on the chosen link; gains it cannot simulate (more than the
     step budget) print the reason instead of a figure.
+
+    Parameters
+    ----------
+    data : Dataset
+        From :func:`ptsmc.dataset.load_dataset`.
+    scenario : str
+        The scenario shown first.
+    link : {1, 2}
+        The link shown first.
 
     Returns
     -------
@@ -107,11 +135,10 @@ def gain_explorer(scenario: str = "disturbance", link: int = 1):
     import ipywidgets as w
     from IPython.display import display
 
-    if scenario not in SCENARIO_NAMES:
-        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIO_NAMES)}")
+    _data(data).scenario(scenario)  # refuses an unknown name
     if isinstance(link, bool) or link not in (1, 2):
         raise ValueError(f"link must be 1 or 2, got {link!r}")
-    g = default_gains()
+    g = default_gains(data)
     style = {"description_width": "initial"}
 
     def slider(name, label):
@@ -127,19 +154,20 @@ def gain_explorer(scenario: str = "disturbance", link: int = 1):
         "phi": w.FloatLogSlider(value=g["phi"], base=10, min=lo, max=hi, step=step,
                                 description="phi [rad/s]", readout_format=".3g",
                                 continuous_update=False, style=style),
-        "scenario": w.Dropdown(options=list(SCENARIO_NAMES), value=scenario,
+        "scenario": w.Dropdown(options=list(data.scenarios), value=scenario,
                                description="scenario"),
         "link": w.Dropdown(options=[1, 2], value=int(link), description="link"),
     }
 
     def show(kp, h, c, phi, scenario, link):
         try:
-            fig, m = explorer_update(kp, h, c, phi, scenario, link)
+            fig, m = explorer_update(kp, h, c, phi, scenario, link, data=data)
         except ValueError as err:
             print(f"not simulated: {err}")
             return
         display(fig)
-        print(f"proposed law, link {link}: RMS error after 1 s = {m['rms'] * 1e3:.4g} mrad, "
+        after = data.scenario(scenario).transient
+        print(f"proposed law, link {link}: RMS error after {after:g} s = {m['rms'] * 1e3:.4g} mrad, "
               f"chattering index = {m['chattering']:.4g} {_UNITS['chattering']}, "
               f"peak |tau| = {m['peak_tau']:.4g} {_UNITS['peak_tau']}")
 

@@ -40,13 +40,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ptsmc.control.controllers import (
-    ComputedTorqueController,
-    PDSMCController,
-    ProposedController,
-    SlidingModeController,
-    ZeroController,
-)
+from ptsmc.control.controllers import CONTROLLER_LABELS
 from ptsmc.model.plant import Plant
 from ptsmc.model.reference import Reference
 from ptsmc.simulation.scenarios import Scenario
@@ -77,10 +71,6 @@ CONTROLLER_COLORS: dict[str, str] = {
     "pdsmc": "#9467bd",     # purple
     "zero": "#7f7f7f",      # grey
 }
-#: legend names, taken from the controller classes (one source)
-CONTROLLER_LABELS: dict[str, str] = {
-    cls.name: cls.label for cls in (ProposedController, ComputedTorqueController,
-                                    SlidingModeController, PDSMCController, ZeroController)}
 #: the desired trajectory of eq. (67): dashed black
 DESIRED_STYLE: dict = {"color": "black", "linestyle": "--", "linewidth": 1.4, "label": "desired"}
 
@@ -248,14 +238,11 @@ def noise_figure(scenario: Scenario, seed: int = 0, stream: int = 0, duration: f
     return fig
 
 
-def schematic_figure(plant: Plant | None = None, reference: Reference | None = None,
-                     q=None, title: str | None = None) -> Figure:
+def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | None = None) -> Figure:
     """The arm on the horizontal plane at ``q`` (default qd(0)) and the reference's tip path: Fig. 1.
 
     Joint positions: elbow ``(L1 cos q1, L1 sin q1)``, tip ``elbow + L2 (cos(q1+q2), sin(q1+q2))``.
     """
-    plant = Plant() if plant is None else plant
-    reference = Reference() if reference is None else reference
     q = reference(0.0)[0] if q is None else np.asarray(q, float)
     if q.shape != (2,):
         raise ValueError(f"q must have shape (2,), got {q.shape}")
@@ -293,8 +280,7 @@ def schematic_figure(plant: Plant | None = None, reference: Reference | None = N
     return fig
 
 
-def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | None = None,
-                 seed: int = 0) -> Figure:
+def paper_figure(number: int, result=None, *, data, seed: int = 0) -> Figure:
     """Paper figure ``number`` (1-8, see :data:`PAPER_FIGURES`) titled "Reproduces Fig. N: ...".
 
     Parameters
@@ -303,8 +289,9 @@ def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | N
         1 to 8.
     result : SimulationResult, optional
         The section 6 batch (:func:`ptsmc.reproduce.paper_batch`); needed for Figs. 2-5, 7, 8.
-    scenarios : mapping name -> Scenario, optional
-        For Fig. 6; default :func:`ptsmc.scenarios.load_scenarios`.
+    data : Dataset
+        Plant and reference (Fig. 1) and the noise scenario (Fig. 6):
+        :func:`ptsmc.dataset.load_dataset`.
     seed : int
         Noise seed for Fig. 6 (the batch's).
     """
@@ -312,34 +299,31 @@ def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | N
         raise ValueError(f"number must be one of {sorted(PAPER_FIGURES)}, got {number!r}")
     spec = PAPER_FIGURES[number]
     if spec.kind == "schematic":
-        return schematic_figure(title=spec.title)
+        return schematic_figure(data.plant, data.reference, title=spec.title)
     if spec.kind == "noise":
-        if scenarios is None:
-            from ptsmc.simulation.scenarios import load_scenarios
-            scenarios = load_scenarios()
-        return noise_figure(scenarios[spec.scenario], seed=seed, title=spec.title)
+        return noise_figure(data.scenario(spec.scenario), seed=seed, title=spec.title)
     if result is None:
         raise ValueError(f"Fig. {number} needs result (the section 6 batch)")
     return tracking_figure(result, spec.scenario, spec.link, title=spec.title)
 
 
-def save_paper_figures(result, folder, numbers: Sequence[int] | None = None,
+def save_paper_figures(result, folder, *, data, numbers: Sequence[int] | None = None,
                        seed: int = 0) -> list[Path]:
     """Write paper figures as PNG into ``folder`` (created); return the written paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
     for n in (sorted(PAPER_FIGURES) if numbers is None else numbers):
-        fig = paper_figure(n, result, seed=seed)
+        fig = paper_figure(n, result, data=data, seed=seed)
         path = folder / PAPER_FIGURES[n].filename
         fig.savefig(path)
         out.append(path)
     return out
 
 
-def figures_step(result, root: Path, say) -> list[Path]:
+def figures_step(result, data, root: Path, say) -> list[Path]:
     """``reproduce`` step: every paper figure into ``root/figures/`` (see :data:`PAPER_FIGURES`)."""
-    return save_paper_figures(result, Path(root) / "figures")
+    return save_paper_figures(result, Path(root) / "figures", data=data)
 
 
 # --------------------------------------------------------------------------------------------
@@ -347,16 +331,15 @@ def figures_step(result, root: Path, say) -> list[Path]:
 # --------------------------------------------------------------------------------------------
 
 
-def inertia_figure(plant: Plant | None = None, q2_band: tuple[float, float] | None = None,
+def inertia_figure(plant: Plant, q2_band: tuple[float, float] | None = None,
                    title: str | None = None) -> Figure:
     r"""Entries m_11, m_12, m_22 of M(q) over q2 in [-pi, pi] with the bounds of Assumption 1.
 
     The dotted lines are ``plant.inertia_bounds()`` (eq. 11); ``q2_band`` (e.g. the reference's
     range of q2, [0.2, 0.4] rad) is shaded.
     """
-    plant = Plant() if plant is None else plant
     q2 = np.linspace(-np.pi, np.pi, 721)
-    M = plant.mass_matrix(np.column_stack([np.zeros_like(q2), q2]))
+    M = plant.mass_matrix_q2(q2)
     b = plant.inertia_bounds()
     fig = Figure(figsize=(7.0, 3.8), dpi=_DPI, layout="constrained")
     ax = fig.subplots()
@@ -378,15 +361,13 @@ def inertia_figure(plant: Plant | None = None, q2_band: tuple[float, float] | No
     return fig
 
 
-def coupling_figure(plant: Plant | None = None, reference: Reference | None = None,
-                    duration: float = 10.0, title: str | None = None) -> Figure:
+def coupling_figure(plant: Plant, reference: Reference, duration: float = 10.0,
+                    title: str | None = None) -> Figure:
     r"""Coupling torque d_i of eq. (2)-(4) and its parts along the reference q = qd(t), eq. (67).
 
     One axis per joint: ``d_i`` (solid black) and its parts ``sum_{j != i} m_ij qd_j''``,
     ``n_i`` and ``f_i``; also ``m_ii qd_i''`` for scale. Computed by :meth:`Plant.coupling_torque`.
     """
-    plant = Plant() if plant is None else plant
-    reference = Reference() if reference is None else reference
     t = np.linspace(0.0, duration, 2001)
     qd, dqd, ddqd = reference(t)
     parts = plant.coupling_torque(qd, dqd, ddqd)

@@ -12,21 +12,15 @@ from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
 from ptsmc.analysis.montecarlo import PARAM_NAMES, PARAM_UNITS, GainSweep, MonteCarloResult
-from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
-from ptsmc.teaching.plots import CONTROLLER_COLORS, CONTROLLER_LABELS
+from ptsmc.control.controllers import CONTROLLER_LABELS
+from ptsmc.simulation.metrics import METRIC_LABELS, metric_axis_label
+from ptsmc.teaching.plots import CONTROLLER_COLORS
 
 __all__ = ["distribution_figure", "sensitivity", "sensitivity_figure", "sweep_heatmaps",
-           "phi_tradeoff_figure", "METRIC_LABELS"]
-
-_UNITS = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
-#: axis names of the metrics
-METRIC_LABELS = {"iae": "IAE", "ise": "ISE", "itae": "ITAE", "rms": "RMS error after 1 s",
-                 "peak_e": "peak |e| after 1 s", "peak_tau": r"peak $|\tau|$",
-                 "energy": r"$\int \tau^2 dt$", "chattering": "chattering index"}
-
+           "phi_tradeoff_figure"]
 
 def _label(metric: str) -> str:
-    return f"{METRIC_LABELS.get(metric, metric)} [{_UNITS[metric]}]"
+    return metric_axis_label(metric)
 
 
 def _joint_values(result: MonteCarloResult, metric: str, controller: str, joint):

@@ -1,4 +1,5 @@
-"""ptsmc._config: strict TOML reading and number validation shared by every loader."""
+"""ptsmc.validate and ptsmc.dataset.read_toml: strict TOML reading and number validation shared by
+every loader."""
 
 from __future__ import annotations
 
@@ -7,23 +8,25 @@ import math
 import numpy as np
 import pytest
 
-from ptsmc import _config
+from ptsmc import dataset as _dataset
+from ptsmc import validate as _config
 
 
-def test_data_path_points_at_the_repo_data_folder():
-    assert _config.data_path("plant.toml").is_file()
-    assert _config.data_path("gains.toml").parent.name == "data"
+def test_packaged_data_folder_holds_the_three_files():
+    folder = _dataset.packaged_data_folder()
+    for name in _dataset.DATA_FILES:
+        assert (folder / name).is_file()
 
 
 def test_read_toml_reads_a_table(tmp_path):
     p = tmp_path / "a.toml"
     p.write_text("[plant]\nm1 = 2.0\n")
-    assert _config.read_toml(p) == {"plant": {"m1": 2.0}}
+    assert _dataset.read_toml(p) == {"plant": {"m1": 2.0}}
 
 
 def test_read_toml_missing_file(tmp_path):
     with pytest.raises(ValueError, match=r"nope\.toml: file not found"):
-        _config.read_toml(tmp_path / "nope.toml")
+        _dataset.read_toml(tmp_path / "nope.toml")
 
 
 @pytest.mark.parametrize("text", ["[plant\nm1 = 1", "m1 = = 2", "x = [1, 2"],
@@ -32,7 +35,7 @@ def test_read_toml_malformed(tmp_path, text):
     p = tmp_path / "bad.toml"
     p.write_text(text)
     with pytest.raises(ValueError, match=r"bad\.toml: invalid TOML"):
-        _config.read_toml(p)
+        _dataset.read_toml(p)
 
 
 def test_check_keys_names_the_unknown_and_the_allowed():
@@ -102,9 +105,9 @@ def test_read_toml_not_utf8_or_a_folder(tmp_path):
     p = tmp_path / "bin.toml"
     p.write_bytes(b"\xff\xfe\n")
     with pytest.raises(ValueError, match=r"bin\.toml: invalid TOML \(not UTF-8"):
-        _config.read_toml(p)
+        _dataset.read_toml(p)
     with pytest.raises(ValueError, match="is a folder, not a TOML file"):
-        _config.read_toml(tmp_path)
+        _dataset.read_toml(tmp_path)
 
 
 def test_table_rejects_non_tables():

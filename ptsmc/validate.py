@@ -1,0 +1,307 @@
+"""Validators shared by every layer: numbers, pairs, joint arrays, integers, table keys.
+
+This module sits at the bottom of the package (it imports only :mod:`ptsmc.errors` and numpy), so
+each check is defined once and every layer uses the same words for the same mistake. Every
+function raises :class:`ptsmc.errors.InputError` (a ``ValueError``) naming the value it rejects.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+from ptsmc.errors import InputError
+
+__all__ = [
+    "MAX_STEPS",
+    "finite_float",
+    "positive_float",
+    "nonnegative_float",
+    "pair",
+    "as_joint_array",
+    "check_steps",
+    "integer",
+    "nonnegative_int",
+    "workers",
+    "table",
+    "check_keys",
+    "check_complete",
+]
+
+#: most RK4 steps one simulation may take (duration / dt): 10,000 s at the default 1 ms step
+MAX_STEPS = 10_000_000
+
+
+def finite_float(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float.
+
+    Parameters
+    ----------
+    value : Any
+        A real number (``bool`` is refused).
+    name : str
+        What the value is, for the error message.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Not a number, or NaN / infinite.
+    """
+    if isinstance(value, bool):
+        raise InputError(f"{name} must be a number, got {value!r}")
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(out):
+        raise InputError(f"{name} must be finite, got {out}")
+    return out
+
+
+def positive_float(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float > 0 (see :func:`finite_float`).
+
+    Parameters
+    ----------
+    value : Any
+        The value to check.
+    name : str
+        What the value is, for the error message.
+
+    Returns
+    -------
+    float
+    """
+    out = finite_float(value, name)
+    if out <= 0:
+        raise InputError(f"{name} must be > 0, got {out}")
+    return out
+
+
+def nonnegative_float(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float >= 0 (see :func:`finite_float`).
+
+    Parameters
+    ----------
+    value : Any
+        The value to check.
+    name : str
+        What the value is, for the error message.
+
+    Returns
+    -------
+    float
+    """
+    out = finite_float(value, name)
+    if out < 0:
+        raise InputError(f"{name} must be >= 0, got {out}")
+    return out
+
+
+def pair(value: Any, name: str, *, positive: bool = False, nonnegative: bool = False) -> tuple:
+    """Return a per-joint pair as a tuple of two finite floats (a scalar is broadcast).
+
+    Parameters
+    ----------
+    value : float or sequence of 2 floats
+        The pair (or one value for both joints).
+    name : str
+        What the pair is, for the error message (entries are named ``name[i]``).
+    positive, nonnegative : bool
+        Require entries > 0, or >= 0.
+
+    Returns
+    -------
+    tuple of float, length 2
+    """
+    arr = np.asarray(value, dtype=object)
+    if arr.ndim == 0:
+        items = [value, value]
+    elif arr.shape == (2,):
+        items = list(value)
+    else:
+        raise InputError(f"{name} must be a scalar or a pair (2 values), got shape {arr.shape}")
+    check = positive_float if positive else nonnegative_float if nonnegative else finite_float
+    return tuple(check(v, f"{name}[{i}]") for i, v in enumerate(items))
+
+
+def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray:
+    """Return a joint-space array of shape (2,) or (N, 2) with finite float entries.
+
+    Parameters
+    ----------
+    x : array_like
+        Joint values, one row per batch member.
+    name : str
+        What the array is, for the error message.
+    allow_batch : bool
+        Accept shape (N, 2) as well as (2,).
+
+    Returns
+    -------
+    ndarray of float
+    """
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
+    ok = arr.shape == (2,) or (allow_batch and arr.ndim == 2 and arr.shape[1] == 2)
+    if not ok:
+        want = "(2,) or (N, 2)" if allow_batch else "(2,)"
+        raise InputError(f"{name} must have shape {want}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration", "dt")) -> None:
+    """Refuse more than :data:`MAX_STEPS` RK4 steps (``duration / dt``).
+
+    Non-finite or non-positive values are left to the caller's own checks.
+
+    Parameters
+    ----------
+    duration, dt : float
+        Simulated time and step [s].
+    names : pair of str
+        How the caller calls them (e.g. the command-line options).
+
+    Raises
+    ------
+    InputError
+        ``duration / dt > MAX_STEPS``.
+    """
+    if math.isfinite(duration) and math.isfinite(dt) and duration > 0 and dt > 0:
+        steps = duration / dt
+        if steps > MAX_STEPS:
+            raise InputError(f"{names[0]} / {names[1]} = {duration:g} / {dt:g} = {steps:.3g} RK4 "
+                             f"steps; at most {MAX_STEPS:,} allowed (raise {names[1]} or lower "
+                             f"{names[0]})")
+
+
+def integer(value: Any, name: str, minimum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` (Python or numpy integer, not bool), optionally >= minimum.
+
+    Parameters
+    ----------
+    value : Any
+        The value to check.
+    name : str
+        What the value is, for the error message.
+    minimum : int, optional
+        Smallest allowed value.
+
+    Returns
+    -------
+    int
+    """
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) \
+            or (minimum is not None and value < minimum):
+        bound = "" if minimum is None else f" >= {minimum}"
+        raise InputError(f"{name} must be an integer{bound}, got {value!r}")
+    return int(value)
+
+
+def nonnegative_int(value: Any, name: str) -> int:
+    """Return ``value`` as an integer >= 0 (seeds, noise streams, sample indices).
+
+    Parameters
+    ----------
+    value : Any
+        The value to check.
+    name : str
+        What the value is, for the error message.
+
+    Returns
+    -------
+    int
+    """
+    return integer(value, name, 0)
+
+
+def workers(value: Any, name: str = "workers") -> int | None:
+    """Return a thread count in 1..(the cores numba sees), or None for numba's default.
+
+    Parameters
+    ----------
+    value : int or None
+        Requested number of threads.
+    name : str
+        What the value is called (e.g. ``--workers``), for the error message.
+
+    Returns
+    -------
+    int or None
+    """
+    if value is None:
+        return None
+    import numba
+
+    top = numba.config.NUMBA_NUM_THREADS
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= top:
+        raise InputError(f"{name} must be an integer in 1..{top} (the cores numba sees), "
+                         f"got {value!r}")
+    return int(value)
+
+
+def table(value: Any, where: str) -> Mapping[str, Any]:
+    """Return ``value`` if it is a TOML table (a mapping).
+
+    Parameters
+    ----------
+    value : Any
+        The parsed TOML value.
+    where : str
+        File and table, for the error message.
+
+    Returns
+    -------
+    Mapping
+    """
+    if not isinstance(value, Mapping):
+        raise InputError(f"{where} must be a table, got {type(value).__name__} {value!r}")
+    return value
+
+
+def check_keys(mapping: Mapping[str, Any], allowed: Iterable[str], where: str) -> None:
+    """Refuse keys of ``mapping`` outside ``allowed`` (a typo is an error, not ignored).
+
+    Parameters
+    ----------
+    mapping : Mapping
+        The table to check.
+    allowed : iterable of str
+        The keys it may have.
+    where : str
+        File and table, for the error message.
+    """
+    allowed = set(allowed)
+    unknown = sorted(set(mapping) - allowed)
+    if unknown:
+        raise InputError(
+            f"{where}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}"
+        )
+
+
+def check_complete(mapping: Mapping[str, Any], required: Iterable[str], where: str) -> None:
+    """Refuse a table that lacks a key of ``required`` (a value left out is not defaulted).
+
+    Parameters
+    ----------
+    mapping : Mapping
+        The table to check.
+    required : iterable of str
+        The keys it must have.
+    where : str
+        File and table, for the error message.
+    """
+    missing = [k for k in required if k not in mapping]
+    if missing:
+        raise InputError(f"{where}: missing key(s) {', '.join(missing)}")
