@@ -1,4 +1,4 @@
-"""The one CSV writer: a header line and rows, written atomically (:mod:`ptsmc._io`).
+"""The one CSV writer: a header line and rows, ``\n`` line ends, written atomically (:mod:`ptsmc._io`).
 
 Trajectories (``simulate --csv``), the metrics table (``reproduce``) and the Monte Carlo samples
 (``montecarlo --csv``) are all written by :func:`write_csv`, so quoting, line endings, folder
@@ -85,7 +85,7 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
     path.parent.mkdir(parents=True, exist_ok=True)
     header = [str(h) for h in header]
     with atomic_write(path, "w", newline="") as fh:
-        w = csv.writer(fh)
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(header)
         for k, row in enumerate(rows):
             row = list(row)

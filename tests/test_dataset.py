@@ -1,0 +1,274 @@
+"""ptsmc.dataset: the paper's numbers come from data files only, and every consumer follows them.
+
+A copy of the packaged data is edited (m1 = 12 kg instead of 10, the proposed kp = 7 instead of 5,
+the reference amplitude a1 = 0.2 rad instead of 0.1). Every command and every function a
+notebook calls is run on the copy, and what it returns is compared with values computed here by
+hand from the edited numbers (eq. 66, 67 and 8 written out), not with ptsmc's own output.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+from helpers import PAPER
+
+from ptsmc.analysis import lmi_design, lmi_paper, montecarlo, theorem1
+from ptsmc.cli.main import main
+from ptsmc.dataset import DATA_FILES, Dataset, load_dataset, packaged_data_folder
+from ptsmc.errors import DataError
+from ptsmc.reproduce import paper_batch
+from ptsmc.simulation.simulate import make_rows, simulate
+from ptsmc.teaching import exercises, explorer, plots
+
+M1, KP, A1 = 12.0, 7.0, 0.2       # the edited values
+Q0 = (0.25, 0.45)                  # a start off the reference, so that e != 0 at t = 0
+
+
+def hand_M(q2, m1=M1, m2=1.0, L1=1.0, L2=1.0):
+    """M(q) of eq. (66) written out (Table 2 except m1)."""
+    c = math.cos(q2)
+    m11 = (m1 + m2) * L1**2 + m2 * L2**2 + 2 * m2 * L1 * L2 * c
+    m12 = m2 * L2**2 + m2 * L1 * L2 * c
+    return np.array([[m11, m12], [m12, m2 * L2**2]])
+
+
+def hand_reference(t, a1=A1):
+    """Eq. (67) with the edited amplitude: qd, qd', qd''."""
+    qd = np.array([0.3 + a1 * math.sin(t), 0.3 + 0.1 * math.cos(t)])
+    dqd = np.array([a1 * math.cos(t), -0.1 * math.sin(t)])
+    ddqd = np.array([-a1 * math.sin(t), -0.1 * math.cos(t)])
+    return qd, dqd, ddqd
+
+
+def hand_proposed_tau0(kp=KP, h=55.0, c=5.0, phi=0.05):
+    """Eq. (8) with sat at t = 0 from rest at Q0."""
+    qd, dqd, _ = hand_reference(0.0)
+    e, de = qd - np.array(Q0), dqd
+    s = de + c * e
+    return kp * e + h * np.clip(s / phi, -1.0, 1.0)
+
+
+def _edit(text: str, table: str, key: str, value: str) -> str:
+    out, current, done = [], None, False
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("[") and s.endswith("]"):
+            current = s[1:-1]
+        elif current == table and s.split("=")[0].strip() == key:
+            line, done = f"{key} = {value}", True
+        out.append(line)
+    assert done, (table, key)
+    return "\n".join(out) + "\n"
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    """A copy of the packaged data with m1 = 12, the proposed kp = 7 and a1 = 0.2."""
+    d = tmp_path_factory.mktemp("mydata")
+    src = packaged_data_folder()
+    (d / "plant.toml").write_text(_edit((src / "plant.toml").read_text(), "plant", "m1", "12.0"))
+    (d / "gains.toml").write_text(_edit((src / "gains.toml").read_text(), "proposed", "kp",
+                                        "[7.0, 7.0]"))
+    (d / "scenarios.toml").write_text(_edit((src / "scenarios.toml").read_text(), "reference",
+                                            "a1", "0.2"))
+    return d
+
+
+@pytest.fixture(scope="module")
+def ds(folder) -> Dataset:
+    return load_dataset(folder)
+
+
+def run(*argv) -> tuple[int, str]:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        status = main(list(argv))
+    return status, buf.getvalue()
+
+
+# ---- the dataset itself ---------------------------------------------------------------------
+
+
+def test_the_packaged_set_is_the_paper(dataset):
+    p = dataset.plant
+    assert p.as_array().tolist() == [10, 1, 1, 1, 0.1, 0.1, 0.1, 0.1]           # Table 2
+    r = dataset.reference
+    assert (r.o1, r.o2, r.a1, r.a2, r.w) == (0.3, 0.3, 0.1, 0.1, 1.0)              # eq. (67)
+    law = dataset.controllers["proposed"]
+    assert (law.kp, law.h, law.c, law.phi) == ((5, 5), (55, 55), (5, 5), 0.05)     # Remark 3
+    assert dataset.folder == packaged_data_folder()
+    assert all((dataset.folder / f).is_file() for f in DATA_FILES)
+
+
+def test_edited_copy_is_read_and_shared(ds, folder):
+    assert ds.folder == folder and ds.plant.m1 == M1
+    assert ds.controllers["ctc"].model is ds.plant and ds.controllers["smc"].model is ds.plant
+    assert ds.controllers["proposed"].kp == (KP, KP)
+    assert all(sc.reference is ds.reference for sc in ds.scenarios.values())
+    assert ds.reference.a1 == A1
+    # everything else is the paper's
+    assert ds.plant.m2 == PAPER.plant.m2 and ds.controllers["proposed"].h == (55, 55)
+
+
+@pytest.mark.parametrize("missing", DATA_FILES)
+def test_a_data_folder_needs_every_file(tmp_path, missing):
+    for f in DATA_FILES:
+        if f != missing:
+            (tmp_path / f).write_text((packaged_data_folder() / f).read_text())
+    with pytest.raises(DataError, match=rf"lacks {missing} \(a data folder holds plant.toml"):
+        load_dataset(tmp_path)
+
+
+def test_a_data_folder_must_exist(tmp_path):
+    with pytest.raises(DataError, match="does not exist or is not a folder"):
+        load_dataset(tmp_path / "nope")
+    (tmp_path / "file").write_text("")
+    with pytest.raises(DataError, match="does not exist or is not a folder"):
+        load_dataset(tmp_path / "file")
+
+
+def test_unknown_names_are_refused(ds):
+    with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of nominal"):
+        ds.scenario("storm")
+    with pytest.raises(ValueError, match="unknown controller 'lqr'; choose one of proposed"):
+        ds.controller("lqr")
+
+
+# ---- every command follows --data -----------------------------------------------------------
+
+
+def test_simulate_follows_the_data(folder, tmp_path):
+    out = tmp_path / "s.csv"
+    status, _ = run("simulate", "--controller", "proposed", "--scenario", "nominal", "--duration",
+                    "0.01", "--q0", "0.25,0.45", "--csv", str(out), "--data", str(folder))
+    assert status == 0
+    d = np.loadtxt(out, delimiter=",", skiprows=1)
+    t = d[:, 0]
+    # the reference columns follow scenarios.toml [reference] (a1 = 0.2)
+    np.testing.assert_allclose(d[:, 5], [hand_reference(x)[0][0] for x in t], atol=1e-9)
+    # the torque at t = 0 follows gains.toml (kp = 7)
+    np.testing.assert_allclose(d[0, 9:11], hand_proposed_tau0(), rtol=1e-9)
+    # the motion follows plant.toml (m1 = 12): q'' at t = 0 (from rest, so N = F = 0) is
+    # M(q0)^-1 tau; the first 1 ms step's velocity change matches it to RK4 accuracy
+    acc0 = np.linalg.solve(hand_M(Q0[1]), hand_proposed_tau0())
+    np.testing.assert_allclose((d[1, 3:5] - d[0, 3:5]) / (t[1] - t[0]), acc0, rtol=2e-3)
+    paper_acc0 = np.linalg.solve(hand_M(Q0[1], m1=10.0), hand_proposed_tau0())
+    assert abs(acc0[0] / paper_acc0[0] - 1) > 0.1            # the check tells 12 kg from 10 kg
+
+
+def test_lmi_follows_the_data(folder):
+    status, out = run("lmi", "--json", "--data", str(folder))
+    assert status == 0
+    obj = json.loads(out)
+    assert obj["paper"]["kp"] == [KP, KP] and obj["design"]["kp"] == [KP, KP]
+    # the certificate's polytope is the edited arm's inertia box: m11 in [m1 + 0, m1 + 4]
+    verts = np.array(obj["design"]["M_vertices"])
+    assert sorted({v[0][0] for v in verts}) == [M1, M1 + 4.0]
+    assert sorted({v[0][1] for v in verts}) == [0.0, 2.0] and {v[1][1] for v in verts} == {1.0}
+
+
+def test_montecarlo_follows_the_data(folder, tmp_path):
+    out = tmp_path / "mc.csv"
+    status, _ = run("montecarlo", "--samples", "2", "--seed", "0", "--spread", "0.0",
+                    "--controllers", "proposed", "--quiet", "--csv", str(out), "--data",
+                    str(folder))
+    assert status == 0
+    cols = montecarlo.read_csv(out)
+    np.testing.assert_array_equal(cols["m1"], [M1, M1])       # spread 0: the data's arm
+
+
+def test_reproduce_follows_the_data(folder, tmp_path):
+    status, out = run("reproduce", "--out", str(tmp_path), "--quiet", "--data", str(folder))
+    assert status == 0 and out == ""
+    lmi = json.loads((tmp_path / "data" / "results" / "lmi.json").read_text())
+    assert lmi["design"]["kp"] == [KP, KP]
+    assert sorted({v[0][0] for v in lmi["design"]["M_vertices"]}) == [M1, M1 + 4.0]
+    rows = (tmp_path / "data" / "results" / "metrics.csv").read_text().splitlines()
+    assert len(rows) == 1 + 16 * 2
+    assert len(list((tmp_path / "figures").glob("fig0*.png"))) == 8
+    # no output lands in (or overwrites) the input folder
+    assert sorted(p.name for p in folder.iterdir()) == sorted(DATA_FILES)
+
+
+# ---- every function a notebook calls follows the dataset it is given ------------------------
+
+
+def test_paper_batch_follows_the_data(ds):
+    res = paper_batch(ds, record_every=0)
+    nominal = [r.plant.m1 for r in res.rows if r.scenario.name == "nominal"]
+    assert nominal == [M1] * 4
+    assert {r.plant.m1 for r in res.rows if r.scenario.name == "uncertainty"} == {M1 * 1.1}
+    assert {r.controller.kp for r in res.rows if r.controller.name == "proposed"} == {(KP, KP)}
+
+
+def test_simulation_reference_and_accelerations_follow_the_data(ds):
+    sc = dataclasses.replace(ds.scenario("nominal"), duration=0.01, transient=0.0)
+    res = simulate(make_rows([ds.controller("proposed")], [sc], ds.plant), q0=Q0)
+    np.testing.assert_allclose(res.qd[0], hand_reference(0.0)[0], atol=1e-12)
+    np.testing.assert_allclose(res.ddq[0, 0], np.linalg.solve(hand_M(Q0[1]), hand_proposed_tau0()),
+                               rtol=1e-9)
+
+
+def test_notebook_01_functions_follow_the_data(ds):
+    M = ds.plant.mass_matrix([0.0, 0.7])
+    np.testing.assert_allclose(M, hand_M(0.7), rtol=1e-12)
+    b = ds.plant.inertia_bounds()
+    assert b.m11 == (M1, M1 + 4.0)
+    fig = plots.inertia_figure(ds.plant)
+    y = fig.axes[0].get_lines()[0].get_ydata()                 # m11(q2) over [-pi, pi]
+    assert math.isclose(y.min(), M1, rel_tol=1e-9) and math.isclose(y.max(), M1 + 4, rel_tol=1e-9)
+    parts = ds.plant.coupling_torque(*(np.array([v]) for v in hand_reference(0.0)))
+    qd, dqd, ddqd = hand_reference(0.0)
+    np.testing.assert_allclose(parts["inertial"][0], np.diag(hand_M(qd[1])) * ddqd, rtol=1e-12)
+    assert plots.paper_figure(1, data=ds) is not None
+
+
+def test_notebook_02_05_functions_follow_the_data(ds):
+    law = ds.controller("proposed")
+    # eq. (18) at rest at q = 0 with qd'' = (1, 0), e = 0, e' = (0.1, 0): N = F = 0, so
+    # h_1 > m11+ (c |e1'| + |qd1''|) = (m1 + 4) (5 * 0.1 + 1) and h_2 > 0
+    z = [[0.0, 0.0]]
+    rhs = theorem1.condition18_rhs(z, z, z, [[1.0, 0.0]], z, [[0.1, 0.0]], plant=ds.plant,
+                                   kp=law.kp, c=law.c)
+    np.testing.assert_allclose(rhs[0], [(M1 + 4.0) * 1.5, 0.0], rtol=1e-12)
+    res = lmi_paper.paper_lmi(kp=law.kp)
+    assert tuple(res.kp) == (KP, KP)
+
+
+def test_notebook_03_04_functions_follow_the_data(ds):
+    law = ds.controller("proposed")
+    verts = lmi_design.inertia_vertices(ds.plant.inertia_bounds())
+    assert sorted({float(v[0, 0]) for v in verts}) == [M1, M1 + 4.0]
+    A = lmi_design.closed_loop_A(hand_M(0.0), law.kp, law.h, law.c, law.phi)
+    kt = KP + 55.0 * 5.0 / 0.05
+    np.testing.assert_allclose(A[2:, :2], -np.linalg.solve(hand_M(0.0), np.diag([kt, kt])),
+                               rtol=1e-12)
+
+
+def test_notebook_06_functions_follow_the_data(ds):
+    p = montecarlo.draw_parameters(0, 0, 1, 0.0, ds.plant)
+    assert p[0, 0] == M1
+    sw = montecarlo.gain_sweep([1.0], [55.0], data=ds, duration=0.5)
+    assert tuple(sw.c) == ds.controller("proposed").c
+    res = montecarlo.compare_controllers("nominal", data=ds, controllers=["proposed", "ctc"],
+                                         record_every=0)
+    assert [r.plant.m1 for r in res.rows] == [M1, M1]
+    assert res.rows[1].controller.model.m1 == M1
+    assert explorer.default_gains(ds)["kp"] == KP
+
+
+def test_notebook_07_functions_follow_the_data(ds):
+    traj = exercises.exercise5_trajectory(ds)
+    np.testing.assert_allclose(traj.qd[0], hand_reference(0.0)[0], atol=1e-12)
+    # exercise 5 starts from rest at EX5_Q0: q''(0) = M(q0)^-1 tau(0) with the edited m1 and kp
+    q0 = np.array(exercises.EX5_Q0)
+    qd, dqd, _ = hand_reference(0.0)
+    e = qd - q0
+    tau0 = KP * e + 55.0 * np.clip((dqd + 5.0 * e) / 0.05, -1.0, 1.0)
+    np.testing.assert_allclose(traj.ddq[0], np.linalg.solve(hand_M(q0[1]), tau0), rtol=1e-9)
