@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 
 import pytest
+from helpers import PAPER
 
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.simulation.simulate import simulate, simulate_named, write_csv
@@ -12,7 +13,7 @@ from ptsmc.simulation.simulate import simulate, simulate_named, write_csv
 
 @pytest.fixture(scope="module")
 def short():
-    return simulate_named("zero", "nominal", duration=0.01)
+    return simulate_named(PAPER, "zero", "nominal", duration=0.01)
 
 
 def test_input_type_error_is_both_type_and_value_error():
@@ -27,15 +28,15 @@ def test_simulate_wrong_rows_type(rows, got):
 
 
 def test_simulate_wrong_reference_type(short):
-    with pytest.raises(TypeError, match="reference must be a Reference or None, got int$"):
+    with pytest.raises(TypeError, match="reference must be a Reference, got int$"):
         simulate(short.rows[0], reference=5)
 
 
 @pytest.mark.parametrize("row, exc, msg", [
-    (99, ValueError, r"row must be in 0\.\.0 \(the result has 1 row\(s\)\), got 99$"),
-    (-1, ValueError, r"row must be in 0\.\.0 \(the result has 1 row\(s\)\), got -1$"),
-    (1.0, TypeError, r"row must be an integer index in 0\.\.0, got 1\.0$"),
-    (True, TypeError, r"row must be an integer index in 0\.\.0, got True$"),
+    (99, ValueError, r"row must be < 1, got 99$"),
+    (-1, ValueError, r"row must be an integer >= 0, got -1$"),
+    (1.0, ValueError, r"row must be an integer >= 0, got 1\.0$"),
+    (True, ValueError, r"row must be an integer >= 0, got True$"),
 ], ids=["too-large", "negative-not-wrapped", "float", "bool"])
 def test_write_csv_row_index(tmp_path, short, row, exc, msg):
     with pytest.raises(exc, match=msg):
@@ -46,9 +47,6 @@ def test_write_csv_row_index(tmp_path, short, row, exc, msg):
 def test_write_csv_other_arguments(tmp_path, short):
     with pytest.raises(TypeError, match="result must be a SimulationResult, got dict$"):
         write_csv(tmp_path / "x.csv", {"t": []})
-    with pytest.raises(TypeError, match=r"either result or simulate_named arguments, got both "
-                                        r"\(result and controller\)"):
-        write_csv(tmp_path / "x.csv", short, controller="ctc")
     with pytest.raises(TypeError, match="path must be a file name or an open text file, got int"):
         write_csv(3, short)
     buf = io.StringIO()

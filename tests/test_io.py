@@ -419,10 +419,10 @@ def _one_line(err: str, fragment: str) -> None:
 
 
 def test_simulate_refuses_a_data_file_and_a_package_file(tmp_path, capsys):
-    from ptsmc._config import data_path
     from ptsmc.cli.main import main
+    from ptsmc.dataset import packaged_data_folder
 
-    plant = data_path("plant.toml")
+    plant = packaged_data_folder() / "plant.toml"
     before = plant.read_bytes()
     (tmp_path / "p.csv").symlink_to(plant)
     for out, fragment in [(plant, "is the input file"), (tmp_path / "p.csv", "is the input file"),
@@ -456,12 +456,27 @@ def test_reproduce_checks_every_output_before_any_work(tmp_path, capsys):
 
 
 def test_reproduce_refuses_an_output_linked_to_an_input(tmp_path, capsys):
-    from ptsmc._config import data_path
     from ptsmc.cli.main import main
+    from ptsmc.dataset import packaged_data_folder
 
+    gains = packaged_data_folder() / "gains.toml"
     (tmp_path / "data" / "results").mkdir(parents=True)
-    (tmp_path / "data" / "results" / "claims.txt").symlink_to(data_path("gains.toml"))
+    (tmp_path / "data" / "results" / "claims.txt").symlink_to(gains)
     assert main(["reproduce", "--out", str(tmp_path)]) == 2
     cap = capsys.readouterr()
     assert cap.out == ""
-    _one_line(cap.err, f"is the input file {str(data_path('gains.toml'))!r}")
+    _one_line(cap.err, f"is the input file {str(gains)!r}")
+
+
+def test_an_edited_data_folder_is_protected_too(tmp_path, capsys):
+    from ptsmc.cli.main import main
+    from ptsmc.dataset import DATA_FILES, packaged_data_folder
+
+    data = tmp_path / "mydata"
+    data.mkdir()
+    for f in DATA_FILES:
+        (data / f).write_text((packaged_data_folder() / f).read_text())
+    before = (data / "scenarios.toml").read_text()
+    assert main(SIM + ["--data", str(data), "--csv", str(data / "scenarios.toml")]) == 2
+    _one_line(capsys.readouterr().err, f"is the input file {str(data / 'scenarios.toml')!r}")
+    assert (data / "scenarios.toml").read_text() == before

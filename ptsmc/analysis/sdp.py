@@ -9,8 +9,8 @@ import threading
 import numpy as np
 import picos as pc
 
-from ptsmc._config import pair, positive_float
 from ptsmc.errors import LMIInfeasible, SolverError
+from ptsmc.validate import pair, positive_float
 
 __all__ = ["LMIInfeasible", "SolverError", "N_JOINTS", "check_solver", "check_eps", "solve",
            "variable_value", "gain_pair", "integer_in", "MAX_ITERATIONS", "TIME_LIMIT"]
