@@ -21,6 +21,8 @@ the same way everywhere, as :class:`ptsmc.errors.DataError` naming the file, tab
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -32,7 +34,8 @@ from ptsmc.control.controllers import CONTROLLER_NAMES, Controller, gain_keys, m
 from ptsmc.errors import DataError
 from ptsmc.model.plant import PLANT_FIELDS, Plant
 from ptsmc.model.reference import REFERENCE_FIELDS, Reference
-from ptsmc.simulation.scenarios import SCENARIO_KEYS, SCENARIO_REQUIRED, Scenario
+from ptsmc.plausibility import BOUNDS_FILE, check_plausible, parse_bounds
+from ptsmc.simulation.scenarios import SCENARIO_KEYS, Scenario
 from ptsmc.validate import check_complete, check_keys, table
 
 __all__ = [
@@ -46,6 +49,8 @@ __all__ = [
     "load_controllers",
     "load_scenarios",
     "load_gain_reasons",
+    "scenario_data_keys",
+    "SCENARIO_OWN_KEYS",
 ]
 
 #: the files a data folder must hold
@@ -97,11 +102,53 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise DataError(f"{path}: is a folder, not a TOML file") from None
     except PermissionError:
         raise DataError(f"{path}: not readable (permission denied)") from None
+    except RecursionError:  # tomllib recurses once per nesting level of an array
+        raise DataError(f"{path}: {_deepest(path)}: arrays nested too deeply (a data value is a "
+                        f"number, a string or a flat list)") from None
+
+
+def _deepest(path: Path) -> str:
+    """``line N, key K`` of the most deeply nested array in a TOML file (for a message)."""
+    best, where = -1, "somewhere"
+    try:
+        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError:
+        return where
+    for n, line in enumerate(lines, 1):
+        depth = run = 0
+        for ch in line:
+            run = run + 1 if ch == "[" else 0
+            depth = max(depth, run)
+        if depth > best:
+            key = line.split("=", 1)[0].strip() if "=" in line else ""
+            best, where = depth, f"line {n}" + (f", key {key}" if key else "")
+    return where
 
 
 def _data_error(where: str, exc: Exception) -> DataError:
     msg = str(exc)
     return DataError(msg if msg.startswith(where) else f"{where}: {msg}")
+
+
+@functools.cache
+def _bounds_file(path: Path) -> dict:
+    return parse_bounds(read_toml(path), str(path))
+
+
+def _bounds(data_file: str | Path, section: str) -> tuple[dict, str]:
+    """The plausibility bounds of ``section`` for a data file, and the bounds file's path.
+
+    From ``bounds.toml`` beside the data file when the folder has one, else the packaged
+    ``bounds.toml`` (bounds only ever refuse a value; they never change one).
+    """
+    own = Path(data_file).parent / BOUNDS_FILE
+    path = own if own.is_file() else packaged_data_folder() / BOUNDS_FILE
+    return _bounds_file(path.resolve()).get(section, {}), str(path)
+
+
+def _plausible(values: Mapping, data_file, section: str, where: str) -> None:
+    bounds, source = _bounds(data_file, section)
+    check_plausible(values, bounds, where, source)
 
 
 def _complete_table(doc: Mapping, name: str, keys, path) -> dict:
@@ -142,7 +189,12 @@ def load_plant(path: str | Path) -> Plant:
         raise _data_error(str(path), exc) from None
     tab = _complete_table(doc, "plant", PLANT_FIELDS, path)
     try:
-        return Plant(**tab)
+        plant = Plant(**tab)
+    except ValueError as exc:
+        raise _data_error(f"{path} [plant]", exc) from None
+    _plausible(tab, path, "plant", f"{path} [plant]")  # valid numbers, now plausible ones
+    try:
+        return plant
     except ValueError as exc:
         raise _data_error(f"{path} [plant]", exc) from None
 
@@ -166,7 +218,12 @@ def load_reference(path: str | Path) -> Reference:
     """
     tab = _complete_table(read_toml(path), "reference", REFERENCE_FIELDS, path)
     try:
-        return Reference(**tab)
+        ref = Reference(**tab)
+    except ValueError as exc:
+        raise _data_error(f"{path} [reference]", exc) from None
+    _plausible(tab, path, "reference", f"{path} [reference]")
+    try:
+        return ref
     except ValueError as exc:
         raise _data_error(f"{path} [reference]", exc) from None
 
@@ -212,6 +269,7 @@ def load_controllers(path: str | Path, model: Plant) -> dict[str, Controller]:
             out[name] = make_controller(name, model=model, **tab)
         except (TypeError, ValueError) as exc:
             raise _data_error(where, exc) from None
+        _plausible(tab, path, f"gains.{name}", where)
     return out
 
 
@@ -265,24 +323,49 @@ def load_scenarios(path: str | Path, reference: Reference | None = None) -> dict
     try:
         defaults = dict(table(doc.pop("defaults", {}), where))
         check_keys(defaults, SCENARIO_KEYS, where)
+        own = sorted(set(defaults) & set(SCENARIO_OWN_KEYS))
+        if own:
+            raise DataError(f"{where}: {', '.join(own)} must be given in each scenario's own "
+                            f"table, not in [defaults] (they are what tells the scenarios apart: "
+                            f"leaving one out of a scenario must be an error, not a default)")
     except ValueError as exc:
         raise _data_error(where, exc) from None
+    required = scenario_data_keys()
     out = {}
     for name, tab in doc.items():
         where = f"{path} [{name}]"
         try:
             check_keys(table(tab, where), SCENARIO_KEYS, where)
+            missing = [k for k in SCENARIO_OWN_KEYS if k not in tab]
+            if missing:
+                raise DataError(f"{where}: missing key(s) {', '.join(missing)} (every scenario "
+                                f"states them; nothing is defaulted)")
             merged = {**defaults, **tab}
-            missing = [k for k in SCENARIO_REQUIRED if k not in merged]
+            missing = [k for k in required if k not in merged]
             if missing:
                 raise DataError(f"{where}: missing key(s) {', '.join(missing)} (give them in "
-                                f"this table or in [defaults])")
+                                f"this table or in [defaults]; nothing is defaulted)")
             out[name] = Scenario(name=name, reference=reference, **merged)
+            _plausible(merged, path, "scenarios", where)
         except ValueError as exc:
             raise _data_error(where, exc) from None
     if not out:
         raise DataError(f"{path}: no scenario (a table besides [reference] and [defaults])")
     return out
+
+
+#: the keys every scenario table of ``scenarios.toml`` states itself (not in ``[defaults]``):
+#: they are what tells the scenarios apart, so leaving one out must be an error, not a default
+SCENARIO_OWN_KEYS = ("description", "mass_scale", "length_scale", "noise_amplitude",
+                     "disturbance_amplitude", "disturbance_frequency")
+
+
+def scenario_data_keys() -> tuple[str, ...]:
+    """Every key a scenario needs from ``scenarios.toml``: the fields of
+    :class:`~ptsmc.simulation.scenarios.Scenario` except ``name`` (the table's) and
+    ``reference`` (the ``[reference]`` table). A field added to Scenario is required at once."""
+    return tuple(f.name for f in dataclasses.fields(Scenario)
+                 if f.name not in ("name", "reference"))
 
 
 @dataclass(frozen=True, eq=False)

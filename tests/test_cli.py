@@ -126,7 +126,7 @@ def test_missing_arguments_exit_2(capsys):
 @pytest.mark.parametrize("name, text, fragments", [
     ("gains.toml", "[proposed\nkp = 5\n", ["gains.toml: invalid TOML"]),
     ("gains.toml", "[proposed]\nkq = 5.0\n", ["gains.toml [proposed]", "unknown key(s) kq"]),
-    ("scenarios.toml", data_file_with("scenarios.toml", "nominal", "description", "'x'\nmass_scale = -1.0"),
+    ("scenarios.toml", data_file_with("scenarios.toml", "nominal", "mass_scale", "-1.0"),
      ["scenarios.toml [nominal]: mass_scale must be > 0"]),
     ("scenarios.toml", data_file_with("scenarios.toml", "reference", "w", None),
      ["scenarios.toml [reference]: missing key(s) w"]),

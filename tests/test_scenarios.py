@@ -155,13 +155,21 @@ def test_noise_rejects_bad_stream_and_duration(scenarios):
 
 
 #: a complete [defaults] table for hand-written scenario files
-DEFAULTS = "[defaults]\nduration = 2.0\nq0 = [0.3, 0.4]\ndq0 = 0.0\ntransient = 1.0\nnoise_hold = 0.01\n"
+DEFAULTS = ("[defaults]\nduration = 2.0\nq0 = [0.3, 0.4]\ndq0 = 0.0\ntransient = 1.0\n"
+            "noise_hold = 0.01\nnoise_signals = ['q1', 'q2', 'dq1', 'dq2']\n")
+
+
+def table_a(**changes) -> str:
+    """A scenario table ``[a]`` stating its own keys (SCENARIO_OWN_KEYS), with ``changes``."""
+    own = {"description": "'a'", "mass_scale": 1.0, "length_scale": 1.0, "noise_amplitude": 0.0,
+           "disturbance_amplitude": 0.0, "disturbance_frequency": 0.0, **changes}
+    return "[a]\n" + "".join(f"{k} = {v}\n" for k, v in own.items())
 
 
 def test_load_scenarios_bad_files(tmp_path):
     p = tmp_path / "s.toml"
     ref = PAPER.reference
-    p.write_text(DEFAULTS + "[a]\nnoise_amplitude = 0.1\n")
+    p.write_text(DEFAULTS + table_a(noise_amplitude=0.1))
     out = load_scenarios(p, ref)
     assert out["a"].duration == 2.0 and out["a"].noise_amplitude == 0.1   # defaults merged
     assert out["a"].reference == ref
@@ -174,25 +182,27 @@ def test_load_scenarios_bad_files(tmp_path):
     p.write_text("a = 1.0\n")
     with pytest.raises(ValueError, match=r"s\.toml \[a\] must be a table, got float"):
         load_scenarios(p, ref)
-    p.write_text(DEFAULTS + "[a]\nmass_scale = -1.0\n")
+    p.write_text(DEFAULTS + table_a(mass_scale=-1.0))
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: mass_scale must be > 0"):
         load_scenarios(p, ref)
-    p.write_text(DEFAULTS + "[a]\nq0 = [0.1, 0.2, 0.3]\n")
+    p.write_text(DEFAULTS + table_a(q0="[0.1, 0.2, 0.3]"))
     with pytest.raises(ValueError, match=r"\[a\]: q0 must be a scalar or a pair"):
         load_scenarios(p, ref)
     p.write_text("[a\n")
     with pytest.raises(ValueError, match="invalid TOML"):
         load_scenarios(p, ref)
     # every scenario needs its initial state, duration, transient and noise hold: no default
-    p.write_text("[defaults]\nduration = 2.0\n[a]\nnoise_amplitude = 0.1\n")
-    with pytest.raises(ValueError, match=r"s\.toml \[a\]: missing key\(s\) noise_hold, q0, dq0, "
-                                         r"transient \(give them in this table or in \[defaults\]\)"):
+    p.write_text("[defaults]\nduration = 2.0\n" + table_a(noise_amplitude=0.1))
+    with pytest.raises(ValueError, match=r"s\.toml \[a\]: missing key\(s\) noise_hold, noise_signals, "
+                                         r"q0, dq0, transient \(give them in this table or in "
+                                         r"\[defaults\]; nothing is defaulted\)"):
         load_scenarios(p, ref)
     # the reference of eq. (67) comes from the file when not given
     p.write_text(DEFAULTS + "[a]\n")
     with pytest.raises(ValueError, match=r"s\.toml: missing table \[reference\]"):
         load_scenarios(p)
-    p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = 2.0\nw = 3.0\n[a]\n")
+    p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = 2.0\nw = 3.0\n"
+                 + table_a())
     assert load_scenarios(p)["a"].reference == reference_with(o1=0.0, o2=0.0, a1=1.0, a2=2.0, w=3.0)
     p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = -2.0\nw = 3.0\n[a]\n")
     with pytest.raises(ValueError, match=r"s\.toml \[reference\]: a2 must be >= 0, got -2.0"):
@@ -239,6 +249,6 @@ def test_load_scenarios_defaults_must_be_a_table(tmp_path):
     p.write_text("defaults = 3\n[a]\n")
     with pytest.raises(ValueError, match=r"s\.toml \[defaults\] must be a table, got int 3"):
         load_scenarios(p, PAPER.reference)
-    p.write_text(DEFAULTS + "[a]\nnoise_signals = 'q1'\n")
+    p.write_text(DEFAULTS + table_a(noise_signals="'q1'"))
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: noise_signals must be a list of names"):
         load_scenarios(p, PAPER.reference)
