@@ -35,18 +35,21 @@ results in ``start`` order with :meth:`MonteCarloResult.concat` gives the same a
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import functools
 import itertools
 import math
 import sys
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ptsmc._config import check_keys, check_steps, finite_float, pair, positive_float
+from ptsmc._io import atomic_write
 from ptsmc.control.controllers import CONTROLLER_NAMES, ProposedController, load_controllers
 from ptsmc.model.plant import _FIELDS as PARAM_NAMES
 from ptsmc.model.plant import Plant, load_plant
@@ -64,6 +67,10 @@ __all__ = [
     "run_chunk",
     "draw_parameters",
     "write_csv",
+    "csv_header",
+    "csv_lines",
+    "monte_carlo_csv",
+    "StreamSummary",
     "gain_sweep",
     "compare_controllers",
     "register",
@@ -498,25 +505,181 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
     return MonteCarloResult.concat(parts)
 
 
+def _csv_line(values) -> list:
+    return [repr(v) if isinstance(v, float) else v for v in values]
+
+
+def csv_header(result: MonteCarloResult) -> list[str]:
+    """Column names of :func:`write_csv`: those of :meth:`MonteCarloResult.columns`."""
+    return list(result.columns())
+
+
+def csv_lines(result: MonteCarloResult) -> Iterator[list]:
+    """The data lines of :func:`write_csv`, one list of cells per row (floats as ``repr``)."""
+    cols = result.columns()
+    data = [cols[n].tolist() for n in cols]
+    for line in zip(*data, strict=True):
+        yield _csv_line(line)
+
+
 def write_csv(result: MonteCarloResult, path) -> Path:
     """Write one line per (sample, controller): :meth:`MonteCarloResult.columns`.
 
     Floats are written with ``repr`` (shortest exact round trip), so equal results give
-    byte-identical files.
+    byte-identical files. The file is written atomically (:func:`ptsmc._io.atomic_write`).
     """
     if not isinstance(result, MonteCarloResult):
         raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    cols = result.columns()
-    names = list(cols)
-    data = [cols[n].tolist() for n in names]
-    with path.open("w", newline="") as fh:
+    with atomic_write(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(names)
-        for line in zip(*data, strict=True):
-            w.writerow([repr(v) if isinstance(v, float) else v for v in line])
+        w.writerow(csv_header(result))
+        w.writerows(csv_lines(result))
     return path
+
+
+@dataclass
+class StreamSummary:
+    """Per-controller statistics accumulated chunk by chunk (no row is kept).
+
+    For each controller: rows, failed rows, and for each metric of ``metrics`` the mean and the
+    maximum of the larger of the two joints' values over the rows where it is finite (NaN when
+    there is none: failed rows, or a metric "after the transient" of a run shorter than it).
+    """
+
+    controllers: tuple
+    metrics: tuple = ("rms", "peak_tau", "chattering")
+    rows: dict = field(default_factory=dict)
+    failed: dict = field(default_factory=dict)
+    total: dict = field(default_factory=dict)
+    count: dict = field(default_factory=dict)
+    peak: dict = field(default_factory=dict)
+    elapsed: float = 0.0
+
+    def add(self, part: MonteCarloResult) -> None:
+        """Fold one chunk's result in."""
+        self.elapsed += part.elapsed
+        for c in self.controllers:
+            sel = part.select(c)
+            self.rows[c] = self.rows.get(c, 0) + int(sel.sum())
+            self.failed[c] = self.failed.get(c, 0) + int(part.failed[sel].sum())
+            for m in self.metrics:
+                v = part.metric(m, c).max(axis=1)
+                v = v[np.isfinite(v)]
+                self.total[c, m] = self.total.get((c, m), 0.0) + float(v.sum())
+                self.count[c, m] = self.count.get((c, m), 0) + int(v.size)
+                if v.size:
+                    self.peak[c, m] = max(self.peak.get((c, m), -math.inf), float(v.max()))
+
+    def format(self) -> str:
+        """Mean and maximum per controller (max over joints), 3 significant digits."""
+        head = f"{'controller':<10} {'failed':>6} " + " ".join(
+            f"{m + ' mean':>15} {m + ' max':>14}" for m in self.metrics)
+        lines = [head, "-" * len(head)]
+        for c in self.controllers:
+            cells = []
+            for m in self.metrics:
+                n = self.count.get((c, m), 0)
+                mean = self.total.get((c, m), 0.0) / n if n else math.nan
+                cells.append(f"{mean:>15.3g} {self.peak.get((c, m), math.nan):>14.3g}")
+            lines.append(f"{c:<10} {self.failed.get(c, 0):>6} " + " ".join(cells))
+        return "\n".join(lines)
+
+
+def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1,
+                    controllers: Sequence[str] | str = COMPARED,
+                    scenario: str | Scenario = "nominal", workers: int | None = None,
+                    chunk: int | None = None, progress: bool | None = None,
+                    dt: float = DEFAULT_DT, duration: float | None = None,
+                    scheduler: str | None = None, client=None,
+                    connect_timeout: float = 10.0) -> StreamSummary:
+    """:func:`monte_carlo` streamed to a CSV file chunk by chunk, here or on a Dask cluster.
+
+    The file is the one :func:`write_csv` writes for ``monte_carlo(samples, seed, ...)``, byte for
+    byte, whatever the chunking, the worker count or where the chunks ran. Chunks are written in
+    sample order as they become available, so the memory does not grow with ``samples``; the
+    file appears (atomically) only when every chunk is written: an interrupt or a failure leaves
+    the previous file, or none.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output CSV file.
+    samples, seed, spread, controllers, scenario, dt, duration
+        As for :func:`monte_carlo`.
+    workers : int, optional
+        Here: the compiled kernel's threads. With ``scheduler="local"``: the number of worker
+        processes. Ignored for a remote scheduler.
+    chunk : int, optional
+        Samples per chunk. Default: ``DEFAULT_CHUNK`` here; on Dask, planned from ``samples``
+        and the cluster's workers (:func:`ptsmc.analysis.distributed.plan_chunks`).
+    progress : bool, optional
+        tqdm bar on stderr following the completed chunks (shown only on a terminal).
+    scheduler : str, optional
+        None: run here. ``"local"``: a Dask LocalCluster on this machine. Otherwise the address
+        of a Dask scheduler (``tcp://host:8786``). Dask is imported only in the last two cases.
+    client : distributed.Client, optional
+        An already connected Dask client (instead of ``scheduler``).
+    connect_timeout : float
+        Seconds to wait for the scheduler before giving up (before any work).
+
+    Returns
+    -------
+    StreamSummary
+        Rows, failures, mean and maximum of the summary metrics per controller.
+
+    Raises
+    ------
+    ValueError
+        As :func:`monte_carlo`.
+    ptsmc.analysis.distributed.SchedulerError
+        The scheduler cannot be reached (before any work), or a chunk failed on the cluster.
+    """
+    samples = _int(samples, "samples", 1)
+    if chunk is not None:
+        chunk = _int(chunk, "chunk", 1)
+    seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
+                                                            workers, dt, duration)
+    nominal = load_plant()
+    table = load_controllers(model=nominal)
+    _check_step(nominal, spread, [table[n] for n in names], sc, dt)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    summary = StreamSummary(controllers=names)
+    local = scheduler is None and client is None
+    fn = functools.partial(_chunk_task, seed=seed, spread=spread, controllers=names, scenario=sc,
+                           workers=workers if local else 1, dt=dt, duration=duration)
+    from tqdm.auto import tqdm
+
+    from ptsmc.analysis import distributed as dist
+
+    with contextlib.ExitStack() as stack:
+        if not local and client is None:
+            client = stack.enter_context(dist.connect(scheduler, workers, connect_timeout))
+        if local:
+            ranges = dist.plan_chunks(samples, 1, chunk or DEFAULT_CHUNK)
+        else:
+            ranges = dist.plan_chunks(samples, dist.n_workers_of(client), chunk)
+        bar = stack.enter_context(tqdm(total=samples, unit="sample",
+                                       disable=not _progress_enabled(progress),
+                                       desc=f"monte carlo ({sc.name})", file=sys.stderr))
+        fh = stack.enter_context(atomic_write(path, "w", newline=""))
+        w = csv.writer(fh)
+        header = None
+        for part in dist.map_ordered(fn, ranges, client=client,
+                                     on_done=lambda a, b: bar.update(b - a), key="ptsmc-mc"):
+            if header is None:
+                header = csv_header(part)
+                w.writerow(header)
+            w.writerows(csv_lines(part))
+            summary.add(part)
+    return summary
+
+
+def _chunk_task(start: int, stop: int, **kw) -> MonteCarloResult:
+    """:func:`run_chunk` with the range first (the signature the chunk mappers call)."""
+    return run_chunk(kw.pop("seed"), start, stop, check_step=False, **kw)
 
 
 def read_csv(path) -> dict[str, np.ndarray]:
@@ -597,7 +760,8 @@ def _values(v, name) -> np.ndarray:
 
 def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
                scenario: str | Scenario = "nominal", seed: int = 0, dt: float | None = None,
-               duration: float | None = None, workers: int | None = None) -> GainSweep:
+               duration: float | None = None, workers: int | None = None,
+               scheduler: str | None = None, client=None, chunk: int | None = None) -> GainSweep:
     """The proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
 
     Parameters
@@ -620,6 +784,15 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         below 0.8 x the smallest limit of the grid (``GainSweep.dt`` says which).
     duration : float, optional
         Simulated time [s] (default the scenario's).
+    workers : int, optional
+        Threads of the compiled kernel (here), or worker processes (``scheduler="local"``).
+    scheduler : str, optional
+        Run the grid on Dask in chunks of grid points: ``"local"`` or a scheduler address
+        (see :func:`monte_carlo_csv`). The metrics are the same, bit for bit.
+    client : distributed.Client, optional
+        An already connected Dask client (instead of ``scheduler``).
+    chunk : int, optional
+        Grid points per Dask task (default planned from the grid size and the workers).
 
     Returns
     -------
@@ -640,20 +813,58 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
     c = pair(c, "c", positive=True)
     sc = _scenario(scenario)
     plant = sc.true_plant(load_plant())
-    rows = [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), sc)
-            for f in phi for a in kp for b in h]
+    grid = [(float(f), float(a), float(b)) for f in phi for a in kp for b in h]
+    rows = _sweep_rows(plant, sc, c, grid, 0, len(grid))
     duration = sc.duration if duration is None else positive_float(duration, "duration")
     auto = dt is None
     if auto:
         dt = auto_step(rows, duration)  # already below every row's stability limit
     else:
         check_steps(duration, positive_float(dt, "dt"))
-    res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
-                   workers=_workers(workers), on_failure="nan", check_step=not auto)
+    seed = _int(seed, "seed", 0)
     shape = (phi.size, kp.size, h.size)
-    return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=res.dt,
-                     metrics=res.metrics.reshape(shape + res.metrics.shape[1:]),
-                     failed=res.failed.reshape(shape))
+    if scheduler is None and client is None:
+        res = simulate(rows, duration=duration, dt=dt, seed=seed, record_every=0,
+                       workers=_workers(workers), on_failure="nan", check_step=not auto)
+        metrics, failed, used_dt = res.metrics, res.failed, res.dt
+    else:
+        if not auto:  # the step check, once, here: the tasks skip it
+            limits = stable_step_limits(rows)
+            bad = np.flatnonzero(dt > limits)
+            if bad.size:
+                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
+                                 f"{limits[bad[0]]:.3g} s of grid point {int(bad[0])} "
+                                 f"({rows[int(bad[0])].label})")
+        from ptsmc.analysis import distributed as dist
+
+        fn = functools.partial(_sweep_task, plant=plant, scenario=sc, c=c, grid=grid,
+                               duration=duration, dt=dt, seed=seed)
+        with contextlib.ExitStack() as stack:
+            if client is None:
+                client = stack.enter_context(dist.connect(scheduler, _workers(workers)))
+            ranges = dist.plan_chunks(len(grid), dist.n_workers_of(client),
+                                      None if chunk is None else _int(chunk, "chunk", 1))
+            parts = list(dist.map_ordered(fn, ranges, client=client, key="ptsmc-sweep"))
+        metrics = np.concatenate([m for m, _ in parts])
+        failed = np.concatenate([f for _, f in parts])
+        used_dt = dt
+    return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=used_dt,
+                     metrics=metrics.reshape(shape + metrics.shape[1:]),
+                     failed=failed.reshape(shape))
+
+
+def _sweep_rows(plant, scenario, c, grid, start, stop) -> list[Row]:
+    """The proposed law at grid points ``start .. stop-1`` of ``grid`` [(phi, kp, h)]."""
+    return [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), scenario)
+            for f, a, b in grid[start:stop]]
+
+
+def _sweep_task(start, stop, *, plant, scenario, c, grid, duration, dt, seed):
+    """One Dask task of :func:`gain_sweep`: metrics and failures of grid points start..stop-1."""
+    res = simulate(_sweep_rows(plant, scenario, c, grid, start, stop), duration=duration,
+                   dt=dt, seed=seed, record_every=0, workers=1, on_failure="nan",
+                   check_step=False)
+    return res.metrics, res.failed
 
 
 def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict | None = None,
@@ -707,15 +918,16 @@ def _cli(args) -> int:
     from ptsmc.cli.main import check_output
 
     check_output(args.csv, "--csv")  # before the (long) run
-    res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
-                      controllers=args.controllers, scenario=args.scenario, workers=args.workers,
-                      chunk=args.chunk, progress=not args.quiet)
-    path = write_csv(res, args.csv)
+    summary = monte_carlo_csv(args.csv, args.samples, seed=args.seed, spread=args.spread,
+                              controllers=args.controllers, scenario=args.scenario,
+                              workers=args.workers, chunk=args.chunk, progress=not args.quiet,
+                              scheduler=args.scheduler, connect_timeout=args.connect_timeout)
     if not args.quiet:
-        print(res.summary())
-        print(f"wrote {path}: {res.n_samples} samples x {len(res.controllers)} controllers "
-              f"({int(res.failed.sum())} failed), {res.duration:g} s each, simulated in "
-              f"{res.elapsed:.2f} s")
+        print(summary.format())
+        failed = sum(summary.failed.values())
+        print(f"wrote {args.csv}: {args.samples} samples x {len(summary.controllers)} "
+              f"controllers ({failed} failed); chunks simulated in {summary.elapsed:.2f} s of "
+              f"worker time")
     return 0
 
 
@@ -725,15 +937,25 @@ def register(subparsers) -> None:
         "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
         description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
                     "of Table 2; every controller runs on it; one CSV line per (sample, "
-                    "controller). Same seed, byte-identical file, whatever --workers.")
+                    "controller). Same seed, byte-identical file, whatever --workers, --chunk or "
+                    "--scheduler.")
     p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
     p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
     p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
     p.add_argument("--controllers", default=",".join(COMPARED),
                    help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
     p.add_argument("--scenario", default="nominal", help=f"one of {', '.join(SCENARIO_NAMES)}")
-    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
-    p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
+    p.add_argument("--workers", type=int, default=None,
+                   help="threads here (default: all cores), or worker processes with "
+                        "--scheduler local")
+    p.add_argument("--chunk", type=int, default=None,
+                   help=f"samples per chunk (default {DEFAULT_CHUNK} here; planned from "
+                        f"--samples and the workers on Dask)")
+    p.add_argument("--scheduler", default=None,
+                   help="run the chunks on Dask: 'local' (a LocalCluster here) or a scheduler "
+                        "address such as tcp://host:8786; same file, byte for byte")
+    p.add_argument("--connect-timeout", type=float, default=10.0,
+                   help="seconds to wait for the Dask scheduler (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--csv", required=True, help="output file")
     p.set_defaults(func=_cli)
