@@ -30,6 +30,7 @@ from pathlib import Path
 
 from ptsmc.analysis import distributed as dist
 from ptsmc.analysis.montecarlo import monte_carlo_csv
+from ptsmc.dataset import load_dataset
 
 
 def timed(fn) -> float:
@@ -49,7 +50,7 @@ def main() -> None:
     n, w = a.samples, a.workers
     steps = n * 4 * 5000
     out = Path(tempfile.mkdtemp()) / "mc.csv"
-    kw = dict(seed=1, scenario="noise", progress=False)
+    kw = dict(seed=1, data=load_dataset(), scenario="noise", progress=False)
     monte_carlo_csv(out, 2, **kw)  # compile or load the kernel here
     t_local = timed(lambda: monte_carlo_csv(out, n, workers=w, **kw))
     local_bytes = out.read_bytes()
@@ -77,7 +78,7 @@ def main() -> None:
         if a.memory:
             m = 10**6
             tracemalloc.start()
-            t = timed(lambda: monte_carlo_csv(out, m, seed=1, scenario="nominal",
+            t = timed(lambda: monte_carlo_csv(out, m, seed=1, data=kw["data"], scenario="nominal",
                                               controllers="proposed", duration=0.05,
                                               client=client, progress=False))
             peak = tracemalloc.get_traced_memory()[1]

@@ -16,10 +16,12 @@ import pytest
 from ptsmc.analysis import distributed as dist
 from ptsmc.analysis.montecarlo import gain_sweep, monte_carlo, monte_carlo_csv, write_csv
 from ptsmc.cli.main import main
+from ptsmc.dataset import load_dataset
 
 distributed = pytest.importorskip("distributed")
 
 DUR = 0.3  # [s] short runs: the file identity does not depend on the length
+DATA = load_dataset()
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +35,7 @@ def client():
 
 
 def _reference(tmp_path, name, samples, seed, scenario="noise", controllers="proposed,ctc,smc,pdsmc"):
-    ref = monte_carlo(samples, seed=seed, scenario=scenario, controllers=controllers,
+    ref = monte_carlo(samples, seed=seed, data=DATA, scenario=scenario, controllers=controllers,
                       duration=DUR, progress=False)
     return write_csv(ref, tmp_path / name).read_bytes()
 
@@ -43,7 +45,7 @@ def _reference(tmp_path, name, samples, seed, scenario="noise", controllers="pro
 def test_dask_file_is_byte_identical(client, tmp_path, seed, chunk):
     want = _reference(tmp_path, "ref.csv", 13, seed)
     out = tmp_path / "dask.csv"
-    summary = monte_carlo_csv(out, 13, seed=seed, scenario="noise", duration=DUR, chunk=chunk,
+    summary = monte_carlo_csv(out, 13, seed=seed, data=DATA, scenario="noise", duration=DUR, chunk=chunk,
                               client=client, progress=False)
     assert out.read_bytes() == want
     assert summary.rows == {c: 13 for c in ("proposed", "ctc", "smc", "pdsmc")}
@@ -52,13 +54,13 @@ def test_dask_file_is_byte_identical(client, tmp_path, seed, chunk):
 def test_local_stream_equals_in_memory_writer(tmp_path):
     want = _reference(tmp_path, "ref.csv", 11, 5, scenario="disturbance")
     out = tmp_path / "stream.csv"
-    monte_carlo_csv(out, 11, seed=5, scenario="disturbance", duration=DUR, chunk=4,
+    monte_carlo_csv(out, 11, seed=5, data=DATA, scenario="disturbance", duration=DUR, chunk=4,
                     progress=False)
     assert out.read_bytes() == want
 
 
 def test_gain_sweep_on_dask_equals_one_batch(client):
-    kw = dict(kp_values=[0.0, 5.0, 20.0], h_values=[30.0, 55.0], phi_values=[0.05, 0.2],
+    kw = dict(kp_values=[0.0, 5.0, 20.0], h_values=[30.0, 55.0], phi_values=[0.05, 0.2], data=DATA,
               scenario="noise", duration=DUR, seed=3)
     here = gain_sweep(**kw)
     there = gain_sweep(**kw, client=client, chunk=5)
@@ -92,7 +94,7 @@ def test_killed_worker_costs_only_a_retry(tmp_path):
 
         def run():
             try:
-                monte_carlo_csv(out, 120, seed=9, scenario="noise", controllers="proposed,ctc",
+                monte_carlo_csv(out, 120, seed=9, data=DATA, scenario="noise", controllers="proposed,ctc",
                                 duration=DUR, chunk=6, client=cl, progress=False)
             except Exception as exc:  # reported below
                 errors.append(exc)
@@ -159,8 +161,10 @@ def test_no_dask_without_a_scheduler(tmp_path):
     code = (
         "import sys\n"
         "from ptsmc.analysis.montecarlo import gain_sweep, monte_carlo_csv\n"
-        f"monte_carlo_csv({str(tmp_path / 'a.csv')!r}, 2, duration=0.05, progress=False)\n"
-        "gain_sweep([5.0], [55.0], duration=0.05)\n"
+        "from ptsmc.dataset import load_dataset\n"
+        "d = load_dataset()\n"
+        f"monte_carlo_csv({str(tmp_path / 'a.csv')!r}, 2, data=d, duration=0.05, progress=False)\n"
+        "gain_sweep([5.0], [55.0], data=d, duration=0.05)\n"
         "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed'))\n"
         "assert not bad, bad\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
