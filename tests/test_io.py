@@ -151,7 +151,10 @@ def test_full_disk_on_the_command_line_is_one_line_exit_2(tmp_path, monkeypatch,
 # --------------------------------------------------------------------------------------------
 
 WRITER = """
-import sys
+import sys, types
+pkg = types.ModuleType("ptsmc")  # import ptsmc._io alone: no numpy, a fast start
+pkg.__path__ = [sys.argv[2]]
+sys.modules["ptsmc"] = pkg
 from ptsmc._io import atomic_write, raise_on_sigterm
 text = sys.stdin.read()
 with raise_on_sigterm(), atomic_write(sys.argv[1]) as fh:  # as the command line does
@@ -166,7 +169,8 @@ def _start_writer(path: Path, stage: str | None, text: str = NEW) -> subprocess.
     env.pop(FAULT_ENV, None)
     if stage:
         env[FAULT_ENV] = stage
-    proc = subprocess.Popen([sys.executable, "-c", WRITER, str(path)], stdin=subprocess.PIPE,
+    proc = subprocess.Popen([sys.executable, "-c", WRITER, str(path), str(_io.package_folder())],
+                            stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     proc.stdin.write(text)
     proc.stdin.close()

@@ -79,8 +79,8 @@ def _deadline(seconds: float):
         signal.signal(signal.SIGALRM, old)
 
 
-def solve(problem: pc.Problem, solver: str, *, max_iterations: int = MAX_ITERATIONS,
-          time_limit: float = TIME_LIMIT, stall: str = "raise",
+def solve(problem: pc.Problem, solver: str, *, max_iterations: int | None = None,
+          time_limit: float | None = None, stall: str = "raise",
           **options) -> tuple[dict, str]:
     """Solve a picos problem within an iteration and a wall-time budget.
 
@@ -89,11 +89,12 @@ def solve(problem: pc.Problem, solver: str, *, max_iterations: int = MAX_ITERATI
     problem : picos.Problem
     solver : str
         A picos solver name (see :func:`check_solver`).
-    max_iterations : int
-        Interior-point iterations allowed, 1 .. 100000 (default :data:`MAX_ITERATIONS`).
-    time_limit : float
-        Wall time allowed [s], > 0 (default :data:`TIME_LIMIT`); enforced with SIGALRM in the
-        main thread (elsewhere ``max_iterations`` alone bounds the solve).
+    max_iterations : int, optional
+        Interior-point iterations allowed, 1 .. 100000 (default :data:`MAX_ITERATIONS`, read
+        at call time).
+    time_limit : float, optional
+        Wall time allowed [s], > 0 (default :data:`TIME_LIMIT`, read at call time); enforced
+        with SIGALRM in the main thread (elsewhere ``max_iterations`` alone bounds the solve).
     stall : {"raise", "status"}
         What running out of iterations without converging does: raise :class:`SolverError`,
         or return the status words (``claimedStatus`` ``unknown``) with a reason saying so,
@@ -117,8 +118,9 @@ def solve(problem: pc.Problem, solver: str, *, max_iterations: int = MAX_ITERATI
     ValueError
         Invalid ``max_iterations``, ``time_limit`` or ``stall``.
     """
-    max_iterations = integer_in(max_iterations, "max_iterations", 1, 100_000)
-    time_limit = positive_float(time_limit, "time_limit")
+    max_iterations = integer_in(MAX_ITERATIONS if max_iterations is None else max_iterations,
+                                "max_iterations", 1, 100_000)
+    time_limit = positive_float(TIME_LIMIT if time_limit is None else time_limit, "time_limit")
     if stall not in ("raise", "status"):
         raise ValueError(f"stall must be 'raise' or 'status', got {stall!r}")
     try:
