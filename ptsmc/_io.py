@@ -167,7 +167,9 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
     shown = Path(path)
     target = Path(os.path.realpath(shown))  # write where a symlink points, keep the link
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        # the temporary name stays within NAME_MAX (255) even for a long target name
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name[:200]}.", suffix=".tmp",
+                                   dir=target.parent)
     except OSError as exc:
         raise OutputError(f"{shown}: {_reason(exc)}") from None
     kwargs = {} if "b" in mode else {"newline": newline, "encoding": encoding}

@@ -484,3 +484,30 @@ def test_an_edited_data_folder_is_protected_too(tmp_path, capsys):
     assert main(SIM + ["--data", str(data), "--csv", str(data / "scenarios.toml")]) == 2
     _one_line(capsys.readouterr().err, f"is the input file {str(data / 'scenarios.toml')!r}")
     assert (data / "scenarios.toml").read_text() == before
+
+
+def test_student_edition_refuses_to_overwrite_a_source_notebook_through_a_link(tmp_path, capsys):
+    import nbformat
+
+    from ptsmc.cli.main import main
+
+    src, out = tmp_path / "src", tmp_path / "out"
+    src.mkdir()
+    out.mkdir()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")])
+    nbformat.write(nb, src / "a.ipynb")
+    before = (src / "a.ipynb").read_text()
+    (out / "a.ipynb").symlink_to(src / "a.ipynb")
+    assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 2
+    _one_line(capsys.readouterr().err, f"is the input file {str(src / 'a.ipynb')!r}")
+    assert (src / "a.ipynb").read_text() == before
+    (out / "a.ipynb").unlink()
+    assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 0
+    assert nbformat.read(out / "a.ipynb", as_version=4).cells[0].source == "x = 1"
+    assert _leftovers(out) == []
+
+
+def test_a_long_file_name_still_gets_a_temporary_file(tmp_path):
+    p = tmp_path / ("x" * 250 + ".csv")
+    write_text_atomic(p, NEW)
+    assert p.read_text() == NEW and _leftovers(tmp_path) == []
