@@ -511,3 +511,20 @@ def test_a_long_file_name_still_gets_a_temporary_file(tmp_path):
     p = tmp_path / ("x" * 250 + ".csv")
     write_text_atomic(p, NEW)
     assert p.read_text() == NEW and _leftovers(tmp_path) == []
+
+
+def test_ctrl_c_in_a_command_exits_130_and_keeps_the_old_file(tmp_path, monkeypatch, capsys):
+    from ptsmc.cli.main import main
+
+    out = tmp_path / "run.csv"
+    out.write_text(OLD)
+    real = _io.os.fsync
+
+    def interrupted(fd):  # Ctrl-C arrives while the new file is being flushed
+        real(fd)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_io.os, "fsync", interrupted)
+    assert main(SIM + ["--csv", str(out)]) == 130
+    assert capsys.readouterr().err == "ptsmc: interrupted\n"
+    assert out.read_text() == OLD and _leftovers(tmp_path) == []
