@@ -328,6 +328,7 @@ def load_scenarios(path: str | Path, reference: Reference | None = None) -> dict
             raise DataError(f"{where}: {', '.join(own)} must be given in each scenario's own "
                             f"table, not in [defaults] (they are what tells the scenarios apart: "
                             f"leaving one out of a scenario must be an error, not a default)")
+        _plausible(defaults, path, "scenarios", where)
     except ValueError as exc:
         raise _data_error(where, exc) from None
     required = scenario_data_keys()
@@ -346,7 +347,7 @@ def load_scenarios(path: str | Path, reference: Reference | None = None) -> dict
                 raise DataError(f"{where}: missing key(s) {', '.join(missing)} (give them in "
                                 f"this table or in [defaults]; nothing is defaulted)")
             out[name] = Scenario(name=name, reference=reference, **merged)
-            _plausible(merged, path, "scenarios", where)
+            _plausible(tab, path, "scenarios", where)  # [defaults] was checked above
         except ValueError as exc:
             raise _data_error(where, exc) from None
     if not out:

@@ -26,6 +26,7 @@ __all__ = [
     "integer",
     "nonnegative_int",
     "workers",
+    "nesting_depth",
     "table",
     "check_keys",
     "check_complete",
@@ -196,7 +197,7 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
         raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
                          f"{'a deeper array' if raw is None else _KIND_WORDS[raw.dtype.kind]}")
     try:
-        arr = raw.astype(float)
+        arr = raw.astype(float, copy=False)
     except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
     ok = arr.shape == (2,) or (allow_batch and arr.ndim == 2 and arr.shape[1] == 2)

@@ -114,7 +114,7 @@ def test_nesting_too_deep_for_the_toml_parser(folder, capsys):
     ("gains.toml", "ctc", "kp", "[400.0, 1e12]",
      "gains.toml [ctc]: kp[1] = 1e+12 1/s^2 is outside the plausible range [0, 1e+08] 1/s^2"),
     ("scenarios.toml", "defaults", "q0", "[0.3, 40.0]",
-     "scenarios.toml [nominal]: q0[1] = 40 rad is outside the plausible range [-10, 10] rad"),
+     "scenarios.toml [defaults]: q0[1] = 40 rad is outside the plausible range [-10, 10] rad"),
     ("scenarios.toml", "noise", "noise_amplitude", "3.0",
      "scenarios.toml [noise]: noise_amplitude = 3 rad or rad/s is outside the plausible range"),
     ("scenarios.toml", "reference", "w", "1e9", "scenarios.toml [reference]: w = 1e+09"),
