@@ -528,3 +528,26 @@ def test_ctrl_c_in_a_command_exits_130_and_keeps_the_old_file(tmp_path, monkeypa
     assert main(SIM + ["--csv", str(out)]) == 130
     assert capsys.readouterr().err == "ptsmc: interrupted\n"
     assert out.read_text() == OLD and _leftovers(tmp_path) == []
+
+
+def test_reproduce_failing_part_way_replaces_nothing(tmp_path, monkeypatch, capsys):
+    from ptsmc import reproduce as rep
+    from ptsmc.cli.main import main
+
+    results = tmp_path / "data" / "results"
+    results.mkdir(parents=True)
+    (results / "metrics.csv").write_text(OLD)
+
+    def full_disk_step(result, data, root, say):  # a later step fails after others wrote
+        write_text_atomic(root / "figures" / "partial.png", "x")
+        raise OutputError(f"{root / 'figures' / 'fig05.png'}: no space left on device")
+
+    (tmp_path / "figures").mkdir()
+    monkeypatch.setattr(rep, "STEPS", [rep.STEPS[0], full_disk_step])
+    assert main(["reproduce", "--out", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    _one_line(err, "fig05.png: no space left on device; no output was replaced (every file "
+                   "keeps its previous content)")
+    assert (results / "metrics.csv").read_text() == OLD  # the metrics step's file not renamed
+    assert not (tmp_path / "figures" / "partial.png").exists()
+    assert _leftovers(results) == [] and _leftovers(tmp_path / "figures") == []
