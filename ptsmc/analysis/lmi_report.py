@@ -16,7 +16,7 @@ __all__ = ["lmi_summary", "format_summary"]
 
 
 def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
-                solver: str = "cvxopt") -> dict:
+                solver: str = "cvxopt", progress=None) -> dict:
     """Solve the paper's LMI (64)-(65), its free-X relaxation and the boundary-layer design.
 
     Parameters
@@ -30,6 +30,9 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
         Strictness margin, > 0.
     solver : str
         picos solver.
+    progress : callable, optional
+        ``progress(message)`` is called before each of the three solves (the command line
+        prints it on a terminal).
 
     Returns
     -------
@@ -70,6 +73,8 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
             ("design", "boundary-layer design",
              lambda: certify_boundary_layer(law.kp, law.h, law.c, law.phi, bounds, eps=eps,
                                             solver=solver))]:
+        if progress is not None:
+            progress(f"lmi: solving the {what}")
         try:
             parts[key] = run().to_dict()
         except SolverError as exc:  # name the problem that stalled

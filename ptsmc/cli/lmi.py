@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 __all__ = ["add_lmi_command", "register"]
 
@@ -22,7 +23,9 @@ def _handler(args) -> int:
             gains[key] = parse_pair(text, f"--{key}")
     if args.phi is not None:
         gains["phi"] = args.phi
-    out = lmi_summary(ProposedController(**gains), data.plant, eps=args.eps, solver=args.solver)
+    tell = (lambda msg: print(msg, file=sys.stderr, flush=True)) if sys.stderr.isatty() else None
+    out = lmi_summary(ProposedController(**gains), data.plant, eps=args.eps, solver=args.solver,
+                      progress=tell)
     if args.json:
         print(json.dumps(out))
         return 0
