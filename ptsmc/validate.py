@@ -22,6 +22,8 @@ __all__ = [
     "nonnegative_float",
     "pair",
     "as_joint_array",
+    "square_matrix",
+    "symmetric_matrix",
     "check_steps",
     "integer",
     "nonnegative_int",
@@ -159,6 +161,61 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
     return arr
+
+
+def square_matrix(A: Any, name: str, n: int | None = None) -> np.ndarray:
+    """Return ``A`` as a finite real square float matrix (of size ``n`` if given).
+
+    Parameters
+    ----------
+    A : array_like
+        The matrix.
+    name : str
+        What it is, for the error message.
+    n : int, optional
+        Required size.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+    """
+    try:
+        arr = np.asarray(A, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a real numeric matrix") from None
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise InputError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite (no NaN or inf)")
+    return arr
+
+
+def symmetric_matrix(P: Any, name: str, n: int | None = None, rtol: float = 1e-9) -> np.ndarray:
+    """Return ``P`` as a finite symmetric square matrix, symmetrised exactly.
+
+    Parameters
+    ----------
+    P : array_like
+        The matrix.
+    name : str
+        What it is, for the error message.
+    n : int, optional
+        Required size.
+    rtol : float
+        Allowed asymmetry ``max |P - P^T|`` relative to ``max(1, max |P|)``.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        ``(P + P^T) / 2``.
+    """
+    arr = square_matrix(P, name, n)
+    asym = float(np.max(np.abs(arr - arr.T)))
+    if asym > rtol * max(1.0, float(np.max(np.abs(arr)))):
+        raise InputError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
+    return 0.5 * (arr + arr.T)
 
 
 def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration", "dt")) -> None:

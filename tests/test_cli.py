@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from helpers import PAPER, data_file_with, plant_with
 
-from ptsmc.cli.main import UsageError, main, parse_pair
+from ptsmc.cli.args import UsageError, parse_pair
+from ptsmc.cli.main import main
 from ptsmc.dataset import packaged_data_folder
 from ptsmc.simulation.simulate import Row, simulate, simulate_named
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ptsmc import dataset as _dataset
-from ptsmc import validate as _config
+from ptsmc import validate
 
 
 def test_packaged_data_folder_holds_the_three_files():
@@ -39,9 +39,9 @@ def test_read_toml_malformed(tmp_path, text):
 
 
 def test_check_keys_names_the_unknown_and_the_allowed():
-    _config.check_keys({"a": 1}, ["a", "b"], "here")
+    validate.check_keys({"a": 1}, ["a", "b"], "here")
     with pytest.raises(ValueError, match=r"here: unknown key\(s\) c, zz; allowed: a, b"):
-        _config.check_keys({"a": 1, "zz": 2, "c": 3}, ["a", "b"], "here")
+        validate.check_keys({"a": 1, "zz": 2, "c": 3}, ["a", "b"], "here")
 
 
 @pytest.mark.parametrize("value, msg", [
@@ -55,50 +55,50 @@ def test_check_keys_names_the_unknown_and_the_allowed():
 ], ids=["bool", "str", "None", "list", "nan", "inf", "-inf"])
 def test_finite_float_rejects(value, msg):
     with pytest.raises(ValueError, match=f"^x {msg}"):
-        _config.finite_float(value, "x")
+        validate.finite_float(value, "x")
 
 
 def test_finite_float_accepts_numbers_and_numeric_strings():
-    assert _config.finite_float(3, "x") == 3.0
-    assert _config.finite_float(np.float32(0.5), "x") == 0.5
-    assert _config.finite_float("2.5", "x") == 2.5
+    assert validate.finite_float(3, "x") == 3.0
+    assert validate.finite_float(np.float32(0.5), "x") == 0.5
+    assert validate.finite_float("2.5", "x") == 2.5
 
 
 def test_positive_and_nonnegative():
-    assert _config.positive_float(1e-9, "x") == 1e-9
-    assert _config.nonnegative_float(0.0, "x") == 0.0
+    assert validate.positive_float(1e-9, "x") == 1e-9
+    assert validate.nonnegative_float(0.0, "x") == 0.0
     with pytest.raises(ValueError, match=r"x must be > 0, got 0.0"):
-        _config.positive_float(0, "x")
+        validate.positive_float(0, "x")
     with pytest.raises(ValueError, match=r"x must be >= 0, got -1.0"):
-        _config.nonnegative_float(-1, "x")
+        validate.nonnegative_float(-1, "x")
 
 
 def test_pair_broadcasts_scalar_and_validates_each_entry():
-    assert _config.pair(2, "k") == (2.0, 2.0)
-    assert _config.pair([1, 2], "k") == (1.0, 2.0)
+    assert validate.pair(2, "k") == (2.0, 2.0)
+    assert validate.pair([1, 2], "k") == (1.0, 2.0)
     with pytest.raises(ValueError, match=r"k must be a scalar or a pair \(2 values\), got shape \(3,\)"):
-        _config.pair([1, 2, 3], "k")
+        validate.pair([1, 2, 3], "k")
     with pytest.raises(ValueError, match=r"k\[1\] must be > 0, got -2.0"):
-        _config.pair([1, -2], "k", positive=True)
+        validate.pair([1, -2], "k", positive=True)
     with pytest.raises(ValueError, match=r"k\[0\] must be >= 0, got -1.0"):
-        _config.pair([-1, 2], "k", nonnegative=True)
+        validate.pair([-1, 2], "k", nonnegative=True)
     with pytest.raises(ValueError, match=r"k\[1\] must be finite, got nan"):
-        _config.pair([1, math.nan], "k")
+        validate.pair([1, math.nan], "k")
 
 
 def test_as_joint_array_shapes():
-    assert _config.as_joint_array([1, 2], "q").shape == (2,)
-    assert _config.as_joint_array(np.zeros((5, 2)), "q").shape == (5, 2)
+    assert validate.as_joint_array([1, 2], "q").shape == (2,)
+    assert validate.as_joint_array(np.zeros((5, 2)), "q").shape == (5, 2)
     with pytest.raises(ValueError, match=r"q must have shape \(2,\) or \(N, 2\), got \(3,\)"):
-        _config.as_joint_array([1, 2, 3], "q")
+        validate.as_joint_array([1, 2, 3], "q")
     with pytest.raises(ValueError, match=r"q must have shape \(2,\) or \(N, 2\), got \(2, 3\)"):
-        _config.as_joint_array(np.zeros((2, 3)), "q")
+        validate.as_joint_array(np.zeros((2, 3)), "q")
     with pytest.raises(ValueError, match=r"q must have shape \(2,\), got \(1, 2\)"):
-        _config.as_joint_array(np.zeros((1, 2)), "q", allow_batch=False)
+        validate.as_joint_array(np.zeros((1, 2)), "q", allow_batch=False)
     with pytest.raises(ValueError, match=r"q must be a numeric array"):
-        _config.as_joint_array(["a", "b"], "q")
+        validate.as_joint_array(["a", "b"], "q")
     with pytest.raises(ValueError, match=r"q must be finite"):
-        _config.as_joint_array([1.0, np.inf], "q")
+        validate.as_joint_array([1.0, np.inf], "q")
 
 
 def test_read_toml_not_utf8_or_a_folder(tmp_path):
@@ -111,16 +111,41 @@ def test_read_toml_not_utf8_or_a_folder(tmp_path):
 
 
 def test_table_rejects_non_tables():
-    assert _config.table({"a": 1}, "x") == {"a": 1}
+    assert validate.table({"a": 1}, "x") == {"a": 1}
     with pytest.raises(ValueError, match=r"f\.toml \[plant\] must be a table, got int 3"):
-        _config.table(3, "f.toml [plant]")
+        validate.table(3, "f.toml [plant]")
 
 
 def test_check_steps_bounds_the_step_count():
-    _config.check_steps(5.0, 1e-3)  # 5000 steps: fine
-    _config.check_steps(float("nan"), 1e-3)  # left to the caller's own checks
+    validate.check_steps(5.0, 1e-3)  # 5000 steps: fine
+    validate.check_steps(float("nan"), 1e-3)  # left to the caller's own checks
     with pytest.raises(ValueError, match=r"duration / dt = 5 / 1e-300 = 5e\+300 RK4 steps; at "
                                          r"most 10,000,000 allowed"):
-        _config.check_steps(5.0, 1e-300)
+        validate.check_steps(5.0, 1e-300)
     with pytest.raises(ValueError, match=r"--duration / --dt = 1e\+09 / 0.001"):
-        _config.check_steps(1e9, 1e-3, ("--duration", "--dt"))
+        validate.check_steps(1e9, 1e-3, ("--duration", "--dt"))
+
+
+def test_integer_validators():
+    assert validate.integer(np.int64(3), "n", 1) == 3 and validate.nonnegative_int(0, "s") == 0
+    for bad in (True, 1.5, "2", None):
+        with pytest.raises(ValueError, match=f"n must be an integer >= 1, got {bad!r}"):
+            validate.integer(bad, "n", 1)
+    with pytest.raises(ValueError, match="seed must be an integer >= 0, got -1"):
+        validate.nonnegative_int(-1, "seed")
+    assert validate.integer(-5, "k") == -5
+    assert validate.workers(None) is None and validate.workers(1) == 1
+    with pytest.raises(ValueError, match=r"--workers must be an integer in 1\.\.\d+ \(the cores"):
+        validate.workers(0, "--workers")
+
+
+def test_matrix_validators():
+    assert validate.square_matrix([[1, 2], [3, 4]], "A").shape == (2, 2)
+    with pytest.raises(ValueError, match=r"A must be a non-empty square matrix, got shape \(2, 3\)"):
+        validate.square_matrix(np.zeros((2, 3)), "A")
+    with pytest.raises(ValueError, match=r"A must have shape \(4, 4\), got \(2, 2\)"):
+        validate.square_matrix(np.eye(2), "A", 4)
+    P = validate.symmetric_matrix([[1.0, 2.0], [2.0 + 1e-12, 3.0]], "P")
+    assert np.array_equal(P, P.T)
+    with pytest.raises(ValueError, match=r"P must be symmetric, got max \|P - P\^T\| = 1"):
+        validate.symmetric_matrix([[1.0, 2.0], [3.0, 4.0]], "P")

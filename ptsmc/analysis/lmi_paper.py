@@ -45,7 +45,7 @@ from ptsmc.analysis.sdp import (
 )
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.errors import InputError
-from ptsmc.validate import positive_float
+from ptsmc.validate import positive_float, symmetric_matrix
 
 __all__ = [
     "LMIInfeasible",
@@ -111,9 +111,7 @@ def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
         Per eigenvector (unit norm): column 0 the real part of ``v^* L v`` with L the matrix of
         eq. (49), column 1 ``gamma^2 |P v|^2 + |v|^2``. The columns agree and are > 0.
     """
-    from ptsmc.analysis.verify import _symmetric
-
-    P = _symmetric(P, "P", 4)
+    P = symmetric_matrix(P, "P", 4)
     g = positive_float(gamma, "gamma")
     A = anew(kp)
     L = P @ A + A.T @ P + g**2 * P @ P + np.eye(4)

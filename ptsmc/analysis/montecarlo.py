@@ -54,7 +54,7 @@ from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.model.plant import Plant
 from ptsmc.simulation.metrics import METRIC_NAMES
-from ptsmc.simulation.scenarios import SCENARIO_NAMES, Scenario
+from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
 from ptsmc.validate import check_keys, check_steps, finite_float, integer, pair, positive_float
 from ptsmc.validate import workers as _workers
@@ -71,7 +71,7 @@ __all__ = [
     "write_csv",
     "gain_sweep",
     "compare_controllers",
-    "register",
+    "DEFAULT_CHUNK",
 ]
 
 #: default number of samples per simulated chunk (bounds the memory; see module docstring)
@@ -683,50 +683,3 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, data: Dataset,
 
 def _gains(c: ProposedController) -> dict:
     return {"kp": c.kp, "h": c.h, "c": c.c, "phi": c.phi}
-
-
-# --------------------------------------------------------------------------------------------
-# Command line
-# --------------------------------------------------------------------------------------------
-
-
-def _cli(args) -> int:
-    from ptsmc.cli.main import check_output
-    from ptsmc.dataset import load_dataset
-
-    check_output(args.csv, "--csv")  # before the (long) run
-    res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
-                      data=load_dataset(args.data),
-                      controllers=args.controllers, scenario=args.scenario, workers=args.workers,
-                      chunk=args.chunk, progress=not args.quiet)
-    path = write_csv(res, args.csv)
-    if not args.quiet:
-        print(res.summary())
-        print(f"wrote {path}: {res.n_samples} samples x {len(res.controllers)} controllers "
-              f"({int(res.failed.sum())} failed), {res.duration:g} s each, simulated in "
-              f"{res.elapsed:.2f} s")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add ``montecarlo`` to the ``python -m ptsmc`` sub-commands (see :mod:`ptsmc.cli`)."""
-    p = subparsers.add_parser(
-        "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
-        description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
-                    "of Table 2; every controller runs on it; one CSV line per (sample, "
-                    "controller). Same seed, byte-identical file, whatever --workers.")
-    p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
-    p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
-    p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
-    p.add_argument("--controllers", default=",".join(COMPARED),
-                   help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
-    p.add_argument("--scenario", default="nominal", help=f"one of {', '.join(SCENARIO_NAMES)}")
-    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
-    p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
-    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    p.add_argument("--csv", required=True, help="output file")
-    p.add_argument("--data", default=None, metavar="DIR",
-                   help="folder with plant.toml, gains.toml, scenarios.toml (default: the "
-                        "packaged Table 2 set)")
-    p.set_defaults(func=_cli)
-

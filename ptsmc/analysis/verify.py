@@ -20,7 +20,9 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ptsmc.validate import positive_float
+from ptsmc.control.controllers import boundary_layer_gains
+from ptsmc.control.linear import closed_loop_matrix
+from ptsmc.validate import positive_float, square_matrix, symmetric_matrix
 
 __all__ = [
     "HurwitzCheck",
@@ -43,30 +45,6 @@ __all__ = [
 # --------------------------------------------------------------------------------------------
 # Validation
 # --------------------------------------------------------------------------------------------
-
-
-def _square(A, name: str, n: int | None = None) -> np.ndarray:
-    """``A`` as a finite real square float matrix (of size ``n`` if given), else ValueError."""
-    try:
-        arr = np.asarray(A, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real numeric matrix") from None
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise ValueError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
-    if n is not None and arr.shape[0] != n:
-        raise ValueError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
-    return arr
-
-
-def _symmetric(P, name: str, n: int | None = None, rtol: float = 1e-9) -> np.ndarray:
-    """``P`` as a finite symmetric square matrix (tolerance ``rtol`` relative to its size)."""
-    arr = _square(P, name, n)
-    asym = float(np.max(np.abs(arr - arr.T)))
-    if asym > rtol * max(1.0, float(np.max(np.abs(arr)))):
-        raise ValueError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
-    return 0.5 * (arr + arr.T)
 
 
 # --------------------------------------------------------------------------------------------
@@ -109,7 +87,7 @@ def poles(A) -> np.ndarray:
     -------
     ndarray of complex, shape (n,)
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
     sys = ct.ss(A, np.zeros((n, 1)), np.zeros((1, n)), np.zeros((1, 1)))
     return np.asarray(sys.poles(), dtype=complex)
@@ -131,7 +109,7 @@ def hurwitz_check(A) -> HurwitzCheck:
     ValueError
         ``A`` is not a finite square matrix.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     pc_ = poles(A)
     pn = np.linalg.eigvals(A).astype(complex)
     dist = np.abs(pn[:, None] - pc_[None, :]).min(axis=1)
@@ -169,9 +147,9 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
         ``A`` is not square/finite or not Hurwitz; ``Q`` is not symmetric positive definite of
         ``A``'s size.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    Q = np.eye(n) if Q is None else _symmetric(Q, "Q", n)
+    Q = np.eye(n) if Q is None else symmetric_matrix(Q, "Q", n)
     if np.linalg.eigvalsh(Q).min() <= 0:
         raise ValueError("Q must be positive definite (eq. 32)")
     chk = hurwitz_check(A)
@@ -184,10 +162,10 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
 
 def lyapunov_residual(A, P, Q=None) -> float:
     """Frobenius norm of ``P A + A^T P + Q``, the residual of eq. (31)."""
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    P = _symmetric(P, "P", n)
-    Q = np.eye(n) if Q is None else _symmetric(Q, "Q", n)
+    P = symmetric_matrix(P, "P", n)
+    Q = np.eye(n) if Q is None else symmetric_matrix(Q, "Q", n)
     return float(np.linalg.norm(P @ A + A.T @ P + Q))
 
 
@@ -207,8 +185,8 @@ def gamma_bound(P, Q) -> float:
     ValueError
         Not symmetric, not positive definite, NaN, or mismatched sizes.
     """
-    P = _symmetric(P, "P")
-    Q = _symmetric(Q, "Q", P.shape[0])
+    P = symmetric_matrix(P, "P")
+    Q = symmetric_matrix(Q, "Q", P.shape[0])
     lp, lq = np.linalg.eigvalsh(P), np.linalg.eigvalsh(Q)
     if lp.min() <= 0:
         raise ValueError(f"P must be positive definite, got lambda_min(P) = {lp.min():.6g}")
@@ -246,7 +224,7 @@ def gamma_ceiling(A) -> float:
     ValueError
         ``A`` is not a finite square matrix.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     if not hurwitz_check(A).hurwitz:
         return 0.0
     return float(1.0 / np.linalg.norm(np.linalg.solve(A, np.eye(A.shape[0])), 2))
@@ -283,9 +261,9 @@ class CertificateCheck:
 
 def schur_block(A, P, gamma) -> np.ndarray:
     """The LMI block of eq. (61): ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``, shape (2n, 2n)."""
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    P = _symmetric(P, "P", n)
+    P = symmetric_matrix(P, "P", n)
     g = positive_float(gamma, "gamma")
     top = P @ A + A.T @ P + np.eye(n)
     S = np.block([[top, P], [P, -np.eye(n) / g**2]])
@@ -316,7 +294,7 @@ def check_certificate(A, P, gamma, tol: float = 0.0) -> CertificateCheck:
         Non-square, non-symmetric or non-finite input, mismatched sizes, gamma <= 0.
     """
     S = schur_block(A, P, gamma)
-    P = _symmetric(P, "P")
+    P = symmetric_matrix(P, "P")
     tol = float(tol)
     pe = np.linalg.eigvalsh(P)
     be = np.linalg.eigvalsh(S)
@@ -376,7 +354,7 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
     ValueError
         ``S`` not symmetric/finite/square, or ``k`` out of range.
     """
-    S = _symmetric(S, "S")
+    S = symmetric_matrix(S, "S")
     n = S.shape[0]
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 < k < n:
         raise ValueError(f"k must be an integer with 0 < k < {n}, got {k!r}")
@@ -406,7 +384,9 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     Section 4 writes the closed loop as the perturbed linear system ``x' = A x + g(x)`` of
     eq. (29)-(30) and asks for ``||g(x)|| <= gamma ||x||`` with gamma below the bound (35) or the
     certified gamma of eq. (49). Here ``A = A(M(q(t)))`` is the boundary-layer loop of
-    :func:`ptsmc.lmi.closed_loop_A` (numpy only, no solver) at the row's true inertia, and
+    :func:`ptsmc.control.linear.closed_loop_matrix` with the gains of
+    :func:`ptsmc.control.controllers.boundary_layer_gains` (numpy only, no solver) at the row's
+    true inertia, and
 
     .. math::  x = (e, \dot e), \qquad \dot x = (\dot e, \ddot e), \qquad
                g = \dot x - A(M(q))\,x,
@@ -435,8 +415,6 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     ValueError
         No recorded trajectories, ``row`` out of range, or ``certificate`` lacks a gain.
     """
-    from ptsmc.analysis.lmi_design import closed_loop_A  # lmi_design imports this module
-
     if result.x.shape[1] == 0:
         raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
     n = len(result.rows)
@@ -451,7 +429,8 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     M = np.full((q.shape[0], 2, 2), np.nan)
     M[ok] = result.rows[row].plant.mass_matrix(q[ok])
     A = np.full((q.shape[0], 4, 4), np.nan)
-    A[ok] = closed_loop_A(M[ok], certificate.kp, certificate.h, certificate.c, certificate.phi)
+    kt, kd = boundary_layer_gains(certificate.kp, certificate.h, certificate.c, certificate.phi)
+    A[ok] = closed_loop_matrix(M[ok], kt, kd)
     x = np.concatenate([result.e[row], result.de[row]], axis=1)
     xdot = np.concatenate([result.de[row], result.dde[row]], axis=1)
     g = xdot - np.einsum("tij,tj->ti", A, x)

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 
-__all__ = ["add_lmi_command", "register"]
+from ptsmc.cli.args import add_data_option, parse_pair
+
+__all__ = ["register"]
 
 
 def _handler(args) -> int:
     from ptsmc.analysis.lmi_report import format_summary, lmi_summary
-    from ptsmc.cli.main import parse_pair
     from ptsmc.control.controllers import ProposedController
     from ptsmc.dataset import load_dataset
 
@@ -30,8 +31,14 @@ def _handler(args) -> int:
     return 0
 
 
-def add_lmi_command(subparsers) -> None:
-    """Add the ``lmi`` sub-command to an argparse ``subparsers`` object."""
+def register(subparsers) -> None:
+    """Add the ``lmi`` sub-command to an argparse ``subparsers`` object.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     s = subparsers.add_parser("lmi", help="paper LMI audit and verified boundary-layer design",
                               description="The gains default to the proposed law's of the data "
                                           "folder (gains.toml [proposed]), the inertia box to its "
@@ -43,11 +50,5 @@ def add_lmi_command(subparsers) -> None:
     s.add_argument("--h", default=None, help="H1,H2 (default: the data's)")
     s.add_argument("--c", default=None, help="C1,C2 (default: the data's)")
     s.add_argument("--phi", type=float, default=None, help="boundary layer (default: the data's)")
-    s.add_argument("--data", default=None, metavar="DIR",
-                   help="folder with plant.toml, gains.toml, scenarios.toml (default: the "
-                        "packaged Table 2 set)")
+    add_data_option(s)
     s.set_defaults(func=_handler)
-
-
-#: ``ptsmc.cli`` calls ``register(subparsers)`` for each module of its ``_EXTENSIONS``.
-register = add_lmi_command

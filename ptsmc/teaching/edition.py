@@ -23,13 +23,12 @@ short text written for the student, not taken from the solution. In the student 
 
 from __future__ import annotations
 
-import argparse
 import ast
 import textwrap
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines", "register"]
+__all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines"]
 
 SOLUTION_TAG = "solution"
 EXERCISE_KEY = "exercise"
@@ -225,23 +224,3 @@ def student_edition(src, out_dir) -> list[Path]:
         nbformat.write(nb, target)
         written.append(target)
     return written
-
-
-def _handler(args: argparse.Namespace) -> int:
-    from ptsmc.cli.main import check_output
-
-    check_output(args.out, "--out", folder=True)
-    paths = student_edition(args.src, args.out)
-    print(f"wrote {len(paths)} student notebook(s) to {args.out}")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add the ``student-edition`` sub-command (see :mod:`ptsmc.cli`)."""
-    p = subparsers.add_parser("student-edition",
-                              help="write the notebooks without solutions, outputs cleared")
-    p.add_argument("--out", required=True, help="output folder (not the source folder)")
-    p.add_argument("--src", default="notebooks",
-                   help="solution-edition folder or notebook (default: ./notebooks)")
-    p.set_defaults(func=_handler)
-

@@ -1,0 +1,57 @@
+"""``python -m ptsmc montecarlo``: the controllers on randomly perturbed arms, one CSV line each."""
+
+from __future__ import annotations
+
+from ptsmc.cli.args import add_data_option, check_output
+
+__all__ = ["register"]
+
+
+def _handler(args) -> int:
+    from ptsmc.analysis.montecarlo import monte_carlo, write_csv
+    from ptsmc.dataset import load_dataset
+
+    check_output(args.csv, "--csv")  # before the (long) run
+    res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
+                      data=load_dataset(args.data), controllers=args.controllers,
+                      scenario=args.scenario, workers=args.workers, chunk=args.chunk,
+                      progress=not args.quiet)
+    path = write_csv(res, args.csv)
+    if not args.quiet:
+        print(res.summary())
+        print(f"wrote {path}: {res.n_samples} samples x {len(res.controllers)} controllers "
+              f"({int(res.failed.sum())} failed), {res.duration:g} s each, simulated in "
+              f"{res.elapsed:.2f} s")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add the ``montecarlo`` sub-command to an argparse ``subparsers`` object.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
+    from ptsmc.analysis.montecarlo import DEFAULT_CHUNK
+    from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES
+    from ptsmc.simulation.scenarios import SCENARIO_NAMES
+
+    p = subparsers.add_parser(
+        "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
+        description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
+                    "of the data's plant (Table 2); every controller runs on it; one CSV line per "
+                    "(sample, controller). Same seed, byte-identical file, whatever --workers.")
+    p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
+    p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
+    p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
+    p.add_argument("--controllers", default=",".join(COMPARED),
+                   help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
+    p.add_argument("--scenario", default="nominal",
+                   help=f"a scenario of the data folder ({', '.join(SCENARIO_NAMES)})")
+    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.add_argument("--csv", required=True, help="output file")
+    add_data_option(p)
+    p.set_defaults(func=_handler)

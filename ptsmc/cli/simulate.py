@@ -1,0 +1,51 @@
+"""``python -m ptsmc simulate``: one controller in one scenario, every step written to a CSV."""
+
+from __future__ import annotations
+
+from ptsmc.cli.args import add_data_option, check_output, pair_type
+
+__all__ = ["register"]
+
+
+def _handler(args) -> int:
+    from ptsmc.dataset import load_dataset
+    from ptsmc.simulation.simulate import DEFAULT_DT, simulate_named, write_csv
+    from ptsmc.validate import check_steps
+
+    check_output(args.csv, "--csv")
+    data = load_dataset(args.data)
+    duration = data.scenario(args.scenario).duration if args.duration is None else args.duration
+    dt = DEFAULT_DT if args.dt is None else args.dt
+    check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
+    result = simulate_named(data, args.controller, args.scenario, duration=args.duration,
+                            dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed)
+    path = write_csv(args.csv, result)
+    print(f"wrote {path}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add the ``simulate`` sub-command to an argparse ``subparsers`` object.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
+    from ptsmc.control.controllers import CONTROLLER_NAMES
+    from ptsmc.simulation.simulate import DEFAULT_DT
+
+    s = subparsers.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
+    s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)
+    s.add_argument("--scenario", required=True,
+                   help="a scenario of the data folder (nominal, uncertainty, noise, disturbance)")
+    s.add_argument("--duration", type=float, default=None, help="[s], default the scenario's")
+    s.add_argument("--dt", type=float, default=None, help=f"RK4 step [s], default {DEFAULT_DT:g}")
+    s.add_argument("--q0", type=pair_type("--q0"), default=None,
+                   help="initial angles Q1,Q2 [rad], default the scenario's")
+    s.add_argument("--dq0", type=pair_type("--dq0"), default=None,
+                   help="initial velocities W1,W2 [rad/s], default the scenario's")
+    s.add_argument("--seed", type=int, default=0, help="noise seed (scenario noise)")
+    s.add_argument("--csv", required=True, help="output file")
+    add_data_option(s)
+    s.set_defaults(func=_handler)
