@@ -291,7 +291,7 @@ def test_cli_module_exit_status(tmp_path):
                            "--seed", "0", "--csv", str(tmp_path / "x.csv")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == "ptsmc: error: --samples must be an integer >= 1, got -3"
+    assert proc.stderr.strip() == "ptsmc: error: samples must be an integer >= 1, got -3"
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -400,7 +400,8 @@ def test_huge_run_refused_before_it_starts(capsys):
     assert main(["montecarlo", "--samples", "1000000000000", "--seed", "1", "--csv", "-"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("ptsmc: error: run too large: 4,000,000,000,000 closed loops")
-    assert err.rstrip().endswith("(pass --allow-large to run it anyway, or lower the samples)")
+    assert err.rstrip().endswith("(pass allow_large=True, --allow-large on the command line, to "
+                                 "run it anyway, or lower the samples)")
     with pytest.raises(ValueError, match="run too large"):
         monte_carlo(10**12, seed=1)
     with pytest.raises(TypeError, match="allow_large must be True or False, got 1"):

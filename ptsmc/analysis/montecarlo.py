@@ -57,7 +57,7 @@ from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.model.plant import Plant
 from ptsmc.simulation.metrics import METRIC_NAMES
-from ptsmc.simulation.scenarios import SCENARIO_NAMES, Scenario
+from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
 from ptsmc.validate import check_keys, check_steps, finite_float, integer, pair, positive_float
 from ptsmc.validate import workers as _workers
@@ -76,7 +76,7 @@ __all__ = [
     "StreamSummary",
     "gain_sweep",
     "compare_controllers",
-    "register",
+    "DEFAULT_CHUNK",
 ]
 
 #: default number of samples per simulated chunk (bounds the memory; see module docstring)
@@ -522,7 +522,7 @@ def estimate_run(samples: int, n_controllers: int, duration: float, dt: float,
 
 
 def check_run_size(estimate: RunEstimate, allow_large: bool = False,
-                   flag: str = "allow_large=True") -> None:
+                   flag: str = "allow_large=True, --allow-large on the command line,") -> None:
     """Refuse a run beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES` unless allowed.
 
     Raises
@@ -702,7 +702,7 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
                     chunk: int | None = None, progress: bool | None = None,
                     dt: float = DEFAULT_DT, duration: float | None = None,
                     scheduler: str | None = None, client=None,
-                    connect_timeout: float = 10.0) -> StreamSummary:
+                    connect_timeout: float = 10.0, allow_large: bool = False) -> StreamSummary:
     """:func:`monte_carlo` streamed to a CSV file chunk by chunk, here or on a Dask cluster.
 
     The file is the one :func:`write_csv` writes for ``monte_carlo(samples, seed, ...)``, byte for
@@ -733,6 +733,10 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
         An already connected Dask client (instead of ``scheduler``).
     connect_timeout : float
         Seconds to wait for the scheduler before giving up (before any work).
+    allow_large : bool
+        Run here (or on ``scheduler="local"``) even if :func:`estimate_run` exceeds
+        :data:`MAX_RUN_SECONDS`; otherwise such a run is refused before it starts. The memory
+        holds one chunk. On a remote cluster its size decides, and no bound is applied.
 
     Returns
     -------
@@ -752,6 +756,14 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration, data)
     _check_step(data.plant, spread, [data.controllers[n] for n in names], sc, dt)
+    if not isinstance(allow_large, bool):
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
+    if client is None and scheduler in (None, "local"):  # this machine: bound the run first
+        est = estimate_run(samples, len(names), duration, dt,
+                           workers if scheduler is None else None, chunk=chunk or DEFAULT_CHUNK)
+        check_run_size(est, allow_large)
+        if _progress_enabled(progress):
+            print(f"monte carlo: {est.describe()}", file=sys.stderr)
     summary = StreamSummary(controllers=names)
     local = scheduler is None and client is None
     fn = functools.partial(_chunk_task, seed=seed, data=data, spread=spread, controllers=names,
@@ -1066,76 +1078,3 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, data: Dataset,
 
 def _gains(c: ProposedController) -> dict:
     return {"kp": c.kp, "h": c.h, "c": c.c, "phi": c.phi}
-
-
-# --------------------------------------------------------------------------------------------
-# Command line
-# --------------------------------------------------------------------------------------------
-
-
-def _cli(args) -> int:
-    from ptsmc.cli.main import check_output, data_inputs
-    from ptsmc.dataset import load_dataset
-
-    check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))  # before the run
-    data = load_dataset(args.data)
-    samples = integer(args.samples, "--samples", 1)
-    names = _controllers(args.controllers)
-    sc = _scenario(args.scenario, data)
-    if args.scheduler in (None, "local"):  # this machine: bound the run before it starts
-        est = estimate_run(samples, len(names), sc.duration, DEFAULT_DT, _workers(args.workers),
-                           chunk=args.chunk or DEFAULT_CHUNK)
-        check_run_size(est, args.allow_large, "--allow-large")
-        if not args.quiet and _progress_enabled(None):
-            print(f"monte carlo: {est.describe()}", file=sys.stderr)
-    to_stdout = args.csv == "-"
-    summary = monte_carlo_csv(sys.stdout if to_stdout else args.csv, samples, seed=args.seed,
-                              spread=args.spread, data=data, controllers=names,
-                              scenario=sc, workers=args.workers, chunk=args.chunk,
-                              progress=not args.quiet, scheduler=args.scheduler,
-                              connect_timeout=args.connect_timeout)
-    say = (lambda *a: print(*a, file=sys.stderr)) if to_stdout else print  # stdout is the CSV
-    if not args.quiet:
-        say(summary.format())
-        failed = sum(summary.failed.values())
-        say(f"wrote {'standard output' if to_stdout else args.csv}: {samples} samples x "
-            f"{len(summary.controllers)} controllers ({failed} failed); chunks simulated in "
-            f"{summary.elapsed:.2f} s of worker time")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add ``montecarlo`` to the ``python -m ptsmc`` sub-commands (see :mod:`ptsmc.cli`)."""
-    p = subparsers.add_parser(
-        "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
-        description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
-                    "of Table 2; every controller runs on it; one CSV line per (sample, "
-                    "controller). Same seed, byte-identical file, whatever --workers, --chunk or "
-                    "--scheduler.")
-    p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
-    p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
-    p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
-    p.add_argument("--controllers", default=",".join(COMPARED),
-                   help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
-    p.add_argument("--scenario", default="nominal", help=f"one of {', '.join(SCENARIO_NAMES)}")
-    p.add_argument("--workers", type=int, default=None,
-                   help="threads here (default: all cores), or worker processes with "
-                        "--scheduler local")
-    p.add_argument("--chunk", type=int, default=None,
-                   help=f"samples per chunk (default {DEFAULT_CHUNK} here; planned from "
-                        f"--samples and the workers on Dask)")
-    p.add_argument("--scheduler", default=None,
-                   help="run the chunks on Dask: 'local' (a LocalCluster here) or a scheduler "
-                        "address such as tcp://host:8786; same file, byte for byte")
-    p.add_argument("--connect-timeout", type=float, default=10.0,
-                   help="seconds to wait for the Dask scheduler (default 10)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    p.add_argument("--allow-large", action="store_true",
-                   help=f"run even if estimated beyond {_duration_text(MAX_RUN_SECONDS)} or "
-                        f"{_bytes_text(MAX_RUN_BYTES)} of memory")
-    p.add_argument("--csv", required=True, help="output file, or - for standard output")
-    p.add_argument("--data", default=None, metavar="DIR",
-                   help="folder with plant.toml, gains.toml, scenarios.toml (default: the "
-                        "packaged Table 2 set)")
-    p.set_defaults(func=_cli)
-
