@@ -551,3 +551,27 @@ def test_reproduce_failing_part_way_replaces_nothing(tmp_path, monkeypatch, caps
     assert (results / "metrics.csv").read_text() == OLD  # the metrics step's file not renamed
     assert not (tmp_path / "figures" / "partial.png").exists()
     assert _leftovers(results) == [] and _leftovers(tmp_path / "figures") == []
+
+
+def test_interrupt_during_the_renames_says_which_files_were_replaced(tmp_path, monkeypatch,
+                                                                     capsys):
+    files = [tmp_path / f"{k}.txt" for k in range(3)]
+    for f in files:
+        f.write_text(OLD)
+    real, calls = os.replace, []
+
+    def replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        real(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace)
+    with pytest.raises(KeyboardInterrupt), staged_outputs():
+        for f in files:
+            write_text_atomic(f, "new\n")
+    assert capsys.readouterr().err == (
+        f"ptsmc: interrupted while renaming outputs; replaced: {files[0]}, {files[1]}; unchanged "
+        f"(previous content kept): {files[2]}\n")
+    assert [f.read_text() for f in files] == ["new\n", "new\n", OLD]  # old + complete new files
+    assert _leftovers(tmp_path) == []
