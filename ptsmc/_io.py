@@ -156,9 +156,11 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
     ------
     OutputError
         The file cannot be written (the message names ``path`` and the reason, for example
-        ``no space left on device``). The previous content of ``path``, if any, is intact and
-        the temporary file is removed. Any other exception raised inside the block (including
-        ``KeyboardInterrupt``) also removes the temporary file and leaves ``path`` untouched.
+        ``no space left on device``), or it exists and is read-only or not a regular file (a
+        device such as ``/dev/null`` is never replaced). The previous content of ``path``, if
+        any, is intact and the temporary file is removed. Any other exception raised inside the
+        block (including ``KeyboardInterrupt``) also removes the temporary file and leaves
+        ``path`` untouched.
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
@@ -166,6 +168,14 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
         raise InputTypeError(f"path must be a non-empty str or path-like, got {path!r}")
     shown = Path(path)
     target = Path(os.path.realpath(shown))  # write where a symlink points, keep the link
+    try:
+        st = os.stat(target)
+    except OSError:
+        st = None
+    if st is not None and not stat.S_ISREG(st.st_mode):  # never replace /dev/null or a pipe
+        raise OutputError(f"{shown}: not a regular file (a folder, device, pipe or socket)")
+    if st is not None and not _writable(target, st):
+        raise OutputError(f"{shown}: read-only (make it writable to replace it)")
     try:
         # the temporary name stays within NAME_MAX (255) even for a long target name
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name[:200]}.", suffix=".tmp",

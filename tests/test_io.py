@@ -575,3 +575,15 @@ def test_interrupt_during_the_renames_says_which_files_were_replaced(tmp_path, m
         f"(previous content kept): {files[2]}\n")
     assert [f.read_text() for f in files] == ["new\n", "new\n", OLD]  # old + complete new files
     assert _leftovers(tmp_path) == []
+
+
+def test_atomic_write_never_replaces_a_device_or_a_read_only_file(tmp_path):
+    with pytest.raises(OutputError, match="^/dev/null: not a regular file"):
+        write_text_atomic("/dev/null", "x")
+    assert not Path("/dev/null").is_file()  # still the device
+    ro = tmp_path / "ro.txt"
+    ro.write_text(OLD)
+    ro.chmod(0o444)
+    with pytest.raises(OutputError, match=r"ro\.txt: read-only"):
+        write_text_atomic(ro, NEW)
+    assert ro.read_text() == OLD and _leftovers(tmp_path) == []
