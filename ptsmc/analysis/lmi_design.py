@@ -1,66 +1,83 @@
-r"""A boundary-layer design that certifies: a polytopic descriptor LMI (Finsler's lemma).
+r"""A boundary-layer certificate that certifies: a polytopic descriptor LMI (Finsler's lemma).
 
-3. **A corrected design** (:func:`certify_boundary_layer`, :func:`design_boundary_layer`), derived
-   below. It returns a certificate (gains, gamma, P, the vertex matrices A) that passes
-   :func:`ptsmc.verify.check_certificate` independently.
+:func:`certify_boundary_layer` and :func:`design_boundary_layer` return certificates (gains,
+gamma, P, the vertex matrices A) that :func:`ptsmc.analysis.verify.check_certificate` re-checks
+with numpy.
 
-Derivation of the corrected design
-----------------------------------
-Inside the boundary layer ``|s_i| <= phi`` the law (8) with ``sat`` is the stiff PD
-``tau = Kt e + Kd e'``, ``Kt = diag(kp + h c / phi)``, ``Kd = diag(h / phi)``. With
-``e = qd - q`` the plant (1) gives ``M(q) e'' = -Kt e - Kd e' + w``, ``w = M qd'' + N + F - d``.
-For ``x = (e, e')``:
-
-.. math::  E(M)\,\dot x = \bar A x + E(M) g, \qquad E(M) = \mathrm{diag}(I, M),\quad
-           \bar A = \begin{bmatrix} 0 & I \\ -K_t & -K_d \end{bmatrix},
-
-i.e. ``x' = A(M) x + g`` with ``A(M) = E(M)^-1 Abar = [[0, I], [-M^-1 Kt, -M^-1 Kd]]`` and
-``g = (0, M^-1 w)`` the paper's perturbation. ``A(M)`` depends on ``M^-1``, not affinely on M, so
-checking eq. (49) at inertia vertices proves nothing for the interior. The descriptor form is
-affine in M. Eq. (49) for ``A(M)`` says ``2 x^T P y + x^T (I + gamma^2 P P) x < 0`` for all
-``x != 0`` with ``Abar x - E(M) y = 0`` (``y = x'``). By Finsler's lemma this holds if (and, for
-one M, only if) some ``G = [G1; G2]`` (2n x n each) gives
-
-.. math::  \begin{bmatrix} I + G_1 \bar A + \bar A^T G_1^T & P - G_1 E + \bar A^T G_2^T & P \\
-           \star & -(G_2 E + E^T G_2^T) & 0 \\ P & 0 & -\beta I \end{bmatrix} \prec 0,
-           \qquad \beta = 1/\gamma^2
-
-(the last row/column is the Schur complement of ``gamma^2 P P``). This is linear in
-``(P, G1, G2, beta)`` and affine in ``E(M)``. Imposing it with one common ``(P, G, beta)`` at every
-vertex of the Assumption 1 box ``m_ij^- <= m_ij <= m_ij^+`` (eq. 11) makes it hold on the whole
-box by convexity. So ``V = x^T P x`` satisfies eq. (49) for every ``M`` in the box, also when
-``M(q(t))`` varies in time (a common quadratic Lyapunov function). The formulation is therefore
-**conservative, not exact**: a common G for all vertices, and the box is larger than the set of
-``M(q)`` the arm really reaches. It certifies only the boundary-layer dynamics: reaching the layer
-is Theorem 1's job, eq. (18) (:mod:`ptsmc.theorem1`).
-
-What it can and cannot say about the gains
+Step 1: the loop inside the boundary layer
 ------------------------------------------
-* **A ceiling, below 1 for any gains.** Eq. (49) with ``P > 0`` implies the bounded-real bound
-  ``||(sI - A)^-1||_inf < 1/gamma`` (:func:`ptsmc.verify.gamma_ceiling`), so at ``s = 0``
-  ``gamma < 1/||A^-1||_2``. Here ``A(M)^-1 = [[-Kt^-1 Kd, -Kt^-1 M], [I, 0]]``; applied to
-  ``(w1, 0)`` it gives ``(-Kt^-1 Kd w1, w1)``, hence for every M
+Inside ``|s_i| <= phi`` the law (8) with ``sat`` is the stiff PD ``tau = Kt e + Kd e'``,
+``Kt = diag(kp + h c / phi)``, ``Kd = diag(h / phi)``. With ``e = qd - q`` the plant (1) gives
+``M(q) e'' = -Kt e - Kd e' + w``, ``w = M qd'' + N + F - d``. For ``x = (e, e')``
 
-  .. math::  \gamma < \frac{c'}{\sqrt{1 + c'^2}} < 1, \qquad
-             c' = \min_i \frac{K_{t,i}}{K_{d,i}} = \min_i \Big(c_i + \frac{k_{p,i}\,\phi}{h_i}\Big).
+.. math::  \dot x = A(M) x + B g, \qquad
+           A(M) = \begin{bmatrix} 0 & I \\ -M^{-1}K_t & -M^{-1}K_d \end{bmatrix}, \quad
+           B = \begin{bmatrix} 0 \\ I \end{bmatrix}, \quad g = M^{-1} w .
 
-  The kinematic row ``e' = e'`` cannot be sped up.
-* **The LMI optimum meets the ceiling.** Over the Table 2 box the stage-1 gamma equals
-  ``min over vertices of 1/||A(M)^-1||_2`` to solver accuracy (:class:`BoundaryLayerDesign`
-  reports both; the test suite checks it). So gamma depends on the gains only through ``c'``:
-  it rises with kp and c, falls with h, and tends to 1 as ``c' -> oo`` with no maximiser. With
-  the paper's h and phi, ``kp phi / h = kp / 1100`` 1/s against ``c = 5`` 1/s: kp moves gamma in
-  the fourth digit. "Maximise gamma" over a grid of kp therefore returns the grid's largest kp,
-  an artefact of the grid. The LMI cannot decide kp (nor h or c: maximising gamma over them runs
-  away the same way, c -> oo). :func:`design_boundary_layer` applies the least-gain rule stated
-  there instead; h and c stay those of Remark 3, to be decided by what this LMI does not see
-  (reaching, condition (18), noise on s against phi).
+Step 2: the perturbation channel
+--------------------------------
+The first block row is the kinematics ``e' = e'``: exact, no perturbation enters it. The
+paper's g of eq. (40)-(45), (52) is ``(0, .)``: it enters the acceleration rows only, so its
+input matrix is ``B = [0; I]`` (``channel="acceleration"``, the default; g is an angular
+acceleration [rad/s^2]). Letting g enter all four rows (``B = I``, ``channel="full"``, the
+Schur off-diagonal ``P`` of eq. (61) as printed) overstates the channel: it asks the loop to
+reject a perturbation of the kinematic row, which no feedback can, and caps gamma below 1 for
+any gains. It is kept only as a labelled contrast.
 
-Each certificate is computed in two stages. Stage 1 minimises beta. cvxopt often ends this
-degenerate problem with status "unknown" near the optimum. Stage 2 fixes
-``beta = (1 + backoff) beta_1`` and maximises the margin ``t`` (``LMI << -t I``, ``P >> t I``,
-``trace P <= p_trace``). Only an "optimal" stage 2 whose (P, gamma) pass the numpy check at every
-vertex is returned. Anything else raises :class:`LMIInfeasible` with the solver's words.
+Step 3: eq. (49) for this channel (the dissipation inequality)
+--------------------------------------------------------------
+With ``V = x^T P x``, ``V' = 2 x^T P (A x + B g)``. Asking
+``V' <= -|W x|^2 + |g|^2 / gamma^2`` for all (x, g) is, with ``beta = 1/gamma^2``,
+
+.. math::  \begin{bmatrix} P A + A^T P + W^T W & P B \\ B^T P & -\beta I \end{bmatrix} \prec 0,
+
+the Schur form (eq. 60-61) of ``P A + A^T P + W^T W + gamma^2 P B B^T P < 0``; with B = W = I it
+is eq. (49) as printed. ``W = diag(w_e I, w_de I)`` weights the state (``|x|`` mixes rad and
+rad/s; ``weight=(1, 1)`` is the unweighted norm, ``(c, 1)`` measures both in rad/s like s).
+
+Step 4: descriptor form and Finsler's lemma
+-------------------------------------------
+``A(M)`` depends on ``M^-1``, not affinely on M, so vertices of M prove nothing for A(M) in
+the interior. In descriptor form ``E(M) y = Abar x + E(M) B g`` (``y = x'``,
+``E(M) = diag(I, M)``, ``Abar = [[0, I], [-Kt, -Kd]]``) everything is affine in M. The
+inequality of step 3 is ``xi^T Theta xi < 0`` for ``xi = (x, y, g) != 0`` with ``N xi = 0``,
+
+.. math::  \Theta = \begin{bmatrix} W^TW & P & 0 \\ P & 0 & 0 \\ 0 & 0 & -\beta I \end{bmatrix},
+           \qquad N = [\bar A,\ -E(M),\ E(M) B],
+
+and by Finsler's lemma this holds iff some ``G = [G1; G2; G3]`` gives
+``Theta + G N + N^T G^T < 0`` (:func:`finsler_block`): linear in ``(P, G, beta)``, affine in M.
+
+Step 5: the polytope
+--------------------
+Imposing step 4 with one ``(P, G, beta)`` at every vertex of the Assumption 1 box
+``m_ij^- <= m_ij <= m_ij^+`` (eq. 11) makes it hold on the whole box by convexity, also for
+time-varying ``M(q(t))`` (a common quadratic Lyapunov function). Conservative, not exact: one G
+for all vertices, and the box is larger than the set of ``M(q)`` the arm reaches. It certifies
+only the boundary-layer dynamics: reaching the layer is Theorem 1's job, eq. (18).
+
+Step 6: the ceiling for this channel
+------------------------------------
+Step 3 implies the bounded-real bound ``gamma < 1 / ||W (sI - A(M))^-1 B||_inf`` for every M
+of the box (:func:`ptsmc.analysis.verify.gamma_ceiling`; for one M it is also sufficient). At
+``s = 0``, ``A^-1 B = [-Kt^-1 M; 0]``, so ``gamma < 1/||w_e Kt^-1 M||_2``: for equal joint gains
+``Kt = kt I`` that is ``kt / (w_e lambda_max(M))``, 385 1/s for Remark 3 and Table 2. The peak of
+``|G(j omega)|`` is not at DC but near ``omega = sqrt(kt/lambda)``, where the damping acts:
+:func:`channel_ceiling` gives it in closed form per inertia mode lambda. For Remark 3 it is
+about ``kd / lambda_max(M)`` = 1100/14.3 = 77 1/s (unweighted): gamma is set by ``h/phi`` and the
+largest inertia, and kp moves it in the fifth digit.
+
+Stages and back-off
+-------------------
+Stage 1 minimises beta (statuses: picos' ``claimedStatus`` is "optimal" when cvxopt met its
+tolerances, "unknown" when it stopped without certifying optimality, "infeasible" when it found
+a certificate of infeasibility). Stage 2 fixes ``beta = (1 + backoff) beta_1`` (the back-off:
+a slightly smaller gamma, ``gamma_2 = gamma_1 / sqrt(1 + backoff)``) and maximises the margin
+``t`` (``LMI << -t I``, ``P >> t I``, ``trace P <= p_trace``), so that the certificate is strictly
+inside the feasible set and survives rounding. Only an "optimal" stage 2 whose (P, gamma) pass
+the numpy check at every vertex is returned; anything else raises :class:`LMIInfeasible`.
+Internally the channel is scaled, ``B -> sigma B`` with sigma the numpy ceiling, so that the
+solver sees beta near 1; every reported number (``beta``, ``gamma``, ``P``, ``A``) is unscaled.
 """
 
 from __future__ import annotations
@@ -75,13 +92,17 @@ import picos as pc
 
 from ptsmc._config import nonnegative_float, positive_float
 from ptsmc.analysis.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
-from ptsmc.analysis.verify import check_certificate, gamma_ceiling, hurwitz_check
-from ptsmc.model.plant import InertiaBounds, Plant
+from ptsmc.analysis.verify import check_certificate, gamma_ceiling, hurwitz_check, schur_block
+from ptsmc.model.plant import InertiaBounds
 
 __all__ = [
+    "CHANNELS",
     "BoundaryLayerCertificate",
     "BoundaryLayerDesign",
     "boundary_layer_matrices",
+    "channel_matrix",
+    "weight_matrix",
+    "channel_ceiling",
     "inertia_vertices",
     "closed_loop_A",
     "finsler_block",
@@ -89,9 +110,11 @@ __all__ = [
     "design_boundary_layer",
 ]
 
-# --------------------------------------------------------------------------------------------
-# The corrected (boundary-layer, polytopic descriptor) design
-# --------------------------------------------------------------------------------------------
+#: The perturbation channels of ``x' = A x + B g`` (step 2 of the module docstring).
+CHANNELS = {
+    "acceleration": "B = [0; I]: g enters the acceleration rows only (the paper's eq. 40-45, 52)",
+    "full": "B = I: g enters all four rows (contrast only: overstates the channel)",
+}
 
 
 def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -121,6 +144,93 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
     Kd = np.diag(h / phi)
     Abar = np.block([[np.zeros((2, 2)), np.eye(2)], [-Kt, -Kd]])
     return Abar, Kt, Kd
+
+
+def channel_matrix(channel: str = "acceleration") -> np.ndarray:
+    """Input matrix B of the perturbation g in ``x' = A x + B g`` (module docstring, step 2).
+
+    Parameters
+    ----------
+    channel : {"acceleration", "full"}
+        ``"acceleration"``: ``B = [0; I]`` (4 x 2), the paper's channel. ``"full"``: ``B = I``
+        (4 x 4), the overstated contrast.
+
+    Returns
+    -------
+    ndarray, shape (4, 2) or (4, 4)
+    """
+    if channel == "acceleration":
+        return np.vstack([np.zeros((2, 2)), np.eye(2)])
+    if channel == "full":
+        return np.eye(4)
+    raise ValueError(f"channel must be one of {', '.join(CHANNELS)}, got {channel!r}")
+
+
+def weight_matrix(weight=(1.0, 1.0)) -> np.ndarray:
+    """State weighting ``W = diag(w_e I, w_de I)`` of ``|W x|``, x = (e [rad], e' [rad/s]).
+
+    Parameters
+    ----------
+    weight : pair of float
+        ``(w_e, w_de)``, each >= 0, not both 0. ``(1, 1)`` is the unweighted norm; ``(c, 1)``
+        with c [1/s] puts both parts in rad/s, as in s = e' + c e.
+    """
+    w = gain_pair(weight, "weight")
+    if not np.any(w > 0):
+        raise ValueError(f"weight must have a component > 0, got {tuple(w)}")
+    return np.diag([w[0], w[0], w[1], w[1]])
+
+
+def channel_ceiling(kp, h, c, phi, bounds: InertiaBounds, weight=(1.0, 1.0)) -> dict:
+    r"""Closed-form ceiling of the acceleration-channel gamma over the box (step 6), equal joint gains.
+
+    With ``Kt = kt I``, ``Kd = kd I`` the loop ``M e'' + kd e' + kt e = M g`` decouples along the
+    eigenvectors of M into modes with inertia lambda. For one mode and
+    ``W = diag(w_e, w_de)``, with ``u = omega^2``,
+
+    .. math::  |G(j\omega)|^2 = \frac{\lambda^2 (w_e^2 + w_{de}^2 u)}{(k_t - \lambda u)^2 + k_d^2 u},
+
+    stationary where ``w_de^2 lambda^2 u^2 + 2 w_e^2 lambda^2 u - (w_de^2 kt^2 + 2 w_e^2 lambda kt
+    - w_e^2 kd^2) = 0``; the peak is the largest value at ``u = 0`` and the non-negative roots.
+    It grows with lambda, so the worst mode of the box is ``lambda = max lambda_max(M)``, reached
+    at a vertex (lambda_max is convex in M).
+
+    Parameters
+    ----------
+    kp, h, c : pair of float
+        Gains of eq. (8); each pair must have equal entries (else the modes do not decouple).
+    phi : float
+    bounds : InertiaBounds
+    weight : pair of float
+        ``(w_e, w_de)`` of :func:`weight_matrix`.
+
+    Returns
+    -------
+    dict
+        ``gamma_dc = kt / (w_e lambda)`` (the s = 0 bound, inf when w_e = 0), ``gamma = 1 / peak``
+        (the bounded-real ceiling), ``omega`` [rad/s] of the peak, ``lambda_max`` [kg m^2].
+
+    Raises
+    ------
+    ValueError
+        Unequal joint gains, or invalid gains, bounds or weight.
+    """
+    _, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
+    kt, kd = np.diag(Kt), np.diag(Kd)
+    if kt[0] != kt[1] or kd[0] != kd[1]:
+        raise ValueError("channel_ceiling needs equal gains on both joints (kt1 = kt2, kd1 = kd2); "
+                         "use ptsmc.analysis.verify.gamma_ceiling for unequal gains")
+    kt, kd = float(kt[0]), float(kd[0])
+    w = np.diag(weight_matrix(weight))[[0, 2]]
+    a, b = float(w[0]) ** 2, float(w[1]) ** 2
+    lam = max(float(np.linalg.eigvalsh(M).max()) for M in inertia_vertices(bounds))
+    roots = np.roots([b * lam**2, 2 * a * lam**2, -(b * kt**2 + 2 * a * lam * kt - a * kd**2)]) \
+        if b > 0 else np.roots([2 * a * lam**2, -(2 * a * lam * kt - a * kd**2)])
+    us = [0.0] + [float(r.real) for r in np.atleast_1d(roots) if abs(r.imag) < 1e-12 and r.real >= 0]
+    f = [lam**2 * (a + b * u) / ((kt - lam * u) ** 2 + kd**2 * u) for u in us]
+    k = int(np.argmax(f))
+    return {"gamma_dc": math.inf if a == 0 else kt / (math.sqrt(a) * lam),
+            "gamma": 1.0 / math.sqrt(f[k]), "omega": math.sqrt(us[k]), "lambda_max": lam}
 
 
 def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
@@ -175,20 +285,33 @@ def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
     return out[0] if M.ndim == 2 else out
 
 
-def finsler_block(Abar, M, P, G, beta) -> np.ndarray:
-    """The descriptor (Finsler) LMI block of the corrected design at one inertia M (numpy).
+def _E(M) -> np.ndarray:
+    return np.block([[np.eye(2), np.zeros((2, 2))], [np.zeros((2, 2)), np.asarray(M, float)]])
 
-    ``[[I + G1 Abar + Abar^T G1^T, P - G1 E + Abar^T G2^T, P], [*, -(G2 E + E^T G2^T), 0],
-    [P, 0, -beta I]]`` with ``E = diag(I, M)`` and ``G = [G1; G2]``; shape (12, 12).
+
+def finsler_block(Abar, M, P, G, beta, B=None, W=None) -> np.ndarray:
+    """The descriptor (Finsler) block ``Theta + G N + N^T G^T`` of step 4 at one inertia M (numpy).
+
+    ``Theta = [[W^T W, P, 0], [P, 0, 0], [0, 0, -beta I]]``, ``N = [Abar, -E, E B]``,
+    ``E = diag(I, M)``, ``G = [G1; G2; G3]`` of shape (8 + m, 4). Defaults ``B = W = I``.
+
+    Returns
+    -------
+    ndarray, shape (8 + m, 8 + m)
+        Symmetric; negative definite at every vertex means the certificate covers the box.
     """
     n = Abar.shape[0]
-    E = np.block([[np.eye(2), np.zeros((2, 2))], [np.zeros((2, 2)), np.asarray(M, float)]])
-    G1, G2 = G[:n], G[n:]
-    L12 = P - G1 @ E + Abar.T @ G2.T
-    Z = np.zeros((n, n))
-    S = np.block([[np.eye(n) + G1 @ Abar + Abar.T @ G1.T, L12, P],
-                  [L12.T, -(G2 @ E + E.T @ G2.T), Z],
-                  [P, Z, -beta * np.eye(n)]])
+    B = np.eye(n) if B is None else np.asarray(B, float)
+    W = np.eye(n) if W is None else np.asarray(W, float)
+    m = B.shape[1]
+    E = _E(M)
+    N = np.hstack([Abar, -E, E @ B])
+    Theta = np.zeros((2 * n + m, 2 * n + m))
+    Theta[:n, :n] = W.T @ W
+    Theta[:n, n:2 * n] = P
+    Theta[n:2 * n, :n] = P
+    Theta[2 * n:, 2 * n:] = -beta * np.eye(m)
+    S = Theta + G @ N + N.T @ G.T
     return 0.5 * (S + S.T)
 
 
@@ -196,30 +319,47 @@ def finsler_block(Abar, M, P, G, beta) -> np.ndarray:
 class BoundaryLayerCertificate:
     """A verified certificate for the boundary-layer closed loop over the inertia box.
 
+    Every array is in the physical (unscaled) coordinates x = (e [rad], e' [rad/s]).
+
     Attributes
     ----------
     kp, h, c : ndarray, shape (2,)
     phi : float
+    channel : str
+        ``"acceleration"`` (B = [0; I]) or ``"full"`` (B = I), :data:`CHANNELS`.
+    B : ndarray, shape (4, m)
+    weight : ndarray, shape (2,)
+        ``(w_e, w_de)`` of ``W = diag(w_e I, w_de I)``.
     gamma : float
-        Certified perturbation gain: any ``||g(x)|| <= gamma ||x||`` in ``x' = A(M(t)) x + g``
-        keeps the origin exponentially stable for every M(t) in the box.
+        Certified gain: ``V' <= -|W x|^2 + |g|^2 / gamma^2`` for ``x' = A(M(t)) x + B g`` and
+        every M(t) in the box; any ``|g| <= gamma' |W x|`` with ``gamma' < gamma`` keeps the origin
+        exponentially stable. [rad/s^2 per unit of |W x|] for the acceleration channel.
     gamma_opt : float
         ``1/sqrt(beta_1)`` of stage 1 (the solver's best, before the back-off).
+    ceiling : float
+        ``min over the vertices of 1/||W (sI - A(M))^-1 B||_inf`` (numpy): no common-P
+        certificate can exceed it.
     P : ndarray, shape (4, 4)
-    G : ndarray, shape (8, 4)
-        Finsler multiplier ``[G1; G2]``.
+    G : ndarray, shape (8 + m, 4)
+        Finsler multiplier ``[G1; G2; G3]`` (unscaled).
     M_vertices : ndarray, shape (V, 2, 2)
     A_vertices : ndarray, shape (V, 4, 4)
-        ``A(M)`` at the vertices; each passes :func:`ptsmc.verify.check_certificate`.
+        ``A(M)`` at the vertices; each passes :func:`ptsmc.analysis.verify.check_certificate`.
     A : ndarray, shape (4, 4)
-        The vertex matrix with the largest eq. (61) eigenvalue (the binding one).
+        The vertex matrix with the largest Schur-block eigenvalue (the binding one).
     lmi_max_eig : float
-        Largest eigenvalue of the eq. (61) block over the vertices (numpy, < 0).
+        Largest eigenvalue of the Schur block ``[[PA + A^TP + W^TW, PB], [B^TP, -I/gamma^2]]`` over
+        the vertices (numpy, < 0). Its size is in mixed units (the g rows scale with 1/gamma^2).
+    lmi_margin : float
+        Largest eigenvalue of the same block with g measured in units of gamma,
+        ``[[PA + A^TP + W^TW, gamma PB], [gamma B^TP, -I]]`` (numpy, < 0): the unit-free margin.
     finsler_max_eig : float
         Largest eigenvalue of the descriptor block over the vertices (numpy, < 0): this is what
         proves the claim for the whole box.
     hurwitz : bool
         Every ``A_vertices`` is Hurwitz (python-control and numpy agree).
+    backoff : float
+        ``beta_2 / beta_1 - 1`` actually used.
     status_stage1, status_stage2 : dict
         Solver status words of both stages.
     """
@@ -228,50 +368,70 @@ class BoundaryLayerCertificate:
     h: np.ndarray
     c: np.ndarray
     phi: float
+    channel: str
+    B: np.ndarray = field(repr=False)
+    weight: np.ndarray
     gamma: float
     gamma_opt: float
+    ceiling: float
     P: np.ndarray = field(repr=False)
     G: np.ndarray = field(repr=False)
     M_vertices: np.ndarray = field(repr=False)
     A_vertices: np.ndarray = field(repr=False)
     A: np.ndarray = field(repr=False)
     lmi_max_eig: float
+    lmi_margin: float
     finsler_max_eig: float
     hurwitz: bool
+    backoff: float
     status_stage1: dict
     status_stage2: dict
 
+    @property
+    def W(self) -> np.ndarray:
+        """``diag(w_e I, w_de I)``."""
+        return weight_matrix(self.weight)
+
     def to_dict(self) -> dict:
-        """JSON-ready summary (the ``design`` entry of ``ptsmc lmi --json``)."""
+        """JSON-ready summary (the ``design`` entry of ``ptsmc lmi --json``), unscaled."""
         return {"kp": self.kp.tolist(), "h": self.h.tolist(), "c": self.c.tolist(),
-                "phi": self.phi, "gamma": self.gamma, "gamma_opt": self.gamma_opt,
+                "phi": self.phi, "channel": self.channel,
+                "channel_description": CHANNELS[self.channel], "B": self.B.tolist(),
+                "weight": self.weight.tolist(), "W": self.W.tolist(),
+                "coordinates": "x = (e1, e2, e1', e2') [rad, rad/s], unscaled",
+                "gamma": self.gamma, "gamma_opt": self.gamma_opt, "ceiling": self.ceiling,
+                "backoff": self.backoff,
                 "A": self.A.tolist(), "P": self.P.tolist(),
                 "A_vertices": self.A_vertices.tolist(),
                 "M_vertices": self.M_vertices.tolist(),
-                "lmi_max_eig": self.lmi_max_eig, "finsler_max_eig": self.finsler_max_eig,
-                "hurwitz": self.hurwitz, "status": self.status_stage2["claimedStatus"]}
+                "lmi_max_eig": self.lmi_max_eig, "lmi_margin": self.lmi_margin,
+                "finsler_max_eig": self.finsler_max_eig, "hurwitz": self.hurwitz,
+                "status": self.status_stage2["claimedStatus"],
+                "status_stage1": self.status_stage1["claimedStatus"]}
 
 
-def _descriptor_problem(Abar, Ms, eps, *, beta_fixed=None, p_trace=1e3):
-    n = Abar.shape[0]
+def _descriptor_problem(Abar, Ms, B, W, eps, *, beta_fixed=None, p_trace=1e3):
+    n, m = Abar.shape[0], B.shape[1]
     P = pc.SymmetricVariable("P", n)
     G1 = pc.RealVariable("G1", (n, n))
     G2 = pc.RealVariable("G2", (n, n))
+    G3 = pc.RealVariable("G3", (m, n))
     beta = pc.RealVariable("beta")
     t = pc.RealVariable("t")
     Ab = pc.Constant("Abar", Abar)
-    In = pc.Constant("I", np.eye(n))
-    Z = pc.Constant("0", np.zeros((n, n)))
+    WtW = pc.Constant("WtW", W.T @ W)
     prob = pc.Problem()
     margin = eps if beta_fixed is None else t
     for i, M in enumerate(Ms):
-        E = pc.Constant(f"E{i}", np.block([[np.eye(2), np.zeros((2, 2))],
-                                            [np.zeros((2, 2)), M]]))
+        En = _E(M)
+        E, EB = pc.Constant(f"E{i}", En), pc.Constant(f"EB{i}", En @ B)
         L12 = P - G1 * E + Ab.T * G2.T
-        L = pc.block([[In + G1 * Ab + Ab.T * G1.T, L12, P],
-                      [L12.T, -(G2 * E + E.T * G2.T), Z],
-                      [P, Z, -beta * In]])
-        prob.add_constraint(L << -margin * np.eye(3 * n))
+        L13 = G1 * EB + Ab.T * G3.T
+        L23 = G2 * EB - E.T * G3.T
+        L = pc.block([[WtW + G1 * Ab + Ab.T * G1.T, L12, L13],
+                      [L12.T, -(G2 * E + E.T * G2.T), L23],
+                      [L13.T, L23.T, -beta * np.eye(m) + G3 * EB + EB.T * G3.T]])
+        prob.add_constraint(L << -margin * np.eye(2 * n + m))
     prob.add_constraint(P >> margin * np.eye(n))
     prob.add_constraint(pc.trace(P) <= p_trace)
     if beta_fixed is None:
@@ -281,11 +441,11 @@ def _descriptor_problem(Abar, Ms, eps, *, beta_fixed=None, p_trace=1e3):
         prob.add_constraint(beta == beta_fixed)
         prob.add_constraint(t <= 1.0)
         prob.set_objective("max", t)
-    return prob, P, G1, G2, beta, t
+    return prob, P, (G1, G2, G3), beta, t
 
 
-def _stage1(Abar, Ms, eps, solver):
-    prob, P, G1, G2, beta, _ = _descriptor_problem(Abar, Ms, eps)
+def _stage1(Abar, Ms, B, W, eps, solver):
+    prob, P, _, beta, _ = _descriptor_problem(Abar, Ms, B, W, eps)
     status, reason = solve(prob, solver, max_iterations=100)
     if status["claimedStatus"] in ("infeasible", "failure", "solver error") or \
             status["problemStatus"] == "infeasible" or not beta.valued:
@@ -294,23 +454,38 @@ def _stage1(Abar, Ms, eps, solver):
     return float(beta.value), status
 
 
-def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
-                           bounds: InertiaBounds | None = None, eps: float = 1e-6,
-                           backoff: float = 0.1, solver: str = "cvxopt",
-                           p_trace: float = 1e3) -> BoundaryLayerCertificate:
-    """Certify eq. (49) for the boundary-layer closed loop over the Assumption 1 inertia box.
+def _setup(kp, h, c, phi, bounds, channel, weight):
+    Abar, _, _ = boundary_layer_matrices(kp, h, c, phi)
+    B, W = channel_matrix(channel), weight_matrix(weight)
+    Ms = inertia_vertices(bounds)
+    As = closed_loop_A(Ms, kp, h, c, phi)
+    ceiling = min(gamma_ceiling(A, B, W) for A in As)
+    if not ceiling > 0:
+        raise LMIInfeasible("a vertex loop A(M) is not Hurwitz: no certificate exists")
+    return Abar, B, W, Ms, As, ceiling
 
-    Polytopic descriptor LMI of the module docstring (conservative), solved in two stages and
-    re-checked with numpy and python-control.
+
+def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
+                           channel: str = "acceleration", weight=(1.0, 1.0), eps: float = 1e-6,
+                           backoff: float = 0.05, solver: str = "cvxopt",
+                           p_trace: float = 1e3) -> BoundaryLayerCertificate:
+    """Certify eq. (49) for the boundary-layer loop, channel B, over the Assumption 1 inertia box.
+
+    Polytopic descriptor LMI of the module docstring (steps 3-5, conservative), solved in two
+    stages and re-checked with numpy and python-control.
 
     Parameters
     ----------
     kp, h, c : pair of float
         Gains of eq. (8) (Remark 3: 5, 55, 5).
     phi : float
-        Boundary-layer width, > 0 (0.05).
-    bounds : InertiaBounds, optional
-        Assumption 1 box; default ``Plant().inertia_bounds()`` (Table 2, all q2).
+        Boundary-layer width, > 0 (Remark 3: 0.05).
+    bounds : InertiaBounds
+        Assumption 1 box, e.g. ``plant.inertia_bounds()`` (Table 2, all q2).
+    channel : {"acceleration", "full"}
+        Perturbation channel (:func:`channel_matrix`); "full" is the overstated contrast.
+    weight : pair of float
+        ``(w_e, w_de)`` of the state weighting :func:`weight_matrix`; (1, 1) unweighted.
     eps : float
         Strictness margin of stage 1, > 0.
     backoff : float
@@ -330,47 +505,57 @@ def certify_boundary_layer(kp=(5.0, 5.0), h=(55.0, 55.0), c=(5.0, 5.0), phi: flo
     LMIInfeasible
         Stage 1 or 2 has no solution, stage 2 is not "optimal", or the independent check fails.
     ValueError
-        Invalid gains, eps, backoff, solver or bounds.
+        Invalid gains, channel, weight, eps, backoff, solver or bounds.
     """
-    Abar, _, _ = boundary_layer_matrices(kp, h, c, phi)
+    Abar, B, W, Ms, As, ceiling = _setup(kp, h, c, phi, bounds, channel, weight)
     eps = check_eps(eps)
     backoff = positive_float(backoff, "backoff")
     p_trace = positive_float(p_trace, "p_trace")
     solver = check_solver(solver)
-    bounds = Plant().inertia_bounds() if bounds is None else bounds
-    Ms = inertia_vertices(bounds)
-    beta1, status1 = _stage1(Abar, Ms, eps, solver)
+    sigma = ceiling                       # scale g so that the solver sees beta near 1
+    Bs = sigma * B
+    beta1, status1 = _stage1(Abar, Ms, Bs, W, eps, solver)
     for attempt in range(4):  # back off further (x2) while cvxopt stalls on the boundary
-        beta2 = beta1 * (1.0 + backoff * 2**attempt)
-        prob, P, G1, G2, beta, t = _descriptor_problem(Abar, Ms, eps, beta_fixed=beta2,
-                                                       p_trace=p_trace)
+        used = backoff * 2**attempt
+        beta2 = beta1 * (1.0 + used)
+        prob, P, Gs, beta, t = _descriptor_problem(Abar, Ms, Bs, W, eps, beta_fixed=beta2,
+                                                   p_trace=p_trace)
         status2, reason2 = solve(prob, solver, max_iterations=100)
         margin = float(t.value) if t.valued else float("nan")
         if status2["claimedStatus"] == "optimal" and P.valued and margin > 0:
             break
     else:
         raise LMIInfeasible(
-            f"boundary-layer LMI (stage 2, beta = {beta2:.6g}) gave no certificate: "
+            f"boundary-layer LMI (stage 2, beta = {beta2 / sigma**2:.6g}) gave no certificate: "
             f"{reason2 or f'margin t = {margin:.3g} <= 0'}", status2, reason2)
-    Pv, Gv = variable_value(P), np.vstack([variable_value(G1), variable_value(G2)])
+    Pv = variable_value(P)
     Pv = 0.5 * (Pv + Pv.T)
-    gamma = 1.0 / math.sqrt(beta2)
-    As = closed_loop_A(Ms, kp, h, c, phi)
-    checks = [check_certificate(A, Pv, gamma) for A in As]
-    fins = [float(np.linalg.eigvalsh(finsler_block(Abar, M, Pv, Gv, beta2)).max()) for M in Ms]
+    G1, G2, G3 = (variable_value(g) for g in Gs)
+    # unscaled: with g = sigma g_s the physical block is D^-1 S_s D^-1, D = diag(I, I, sigma I),
+    # so G3 (the rows of g) is divided by sigma
+    Gv = np.vstack([G1, G2, G3 / sigma])
+    gamma = sigma / math.sqrt(beta2)
+    beta_phys = beta2 / sigma**2
+    checks = [check_certificate(A, Pv, gamma, B=B, W=W) for A in As]
+    fins = [float(np.linalg.eigvalsh(finsler_block(Abar, M, Pv, Gv, beta_phys, B, W)).max())
+            for M in Ms]
     hur = [hurwitz_check(A) for A in As]
     worst = int(np.argmax([ch.max_block_eig for ch in checks]))
-    if not (all(ch.ok for ch in checks) and max(fins) < 0 and all(x.hurwitz for x in hur)):
+    D = np.diag(np.concatenate([np.ones(4), np.full(B.shape[1], gamma)]))
+    lmi_margin = max(float(np.linalg.eigvalsh(D @ schur_block(A, Pv, gamma, B, W) @ D).max())
+                 for A in As)
+    if not (all(ch.ok for ch in checks) and max(fins) < 0 and lmi_margin < 0 and all(x.hurwitz for x in hur)):
         raise LMIInfeasible(
             "solver claimed a certificate but the independent numpy check fails: "
-            f"max eq. (61) eigenvalue {checks[worst].max_block_eig:.3g}, "
+            f"max Schur-block eigenvalue {checks[worst].max_block_eig:.3g}, "
             f"max descriptor eigenvalue {max(fins):.3g}", status2, "independent check failed")
     return BoundaryLayerCertificate(
         kp=gain_pair(kp, "kp"), h=gain_pair(h, "h"), c=gain_pair(c, "c"), phi=float(phi),
-        gamma=gamma, gamma_opt=1.0 / math.sqrt(beta1), P=Pv, G=Gv, M_vertices=Ms,
+        channel=channel, B=B, weight=np.diag(W)[[0, 2]].copy(), gamma=gamma,
+        gamma_opt=sigma / math.sqrt(beta1), ceiling=ceiling, P=Pv, G=Gv, M_vertices=Ms,
         A_vertices=As, A=As[worst], lmi_max_eig=checks[worst].max_block_eig,
-        finsler_max_eig=max(fins), hurwitz=all(x.hurwitz and x.agree for x in hur),
-        status_stage1=status1, status_stage2=status2)
+        lmi_margin=lmi_margin, finsler_max_eig=max(fins), hurwitz=all(x.hurwitz and x.agree for x in hur),
+        backoff=used, status_stage1=status1, status_stage2=status2)
 
 
 @dataclass(frozen=True)
@@ -384,8 +569,8 @@ class BoundaryLayerDesign:
     gamma_opt : ndarray, shape (K,)
         Stage-1 gamma for each kp (nan where infeasible).
     gamma_ceiling : ndarray, shape (K,)
-        ``min over the vertices of 1/||A(M)^-1||_2`` (:func:`ptsmc.verify.gamma_ceiling`, numpy
-        only): no gamma of eq. (49) can exceed it, and ``gamma_opt`` meets it.
+        ``min over the vertices of 1/||W (sI - A(M))^-1 B||_inf`` (numpy only): no common-P
+        gamma can exceed it.
     gamma_rtol : float
         Certificates with ``gamma_opt >= (1 - gamma_rtol) max(gamma_opt)`` count as equal.
     equal : ndarray of bool, shape (K,)
@@ -407,15 +592,15 @@ class BoundaryLayerDesign:
         return float(self.certificate.kp[0])
 
 
-def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
-                          kp_grid: Sequence[float] = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0),
-                          bounds: InertiaBounds | None = None, eps: float = 1e-6,
-                          backoff: float = 0.1, solver: str = "cvxopt",
+def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
+                          kp_grid: Sequence[float] = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0), *,
+                          channel: str = "acceleration", weight=(1.0, 1.0), eps: float = 1e-6,
+                          backoff: float = 0.05, solver: str = "cvxopt",
                           gamma_rtol: float = 0.01) -> BoundaryLayerDesign:
     r"""Choose kp for eq. (8) with the polytopic boundary-layer LMI: least gain among equal gammas.
 
     For each kp of ``kp_grid`` (kp1 = kp2) stage 1 of :func:`certify_boundary_layer` gives
-    gamma_opt(kp), the largest perturbation gain eq. (49) certifies over the inertia box.
+    gamma_opt(kp), the largest perturbation gain the LMI certifies over the inertia box.
 
     Design rule
     -----------
@@ -423,16 +608,14 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
 
     .. math::  \gamma_{opt}(k_p) \ge (1 - \mathrm{gamma\_rtol})\,\max_{grid}\gamma_{opt},
 
-    take the *smallest* kp, and certify it. Why not the largest gamma: gamma_opt meets the numpy
-    ceiling ``1/||A^-1||_2 <= c'/sqrt(1 + c'^2)``, ``c' = c + kp phi/h`` (module docstring), which
-    rises with kp for ever, so its maximiser on a grid is the grid's top value, an artefact. Why a
-    tolerance: differences far below 1 % in gamma are not a robustness difference anyone can use,
-    since gamma bounds an unknown perturbation gain and the certified gamma already gives away
-    ``1 - 1/sqrt(1 + backoff)`` (4.7 % at the default back-off). Why the least gain: a larger kp buys
+    take the *smallest* kp, and certify it. Why a tolerance: differences far below 1 % in gamma
+    are not a robustness difference anyone can use (gamma bounds an unknown perturbation gain, and
+    the certified gamma already gives away the back-off). Why the least gain: a larger kp buys
     nothing the certificate can see, but costs torque (kp |e| outside the layer) and passes more
-    measurement noise. The result says what the LMI can decide: if every grid point is equal, the
-    rule returns the grid's smallest kp, i.e. the certificate gives no reason for a larger kp; it
-    does *not* say that this kp is better than the paper's 5.
+    measurement noise. In the acceleration channel gamma is set by the damping ``h/phi`` and the
+    largest inertia (module docstring, step 6): kp moves it in the fifth digit, so on any grid
+    of moderate kp every point is equal and the rule returns the grid's smallest kp, i.e. the
+    certificate gives no reason for a larger kp; it does *not* say that this kp beats the paper's.
 
     Parameters
     ----------
@@ -440,9 +623,11 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
         Switching gain [N m] and sliding slope [1/s], > 0 (Remark 3: 55, 5).
     phi : float
         Boundary-layer width, > 0 (0.05).
+    bounds : InertiaBounds
+        Assumption 1 box.
     kp_grid : sequence of float
         Candidate kp values, finite, >= 0.
-    bounds, eps, backoff, solver
+    channel, weight, eps, backoff, solver
         As in :func:`certify_boundary_layer`.
     gamma_rtol : float
         Relative tolerance of "equal certificate", ``0 <= gamma_rtol < 1`` (0: plain argmax, ties
@@ -459,7 +644,6 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
     ValueError
         Empty or invalid grid, gamma_rtol outside [0, 1), or invalid h, c, phi, eps, solver.
     """
-
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -471,15 +655,12 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
         raise ValueError(f"gamma_rtol must be < 1, got {gamma_rtol}")
     eps = check_eps(eps)
     solver = check_solver(solver)
-    bounds = Plant().inertia_bounds() if bounds is None else bounds
-    Ms = inertia_vertices(bounds)
     gam = np.full(grid.size, np.nan)
     ceil = np.empty(grid.size)
     for i, k in enumerate(grid):
-        Abar, _, _ = boundary_layer_matrices((k, k), h, c, phi)
-        ceil[i] = min(gamma_ceiling(A) for A in closed_loop_A(Ms, (k, k), h, c, phi))
+        Abar, B, W, Ms, _, ceil[i] = _setup((k, k), h, c, phi, bounds, channel, weight)
         try:
-            gam[i] = 1.0 / math.sqrt(_stage1(Abar, Ms, eps, solver)[0])
+            gam[i] = ceil[i] / math.sqrt(_stage1(Abar, Ms, ceil[i] * B, W, eps, solver)[0])
         except LMIInfeasible:
             continue
     if np.all(np.isnan(gam)):
@@ -487,6 +668,6 @@ def design_boundary_layer(h=(55.0, 55.0), c=(5.0, 5.0), phi: float = 0.05,
     with np.errstate(invalid="ignore"):
         equal = gam >= (1.0 - gamma_rtol) * np.nanmax(gam)
     chosen = float(grid[equal].min())
-    cert = certify_boundary_layer((chosen, chosen), h, c, phi, bounds=bounds, eps=eps,
-                                  backoff=backoff, solver=solver)
+    cert = certify_boundary_layer((chosen, chosen), h, c, phi, bounds, channel=channel,
+                                  weight=weight, eps=eps, backoff=backoff, solver=solver)
     return BoundaryLayerDesign(grid, gam, ceil, gamma_rtol, equal, cert)

@@ -8,6 +8,11 @@ r"""The paper's LMI (eq. 57-65) in picos and its audit.
    ``A_I = [[0, I], [0, 0]]``, ``C = I``, ``X = P K``, ``K = [[0, 0], [Kp, 0]]``. Strict
    inequalities become ``<< -eps I``, ``>> eps I``, ``beta >= eps`` (``eps`` explicit, > 0).
 
+   *The structure is an interpretation.* The paper's (64) leaves X a free variable and recovers
+   ``K = P^-1 X`` afterwards (eq. 65); nothing in (64) forces that K to be a proportional gain.
+   Keeping ``X = P K`` with ``K = [[0, 0], [Kp, 0]]`` is our reading of what Theorem 3 needs for
+   a P controller (a sound one); it is not the paper's problem as printed.
+
    *How the structure is imposed.* With ``Kp`` unknown, ``X = P K`` is bilinear:
    ``X = [P[:, n:] Kp, 0]``. No exact convex encoding of "``P^-1 X`` has the pattern of K" with
    both unknown is known in general (it is static output feedback through ``C = [I 0]``). Its
@@ -23,7 +28,18 @@ r"""The paper's LMI (eq. 57-65) in picos and its audit.
    ``kp_structure=False`` (:func:`paper_lmi_free_X`) leaves X free: then ``beta`` runs to its floor
    ``eps`` and ``K = P^-1 X`` is large and full, not a proportional controller.
 
-2. **Proof check** of the fact above: :func:`anew_eigenvalues`, :func:`eq49_on_eigenvectors`.
+2. **Solver-independent proof** of infeasibility: :func:`anew_eigenvalues`,
+   :func:`eq49_on_eigenvectors` (the eigenvector argument) and a dual (Farkas) certificate,
+   :func:`infeasibility_certificate` / :func:`check_infeasibility_certificate`, checked in numpy.
+
+   *The dual certificate.* Write the LMI as ``F(P, beta) = F0 + F_P(P) + beta F_b < 0`` with
+   ``F0 = diag(I, 0)``, ``F_P(P) = [[P A + A^T P, P], [P, 0]]``, ``F_b = diag(0, -I)``, plus
+   ``P > 0``, ``beta > 0``. If ``Z >= 0``, ``W >= 0``, ``u >= 0``, not all zero, satisfy
+   ``<Z, F_P(E)> = <W, E>`` for every symmetric E, ``<Z, F_b> = u`` and ``<Z, F0> >= 0``, then a
+   feasible (P, beta) would give ``0 > <Z, F> - <W, P> - u beta = <Z, F0> >= 0``: a
+   contradiction, so no (P, beta) exists. For an eigenpair ``A v = lambda v`` with
+   ``Re lambda >= 0`` (one exists: ``trace A_new = 0``), ``z = (v, 0)``, ``Z = Re(z z^*)``,
+   ``W = 2 Re(lambda) Re(v v^*)``, ``u = 0`` is such a certificate with ``<Z, F0> = |v|^2 = 1``.
 """
 
 from __future__ import annotations
@@ -46,11 +62,14 @@ from ptsmc.analysis.sdp import (
 )
 
 __all__ = [
+    "DualCertificate",
     "LMIInfeasible",
     "PaperLMIResult",
     "anew",
     "anew_eigenvalues",
+    "check_infeasibility_certificate",
     "eq49_on_eigenvectors",
+    "infeasibility_certificate",
     "paper_lmi",
     "paper_lmi_free_X",
 ]
@@ -110,7 +129,7 @@ def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
         Per eigenvector (unit norm): column 0 the real part of ``v^* L v`` with L the matrix of
         eq. (49), column 1 ``gamma^2 |P v|^2 + |v|^2``. The columns agree and are > 0.
     """
-    from ptsmc.analysis.verify import _symmetric
+    from ptsmc.analysis.verify import symmetric_matrix as _symmetric
 
     P = _symmetric(P, "P", 4)
     g = positive_float(gamma, "gamma")
@@ -123,6 +142,154 @@ def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
         out[i, 0] = float(np.real(np.conj(v) @ L @ v))
         out[i, 1] = float(g**2 * np.linalg.norm(P @ v) ** 2 + np.linalg.norm(v) ** 2)
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# A dual (theorem-of-alternatives) certificate of infeasibility, checked in numpy
+# --------------------------------------------------------------------------------------------
+
+
+def _sym_basis(n: int):
+    for i in range(n):
+        for j in range(i, n):
+            E = np.zeros((n, n))
+            E[i, j] = E[j, i] = 1.0
+            yield E
+
+
+@dataclass(frozen=True)
+class DualCertificate:
+    """A Farkas certificate that ``F(P, beta) < 0, P > 0, beta > 0`` has no solution (module doc).
+
+    Attributes
+    ----------
+    Z : ndarray, shape (2n, 2n)
+        Dual matrix of the LMI block, ``>= 0``.
+    W : ndarray, shape (n, n)
+        Dual matrix of ``P > 0``, ``>= 0``.
+    u : float
+        Dual of ``beta > 0``, ``>= 0``.
+    eigenvalue : complex
+        The eigenvalue of A it was built from (``Re >= 0``).
+    """
+
+    Z: np.ndarray = field(repr=False)
+    W: np.ndarray = field(repr=False)
+    u: float
+    eigenvalue: complex
+
+
+@dataclass(frozen=True)
+class DualCheck:
+    """Numerical check of a :class:`DualCertificate` (numpy only).
+
+    Attributes
+    ----------
+    Z_min_eig, W_min_eig : float
+        Smallest eigenvalues (must be >= -tol).
+    u : float
+        Must be >= -tol.
+    residual : float
+        Largest ``|<Z, F_P(E)> - <W, E>|`` over a basis of symmetric E, and ``|<Z, F_b> - u|``
+        (must be <= tol): the certificate's defining identities.
+    objective : float
+        ``<Z, F0>`` (must be > tol).
+    valid : bool
+        All of the above: infeasibility is proved.
+    """
+
+    Z_min_eig: float
+    W_min_eig: float
+    u: float
+    residual: float
+    objective: float
+    valid: bool
+
+
+def infeasibility_certificate(A) -> DualCertificate:
+    r"""Dual certificate that eq. (49)/(61) has no (P, beta) for the state matrix ``A``.
+
+    Built from an eigenpair ``A v = lambda v`` with the largest real part, which must be
+    ``>= 0`` (``A`` not Hurwitz; for ``A_new`` guaranteed by ``trace(A_new) = 0``):
+    ``Z = Re(z z^*)``, ``z = (v, 0)``, ``W = 2 Re(lambda) Re(v v^*)``, ``u = 0``.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        E.g. :func:`anew` for any Kp, or ``[[0, I], [-Kp, 0]]`` with a non-diagonal Kp.
+
+    Raises
+    ------
+    ValueError
+        ``A`` is Hurwitz (then eq. 49 may be feasible and no such certificate exists), or not a
+        finite square matrix.
+    """
+    from ptsmc.analysis.verify import square_matrix as _square
+
+    A = _square(A, "A")
+    n = A.shape[0]
+    lam, V = np.linalg.eig(A)
+    k = int(np.argmax(lam.real))
+    if lam[k].real < -1e-12 * max(1.0, abs(lam[k])):
+        raise ValueError(f"A is Hurwitz (max real part {lam[k].real:.6g}): no eigenvector "
+                         "certificate of infeasibility")
+    v = V[:, k] / np.linalg.norm(V[:, k])
+    z = np.concatenate([v, np.zeros(n)])
+    Z = np.real(np.outer(z, z.conj()))
+    W = 2.0 * max(lam[k].real, 0.0) * np.real(np.outer(v, v.conj()))
+    return DualCertificate(0.5 * (Z + Z.T), 0.5 * (W + W.T), 0.0, complex(lam[k]))
+
+
+def check_infeasibility_certificate(A, cert: DualCertificate, tol: float = 1e-9) -> DualCheck:
+    """Check a :class:`DualCertificate` for ``F(P, beta) = [[PA + A^TP + I, P], [P, -beta I]]``.
+
+    Independent of any solver: eigenvalues of Z and W, the defining identities over a basis of
+    symmetric matrices, and ``<Z, F0> > 0`` (module docstring). A valid certificate proves that
+    eq. (61) (and so eq. (49), and problem (64) with ``X = P K`` for this Kp) is infeasible for
+    every margin eps >= 0.
+    """
+    from ptsmc.analysis.verify import square_matrix as _square
+    from ptsmc.analysis.verify import symmetric_matrix as _symmetric
+
+    A = _square(A, "A")
+    n = A.shape[0]
+    Z = _symmetric(cert.Z, "Z", 2 * n)
+    W = _symmetric(cert.W, "W", n)
+    tol = float(tol)
+    res = 0.0
+    for E in _sym_basis(n):
+        FE = np.block([[E @ A + A.T @ E, E], [E, np.zeros((n, n))]])
+        res = max(res, abs(float(np.sum(Z * FE)) - float(np.sum(W * E))))
+    Fb = np.block([[np.zeros((n, n)), np.zeros((n, n))], [np.zeros((n, n)), -np.eye(n)]])
+    res = max(res, abs(float(np.sum(Z * Fb)) - cert.u))
+    F0 = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), np.zeros((n, n))]])
+    obj = float(np.sum(Z * F0))
+    zmin, wmin = float(np.linalg.eigvalsh(Z).min()), float(np.linalg.eigvalsh(W).min())
+    valid = bool(zmin >= -tol and wmin >= -tol and cert.u >= -tol and res <= tol and obj > tol)
+    return DualCheck(zmin, wmin, float(cert.u), res, obj, valid)
+
+
+def infeasibility_proof(kp) -> dict:
+    """Solver-independent proof that the structured problem (64) is infeasible for diagonal ``kp``.
+
+    Returns
+    -------
+    dict
+        ``eigenvalues`` of ``A_new`` ([re, im] pairs), ``max_real_part``, ``eq49_on_eigenvector``
+        (``v^* L v`` with L of eq. 49 for P = I, gamma = 1: positive for every P), ``trace_A``
+        (0), and ``dual`` (the :class:`DualCheck` fields of the Farkas certificate).
+    """
+    A = anew(kp)
+    ev = anew_eigenvalues(kp)
+    d = infeasibility_certificate(A)
+    chk = check_infeasibility_certificate(A, d)
+    return {"argument": "A_new has eigenvalues on the imaginary axis (trace A_new = 0): for "
+                        "A v = j w v, v*(PA + A^T P + gamma^2 PP + I) v = gamma^2 |Pv|^2 + |v|^2 > 0",
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in ev],
+            "max_real_part": float(np.max(ev.real)), "trace_A": float(np.trace(A)),
+            "eq49_on_eigenvector": float(eq49_on_eigenvectors(np.eye(4), kp, 1.0)[:, 0].min()),
+            "dual": {"Z_min_eig": chk.Z_min_eig, "W_min_eig": chk.W_min_eig, "u": chk.u,
+                     "residual": chk.residual, "objective": chk.objective, "valid": chk.valid}}
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,13 +356,24 @@ class PaperLMIResult:
         return np.diag(self.K[2:, :2]).copy(), self.P
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (the ``paper`` / ``paper_free_X`` entries of ``ptsmc lmi --json``)."""
-        return {"structure": self.structure,
+        """JSON-ready summary (the ``paper`` / ``paper_free_X`` entries of ``ptsmc lmi --json``).
+
+        ``status`` is "infeasible" when the solver's problem status is infeasible (cvxopt then
+        often *claims* "unknown": that word is kept in ``solver_claimed_status``), else the claimed
+        status. An infeasible structured problem carries ``infeasibility_proof``
+        (:func:`infeasibility_proof`), which does not depend on the solver.
+        """
+        status = "infeasible" if self.problem_status == "infeasible" else self.claimed_status
+        out = {"structure": self.structure,
                 "kp": None if self.kp is None else self.kp.tolist(),
-                "status": self.claimed_status, "problem_status": self.problem_status,
+                "status": status, "solver_claimed_status": self.claimed_status,
+                "problem_status": self.problem_status,
                 "primal_status": self.primal_status, "beta": self.beta, "gamma": self.gamma,
                 "K": None if self.K is None else self.K.tolist(),
                 "proportional": self.proportional, "reason": self.reason}
+        if status == "infeasible" and self.kp is not None:
+            out["infeasibility_proof"] = infeasibility_proof(self.kp)
+        return out
 
 
 def _is_proportional(K: np.ndarray, rtol: float = 1e-6) -> bool:
@@ -207,12 +385,20 @@ def _is_proportional(K: np.ndarray, rtol: float = 1e-6) -> bool:
 
 def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
               solver: str = "cvxopt") -> PaperLMIResult:
-    """Problem (64)-(65) of Theorem 3 in picos, exactly as the paper states it.
+    """Problem (64)-(65) of Theorem 3 in picos, with ``X = P K`` imposed (our interpretation).
+
+    The paper's (64) has X free (``kp_structure=False`` solves that); the structured version is
+    the reading that makes K a proportional gain (module docstring).
 
     ``min beta`` s.t. ``[[P A_I - X C + A_I^T P - C^T X^T + I, P], [P, -beta I]] << -eps I``,
     ``P >> eps I``, ``beta >= eps``, with ``A_I = [[0, I], [0, 0]]``, ``C = I`` and, when
     ``kp_structure``, ``X = P K = [P[:, n:] Kp, 0]`` for the given diagonal ``Kp`` (a linear
     equality in P: see the module docstring for why this is the honest convex encoding).
+
+    Solver statuses (picos): ``claimedStatus`` "optimal" (tolerances met), "unknown" (stopped
+    without a verdict it vouches for), "infeasible"; ``problemStatus`` "feasible"/"infeasible"
+    is cvxopt's verdict on the problem (for the structured problem: "infeasible" with claimed
+    "unknown").
 
     Parameters
     ----------

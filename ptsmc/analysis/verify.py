@@ -15,6 +15,7 @@ Conventions
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import control as ct
@@ -32,11 +33,18 @@ __all__ = [
     "lyapunov_P",
     "lyapunov_residual",
     "gamma_bound",
+    "HinfNorm",
+    "hinf_norm",
     "gamma_ceiling",
+    "gamma_ceiling_dc",
     "schur_block",
     "check_certificate",
     "schur_complement_demo",
     "perturbation_ratio",
+    "square_matrix",
+    "symmetric_matrix",
+    "UltimateBound",
+    "ultimate_bound",
 ]
 
 
@@ -67,6 +75,16 @@ def _symmetric(P, name: str, n: int | None = None, rtol: float = 1e-9) -> np.nda
     if asym > rtol * max(1.0, float(np.max(np.abs(arr)))):
         raise ValueError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
     return 0.5 * (arr + arr.T)
+
+
+def square_matrix(A, name: str = "A", n: int | None = None) -> np.ndarray:
+    """``A`` as a finite real square float matrix (of size ``n`` if given), else ValueError."""
+    return _square(A, name, n)
+
+
+def symmetric_matrix(P, name: str = "P", n: int | None = None) -> np.ndarray:
+    """``P`` as a finite symmetric square matrix (symmetrised), else ValueError."""
+    return _symmetric(P, name, n)
 
 
 # --------------------------------------------------------------------------------------------
@@ -217,39 +235,168 @@ def gamma_bound(P, Q) -> float:
     return float(lq.min() / (2.0 * lp.max()))
 
 
-def gamma_ceiling(A) -> float:
-    r"""Upper bound on any gamma that eq. (49) can certify for ``A``: ``1 / ||A^-1||_2``.
+def _channel(B, n: int, name: str = "B") -> np.ndarray:
+    """Input matrix ``B`` (n x m, default the identity) as a finite float array."""
+    if B is None:
+        return np.eye(n)
+    try:
+        arr = np.asarray(B, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real numeric matrix") from None
+    if arr.ndim != 2 or arr.shape[0] != n or arr.shape[1] == 0:
+        raise ValueError(f"{name} must have shape ({n}, m) with m >= 1, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return arr
 
-    If ``P A + A^T P + gamma^2 P P + I < 0`` with ``P > 0`` (eq. 49), then along
-    ``x' = A x + w``, ``V = x^T P x`` has ``V' < -|x|^2 - gamma^2 |P x|^2 + 2 x^T P w
-    <= -|x|^2 + |w|^2 / gamma^2``, so the L2 gain from w to x is below ``1/gamma`` (the
-    bounded-real lemma with B = C = I): ``||(j omega I - A)^-1||_2 < 1/gamma`` at every frequency
-    omega. At ``omega = 0`` this gives
 
-    .. math::  \gamma < 1 / \|A^{-1}\|_2 .
+def _output(W, n: int) -> np.ndarray:
+    """State weighting ``W`` (p x n, default the identity) as a finite float array."""
+    if W is None:
+        return np.eye(n)
+    try:
+        arr = np.asarray(W, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("W must be a real numeric matrix") from None
+    if arr.ndim != 2 or arr.shape[1] != n or arr.shape[0] == 0:
+        raise ValueError(f"W must have shape (p, {n}) with p >= 1, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("W must be finite (no NaN or inf)")
+    return arr
 
-    It is a *necessary* condition, computed with numpy only (no solver): a certificate whose gamma
-    exceeds it is wrong, and an LMI optimum that meets it is the best eq. (49) can do.
+
+@dataclass(frozen=True)
+class HinfNorm:
+    """H-infinity norm of ``G(s) = W (sI - A)^-1 B`` (the perturbed loop's gain from g to W x).
+
+    Attributes
+    ----------
+    norm : float
+        ``sup_omega sigma_max(G(j omega))`` (a lower bound within ``rtol`` of the true value).
+    omega : float
+        Frequency of the peak [rad/s] (0 for a peak at DC).
+    iterations : int
+        Hamiltonian iterations used.
+    """
+
+    norm: float
+    omega: float
+    iterations: int
+
+
+def _sigma(A, B, W, w: float) -> float:
+    n = A.shape[0]
+    return float(np.linalg.norm(W @ np.linalg.solve(1j * w * np.eye(n) - A, B), 2))
+
+
+def hinf_norm(A, B=None, W=None, rtol: float = 1e-9, max_iter: int = 60) -> HinfNorm:
+    r"""H-infinity norm of ``W (sI - A)^-1 B`` for Hurwitz ``A``, numpy only (no solver).
+
+    Boyd--Balakrishnan iteration: for a level ``r`` above the current lower bound, the
+    frequencies where ``sigma_max(G(j w)) = r`` are the imaginary eigenvalues ``j w`` of the
+    Hamiltonian
+
+    .. math::  H(r) = \begin{bmatrix} A & B B^T / r^2 \\ -W^T W & -A^T \end{bmatrix};
+
+    the next lower bound is the largest ``sigma_max`` at the midpoints of those intervals, and the
+    iteration stops when ``H((1 + 2 rtol) r)`` has no imaginary eigenvalue. It is the quantity the
+    bounded-real lemma ties to eq. (49): (A, P, gamma) with
+    ``[[P A + A^T P + W^T W, P B], [B^T P, -I/gamma^2]] < 0`` exists iff ``||G||_inf < 1/gamma``.
 
     Parameters
     ----------
     A : array_like, shape (n, n)
-        State matrix.
+        Hurwitz state matrix.
+    B : array_like, shape (n, m), optional
+        Perturbation channel; default the identity (eq. 49's ``g`` in every row).
+    W : array_like, shape (p, n), optional
+        Output (state weighting); default the identity (``|x|``).
+    rtol : float
+        Relative accuracy, > 0.
+    max_iter : int
+        Iteration cap (the iteration converges quadratically; a few are typical).
 
     Returns
     -------
-    float
-        ``1 / ||A^-1||_2``; 0.0 when ``A`` is not Hurwitz (eq. 49 then holds for no gamma).
+    HinfNorm
 
     Raises
     ------
     ValueError
-        ``A`` is not a finite square matrix.
+        ``A`` not Hurwitz, bad shapes, non-finite input, or no convergence in ``max_iter``.
+    """
+    A = _square(A, "A")
+    n = A.shape[0]
+    B, W = _channel(B, n), _output(W, n)
+    rtol = positive_float(rtol, "rtol")
+    ev = np.linalg.eigvals(A)
+    if ev.real.max() >= 0:
+        raise ValueError(f"A is not Hurwitz (max real part {ev.real.max():.6g}): "
+                         "the H-infinity norm is infinite")
+    cand = np.unique(np.concatenate([[0.0], np.abs(ev.imag), np.abs(ev)]))
+    vals = [_sigma(A, B, W, w) for w in cand]
+    k = int(np.argmax(vals))
+    lo, w_peak = vals[k], float(cand[k])
+    BB, WW = B @ B.T, W.T @ W
+    for it in range(1, max_iter + 1):
+        r = (1.0 + 2.0 * rtol) * lo
+        H = np.block([[A, BB / r**2], [-WW, -A.T]])
+        lam = np.linalg.eigvals(H)
+        scale = np.max(np.abs(lam)) + 1.0
+        im = np.sort(lam.imag[(np.abs(lam.real) <= 1e-9 * scale) & (lam.imag >= 0)])
+        if im.size < 2:
+            return HinfNorm(float(lo), w_peak, it)
+        mids = 0.5 * (im[:-1] + im[1:])
+        vals = [_sigma(A, B, W, w) for w in mids]
+        k = int(np.argmax(vals))
+        if vals[k] <= lo:
+            return HinfNorm(float(lo), w_peak, it)
+        lo, w_peak = vals[k], float(mids[k])
+    raise ValueError(f"hinf_norm did not converge in {max_iter} iterations")
+
+
+def gamma_ceiling(A, B=None, W=None) -> float:
+    r"""Largest gamma any certificate of eq. (49) (channel B, weighting W) can have: ``1/||G||_inf``.
+
+    If ``[[P A + A^T P + W^T W, P B], [B^T P, -I/gamma^2]] < 0`` with ``P > 0`` (eq. 49 in its
+    Schur form (61), ``x' = A x + B g``), then ``V = x^T P x`` has
+    ``V' < -|W x|^2 + |g|^2 / gamma^2``, so the L2 gain from g to ``W x`` is below ``1/gamma``:
+    ``||W (sI - A)^-1 B||_inf < 1/gamma`` (bounded-real lemma; for one A the converse holds too,
+    so the ceiling is the supremum of the certifiable gamma). Computed with :func:`hinf_norm`,
+    numpy only: a certificate whose gamma exceeds it is wrong.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m), optional
+        Default the identity (the paper's eq. (49) as printed).
+    W : array_like, shape (p, n), optional
+        Default the identity.
+
+    Returns
+    -------
+    float
+        ``1 / ||W (sI - A)^-1 B||_inf``; 0.0 when ``A`` is not Hurwitz (no gamma works).
     """
     A = _square(A, "A")
     if not hurwitz_check(A).hurwitz:
         return 0.0
-    return float(1.0 / np.linalg.norm(np.linalg.solve(A, np.eye(A.shape[0])), 2))
+    return float(1.0 / hinf_norm(A, B, W).norm)
+
+
+def gamma_ceiling_dc(A, B=None, W=None) -> float:
+    r"""The s = 0 (DC) form of the ceiling: ``1 / ||W A^-1 B||_2`` >= :func:`gamma_ceiling`.
+
+    ``G(0) = -W A^-1 B``, so ``||G||_inf >= ||W A^-1 B||_2``: a closed-form necessary condition
+    (for the boundary-layer loop with ``B = [0; I]``, ``A^-1 B = [-K_t^-1 M; 0]``, so it reads
+    ``gamma < 1 / ||K_t^-1 M||_2``). Returns 0.0 when ``A`` is not Hurwitz.
+    """
+    A = _square(A, "A")
+    n = A.shape[0]
+    B, W = _channel(B, n), _output(W, n)
+    if not hurwitz_check(A).hurwitz:
+        return 0.0
+    return float(1.0 / np.linalg.norm(W @ np.linalg.solve(A, B), 2))
 
 
 # --------------------------------------------------------------------------------------------
@@ -281,18 +428,20 @@ class CertificateCheck:
     ok: bool
 
 
-def schur_block(A, P, gamma) -> np.ndarray:
-    """The LMI block of eq. (61): ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``, shape (2n, 2n)."""
+def schur_block(A, P, gamma, B=None, W=None) -> np.ndarray:
+    """The LMI block of eq. (61) for ``x' = A x + B g``: ``[[P A + A^T P + W^T W, P B], [B^T P,
+    -I / gamma^2]]``, shape (n + m, n + m). Defaults ``B = I``, ``W = I`` are eq. (61) as printed."""
     A = _square(A, "A")
     n = A.shape[0]
     P = _symmetric(P, "P", n)
+    B, W = _channel(B, n), _output(W, n)
     g = positive_float(gamma, "gamma")
-    top = P @ A + A.T @ P + np.eye(n)
-    S = np.block([[top, P], [P, -np.eye(n) / g**2]])
+    top = P @ A + A.T @ P + W.T @ W
+    S = np.block([[top, P @ B], [B.T @ P, -np.eye(B.shape[1]) / g**2]])
     return 0.5 * (S + S.T)
 
 
-def check_certificate(A, P, gamma, tol: float = 0.0) -> CertificateCheck:
+def check_certificate(A, P, gamma, tol: float = 0.0, B=None, W=None) -> CertificateCheck:
     """Check eq. (49) for (A, P, gamma) independently: eigenvalues of P and of the eq. (61) block.
 
     Parameters
@@ -305,6 +454,11 @@ def check_certificate(A, P, gamma, tol: float = 0.0) -> CertificateCheck:
         Perturbation gain, > 0 (``||g(x)|| <= gamma ||x||``).
     tol : float
         Required margin: ``P > tol I`` and block ``< -tol I``.
+    B : array_like, shape (n, m), optional
+        Perturbation channel of ``x' = A x + B g``; default the identity (eq. 49 as printed).
+        The boundary-layer certificate uses ``B = [0; I]`` (:func:`ptsmc.analysis.lmi_design.channel_matrix`).
+    W : array_like, shape (p, n), optional
+        State weighting (``|W x|`` in place of ``|x|``); default the identity.
 
     Returns
     -------
@@ -315,7 +469,7 @@ def check_certificate(A, P, gamma, tol: float = 0.0) -> CertificateCheck:
     ValueError
         Non-square, non-symmetric or non-finite input, mismatched sizes, gamma <= 0.
     """
-    S = schur_block(A, P, gamma)
+    S = schur_block(A, P, gamma, B, W)
     P = _symmetric(P, "P")
     tol = float(tol)
     pe = np.linalg.eigvalsh(P)
@@ -400,6 +554,31 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
 # --------------------------------------------------------------------------------------------
 
 
+def _perturbation(result, row, gains):
+    """x = (e, e'), g = x' - A(M(q)) x per recorded sample, and M(q) (NaN rows where x is NaN)."""
+    from ptsmc.analysis.lmi_design import closed_loop_A  # lmi_design imports this module
+
+    if result.x.shape[1] == 0:
+        raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
+    n = len(result.rows)
+    if isinstance(row, bool) or not isinstance(row, int | np.integer) or not 0 <= row < n:
+        raise ValueError(f"row must be an integer in 0..{n - 1}, got {row!r}")
+    missing = [k for k in ("kp", "h", "c", "phi") if not hasattr(gains, k)]
+    if missing:
+        raise ValueError(f"certificate must have attributes kp, h, c, phi; "
+                         f"{type(gains).__name__} lacks {', '.join(missing)}")
+    q = result.q[row]
+    ok = np.isfinite(result.x[row]).all(axis=1)
+    M = np.full((q.shape[0], 2, 2), np.nan)
+    M[ok] = result.rows[row].plant.mass_matrix(q[ok])
+    A = np.full((q.shape[0], 4, 4), np.nan)
+    A[ok] = closed_loop_A(M[ok], gains.kp, gains.h, gains.c, gains.phi)
+    x = np.concatenate([result.e[row], result.de[row]], axis=1)
+    xdot = np.concatenate([result.de[row], result.dde[row]], axis=1)
+    g = xdot - np.einsum("tij,tj->ti", A, x)
+    return x, g, M
+
+
 def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     r"""Measured perturbation gain ``||g(x)|| / ||x||`` along a simulated row, eq. (40)-(45).
 
@@ -435,25 +614,130 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     ValueError
         No recorded trajectories, ``row`` out of range, or ``certificate`` lacks a gain.
     """
-    from ptsmc.analysis.lmi_design import closed_loop_A  # lmi_design imports this module
-
-    if result.x.shape[1] == 0:
-        raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
-    n = len(result.rows)
-    if isinstance(row, bool) or not isinstance(row, int | np.integer) or not 0 <= row < n:
-        raise ValueError(f"row must be an integer in 0..{n - 1}, got {row!r}")
-    missing = [k for k in ("kp", "h", "c", "phi") if not hasattr(certificate, k)]
-    if missing:
-        raise ValueError(f"certificate must have attributes kp, h, c, phi; "
-                         f"{type(certificate).__name__} lacks {', '.join(missing)}")
-    q = result.q[row]
-    ok = np.isfinite(result.x[row]).all(axis=1)
-    M = np.full((q.shape[0], 2, 2), np.nan)
-    M[ok] = result.rows[row].plant.mass_matrix(q[ok])
-    A = np.full((q.shape[0], 4, 4), np.nan)
-    A[ok] = closed_loop_A(M[ok], certificate.kp, certificate.h, certificate.c, certificate.phi)
-    x = np.concatenate([result.e[row], result.de[row]], axis=1)
-    xdot = np.concatenate([result.de[row], result.dde[row]], axis=1)
-    g = xdot - np.einsum("tij,tj->ti", A, x)
+    x, g, _ = _perturbation(result, row, certificate)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.linalg.norm(g, axis=1) / np.linalg.norm(x, axis=1)
+
+
+@dataclass(frozen=True)
+class UltimateBound:
+    """What a boundary-layer certificate implies along a simulated row (a posteriori).
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Recorded times [s].
+    x_norm : ndarray, shape (T,)
+        Measured ``|x(t)|``, x = (e, e') [rad, rad/s mixed, unweighted].
+    g_norm : ndarray, shape (T,)
+        Measured ``|g(t)|`` of the certificate's channel [rad/s^2] (``g = B^+ (x' - A(M(q)) x)``).
+    g_outside : float
+        Largest ``|x' - A x - B g|``: the part of the residual outside the channel (0 up to
+        rounding for the acceleration channel: the kinematic rows are exact).
+    bound : ndarray, shape (T,)
+        ``|x(t)| <= sqrt(Vbar(t) / lambda_min(P))`` with ``Vbar' = -alpha Vbar + beta |g|^2``,
+        ``Vbar(0) = x(0)^T P x(0)``, ``alpha = lambda_min(W^T W) / lambda_max(P)``, the comparison
+        lemma applied to ``V' <= -|W x|^2 + |g|^2/gamma^2``; |g| between samples is taken as the
+        larger of its two end values.
+    steady : float
+        ``sup_{t >= t_late} |g| / gamma * sqrt(lambda_max(P) / (lambda_min(P) lambda_min(W^T W)))``:
+        the ultimate bound on |x| for the late-time size of g (inf when W is singular).
+    s_bound : float
+        ``sqrt(1 + c_max^2) * steady``: the bound it implies on ``max_i |s_i|`` [rad/s].
+    phi : float
+        Boundary-layer width, to compare with ``s_bound``: the linear model A(M) is the law
+        only for ``|s_i| <= phi``.
+    in_box : bool
+        ``M(q(t))`` stays in the certificate's inertia box at every sample (else the bound is void).
+    decay_rate : float
+        ``alpha`` [1/s].
+    """
+
+    t: np.ndarray
+    x_norm: np.ndarray
+    g_norm: np.ndarray
+    g_outside: float
+    bound: np.ndarray
+    steady: float
+    s_bound: float
+    phi: float
+    in_box: bool
+    decay_rate: float
+
+
+def ultimate_bound(result, row: int, certificate, t_late: float = 1.0) -> UltimateBound:
+    r"""The bound on |x| that a boundary-layer certificate implies, from the measured g (eq. 49).
+
+    The certificate gives ``V' <= -|W x|^2 + |g|^2 / gamma^2`` for ``V = x^T P x`` along
+    ``x' = A(M(t)) x + B g`` whenever M(t) stays in its box. With
+    ``lambda_min(P)|x|^2 <= V <= lambda_max(P)|x|^2`` and ``|W x|^2 >= lambda_min(W^T W)|x|^2``
+    this is ``V' <= -alpha V + |g|^2/gamma^2``; integrated along the row with the *measured*
+    ``|g(t)|`` it bounds ``|x(t)|``, and for ``|g| <= g_late`` it bounds ``limsup |x|`` by
+    ``g_late/gamma * sqrt(lambda_max(P) / (lambda_min(P) lambda_min(W^T W)))``. Since g is
+    measured on the same run, this is an a-posteriori consistency check, not a prediction.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Run with recorded trajectories.
+    row : int
+        Row index.
+    certificate : BoundaryLayerCertificate
+        Supplies kp, h, c, phi, P, gamma, B, W and M_vertices.
+    t_late : float
+        Start of the window for ``steady`` [s], >= 0.
+
+    Returns
+    -------
+    UltimateBound
+
+    Raises
+    ------
+    ValueError
+        No trajectories, bad row, a certificate without the needed attributes, or a failed row.
+    """
+    from ptsmc._config import nonnegative_float
+
+    t_late = nonnegative_float(t_late, "t_late")
+    for k in ("P", "gamma", "B", "W", "M_vertices"):
+        if not hasattr(certificate, k):
+            raise ValueError(f"certificate must have attribute {k}; "
+                             f"{type(certificate).__name__} lacks it")
+    x, r, M = _perturbation(result, row, certificate)
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"row {row} has non-finite states (a failed row)")
+    B = np.asarray(certificate.B, float)
+    Bp = np.linalg.pinv(B)
+    g = r @ Bp.T
+    outside = float(np.abs(r - g @ B.T).max())
+    P = np.asarray(certificate.P, float)
+    W = np.asarray(certificate.W, float)
+    lp = np.linalg.eigvalsh(P)
+    lw = float(np.linalg.eigvalsh(W.T @ W).min())
+    alpha = lw / lp.max()
+    beta = 1.0 / certificate.gamma**2
+    gn = np.linalg.norm(g, axis=1)
+    t = np.asarray(result.t, float)
+    V = np.empty(t.size)
+    V[0] = float(x[0] @ P @ x[0])
+    gmax2 = np.maximum(gn[:-1], gn[1:]) ** 2
+    dt = np.diff(t)
+    if alpha > 0:
+        decay = np.exp(-alpha * dt)
+        gain = (1.0 - decay) / alpha
+    else:
+        decay, gain = np.ones_like(dt), dt
+    for k in range(dt.size):
+        V[k + 1] = decay[k] * V[k] + beta * gmax2[k] * gain[k]
+    late = t >= t_late
+    g_late = float(gn[late].max()) if late.any() else float("nan")
+    steady = (g_late / certificate.gamma * math.sqrt(lp.max() / (lp.min() * lw))
+              if lw > 0 else math.inf)
+    Mv = np.asarray(certificate.M_vertices, float)
+    lo, hi = Mv.min(axis=0), Mv.max(axis=0)
+    tol = 1e-9 * max(1.0, float(np.abs(Mv).max()))
+    in_box = bool(np.all(M >= lo - tol) and np.all(M <= hi + tol))
+    cmax = float(np.max(certificate.c))
+    return UltimateBound(t, np.linalg.norm(x, axis=1), gn, outside, np.sqrt(V / lp.min()),
+                         steady, math.sqrt(1.0 + cmax**2) * steady, float(certificate.phi),
+                         in_box, float(alpha))

@@ -10,12 +10,17 @@ __all__ = ["add_lmi_command", "register", "lmi_summary"]
 
 
 def lmi_summary(eps: float = 1e-6, solver: str = "cvxopt", kp=(5.0, 5.0), h=(55.0, 55.0),
-                c=(5.0, 5.0), phi: float = 0.05) -> dict:
+                c=(5.0, 5.0), phi: float = 0.05, bounds=None) -> dict:
     """The JSON object of ``ptsmc lmi --json``: ``paper``, ``paper_free_X`` and ``design``.
 
-    ``design`` certifies the given gains (Remark 3 by default) with
-    :func:`ptsmc.lmi.certify_boundary_layer`; "A" and "P" are the certificate's binding vertex
-    matrix and Lyapunov matrix, "lmi_max_eig" the largest eigenvalue of the eq. (61) block there.
+    ``paper["status"]`` is "infeasible" when the solver's problem status is (its claimed word is
+    ``solver_claimed_status``) and ``paper["infeasibility_proof"]`` is the solver-independent
+    proof (eigenvector argument and a numpy-checked dual certificate). ``design`` certifies the
+    given gains with :func:`ptsmc.analysis.lmi_design.certify_boundary_layer` in the acceleration
+    channel ``B = [0; I]`` (named in ``design["channel"]``), unweighted; "A" and "P" are the
+    binding vertex matrix and the Lyapunov matrix in unscaled coordinates, "lmi_max_eig" the
+    largest eigenvalue of the Schur block ``[[PA + A^TP + I, PB], [B^TP, -I/gamma^2]]`` there.
+    ``bounds`` is the Assumption 1 box (default: that of the packaged Table 2 plant).
 
     Raises
     ------
@@ -26,10 +31,13 @@ def lmi_summary(eps: float = 1e-6, solver: str = "cvxopt", kp=(5.0, 5.0), h=(55.
     """
     from ptsmc.analysis.lmi_design import certify_boundary_layer
     from ptsmc.analysis.lmi_paper import paper_lmi, paper_lmi_free_X
+    from ptsmc.model.plant import load_plant
 
+    if bounds is None:
+        bounds = load_plant().inertia_bounds()
     paper = paper_lmi(kp_structure=True, kp=kp, eps=eps, solver=solver)
     free = paper_lmi_free_X(eps=eps, solver=solver)
-    cert = certify_boundary_layer(kp, h, c, phi, eps=eps, solver=solver)
+    cert = certify_boundary_layer(kp, h, c, phi, bounds, eps=eps, solver=solver)
     return {"paper": paper.to_dict(), "paper_free_X": free.to_dict(), "design": cert.to_dict()}
 
 
@@ -55,18 +63,28 @@ def format_summary(out: dict, eps: float = 1e-6) -> str:
     """Human summary of :func:`lmi_summary`'s object (printed by ``lmi`` and ``reproduce``)."""
     p, f, d = out["paper"], out["paper_free_X"], out["design"]
     kmax = None if f["K"] is None else float(np.max(np.abs(f["K"])))
-    return "\n".join([
-        f"Paper LMI (64)-(65), X = P K with K = [[0,0],[Kp,0]], Kp = diag{tuple(p['kp'])}:",
-        f"  solver status: claimed={p['status']} problem={p['problem_status']} "
+    proof = p.get("infeasibility_proof")
+    lines = [
+        f"Paper LMI (64)-(65) with X = P K, K = [[0,0],[Kp,0]] (our reading; (64) has X free), "
+        f"Kp = diag{tuple(p['kp'])}: {p['status']}",
+        f"  solver: claimed={p['solver_claimed_status']} problem={p['problem_status']} "
         f"primal={p['primal_status']}; beta={_fmt(p['beta'])}",
-        f"  {p['reason'] or 'certified'}",
+    ]
+    if proof is not None:
+        lines.append(f"  proof without the solver: A_new has max real part "
+                     f"{proof['max_real_part']:.3g} (trace {proof['trace_A']:.3g}); dual "
+                     f"certificate valid: {proof['dual']['valid']} (residual "
+                     f"{proof['dual']['residual']:.1e}, <Z, F0> = {proof['dual']['objective']:.3g})")
+    return "\n".join(lines + [
         "Paper LMI with X free (relaxation):",
         f"  status {f['status']}; beta={_fmt(f['beta'])} (floor eps={eps:g}); "
         f"K proportional: {f['proportional']}; max |K| = {_fmt(kmax)}",
-        f"Boundary-layer design (polytopic descriptor LMI over the Assumption 1 box), "
+        f"Boundary-layer certificate (polytopic descriptor LMI over the Assumption 1 box), "
         f"kp={d['kp']}, h={d['h']}, c={d['c']}, phi={d['phi']:g}:",
-        f"  certified gamma = {d['gamma']:.6g} (solver optimum {d['gamma_opt']:.6g}); "
-        f"max eig of eq. (61) block = {d['lmi_max_eig']:.3g}; Hurwitz: {d['hurwitz']}",
+        f"  channel {d['channel_description']}; weight (w_e, w_de) = {tuple(d['weight'])}",
+        f"  certified gamma = {d['gamma']:.6g} [rad/s^2 per unit |x|] (stage 1 {d['gamma_opt']:.6g}, "
+        f"ceiling 1/||G||_inf {d['ceiling']:.6g}); unit-free margin {d['lmi_margin']:.3g}; "
+        f"Hurwitz: {d['hurwitz']}",
     ])
 
 
