@@ -34,10 +34,11 @@ def test_every_artefact_is_written(written):
 def test_lmi_summary_is_a_rechecked_certificate(written):
     root, _ = written
     out = json.loads((root / "data" / "results" / "lmi.json").read_text())
-    assert out["paper"]["problem_status"] == "infeasible" and out["paper"]["beta"] is None
+    assert out["paper"]["status"] == "infeasible" and out["paper"]["beta"] is None
     d = out["design"]
-    # re-check the stored certificate independently of the solver that produced it
-    chk = check_certificate(np.array(d["A"]), np.array(d["P"]), d["gamma"])
+    assert d["channel"] == "acceleration"
+    # re-check the stored certificate (channel B = [0; I]) independently of the solver
+    chk = check_certificate(np.array(d["A"]), np.array(d["P"]), d["gamma"], B=np.array(d["B"]))
     assert chk.ok and d["lmi_max_eig"] < 0 and d["hurwitz"] is True
 
 

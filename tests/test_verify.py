@@ -193,3 +193,50 @@ def test_perturbation_ratio_bad_input(linear_case, controllers):
     empty = simulate(row, record_every=0)
     with pytest.raises(ValueError, match="result has no recorded trajectories"):
         verify.perturbation_ratio(empty, 0, law)
+
+
+# ---- H-infinity norm (Hamiltonian iteration) against hand derivations ------------------------
+
+
+@pytest.mark.parametrize("k, d", [(4.0, 0.5), (25.0, 1.0), (100.0, 3.0)])
+def test_hinf_norm_of_a_resonant_mode_by_hand(k, d):
+    # G(s) = 1 / (s^2 + d s + k): for d^2 < 2k the peak is 1 / (d sqrt(k - d^2/4)) at
+    # omega = sqrt(k - d^2/2) (maximise 1/|k - w^2 + j d w|)
+    A = np.array([[0.0, 1.0], [-k, -d]])
+    h = verify.hinf_norm(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]))
+    assert h.norm == pytest.approx(1.0 / (d * np.sqrt(k - d**2 / 4)), rel=1e-8)
+    assert h.omega == pytest.approx(np.sqrt(k - d**2 / 2), rel=1e-3)
+
+
+def test_hinf_norm_peak_at_dc_for_an_overdamped_mode():
+    A = np.array([[0.0, 1.0], [-1.0, -10.0]])
+    h = verify.hinf_norm(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]))
+    assert h.norm == pytest.approx(1.0, rel=1e-9) and h.omega == 0.0
+    assert verify.gamma_ceiling_dc(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]])) == \
+        pytest.approx(1.0)
+
+
+def test_hinf_norm_refuses_bad_input():
+    with pytest.raises(ValueError, match="A is not Hurwitz"):
+        verify.hinf_norm(lmi_paper.anew((5.0, 5.0)))
+    with pytest.raises(ValueError, match=r"B must have shape \(2, m\)"):
+        verify.hinf_norm(-np.eye(2), np.ones((3, 1)))
+    with pytest.raises(ValueError, match=r"W must have shape \(p, 2\)"):
+        verify.hinf_norm(-np.eye(2), None, np.ones((1, 3)))
+
+
+def test_schur_block_with_a_channel_by_hand():
+    # A = -I (2x2), P = I, B = [0; 1], gamma = 1: [[-I, PB], [B^T P, -1]] has eigenvalues
+    # -1 (the first state) and those of [[-1, 1], [1, -1]]: 0 and -2, so not negative definite
+    B = np.array([[0.0], [1.0]])
+    S = verify.schur_block(-np.eye(2), np.eye(2), 1.0, B=B)
+    np.testing.assert_allclose(np.linalg.eigvalsh(S), [-2.0, -1.0, 0.0], atol=1e-12)
+    assert not verify.check_certificate(-np.eye(2), np.eye(2), 1.0, B=B).ok
+    assert verify.check_certificate(-np.eye(2), np.eye(2), 0.9, B=B).ok
+
+
+def test_ultimate_bound_bad_input(linear_case, controllers):
+    row, t, q, dq, ddq, _ = linear_case
+    res = _hand_built_result(row, t, q, dq, ddq)
+    with pytest.raises(ValueError, match="certificate must have attribute P"):
+        verify.ultimate_bound(res, 0, controllers["proposed"])
