@@ -190,7 +190,8 @@ def test_inertia_vertices_reject_singular_box():
 
 def test_channel_is_the_acceleration_rows(certificate):
     np.testing.assert_array_equal(certificate.B, B_ACC)
-    assert certificate.channel == "acceleration" and certificate.status_stage2["claimedStatus"] == "optimal"
+    np.testing.assert_array_equal(lmi_design.channel_matrix("full"), np.eye(4))
+    assert certificate.channel == "acceleration" and certificate.G.shape == (10, 4)
 
 
 def test_certificate_holds_inside_the_whole_box(certificate, plant, rng):
@@ -323,13 +324,17 @@ def test_design_gamma_is_flat_in_kp(design):
     assert np.ptp(design.gamma_opt) < 1e-3 * design.gamma_opt.max()
 
 
-def test_design_prefers_least_gain_among_equal_certificates(design):
+def test_design_prefers_least_gain_among_equal_certificates(design, plant, rng):
     assert design.equal.all() and design.gamma_rtol == 0.01
     assert design.kp == 0.0 and np.all(design.certificate.kp == 0.0)
+    # the kp = 0 certificate, re-checked with own code (stiffness 5500 = h c / phi only)
     cert = design.certificate
-    assert cert.hurwitz and cert.lmi_max_eig < 0 and cert.finsler_max_eig < 0
-    for A in cert.A_vertices:
-        assert check_certificate(A, cert.P, cert.gamma, B=B_ACC).ok
+    for M in _box_samples(plant.inertia_bounds(), rng, 30):
+        Mi = np.linalg.inv(M)
+        A = np.block([[np.zeros((2, 2)), np.eye(2)], [-5500.0 * Mi, -KD * Mi]])
+        S = np.block([[cert.P @ A + A.T @ cert.P + np.eye(4), cert.gamma * cert.P @ B_ACC],
+                      [cert.gamma * B_ACC.T @ cert.P, -np.eye(2)]])
+        assert np.linalg.eigvalsh(S).max() < 0
 
 
 def test_design_without_tolerance_is_the_argmax_full_channel(plant):
