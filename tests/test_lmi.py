@@ -130,6 +130,18 @@ def test_paper_status_is_infeasible_with_the_solver_word_kept():
     proof = out["infeasibility_proof"]
     assert proof["dual"]["valid"] and proof["trace_A"] == 0.0
     assert proof["eq49_on_eigenvector"] == pytest.approx(2.0)   # gamma^2 |P v|^2 + |v|^2, P = I
+    # cvxopt's own Farkas ray, checked by the same numpy code
+    sd = proof["solver_dual"]
+    assert sd["valid"] and sd["residual"] < 1e-6 and sd["Z_min_eig"] > -1e-9
+
+
+def test_solver_dual_is_refused_when_it_is_wrong():
+    res = lmi_paper.paper_lmi(kp=(5.0, 5.0))
+    d = res.solver_dual
+    assert d is not None
+    damped = lmi_paper.anew((5.0, 5.0))
+    damped[2:, 2:] = -np.eye(2)
+    assert not lmi_paper.check_infeasibility_certificate(damped, d, tol=1e-6).valid
 
 
 # ---- the boundary-layer certificate, acceleration channel B = [0; I] -------------------------

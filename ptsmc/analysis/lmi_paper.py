@@ -170,7 +170,7 @@ class DualCertificate:
     u : float
         Dual of ``beta > 0``, ``>= 0``.
     eigenvalue : complex
-        The eigenvalue of A it was built from (``Re >= 0``).
+        The eigenvalue of A it was built from (``Re >= 0``); NaN for a solver's dual.
     """
 
     Z: np.ndarray = field(repr=False)
@@ -317,6 +317,10 @@ class PaperLMIResult:
         Whether K has the pattern ``[[0, 0], [Kp, 0]]`` with Kp diagonal (rtol 1e-6 of max |K|).
     reason : str
         Why there is no design ("" when the solver claims optimal).
+    solver_dual : DualCertificate or None
+        The solver's dual values of the three constraints (LMI block, ``P > 0``, ``beta > 0``) when
+        it returned them: for an infeasible problem, its Farkas ray, which
+        :func:`check_infeasibility_certificate` checks in numpy.
     """
 
     structure: str
@@ -331,6 +335,7 @@ class PaperLMIResult:
     K: np.ndarray | None = field(repr=False)
     proportional: bool | None
     reason: str
+    solver_dual: DualCertificate | None = field(default=None, repr=False)
 
     @property
     def feasible(self) -> bool:
@@ -373,6 +378,12 @@ class PaperLMIResult:
                 "proportional": self.proportional, "reason": self.reason}
         if status == "infeasible" and self.kp is not None:
             out["infeasibility_proof"] = infeasibility_proof(self.kp)
+            if self.solver_dual is not None:
+                chk = check_infeasibility_certificate(anew(self.kp), self.solver_dual, tol=1e-6)
+                out["infeasibility_proof"]["solver_dual"] = {
+                    "Z_min_eig": chk.Z_min_eig, "W_min_eig": chk.W_min_eig, "u": chk.u,
+                    "residual": chk.residual, "objective": chk.objective, "valid": chk.valid,
+                    "note": "cvxopt's Farkas ray, normalised to <Z, F0> = 1, checked in numpy (tol 1e-6)"}
         return out
 
 
@@ -441,9 +452,9 @@ def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
         X = pc.RealVariable("X", (2 * n, 2 * n))
         structure = "X free"
     top = P * A_I - X * C + A_I.T * P - C.T * X.T + I2n
-    prob.add_constraint(pc.block([[top, P], [P, -beta * I2n]]) << -eps * np.eye(4 * n))
-    prob.add_constraint(P >> eps * np.eye(2 * n))
-    prob.add_constraint(beta >= eps)
+    cons = (prob.add_constraint(pc.block([[top, P], [P, -beta * I2n]]) << -eps * np.eye(4 * n)),
+            prob.add_constraint(P >> eps * np.eye(2 * n)),
+            prob.add_constraint(beta >= eps))
     prob.set_objective("min", beta)
     status, reason = solve(prob, solver)
     Pv = variable_value(P) if status["claimedStatus"] == "optimal" else None
@@ -456,7 +467,22 @@ def paper_lmi(kp_structure: bool = True, kp=(5.0, 5.0), eps: float = 1e-6,
         structure=structure, kp=k, claimed_status=status["claimedStatus"],
         problem_status=status["problemStatus"], primal_status=status["primalStatus"],
         beta=b, gamma=None if b is None else 1.0 / math.sqrt(b), P=Pv, X=Xv, K=Kv,
-        proportional=None if Kv is None else _is_proportional(Kv), reason=reason)
+        proportional=None if Kv is None else _is_proportional(Kv), reason=reason,
+        solver_dual=_solver_dual(cons) if status["problemStatus"] == "infeasible" else None)
+
+
+def _solver_dual(cons) -> DualCertificate | None:
+    """The solver's dual values of (LMI, P > 0, beta > 0), normalised to <Z, F0> = 1, or None."""
+    try:
+        Z, W, u = (np.array(c.dual, dtype=float) for c in cons)
+    except (TypeError, ValueError, AttributeError):   # picos raises or returns None when absent
+        return None
+    n = W.shape[0]
+    obj = float(np.trace(Z[:n, :n]))
+    if not np.isfinite(obj) or obj <= 0:
+        return None
+    return DualCertificate(0.5 * (Z + Z.T) / obj, 0.5 * (W + W.T) / obj, float(u.reshape(-1)[0]) / obj,
+                           complex("nan"))
 
 
 def paper_lmi_free_X(eps: float = 1e-6, solver: str = "cvxopt") -> PaperLMIResult:

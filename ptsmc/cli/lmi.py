@@ -75,6 +75,10 @@ def format_summary(out: dict, eps: float = 1e-6) -> str:
                      f"{proof['max_real_part']:.3g} (trace {proof['trace_A']:.3g}); dual "
                      f"certificate valid: {proof['dual']['valid']} (residual "
                      f"{proof['dual']['residual']:.1e}, <Z, F0> = {proof['dual']['objective']:.3g})")
+        if "solver_dual" in proof:
+            sd = proof["solver_dual"]
+            lines.append(f"  cvxopt's Farkas ray checked in numpy: valid {sd['valid']} "
+                         f"(residual {sd['residual']:.1e}, tol 1e-6)")
     return "\n".join(lines + [
         "Paper LMI with X free (relaxation):",
         f"  status {f['status']}; beta={_fmt(f['beta'])} (floor eps={eps:g}); "
