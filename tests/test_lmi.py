@@ -387,6 +387,9 @@ def test_json_summary_shape():
         np.testing.assert_allclose(A, _loop(M), rtol=1e-12)
         S = np.block([[P @ A + A.T @ P + np.eye(4), g * P @ B_ACC], [g * B_ACC.T @ P, -np.eye(2)]])
         assert np.linalg.eigvalsh(S).max() < 0
+    for A, ceil in zip(np.array(d["A_vertices"]), d["vertex_ceilings"], strict=True):
+        assert ceil == pytest.approx(1 / _sweep_hinf(A, B_ACC), rel=1e-6)
+    assert g < d["ceiling"] == min(d["vertex_ceilings"])
 
 
 def test_ultimate_bound_holds_along_a_simulation(plant, controllers, scenarios, certificate):

@@ -339,6 +339,8 @@ class BoundaryLayerCertificate:
     ceiling : float
         ``min over the vertices of 1/||W (sI - A(M))^-1 B||_inf`` (numpy): no common-P
         certificate can exceed it.
+    vertex_ceilings : ndarray, shape (V,)
+        ``1/||W (sI - A(M))^-1 B||_inf`` at each vertex (the per-vertex ceiling).
     P : ndarray, shape (4, 4)
     G : ndarray, shape (8 + m, 4)
         Finsler multiplier ``[G1; G2; G3]`` (unscaled).
@@ -374,6 +376,7 @@ class BoundaryLayerCertificate:
     gamma: float
     gamma_opt: float
     ceiling: float
+    vertex_ceilings: np.ndarray = field(repr=False)
     P: np.ndarray = field(repr=False)
     G: np.ndarray = field(repr=False)
     M_vertices: np.ndarray = field(repr=False)
@@ -400,6 +403,7 @@ class BoundaryLayerCertificate:
                 "weight": self.weight.tolist(), "W": self.W.tolist(),
                 "coordinates": "x = (e1, e2, e1', e2') [rad, rad/s], unscaled",
                 "gamma": self.gamma, "gamma_opt": self.gamma_opt, "ceiling": self.ceiling,
+                "vertex_ceilings": self.vertex_ceilings.tolist(),
                 "backoff": self.backoff,
                 "A": self.A.tolist(), "P": self.P.tolist(),
                 "A_vertices": self.A_vertices.tolist(),
@@ -459,10 +463,10 @@ def _setup(kp, h, c, phi, bounds, channel, weight):
     B, W = channel_matrix(channel), weight_matrix(weight)
     Ms = inertia_vertices(bounds)
     As = closed_loop_A(Ms, kp, h, c, phi)
-    ceiling = min(gamma_ceiling(A, B, W) for A in As)
-    if not ceiling > 0:
+    ceilings = np.array([gamma_ceiling(A, B, W) for A in As])
+    if not ceilings.min() > 0:
         raise LMIInfeasible("a vertex loop A(M) is not Hurwitz: no certificate exists")
-    return Abar, B, W, Ms, As, ceiling
+    return Abar, B, W, Ms, As, ceilings
 
 
 def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
@@ -507,7 +511,8 @@ def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
     ValueError
         Invalid gains, channel, weight, eps, backoff, solver or bounds.
     """
-    Abar, B, W, Ms, As, ceiling = _setup(kp, h, c, phi, bounds, channel, weight)
+    Abar, B, W, Ms, As, ceilings = _setup(kp, h, c, phi, bounds, channel, weight)
+    ceiling = float(ceilings.min())
     eps = check_eps(eps)
     backoff = positive_float(backoff, "backoff")
     p_trace = positive_float(p_trace, "p_trace")
@@ -552,7 +557,8 @@ def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
     return BoundaryLayerCertificate(
         kp=gain_pair(kp, "kp"), h=gain_pair(h, "h"), c=gain_pair(c, "c"), phi=float(phi),
         channel=channel, B=B, weight=np.diag(W)[[0, 2]].copy(), gamma=gamma,
-        gamma_opt=sigma / math.sqrt(beta1), ceiling=ceiling, P=Pv, G=Gv, M_vertices=Ms,
+        gamma_opt=sigma / math.sqrt(beta1), ceiling=ceiling, vertex_ceilings=ceilings, P=Pv, G=Gv,
+        M_vertices=Ms,
         A_vertices=As, A=As[worst], lmi_max_eig=checks[worst].max_block_eig,
         lmi_margin=lmi_margin, finsler_max_eig=max(fins), hurwitz=all(x.hurwitz and x.agree for x in hur),
         backoff=used, status_stage1=status1, status_stage2=status2)
@@ -658,7 +664,8 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
     gam = np.full(grid.size, np.nan)
     ceil = np.empty(grid.size)
     for i, k in enumerate(grid):
-        Abar, B, W, Ms, _, ceil[i] = _setup((k, k), h, c, phi, bounds, channel, weight)
+        Abar, B, W, Ms, _, ceils = _setup((k, k), h, c, phi, bounds, channel, weight)
+        ceil[i] = ceils.min()
         try:
             gam[i] = ceil[i] / math.sqrt(_stage1(Abar, Ms, ceil[i] * B, W, eps, solver)[0])
         except LMIInfeasible:

@@ -1,7 +1,7 @@
 r"""Independent stability checks: Hurwitz, Lyapunov equation, eq. (31)-(35), and LMI certificates.
 
 Everything here is computed with numpy and python-control, never with the solver (picos/cvxopt)
-that produced a certificate, so :mod:`ptsmc.lmi` can re-verify what it returns.
+that produced a certificate, so :mod:`ptsmc.analysis.lmi_design` can re-verify what it returns.
 
 Conventions
 -----------
@@ -10,7 +10,11 @@ Conventions
   returns garbage, so :func:`lyapunov_P` checks Hurwitz first and raises.
 * The certificate block of eq. (61) is ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``; by the Schur
   complement (eq. 60) it is negative definite exactly when eq. (49),
-  ``P A + A^T P + gamma^2 P P + I < 0``, holds.
+  ``P A + A^T P + gamma^2 P P + I < 0``, holds. That is the perturbation g entering every row
+  (``B = I``). For ``x' = A x + B g`` with a channel B (the boundary-layer loop: ``B = [0; I]``)
+  and a state weighting W the block is ``[[P A + A^T P + W^T W, P B], [B^T P, -I / gamma^2]]``
+  (:func:`schur_block`, :func:`check_certificate` with ``B=``, ``W=``), and the largest gamma
+  it can certify is ``1 / ||W (sI - A)^-1 B||_inf`` (:func:`hinf_norm`, :func:`gamma_ceiling`).
 """
 
 from __future__ import annotations
@@ -413,8 +417,9 @@ class CertificateCheck:
     gamma : float
     P_eigs : ndarray, shape (n,)
         Eigenvalues of P (must all be > 0).
-    block_eigs : ndarray, shape (2n,)
-        Eigenvalues of ``[[P A + A^T P + I, P], [P, -I/gamma^2]]`` (must all be < 0).
+    block_eigs : ndarray, shape (n + m,)
+        Eigenvalues of ``[[P A + A^T P + W^T W, P B], [B^T P, -I/gamma^2]]`` (must all be < 0;
+        ``B = W = I`` by default, eq. 61 as printed).
     max_block_eig : float
         Largest of ``block_eigs``, the "lmi_max_eig" of the CLI.
     ok : bool
@@ -585,12 +590,12 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     Section 4 writes the closed loop as the perturbed linear system ``x' = A x + g(x)`` of
     eq. (29)-(30) and asks for ``||g(x)|| <= gamma ||x||`` with gamma below the bound (35) or the
     certified gamma of eq. (49). Here ``A = A(M(q(t)))`` is the boundary-layer loop of
-    :func:`ptsmc.lmi.closed_loop_A` (numpy only, no solver) at the row's true inertia, and
+    :func:`ptsmc.analysis.lmi_design.closed_loop_A` (numpy only, no solver) at the row's true inertia, and
 
     .. math::  x = (e, \dot e), \qquad \dot x = (\dot e, \ddot e), \qquad
                g = \dot x - A(M(q))\,x,
 
-    with ``e'' = qd'' - q''`` from :attr:`ptsmc.simulate.SimulationResult.dde` (eq. 1). A ratio
+    with ``e'' = qd'' - q''`` from :attr:`ptsmc.simulation.simulate.SimulationResult.dde` (eq. 1). A ratio
     above gamma at a sample means the assumption behind the certificate fails there.
 
     Parameters
