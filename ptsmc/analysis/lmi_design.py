@@ -93,6 +93,7 @@ import picos as pc
 from ptsmc._config import nonnegative_float, positive_float
 from ptsmc.analysis.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
 from ptsmc.analysis.verify import check_certificate, gamma_ceiling, hurwitz_check, schur_block
+from ptsmc.errors import InputError
 from ptsmc.model.plant import InertiaBounds
 
 __all__ = [
@@ -163,7 +164,7 @@ def channel_matrix(channel: str = "acceleration") -> np.ndarray:
         return np.vstack([np.zeros((2, 2)), np.eye(2)])
     if channel == "full":
         return np.eye(4)
-    raise ValueError(f"channel must be one of {', '.join(CHANNELS)}, got {channel!r}")
+    raise InputError(f"channel must be one of {', '.join(CHANNELS)}, got {channel!r}")
 
 
 def weight_matrix(weight=(1.0, 1.0)) -> np.ndarray:
@@ -177,7 +178,7 @@ def weight_matrix(weight=(1.0, 1.0)) -> np.ndarray:
     """
     w = gain_pair(weight, "weight")
     if not np.any(w > 0):
-        raise ValueError(f"weight must have a component > 0, got {tuple(w)}")
+        raise InputError(f"weight must have a component > 0, got {tuple(w)}")
     return np.diag([w[0], w[0], w[1], w[1]])
 
 
@@ -218,7 +219,7 @@ def channel_ceiling(kp, h, c, phi, bounds: InertiaBounds, weight=(1.0, 1.0)) -> 
     _, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
     kt, kd = np.diag(Kt), np.diag(Kd)
     if kt[0] != kt[1] or kd[0] != kd[1]:
-        raise ValueError("channel_ceiling needs equal gains on both joints (kt1 = kt2, kd1 = kd2); "
+        raise InputError("channel_ceiling needs equal gains on both joints (kt1 = kt2, kd1 = kd2); "
                          "use ptsmc.analysis.verify.gamma_ceiling for unequal gains")
     kt, kd = float(kt[0]), float(kd[0])
     w = np.diag(weight_matrix(weight))[[0, 2]]
@@ -248,13 +249,13 @@ def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
         contains singular inertias and no certificate can cover it).
     """
     if not isinstance(bounds, InertiaBounds):
-        raise ValueError(f"bounds must be an InertiaBounds, got {type(bounds).__name__}")
+        raise InputError(f"bounds must be an InertiaBounds, got {type(bounds).__name__}")
     out: list[np.ndarray] = []
     for a, m, d in itertools.product(sorted(set(bounds.m11)), sorted(set(bounds.m12)),
                                      sorted(set(bounds.m22))):
         M = np.array([[a, m], [m, d]], dtype=float)
         if np.linalg.eigvalsh(M).min() <= 0:
-            raise ValueError(f"inertia box vertex {M.tolist()} is not positive definite")
+            raise InputError(f"inertia box vertex {M.tolist()} is not positive definite")
         out.append(M)
     return np.array(out)
 
@@ -274,9 +275,9 @@ def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
     Abar, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
     M = np.asarray(M, dtype=float)
     if M.shape[-2:] != (2, 2) or M.ndim not in (2, 3):
-        raise ValueError(f"M must have shape (2, 2) or (V, 2, 2), got {M.shape}")
+        raise InputError(f"M must have shape (2, 2) or (V, 2, 2), got {M.shape}")
     if not np.all(np.isfinite(M)):
-        raise ValueError("M must be finite")
+        raise InputError("M must be finite")
     Ms = M.reshape(-1, 2, 2)
     out = np.empty((Ms.shape[0], 4, 4))
     for i, Mi in enumerate(Ms):
@@ -653,12 +654,12 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise ValueError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
+        raise InputError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
-        raise ValueError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
+        raise InputError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
     gamma_rtol = nonnegative_float(gamma_rtol, "gamma_rtol")
     if gamma_rtol >= 1.0:
-        raise ValueError(f"gamma_rtol must be < 1, got {gamma_rtol}")
+        raise InputError(f"gamma_rtol must be < 1, got {gamma_rtol}")
     eps = check_eps(eps)
     solver = check_solver(solver)
     gam = np.full(grid.size, np.nan)

@@ -60,6 +60,7 @@ from ptsmc.analysis.sdp import (
     solve,
     variable_value,
 )
+from ptsmc.errors import InputError
 
 __all__ = [
     "DualCertificate",
@@ -231,7 +232,7 @@ def infeasibility_certificate(A) -> DualCertificate:
     lam, V = np.linalg.eig(A)
     k = int(np.argmax(lam.real))
     if lam[k].real < -1e-12 * max(1.0, abs(lam[k])):
-        raise ValueError(f"A is Hurwitz (max real part {lam[k].real:.6g}): no eigenvector "
+        raise InputError(f"A is Hurwitz (max real part {lam[k].real:.6g}): no eigenvector "
                          "certificate of infeasibility")
     v = V[:, k] / np.linalg.norm(V[:, k])
     z = np.concatenate([v, np.zeros(n)])

@@ -26,6 +26,7 @@ import control as ct
 import numpy as np
 
 from ptsmc._config import positive_float
+from ptsmc.errors import InputError, SolverError
 
 __all__ = [
     "HurwitzCheck",
@@ -62,13 +63,13 @@ def _square(A, name: str, n: int | None = None) -> np.ndarray:
     try:
         arr = np.asarray(A, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real numeric matrix") from None
+        raise InputError(f"{name} must be a real numeric matrix") from None
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise ValueError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
+        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
     if n is not None and arr.shape[0] != n:
-        raise ValueError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
+        raise InputError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
+        raise InputError(f"{name} must be finite (no NaN or inf)")
     return arr
 
 
@@ -77,7 +78,7 @@ def _symmetric(P, name: str, n: int | None = None, rtol: float = 1e-9) -> np.nda
     arr = _square(P, name, n)
     asym = float(np.max(np.abs(arr - arr.T)))
     if asym > rtol * max(1.0, float(np.max(np.abs(arr)))):
-        raise ValueError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
+        raise InputError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
     return 0.5 * (arr + arr.T)
 
 
@@ -195,10 +196,10 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
     n = A.shape[0]
     Q = np.eye(n) if Q is None else _symmetric(Q, "Q", n)
     if np.linalg.eigvalsh(Q).min() <= 0:
-        raise ValueError("Q must be positive definite (eq. 32)")
+        raise InputError("Q must be positive definite (eq. 32)")
     chk = hurwitz_check(A)
     if not chk.hurwitz:
-        raise ValueError(f"A is not Hurwitz (max real part of its eigenvalues {chk.max_real:.6g}); "
+        raise InputError(f"A is not Hurwitz (max real part of its eigenvalues {chk.max_real:.6g}); "
                          "the Lyapunov equation (31) has no positive definite solution")
     P = np.asarray(ct.lyap(A.T, Q), dtype=float)
     return 0.5 * (P + P.T)
@@ -233,9 +234,9 @@ def gamma_bound(P, Q) -> float:
     Q = _symmetric(Q, "Q", P.shape[0])
     lp, lq = np.linalg.eigvalsh(P), np.linalg.eigvalsh(Q)
     if lp.min() <= 0:
-        raise ValueError(f"P must be positive definite, got lambda_min(P) = {lp.min():.6g}")
+        raise InputError(f"P must be positive definite, got lambda_min(P) = {lp.min():.6g}")
     if lq.min() <= 0:
-        raise ValueError(f"Q must be positive definite, got lambda_min(Q) = {lq.min():.6g}")
+        raise InputError(f"Q must be positive definite, got lambda_min(Q) = {lq.min():.6g}")
     return float(lq.min() / (2.0 * lp.max()))
 
 
@@ -246,11 +247,11 @@ def _channel(B, n: int, name: str = "B") -> np.ndarray:
     try:
         arr = np.asarray(B, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real numeric matrix") from None
+        raise InputError(f"{name} must be a real numeric matrix") from None
     if arr.ndim != 2 or arr.shape[0] != n or arr.shape[1] == 0:
-        raise ValueError(f"{name} must have shape ({n}, m) with m >= 1, got {arr.shape}")
+        raise InputError(f"{name} must have shape ({n}, m) with m >= 1, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
+        raise InputError(f"{name} must be finite (no NaN or inf)")
     return arr
 
 
@@ -261,11 +262,11 @@ def _output(W, n: int) -> np.ndarray:
     try:
         arr = np.asarray(W, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError("W must be a real numeric matrix") from None
+        raise InputError("W must be a real numeric matrix") from None
     if arr.ndim != 2 or arr.shape[1] != n or arr.shape[0] == 0:
-        raise ValueError(f"W must have shape (p, {n}) with p >= 1, got {arr.shape}")
+        raise InputError(f"W must have shape (p, {n}) with p >= 1, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError("W must be finite (no NaN or inf)")
+        raise InputError("W must be finite (no NaN or inf)")
     return arr
 
 
@@ -335,7 +336,7 @@ def hinf_norm(A, B=None, W=None, rtol: float = 1e-9, max_iter: int = 60) -> Hinf
     rtol = positive_float(rtol, "rtol")
     ev = np.linalg.eigvals(A)
     if ev.real.max() >= 0:
-        raise ValueError(f"A is not Hurwitz (max real part {ev.real.max():.6g}): "
+        raise InputError(f"A is not Hurwitz (max real part {ev.real.max():.6g}): "
                          "the H-infinity norm is infinite")
     cand = np.unique(np.concatenate([[0.0], np.abs(ev.imag), np.abs(ev)]))
     vals = [_sigma(A, B, W, w) for w in cand]
@@ -356,7 +357,7 @@ def hinf_norm(A, B=None, W=None, rtol: float = 1e-9, max_iter: int = 60) -> Hinf
         if vals[k] <= lo:
             return HinfNorm(float(lo), w_peak, it)
         lo, w_peak = vals[k], float(mids[k])
-    raise ValueError(f"hinf_norm did not converge in {max_iter} iterations")
+    raise SolverError(f"hinf_norm did not converge in {max_iter} iterations")
 
 
 def gamma_ceiling(A, B=None, W=None) -> float:
@@ -538,7 +539,7 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
     S = _symmetric(S, "S")
     n = S.shape[0]
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 < k < n:
-        raise ValueError(f"k must be an integer with 0 < k < {n}, got {k!r}")
+        raise InputError(f"k must be an integer with 0 < k < {n}, got {k!r}")
     A, B, D = S[:k, :k], S[:k, k:], S[k:, k:]
     smax = float(np.linalg.eigvalsh(S).max())
     amax = float(np.linalg.eigvalsh(A).max())
@@ -564,13 +565,13 @@ def _perturbation(result, row, gains):
     from ptsmc.analysis.lmi_design import closed_loop_A  # lmi_design imports this module
 
     if result.x.shape[1] == 0:
-        raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
+        raise InputError("result has no recorded trajectories; simulate with record_every >= 1")
     n = len(result.rows)
     if isinstance(row, bool) or not isinstance(row, int | np.integer) or not 0 <= row < n:
-        raise ValueError(f"row must be an integer in 0..{n - 1}, got {row!r}")
+        raise InputError(f"row must be an integer in 0..{n - 1}, got {row!r}")
     missing = [k for k in ("kp", "h", "c", "phi") if not hasattr(gains, k)]
     if missing:
-        raise ValueError(f"certificate must have attributes kp, h, c, phi; "
+        raise InputError(f"certificate must have attributes kp, h, c, phi; "
                          f"{type(gains).__name__} lacks {', '.join(missing)}")
     q = result.q[row]
     ok = np.isfinite(result.x[row]).all(axis=1)
@@ -706,11 +707,11 @@ def ultimate_bound(result, row: int, certificate, t_late: float = 1.0) -> Ultima
     t_late = nonnegative_float(t_late, "t_late")
     for k in ("P", "gamma", "B", "W", "M_vertices"):
         if not hasattr(certificate, k):
-            raise ValueError(f"certificate must have attribute {k}; "
+            raise InputError(f"certificate must have attribute {k}; "
                              f"{type(certificate).__name__} lacks it")
     x, r, M = _perturbation(result, row, certificate)
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"row {row} has non-finite states (a failed row)")
+        raise InputError(f"row {row} has non-finite states (a failed row)")
     B = np.asarray(certificate.B, float)
     Bp = np.linalg.pinv(B)
     g = r @ Bp.T
