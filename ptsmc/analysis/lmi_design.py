@@ -415,7 +415,7 @@ class BoundaryLayerCertificate:
                 "status_stage1": self.status_stage1["claimedStatus"]}
 
 
-def _descriptor_problem(Abar, Ms, B, W, eps, *, beta_fixed=None, p_trace=1e3):
+def _descriptor_problem(Abar, Ms, B, W, eps, *, beta_fixed=None, p_trace=None):
     n, m = Abar.shape[0], B.shape[1]
     P = pc.SymmetricVariable("P", n)
     G1 = pc.RealVariable("G1", (n, n))
@@ -438,7 +438,8 @@ def _descriptor_problem(Abar, Ms, B, W, eps, *, beta_fixed=None, p_trace=1e3):
                       [L13.T, L23.T, -beta * np.eye(m) + G3 * EB + EB.T * G3.T]])
         prob.add_constraint(L << -margin * np.eye(2 * n + m))
     prob.add_constraint(P >> margin * np.eye(n))
-    prob.add_constraint(pc.trace(P) <= p_trace)
+    if p_trace is not None:
+        prob.add_constraint(pc.trace(P) <= p_trace)
     if beta_fixed is None:
         prob.add_constraint(beta >= eps)
         prob.set_objective("min", beta)
@@ -454,9 +455,12 @@ def _stage1(Abar, Ms, B, W, eps, solver):
     status, reason = solve(prob, solver, max_iterations=100)
     if status["claimedStatus"] in ("infeasible", "failure", "solver error") or \
             status["problemStatus"] == "infeasible" or not beta.valued:
-        raise LMIInfeasible(f"boundary-layer LMI (stage 1, min beta) has no solution: "
+        raise LMIInfeasible(f"boundary-layer LMI (stage 1, min beta) has no solution, i.e. no one P "
+                            f"for every M of the box (lightly damped loops may have none): "
                             f"{reason or 'no values'}", status, reason)
-    return float(beta.value), status
+    Pv = variable_value(P)
+    trace = float(np.trace(Pv)) if Pv is not None else math.nan
+    return float(beta.value), status, trace
 
 
 def _setup(kp, h, c, phi, bounds, channel, weight):
@@ -473,7 +477,7 @@ def _setup(kp, h, c, phi, bounds, channel, weight):
 def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
                            channel: str = "acceleration", weight=(1.0, 1.0), eps: float = 1e-6,
                            backoff: float = 0.05, solver: str = "cvxopt",
-                           p_trace: float = 1e3) -> BoundaryLayerCertificate:
+                           p_trace: float | None = None) -> BoundaryLayerCertificate:
     """Certify eq. (49) for the boundary-layer loop, channel B, over the Assumption 1 inertia box.
 
     Polytopic descriptor LMI of the module docstring (steps 3-5, conservative), solved in two
@@ -498,8 +502,9 @@ def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
         three times if cvxopt does not reach "optimal".
     solver : str
         picos solver (default ``"cvxopt"``).
-    p_trace : float
-        Normalisation ``trace P <= p_trace`` of both stages, > 0.
+    p_trace : float, optional
+        Normalisation ``trace P <= p_trace`` of stage 2, > 0; default ten times the trace of
+        stage 1's P (stage 1 has no such bound, so it cannot make a feasible problem infeasible).
 
     Returns
     -------
@@ -516,11 +521,13 @@ def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
     ceiling = float(ceilings.min())
     eps = check_eps(eps)
     backoff = positive_float(backoff, "backoff")
-    p_trace = positive_float(p_trace, "p_trace")
+    p_trace = None if p_trace is None else positive_float(p_trace, "p_trace")
     solver = check_solver(solver)
     sigma = ceiling                       # scale g so that the solver sees beta near 1
     Bs = sigma * B
-    beta1, status1 = _stage1(Abar, Ms, Bs, W, eps, solver)
+    beta1, status1, trace1 = _stage1(Abar, Ms, Bs, W, eps, solver)
+    if p_trace is None:
+        p_trace = 10.0 * trace1 if math.isfinite(trace1) and trace1 > 0 else None
     for attempt in range(4):  # back off further (x2) while cvxopt stalls on the boundary
         used = backoff * 2**attempt
         beta2 = beta1 * (1.0 + used)
