@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import PAPER, proposed_with
 
 from ptsmc.analysis import lmi_design, lmi_paper, verify
 from ptsmc.analysis.verify import check_certificate, is_hurwitz
-from ptsmc.model.plant import InertiaBounds, Plant, load_plant
+from ptsmc.model.plant import InertiaBounds
+
+LAW = PAPER.controllers["proposed"]
+G4 = (LAW.kp, LAW.h, LAW.c, LAW.phi)          # the Remark 3 gains, from the packaged data
 
 # ---- the paper's problem ---------------------------------------------------------------------
 
@@ -59,10 +63,10 @@ def test_solver_failure_becomes_status(monkeypatch):
         raise ArithmeticError(21)
 
     monkeypatch.setattr(picos.Problem, "solve", boom)
-    res = lmi_paper.paper_lmi()
+    res = lmi_paper.paper_lmi(kp=LAW.kp)
     assert res.claimed_status == "solver error" and "ArithmeticError" in res.reason
     with pytest.raises(lmi_paper.LMIInfeasible, match="ArithmeticError"):
-        lmi_design.certify_boundary_layer((5, 5), (55, 55), (5, 5), 0.05, load_plant().inertia_bounds())
+        lmi_design.certify_boundary_layer(*G4, PAPER.plant.inertia_bounds())
 
 
 # ---- proof check -----------------------------------------------------------------------------
@@ -146,7 +150,8 @@ def test_solver_dual_is_refused_when_it_is_wrong():
 
 # ---- the boundary-layer certificate, acceleration channel B = [0; I] -------------------------
 
-KT, KD = 5.0 + 55.0 * 5.0 / 0.05, 55.0 / 0.05          # 5505 N m/rad, 1100 N m s/rad, by hand
+# by hand, eq. (8) inside the layer (5505 N m/rad and 1100 N m s/rad for Remark 3)
+KT, KD = LAW.kp[0] + LAW.h[0] * LAW.c[0] / LAW.phi, LAW.h[0] / LAW.phi
 B_ACC = np.vstack([np.zeros((2, 2)), np.eye(2)])
 
 
@@ -177,12 +182,12 @@ def _box_samples(bounds, rng, n):
 @pytest.fixture(scope="module")
 def certificate(plant):
     """The Remark 3 gains (kp 5, h 55, c 5, phi 0.05) certified over the Table 2 inertia box."""
-    return lmi_design.certify_boundary_layer((5.0, 5.0), (55.0, 55.0), (5.0, 5.0), 0.05,
+    return lmi_design.certify_boundary_layer(*G4,
                                              plant.inertia_bounds())
 
 
 def test_boundary_layer_matrices_hand_computed():
-    Abar, Kt, Kd = lmi_design.boundary_layer_matrices((5, 5), (55, 55), (5, 5), 0.05)
+    Abar, Kt, Kd = lmi_design.boundary_layer_matrices(*G4)
     np.testing.assert_allclose(np.diag(Kt), [KT, KT])
     np.testing.assert_allclose(np.diag(Kd), [KD, KD])
     np.testing.assert_allclose(Abar[2:, :2], -Kt)
@@ -223,7 +228,7 @@ def test_certificate_holds_inside_the_whole_box(certificate, plant, rng):
 def test_certificate_holds_in_a_box_with_varying_m22(rng):
     # a synthetic 3-D box (8 vertices): the interior is certified too
     b = InertiaBounds(m11=(8.0, 12.0), m12=(-1.0, 1.5), m22=(0.7, 1.4), q2_range=(0.0, 1.0))
-    cert = lmi_design.certify_boundary_layer((5, 5), (55, 55), (5, 5), 0.05, b)
+    cert = lmi_design.certify_boundary_layer(*G4, b)
     assert cert.M_vertices.shape == (8, 2, 2)
     for M in _box_samples(b, rng, 60):
         A = _loop(M)
@@ -236,7 +241,7 @@ def test_ceiling_closed_form_equals_two_numerical_norms(plant):
     # closed form per inertia mode (lmi_design.channel_ceiling) = Hamiltonian H-inf (verify) =
     # a frequency sweep written here, at the vertex with the largest inertia
     b = plant.inertia_bounds()
-    cf = lmi_design.channel_ceiling((5, 5), (55, 55), (5, 5), 0.05, b)
+    cf = lmi_design.channel_ceiling(*G4, b)
     M = np.array([[14.0, 2.0], [2.0, 1.0]])
     assert cf["lambda_max"] == pytest.approx(np.linalg.eigvalsh(M).max())
     assert cf["gamma"] == pytest.approx(1 / verify.hinf_norm(_loop(M), B_ACC).norm, rel=1e-9)
@@ -250,23 +255,23 @@ def test_ceiling_closed_form_equals_two_numerical_norms(plant):
 
 def test_weighting_moves_gamma(plant):
     b = plant.inertia_bounds()
-    pos = lmi_design.channel_ceiling((5, 5), (55, 55), (5, 5), 0.05, b, weight=(1.0, 0.0))
+    pos = lmi_design.channel_ceiling(*G4, b, weight=(1.0, 0.0))
     assert pos["omega"] == 0.0 and pos["gamma"] == pytest.approx(pos["gamma_dc"])
-    vel = lmi_design.channel_ceiling((5, 5), (55, 55), (5, 5), 0.05, b, weight=(0.0, 1.0))
+    vel = lmi_design.channel_ceiling(*G4, b, weight=(0.0, 1.0))
     M = np.array([[14.0, 2.0], [2.0, 1.0]])
     W = np.diag([0.0, 0.0, 1.0, 1.0])
     assert vel["gamma"] == pytest.approx(1 / _sweep_hinf(_loop(M), B_ACC, W), rel=1e-6)
-    cert = lmi_design.certify_boundary_layer((5, 5), (55, 55), (5, 5), 0.05, b, weight=(1.0, 0.0))
+    cert = lmi_design.certify_boundary_layer(*G4, b, weight=(1.0, 0.0))
     assert cert.gamma < cert.ceiling == pytest.approx(pos["gamma"], rel=1e-9)
     assert cert.gamma > 3 * lmi_design.certify_boundary_layer(
-        (5, 5), (55, 55), (5, 5), 0.05, b).gamma              # position-only: a far larger gamma
+        *G4, b).gamma              # position-only: a far larger gamma
 
 
 def test_single_inertia_sdp_meets_the_bounded_real_lemma(plant):
     # for one M the LMI is exact: its optimum is 1/||(sI - A)^-1 B||_inf (frequency sweep here)
     M = plant.mass_matrix([0.0, 0.0])
     b = InertiaBounds((M[0, 0],) * 2, (M[0, 1],) * 2, (M[1, 1],) * 2, (0.0, 0.0))
-    cert = lmi_design.certify_boundary_layer((5, 5), (55, 55), (5, 5), 0.05, b)
+    cert = lmi_design.certify_boundary_layer(*G4, b)
     assert cert.gamma_opt == pytest.approx(1 / _sweep_hinf(_loop(M), B_ACC), rel=2e-3)
     assert cert.gamma < cert.gamma_opt <= cert.ceiling * (1 + 1e-6)
 
@@ -276,11 +281,11 @@ def test_full_channel_contrast_is_below_one(plant):
     # gains, c'/sqrt(1 + c'^2) with c' = c + kp phi/h (hand derivation at s = 0)
     b = plant.inertia_bounds()
     for kp in (0.0, 50.0, 5000.0):
-        cp = 5.0 + kp * 0.05 / 55.0
+        cp = LAW.c[0] + kp * LAW.phi / LAW.h[0]
         A = _loop(np.array([[14.0, 2.0], [2.0, 1.0]]))
-        A[2:, :2] *= (kp + 5500.0) / KT
+        A[2:, :2] *= (kp + LAW.h[0] * LAW.c[0] / LAW.phi) / KT
         assert 1 / _sweep_hinf(A, np.eye(4)) <= cp / np.sqrt(1 + cp**2) * (1 + 1e-9) < 1
-    full = lmi_design.certify_boundary_layer((5, 5), (55, 55), (5, 5), 0.05, b, channel="full")
+    full = lmi_design.certify_boundary_layer(*G4, b, channel="full")
     assert full.gamma < 1 and full.B.shape == (4, 4)
 
 
@@ -294,13 +299,13 @@ def test_certificate_fails_for_perturbed_p(certificate):
 
 def test_perturbed_plant_box_is_also_certified(plant):
     b = plant.perturbed(1.1, 1.1).inertia_bounds()
-    cert = lmi_design.certify_boundary_layer((5, 5), (55, 55), (5, 5), 0.05, b)
+    cert = lmi_design.certify_boundary_layer(*G4, b)
     lam = max(np.linalg.eigvalsh(M).max() for M in cert.M_vertices)
     assert cert.gamma < cert.ceiling <= KD / lam                   # heavier arm: smaller gamma
 
 
 @pytest.mark.parametrize("kw, match", [
-    ({"phi": 0.0}, "phi must be > 0"), ({"h": (55.0, 0.0)}, r"h\[1\] must be > 0"),
+    ({"phi": 0.0}, "phi must be > 0"), ({"h": (55.0, -1.0)}, r"h\[1\] must be >= 0"),
     ({"backoff": 0.0}, "backoff must be > 0"), ({"eps": -1.0}, "eps must be > 0"),
     ({"bounds": "box"}, "bounds must be an InertiaBounds"),
     ({"channel": "torque"}, "channel must be one of acceleration, full"),
@@ -308,7 +313,7 @@ def test_perturbed_plant_box_is_also_certified(plant):
     ({"weight": (-1.0, 1.0)}, r"weight\[0\] must be >= 0"),
 ])
 def test_certify_bad_input(kw, match, plant):
-    args = {"kp": (5.0, 5.0), "h": (55.0, 55.0), "c": (5.0, 5.0), "phi": 0.05,
+    args = {"kp": LAW.kp, "h": LAW.h, "c": LAW.c, "phi": LAW.phi,
             "bounds": plant.inertia_bounds()} | kw
     with pytest.raises(ValueError, match=match):
         lmi_design.certify_boundary_layer(**args)
@@ -316,13 +321,14 @@ def test_certify_bad_input(kw, match, plant):
 
 def test_channel_ceiling_refuses_unequal_gains(plant):
     with pytest.raises(ValueError, match="equal gains on both joints"):
-        lmi_design.channel_ceiling((5, 6), (55, 55), (5, 5), 0.05, plant.inertia_bounds())
+        lmi_design.channel_ceiling((LAW.kp[0], LAW.kp[0] + 1), LAW.h, LAW.c, LAW.phi,
+                                   plant.inertia_bounds())
 
 
 @pytest.fixture(scope="module")
 def design(plant):
     """The least-gain design over a small kp grid (given out of order), Remark 3 h, c, phi."""
-    return lmi_design.design_boundary_layer((55.0, 55.0), (5.0, 5.0), 0.05, plant.inertia_bounds(),
+    return lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
                                             kp_grid=(50.0, 0.0, 5.0))
 
 
@@ -339,11 +345,11 @@ def test_design_gamma_is_flat_in_kp(design):
 def test_design_prefers_least_gain_among_equal_certificates(design, plant, rng):
     assert design.equal.all() and design.gamma_rtol == 0.01
     assert design.kp == 0.0 and np.all(design.certificate.kp == 0.0)
-    # the kp = 0 certificate, re-checked with own code (stiffness 5500 = h c / phi only)
+    # the kp = 0 certificate, re-checked with own code (stiffness h c / phi only)
     cert = design.certificate
     for M in _box_samples(plant.inertia_bounds(), rng, 30):
         Mi = np.linalg.inv(M)
-        A = np.block([[np.zeros((2, 2)), np.eye(2)], [-5500.0 * Mi, -KD * Mi]])
+        A = np.block([[np.zeros((2, 2)), np.eye(2)], [-LAW.h[0] * LAW.c[0] / LAW.phi * Mi, -KD * Mi]])
         S = np.block([[cert.P @ A + A.T @ cert.P + np.eye(4), cert.gamma * cert.P @ B_ACC],
                       [cert.gamma * B_ACC.T @ cert.P, -np.eye(2)]])
         assert np.linalg.eigvalsh(S).max() < 0
@@ -351,7 +357,7 @@ def test_design_prefers_least_gain_among_equal_certificates(design, plant, rng):
 
 def test_design_without_tolerance_is_the_argmax_full_channel(plant):
     # contrast channel B = I, where gamma rises with kp by 3.5e-4 (well above solver accuracy)
-    d = lmi_design.design_boundary_layer((55, 55), (5, 5), 0.05, plant.inertia_bounds(),
+    d = lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
                                          kp_grid=(0.0, 50.0), gamma_rtol=0.0, channel="full")
     assert d.equal.tolist() == [False, True] and d.kp == 50.0
 
@@ -361,18 +367,18 @@ def test_design_without_tolerance_is_the_argmax_full_channel(plant):
                                          (float("nan"), "gamma_rtol must be finite")])
 def test_design_bad_tolerance(rtol, match, plant):
     with pytest.raises(ValueError, match=match):
-        lmi_design.design_boundary_layer((55, 55), (5, 5), 0.05, plant.inertia_bounds(),
+        lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
                                          kp_grid=(5.0,), gamma_rtol=rtol)
 
 
 def test_design_bad_grid(plant):
     with pytest.raises(ValueError, match="kp_grid must be a non-empty sequence"):
-        lmi_design.design_boundary_layer((55, 55), (5, 5), 0.05, plant.inertia_bounds(), kp_grid=())
+        lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(), kp_grid=())
 
 
 def test_json_summary_shape():
-    from ptsmc.cli.lmi import lmi_summary
-    out = lmi_summary()
+    from ptsmc.analysis.lmi_report import lmi_summary
+    out = lmi_summary(LAW, PAPER.plant)
     assert set(out) == {"paper", "paper_free_X", "design"}
     assert out["paper"]["status"] == "infeasible" and out["paper"]["beta"] is None
     assert out["paper"]["infeasibility_proof"]["dual"]["valid"] is True
@@ -412,12 +418,11 @@ def test_ultimate_bound_holds_along_a_simulation(plant, controllers, scenarios, 
 
 @pytest.mark.parametrize("source", ["paper", "design"], ids=["paper-kp", "designed-kp"])
 def test_certified_gains_track_in_all_four_scenarios(source, scenarios, request):
-    from ptsmc.control.controllers import ProposedController
     from ptsmc.simulation.simulate import make_rows, simulate
 
-    kp = 5.0 if source == "paper" else request.getfixturevalue("design").kp
+    kp = LAW.kp[0] if source == "paper" else request.getfixturevalue("design").kp
 
-    rows = make_rows([ProposedController(kp=(kp, kp))], scenarios, Plant())
+    rows = make_rows([proposed_with(kp=(kp, kp))], scenarios, PAPER.plant)
     res = simulate(rows, duration=5.0, dt=1e-3, seed=0)
     late = res.t >= 1.0
     for i, row in enumerate(rows):

@@ -90,11 +90,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ptsmc._config import nonnegative_float, positive_float
 from ptsmc.analysis.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
 from ptsmc.analysis.verify import check_certificate, gamma_ceiling, hurwitz_check, schur_block
+from ptsmc.control.controllers import boundary_layer_gains
+from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.errors import InputError
 from ptsmc.model.plant import InertiaBounds
+from ptsmc.validate import nonnegative_float, positive_float
 
 __all__ = [
     "CHANNELS",
@@ -124,7 +126,8 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
     Parameters
     ----------
     kp, h : pair of float
-        Proportional gain [N m/rad] (>= 0) and switching gain [N m] (> 0).
+        Proportional gain [N m/rad] and switching gain [N m], >= 0
+        (:func:`ptsmc.control.controllers.boundary_layer_gains`, the one definition).
     c : pair of float
         Sliding slope [1/s], > 0.
     phi : float
@@ -137,12 +140,8 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
     Kt, Kd : ndarray, shape (2, 2)
         Diagonal stiffness [N m/rad] and damping [N m s/rad].
     """
-    kp = gain_pair(kp, "kp")
-    h = gain_pair(h, "h", positive=True)
-    c = gain_pair(c, "c", positive=True)
-    phi = positive_float(phi, "phi")
-    Kt = np.diag(kp + h * c / phi)
-    Kd = np.diag(h / phi)
+    kt, kd = boundary_layer_gains(kp, h, c, phi)
+    Kt, Kd = np.diag(kt), np.diag(kd)
     Abar = np.block([[np.zeros((2, 2)), np.eye(2)], [-Kt, -Kd]])
     return Abar, Kt, Kd
 
@@ -272,18 +271,11 @@ def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
     -------
     ndarray, shape (4, 4) or (V, 4, 4)
     """
-    Abar, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
+    _, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
     M = np.asarray(M, dtype=float)
     if M.shape[-2:] != (2, 2) or M.ndim not in (2, 3):
         raise InputError(f"M must have shape (2, 2) or (V, 2, 2), got {M.shape}")
-    if not np.all(np.isfinite(M)):
-        raise InputError("M must be finite")
-    Ms = M.reshape(-1, 2, 2)
-    out = np.empty((Ms.shape[0], 4, 4))
-    for i, Mi in enumerate(Ms):
-        out[i] = np.block([[np.zeros((2, 2)), np.eye(2)],
-                           [-np.linalg.solve(Mi, Kt), -np.linalg.solve(Mi, Kd)]])
-    return out[0] if M.ndim == 2 else out
+    return closed_loop_matrix(M, Kt, Kd)
 
 
 def _E(M) -> np.ndarray:

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ptsmc._config import positive_float
 from ptsmc.errors import InputError, SolverError
+from ptsmc.validate import positive_float
 
 __all__ = [
     "HurwitzCheck",
@@ -702,7 +702,7 @@ def ultimate_bound(result, row: int, certificate, t_late: float = 1.0) -> Ultima
     ValueError
         No trajectories, bad row, a certificate without the needed attributes, or a failed row.
     """
-    from ptsmc._config import nonnegative_float
+    from ptsmc.validate import nonnegative_float
 
     t_late = nonnegative_float(t_late, "t_late")
     for k in ("P", "gamma", "B", "W", "M_vertices"):
