@@ -429,3 +429,26 @@ def test_certified_gains_track_in_all_four_scenarios(source, scenarios, request)
         peak = np.abs(res.e[i][late]).max()
         bound = 1e-2 if row.scenario.name == "noise" else 2e-3     # [rad], after the 1 s transient
         assert peak < bound, f"{row.scenario.name}: max |e| = {peak:.3g} rad >= {bound} rad"
+
+
+def test_standard_lmi_at_interior_points_agrees(certificate, plant, rng):
+    # a second formulation, written here: the standard (non-descriptor) bounded-real LMI for one
+    # frozen A(M) at random interior inertias. Its optimum is 1/||G_M||_inf (exact for one M) and
+    # can only be larger than the common-P certificate's gamma over the whole box.
+    import picos as pc
+
+    for M in _box_samples(plant.inertia_bounds(), rng, 3):
+        A = _loop(M)
+        ceil = 1 / _sweep_hinf(A, B_ACC)
+        s = ceil                                   # scale g so that beta is near 1
+        P = pc.SymmetricVariable("P", 4)
+        beta = pc.RealVariable("beta")
+        prob = pc.Problem()
+        prob.add_constraint(pc.block([[P * A + A.T * P + np.eye(4), P * (s * B_ACC)],
+                                      [(s * B_ACC).T * P, -beta * np.eye(2)]]) << -1e-7 * np.eye(6))
+        prob.add_constraint(P >> 1e-7 * np.eye(4))
+        prob.set_objective("min", beta)
+        prob.solve(solver="cvxopt", verbosity=0, primals=None, max_iterations=200)
+        gamma_m = s / np.sqrt(float(beta.value))
+        assert gamma_m == pytest.approx(ceil, rel=1e-2)
+        assert certificate.gamma < gamma_m <= ceil * (1 + 1e-3)
