@@ -1,4 +1,4 @@
-r"""A boundary-layer certificate that certifies: a polytopic descriptor LMI (Finsler's lemma).
+r"""A certificate for the boundary-layer loop: a polytopic descriptor LMI (Finsler's lemma).
 
 :func:`certify_boundary_layer` and :func:`design_boundary_layer` return certificates (gains,
 gamma, P, the vertex matrices A) that :func:`ptsmc.analysis.verify.check_certificate` re-checks
