@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ptsmc.control.controllers import boundary_layer_gains
+from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.errors import InputError, SolverError
 from ptsmc.validate import positive_float
 
@@ -462,7 +464,7 @@ def check_certificate(A, P, gamma, tol: float = 0.0, B=None, W=None) -> Certific
         Required margin: ``P > tol I`` and block ``< -tol I``.
     B : array_like, shape (n, m), optional
         Perturbation channel of ``x' = A x + B g``; default the identity (eq. 49 as printed).
-        The boundary-layer certificate uses ``B = [0; I]`` (:func:`ptsmc.analysis.lmi_design.channel_matrix`).
+        The boundary-layer certificate uses ``B = [0; I]`` (``lmi_design.channel_matrix``).
     W : array_like, shape (p, n), optional
         State weighting (``|W x|`` in place of ``|x|``); default the identity.
 
@@ -562,8 +564,6 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
 
 def _perturbation(result, row, gains):
     """x = (e, e'), g = x' - A(M(q)) x per recorded sample, and M(q) (NaN rows where x is NaN)."""
-    from ptsmc.analysis.lmi_design import closed_loop_A  # lmi_design imports this module
-
     if result.x.shape[1] == 0:
         raise InputError("result has no recorded trajectories; simulate with record_every >= 1")
     n = len(result.rows)
@@ -578,7 +578,8 @@ def _perturbation(result, row, gains):
     M = np.full((q.shape[0], 2, 2), np.nan)
     M[ok] = result.rows[row].plant.mass_matrix(q[ok])
     A = np.full((q.shape[0], 4, 4), np.nan)
-    A[ok] = closed_loop_A(M[ok], gains.kp, gains.h, gains.c, gains.phi)
+    kt, kd = boundary_layer_gains(gains.kp, gains.h, gains.c, gains.phi)
+    A[ok] = closed_loop_matrix(M[ok], kt, kd)
     x = np.concatenate([result.e[row], result.de[row]], axis=1)
     xdot = np.concatenate([result.de[row], result.dde[row]], axis=1)
     g = xdot - np.einsum("tij,tj->ti", A, x)
