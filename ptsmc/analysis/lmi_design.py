@@ -174,6 +174,10 @@ def weight_matrix(weight=(1.0, 1.0)) -> np.ndarray:
     weight : pair of float
         ``(w_e, w_de)``, each >= 0, not both 0. ``(1, 1)`` is the unweighted norm; ``(c, 1)``
         with c [1/s] puts both parts in rad/s, as in s = e' + c e.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
     """
     w = gain_pair(weight, "weight")
     if not np.any(w > 0):
@@ -236,6 +240,11 @@ def channel_ceiling(kp, h, c, phi, bounds: InertiaBounds, weight=(1.0, 1.0)) -> 
 def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
     """Vertices of the Assumption 1 box, eq. (11): every (m11, m12, m22) bound combination.
 
+    Parameters
+    ----------
+    bounds : InertiaBounds
+        The box (e.g. ``plant.inertia_bounds()``).
+
     Returns
     -------
     ndarray, shape (V, 2, 2)
@@ -283,10 +292,27 @@ def _E(M) -> np.ndarray:
 
 
 def finsler_block(Abar, M, P, G, beta, B=None, W=None) -> np.ndarray:
-    """The descriptor (Finsler) block ``Theta + G N + N^T G^T`` of step 4 at one inertia M (numpy).
+    """Return the descriptor (Finsler) block ``Theta + G N + N^T G^T`` of step 5 at one M (numpy).
 
     ``Theta = [[W^T W, P, 0], [P, 0, 0], [0, 0, -beta I]]``, ``N = [Abar, -E, E B]``,
-    ``E = diag(I, M)``, ``G = [G1; G2; G3]`` of shape (8 + m, 4). Defaults ``B = W = I``.
+    ``E = diag(I, M)``, ``G = [G1; G2; G3]`` of shape (8 + m, 4).
+
+    Parameters
+    ----------
+    Abar : ndarray, shape (4, 4)
+        ``[[0, I], [-Kt, -Kd]]`` (:func:`boundary_layer_matrices`).
+    M : array_like, shape (2, 2)
+        Inertia [kg m^2].
+    P : ndarray, shape (4, 4)
+        Lyapunov matrix.
+    G : ndarray, shape (8 + m, 4)
+        Finsler multiplier.
+    beta : float
+        ``1 / gamma^2``.
+    B : array_like, shape (4, m), optional
+        Perturbation channel; default the identity.
+    W : array_like, shape (p, 4), optional
+        State weighting; default the identity.
 
     Returns
     -------
@@ -389,7 +415,13 @@ class BoundaryLayerCertificate:
         return weight_matrix(self.weight)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (the ``design`` entry of ``ptsmc lmi --json``), unscaled."""
+        """JSON-ready summary (the ``design`` entry of ``ptsmc lmi --json``), unscaled.
+
+        Returns
+        -------
+        dict
+            Lists and floats only; the channel is named in ``channel`` and ``channel_description``.
+        """
         return {"kp": self.kp.tolist(), "h": self.h.tolist(), "c": self.c.tolist(),
                 "phi": self.phi, "channel": self.channel,
                 "channel_description": CHANNELS[self.channel], "B": self.B.tolist(),

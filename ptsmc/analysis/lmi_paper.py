@@ -88,6 +88,10 @@ def anew(kp) -> np.ndarray:
     ----------
     kp : float or pair of float
         Diagonal of Kp [N m/rad], > 0.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
     """
     k = gain_pair(kp, "kp", positive=True)
     return closed_loop_matrix(np.eye(2), np.diag(k), np.zeros((2, 2)))
@@ -95,6 +99,11 @@ def anew(kp) -> np.ndarray:
 
 def anew_eigenvalues(kp) -> np.ndarray:
     """Eigenvalues of ``A_new``, eq. (43): exactly ``+-j sqrt(kp_i)``, never in the open left half.
+
+    Parameters
+    ----------
+    kp : float or pair of float
+        Diagonal of Kp, > 0.
 
     Returns
     -------
@@ -219,6 +228,10 @@ def infeasibility_certificate(A) -> DualCertificate:
     A : array_like, shape (n, n)
         E.g. :func:`anew` for any Kp, or ``[[0, I], [-Kp, 0]]`` with a non-diagonal Kp.
 
+    Returns
+    -------
+    DualCertificate
+
     Raises
     ------
     ValueError
@@ -248,6 +261,19 @@ def check_infeasibility_certificate(A, cert: DualCertificate, tol: float = 1e-9)
     symmetric matrices, and ``<Z, F0> > 0`` (module docstring). A valid certificate proves that
     eq. (61) (and so eq. (49), and problem (64) with ``X = P K`` for this Kp) is infeasible for
     every margin eps >= 0.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        The state matrix of the LMI (``A_new`` for problem 64).
+    cert : DualCertificate
+        ``Z`` (2n x 2n), ``W`` (n x n), ``u``.
+    tol : float
+        Tolerance of every test (exact certificates pass at 1e-9; a solver's at its accuracy).
+
+    Returns
+    -------
+    DualCheck
     """
     from ptsmc.analysis.verify import square_matrix as _square
     from ptsmc.analysis.verify import symmetric_matrix as _symmetric
@@ -344,7 +370,12 @@ class PaperLMIResult:
         return self.claimed_status == "optimal" and self.P is not None
 
     def design(self) -> tuple[np.ndarray, np.ndarray]:
-        """The design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
+        """Return the design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
+
+        Returns
+        -------
+        kp : ndarray, shape (2,)
+        P : ndarray, shape (4, 4)
 
         Raises
         ------
@@ -368,6 +399,10 @@ class PaperLMIResult:
         often *claims* "unknown": that word is kept in ``solver_claimed_status``), else the claimed
         status. An infeasible structured problem carries ``infeasibility_proof``
         (:func:`infeasibility_proof`), which does not depend on the solver.
+
+        Returns
+        -------
+        dict
         """
         status = "infeasible" if self.problem_status == "infeasible" else self.claimed_status
         out = {"structure": self.structure,
@@ -476,7 +511,7 @@ def paper_lmi(kp_structure: bool = True, kp=None, eps: float = 1e-6,
 
 
 def _solver_dual(cons) -> DualCertificate | None:
-    """The solver's dual values of (LMI, P > 0, beta > 0), normalised to <Z, F0> = 1, or None."""
+    """Return the solver's duals of (LMI, P > 0, beta > 0), normalised to <Z, F0> = 1, or None."""
     try:
         Z, W, u = (np.array(c.dual, dtype=float) for c in cons)
     except (TypeError, ValueError, AttributeError):   # picos raises or returns None when absent
@@ -494,5 +529,16 @@ def paper_lmi_free_X(eps: float = 1e-6, solver: str = "cvxopt") -> PaperLMIResul
 
     What it is: a relaxation whose optimum is ``beta = eps`` (the floor) with a huge, full
     ``K = P^-1 X``, which is not of the form ``[[0, 0], [Kp, 0]]``: not a P controller.
+
+    Parameters
+    ----------
+    eps : float
+        Strictness margin, > 0.
+    solver : str
+        A picos solver name.
+
+    Returns
+    -------
+    PaperLMIResult
     """
     return paper_lmi(kp_structure=False, eps=eps, solver=solver)

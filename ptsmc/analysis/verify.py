@@ -61,7 +61,7 @@ __all__ = [
 
 
 def _square(A, name: str, n: int | None = None) -> np.ndarray:
-    """``A`` as a finite real square float matrix (of size ``n`` if given), else ValueError."""
+    """Return ``A`` as a finite real square float matrix (of size ``n`` if given), else raise."""
     try:
         arr = np.asarray(A, dtype=float)
     except (TypeError, ValueError):
@@ -85,12 +85,40 @@ def _symmetric(P, name: str, n: int | None = None, rtol: float = 1e-9) -> np.nda
 
 
 def square_matrix(A, name: str = "A", n: int | None = None) -> np.ndarray:
-    """``A`` as a finite real square float matrix (of size ``n`` if given), else ValueError."""
+    """Return ``A`` as a finite real square float matrix, else raise InputError.
+
+    Parameters
+    ----------
+    A : array_like
+        Candidate matrix.
+    name : str
+        Its name in the error message.
+    n : int, optional
+        Required size.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+    """
     return _square(A, name, n)
 
 
 def symmetric_matrix(P, name: str = "P", n: int | None = None) -> np.ndarray:
-    """``P`` as a finite symmetric square matrix (symmetrised), else ValueError."""
+    """Return ``P`` as a finite symmetric square matrix (symmetrised), else raise InputError.
+
+    Parameters
+    ----------
+    P : array_like
+        Candidate matrix (asymmetry up to 1e-9 relative is rounded away).
+    name : str
+        Its name in the error message.
+    n : int, optional
+        Required size.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+    """
     return _symmetric(P, name, n)
 
 
@@ -166,7 +194,16 @@ def hurwitz_check(A) -> HurwitzCheck:
 
 
 def is_hurwitz(A) -> bool:
-    """True when every pole of ``x' = A x`` has negative real part (eq. 29 i), by both libraries."""
+    """Tell whether every pole of ``x' = A x`` has negative real part (eq. 29 i), by both libraries.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+
+    Returns
+    -------
+    bool
+    """
     return hurwitz_check(A).hurwitz
 
 
@@ -208,7 +245,19 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
 
 
 def lyapunov_residual(A, P, Q=None) -> float:
-    """Frobenius norm of ``P A + A^T P + Q``, the residual of eq. (31)."""
+    """Frobenius norm of ``P A + A^T P + Q``, the residual of eq. (31).
+
+    Parameters
+    ----------
+    A, P : array_like, shape (n, n)
+        State matrix and symmetric candidate solution.
+    Q : array_like, shape (n, n), optional
+        Default the identity.
+
+    Returns
+    -------
+    float
+    """
     A = _square(A, "A")
     n = A.shape[0]
     P = _symmetric(P, "P", n)
@@ -226,6 +275,10 @@ def gamma_bound(P, Q) -> float:
     ----------
     P, Q : array_like, shape (n, n)
         Symmetric positive definite.
+
+    Returns
+    -------
+    float
 
     Raises
     ------
@@ -392,11 +445,24 @@ def gamma_ceiling(A, B=None, W=None) -> float:
 
 
 def gamma_ceiling_dc(A, B=None, W=None) -> float:
-    r"""The s = 0 (DC) form of the ceiling: ``1 / ||W A^-1 B||_2`` >= :func:`gamma_ceiling`.
+    r"""Return the s = 0 (DC) form of the ceiling, ``1 / ||W A^-1 B||_2`` >= :func:`gamma_ceiling`.
 
     ``G(0) = -W A^-1 B``, so ``||G||_inf >= ||W A^-1 B||_2``: a closed-form necessary condition
     (for the boundary-layer loop with ``B = [0; I]``, ``A^-1 B = [-K_t^-1 M; 0]``, so it reads
-    ``gamma < 1 / ||K_t^-1 M||_2``). Returns 0.0 when ``A`` is not Hurwitz.
+    ``gamma < 1 / ||K_t^-1 M||_2``).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m), optional
+        Default the identity.
+    W : array_like, shape (p, n), optional
+        Default the identity.
+
+    Returns
+    -------
+    float
+        0.0 when ``A`` is not Hurwitz.
     """
     A = _square(A, "A")
     n = A.shape[0]
@@ -437,8 +503,26 @@ class CertificateCheck:
 
 
 def schur_block(A, P, gamma, B=None, W=None) -> np.ndarray:
-    """The LMI block of eq. (61) for ``x' = A x + B g``: ``[[P A + A^T P + W^T W, P B], [B^T P,
-    -I / gamma^2]]``, shape (n + m, n + m). Defaults ``B = I``, ``W = I`` are eq. (61) as printed."""
+    """Return the LMI block of eq. (61) for ``x' = A x + B g``, symmetrised.
+
+    ``[[P A + A^T P + W^T W, P B], [B^T P, -I / gamma^2]]``; the defaults ``B = I``, ``W = I`` are
+    eq. (61) as printed.
+
+    Parameters
+    ----------
+    A, P : array_like, shape (n, n)
+        State matrix and symmetric Lyapunov matrix.
+    gamma : float
+        > 0.
+    B : array_like, shape (n, m), optional
+        Perturbation channel.
+    W : array_like, shape (p, n), optional
+        State weighting.
+
+    Returns
+    -------
+    ndarray, shape (n + m, n + m)
+    """
     A = _square(A, "A")
     n = A.shape[0]
     P = _symmetric(P, "P", n)
@@ -563,7 +647,7 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
 
 
 def _perturbation(result, row, gains):
-    """x = (e, e'), g = x' - A(M(q)) x per recorded sample, and M(q) (NaN rows where x is NaN)."""
+    """Return x = (e, e'), g = x' - A(M(q)) x per sample, and M(q) (NaN rows where x is NaN)."""
     if result.x.shape[1] == 0:
         raise InputError("result has no recorded trajectories; simulate with record_every >= 1")
     n = len(result.rows)
@@ -673,7 +757,7 @@ class UltimateBound:
 
 
 def ultimate_bound(result, row: int, certificate, t_late: float = 1.0) -> UltimateBound:
-    r"""The bound on |x| that a boundary-layer certificate implies, from the measured g (eq. 49).
+    r"""Bound |x| along a run as a boundary-layer certificate implies, from the measured g (eq. 49).
 
     The certificate gives ``V' <= -|W x|^2 + |g|^2 / gamma^2`` for ``V = x^T P x`` along
     ``x' = A(M(t)) x + B g`` whenever M(t) stays in its box. With
