@@ -61,7 +61,7 @@ from ptsmc.analysis.sdp import (
 )
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.errors import InputError
-from ptsmc.validate import positive_float
+from ptsmc.validate import positive_float, square_matrix, symmetric_matrix
 
 __all__ = [
     "DualCertificate",
@@ -139,9 +139,8 @@ def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
         Per eigenvector (unit norm): column 0 the real part of ``v^* L v`` with L the matrix of
         eq. (49), column 1 ``gamma^2 |P v|^2 + |v|^2``. The columns agree and are > 0.
     """
-    from ptsmc.analysis.verify import symmetric_matrix as _symmetric
 
-    P = _symmetric(P, "P", 4)
+    P = symmetric_matrix(P, "P", 4)
     g = positive_float(gamma, "gamma")
     A = anew(kp)
     L = P @ A + A.T @ P + g**2 * P @ P + np.eye(4)
@@ -238,9 +237,8 @@ def infeasibility_certificate(A) -> DualCertificate:
         ``A`` is Hurwitz (then eq. 49 may be feasible and no such certificate exists), or not a
         finite square matrix.
     """
-    from ptsmc.analysis.verify import square_matrix as _square
 
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
     lam, V = np.linalg.eig(A)
     k = int(np.argmax(lam.real))
@@ -275,13 +273,11 @@ def check_infeasibility_certificate(A, cert: DualCertificate, tol: float = 1e-9)
     -------
     DualCheck
     """
-    from ptsmc.analysis.verify import square_matrix as _square
-    from ptsmc.analysis.verify import symmetric_matrix as _symmetric
 
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    Z = _symmetric(cert.Z, "Z", 2 * n)
-    W = _symmetric(cert.W, "W", n)
+    Z = symmetric_matrix(cert.Z, "Z", 2 * n)
+    W = symmetric_matrix(cert.W, "W", n)
     tol = float(tol)
     res = 0.0
     for E in _sym_basis(n):

@@ -28,7 +28,7 @@ import numpy as np
 from ptsmc.control.controllers import boundary_layer_gains
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.errors import InputError, SolverError
-from ptsmc.validate import positive_float
+from ptsmc.validate import positive_float, square_matrix, symmetric_matrix
 
 __all__ = [
     "HurwitzCheck",
@@ -48,8 +48,6 @@ __all__ = [
     "check_certificate",
     "schur_complement_demo",
     "perturbation_ratio",
-    "square_matrix",
-    "symmetric_matrix",
     "UltimateBound",
     "ultimate_bound",
 ]
@@ -58,68 +56,6 @@ __all__ = [
 # --------------------------------------------------------------------------------------------
 # Validation
 # --------------------------------------------------------------------------------------------
-
-
-def _square(A, name: str, n: int | None = None) -> np.ndarray:
-    """Return ``A`` as a finite real square float matrix (of size ``n`` if given), else raise."""
-    try:
-        arr = np.asarray(A, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a real numeric matrix") from None
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
-    if n is not None and arr.shape[0] != n:
-        raise InputError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite (no NaN or inf)")
-    return arr
-
-
-def _symmetric(P, name: str, n: int | None = None, rtol: float = 1e-9) -> np.ndarray:
-    """``P`` as a finite symmetric square matrix (tolerance ``rtol`` relative to its size)."""
-    arr = _square(P, name, n)
-    asym = float(np.max(np.abs(arr - arr.T)))
-    if asym > rtol * max(1.0, float(np.max(np.abs(arr)))):
-        raise InputError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
-    return 0.5 * (arr + arr.T)
-
-
-def square_matrix(A, name: str = "A", n: int | None = None) -> np.ndarray:
-    """Return ``A`` as a finite real square float matrix, else raise InputError.
-
-    Parameters
-    ----------
-    A : array_like
-        Candidate matrix.
-    name : str
-        Its name in the error message.
-    n : int, optional
-        Required size.
-
-    Returns
-    -------
-    ndarray, shape (n, n)
-    """
-    return _square(A, name, n)
-
-
-def symmetric_matrix(P, name: str = "P", n: int | None = None) -> np.ndarray:
-    """Return ``P`` as a finite symmetric square matrix (symmetrised), else raise InputError.
-
-    Parameters
-    ----------
-    P : array_like
-        Candidate matrix (asymmetry up to 1e-9 relative is rounded away).
-    name : str
-        Its name in the error message.
-    n : int, optional
-        Required size.
-
-    Returns
-    -------
-    ndarray, shape (n, n)
-    """
-    return _symmetric(P, name, n)
 
 
 # --------------------------------------------------------------------------------------------
@@ -162,7 +98,7 @@ def poles(A) -> np.ndarray:
     -------
     ndarray of complex, shape (n,)
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
     sys = ct.ss(A, np.zeros((n, 1)), np.zeros((1, n)), np.zeros((1, 1)))
     return np.asarray(sys.poles(), dtype=complex)
@@ -184,7 +120,7 @@ def hurwitz_check(A) -> HurwitzCheck:
     ValueError
         ``A`` is not a finite square matrix.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     pc_ = poles(A)
     pn = np.linalg.eigvals(A).astype(complex)
     dist = np.abs(pn[:, None] - pc_[None, :]).min(axis=1)
@@ -231,9 +167,9 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
         ``A`` is not square/finite or not Hurwitz; ``Q`` is not symmetric positive definite of
         ``A``'s size.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    Q = np.eye(n) if Q is None else _symmetric(Q, "Q", n)
+    Q = np.eye(n) if Q is None else symmetric_matrix(Q, "Q", n)
     if np.linalg.eigvalsh(Q).min() <= 0:
         raise InputError("Q must be positive definite (eq. 32)")
     chk = hurwitz_check(A)
@@ -258,10 +194,10 @@ def lyapunov_residual(A, P, Q=None) -> float:
     -------
     float
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    P = _symmetric(P, "P", n)
-    Q = np.eye(n) if Q is None else _symmetric(Q, "Q", n)
+    P = symmetric_matrix(P, "P", n)
+    Q = np.eye(n) if Q is None else symmetric_matrix(Q, "Q", n)
     return float(np.linalg.norm(P @ A + A.T @ P + Q))
 
 
@@ -285,8 +221,8 @@ def gamma_bound(P, Q) -> float:
     ValueError
         Not symmetric, not positive definite, NaN, or mismatched sizes.
     """
-    P = _symmetric(P, "P")
-    Q = _symmetric(Q, "Q", P.shape[0])
+    P = symmetric_matrix(P, "P")
+    Q = symmetric_matrix(Q, "Q", P.shape[0])
     lp, lq = np.linalg.eigvalsh(P), np.linalg.eigvalsh(Q)
     if lp.min() <= 0:
         raise InputError(f"P must be positive definite, got lambda_min(P) = {lp.min():.6g}")
@@ -385,7 +321,7 @@ def hinf_norm(A, B=None, W=None, rtol: float = 1e-9, max_iter: int = 60) -> Hinf
     ValueError
         ``A`` not Hurwitz, bad shapes, non-finite input, or no convergence in ``max_iter``.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
     B, W = _channel(B, n), _output(W, n)
     rtol = positive_float(rtol, "rtol")
@@ -438,7 +374,7 @@ def gamma_ceiling(A, B=None, W=None) -> float:
     float
         ``1 / ||W (sI - A)^-1 B||_inf``; 0.0 when ``A`` is not Hurwitz (no gamma works).
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     if not hurwitz_check(A).hurwitz:
         return 0.0
     return float(1.0 / hinf_norm(A, B, W).norm)
@@ -464,7 +400,7 @@ def gamma_ceiling_dc(A, B=None, W=None) -> float:
     float
         0.0 when ``A`` is not Hurwitz.
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
     B, W = _channel(B, n), _output(W, n)
     if not hurwitz_check(A).hurwitz:
@@ -523,9 +459,9 @@ def schur_block(A, P, gamma, B=None, W=None) -> np.ndarray:
     -------
     ndarray, shape (n + m, n + m)
     """
-    A = _square(A, "A")
+    A = square_matrix(A, "A")
     n = A.shape[0]
-    P = _symmetric(P, "P", n)
+    P = symmetric_matrix(P, "P", n)
     B, W = _channel(B, n), _output(W, n)
     g = positive_float(gamma, "gamma")
     top = P @ A + A.T @ P + W.T @ W
@@ -562,7 +498,7 @@ def check_certificate(A, P, gamma, tol: float = 0.0, B=None, W=None) -> Certific
         Non-square, non-symmetric or non-finite input, mismatched sizes, gamma <= 0.
     """
     S = schur_block(A, P, gamma, B, W)
-    P = _symmetric(P, "P")
+    P = symmetric_matrix(P, "P")
     tol = float(tol)
     pe = np.linalg.eigvalsh(P)
     be = np.linalg.eigvalsh(S)
@@ -622,7 +558,7 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
     ValueError
         ``S`` not symmetric/finite/square, or ``k`` out of range.
     """
-    S = _symmetric(S, "S")
+    S = symmetric_matrix(S, "S")
     n = S.shape[0]
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 < k < n:
         raise InputError(f"k must be an integer with 0 < k < {n}, got {k!r}")
