@@ -50,6 +50,7 @@ __all__ = [
     "load_scenarios",
     "load_gain_reasons",
     "scenario_data_keys",
+    "check_plausible_overrides",
     "SCENARIO_OWN_KEYS",
 ]
 
@@ -149,6 +150,30 @@ def _bounds(data_file: str | Path, section: str) -> tuple[dict, str]:
 def _plausible(values: Mapping, data_file, section: str, where: str) -> None:
     bounds, source = _bounds(data_file, section)
     check_plausible(values, bounds, where, source)
+
+
+def check_plausible_overrides(values: Mapping[str, Any], data: Dataset, section: str = "scenarios",
+                              where: str = "command line") -> None:
+    """Check values that override the data (``simulate --q0 ...``) against the same bounds.
+
+    Parameters
+    ----------
+    values : mapping
+        Key (as in the data file) to value; None values are skipped.
+    data : Dataset
+        Its folder's ``bounds.toml`` (or the packaged one) applies.
+    section : str
+        ``"scenarios"``, ``"plant"``, ``"reference"`` or ``"gains.<controller>"``.
+    where : str
+        Named in the message.
+
+    Raises
+    ------
+    DataError
+        A value outside its plausibility bound (the message gives the bound and its reason).
+    """
+    given = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items() if v is not None}
+    _plausible(given, Path(data.folder) / "scenarios.toml", section, where)
 
 
 def _complete_table(doc: Mapping, name: str, keys, path) -> dict:

@@ -169,3 +169,12 @@ def test_every_numeric_data_key_has_a_bound():
 def test_bounds_file_is_strict_too(text, fragment):
     with pytest.raises(DataError, match=re.escape(fragment)):
         parse_bounds(tomllib.loads(text), "b.toml")
+
+
+def test_command_line_overrides_meet_the_same_bounds(capsys):
+    assert main(SIM[:-2] + ["--q0", "40,0", "--csv", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ptsmc: error: --q0: q0[0] = 40 rad is outside the plausible range "
+                          "[-10, 10] rad (more than a turn and a half") and err.count("\n") == 1
+    assert main(SIM[:-2] + ["--dq0", "0,500", "--csv", "-"]) == 2
+    assert "ptsmc: error: --dq0: dq0[1] = 500 rad/s is outside" in capsys.readouterr().err

@@ -10,12 +10,15 @@ __all__ = ["register"]
 
 
 def _handler(args) -> int:
-    from ptsmc.dataset import load_dataset
+    from ptsmc.dataset import check_plausible_overrides, load_dataset
     from ptsmc.simulation.simulate import DEFAULT_DT, simulate_named, write_csv
     from ptsmc.validate import check_steps
 
     check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))
     data = load_dataset(args.data)
+    # overrides meet the bounds of the data files (--duration: the RK4 step count bounds it)
+    for key in ("q0", "dq0"):
+        check_plausible_overrides({key: getattr(args, key)}, data, where=f"--{key}")
     duration = data.scenario(args.scenario).duration if args.duration is None else args.duration
     dt = DEFAULT_DT if args.dt is None else args.dt
     check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
