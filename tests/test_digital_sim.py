@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 import pytest
+from helpers import pdsmc_with, proposed_with
 
-from ptsmc.control.controllers import PDSMCController, ProposedController
 from ptsmc.simulation.simulate import Row, simulate, simulate_reference
 
 
@@ -70,14 +70,14 @@ def test_quantisation_and_differencing_by_hand(plant, scenarios):
     counts, Ts, kp, kd = 512, 1e-3, 100.0, 10.0
     D = 2 * math.pi / counts
     sc = _sc(scenarios, control_period=Ts, encoder_counts=counts, velocity_estimate="difference")
-    rp = simulate(Row(plant, ProposedController(kp=kp, h=0.0), sc), dt=1e-3, duration=0.5)
+    rp = simulate(Row(plant, proposed_with(kp=(kp, kp), h=(0.0, 0.0)), sc), dt=1e-3, duration=0.5)
     q, tau = rp.q[0], rp.tau[0]
     qm = rp.qd - tau / kp
     np.testing.assert_allclose(qm, D * np.floor(q / D + 0.5), rtol=0, atol=1e-12)
     assert np.all(np.abs(qm - q) <= D / 2 + 1e-15)
     assert len(np.unique(np.round(qm[:, 0] / D, 6))) >= 3         # the arm moved over counts
     np.testing.assert_allclose(qm / D, np.round(qm / D), atol=1e-6)  # whole counts
-    pd = PDSMCController(kp=0.0, kd=kd, k=0.0, c=1.0)
+    pd = pdsmc_with(kp=(0.0, 0.0), kd=(kd, kd), k=(0.0, 0.0), c=(1.0, 1.0))
     rv = simulate(Row(plant, pd, sc), dt=1e-3, duration=0.5)
     q = rv.q[0]
     v = rv.dqd - rv.tau[0] / kd
@@ -101,7 +101,7 @@ def test_quantisation_and_differencing_by_hand(plant, scenarios):
 def test_one_sample_delay_applies_the_previous_command(plant, scenarios):
     kp, Ts = 100.0, 1e-3
     sc = _sc(scenarios, control_period=Ts, control_delay=1)
-    r = simulate(Row(plant, ProposedController(kp=kp, h=0.0), sc), dt=5e-4, duration=0.5)
+    r = simulate(Row(plant, proposed_with(kp=(kp, kp), h=(0.0, 0.0)), sc), dt=5e-4, duration=0.5)
     tau = r.tau[0][::2]                 # at the samples t_k
     q = r.q[0][::2]
     qd = r.qd[::2]

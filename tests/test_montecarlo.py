@@ -3,34 +3,55 @@
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
+import time
 
 import numba
 import numpy as np
 import pytest
+from helpers import PAPER, proposed_with
 
+from ptsmc.analysis import montecarlo as mc
 from ptsmc.analysis.montecarlo import (
-    COMPARED,
     PARAM_NAMES,
     MonteCarloResult,
     auto_step,
-    compare_controllers,
-    draw_parameters,
-    gain_sweep,
-    monte_carlo,
     read_csv,
-    run_chunk,
     write_csv,
 )
 from ptsmc.cli.main import main
-from ptsmc.control.controllers import ProposedController
-from ptsmc.model.plant import Plant
+from ptsmc.control.controllers import COMPARED
 from ptsmc.simulation.metrics import METRIC_NAMES
-from ptsmc.simulation.scenarios import load_scenarios
 from ptsmc.simulation.simulate import DEFAULT_DT, Row, stable_step_limits
 
-SCENARIOS = load_scenarios()
+#: the proposed law with the Remark 3 gains of the packaged data
+PROPOSED = PAPER.controllers["proposed"]
+
+SCENARIOS = PAPER.scenarios
+
+
+# the computations take the dataset; these pass the packaged one
+def monte_carlo(*args, **kw):
+    return mc.monte_carlo(*args, data=PAPER, **kw)
+
+
+def run_chunk(*args, **kw):
+    return mc.run_chunk(*args, data=PAPER, **kw)
+
+
+def gain_sweep(*args, **kw):
+    return mc.gain_sweep(*args, data=PAPER, **kw)
+
+
+def compare_controllers(*args, **kw):
+    return mc.compare_controllers(*args, data=PAPER, **kw)
+
+
+def draw_parameters(seed, start, stop, spread=0.1, nominal=PAPER.plant):
+    return mc.draw_parameters(seed, start, stop, spread, nominal)
+
 DUR = 1.5  # [s] (> the 1 s transient): short runs keep the module fast
 
 
@@ -47,7 +68,7 @@ def small_run() -> MonteCarloResult:
 def test_draws_within_spread_and_cover_the_box():
     spread = 0.2
     p = draw_parameters(5, 0, 4000, spread)
-    rel = p / Plant().as_array() - 1.0
+    rel = p / PAPER.plant.as_array() - 1.0
     assert p.shape == (4000, len(PARAM_NAMES))
     assert np.all(np.abs(rel) <= spread)
     # uniform on [-spread, spread]: mean 0, variance spread^2 / 3, both ends reached
@@ -67,15 +88,13 @@ def test_draws_are_a_function_of_seed_and_index():
 
 
 def test_spread_zero_is_table2():
-    np.testing.assert_array_equal(draw_parameters(0, 0, 3, 0.0), np.tile(Plant().as_array(), (3, 1)))
+    np.testing.assert_array_equal(draw_parameters(0, 0, 3, 0.0), np.tile(PAPER.plant.as_array(), (3, 1)))
 
 
 def test_parameter_and_noise_generators_differ():
     """SeedSequence([seed, i]) feeds the noise; the parameters use their own spawn key."""
-    from ptsmc.simulation.scenarios import load_scenarios
-
-    u = draw_parameters(2, 7, 8, 0.5)[0] / Plant().as_array() - 1.0
-    noise = load_scenarios()["noise"].noise(2, 7)
+    u = draw_parameters(2, 7, 8, 0.5)[0] / PAPER.plant.as_array() - 1.0
+    noise = PAPER.scenarios["noise"].noise(2, 7)
     # with one shared generator the two would be the same uniform numbers, rescaled
     assert not np.allclose(u / 0.5, noise.ravel()[:8] / 0.015)
 
@@ -172,23 +191,23 @@ def test_phi_trades_chattering_for_tracking_under_noise():
 def test_gain_sweep_picks_a_stable_step_for_stiff_points():
     g = gain_sweep([5.0], [55.0], [0.01], duration=DUR)
     assert g.dt < 1e-3 and not g.failed.any()
-    assert g.dt == auto_step([Row(Plant(), ProposedController(phi=0.01), SCENARIOS["nominal"])], DUR)
+    assert g.dt == auto_step([Row(PAPER.plant, proposed_with(phi=0.01), SCENARIOS["nominal"])], DUR)
     with pytest.raises(ValueError, match="stability limit"):
         gain_sweep([5.0], [55.0], [0.01], dt=1e-3, duration=DUR)
 
 
 def test_auto_step_halves_the_default_until_stable():
     nom = SCENARIOS["nominal"]
-    assert auto_step([Row(Plant(), ProposedController(), nom)], 5.0) == DEFAULT_DT  # limit 1.78 ms
+    assert auto_step([Row(PAPER.plant, PROPOSED, nom)], 5.0) == DEFAULT_DT  # limit 1.78 ms
     for phi in (0.02, 0.01, 0.002):
-        rows = [Row(Plant(), ProposedController(), nom), Row(Plant(), ProposedController(phi=phi), nom)]
+        rows = [Row(PAPER.plant, PROPOSED, nom), Row(PAPER.plant, proposed_with(phi=phi), nom)]
         dt = auto_step(rows, 5.0)
         k = math.log2(DEFAULT_DT / dt)
         assert k == int(k) and k >= 1                       # the 1 ms grid stays on the grid
         assert dt <= 0.8 * stable_step_limits(rows).min() < 2 * dt / 0.8 * 1.0001
     with pytest.raises(ValueError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
                                          r"more than 10,000,000 RK4 steps"):
-        auto_step([Row(Plant(), ProposedController(h=1e6, phi=1e-6), nom)], 5.0)
+        auto_step([Row(PAPER.plant, proposed_with(h=1e6, phi=1e-6), nom)], 5.0)
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -322,7 +341,7 @@ def test_result_accessors_reject_bad_arguments(zero_chunks, tmp_path):
             res.metric("rms", joint=joint)
     with pytest.raises(ValueError, match="joint must be 1 or 2, got 0"):
         res.worst(controller="zero", joint=0)
-    with pytest.raises(ValueError, match="result must be a MonteCarloResult, got int"):
+    with pytest.raises(TypeError, match="result must be a MonteCarloResult, got int"):
         write_csv(3, tmp_path / "x.csv")
     with pytest.raises(ValueError, match="nominal must be a Plant, got int"):
         draw_parameters(0, 0, 2, nominal=3)
@@ -347,3 +366,87 @@ def test_cli_checks_the_csv_path_before_running(tmp_path, capsys):
     assert main(["montecarlo", "--samples", "2", "--seed", "0", "--csv", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"ptsmc: error: --csv {str(tmp_path)!r} is a folder; give a file name"]
+
+
+# --------------------------------------------------------------------------------------------
+# Run-size estimates and bounds; read_csv of bad files (issue 12)
+# --------------------------------------------------------------------------------------------
+
+
+def test_estimate_run_by_hand():
+    from ptsmc.analysis import montecarlo as mc
+
+    est = mc.estimate_run(10, 4, 5.0, 1e-3, workers=1)
+    assert (est.rows, est.steps, est.workers) == (40, 5000, 1)
+    assert est.seconds == pytest.approx(40 * 5000 / mc.EST_STEPS_PER_SECOND)
+    assert est.bytes == 40 * mc.EST_BYTES_PER_ROW
+    assert not est.too_large
+    big = mc.estimate_run(10**12, 4, 5.0, 1e-3, workers=1)
+    assert big.too_large
+    with pytest.raises(ValueError, match=r"run too large: 4,000,000,000,000 closed loops x 5,000 "
+                                         r"RK4 steps: estimated .* days on 1 worker\(s\) and .* TiB "
+                                         r"of memory; the limit is 1 h and 4 GiB \(pass x to run it anyway"):
+        mc.check_run_size(big, flag="x")
+    mc.check_run_size(big, allow_large=True)  # asked for: no error
+
+
+def test_huge_run_refused_before_it_starts(capsys):
+    from ptsmc.cli.main import main
+
+    t0 = time.perf_counter()
+    assert main(["montecarlo", "--samples", "1000000000000", "--seed", "1", "--csv",
+                 "/nonexistent-folder-is-checked-first/x.csv"]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["montecarlo", "--samples", "1000000000000", "--seed", "1", "--csv", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ptsmc: error: run too large: 4,000,000,000,000 closed loops")
+    assert err.rstrip().endswith("(pass allow_large=True, --allow-large on the command line, to "
+                                 "run it anyway, or lower the samples)")
+    with pytest.raises(ValueError, match="run too large"):
+        monte_carlo(10**12, seed=1)
+    with pytest.raises(TypeError, match="allow_large must be True or False, got 1"):
+        monte_carlo(1, seed=1, allow_large=1)
+    assert time.perf_counter() - t0 < 10
+
+
+def test_csv_dash_writes_stdout(capsys):
+    from ptsmc.cli.main import main
+
+    assert main(["montecarlo", "--samples", "2", "--seed", "3", "--controllers", "zero",
+                 "--csv", "-", "--quiet"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("sample,controller,scenario,m1,")
+    assert [ln.split(",")[:2] for ln in lines[1:]] == [["0", "zero"], ["1", "zero"]]
+
+
+@pytest.mark.parametrize("text, msg", [
+    ("", "empty file (no header line)"),
+    ("a,b\n1,2\n", "line 1 is not a ptsmc montecarlo header"),
+], ids=["empty", "foreign"])
+def test_read_csv_refuses_bad_files(tmp_path, text, msg):
+    from ptsmc.errors import DataError
+
+    p = tmp_path / "mc.csv"
+    p.write_text(text)
+    with pytest.raises(DataError, match=re.escape(f"{p}: {msg}")):
+        read_csv(p)
+
+
+def test_read_csv_names_the_bad_line(tmp_path):
+    from ptsmc.errors import DataError
+
+    res = monte_carlo(1, seed=0, controllers="zero", duration=0.01)
+    p = write_csv(res, tmp_path / "mc.csv")
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join([lines[0], lines[1].rsplit(",", 1)[0]]) + "\n")
+    with pytest.raises(DataError, match=r"line 2 has 27 values, the header 28$"):
+        read_csv(p)
+    cells = lines[1].split(",")
+    cells[3] = "ten"
+    p.write_text("\n".join([lines[0], ",".join(cells)]) + "\n")
+    with pytest.raises(DataError, match=r"line 2, column m1: 'ten' is not a number"):
+        read_csv(p)
+    with pytest.raises(DataError, match="no such file or directory"):
+        read_csv(tmp_path / "missing.csv")
+    with pytest.raises(TypeError, match="path must be a file name, got None"):
+        read_csv(None)

@@ -6,9 +6,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from helpers import PAPER
 
 from ptsmc.analysis import lmi_design, lmi_paper, verify
-from ptsmc.model.reference import Reference
 from ptsmc.simulation.simulate import Row, SimulationResult, simulate
 
 A_STABLE = np.array([[0.0, 1.0], [-2.0, -3.0]])  # poles -1, -2
@@ -128,7 +128,7 @@ def test_schur_complement_demo_bad_k():
 
 def _hand_built_result(row, t, q, dq, ddq):
     """A SimulationResult whose recorded torque is the inverse dynamics of (q, q', q''), eq. (1)."""
-    qd, dqd, ddqd = Reference()(t)
+    qd, dqd, ddqd = PAPER.reference(t)
     tau = row.plant.coupling_torque(q, dq, ddq)["tau"] - row.scenario.disturbance(t)
     return SimulationResult(rows=[row], t=t, x=np.concatenate([q, dq], axis=1)[None],
                             tau=tau[None], qd=qd, dqd=dqd, ddqd=ddqd, metrics=np.zeros((1, 8, 2)),
@@ -141,7 +141,7 @@ def linear_case(plant, controllers, scenarios, rng):
     law = controllers["proposed"]
     row = Row(plant.perturbed(1.1, 1.1), law, scenarios["disturbance"])
     t = np.linspace(0.0, 2.0, 41)
-    qd, dqd, ddqd = Reference()(t)
+    qd, dqd, ddqd = PAPER.reference(t)
     q, dq = qd + rng.uniform(-0.2, 0.2, (41, 2)), dqd + rng.uniform(-1.0, 1.0, (41, 2))
     x = np.concatenate([qd - q, dqd - dq], axis=1)
     A = lmi_design.closed_loop_A(row.plant.mass_matrix(q), law.kp, law.h, law.c, law.phi)
@@ -162,7 +162,7 @@ def test_perturbation_ratio_vanishes_on_a_linear_trajectory(linear_case, control
 def test_perturbation_ratio_by_hand(linear_case, controllers):
     # add w = (3, -4) N m/kg to e'': g = (0, 0, 3, -4), ||g|| = 5 at every sample
     row, t, q, dq, ddq, x = linear_case
-    qd, dqd, ddqd = Reference()(t)
+    qd, dqd, ddqd = PAPER.reference(t)
     q[7], dq[7], ddq[7], x[7] = qd[7], dqd[7], ddqd[7], 0.0     # x = 0 at sample 7
     res = _hand_built_result(row, t, q, dq, ddq - np.array([3.0, -4.0]))
     ratio = verify.perturbation_ratio(res, 0, controllers["proposed"])
@@ -193,3 +193,50 @@ def test_perturbation_ratio_bad_input(linear_case, controllers):
     empty = simulate(row, record_every=0)
     with pytest.raises(ValueError, match="result has no recorded trajectories"):
         verify.perturbation_ratio(empty, 0, law)
+
+
+# ---- H-infinity norm (Hamiltonian iteration) against hand derivations ------------------------
+
+
+@pytest.mark.parametrize("k, d", [(4.0, 0.5), (25.0, 1.0), (100.0, 3.0)])
+def test_hinf_norm_of_a_resonant_mode_by_hand(k, d):
+    # G(s) = 1 / (s^2 + d s + k): for d^2 < 2k the peak is 1 / (d sqrt(k - d^2/4)) at
+    # omega = sqrt(k - d^2/2) (maximise 1/|k - w^2 + j d w|)
+    A = np.array([[0.0, 1.0], [-k, -d]])
+    h = verify.hinf_norm(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]))
+    assert h.norm == pytest.approx(1.0 / (d * np.sqrt(k - d**2 / 4)), rel=1e-8)
+    assert h.omega == pytest.approx(np.sqrt(k - d**2 / 2), rel=1e-3)
+
+
+def test_hinf_norm_peak_at_dc_for_an_overdamped_mode():
+    A = np.array([[0.0, 1.0], [-1.0, -10.0]])
+    h = verify.hinf_norm(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]))
+    assert h.norm == pytest.approx(1.0, rel=1e-9) and h.omega == 0.0
+    assert verify.gamma_ceiling_dc(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]])) == \
+        pytest.approx(1.0)
+
+
+def test_hinf_norm_refuses_bad_input():
+    with pytest.raises(ValueError, match="A is not Hurwitz"):
+        verify.hinf_norm(lmi_paper.anew((5.0, 5.0)))
+    with pytest.raises(ValueError, match=r"B must have shape \(2, m\)"):
+        verify.hinf_norm(-np.eye(2), np.ones((3, 1)))
+    with pytest.raises(ValueError, match=r"W must have shape \(p, 2\)"):
+        verify.hinf_norm(-np.eye(2), None, np.ones((1, 3)))
+
+
+def test_schur_block_with_a_channel_by_hand():
+    # A = -I (2x2), P = I, B = [0; 1], gamma = 1: [[-I, PB], [B^T P, -1]] has eigenvalues
+    # -1 (the first state) and those of [[-1, 1], [1, -1]]: 0 and -2, so not negative definite
+    B = np.array([[0.0], [1.0]])
+    S = verify.schur_block(-np.eye(2), np.eye(2), 1.0, B=B)
+    np.testing.assert_allclose(np.linalg.eigvalsh(S), [-2.0, -1.0, 0.0], atol=1e-12)
+    assert not verify.check_certificate(-np.eye(2), np.eye(2), 1.0, B=B).ok
+    assert verify.check_certificate(-np.eye(2), np.eye(2), 0.9, B=B).ok
+
+
+def test_ultimate_bound_bad_input(linear_case, controllers):
+    row, t, q, dq, ddq, _ = linear_case
+    res = _hand_built_result(row, t, q, dq, ddq)
+    with pytest.raises(ValueError, match="certificate must have attribute P"):
+        verify.ultimate_bound(res, 0, controllers["proposed"])

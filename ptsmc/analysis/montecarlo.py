@@ -35,7 +35,9 @@ results in ``start`` order with :meth:`MonteCarloResult.concat` gives the same a
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import functools
 import itertools
 import math
 import sys
@@ -46,13 +48,19 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._config import check_keys, check_steps, finite_float, pair, positive_float
-from ptsmc.control.controllers import CONTROLLER_NAMES, ProposedController, load_controllers
-from ptsmc.model.plant import _FIELDS as PARAM_NAMES
-from ptsmc.model.plant import Plant, load_plant
-from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
-from ptsmc.simulation.scenarios import SCENARIO_NAMES, Scenario, load_scenarios
+from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES, ProposedController
+from ptsmc.csvfile import float_repr
+from ptsmc.csvfile import write_csv as write_csv_file
+from ptsmc.dataset import Dataset
+from ptsmc.errors import InputTypeError
+from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
+from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
+from ptsmc.model.plant import Plant
+from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
+from ptsmc.validate import check_keys, check_steps, finite_float, integer, pair, positive_float
+from ptsmc.validate import workers as _workers
 
 __all__ = [
     "COMPARED",
@@ -64,17 +72,26 @@ __all__ = [
     "run_chunk",
     "draw_parameters",
     "write_csv",
+    "monte_carlo_csv",
+    "StreamSummary",
     "gain_sweep",
     "compare_controllers",
-    "register",
+    "DEFAULT_CHUNK",
 ]
 
-#: the controllers compared in section 6, in the paper's order
-COMPARED = ("proposed", "ctc", "smc", "pdsmc")
-#: units of PARAM_NAMES (m1, m2, L1, L2, v1, v2, p1, p2)
-PARAM_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
 #: default number of samples per simulated chunk (bounds the memory; see module docstring)
 DEFAULT_CHUNK = 1000
+
+#: run-size estimates: assumed throughput [trajectory-steps/s per worker thread]. Measured with
+#: the four compared laws on the project's 2-core machine: 2e6 (loaded) to 1e7 (proposed law
+#: alone, idle; ``benchmarks/bench_montecarlo.py``); the estimate takes a middle value.
+EST_STEPS_PER_SECOND = 4e6
+#: run-size estimates: bytes per (sample, controller) row: the result's arrays (about 240 B)
+#: plus the CSV columns as Python objects while writing (about 1.1 kB), measured with tracemalloc
+EST_BYTES_PER_ROW = 1500
+#: largest run :func:`monte_carlo` starts without ``allow_large=True`` (``--allow-large``)
+MAX_RUN_SECONDS = 3600.0
+MAX_RUN_BYTES = 4 * 1024**3
 #: spawn key of the parameter generator (the noise generator has none): keeps them independent
 _PARAM_SPAWN_KEY = (1,)
 
@@ -82,12 +99,6 @@ _PARAM_SPAWN_KEY = (1,)
 # --------------------------------------------------------------------------------------------
 # Validation
 # --------------------------------------------------------------------------------------------
-
-
-def _int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def _spread(value) -> float:
@@ -115,26 +126,17 @@ def _controllers(names) -> tuple[str, ...]:
     return names
 
 
-def _scenario(scenario) -> Scenario:
+def _data(data) -> Dataset:
+    if not isinstance(data, Dataset):
+        raise ValueError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
+                         f"{type(data).__name__}")
+    return data
+
+
+def _scenario(scenario, data: Dataset) -> Scenario:
     if isinstance(scenario, Scenario):
         return scenario
-    scens = load_scenarios()
-    if not isinstance(scenario, str) or scenario not in scens:
-        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
-    return scens[scenario]
-
-
-def _workers(workers):
-    if workers is None:
-        return None
-    import numba
-
-    top = numba.config.NUMBA_NUM_THREADS
-    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) \
-            or not 1 <= workers <= top:
-        raise ValueError(f"workers must be an integer in 1..{top} (the cores numba sees), "
-                         f"got {workers!r}")
-    return int(workers)
+    return _data(data).scenario(scenario)
 
 
 def _joint(joint) -> int:
@@ -154,9 +156,8 @@ def _plant(nominal, name: str = "nominal") -> Plant:
 # --------------------------------------------------------------------------------------------
 
 
-def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
-                    nominal: Plant | None = None) -> np.ndarray:
-    """Plant parameters of samples ``start .. stop-1``, uniform within +-spread of Table 2.
+def draw_parameters(seed: int, start: int, stop: int, spread: float, nominal: Plant) -> np.ndarray:
+    """Plant parameters of samples ``start .. stop-1``, uniform within +-spread of the nominal.
 
     Parameters
     ----------
@@ -166,8 +167,8 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
         Sample index range, 0 <= start < stop.
     spread : float
         Relative half-width, 0 <= spread < 1: ``theta = nominal * (1 + u)``, u ~ U(-spread, spread).
-    nominal : Plant, optional
-        Centre of the box (default Table 2).
+    nominal : Plant
+        Centre of the box (``load_dataset().plant``: Table 2).
 
     Returns
     -------
@@ -175,11 +176,11 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float = 0.1,
         Columns :data:`PARAM_NAMES` (m1, m2, L1, L2, v1, v2, p1, p2) in :data:`PARAM_UNITS`.
         Row ``i - start`` depends on ``(seed, i)`` only.
     """
-    seed = _int(seed, "seed", 0)
-    start = _int(start, "start", 0)
-    stop = _int(stop, "stop", start + 1)
+    seed = integer(seed, "seed", 0)
+    start = integer(start, "start", 0)
+    stop = integer(stop, "stop", start + 1)
     spread = _spread(spread)
-    centre = (Plant() if nominal is None else _plant(nominal)).as_array()
+    centre = _plant(nominal).as_array()
     out = np.empty((stop - start, len(PARAM_NAMES)))
     for r, i in enumerate(range(start, stop)):
         ss = np.random.SeedSequence([seed, i], spawn_key=_PARAM_SPAWN_KEY)
@@ -271,7 +272,7 @@ class MonteCarloResult:
         score = m.max(axis=1) if joint is None else m[:, _joint(joint) - 1]
         score = np.where(np.isnan(score), np.inf, score)
         order = np.argsort(-score, kind="stable")
-        return idx[order[:_int(n, "n", 1)]]
+        return idx[order[:integer(n, "n", 1)]]
 
     def columns(self) -> dict[str, np.ndarray]:
         """Flat columns: sample, controller, scenario, parameters, ``<metric>_<joint>``, failed."""
@@ -380,11 +381,11 @@ def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: flo
                              f"{r.controller.name} at a corner of spread {spread:g}; lower dt or spread")
 
 
-def _setup(seed, spread, controllers, scenario, workers, dt, duration):
-    seed = _int(seed, "seed", 0)
+def _setup(seed, spread, controllers, scenario, workers, dt, duration, data):
+    seed = integer(seed, "seed", 0)
     spread = _spread(spread)
     names = _controllers(controllers)
-    sc = _scenario(scenario)
+    sc = _scenario(scenario, data)
     workers = _workers(workers)
     dt = positive_float(dt, "dt")
     duration = sc.duration if duration is None else positive_float(duration, "duration")
@@ -392,7 +393,7 @@ def _setup(seed, spread, controllers, scenario, workers, dt, duration):
     return seed, spread, names, sc, workers, dt, duration
 
 
-def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
+def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float = 0.1,
               controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
               workers: int | None = None, dt: float = DEFAULT_DT, duration: float | None = None,
               check_step: bool = True) -> MonteCarloResult:
@@ -404,11 +405,11 @@ def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
     bit.
     """
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
-                                                            workers, dt, duration)
-    start = _int(start, "start", 0)
-    stop = _int(stop, "stop", start + 1)
-    nominal = load_plant()
-    table = load_controllers(model=nominal)
+                                                            workers, dt, duration, data)
+    start = integer(start, "start", 0)
+    stop = integer(stop, "stop", start + 1)
+    nominal = data.plant
+    table = data.controllers
     ctrls = [table[n] for n in names]
     if check_step:
         _check_step(nominal, spread, ctrls, sc, dt)
@@ -430,6 +431,114 @@ def run_chunk(seed: int, start: int, stop: int, *, spread: float = 0.1,
         dt=dt, duration=duration, elapsed=elapsed)
 
 
+@dataclass(frozen=True)
+class RunEstimate:
+    """Estimated size of a Monte Carlo run (see :func:`estimate_run`).
+
+    Attributes
+    ----------
+    rows : int
+        Closed loops (samples x controllers).
+    steps : int
+        RK4 steps per closed loop.
+    seconds : float
+        Estimated wall time [s] at :data:`EST_STEPS_PER_SECOND` per worker.
+    bytes : float
+        Estimated peak memory [B] at :data:`EST_BYTES_PER_ROW`.
+    workers : int
+    """
+
+    rows: int
+    steps: int
+    seconds: float
+    bytes: float
+    workers: int
+
+    @property
+    def too_large(self) -> bool:
+        """Beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES`."""
+        return self.seconds > MAX_RUN_SECONDS or self.bytes > MAX_RUN_BYTES
+
+    def describe(self) -> str:
+        """One line: rows, steps, estimated time and memory."""
+        return (f"{self.rows:,} closed loops x {self.steps:,} RK4 steps: estimated "
+                f"{_duration_text(self.seconds)} on {self.workers} worker(s) and "
+                f"{_bytes_text(self.bytes)} of memory")
+
+
+def _duration_text(s: float) -> str:
+    if s < 120:
+        return f"{s:.2g} s"
+    if s < 3600:
+        return f"{s / 60:.3g} min"
+    if s < 3 * 86400:
+        return f"{s / 3600:.3g} h"
+    return f"{s / 86400:.3g} days"
+
+
+def _bytes_text(b: float) -> str:
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if b >= size:
+            return f"{b / size:.3g} {unit}"
+    return f"{b / 2**10:.3g} KiB"
+
+
+def estimate_run(samples: int, n_controllers: int, duration: float, dt: float,
+                 workers: int | None = None, *, chunk: int | None = None) -> RunEstimate:
+    """Estimate the wall time and memory of :func:`monte_carlo` before running it.
+
+    Parameters
+    ----------
+    samples, n_controllers : int
+        Samples (>= 1) and controllers per sample (>= 1).
+    duration, dt : float
+        Simulated time and RK4 step [s], > 0.
+    workers : int, optional
+        Worker threads (default: the cores numba sees).
+    chunk : int, optional
+        Samples per chunk when the rows are streamed to a file chunk by chunk
+        (:func:`monte_carlo_csv`): the memory then holds one chunk. Default: everything in
+        memory (:func:`monte_carlo`).
+
+    Returns
+    -------
+    RunEstimate
+        A rough estimate (within a factor of a few): the throughput depends on the machine,
+        the laws and the load; memory grows linearly with the rows.
+    """
+    import numba
+
+    samples = integer(samples, "samples", 1)
+    n_controllers = integer(n_controllers, "n_controllers", 1)
+    duration = positive_float(duration, "duration")
+    dt = positive_float(dt, "dt")
+    w = numba.config.NUMBA_NUM_THREADS if workers is None else _workers(workers)
+    rows = samples * n_controllers
+    held = rows if chunk is None else min(samples, integer(chunk, "chunk", 1)) * n_controllers
+    steps = int(math.ceil(duration / dt - 1e-9))
+    return RunEstimate(rows=rows, steps=steps,
+                       seconds=rows * steps / (EST_STEPS_PER_SECOND * w),
+                       bytes=float(held) * EST_BYTES_PER_ROW, workers=w)
+
+
+def check_run_size(estimate: RunEstimate, allow_large: bool = False,
+                   flag: str = "allow_large=True, --allow-large on the command line,") -> None:
+    """Refuse a run beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES` unless allowed.
+
+    Raises
+    ------
+    InputError
+        The estimate exceeds a bound and ``allow_large`` is False; the message gives the
+        estimate, the bounds and ``flag`` (how to ask for it anyway).
+    """
+    from ptsmc.errors import InputError
+
+    if estimate.too_large and not allow_large:
+        raise InputError(f"run too large: {estimate.describe()}; the limit is "
+                         f"{_duration_text(MAX_RUN_SECONDS)} and {_bytes_text(MAX_RUN_BYTES)} "
+                         f"(pass {flag} to run it anyway, or lower the samples)")
+
+
 def _progress_enabled(progress) -> bool:
     if progress is not None and not isinstance(progress, bool | np.bool_):
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
@@ -438,25 +547,28 @@ def _progress_enabled(progress) -> bool:
     return bool(progress) and sys.stderr.isatty()
 
 
-def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
+def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Dataset,
                 controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
                 workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
-                dt: float = DEFAULT_DT, duration: float | None = None) -> MonteCarloResult:
+                dt: float = DEFAULT_DT, duration: float | None = None,
+                allow_large: bool = False) -> MonteCarloResult:
     """Run every chosen controller on ``samples`` randomly perturbed arms (metrics only).
 
     Parameters
     ----------
     samples : int
         Number of arms, >= 1.
+    data : Dataset
+        Nominal plant, gains and scenarios (:func:`ptsmc.dataset.load_dataset`).
     seed : int
         Seed, >= 0: sample i depends on (seed, i) only (see the module docstring).
     spread : float
         Each of m1, m2, L1, L2, v1, v2, p1, p2 is drawn uniformly within +-spread (relative) of
-        Table 2; 0 <= spread < 1.
+        ``data.plant``; 0 <= spread < 1.
     controllers : sequence of str or comma-separated str
-        Names from ``CONTROLLER_NAMES``; gains from ``data/gains.toml``. Default the four compared.
+        Names from ``CONTROLLER_NAMES``; gains from ``data``. Default the four compared.
     scenario : str or Scenario
-        ``nominal``, ``uncertainty``, ``noise`` or ``disturbance`` (``data/scenarios.toml``).
+        A scenario of ``data`` by name, or a Scenario.
     workers : int, optional
         Threads of the compiled kernel, >= 1 (default all cores). Results do not depend on it.
     chunk : int
@@ -465,6 +577,9 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
         tqdm bar on stderr; shown only when stderr is a terminal (None: whenever it is).
     dt, duration : float
         RK4 step [s] and simulated time [s] (default the scenario's, 5 s).
+    allow_large : bool
+        Run even if :func:`estimate_run` exceeds :data:`MAX_RUN_SECONDS` (1 h) or
+        :data:`MAX_RUN_BYTES` (4 GiB); otherwise such a run is refused before it starts.
 
     Returns
     -------
@@ -475,14 +590,21 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
     ------
     ValueError
         samples <= 0, spread outside [0, 1), unknown controllers or scenario, workers <= 0,
-        chunk <= 0, or dt above the RK4 stability limit of a corner of the parameter box.
+        chunk <= 0, dt above the RK4 stability limit of a corner of the parameter box, or a run
+        estimated beyond the size bounds without ``allow_large``.
     """
-    samples = _int(samples, "samples", 1)
-    chunk = _int(chunk, "chunk", 1)
+    samples = integer(samples, "samples", 1)
+    chunk = integer(chunk, "chunk", 1)
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
-                                                            workers, dt, duration)
-    nominal = load_plant()
-    table = load_controllers(model=nominal)
+                                                            workers, dt, duration, data)
+    if not isinstance(allow_large, bool):
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
+    est = estimate_run(samples, len(names), duration, dt, workers)
+    check_run_size(est, allow_large)
+    if _progress_enabled(progress):
+        print(f"monte carlo: {est.describe()}", file=sys.stderr)
+    nominal = data.plant
+    table = data.controllers
     _check_step(nominal, spread, [table[n] for n in names], sc, dt)
     from tqdm.auto import tqdm
 
@@ -491,7 +613,7 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1,
               desc=f"monte carlo ({sc.name})", file=sys.stderr) as bar:
         for start in range(0, samples, chunk):
             stop = min(samples, start + chunk)
-            parts.append(run_chunk(seed, start, stop, spread=spread, controllers=names,
+            parts.append(run_chunk(seed, start, stop, data=data, spread=spread, controllers=names,
                                    scenario=sc, workers=workers, dt=dt, duration=duration,
                                    check_step=False))
             bar.update(stop - start)
@@ -502,38 +624,243 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     """Write one line per (sample, controller): :meth:`MonteCarloResult.columns`.
 
     Floats are written with ``repr`` (shortest exact round trip), so equal results give
-    byte-identical files.
+    byte-identical files. ``path`` is a file name (written atomically with
+    :func:`ptsmc._io.atomic_write`, parent folders created) or an open text file
+    (``sys.stdout``).
     """
     if not isinstance(result, MonteCarloResult):
-        raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+        raise InputTypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
     cols = result.columns()
     names = list(cols)
     data = [cols[n].tolist() for n in names]
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(names)
-        for line in zip(*data, strict=True):
-            w.writerow([repr(v) if isinstance(v, float) else v for v in line])
-    return path
+    return write_csv_file(path if hasattr(path, "write") else Path(path), names,
+                          zip(*data, strict=True), float_repr)
+
+
+@dataclass
+class StreamSummary:
+    """Per-controller statistics accumulated chunk by chunk (no row is kept).
+
+    For each controller: rows, failed rows, and for each metric of ``metrics`` the mean and the
+    maximum of the larger of the two joints' values over the rows where it is finite (NaN when
+    there is none: failed rows, or a metric "after the transient" of a run shorter than it).
+    """
+
+    controllers: tuple
+    metrics: tuple = ("rms", "peak_tau", "chattering")
+    rows: dict = field(default_factory=dict)
+    failed: dict = field(default_factory=dict)
+    total: dict = field(default_factory=dict)
+    count: dict = field(default_factory=dict)
+    peak: dict = field(default_factory=dict)
+    elapsed: float = 0.0
+
+    def add(self, part: MonteCarloResult) -> None:
+        """Fold one chunk's result in.
+
+        Parameters
+        ----------
+        part : MonteCarloResult
+            One chunk of the run.
+        """
+        self.elapsed += part.elapsed
+        for c in self.controllers:
+            sel = part.select(c)
+            self.rows[c] = self.rows.get(c, 0) + int(sel.sum())
+            self.failed[c] = self.failed.get(c, 0) + int(part.failed[sel].sum())
+            for m in self.metrics:
+                v = part.metric(m, c).max(axis=1)
+                v = v[np.isfinite(v)]
+                self.total[c, m] = self.total.get((c, m), 0.0) + float(v.sum())
+                self.count[c, m] = self.count.get((c, m), 0) + int(v.size)
+                if v.size:
+                    self.peak[c, m] = max(self.peak.get((c, m), -math.inf), float(v.max()))
+
+    def format(self) -> str:
+        """Mean and maximum per controller (max over joints), 3 significant digits.
+
+        Returns
+        -------
+        str
+        """
+        head = f"{'controller':<10} {'failed':>6} " + " ".join(
+            f"{m + ' mean':>15} {m + ' max':>14}" for m in self.metrics)
+        lines = [head, "-" * len(head)]
+        for c in self.controllers:
+            cells = []
+            for m in self.metrics:
+                n = self.count.get((c, m), 0)
+                mean = self.total.get((c, m), 0.0) / n if n else math.nan
+                cells.append(f"{mean:>15.3g} {self.peak.get((c, m), math.nan):>14.3g}")
+            lines.append(f"{c:<10} {self.failed.get(c, 0):>6} " + " ".join(cells))
+        return "\n".join(lines)
+
+
+def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, data: Dataset,
+                    controllers: Sequence[str] | str = COMPARED,
+                    scenario: str | Scenario = "nominal", workers: int | None = None,
+                    chunk: int | None = None, progress: bool | None = None,
+                    dt: float = DEFAULT_DT, duration: float | None = None,
+                    scheduler: str | None = None, client=None,
+                    connect_timeout: float = 10.0, allow_large: bool = False) -> StreamSummary:
+    """:func:`monte_carlo` streamed to a CSV file chunk by chunk, here or on a Dask cluster.
+
+    The file is the one :func:`write_csv` writes for ``monte_carlo(samples, seed, ...)``, byte for
+    byte, whatever the chunking, the worker count or where the chunks ran (the same writer,
+    :func:`ptsmc.csvfile.write_csv`, fed chunk by chunk). Chunks are written in sample order as
+    they become available, so the memory does not grow with ``samples``; the file appears
+    (atomically) only when every chunk is written: an interrupt or a failure leaves the previous
+    file, or none.
+
+    Parameters
+    ----------
+    path : str or path-like or text file
+        Output CSV file (or an open text file such as ``sys.stdout``, written as it goes).
+    samples, seed, spread, data, controllers, scenario, dt, duration
+        As for :func:`monte_carlo`.
+    workers : int, optional
+        Here: the compiled kernel's threads. With ``scheduler="local"``: the number of worker
+        processes. Ignored for a remote scheduler.
+    chunk : int, optional
+        Samples per chunk. Default: ``DEFAULT_CHUNK`` here; on Dask, planned from ``samples``
+        and the cluster's workers (:func:`ptsmc.analysis.distributed.plan_chunks`).
+    progress : bool, optional
+        tqdm bar on stderr following the completed chunks (shown only on a terminal).
+    scheduler : str, optional
+        None: run here. ``"local"``: a Dask LocalCluster on this machine. Otherwise the address
+        of a Dask scheduler (``tcp://host:8786``). Dask is imported only in the last two cases.
+    client : distributed.Client, optional
+        An already connected Dask client (instead of ``scheduler``).
+    connect_timeout : float
+        Seconds to wait for the scheduler before giving up (before any work).
+    allow_large : bool
+        Run here (or on ``scheduler="local"``) even if :func:`estimate_run` exceeds
+        :data:`MAX_RUN_SECONDS`; otherwise such a run is refused before it starts. The memory
+        holds one chunk. On a remote cluster its size decides, and no bound is applied.
+
+    Returns
+    -------
+    StreamSummary
+        Rows, failures, mean and maximum of the summary metrics per controller.
+
+    Raises
+    ------
+    ValueError
+        As :func:`monte_carlo`.
+    ptsmc.analysis.distributed.SchedulerError
+        The scheduler cannot be reached (before any work), or a chunk failed on the cluster.
+    """
+    samples = integer(samples, "samples", 1)
+    if chunk is not None:
+        chunk = integer(chunk, "chunk", 1)
+    seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
+                                                            workers, dt, duration, data)
+    _check_step(data.plant, spread, [data.controllers[n] for n in names], sc, dt)
+    if not isinstance(allow_large, bool):
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
+    if client is None and scheduler in (None, "local"):  # this machine: bound the run first
+        est = estimate_run(samples, len(names), duration, dt,
+                           workers if scheduler is None else None, chunk=chunk or DEFAULT_CHUNK)
+        check_run_size(est, allow_large)
+        if _progress_enabled(progress):
+            print(f"monte carlo: {est.describe()}", file=sys.stderr)
+    summary = StreamSummary(controllers=names)
+    local = scheduler is None and client is None
+    fn = functools.partial(_chunk_task, seed=seed, data=data, spread=spread, controllers=names,
+                           scenario=sc, workers=workers if local else 1, dt=dt,
+                           duration=duration)
+    from tqdm.auto import tqdm
+
+    from ptsmc.analysis import distributed as dist
+
+    with contextlib.ExitStack() as stack:
+        if not local and client is None:
+            client = stack.enter_context(dist.connect(scheduler, workers, connect_timeout))
+        if local:
+            ranges = dist.plan_chunks(samples, 1, chunk or DEFAULT_CHUNK)
+        else:
+            ranges = dist.plan_chunks(samples, dist.n_workers_of(client), chunk)
+        bar = stack.enter_context(tqdm(total=samples, unit="sample",
+                                       disable=not _progress_enabled(progress),
+                                       desc=f"monte carlo ({sc.name})", file=sys.stderr))
+        parts = dist.map_ordered(fn, ranges, client=client, key="ptsmc-mc",
+                                 on_done=lambda a, b: bar.update(b - a))
+        first = next(parts)
+        header = list(first.columns())
+
+        def lines():
+            for part in itertools.chain([first], parts):
+                summary.add(part)
+                cols = part.columns()
+                yield from zip(*[cols[n].tolist() for n in header], strict=True)
+
+        write_csv_file(path if hasattr(path, "write") else Path(path), header, lines(),
+                       float_repr)
+    return summary
+
+
+def _chunk_task(start: int, stop: int, **kw) -> MonteCarloResult:
+    """:func:`run_chunk` with the range first (the signature the chunk mappers call)."""
+    return run_chunk(kw.pop("seed"), start, stop, check_step=False, **kw)
 
 
 def read_csv(path) -> dict[str, np.ndarray]:
-    """Columns of a file written by :func:`write_csv` (floats exact)."""
-    with Path(path).open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    """Columns of a file written by :func:`write_csv` (floats exact).
+
+    Raises
+    ------
+    TypeError
+        ``path`` is not a file name.
+    DataError
+        The file is missing, not readable, empty, lacks the header, has a line of another
+        length than the header, or a value that does not parse; the message names the file
+        and the line.
+    """
+    from ptsmc.errors import DataError
+
+    if not isinstance(path, str | Path) or not str(path):
+        raise InputTypeError(f"path must be a file name, got {path!r}")
+    try:
+        with Path(path).open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise DataError(f"{path}: {(exc.strerror or str(exc)).lower()}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise DataError(f"{path}: not a ptsmc montecarlo CSV ({exc})") from None
+    if not rows:
+        raise DataError(f"{path}: empty file (no header line)")
     head, body = rows[0], rows[1:]
+    want = ("sample", "controller", "scenario", *PARAM_NAMES)
+    if tuple(head[:len(want)]) != want or "failed" not in head:
+        raise DataError(f"{path}: line 1 is not a ptsmc montecarlo header (expected "
+                        f"{','.join(want)},...,failed)")
+    for i, r in enumerate(body):
+        if len(r) != len(head):
+            raise DataError(f"{path}: line {i + 2} has {len(r)} values, the header {len(head)}")
     out = {}
     for k, name in enumerate(head):
         vals = [r[k] for r in body]
-        if name in ("controller", "scenario"):
-            out[name] = np.array(vals)
-        elif name in ("sample", "failed"):
-            out[name] = np.array(vals, dtype=int)
-        else:
-            out[name] = np.array(vals, dtype=float)
+        try:
+            if name in ("controller", "scenario"):
+                out[name] = np.array(vals, dtype=str)
+            elif name in ("sample", "failed"):
+                out[name] = np.array([int(v) for v in vals], dtype=int)
+            else:
+                out[name] = np.array([float(v) for v in vals], dtype=float)
+        except ValueError:
+            bad = next(i for i, v in enumerate(vals) if not _parses(v, name))
+            kind = "an integer" if name in ("sample", "failed") else "a number"
+            raise DataError(f"{path}: line {bad + 2}, column {name}: {vals[bad]!r} is not "
+                            f"{kind}") from None
     return out
+
+
+def _parses(v: str, name: str) -> bool:
+    try:
+        (int if name in ("sample", "failed") else float)(v)
+    except ValueError:
+        return False
+    return True
 
 
 # --------------------------------------------------------------------------------------------
@@ -595,9 +922,10 @@ def _values(v, name) -> np.ndarray:
     return a
 
 
-def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
+def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
                scenario: str | Scenario = "nominal", seed: int = 0, dt: float | None = None,
-               duration: float | None = None, workers: int | None = None) -> GainSweep:
+               duration: float | None = None, workers: int | None = None,
+               scheduler: str | None = None, client=None, chunk: int | None = None) -> GainSweep:
     """The proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
 
     Parameters
@@ -606,10 +934,12 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         kp [N m/rad], >= 0 (both joints).
     h_values : sequence of float, shape (H,)
         h [N m], >= 0 (both joints).
-    phi_values : sequence of float, shape (F,)
-        Boundary layer phi [rad/s], > 0 (paper: 0.05).
-    c : pair of float
-        Sliding slope [1/s] (paper: 5).
+    phi_values : sequence of float, shape (F,), optional
+        Boundary layer phi [rad/s], > 0; default the proposed law's of ``data`` alone.
+    data : Dataset
+        Nominal plant, the proposed law's gains, the scenarios.
+    c : pair of float, optional
+        Sliding slope [1/s]; default the proposed law's of ``data``.
     scenario : str or Scenario
         The test condition (the plant as the scenario says).
     seed : int
@@ -620,6 +950,15 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         below 0.8 x the smallest limit of the grid (``GainSweep.dt`` says which).
     duration : float, optional
         Simulated time [s] (default the scenario's).
+    workers : int, optional
+        Threads of the compiled kernel (here), or worker processes (``scheduler="local"``).
+    scheduler : str, optional
+        Run the grid on Dask in chunks of grid points: ``"local"`` or a scheduler address
+        (see :func:`monte_carlo_csv`). The metrics are the same, bit for bit.
+    client : distributed.Client, optional
+        An already connected Dask client (instead of ``scheduler``).
+    chunk : int, optional
+        Grid points per Dask task (default planned from the grid size and the workers).
 
     Returns
     -------
@@ -632,31 +971,71 @@ def gain_sweep(kp_values, h_values, phi_values=(0.05,), *, c=(5.0, 5.0),
         Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
         (the message names the row).
     """
+    law = _data(data).controller("proposed")
     kp = _values(kp_values, "kp_values")
     h = _values(h_values, "h_values")
-    phi = _values(phi_values, "phi_values")
+    phi = _values((law.phi,) if phi_values is None else phi_values, "phi_values")
     if np.any(phi <= 0):
         raise ValueError(f"phi_values must be > 0, got {phi.tolist()}")
-    c = pair(c, "c", positive=True)
-    sc = _scenario(scenario)
-    plant = sc.true_plant(load_plant())
-    rows = [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), sc)
-            for f in phi for a in kp for b in h]
+    c = pair(law.c if c is None else c, "c", positive=True)
+    sc = _scenario(scenario, data)
+    plant = sc.true_plant(data.plant)
+    grid = [(float(f), float(a), float(b)) for f in phi for a in kp for b in h]
+    rows = _sweep_rows(plant, sc, c, grid, 0, len(grid))
     duration = sc.duration if duration is None else positive_float(duration, "duration")
     auto = dt is None
     if auto:
         dt = auto_step(rows, duration)  # already below every row's stability limit
     else:
         check_steps(duration, positive_float(dt, "dt"))
-    res = simulate(rows, duration=duration, dt=dt, seed=_int(seed, "seed", 0), record_every=0,
-                   workers=_workers(workers), on_failure="nan", check_step=not auto)
+    seed = integer(seed, "seed", 0)
     shape = (phi.size, kp.size, h.size)
-    return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=res.dt,
-                     metrics=res.metrics.reshape(shape + res.metrics.shape[1:]),
-                     failed=res.failed.reshape(shape))
+    if scheduler is None and client is None:
+        res = simulate(rows, duration=duration, dt=dt, seed=seed, record_every=0,
+                       workers=_workers(workers), on_failure="nan", check_step=not auto)
+        metrics, failed, used_dt = res.metrics, res.failed, res.dt
+    else:
+        if not auto:  # the step check, once, here: the tasks skip it
+            limits = stable_step_limits(rows)
+            bad = np.flatnonzero(dt > limits)
+            if bad.size:
+                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
+                                 f"{limits[bad[0]]:.3g} s of grid point {int(bad[0])} "
+                                 f"({rows[int(bad[0])].label})")
+        from ptsmc.analysis import distributed as dist
+
+        fn = functools.partial(_sweep_task, plant=plant, scenario=sc, c=c, grid=grid,
+                               duration=duration, dt=dt, seed=seed)
+        with contextlib.ExitStack() as stack:
+            if client is None:
+                client = stack.enter_context(dist.connect(scheduler, _workers(workers)))
+            ranges = dist.plan_chunks(len(grid), dist.n_workers_of(client),
+                                      None if chunk is None else integer(chunk, "chunk", 1))
+            parts = list(dist.map_ordered(fn, ranges, client=client, key="ptsmc-sweep"))
+        metrics = np.concatenate([m for m, _ in parts])
+        failed = np.concatenate([f for _, f in parts])
+        used_dt = dt
+    return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=used_dt,
+                     metrics=metrics.reshape(shape + metrics.shape[1:]),
+                     failed=failed.reshape(shape))
 
 
-def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict | None = None,
+def _sweep_rows(plant, scenario, c, grid, start, stop) -> list[Row]:
+    """The proposed law at grid points ``start .. stop-1`` of ``grid`` [(phi, kp, h)]."""
+    return [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), scenario)
+            for f, a, b in grid[start:stop]]
+
+
+def _sweep_task(start, stop, *, plant, scenario, c, grid, duration, dt, seed):
+    """One Dask task of :func:`gain_sweep`: metrics and failures of grid points start..stop-1."""
+    res = simulate(_sweep_rows(plant, scenario, c, grid, start, stop), duration=duration,
+                   dt=dt, seed=seed, record_every=0, workers=1, on_failure="nan",
+                   check_step=False)
+    return res.metrics, res.failed
+
+
+def compare_controllers(scenario: str | Scenario = "nominal", *, data: Dataset,
+                        proposed: dict | None = None,
                         controllers: Sequence[str] = COMPARED, record_every: int = 5,
                         seed: int = 0, workers: int | None = None):
     """All compared controllers in one scenario, re-simulated (the function behind a gain slider).
@@ -664,8 +1043,11 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
     Parameters
     ----------
     scenario : str or Scenario
+        A scenario of ``data`` by name, or a Scenario.
+    data : Dataset
+        Nominal plant and gains.
     proposed : dict, optional
-        Gains of the proposed law (keys kp, h, c, phi); default ``data/gains.toml``.
+        Gains of the proposed law (keys kp, h, c, phi) that replace ``data``'s.
     controllers : sequence of str
     record_every : int
         Record every k-th point of the 1 ms grid (5: 1001 points over 5 s), also when stiff gains
@@ -677,9 +1059,9 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
         One row per controller, in ``controllers`` order. Takes a few milliseconds for 4 x 5 s.
     """
     names = _controllers(controllers)
-    sc = _scenario(scenario)
-    nominal = load_plant()
-    table = load_controllers(model=nominal)
+    sc = _scenario(scenario, data)
+    nominal = data.plant
+    table = dict(data.controllers)
     if proposed is not None:
         if not isinstance(proposed, Mapping):
             raise ValueError(f"proposed must be a dict of gains (keys kp, h, c, phi), got "
@@ -688,56 +1070,11 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, proposed: dict 
         table["proposed"] = ProposedController(**{**_gains(table["proposed"]), **proposed})
     rows = [Row(sc.true_plant(nominal), table[n], sc) for n in names]
     dt = auto_step(rows, sc.duration)
-    every = _int(record_every, "record_every", 0)
-    return simulate(rows, seed=_int(seed, "seed", 0), dt=dt,
+    every = integer(record_every, "record_every", 0)
+    return simulate(rows, seed=integer(seed, "seed", 0), dt=dt,
                     record_every=every * int(round(DEFAULT_DT / dt)),
                     workers=_workers(workers), on_failure="nan", check_step=False)
 
 
 def _gains(c: ProposedController) -> dict:
     return {"kp": c.kp, "h": c.h, "c": c.c, "phi": c.phi}
-
-
-# --------------------------------------------------------------------------------------------
-# Command line
-# --------------------------------------------------------------------------------------------
-
-
-def _cli(args) -> int:
-    from ptsmc.cli.main import check_output
-
-    check_output(args.csv, "--csv")  # before the (long) run
-    res = monte_carlo(args.samples, seed=args.seed, spread=args.spread,
-                      controllers=args.controllers, scenario=args.scenario, workers=args.workers,
-                      chunk=args.chunk, progress=not args.quiet)
-    path = write_csv(res, args.csv)
-    if not args.quiet:
-        print(res.summary())
-        print(f"wrote {path}: {res.n_samples} samples x {len(res.controllers)} controllers "
-              f"({int(res.failed.sum())} failed), {res.duration:g} s each, simulated in "
-              f"{res.elapsed:.2f} s")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add ``montecarlo`` to the ``python -m ptsmc`` sub-commands (see :mod:`ptsmc.cli`)."""
-    p = subparsers.add_parser(
-        "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
-        description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
-                    "of Table 2; every controller runs on it; one CSV line per (sample, "
-                    "controller). Same seed, byte-identical file, whatever --workers.")
-    p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
-    p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
-    p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
-    p.add_argument("--controllers", default=",".join(COMPARED),
-                   help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
-    p.add_argument("--scenario", default="nominal", help=f"one of {', '.join(SCENARIO_NAMES)}")
-    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
-    p.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="samples per batch")
-    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    p.add_argument("--csv", required=True, help="output file")
-    p.set_defaults(func=_cli)
-
-
-#: the metric units, re-exported for plotting code
-METRIC_UNIT = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))

@@ -25,8 +25,20 @@ from pathlib import Path
 import numpy as np
 from numba import literally, njit, prange
 
+from ptsmc._io import write_text_atomic
+from ptsmc.errors import OutputError
 from ptsmc.model.reference import reference_terms
-from ptsmc.simulation.metrics import N_METRICS
+from ptsmc.simulation.metrics import (
+    M_CHATTERING,
+    M_ENERGY,
+    M_IAE,
+    M_ISE,
+    M_ITAE,
+    M_PEAK_E,
+    M_PEAK_TAU,
+    M_RMS,
+    N_METRICS,
+)
 from ptsmc.simulation.vecmath import select, sincos
 
 __all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group"]
@@ -82,8 +94,8 @@ def drop_stale_kernel_cache() -> None:
         for f in list(cache.glob("kernel.*.nbi")) + list(cache.glob("kernel.*.nbc")):
             f.unlink(missing_ok=True)
         cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:  # read-only install: numba then falls back to its own cache locations
+        write_text_atomic(stamp, digest)  # two processes starting at once: never a torn stamp
+    except (OSError, OutputError):  # read-only install: numba falls back to its own cache
         pass
 
 
@@ -520,14 +532,14 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
         FAIL[row] = FK[i]
         for jj in range(2):
             a = W_A + jj * _L + i
-            MET[row, 0, jj] = W[a]
-            MET[row, 1, jj] = W[a + 2 * _L]
-            MET[row, 2, jj] = W[a + 4 * _L]
-            MET[row, 3, jj] = math.sqrt(W[a + 6 * _L] / n_after) if n_after > 0 else math.nan
-            MET[row, 4, jj] = W[a + 8 * _L] if n_after > 0 else math.nan
-            MET[row, 5, jj] = W[a + 10 * _L]
-            MET[row, 6, jj] = W[a + 12 * _L]
-            MET[row, 7, jj] = W[W_TV + jj * _L + i] / T
+            MET[row, M_IAE, jj] = W[a]
+            MET[row, M_ISE, jj] = W[a + 2 * _L]
+            MET[row, M_ITAE, jj] = W[a + 4 * _L]
+            MET[row, M_RMS, jj] = math.sqrt(W[a + 6 * _L] / n_after) if n_after > 0 else math.nan
+            MET[row, M_PEAK_E, jj] = W[a + 8 * _L] if n_after > 0 else math.nan
+            MET[row, M_PEAK_TAU, jj] = W[a + 10 * _L]
+            MET[row, M_ENERGY, jj] = W[a + 12 * _L]
+            MET[row, M_CHATTERING, jj] = W[W_TV + jj * _L + i] / T
         if FK[i] >= 0:
             for m in range(N_METRICS):
                 MET[row, m, 0] = math.nan

@@ -24,21 +24,27 @@ limit for any row and :func:`simulate` refuses a larger step.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import os
+from collections.abc import Iterable, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numba
 import numpy as np
 
-from ptsmc._config import MAX_STEPS, check_steps, pair, positive_float
 from ptsmc.control.controllers import Controller
-from ptsmc.errors import SimulationError
-from ptsmc.model.plant import Plant, inertia_terms
+from ptsmc.control.linear import closed_loop_matrix
+from ptsmc.csvfile import float_g
+from ptsmc.csvfile import write_csv as write_csv_file
+from ptsmc.errors import InputError, InputTypeError, SimulationError
+from ptsmc.model.plant import Plant
 from ptsmc.model.reference import Reference
 from ptsmc.simulation import kernel as _k
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
-from ptsmc.simulation.scenarios import Scenario, _seed
+from ptsmc.simulation.scenarios import Scenario
+from ptsmc.validate import MAX_STEPS, check_steps, nonnegative_int, pair, positive_float
+from ptsmc.validate import workers as check_workers
 
 __all__ = [
     "DEFAULT_DT",
@@ -85,17 +91,26 @@ class Row:
         return f"{self.controller.name}/{self.scenario.name}"
 
 
-def make_rows(controllers, scenarios, nominal: Plant | None = None) -> list[Row]:
+def make_rows(controllers, scenarios, nominal: Plant) -> list[Row]:
     """Every controller x scenario combination, the plant perturbed as each scenario says.
 
     Parameters
     ----------
     controllers : sequence of Controller (or dict name -> Controller)
+        The laws.
     scenarios : sequence of Scenario (or dict name -> Scenario)
-    nominal : Plant, optional
-        The Table 2 plant (default).
+        The test conditions.
+    nominal : Plant
+        The nominal arm (``load_dataset().plant``); each row's plant is
+        ``scenario.true_plant(nominal)``.
+
+    Returns
+    -------
+    list of Row
+        Controller-major order.
     """
-    nominal = Plant() if nominal is None else nominal
+    if not isinstance(nominal, Plant):
+        raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
     cs = list(controllers.values()) if isinstance(controllers, dict) else list(controllers)
     ss = list(scenarios.values()) if isinstance(scenarios, dict) else list(scenarios)
     return [Row(sc.true_plant(nominal), c, sc) for c in cs for sc in ss]
@@ -249,13 +264,9 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
         index[i] = keys.setdefault((r.plant, r.controller), len(keys))
     q2 = _RK4_GRID_Q2
     A = np.zeros((len(keys), q2.size, 4, 4))
-    A[:, :, :2, 2:] = np.eye(2)
     for k, (plant, ctrl) in enumerate(keys):
-        m11, m12, m22 = inertia_terms(plant.m1, plant.m2, plant.L1, plant.L2, q2)
-        M = np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
         kp, kd = ctrl.stiffness(q2)
-        A[k, :, 2:, :2] = -np.linalg.solve(M, kp)
-        A[k, :, 2:, 2:] = -np.linalg.solve(M, kd + np.diag([plant.v1, plant.v2]))
+        A[k] = closed_loop_matrix(plant.mass_matrix_q2(q2), kp, kd + np.diag([plant.v1, plant.v2]))
     lam = np.linalg.eigvals(A).reshape(len(keys), -1)
     lam = np.where(np.abs(lam) > 1e-12, lam, 0.0)
     big = np.abs(lam).max(axis=1)
@@ -414,6 +425,15 @@ def _pack(rows: Sequence[Row], seed, duration, dt, q0, dq0, reference):
     return (K, F.reshape(nb, -1), IX.reshape(nb, -1), reference.as_array(), DIST, NOISE, hold)
 
 
+def _batch_reference(rows) -> Reference:
+    """The reference every row's scenario shares (the kernel evaluates one per batch)."""
+    refs = {r.scenario.reference for r in rows}
+    if len(refs) > 1:
+        raise InputError(f"rows have different references {sorted(map(repr, refs))}; "
+                         "simulate them in separate batches or pass reference=")
+    return refs.pop()
+
+
 def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
              q0=None, dq0=None, reference: Reference | None = None, record_every: int = 1,
              workers: int | None = None, on_failure: str = "raise",
@@ -433,7 +453,8 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     q0, dq0 : pair of float, optional
         Initial angles [rad] / velocities [rad/s] for every row; default each scenario's.
     reference : Reference, optional
-        Desired trajectory; default eq. (67).
+        Desired trajectory; default the rows' scenarios' (``Scenario.reference``, which must
+        then agree).
     record_every : int
         Record every k-th step (1: all; 0: nothing, metrics only).
     workers : int, optional
@@ -448,12 +469,15 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     """
     if isinstance(rows, Row):
         rows = [rows]
+    if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | Iterable):
+        raise InputTypeError(f"rows must be a Row or a sequence of Row, got "
+                             f"{type(rows).__name__}")
     rows = list(rows)
     if not rows:
         raise ValueError("rows must contain at least one Row")
     for i, r in enumerate(rows):
         if not isinstance(r, Row):
-            raise ValueError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+            raise InputTypeError(f"rows[{i}] must be a Row, got {type(r).__name__}")
     if duration is None:
         durs = {r.scenario.duration for r in rows}
         if len(durs) > 1:
@@ -466,17 +490,16 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     check_steps(duration, dt)
     q0 = None if q0 is None else pair(q0, "q0")
     dq0 = None if dq0 is None else pair(dq0, "dq0")
-    reference = Reference() if reference is None else reference
+    reference = _batch_reference(rows) if reference is None else reference
+    if not isinstance(reference, Reference):
+        raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
             or record_every < 0:
         raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
-    seed = _seed(seed, "seed")  # validated even when no row draws noise: nothing ignored silently
+    seed = nonnegative_int(seed, "seed")  # validated even without noise: nothing ignored silently
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or not 1 <= workers <= numba.config.NUMBA_NUM_THREADS):
-        raise ValueError(f"workers must be an integer in 1..{numba.config.NUMBA_NUM_THREADS}, "
-                         f"got {workers!r}")
+    workers = check_workers(workers)
     if check_step:
         limits = stable_step_limits(rows)
         bad = np.flatnonzero(dt > limits)
@@ -555,7 +578,7 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
         raise ValueError(f"row must be a Row, got {type(row).__name__}")
     sc = row.scenario
     duration = sc.duration if duration is None else positive_float(duration, "duration")
-    reference = Reference() if reference is None else reference
+    reference = sc.reference if reference is None else reference
     noise = sc.noise(seed, row.noise_stream, duration)
     x0 = np.r_[sc.q0 if q0 is None else pair(q0, "q0"), sc.dq0 if dq0 is None else pair(dq0, "dq0")]
     lim = np.array(sc.torque_limit)
@@ -612,26 +635,27 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
     return OptimizeResult(t=np.array(ts), y=np.array(xs).T, tau=np.array(taus), success=True)
 
 
-def simulate_named(controller: str, scenario: str, *, duration: float | None = None,
-                   dt: float | None = None, q0=None, dq0=None, seed: int = 0,
-                   nominal: Plant | None = None) -> SimulationResult:
-    """One controller (by name, gains of ``data/gains.toml``) in one scenario (by name).
+def simulate_named(data, controller: str, scenario: str, *, duration: float | None = None,
+                   dt: float | None = None, q0=None, dq0=None, seed: int = 0) -> SimulationResult:
+    """Simulate one controller in one scenario, both by name, from a dataset.
 
-    ``nominal`` defaults to ``data/plant.toml`` (Table 2), like ``reproduce`` and ``montecarlo``.
+    Parameters
+    ----------
+    data : Dataset
+        The plant, gains and scenarios (:func:`ptsmc.dataset.load_dataset`).
+    controller, scenario : str
+        Keys of ``data.controllers`` and ``data.scenarios``.
+    duration, dt, q0, dq0, seed
+        As for :func:`simulate` (``dt`` default :data:`DEFAULT_DT`).
+
+    Returns
+    -------
+    SimulationResult
+        One row: ``scenario.true_plant(data.plant)`` under the controller.
     """
-    from ptsmc.control.controllers import load_controllers
-    from ptsmc.model.plant import load_plant
-    from ptsmc.simulation.scenarios import load_scenarios
-
-    nominal = load_plant() if nominal is None else nominal
-    ctrls = load_controllers(model=nominal)
-    scens = load_scenarios()
-    if controller not in ctrls:
-        raise ValueError(f"unknown controller {controller!r}; choose one of {', '.join(ctrls)}")
-    if scenario not in scens:
-        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(scens)}")
-    sc = scens[scenario]
-    row = Row(sc.true_plant(nominal), ctrls[controller], sc)
+    ctrl = data.controller(controller)
+    sc = data.scenario(scenario)
+    row = Row(sc.true_plant(data.plant), ctrl, sc)
     return simulate([row], duration=duration, dt=DEFAULT_DT if dt is None else dt, q0=q0,
                     dq0=dq0, seed=seed)
 
@@ -639,15 +663,41 @@ def simulate_named(controller: str, scenario: str, *, duration: float | None = N
 CSV_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "qd1", "qd2", "e1", "e2", "tau1", "tau2")
 
 
-def write_csv(path, result: SimulationResult | None = None, row: int = 0, **named) -> str:
-    """Write one row of a result (or of ``simulate_named(**named)``) as CSV columns
-    ``t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2``; returns the path."""
-    from pathlib import Path
+def write_csv(path, result: SimulationResult, row: int = 0) -> Path:
+    """Write one row of a result as CSV (columns :data:`CSV_COLUMNS`, 10 significant digits).
 
-    if result is None:
-        result = simulate_named(**named)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    Parameters
+    ----------
+    path : str or path-like or text file
+        The file (written atomically; parent folders created), or an open text file such as
+        ``sys.stdout`` (``simulate --csv -``).
+    result : SimulationResult
+        A run with recorded trajectories.
+    row : int
+        Row index into ``result.rows``, 0 <= row < len(rows) (negative indices are refused, not
+        wrapped).
+
+    Returns
+    -------
+    pathlib.Path
+        (or the text file given)
+
+    Raises
+    ------
+    InputTypeError
+        ``result`` is not a SimulationResult, ``path`` not a file name or text file.
+    InputError
+        ``row`` out of range, or no recorded trajectory (``record_every=0``).
+    """
+    if not isinstance(result, SimulationResult):
+        raise InputTypeError(f"result must be a SimulationResult, got {type(result).__name__}")
+    if not hasattr(path, "write") and not isinstance(path, str | os.PathLike):
+        raise InputTypeError(f"path must be a file name or an open text file, got "
+                             f"{type(path).__name__}")
+    row = nonnegative_int(row, "row")
+    if row >= len(result.rows):
+        raise InputError(f"row must be < {len(result.rows)}, got {row}")
+    if result.t.size == 0:
+        raise InputError("result holds no recorded trajectory (simulated with record_every=0)")
     data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
-    np.savetxt(path, data, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.10g")
-    return str(path)
+    return write_csv_file(path, CSV_COLUMNS, data.tolist(), float_g(10))
