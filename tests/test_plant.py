@@ -234,7 +234,7 @@ def test_gravity_is_kept_by_perturbed_and_frictionless(plant):
 
 @pytest.mark.parametrize("value, msg", [(-9.81, "gravity must be >= 0, got -9.81"),
                                         (math.nan, "gravity must be finite, got nan"),
-                                        ("down", "gravity must be a number, got 'down'")],
+                                        ("down", "gravity must be a number, got the string 'down'")],
                          ids=["negative", "nan", "str"])
 def test_plant_rejects_bad_gravity(value, msg):
     with pytest.raises(ValueError, match=msg):

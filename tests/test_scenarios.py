@@ -156,7 +156,9 @@ def test_noise_rejects_bad_stream_and_duration(scenarios):
 
 #: a complete [defaults] table for hand-written scenario files
 DEFAULTS = ("[defaults]\nduration = 2.0\nq0 = [0.3, 0.4]\ndq0 = 0.0\ntransient = 1.0\n"
-            "noise_hold = 0.01\nnoise_signals = ['q1', 'q2', 'dq1', 'dq2']\n")
+            "noise_hold = 0.01\nnoise_signals = ['q1', 'q2', 'dq1', 'dq2']\n"
+            "control_period = 0.0\ncontrol_delay = 0\ntorque_limit = [inf, inf]\n"
+            "encoder_counts = 0\nvelocity_estimate = 'true'\nvelocity_cutoff = inf\n")
 
 
 def table_a(**changes) -> str:
@@ -194,7 +196,9 @@ def test_load_scenarios_bad_files(tmp_path):
     # every scenario needs its initial state, duration, transient and noise hold: no default
     p.write_text("[defaults]\nduration = 2.0\n" + table_a(noise_amplitude=0.1))
     with pytest.raises(ValueError, match=r"s\.toml \[a\]: missing key\(s\) noise_hold, noise_signals, "
-                                         r"q0, dq0, transient \(give them in this table or in "
+                                         r"q0, dq0, transient, control_period, control_delay, "
+                                         r"torque_limit, encoder_counts, velocity_estimate, "
+                                         r"velocity_cutoff \(give them in this table or in "
                                          r"\[defaults\]; nothing is defaulted\)"):
         load_scenarios(p, ref)
     # the reference of eq. (67) comes from the file when not given
@@ -277,8 +281,7 @@ def test_digital_settings_by_hand():
 
 def test_digital_keys_load_from_toml(tmp_path):
     p = tmp_path / "s.toml"
-    p.write_text(DEFAULTS + "control_period = 0.0\ntorque_limit = [inf, inf]\n"
-                 "velocity_cutoff = inf\n" + table_a(
+    p.write_text(DEFAULTS + table_a(
                      control_period=2e-3, control_delay=1, torque_limit="[100.0, inf]",
                      encoder_counts=4096, velocity_estimate='"difference"', velocity_cutoff=50.0))
     d = load_scenarios(p, PAPER.reference)["a"]
