@@ -37,14 +37,13 @@ STEPS = round(DURATION / DT)
 
 
 def rows(n: int):
-    from ptsmc.control.controllers import load_controllers
-    from ptsmc.model.plant import load_plant
-    from ptsmc.simulation.scenarios import load_scenarios
+    from ptsmc.dataset import load_dataset
     from ptsmc.simulation.simulate import Row
 
-    nominal = load_plant()
-    c = load_controllers(model=nominal)["proposed"]
-    sc = load_scenarios()["nominal"]
+    ds = load_dataset()
+    nominal = ds.plant
+    c = ds.controllers["proposed"]
+    sc = ds.scenarios["nominal"]
     return [Row(nominal.perturbed(1 + 0.1 * j / n, 1 + 0.1 * j / n), c, sc) for j in range(n)]
 
 
