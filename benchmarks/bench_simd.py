@@ -13,7 +13,7 @@ change on the shared machine hits both; the printed ratios are ptsmc / C. Measur
 
 * kernel: ``simulate(rows, record_every=0, check_step=False, workers=w)`` (metrics accumulated,
   nothing recorded; the C reference computes no metrics);
-* montecarlo: ``monte_carlo(N, controllers=["proposed"], workers=w)`` -- the whole command's work:
+* montecarlo: ``monte_carlo(N, data=..., controllers=["proposed"], workers=w)``, the command's work:
   drawing N perturbed arms (spread 10 %), the step check, building the rows, the kernel, the
   result table (its arms differ from the C reference's scaling; the per-row work is the same law).
 
@@ -66,9 +66,11 @@ def kernel_rate(rs, workers: int) -> float:
 
 def montecarlo_rate(n: int, workers: int) -> float:
     from ptsmc.analysis.montecarlo import monte_carlo
+    from ptsmc.dataset import load_dataset
 
+    ds = load_dataset()
     t0 = time.perf_counter()
-    monte_carlo(n, seed=0, controllers=["proposed"], workers=workers, progress=False)
+    monte_carlo(n, seed=0, data=ds, controllers=["proposed"], workers=workers, progress=False)
     return n * STEPS / (time.perf_counter() - t0)
 
 
@@ -86,7 +88,9 @@ def main(argv=None) -> int:
     from ptsmc.simulation.simulate import simulate
 
     simulate(rows(2), record_every=0)                      # compile or load the kernel
-    monte_carlo(2, seed=0, controllers=["proposed"], progress=False)
+    from ptsmc.dataset import load_dataset
+
+    monte_carlo(2, seed=0, data=load_dataset(), controllers=["proposed"], progress=False)
     rk4 = c_rate(args.rk4, 1000) if os.path.exists(args.rk4) else None
     if rk4:
         print(f"limit_rk4 (scalar C, one core, 1000 rows): {rk4:.3g} trajectory-steps/s")
