@@ -19,12 +19,14 @@ REMARK3 = {"kp": 5.0, "h": 55.0, "c": 5.0, "phi": 0.05}
 def test_update_returns_the_paper_layout_and_metrics(link):
     fig, m = explorer_update(**REMARK3, scenario="disturbance", link=link)
     assert isinstance(fig, Figure)
-    axs = fig.axes
-    assert len(axs) == 3
-    assert [f"_{link}" in ax.get_ylabel() and "[" in ax.get_ylabel() for ax in axs] == [True] * 3
-    assert axs[-1].get_xlabel() == "time [s]"
+    axs = fig.axes  # position, its zoom, error, then torque and its zoom per controller, legend
+    assert len(axs) == 3 + 2 * len(COMPARED) + 1
+    main = [axs[0], axs[2], *axs[3:-1:2]]
+    assert all(f"_{link}" in ax.get_ylabel() and "[" in ax.get_ylabel() for ax in main)
+    assert axs[-3].get_xlabel() == "time [s]"
     assert len(axs[0].get_lines()) == 1 + len(COMPARED)  # desired + the four controllers
-    legend = [t.get_text() for t in axs[0].get_legend().get_texts()]
+    legend = [t.get_text() for t in axs[-1].get_legend().get_texts()]
+    assert legend[0] == "desired"
     assert sorted(legend[1:]) == sorted(CONTROLLER_LABELS[c] for c in COMPARED)
     assert "h$ = 55" in fig._suptitle.get_text() and f"link {link}" in fig._suptitle.get_text()
     assert list(m) == list(METRIC_NAMES)
