@@ -266,3 +266,31 @@ def test_figures_step_is_registered():
     from ptsmc import reproduce
 
     assert plots.figures_step in reproduce.STEPS
+
+
+def test_arm_animation_frames_follow_the_simulation(batch, plant):
+    row = batch.index("proposed", "nominal")
+    anim = plots.arm_animation(plant, batch, row=row, frames=5, t_end=2.0, dpi=30)
+    fig = anim._fig
+    ax = fig.axes[0]
+    arm = [ln for ln in ax.get_lines() if ln.get_label() == "simulated $q(t)$"][0]
+    anim._func(4)  # the last frame: t = 2 s
+    k = int(np.searchsorted(batch.t, 2.0))
+    q1, q2 = batch.q[row, k]
+    x, y = arm.get_data()
+    np.testing.assert_allclose(x, [0.0, plant.L1 * np.cos(q1), plant.L1 * np.cos(q1)
+                                   + plant.L2 * np.cos(q1 + q2)])
+    np.testing.assert_allclose(y, [0.0, plant.L1 * np.sin(q1), plant.L1 * np.sin(q1)
+                                   + plant.L2 * np.sin(q1 + q2)])
+    assert "t = 2.00 s" in [t.get_text() for t in ax.texts]
+    html = anim.to_jshtml()
+    assert html.count('"data:image/png;base64,') == 5
+
+
+@pytest.mark.parametrize("kw, match", [({"row": 16}, r"row must be an index in \[0, 16\)"),
+                                       ({"frames": 1}, r"frames must be an integer in \[2, 200\]"),
+                                       ({"dpi": 5}, r"dpi must be an integer in \[20, 200\]"),
+                                       ({"t_end": 6.0}, r"t_end must be in \(0, 5\] s")])
+def test_arm_animation_bad_input(batch, plant, kw, match):
+    with pytest.raises(InputError, match=match):
+        plots.arm_animation(plant, batch, **kw)
