@@ -16,7 +16,7 @@ from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
 from ptsmc.teaching.plots import CONTROLLER_COLORS, CONTROLLER_LABELS
 
 __all__ = ["distribution_figure", "sensitivity", "sensitivity_figure", "sweep_heatmaps",
-           "phi_tradeoff_figure", "METRIC_LABELS"]
+           "phi_tradeoff_figure", "robustness_map_figure", "METRIC_LABELS"]
 
 _UNITS = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
 #: axis names of the metrics
@@ -48,12 +48,15 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
     for ax, m in zip(axs, metrics, strict=True):
         data = [_joint_values(result, m, c, joint) for c in names]
         bp = ax.boxplot(data, whis=(5, 95), widths=0.6, patch_artist=True,
-                        flierprops={"markersize": 2.5, "alpha": 0.5})
+                        flierprops={"markersize": 2.5, "alpha": 0.5},
+                        medianprops={"color": "black", "linewidth": 1.5})
         for patch, c in zip(bp["boxes"], names, strict=True):
             patch.set_facecolor(CONTROLLER_COLORS.get(c, "0.7"))
             patch.set_alpha(0.55)
-        ax.set_xticks(range(1, len(names) + 1), [CONTROLLER_LABELS.get(c, c) for c in names],
-                      rotation=20)
+        # one word per line: the labels stay inside their own box's slot, horizontal
+        ax.set_xticks(range(1, len(names) + 1),
+                      [CONTROLLER_LABELS.get(c, c).replace(" ", "\n") for c in names])
+        ax.tick_params(axis="x", labelsize=8.5)
         ax.set_ylabel(_label(m))
         if m in log:
             ax.set_yscale("log")
@@ -145,22 +148,116 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
 
 def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index: int = 0,
                         x: str = "rms", y: str = "chattering") -> Figure:
-    """Chattering against tracking error as the boundary layer phi grows, one curve per sweep."""
-    fig = Figure(figsize=(6.4, 4.4), layout="constrained")
-    ax = fig.subplots()
+    r"""Tracking against chattering as the boundary layer phi of eq. (8) grows, per scenario.
+
+    Three axes: (a) metric ``x`` against phi, (b) metric ``y`` against phi, (c) ``y`` against
+    ``x`` (the trade-off curve), its ends labelled with their phi and an arrow in the direction
+    of growing phi (labelling every point would stack the labels where the points bunch up;
+    (a) and (b) give every phi). One line style and marker per scenario, so the curves stay
+    apart in greyscale. Both metrics: the worse joint at ``(kp_index, h_index)`` of each sweep.
+
+    Parameters
+    ----------
+    sweeps : dict of str to GainSweep
+        One sweep over phi per scenario (label -> sweep), the same kp and h grid.
+    kp_index, h_index : int
+        The grid point shown.
+    x, y : str
+        Metric names (``METRIC_NAMES``).
+    """
+    fig = Figure(figsize=(10.0, 3.8), layout="constrained")
+    ax_x, ax_y, ax_t = fig.subplots(1, 3)
+    styles = (("#0072B2", "-", "o"), ("#D55E00", "--", "s"), ("#009E73", ":", "^"))
     for k, (name, sw) in enumerate(sweeps.items()):
+        col, ls, mk = styles[k % len(styles)]
         xv = sw.metric(x).max(axis=-1)[:, kp_index, h_index]
         yv = sw.metric(y).max(axis=-1)[:, kp_index, h_index]
-        ax.plot(xv, yv, "o-", color=f"C{k}", label=f"scenario '{name}'")
-        for f, a, b in zip(sw.phi, xv, yv, strict=True):
-            ax.annotate(f"{f:g}", (a, b), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        st = {"color": col, "linestyle": ls, "marker": mk, "markerfacecolor": "white",
+              "label": f"scenario '{name}'"}
+        ax_x.plot(sw.phi, xv, **st)
+        ax_y.plot(sw.phi, yv, **st)
+        ax_t.plot(xv, yv, **st)
+        for i, (dx, dy), ha in ((0, (6, 6), "left"), (-1, (-6, -12), "right")):
+            ax_t.annotate(rf"$\phi$ = {sw.phi[i]:g}", (xv[i], yv[i]), textcoords="offset points",
+                          xytext=(dx, dy), ha=ha, fontsize=8, color=col)
+        if xv.size > 1:
+            m = xv.size // 2
+            ax_t.annotate("", (xv[m], yv[m]), (xv[m - 1], yv[m - 1]),
+                          arrowprops={"arrowstyle": "->", "color": col, "lw": 1.4})
     sw = next(iter(sweeps.values()))
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(_label(x))
-    ax.set_ylabel(_label(y))
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="best")
-    ax.set_title(rf"Boundary layer trade-off, proposed law $k_p$ = {sw.kp[kp_index]:g}, "
-                 rf"$h$ = {sw.h[h_index]:g} (labels: $\phi$ [rad/s])", fontsize=10)
+    for ax in (ax_x, ax_y):
+        ax.set_xscale("log")
+        ax.set_xlabel(r"boundary layer $\phi$ [rad/s]")
+        ax.axvline(0.05, color="0.5", linestyle=":", linewidth=1.0)
+        ax.text(0.05, 1.0, r" paper $\phi$", transform=ax.get_xaxis_transform(), fontsize=7,
+                va="top", color="0.35")
+    ax_x.set_ylabel(_label(x))
+    ax_y.set_ylabel(_label(y))
+    ax_t.set_xlabel(_label(x))
+    ax_t.set_ylabel(_label(y))
+    for ax, letter in zip((ax_x, ax_y, ax_t), "abc", strict=True):
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_title(f"({letter})", loc="left", fontsize=9)
+    ax_t.set_xscale("log")
+    ax_t.margins(0.15)
+    ax_x.legend(loc="best", fontsize=8)
+    fig.suptitle(rf"Boundary layer trade-off, proposed law $k_p$ = {sw.kp[kp_index]:g}, "
+                 rf"$h$ = {sw.h[h_index]:g}", fontsize=11)
+    return fig
+
+
+def robustness_map_figure(rmap, paper: tuple[float, float] = (5.0, 55.0)) -> Figure:
+    r"""The dense (kp, h) map of the proposed law: (a) RMS error, (b) chattering, (c) stream spread.
+
+    (a) and (b): the worst over the noise streams of the worse joint, log colour scale with
+    labelled contour lines (readable in greyscale); (c): the spread of the RMS error over the
+    streams, (max - min) / max, which says how much of (a) is one noise draw's accident. The
+    paper's point (Remark 3: kp = 5, h = 55) is a white star.
+
+    Parameters
+    ----------
+    rmap : RobustnessMap
+        From :func:`ptsmc.analysis.robustness.robustness_map`.
+    paper : (float, float)
+        The (kp, h) point marked.
+    """
+    from matplotlib.colors import Normalize
+
+    fig = Figure(figsize=(11.0, 3.9), layout="constrained")
+    axs = fig.subplots(1, 3, sharey=True)
+    fields = ((rmap.worst("rms"), "rms", "worst over streams"),
+              (rmap.worst("chattering"), "chattering", "worst over streams"),
+              (rmap.stream_spread("rms"), None, "spread over streams"))
+    for ax, (v, m, what), letter in zip(axs, fields, "abc", strict=True):
+        pos = v[np.isfinite(v) & (v > 0)]
+        if m is None:
+            norm = Normalize(0.0, max(float(np.nanmax(v)), 1e-12))
+            label = "RMS error: (max - min) / max [-]"
+            cmap = "cividis"
+        else:
+            norm = LogNorm(pos.min(), pos.max()) if pos.size and pos.max() > pos.min() else None
+            label = _label(m)
+            cmap = "viridis"
+        im = ax.pcolormesh(rmap.h, rmap.kp, v, norm=norm, cmap=cmap, shading="nearest")
+        if rmap.h[0] > 0:  # a geometric grid of h reads best on a log axis
+            ax.set_xscale("log")
+        fig.colorbar(im, ax=ax, label=label, shrink=0.95)
+        if m is not None and norm is not None:
+            lv = np.unique(np.round(np.geomspace(norm.vmin, norm.vmax, 6)[1:-1], 12))
+            cs = ax.contour(rmap.h, rmap.kp, v, levels=lv, colors="white", linewidths=0.8)
+            ax.clabel(cs, fontsize=7, fmt=lambda x: f"{x:.2g}")
+        ax.plot(paper[1], paper[0], marker="*", markersize=14, color="white",
+                markeredgecolor="black", linestyle="none",
+                label=f"paper (kp = {paper[0]:g}, h = {paper[1]:g})")
+        ax.set_xlabel(r"switching gain $h$ [N m]")
+        ax.set_title(f"({letter}) {METRIC_LABELS.get(m, 'RMS error')}, {what}", fontsize=9,
+                     loc="left")
+    axs[0].set_ylabel(r"proportional gain $k_p$ [N m/rad]")
+    fig.suptitle(rf"Proposed law over {rmap.kp.size} x {rmap.h.size} (kp, h), "
+                 rf"$\phi$ = {rmap.phi:g} rad/s, scenario '{rmap.scenario}', "
+                 f"{rmap.streams} noise streams ({rmap.kp.size * rmap.h.size * rmap.streams:,} "
+                 "closed loops, worse joint)\n"
+                 rf"white star: the paper's gains, $k_p$ = {paper[0]:g}, $h$ = {paper[1]:g}",
+                 fontsize=10)
     return fig

@@ -1,0 +1,127 @@
+"""Tests of ptsmc.plots_mc and ptsmc.analysis.robustness: figures draw the data, labels stay clear."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+from ptsmc.analysis.montecarlo import gain_sweep, monte_carlo
+from ptsmc.analysis.robustness import RobustnessMap, robustness_map
+from ptsmc.control.controllers import ProposedController
+from ptsmc.errors import InputError
+from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.simulate import Row, simulate
+from ptsmc.teaching import plots_mc
+
+
+def _boxes(fig, texts):
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    r = canvas.get_renderer()
+    return [t.get_window_extent(r) for t in texts if t.get_text()]
+
+
+def _no_overlap(boxes):
+    for i, b in enumerate(boxes):
+        for c in boxes[i + 1:]:
+            assert not b.overlaps(c), (b, c)
+
+
+@pytest.fixture(scope="module")
+def small_mc():
+    return monte_carlo(8, seed=3, progress=False)
+
+
+def test_box_plot_tick_labels_do_not_collide(small_mc):
+    fig = plots_mc.distribution_figure(small_mc)
+    for ax in fig.axes:
+        labels = ax.get_xticklabels()
+        assert [t.get_text().replace("\n", " ") for t in labels][0] == "Proposed P+SMC"
+        _no_overlap(_boxes(fig, labels))
+
+
+def test_phi_tradeoff_labels_do_not_collide():
+    phi = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
+    sweeps = {sc: gain_sweep([5.0], [55.0], phi, scenario=sc, duration=2.0)
+              for sc in ("nominal", "noise")}
+    fig = plots_mc.phi_tradeoff_figure(sweeps)
+    ax_x, ax_y, ax_t = fig.axes
+    # (a), (b): one curve per scenario over phi, with the sweep's values
+    for ax, m in ((ax_x, "rms"), (ax_y, "chattering")):
+        lines = [ln for ln in ax.get_lines() if ln.get_label().startswith("scenario")]
+        assert len(lines) == 2
+        for ln, sw in zip(lines, sweeps.values(), strict=True):
+            np.testing.assert_array_equal(ln.get_xdata(), phi)
+            np.testing.assert_array_equal(ln.get_ydata(), sw.metric(m).max(axis=-1)[:, 0, 0])
+    # (c): the end labels of both curves, none overlapping another
+    texts = [t for t in ax_t.texts if t.get_text()]
+    assert sorted(t.get_text() for t in texts) == sorted([r"$\phi$ = 0.01", r"$\phi$ = 1"] * 2)
+    _no_overlap(_boxes(fig, texts))
+
+
+@pytest.fixture(scope="module")
+def small_map(plant, scenarios):
+    return robustness_map(plant, scenarios["noise"], [0.0, 5.0, 20.0], [10.0, 55.0],
+                          phi=0.05, c=(5.0, 5.0), streams=2, seed=7)
+
+
+def test_robustness_map_rows_are_the_grid_and_the_streams(small_map, plant, scenarios):
+    m = small_map
+    assert isinstance(m, RobustnessMap)
+    assert m.metrics.shape == (2, 3, 2, len(METRIC_NAMES), 2) and not m.failed.any()
+    assert m.dt == 1e-3 and m.streams == 2 and m.phi == 0.05
+    # one point re-simulated alone, stream 1: the same numbers (rows are independent)
+    sc = scenarios["noise"]
+    law = ProposedController(kp=(20.0, 20.0), h=(55.0, 55.0), c=(5.0, 5.0), phi=0.05)
+    alone = simulate([Row(sc.true_plant(plant), law, sc, noise_stream=1)], seed=7, record_every=0)
+    np.testing.assert_array_equal(m.metrics[1, 2, 1], alone.metrics[0])
+    # different streams see different noise: the metrics differ
+    assert not np.array_equal(m.metrics[0], m.metrics[1])
+    rms = m.metric("rms")
+    assert rms.shape == (2, 3, 2)
+    np.testing.assert_array_equal(rms, m.metrics[..., METRIC_NAMES.index("rms"), :].max(axis=-1))
+    np.testing.assert_array_equal(m.worst("rms"), rms.max(axis=0))
+    spread = m.stream_spread("rms")
+    assert np.all((spread > 0) & (spread < 1))
+    np.testing.assert_allclose(spread, (rms.max(0) - rms.min(0)) / rms.max(0))
+
+
+def test_robustness_map_without_noise_has_no_stream_spread(plant, scenarios):
+    m = robustness_map(plant, scenarios["nominal"], [5.0], [55.0], phi=0.05, c=(5.0, 5.0),
+                       streams=2)
+    assert np.array_equal(m.metrics[0], m.metrics[1])
+    assert np.all(m.stream_spread("rms") == 0.0)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"kp_values": [5.0, 1.0]}, "kp_values must be strictly increasing"),
+    ({"h_values": [-1.0]}, r"h_values must be finite and >= 0, got \[-1.0\]"),
+    ({"h_values": []}, "h_values must be a non-empty 1-D sequence"),
+    ({"streams": 0}, "streams must be an integer >= 1, got 0"),
+    ({"seed": -1}, "seed must be an integer >= 0, got -1"),
+    ({"kp_values": np.arange(1000.0), "h_values": np.arange(1.0, 201.0), "streams": 2},
+     "400,000 loops; at most 200,000"),
+])
+def test_robustness_map_bad_input(plant, scenarios, kw, match):
+    args = {"kp_values": [5.0], "h_values": [55.0], "phi": 0.05, "c": (5.0, 5.0), **kw}
+    with pytest.raises(InputError, match=match):
+        robustness_map(plant, scenarios["noise"], **args)
+
+
+def test_robustness_map_accessors_reject_bad_names(small_map):
+    with pytest.raises(InputError, match="unknown metric 'rmse'"):
+        small_map.metric("rmse")
+    with pytest.raises(InputError, match="joint must be 1, 2 or None, got 3"):
+        small_map.metric("rms", joint=3)
+
+
+def test_robustness_map_figure_draws_the_worst_stream(small_map):
+    fig = plots_mc.robustness_map_figure(small_map)
+    mesh = [c for c in fig.axes[0].collections if hasattr(c, "get_array")][0]
+    np.testing.assert_array_equal(np.asarray(mesh.get_array()).reshape(3, 2),
+                                  small_map.worst("rms"))
+    star = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "*"][0]
+    assert (star.get_xdata()[0], star.get_ydata()[0]) == (55.0, 5.0)
+    assert fig.axes[0].get_xscale() == "log"  # h from 10 > 0
+    assert all(ax.get_xlabel() == r"switching gain $h$ [N m]" for ax in fig.axes[:3])
