@@ -8,19 +8,21 @@ import os
 import matplotlib
 import numpy as np
 import pytest
+from helpers import PAPER
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
+from ptsmc.control.controllers import COMPARED
 from ptsmc.errors import InputError, OutputError
-from ptsmc.reproduce import COMPARED, paper_batch
+from ptsmc.reproduce import paper_batch
 from ptsmc.teaching import plots
 
 
 @pytest.fixture(scope="module")
-def batch():
-    """The section 6 batch (16 rows x 5 s), simulated once for the module."""
-    return paper_batch()
+def batch(paper_result):
+    """The section 6 batch (16 rows x 5 s), simulated once for the session."""
+    return paper_result
 
 
 def _labelled(ax):
@@ -43,7 +45,7 @@ def _style(line):
 @pytest.mark.parametrize("number", [2, 3, 4, 5, 7, 8], ids=lambda n: f"fig{n}")
 def test_tracking_figures_draw_the_batch(batch, number):
     spec = plots.PAPER_FIGURES[number]
-    fig = plots.paper_figure(number, batch)
+    fig = plots.paper_figure(number, batch, data=PAPER)
     assert isinstance(fig, Figure)
     q, qz, e, taus, tzs = _panels(fig)
     j = spec.link - 1
@@ -84,16 +86,16 @@ def test_tracking_figures_draw_the_batch(batch, number):
 
 
 def test_error_axis_is_symlog_only_when_errors_span_decades(batch):
-    q, qz, e, taus, tzs = _panels(plots.paper_figure(2, batch))
+    q, qz, e, taus, tzs = _panels(plots.paper_figure(2, batch, data=PAPER))
     assert e.get_yscale() == "symlog" and "linear within" in e.get_ylabel()
-    q, qz, e, taus, tzs = _panels(plots.paper_figure(4, batch))
+    q, qz, e, taus, tzs = _panels(plots.paper_figure(4, batch, data=PAPER))
     assert e.get_yscale() == "linear"  # under noise every error is a few mrad
 
 
 def test_one_distinct_style_per_controller_across_figures(batch):
     seen = {}
     for number in (2, 5, 8):
-        fig = plots.paper_figure(number, batch)
+        fig = plots.paper_figure(number, batch, data=PAPER)
         q, qz, e, taus, tzs = _panels(fig)
         for ax in (q, qz, e, *taus):
             for line in ax.get_lines():
@@ -126,7 +128,7 @@ def test_tracking_figure_zoom_window(batch):
 
 def test_noise_figure_statistics_match_the_model(scenarios):
     sc = scenarios["noise"]
-    fig = plots.paper_figure(6)
+    fig = plots.paper_figure(6, data=PAPER)
     ax_t, ax_h, ax_r, ax_s = fig.axes
     assert all(_labelled(ax) for ax in fig.axes)
     assert fig._supxlabel.get_text().startswith("Fig. 6 ")
@@ -155,7 +157,7 @@ def test_noise_figure_statistics_match_the_model(scenarios):
 
 
 def test_schematic_has_angle_arcs_and_clear_labels(plant, reference):
-    fig = plots.paper_figure(1, plant=plant, reference=reference)
+    fig = plots.paper_figure(1, data=PAPER)
     ax = fig.axes[0]
     arcs = [p for p in ax.patches if isinstance(p, matplotlib.patches.Arc)]
     assert len(arcs) == 2
@@ -207,9 +209,9 @@ def test_errors_name_the_argument(batch, plant, reference, scenarios):
     with pytest.raises(InputError, match="link must be 1 or 2, got 3"):
         plots.tracking_figure(batch, "noise", 3)
     with pytest.raises(InputError, match="number must be one of"):
-        plots.paper_figure(9, batch)
+        plots.paper_figure(9, batch, data=PAPER)
     with pytest.raises(InputError, match="needs result"):
-        plots.paper_figure(2)
+        plots.paper_figure(2, data=PAPER)
     with pytest.raises(InputError, match="no row of scenario 'windy'"):
         plots.tracking_figure(batch, "windy", 1)
     with pytest.raises(InputError, match="has no noise"):
@@ -223,13 +225,13 @@ def test_errors_name_the_argument(batch, plant, reference, scenarios):
 
 
 def test_no_recorded_trajectories_is_an_error():
-    r = paper_batch(record_every=0)
+    r = paper_batch(PAPER, record_every=0)
     with pytest.raises(InputError, match="no recorded trajectories"):
         plots.tracking_figure(r, "noise", 1)
 
 
 def test_save_figure_png_300_dpi_pdf_vector_and_reproducible(plant, reference, tmp_path):
-    fig = plots.paper_figure(1, plant=plant, reference=reference)
+    fig = plots.paper_figure(1, data=PAPER)
     png = plots.save_figure(fig, tmp_path / "a.png")
     with Image.open(io.BytesIO(png.read_bytes())) as im:
         w, h = im.size
@@ -250,7 +252,7 @@ def test_save_figure_png_300_dpi_pdf_vector_and_reproducible(plant, reference, t
 
 
 def test_reproduce_step_writes_png_and_pdf_per_paper_figure(batch, tmp_path):
-    paths = plots.figures_step(batch, tmp_path, lambda *a: None)
+    paths = plots.figures_step(batch, PAPER, tmp_path, lambda *a: None)
     names = sorted(p.name for p in paths)
     expected = sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values()
                       for ext in ("png", "pdf"))

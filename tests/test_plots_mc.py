@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import PAPER
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ptsmc.analysis.montecarlo import gain_sweep, monte_carlo
@@ -30,7 +31,7 @@ def _no_overlap(boxes):
 
 @pytest.fixture(scope="module")
 def small_mc():
-    return monte_carlo(8, seed=3, progress=False)
+    return monte_carlo(8, seed=3, data=PAPER, progress=False)
 
 
 def test_box_plot_tick_labels_do_not_collide(small_mc):
@@ -43,7 +44,7 @@ def test_box_plot_tick_labels_do_not_collide(small_mc):
 
 def test_phi_tradeoff_labels_do_not_collide():
     phi = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
-    sweeps = {sc: gain_sweep([5.0], [55.0], phi, scenario=sc, duration=2.0)
+    sweeps = {sc: gain_sweep([5.0], [55.0], phi, data=PAPER, scenario=sc, duration=2.0)
               for sc in ("nominal", "noise")}
     fig = plots_mc.phi_tradeoff_figure(sweeps)
     ax_x, ax_y, ax_t = fig.axes

@@ -56,13 +56,7 @@ from matplotlib.patches import Arc
 from matplotlib.ticker import FuncFormatter
 
 from ptsmc._io import write_bytes_atomic
-from ptsmc.control.controllers import (
-    ComputedTorqueController,
-    PDSMCController,
-    ProposedController,
-    SlidingModeController,
-    ZeroController,
-)
+from ptsmc.control.controllers import CONTROLLER_LABELS
 from ptsmc.errors import InputError
 from ptsmc.model.plant import Plant
 from ptsmc.model.reference import Reference
@@ -104,10 +98,6 @@ CONTROLLER_STYLES: dict[str, dict] = {
 }
 #: one colour per controller (the ``color`` of :data:`CONTROLLER_STYLES`)
 CONTROLLER_COLORS: dict[str, str] = {k: v["color"] for k, v in CONTROLLER_STYLES.items()}
-#: legend names, taken from the controller classes (one source)
-CONTROLLER_LABELS: dict[str, str] = {
-    cls.name: cls.label for cls in (ProposedController, ComputedTorqueController,
-                                    SlidingModeController, PDSMCController, ZeroController)}
 #: the desired trajectory of eq. (67): a thick light-grey line drawn under the controllers
 DESIRED_STYLE: dict = {"color": "0.72", "linestyle": "-", "linewidth": 3.2, "label": "desired",
                        "zorder": 1}
@@ -601,18 +591,7 @@ def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | No
     return fig
 
 
-def _default_data():
-    """The packaged data set's plant, reference and scenarios (for the paper figures' defaults)."""
-    from ptsmc.model.plant import load_plant
-    from ptsmc.model.reference import Reference as _Ref
-    from ptsmc.simulation.scenarios import load_scenarios
-
-    return load_plant(), _Ref(), load_scenarios()
-
-
-def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | None = None,
-                 seed: int = 0, *, plant: Plant | None = None,
-                 reference: Reference | None = None) -> Figure:
+def paper_figure(number: int, result=None, *, data, seed: int = 0) -> Figure:
     """Paper figure ``number`` (1-8, see :data:`PAPER_FIGURES`), its caption under it.
 
     Parameters
@@ -621,12 +600,16 @@ def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | N
         1 to 8.
     result : SimulationResult, optional
         The section 6 batch (:func:`ptsmc.reproduce.paper_batch`); needed for Figs. 2-5, 7, 8.
-    scenarios : mapping name -> Scenario, optional
-        For Fig. 6; default: the scenario of the noise rows of ``result``, else the packaged data.
+    data : Dataset
+        Plant and reference (Fig. 1) and the noise scenario (Fig. 6):
+        :func:`ptsmc.dataset.load_dataset`.
     seed : int
         Noise seed for Fig. 6 (the batch's).
-    plant, reference : Plant, Reference, optional
-        For Fig. 1; default the packaged Table 2 arm and eq. (67).
+
+    Returns
+    -------
+    Figure
+        Titled with what it shows; the caption (``PAPER_FIGURES[number].caption``) under it.
 
     Raises
     ------
@@ -637,20 +620,11 @@ def paper_figure(number: int, result=None, scenarios: Mapping[str, Scenario] | N
         raise InputError(f"number must be one of {sorted(PAPER_FIGURES)}, got {number!r}")
     spec = PAPER_FIGURES[number]
     if spec.kind == "schematic":
-        if plant is None or reference is None:
-            p, r, _ = _default_data()
-            plant = p if plant is None else plant
-            reference = r if reference is None else reference
-        return schematic_figure(plant, reference, title=spec.title, caption=spec.caption)
+        return schematic_figure(data.plant, data.reference, title=spec.title,
+                                caption=spec.caption)
     if spec.kind == "noise":
-        sc = None
-        if scenarios is not None:
-            sc = scenarios[spec.scenario]
-        elif result is not None:
-            sc = next((r.scenario for r in result.rows if r.scenario.name == spec.scenario), None)
-        if sc is None:
-            sc = _default_data()[2][spec.scenario]
-        return noise_figure(sc, seed=seed, title=spec.title, caption=spec.caption)
+        return noise_figure(data.scenario(spec.scenario), seed=seed, title=spec.title,
+                            caption=spec.caption)
     if result is None:
         raise InputError(f"Fig. {number} needs result (the section 6 batch)")
     return tracking_figure(result, spec.scenario, spec.link, title=spec.title,
@@ -689,9 +663,8 @@ def save_figure(fig: Figure, path, dpi: int = _FILE_DPI) -> Path:
     return write_bytes_atomic(path, buf.getvalue())
 
 
-def save_paper_figures(result, folder, numbers: Sequence[int] | None = None, seed: int = 0,
-                       formats: Sequence[str] = FIGURE_FORMATS, *, plant: Plant | None = None,
-                       reference: Reference | None = None) -> list[Path]:
+def save_paper_figures(result, folder, *, data, numbers: Sequence[int] | None = None,
+                       seed: int = 0, formats: Sequence[str] = FIGURE_FORMATS) -> list[Path]:
     """Write paper figures into ``folder`` (created), one file per format; return the paths.
 
     Parameters
@@ -700,20 +673,25 @@ def save_paper_figures(result, folder, numbers: Sequence[int] | None = None, see
         The section 6 batch.
     folder : str or path-like
         Output folder.
+    data : Dataset
+        For Figs. 1 and 6 (see :func:`paper_figure`).
     numbers : sequence of int, optional
         Figure numbers; default all of :data:`PAPER_FIGURES`.
     seed : int
         The batch's noise seed (Fig. 6).
     formats : sequence of {"png", "pdf", "svg"}
         File formats; PNG at 300 dpi.
-    plant, reference : Plant, Reference, optional
-        For Fig. 1 (see :func:`paper_figure`).
+
+    Returns
+    -------
+    list of Path
+        ``folder / f"{stem}.{format}"`` for every figure and format, in that order.
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
     for n in (sorted(PAPER_FIGURES) if numbers is None else numbers):
-        fig = paper_figure(n, result, seed=seed, plant=plant, reference=reference)
+        fig = paper_figure(n, result, data=data, seed=seed)
         for k, fmt in enumerate(formats):
             out.append(save_figure(fig, folder / f"{PAPER_FIGURES[n].stem}.{fmt}"))
             if k == 0:  # the layout is in inches: solved once, kept for the other formats
@@ -721,9 +699,9 @@ def save_paper_figures(result, folder, numbers: Sequence[int] | None = None, see
     return out
 
 
-def figures_step(result, root: Path, say) -> list[Path]:
+def figures_step(result, data, root: Path, say) -> list[Path]:
     """``reproduce`` step: every paper figure into ``root/figures/`` as PNG and PDF."""
-    return save_paper_figures(result, Path(root) / "figures")
+    return save_paper_figures(result, Path(root) / "figures", data=data)
 
 
 def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: float = 3.0,
@@ -836,7 +814,7 @@ def inertia_figure(plant: Plant, q2_band: tuple[float, float] | None = None,
     range of q2, [0.2, 0.4] rad) is shaded.
     """
     q2 = np.linspace(-np.pi, np.pi, 721)
-    M = plant.mass_matrix(np.column_stack([np.zeros_like(q2), q2]))
+    M = plant.mass_matrix_q2(q2)
     b = plant.inertia_bounds()
     fig = Figure(figsize=(7.0, 3.8), dpi=_DPI, layout="constrained")
     ax = fig.subplots()
