@@ -260,7 +260,7 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
         Text printed under the figure (the paper figures put their number here).
     zoom : (float, float), optional
         Time window [s] of the torque zooms; default 0.1 s from the middle of the run, where
-        switching and chattering can be seen sample by sample.
+        switching and chattering can be seen sample by sample (dots: the recorded samples).
 
     Returns
     -------
@@ -353,8 +353,8 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
         y = result.tau[rows[c], keep, j]
         st = controller_style(c, y.size, order.index(c))
         ax.plot(tk, y, **st)
-        axz.plot(tk[window], y[window], color=st["color"], linewidth=_LW,
-                 drawstyle="steps-post")
+        axz.plot(tk[window], y[window], color=st["color"], linewidth=_LW, marker=".",
+                 markersize=2.5)  # the recorded samples, joined: no hold is implied
         lo, hi = float(y[start].min()), float(y[start].max())
         pad = max(0.08 * (hi - lo), 1e-3 * max(abs(lo), abs(hi), 1.0))
         ax.set_ylim(lo - pad, hi + pad)

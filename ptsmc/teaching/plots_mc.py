@@ -100,7 +100,8 @@ def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller
     col = CONTROLLER_COLORS.get(controller, "C0")
     for ax, p in zip(axs, params, strict=True):
         x = result.param(p, controller)
-        ax.plot(x, y, ".", color=col, markersize=3, alpha=0.6)
+        dense = x.size > 2000  # many samples: smaller, lighter dots show the density
+        ax.plot(x, y, ".", color=col, markersize=1.5 if dense else 3, alpha=0.3 if dense else 0.6)
         ax.plot(x[ring], y[ring], "o", mfc="none", mec="black", markersize=7,
                 label=f"{n_worst} worst")
         ax.set_xlabel(f"{p} [{PARAM_UNITS[PARAM_NAMES.index(p)]}]")
