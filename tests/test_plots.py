@@ -251,17 +251,18 @@ def test_save_figure_png_300_dpi_pdf_vector_and_reproducible(plant, reference, t
         plots.save_figure(fig, tmp_path / "missing" / "a.png")
 
 
-def test_reproduce_step_writes_png_and_pdf_per_paper_figure(batch, tmp_path):
-    paths = plots.figures_step(batch, PAPER, tmp_path, lambda *a: None)
-    names = sorted(p.name for p in paths)
-    expected = sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values()
-                      for ext in ("png", "pdf"))
-    assert names == expected
-    assert "fig02_uncertainty_link1.pdf" in names and "fig06_noise_signal.png" in names
+def test_save_paper_figures_writes_png_and_pdf_per_figure(batch, tmp_path):
+    # two of the eight (the whole set is written by the reproduce tests): names, formats, order
+    paths = plots.save_paper_figures(batch, tmp_path / "figures", data=PAPER, numbers=[6, 1])
+    assert [p.name for p in paths] == ["fig06_noise_signal.png", "fig06_noise_signal.pdf",
+                                       "fig01_schematic.png", "fig01_schematic.pdf"]
     for p in paths:
         assert p.parent == tmp_path / "figures"
         head = p.read_bytes()[:8]
         assert head == b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else head.startswith(b"%PDF")
+    names = sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values() for ext in ("png", "pdf"))
+    assert len(set(names)) == 16 and "fig02_uncertainty_link1.pdf" in names
+    assert plots.FIGURE_FORMATS == ("png", "pdf")
 
 
 def test_figures_step_is_registered():
