@@ -109,7 +109,8 @@ _LW = 1.1
 _DPI = 110          # on screen (notebooks)
 _FILE_DPI = 300     # PNG files
 _N_MARKERS = 9      # markers per curve: enough to identify it, few enough not to clutter
-_ZOOM = 0.5         # [s] the zoomed start of the position panel
+#: dash patterns of numbered series (columns) in the teaching plots, for greyscale print
+_SERIES_DASHES = ("-", (0, (5, 2)), (0, (1, 1.5)), (0, (6, 2, 1, 2)))
 
 
 def controller_style(name: str, n_points: int | None = None, slot: int = 0) -> dict:
@@ -928,8 +929,10 @@ def lyapunov_figure(t, V, dV, labels: Sequence[str] = ("link 1", "link 2"),
     axs = fig.subplots(2, 1, sharex=True)
     for k in range(V.shape[1]):
         lab = labels[k] if k < len(labels) else f"column {k}"
-        axs[0].semilogy(t, np.maximum(V[:, k], 1e-300), linewidth=_LW, label=lab, color=f"C{k}")
-        axs[1].plot(t, dV[:, k], linewidth=_LW, label=lab, color=f"C{k}")
+        st = {"linewidth": _LW, "label": lab, "color": f"C{k}",
+              "linestyle": _SERIES_DASHES[k % len(_SERIES_DASHES)]}
+        axs[0].semilogy(t, np.maximum(V[:, k], 1e-300), **st)
+        axs[1].plot(t, dV[:, k], **st)
     if band is not None:
         axs[0].axhline(band, color="black", linestyle=":", label=r"$\phi^2/2$ (boundary layer)")
     axs[1].axhline(0.0, color="black", linewidth=0.6)
@@ -962,7 +965,8 @@ def ratio_figure(t, ratio, gamma: float, labels: Sequence[str] | None = None,
     ax = fig.subplots()
     for k in range(ratio.shape[1]):
         lab = labels[k] if labels is not None and k < len(labels) else None
-        ax.semilogy(t, ratio[:, k], linewidth=_LW, color=f"C{k}", label=lab)
+        ax.semilogy(t, ratio[:, k], linewidth=_LW, color=f"C{k}", label=lab,
+                    linestyle=_SERIES_DASHES[k % len(_SERIES_DASHES)])
     ax.axhline(gamma, color="black", linestyle="--", label=rf"certified $\gamma$ = {gamma:.3g}")
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"$\|g(x)\| / \|x\|$ [1/s]")

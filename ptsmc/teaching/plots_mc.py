@@ -133,7 +133,8 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
         fig.colorbar(im, ax=ax, label=_label(m))
         for a, b, lab in ((5.0, 55.0, "paper"),):
             if a in sweep.kp and b in sweep.h:
-                ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), "r*", markersize=12,
+                ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), marker="*",
+                        markersize=14, color="white", markeredgecolor="black", linestyle="none",
                         label=f"{lab} (kp = {a:g}, h = {b:g})")
                 ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(rf"Proposed law over $(k_p, h)$, $\phi$ = {sweep.phi[phi_index]:g} rad/s, "
