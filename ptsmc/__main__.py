@@ -1,3 +1,5 @@
+"""``python -m ptsmc``: the command line (:mod:`ptsmc.cli.main`)."""
+
 import sys
 
 from ptsmc.cli.main import main

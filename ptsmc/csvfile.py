@@ -1,4 +1,4 @@
-"""The one CSV writer: a header line and rows, ``\n`` line ends, written atomically (:mod:`ptsmc._io`).
+r"""The one CSV writer: a header line and rows, ``\n`` line ends, written atomically (:mod:`ptsmc._io`).
 
 Trajectories (``simulate --csv``), the metrics table (``reproduce``) and the Monte Carlo samples
 (``montecarlo --csv``) are all written by :func:`write_csv`, so quoting, line endings, folder

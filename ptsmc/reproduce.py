@@ -86,7 +86,7 @@ def _metrics_step(result, data, root: Path, say):
 
 @functools.cache
 def _lmi_summary(data: Dataset) -> dict:
-    """The ``ptsmc lmi --json`` object for the data's gains (solved once per process)."""
+    """Return the ``ptsmc lmi --json`` object for the data's gains (solved once per process)."""
     from ptsmc.analysis.lmi_report import lmi_summary
 
     return lmi_summary(data.controller("proposed"), data.plant)

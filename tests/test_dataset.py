@@ -272,3 +272,52 @@ def test_notebook_07_functions_follow_the_data(ds):
     e = qd - q0
     tau0 = KP * e + 55.0 * np.clip((dqd + 5.0 * e) / 0.05, -1.0, 1.0)
     np.testing.assert_allclose(traj.ddq[0], np.linalg.solve(hand_M(q0[1]), tau0), rtol=1e-9)
+
+
+# ---- bad data: one change to a complete copy, one clear DataError naming file, table, key -----
+
+BAD = [
+    ("plant.toml", "plant", "m1", "-1.0", r"plant.toml \[plant\]: m1 must be > 0, got -1.0"),
+    ("plant.toml", "plant", "v2", "'slow'", r"plant.toml \[plant\]: v2 must be a number, got 'slow'"),
+    ("plant.toml", "plant", "p1", None, r"plant.toml \[plant\]: missing key\(s\) p1"),
+    ("plant.toml", "plant", "m2", "nan", r"plant.toml \[plant\]: m2 must be finite, got nan"),
+    ("gains.toml", "proposed", "phi", "0.0", r"gains.toml \[proposed\]: phi must be > 0, got 0.0"),
+    ("gains.toml", "proposed", "kp", "[5.0]", r"gains.toml \[proposed\]: kp must be a scalar or a pair"),
+    ("gains.toml", "ctc", "kv", None, r"gains.toml \[ctc\]: missing key\(s\) kv"),
+    ("gains.toml", "smc", "reason", "7", r"gains.toml \[smc\]: reason must be a string, got 7"),
+    ("scenarios.toml", "reference", "w", "-1.0", r"scenarios.toml \[reference\]: w must be >= 0"),
+    ("scenarios.toml", "reference", "o1", None, r"scenarios.toml \[reference\]: missing key\(s\) o1"),
+    ("scenarios.toml", "defaults", "q0", None, r"scenarios.toml \[nominal\]: missing key\(s\) q0"),
+    ("scenarios.toml", "defaults", "duration", "0.0", r"scenarios.toml \[nominal\]: duration must be > 0"),
+    ("scenarios.toml", "noise", "noise_signals", "['q3']", r"scenarios.toml \[noise\]: noise_signals"),
+    ("scenarios.toml", "uncertainty", "mass_scale", "true",
+     r"scenarios.toml \[uncertainty\]: mass_scale must be a number, got True"),
+]
+
+
+@pytest.mark.parametrize("name, table, key, value, match", BAD,
+                         ids=[f"{n.split('.')[0]}-{t}-{k}-{'del' if v is None else v}"
+                              for n, t, k, v, _ in BAD])
+def test_bad_data_is_a_data_error_naming_file_table_and_key(tmp_path, name, table, key, value,
+                                                            match):
+    from helpers import data_file_with
+
+    for f in DATA_FILES:
+        (tmp_path / f).write_text((packaged_data_folder() / f).read_text())
+    (tmp_path / name).write_text(data_file_with(name, table, key, value))
+    with pytest.raises(DataError, match=match):
+        load_dataset(tmp_path)
+
+
+@pytest.mark.parametrize("name, text, match", [
+    ("plant.toml", "[plant\n", r"plant.toml: invalid TOML"),
+    ("gains.toml", "proposed = 1\n", r"gains.toml \[proposed\] must be a table, got int 1"),
+    ("scenarios.toml", "\udcff", r"scenarios.toml: invalid TOML \(not UTF-8"),
+    ("gains.toml", "[lqr]\n", r"gains.toml: unknown key\(s\) lqr"),
+], ids=["plant-syntax", "gains-not-table", "scenarios-bytes", "gains-unknown-table"])
+def test_malformed_files_are_data_errors(tmp_path, name, text, match):
+    for f in DATA_FILES:
+        (tmp_path / f).write_text((packaged_data_folder() / f).read_text())
+    (tmp_path / name).write_text(text, errors="surrogateescape")
+    with pytest.raises(DataError, match=match):
+        load_dataset(tmp_path)

@@ -374,7 +374,7 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
 
 
 def verdict_counts(claims: list[Claim]) -> dict[str, int]:
-    """Number of claims per verdict, in the order of :data:`VERDICTS`."""
+    """Count the claims per verdict, in the order of :data:`VERDICTS`."""
     return {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
 
 
@@ -414,7 +414,7 @@ def check_verdicts(claims: list[Claim], **expected) -> None:
 
 
 def format_ledger(claims: list[Claim], width: int = 100) -> str:
-    """The ledger as plain text, one block per claim (stable under nbval: 3 significant digits)."""
+    """Format the ledger as plain text, one block per claim (stable under nbval: 3 digits)."""
     import textwrap
 
     def wrap(label, text):

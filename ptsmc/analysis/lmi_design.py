@@ -167,7 +167,7 @@ def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
 
 
 def finsler_block(Abar, M, P, G, beta) -> np.ndarray:
-    """The descriptor (Finsler) LMI block of the corrected design at one inertia M (numpy).
+    """Evaluate the descriptor (Finsler) LMI block of the corrected design at one inertia M.
 
     ``[[I + G1 Abar + Abar^T G1^T, P - G1 E + Abar^T G2^T, P], [*, -(G2 E + E^T G2^T), 0],
     [P, 0, -beta I]]`` with ``E = diag(I, M)`` and ``G = [G1; G2]``; shape (12, 12).
@@ -448,7 +448,6 @@ def design_boundary_layer(h, c, phi: float,
     ValueError
         Empty or invalid grid, gamma_rtol outside [0, 1), or invalid h, c, phi, eps, solver.
     """
-
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
     except (TypeError, ValueError):

@@ -170,7 +170,7 @@ class PaperLMIResult:
         return self.claimed_status == "optimal" and self.P is not None
 
     def design(self) -> tuple[np.ndarray, np.ndarray]:
-        """The design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
+        """Return the design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
 
         Raises
         ------

@@ -198,6 +198,8 @@ class MonteCarloResult:
         Metric (order :data:`ptsmc.metrics.METRIC_NAMES`) per joint; NaN for failed rows.
     failed : ndarray of bool, shape (R,)
         Rows whose state exploded (left as NaN metrics).
+    dt, duration : float
+        RK4 step and simulated time of every row [s].
     elapsed : float
         Wall time of the simulation [s] (not compared by ``==``).
     """
@@ -211,12 +213,13 @@ class MonteCarloResult:
     params: np.ndarray
     metrics: np.ndarray
     failed: np.ndarray
-    dt: float = DEFAULT_DT
-    duration: float = 5.0
+    dt: float
+    duration: float
     elapsed: float = field(default=0.0, compare=False)
 
     @property
     def n_samples(self) -> int:
+        """Number of distinct samples (perturbed arms) in the result."""
         return len(np.unique(self.sample))
 
     def __len__(self) -> int:
@@ -249,8 +252,26 @@ class MonteCarloResult:
 
     def worst(self, metric: str = "rms", controller: str = "proposed", joint: int | None = None,
               n: int = 5) -> np.ndarray:
-        """Row indices of the ``n`` worst rows of one controller (largest metric; max over joints
-        unless ``joint`` is given; failed rows first)."""
+        """Return the row indices of the ``n`` worst rows of one controller.
+
+        Worst: largest metric (max over joints unless ``joint`` is given), failed rows first.
+
+        Parameters
+        ----------
+        metric : str
+            One of :data:`METRIC_NAMES`.
+        controller : str
+            A controller of the run.
+        joint : {1, 2}, optional
+            One joint instead of the max over both.
+        n : int
+            How many, >= 1.
+
+        Returns
+        -------
+        ndarray of int
+            Indices into the result's rows, worst first.
+        """
         idx = np.flatnonzero(self.select(controller))
         m = self.metric(metric)[idx]
         score = m.max(axis=1) if joint is None else m[:, _joint(joint) - 1]
@@ -381,7 +402,7 @@ def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float 
               controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
               workers: int | None = None, dt: float = DEFAULT_DT, duration: float | None = None,
               check_step: bool = True) -> MonteCarloResult:
-    """Samples ``start .. stop-1`` of a Monte Carlo run: a pure function of its arguments.
+    """Run samples ``start .. stop-1`` of a Monte Carlo run: a pure function of its arguments.
 
     Parameters are those of :func:`monte_carlo`; ``start``/``stop`` (0 <= start < stop) select
     the samples. Mapping this over disjoint ranges (any engine: Dask, multiprocessing) and joining
@@ -578,7 +599,7 @@ def _values(v, name) -> np.ndarray:
 def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
                scenario: str | Scenario = "nominal", seed: int = 0, dt: float | None = None,
                duration: float | None = None, workers: int | None = None) -> GainSweep:
-    """The proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
+    """Simulate the proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
 
     Parameters
     ----------

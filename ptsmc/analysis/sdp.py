@@ -32,7 +32,7 @@ def check_solver(solver) -> str:
 
 
 def check_eps(eps) -> float:
-    """The strictness margin eps as a float > 0."""
+    """Return the strictness margin eps as a float > 0."""
     return positive_float(eps, "eps")
 
 
@@ -58,10 +58,10 @@ def solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
 
 
 def variable_value(var) -> np.ndarray | None:
-    """A picos variable's value as a float array, or None when it is not valued."""
+    """Return a picos variable's value as a float array, or None when it is not valued."""
     return np.array(var.value, dtype=float) if var.valued else None
 
 
 def gain_pair(value, name, *, positive=False) -> np.ndarray:
-    """A validated pair of gains as an array (>= 0, or > 0 with ``positive``)."""
+    """Return a validated pair of gains as an array (>= 0, or > 0 with ``positive``)."""
     return np.array(pair(value, name, positive=positive, nonnegative=not positive))

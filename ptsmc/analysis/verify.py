@@ -119,7 +119,7 @@ def hurwitz_check(A) -> HurwitzCheck:
 
 
 def is_hurwitz(A) -> bool:
-    """True when every pole of ``x' = A x`` has negative real part (eq. 29 i), by both libraries."""
+    """Tell whether every pole of ``x' = A x`` has negative real part (eq. 29 i), by both libraries."""
     return hurwitz_check(A).hurwitz
 
 
@@ -260,7 +260,7 @@ class CertificateCheck:
 
 
 def schur_block(A, P, gamma) -> np.ndarray:
-    """The LMI block of eq. (61): ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``, shape (2n, 2n)."""
+    """Return the LMI block of eq. (61): ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``, (2n, 2n)."""
     A = square_matrix(A, "A")
     n = A.shape[0]
     P = symmetric_matrix(P, "P", n)

@@ -82,14 +82,14 @@ def model_terms(nom, q2, w1, w2, a1, a2):
 
 @register_jitable
 def ctc_terms(nom, kp1, kp2, kv1, kv2, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Computed torque [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^."""
+    """Compute the computed-torque law [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^."""
     return model_terms(nom, q2, w1, w2,
                        ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2)
 
 
 @register_jitable
 def smc_terms(nom, c1, c2, k1, k2, phi, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi), s = e' + c e."""
+    """Compute standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi), s = e' + c e."""
     u1, u2 = model_terms(nom, q2, w1, w2, ddqd1 + c1 * de1, ddqd2 + c2 * de2)
     return u1 + k1 * sat((de1 + c1 * e1) / phi), u2 + k2 * sat((de2 + c2 * e2) / phi)
 
@@ -174,7 +174,7 @@ def _finite(x, name: str) -> np.ndarray:
 
 
 def _check_stiffness(ctrl, kp_eff, kd_eff) -> None:
-    """The linear-region gains must be finite (huge h / phi would overflow the simulator)."""
+    """Refuse non-finite linear-region gains (huge h / phi would overflow the simulator)."""
     if not (np.all(np.isfinite(kp_eff)) and np.all(np.isfinite(kd_eff))):
         raise InputError(f"{type(ctrl).__name__}: effective stiffness of the boundary layer "
                          f"overflows (gains over phi must stay finite), got {ctrl}")
@@ -264,11 +264,13 @@ class ProposedController(Controller):
         boundary_layer_gains(self.kp, self.h, self.c, self.phi)  # refuses an overflowing layer
 
     def packed(self):
+        """See :meth:`Controller.packed`."""
         g = np.zeros(N_GAINS)
         g[:7] = [*self.kp, *self.h, *self.c, self.phi]
         return CODES["proposed"], g, np.zeros(8)
 
     def stiffness(self, q2):
+        """See :meth:`Controller.stiffness`."""
         kt, kd = boundary_layer_gains(self.kp, self.h, self.c, self.phi)
         return _diag(kt[0], kt[1], q2), _diag(kd[0], kd[1], q2)
 
@@ -300,11 +302,13 @@ class ComputedTorqueController(Controller):
             raise InputError(f"model must be a Plant, got {type(self.model).__name__}")
 
     def packed(self):
+        """See :meth:`Controller.packed`."""
         g = np.zeros(N_GAINS)
         g[:4] = [*self.kp, *self.kv]
         return CODES["ctc"], g, self.model.as_array()
 
     def stiffness(self, q2):
+        """See :meth:`Controller.stiffness`."""
         M = self.model.mass_matrix_q2(_finite(q2, "q2"))
         return M @ np.diag(self.kp), M @ np.diag(self.kv)
 
@@ -344,11 +348,13 @@ class SlidingModeController(Controller):
             _check_stiffness(self, *self.stiffness(0.0))
 
     def packed(self):
+        """See :meth:`Controller.packed`."""
         g = np.zeros(N_GAINS)
         g[:5] = [*self.c, *self.k, self.phi]
         return CODES["smc"], g, self.model.as_array()
 
     def stiffness(self, q2):
+        """See :meth:`Controller.stiffness`."""
         M = self.model.mass_matrix_q2(_finite(q2, "q2"))
         c, k = np.array(self.c), np.array(self.k)
         kd = M @ np.diag(c) + _diag(*(k / self.phi), q2)
@@ -384,10 +390,12 @@ class PDSMCController(Controller):
         object.__setattr__(self, "c", pair(self.c, "c", positive=True))
 
     def packed(self):
+        """See :meth:`Controller.packed`."""
         g = np.array([*self.kp, *self.kd, *self.k, *self.c], dtype=float)
         return CODES["pdsmc"], g, np.zeros(8)
 
     def stiffness(self, q2):
+        """See :meth:`Controller.stiffness`."""
         return _diag(*self.kp, q2), _diag(*self.kd, q2)
 
 
@@ -399,9 +407,11 @@ class ZeroController(Controller):
     label: ClassVar[str] = "zero torque"
 
     def packed(self):
+        """See :meth:`Controller.packed`."""
         return CODES["zero"], np.zeros(N_GAINS), np.zeros(8)
 
     def stiffness(self, q2):
+        """See :meth:`Controller.stiffness`."""
         return _diag(0.0, 0.0, q2), _diag(0.0, 0.0, q2)
 
 

@@ -195,7 +195,7 @@ class Plant:
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
-        """A copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1)."""
+        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1)."""
         ms = positive_float(mass_scale, "mass_scale")
         ls = positive_float(length_scale, "length_scale")
         fs = nonnegative_float(friction_scale, "friction_scale")
@@ -204,7 +204,7 @@ class Plant:
             v1=self.v1 * fs, v2=self.v2 * fs, p1=self.p1 * fs, p2=self.p2 * fs)
 
     def frictionless(self) -> Plant:
-        """A copy with v = p = 0 (energy is then conserved under tau = 0)."""
+        """Return a copy with v = p = 0 (energy is then conserved under tau = 0)."""
         return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 
     def as_array(self) -> np.ndarray:

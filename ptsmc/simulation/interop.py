@@ -52,7 +52,7 @@ REFERENCE_NAMES = ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")
 
 
 def plant_system(plant: Plant, *, disturbance: bool = False, name: str = "plant") -> ct.NonlinearIOSystem:
-    """The arm of eq. (1), (66) as a python-control system.
+    """Return the arm of eq. (1), (66) as a python-control system.
 
     ``x' = (q', M(q)^-1 (tau + d - N(q, q') - F(q')))``; the outputs are the state.
 
@@ -87,7 +87,7 @@ def plant_system(plant: Plant, *, disturbance: bool = False, name: str = "plant"
 
 
 def controller_system(controller: Controller, *, name: str | None = None) -> ct.NonlinearIOSystem:
-    """A control law of :mod:`ptsmc.controllers` as a static python-control system.
+    """Return a control law of :mod:`ptsmc.controllers` as a static python-control system.
 
     Parameters
     ----------
@@ -115,7 +115,7 @@ def controller_system(controller: Controller, *, name: str | None = None) -> ct.
 
 def reference_system(reference: Reference, *,
                      name: str = "reference") -> ct.NonlinearIOSystem:
-    """The desired trajectory of eq. (67) as a static, input-free python-control system.
+    """Return the desired trajectory of eq. (67) as a static, input-free python-control system.
 
     Outputs ``qd1, qd2, dqd1, dqd2, ddqd1, ddqd2`` at time t.
     """
@@ -130,7 +130,7 @@ def reference_system(reference: Reference, *,
 
 def closed_loop(controller: Controller, plant: Plant, *, reference: Reference,
                 disturbance: bool = False, name: str = "closed_loop") -> ct.InterconnectedSystem:
-    """Reference, controller and plant joined by ``ct.interconnect`` (signals wired by name).
+    """Join reference, controller and plant by ``ct.interconnect`` (signals wired by name).
 
     Parameters
     ----------

@@ -85,7 +85,7 @@ def write_metrics_csv(result, path) -> Path:
 
 
 def format_table(result, metrics=("rms", "peak_e", "peak_tau", "chattering")) -> str:
-    """A fixed-width text table, 3 significant digits (stable under nbval)."""
+    """Format the metrics as a fixed-width text table, 3 significant digits (stable under nbval)."""
     head = f"{'controller':<10} {'scenario':<12} {'joint':>5} " + " ".join(
         f"{m:>11}" for m in metrics)
     lines = [head, "-" * len(head)]

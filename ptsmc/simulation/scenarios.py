@@ -122,7 +122,7 @@ class Scenario:
             raise InputError(f"transient must be < duration ({self.duration}), got {self.transient}")
 
     def true_plant(self, nominal: Plant) -> Plant:
-        """The plant the arm really is in this scenario (the controllers' model stays nominal)."""
+        """Return the plant the arm really is in this scenario (the controllers' model stays nominal)."""
         if not isinstance(nominal, Plant):
             raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
         return nominal.perturbed(self.mass_scale, self.length_scale)

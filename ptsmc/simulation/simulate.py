@@ -97,6 +97,7 @@ class Row:
 
     @property
     def label(self) -> str:
+        """``"controller/scenario"``, e.g. ``"proposed/noise"`` (used in messages)."""
         return f"{self.controller.name}/{self.scenario.name}"
 
 
@@ -459,7 +460,7 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
 
 
 def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> float:
-    """The RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
+    """Choose the RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
 
     ``DEFAULT_DT`` when every row's :func:`stable_step_limits` allows it; otherwise the smallest
     k >= 1 with ``dt <= margin x`` the stiffest row's limit (a stiff boundary layer, large h / phi,
@@ -516,7 +517,7 @@ def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
 
 
 def _batch_reference(rows) -> Reference:
-    """The reference every row's scenario shares (the kernel evaluates one per batch)."""
+    """Return the reference every row's scenario shares (the kernel evaluates one per batch)."""
     refs = {r.scenario.reference for r in rows}
     if len(refs) > 1:
         raise InputError(f"rows have different references {sorted(map(repr, refs))}; "
@@ -637,7 +638,7 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
                        t_eval=None, rtol: float = 1e-10, atol: float = 1e-12,
                        method: str = "RK45", reference: Reference | None = None,
                        q0=None, dq0=None):
-    """The same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances), for cross-checks.
+    """Integrate the same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances).
 
     Uses only the numpy API (``Plant.forward_dynamics``, ``Controller.torque``,
     ``Scenario.noise``/``disturbance``), so it checks the compiled kernel independently.

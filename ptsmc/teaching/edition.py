@@ -41,12 +41,12 @@ def _is_solution(cell) -> bool:
 
 
 def _meaningful(line: str) -> bool:
-    """A line worth comparing: stripped, with at least two letters or digits."""
+    """Tell whether a line is worth comparing: stripped, with at least two letters or digits."""
     return sum(ch.isalnum() for ch in line) >= 2
 
 
 def solution_lines(nb) -> set[str]:
-    """The stripped, meaningful source lines of every ``solution`` cell of a notebook node."""
+    """Return the stripped, meaningful source lines of every ``solution`` cell of a notebook."""
     if not hasattr(nb, "cells"):
         raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
     out = set()

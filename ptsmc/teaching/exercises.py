@@ -344,7 +344,7 @@ def _proposed_variants(g: Mapping) -> dict[str, Callable]:
 
 
 def _paper_gains(data) -> dict:
-    """The proposed law's gains of a dataset as a dict kp, h, c, phi."""
+    """Return the proposed law's gains of a dataset as a dict kp, h, c, phi."""
     p = data.controller("proposed")
     return {"kp": p.kp, "h": p.h, "c": p.c, "phi": p.phi}
 
@@ -576,7 +576,7 @@ class Trajectory:
 
 @functools.lru_cache(maxsize=4)
 def exercise5_trajectory(data) -> Trajectory:
-    """The trajectory of exercise 5: proposed law (Remark 3), nominal scenario, 0-5 s every 10 ms.
+    """Simulate exercise 5's trajectory: proposed law (Remark 3), nominal scenario, every 10 ms.
 
     Simulated with :func:`ptsmc.simulate.simulate` (RK4, dt = 1 ms) on the dataset's arm from rest
     at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of (18) matters);

@@ -92,6 +92,7 @@ class PaperFigure:
 
     @property
     def title(self) -> str:
+        """The figure's title: ``"Reproduces Fig. N"`` and the caption."""
         return f"Reproduces Fig. {self.number}\n{self.caption}"
 
 
@@ -193,7 +194,7 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
 
 def noise_figure(scenario: Scenario, seed: int = 0, stream: int = 0, duration: float = 200.0,
                  signal: str = "q1", title: str | None = None) -> Figure:
-    """The held feedback noise of a scenario over ``duration`` seconds: Fig. 6 (0-200 s).
+    """Plot the held feedback noise of a scenario over ``duration`` seconds: Fig. 6 (0-200 s).
 
     Parameters
     ----------
@@ -239,7 +240,7 @@ def noise_figure(scenario: Scenario, seed: int = 0, stream: int = 0, duration: f
 
 
 def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | None = None) -> Figure:
-    """The arm on the horizontal plane at ``q`` (default qd(0)) and the reference's tip path: Fig. 1.
+    """Draw the arm at ``q`` (default qd(0)) and the reference's tip path: Fig. 1.
 
     Joint positions: elbow ``(L1 cos q1, L1 sin q1)``, tip ``elbow + L2 (cos(q1+q2), sin(q1+q2))``.
     """

@@ -54,7 +54,7 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
         ax.grid(True, axis="y", alpha=0.3)
     which = "worse joint" if joint is None else f"joint {joint}"
     fig.suptitle(f"{result.n_samples} arms, parameters uniform within ±{result.spread:g} of "
-                 f"Table 2, scenario '{result.scenario}' ({which})")
+                 f"the nominal arm, scenario '{result.scenario}' ({which})")
     return fig
 
 
@@ -84,7 +84,7 @@ def _ranks(x):
 
 def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller: str = "proposed",
                        params=None, joint: int | None = None, n_worst: int = 5) -> Figure:
-    """The metric against each drawn parameter for one controller; the worst samples ringed."""
+    """Plot the metric against each drawn parameter for one controller; worst samples ringed."""
     rho = sensitivity(result, metric, controller, joint)
     params = sorted(PARAM_NAMES, key=lambda p: -abs(rho[p]))[:4] if params is None else params
     fig = Figure(figsize=(3.2 * len(params), 3.2), layout="constrained")
@@ -111,8 +111,30 @@ def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller
 
 
 def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: int = 0,
-                   joint: int | None = None) -> Figure:
-    """Heatmaps of metrics over the (kp, h) grid at one phi (log colour scale), paper point marked."""
+                   joint: int | None = None, mark: tuple[float, float] | None = None,
+                   mark_label: str = "paper") -> Figure:
+    """Plot heatmaps of metrics over the (kp, h) grid at one phi (log colour scale).
+
+    Parameters
+    ----------
+    sweep : GainSweep
+        From :func:`ptsmc.analysis.montecarlo.gain_sweep`.
+    metrics : sequence of str
+        One heatmap per metric (:data:`~ptsmc.simulation.metrics.METRIC_NAMES`).
+    phi_index : int
+        Which phi of the sweep.
+    joint : {1, 2}, optional
+        One joint instead of the worse of the two.
+    mark : pair of float, optional
+        A grid point (kp, h) to mark with a star, e.g. the Remark 3 gains of the data
+        (``law.kp[0], law.h[0]``); nothing is marked by default.
+    mark_label : str
+        Legend text of the mark.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(4.4 * len(metrics), 3.8), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
     for ax, m in zip(axs, metrics, strict=True):
@@ -127,11 +149,11 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
         ax.set_xlabel(r"switching gain $h$ [N m]")
         ax.set_ylabel(r"proportional gain $k_p$ [N m/rad]")
         fig.colorbar(im, ax=ax, label=_label(m))
-        for a, b, lab in ((5.0, 55.0, "paper"),):
-            if a in sweep.kp and b in sweep.h:
-                ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), "r*", markersize=12,
-                        label=f"{lab} (kp = {a:g}, h = {b:g})")
-                ax.legend(loc="lower right", fontsize=8)
+        if mark is not None and mark[0] in sweep.kp and mark[1] in sweep.h:
+            a, b = mark
+            ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), "r*", markersize=12,
+                    label=f"{mark_label} (kp = {a:g}, h = {b:g})")
+            ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(rf"Proposed law over $(k_p, h)$, $\phi$ = {sweep.phi[phi_index]:g} rad/s, "
                  f"scenario '{sweep.scenario}'")
     return fig
