@@ -76,14 +76,38 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`); return the path."""
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The target file; its folder must exist.
+    text : str
+        The whole content (UTF-8).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     with atomic_write(path, "w") as fh:
         fh.write(text)
     return Path(path)
 
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`); return the path."""
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The target file; its folder must exist.
+    data : bytes
+        The whole content.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     with atomic_write(path, "wb") as fh:
         fh.write(data)
     return Path(path)

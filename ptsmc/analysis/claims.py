@@ -374,7 +374,17 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
 
 
 def verdict_counts(claims: list[Claim]) -> dict[str, int]:
-    """Count the claims per verdict, in the order of :data:`VERDICTS`."""
+    """Count the claims per verdict, in the order of :data:`VERDICTS`.
+
+    Parameters
+    ----------
+    claims : list of Claim
+        A ledger.
+
+    Returns
+    -------
+    dict of str to int
+    """
     return {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
 
 
@@ -414,7 +424,20 @@ def check_verdicts(claims: list[Claim], **expected) -> None:
 
 
 def format_ledger(claims: list[Claim], width: int = 100) -> str:
-    """Format the ledger as plain text, one block per claim (stable under nbval: 3 digits)."""
+    """Format the ledger as plain text, one block per claim (stable under nbval: 3 digits).
+
+    Parameters
+    ----------
+    claims : list of Claim
+        A ledger.
+    width : int
+        Line width of the wrapped text.
+
+    Returns
+    -------
+    str
+        The blocks and a closing ``summary:`` line.
+    """
     import textwrap
 
     def wrap(label, text):

@@ -124,6 +124,11 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
 def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
     """Vertices of the Assumption 1 box, eq. (11): every (m11, m12, m22) bound combination.
 
+    Parameters
+    ----------
+    bounds : InertiaBounds
+        The box (``plant.inertia_bounds()``).
+
     Returns
     -------
     ndarray, shape (V, 2, 2)
@@ -170,7 +175,25 @@ def finsler_block(Abar, M, P, G, beta) -> np.ndarray:
     """Evaluate the descriptor (Finsler) LMI block of the corrected design at one inertia M.
 
     ``[[I + G1 Abar + Abar^T G1^T, P - G1 E + Abar^T G2^T, P], [*, -(G2 E + E^T G2^T), 0],
-    [P, 0, -beta I]]`` with ``E = diag(I, M)`` and ``G = [G1; G2]``; shape (12, 12).
+    [P, 0, -beta I]]`` with ``E = diag(I, M)`` and ``G = [G1; G2]``.
+
+    Parameters
+    ----------
+    Abar : ndarray, shape (4, 4)
+        ``[[0, I], [-Kt, -Kd]]`` (:func:`boundary_layer_matrices`).
+    M : ndarray, shape (2, 2)
+        The inertia [kg m^2].
+    P : ndarray, shape (4, 4)
+        Lyapunov matrix.
+    G : ndarray, shape (8, 4)
+        Finsler multiplier ``[G1; G2]``.
+    beta : float
+        ``1 / gamma^2``.
+
+    Returns
+    -------
+    ndarray, shape (12, 12)
+        Negative definite when the certificate holds at M.
     """
     n = Abar.shape[0]
     E = np.block([[np.eye(2), np.zeros((2, 2))], [np.zeros((2, 2)), np.asarray(M, float)]])
@@ -233,7 +256,12 @@ class BoundaryLayerCertificate:
     status_stage2: dict
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (the ``design`` entry of ``ptsmc lmi --json``)."""
+        """Summarise as JSON-ready values (the ``design`` entry of ``ptsmc lmi --json``).
+
+        Returns
+        -------
+        dict
+        """
         return {"kp": self.kp.tolist(), "h": self.h.tolist(), "c": self.c.tolist(),
                 "phi": self.phi, "gamma": self.gamma, "gamma_opt": self.gamma_opt,
                 "A": self.A.tolist(), "P": self.P.tolist(),

@@ -69,6 +69,10 @@ def anew(kp) -> np.ndarray:
     ----------
     kp : float or pair of float
         Diagonal of Kp [N m/rad], > 0.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
     """
     k = gain_pair(kp, "kp", positive=True)
     return closed_loop_matrix(np.eye(2), np.diag(k), np.zeros((2, 2)))
@@ -76,6 +80,11 @@ def anew(kp) -> np.ndarray:
 
 def anew_eigenvalues(kp) -> np.ndarray:
     """Eigenvalues of ``A_new``, eq. (43): exactly ``+-j sqrt(kp_i)``, never in the open left half.
+
+    Parameters
+    ----------
+    kp : float or pair of float
+        Diagonal of Kp [N m/rad], > 0.
 
     Returns
     -------
@@ -172,6 +181,13 @@ class PaperLMIResult:
     def design(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the design (Kp diagonal, P) if the solver certified a proportional K, eq. (65).
 
+        Returns
+        -------
+        kp : ndarray, shape (2,)
+            Diagonal of Kp [N m/rad].
+        P : ndarray, shape (4, 4)
+            The Lyapunov matrix.
+
         Raises
         ------
         LMIInfeasible
@@ -188,7 +204,12 @@ class PaperLMIResult:
         return np.diag(self.K[2:, :2]).copy(), self.P
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (the ``paper`` / ``paper_free_X`` entries of ``ptsmc lmi --json``)."""
+        """Summarise as JSON-ready values (``paper`` / ``paper_free_X`` of ``ptsmc lmi --json``).
+
+        Returns
+        -------
+        dict
+        """
         return {"structure": self.structure,
                 "kp": None if self.kp is None else self.kp.tolist(),
                 "status": self.claimed_status, "problem_status": self.problem_status,
@@ -280,5 +301,16 @@ def paper_lmi_free_X(eps: float = 1e-6, solver: str = "cvxopt") -> PaperLMIResul
 
     What it is: a relaxation whose optimum is ``beta = eps`` (the floor) with a huge, full
     ``K = P^-1 X``, which is not of the form ``[[0, 0], [Kp, 0]]``: not a P controller.
+
+    Parameters
+    ----------
+    eps : float
+        Strictness margin, > 0.
+    solver : str
+        A picos solver name.
+
+    Returns
+    -------
+    PaperLMIResult
     """
     return paper_lmi(kp_structure=False, eps=eps, solver=solver)

@@ -226,14 +226,38 @@ class MonteCarloResult:
         return len(self.sample)
 
     def select(self, controller: str) -> np.ndarray:
-        """Boolean mask of the rows of one controller, shape (R,)."""
+        """Return the boolean mask of the rows of one controller.
+
+        Parameters
+        ----------
+        controller : str
+            A controller of the run.
+
+        Returns
+        -------
+        ndarray of bool, shape (R,)
+        """
         if controller not in self.controllers:
             raise ValueError(f"controller {controller!r} not in this result; "
                              f"choose from {', '.join(self.controllers)}")
         return self.controller == controller
 
     def metric(self, name: str, controller: str | None = None, joint: int | None = None):
-        """One metric: shape (R, 2), or (S, 2) for one controller, or (.,) for one joint (1 or 2)."""
+        """Return one metric of every row (or of one controller's rows, or one joint).
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`METRIC_NAMES`.
+        controller : str, optional
+            Only this controller's rows.
+        joint : {1, 2}, optional
+            Only this joint.
+
+        Returns
+        -------
+        ndarray, shape (R, 2), (S, 2), (R,) or (S,)
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         m = self.metrics[:, METRIC_NAMES.index(name), :]
@@ -244,7 +268,20 @@ class MonteCarloResult:
         return m
 
     def param(self, name: str, controller: str | None = None) -> np.ndarray:
-        """One drawn parameter (m1 .. p2) of every row, or of one controller's rows."""
+        """Return one drawn parameter (m1 .. p2) of every row, or of one controller's rows.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`PARAM_NAMES`.
+        controller : str, optional
+            Only this controller's rows.
+
+        Returns
+        -------
+        ndarray, shape (R,) or (S,)
+            In :data:`PARAM_UNITS`.
+        """
         if name not in PARAM_NAMES:
             raise ValueError(f"unknown parameter {name!r}; choose one of {', '.join(PARAM_NAMES)}")
         v = self.params[:, PARAM_NAMES.index(name)]
@@ -280,7 +317,13 @@ class MonteCarloResult:
         return idx[order[:integer(n, "n", 1)]]
 
     def columns(self) -> dict[str, np.ndarray]:
-        """Flat columns: sample, controller, scenario, parameters, ``<metric>_<joint>``, failed."""
+        """Flatten into columns: sample, controller, scenario, parameters, metrics, failed.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Metrics as ``<metric>_<joint>`` (e.g. ``rms_1``), one value per row.
+        """
         cols = {"sample": self.sample, "controller": self.controller,
                 "scenario": np.full(len(self), self.scenario)}
         for k, p in enumerate(PARAM_NAMES):
@@ -294,6 +337,16 @@ class MonteCarloResult:
     @classmethod
     def concat(cls, parts: Sequence[MonteCarloResult]) -> MonteCarloResult:
         """Join chunk results of one run into one result, in sample order.
+
+        Parameters
+        ----------
+        parts : sequence of MonteCarloResult
+            Chunks of one run (same seed, spread, scenario, controllers, dt, duration) covering
+            consecutive sample ranges, in any order.
+
+        Returns
+        -------
+        MonteCarloResult
 
         Raises
         ------
@@ -332,7 +385,17 @@ class MonteCarloResult:
                    elapsed=sum(p.elapsed for p in parts))
 
     def summary(self, metrics=("rms", "peak_tau", "chattering")) -> str:
-        """Median and 95th percentile per controller (max over joints), 3 significant digits."""
+        """Tabulate the median and 95th percentile per controller (max over joints), 3 digits.
+
+        Parameters
+        ----------
+        metrics : sequence of str
+            Names of :data:`METRIC_NAMES`.
+
+        Returns
+        -------
+        str
+        """
         head = f"{'controller':<10} {'failed':>6} " + " ".join(
             f"{m + ' p50':>14} {m + ' p95':>14}" for m in metrics)
         lines = [head, "-" * len(head)]
@@ -408,6 +471,21 @@ def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float 
     the samples. Mapping this over disjoint ranges (any engine: Dask, multiprocessing) and joining
     with :meth:`MonteCarloResult.concat` gives the result of one :func:`monte_carlo` call, bit for
     bit.
+
+    Parameters
+    ----------
+    seed : int
+        Run seed, >= 0.
+    start, stop : int
+        Sample range, 0 <= start < stop.
+    data, spread, controllers, scenario, workers, dt, duration
+        As for :func:`monte_carlo`.
+    check_step : bool
+        Check RK4 stability at the corners of the parameter box first.
+
+    Returns
+    -------
+    MonteCarloResult
     """
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration, data)
@@ -511,6 +589,17 @@ def write_csv(result: MonteCarloResult, path) -> Path:
 
     Floats are written with ``repr`` (shortest exact round trip), so equal results give
     byte-identical files.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    path : str or path-like
+        The CSV file (written atomically).
+
+    Returns
+    -------
+    pathlib.Path
     """
     if not isinstance(result, MonteCarloResult):
         raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
@@ -574,7 +663,19 @@ class GainSweep:
     failed: np.ndarray
 
     def metric(self, name: str, joint: int | None = None) -> np.ndarray:
-        """Shape (F, K, H, 2), or (F, K, H) for one joint (1 or 2)."""
+        """Return one metric over the grid.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`METRIC_NAMES`.
+        joint : {1, 2}, optional
+            Only this joint.
+
+        Returns
+        -------
+        ndarray, shape (F, K, H, 2) or (F, K, H)
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         m = self.metrics[..., METRIC_NAMES.index(name), :]

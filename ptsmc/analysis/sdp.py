@@ -22,7 +22,22 @@ N_JOINTS = 2
 
 
 def check_solver(solver) -> str:
-    """``solver`` if picos has it, else ``ValueError`` listing the available ones."""
+    """Return ``solver`` if picos has it.
+
+    Parameters
+    ----------
+    solver : str
+        A picos solver name.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        Unknown solver (the message lists the available ones).
+    """
     if not isinstance(solver, str):
         raise ValueError(f"solver must be a string, got {solver!r}")
     avail = pc.available_solvers()
@@ -32,12 +47,39 @@ def check_solver(solver) -> str:
 
 
 def check_eps(eps) -> float:
-    """Return the strictness margin eps as a float > 0."""
+    """Return the strictness margin eps as a float > 0.
+
+    Parameters
+    ----------
+    eps : float
+        The margin of the strict LMIs.
+
+    Returns
+    -------
+    float
+    """
     return positive_float(eps, "eps")
 
 
 def solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
-    """Solve; return (status words, reason). Solver exceptions become a status, not a crash."""
+    """Solve a picos problem; solver exceptions become a status, not a crash.
+
+    Parameters
+    ----------
+    problem : picos.Problem
+        The problem.
+    solver : str
+        A picos solver name.
+    **options
+        Passed to ``problem.solve``.
+
+    Returns
+    -------
+    status : dict
+        ``claimedStatus``, ``problemStatus``, ``primalStatus``.
+    reason : str
+        Empty when optimal, else the solver's words.
+    """
     try:
         sol = problem.solve(solver=solver, primals=None, verbosity=0, **options)
     except pc.SolutionFailure as exc:
@@ -58,10 +100,34 @@ def solve(problem: pc.Problem, solver: str, **options) -> tuple[dict, str]:
 
 
 def variable_value(var) -> np.ndarray | None:
-    """Return a picos variable's value as a float array, or None when it is not valued."""
+    """Return a picos variable's value as a float array, or None when it is not valued.
+
+    Parameters
+    ----------
+    var : picos variable
+        A solved problem's variable.
+
+    Returns
+    -------
+    ndarray or None
+    """
     return np.array(var.value, dtype=float) if var.valued else None
 
 
 def gain_pair(value, name, *, positive=False) -> np.ndarray:
-    """Return a validated pair of gains as an array (>= 0, or > 0 with ``positive``)."""
+    """Return a validated pair of gains as an array (>= 0, or > 0 with ``positive``).
+
+    Parameters
+    ----------
+    value : float or pair of float
+        The gains.
+    name : str
+        Their name, for the error message.
+    positive : bool
+        Require > 0.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+    """
     return np.array(pair(value, name, positive=positive, nonnegative=not positive))

@@ -216,6 +216,25 @@ def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: flo
     state, and the least h with ``h >= a(x) + B(x) h`` at every state comes from a linear
     program (inf when infeasible, e.g. when the coupling gain ``B`` has spectral radius >= 1).
 
+    Parameters
+    ----------
+    plant : Plant
+        The arm (N, F and the inertia bounds).
+    h, kp, c : pair of float
+        Gains of eq. (8) (the proposed law's).
+    reference : Reference
+        Eq. (67): the workspace and reference bounds.
+    e_max, de_max : float
+        Largest |e| [rad] and |e'| [rad/s] on the grid, > 0.
+    ddq_max : pair of float, optional
+        A given bound on |q''| [rad/s^2] instead of the self-consistent one.
+    q2_points, dq_points : int
+        Grid points per axis, >= 2.
+    bounds : InertiaBounds, optional
+        Default ``plant.inertia_bounds()``.
+    eta, d_max : pair of float
+        Extra margin and external-torque bound [N m], >= 0.
+
     Returns
     -------
     Condition18Result
@@ -371,7 +390,21 @@ class ReachingCheck:
 
 
 def reaching_check(e, de, dde, c, phi: float) -> ReachingCheck:
-    """Numerical check of Theorem 1's ``V' = s s' < 0`` outside the boundary layer, eq. (15)-(17)."""
+    """Check Theorem 1's ``V' = s s' < 0`` outside the boundary layer numerically, eq. (15)-(17).
+
+    Parameters
+    ----------
+    e, de, dde : array_like, shape (T, 2)
+        Tracking error [rad] and its first two derivatives.
+    c : pair of float
+        Sliding slope [1/s].
+    phi : float
+        Boundary-layer width [rad/s], > 0.
+
+    Returns
+    -------
+    ReachingCheck
+    """
     phi = positive_float(phi, "phi")
     s, _, vd = sliding_derivative(e, de, dde, c)
     s, vd = s.reshape(-1, 2), vd.reshape(-1, 2)

@@ -119,7 +119,17 @@ def hurwitz_check(A) -> HurwitzCheck:
 
 
 def is_hurwitz(A) -> bool:
-    """Tell whether every pole of ``x' = A x`` has negative real part (eq. 29 i), by both libraries."""
+    """Tell whether every pole of ``x' = A x`` has negative real part (eq. 29 i), by both libraries.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+
+    Returns
+    -------
+    bool
+    """
     return hurwitz_check(A).hurwitz
 
 
@@ -161,7 +171,21 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
 
 
 def lyapunov_residual(A, P, Q=None) -> float:
-    """Frobenius norm of ``P A + A^T P + Q``, the residual of eq. (31)."""
+    """Frobenius norm of ``P A + A^T P + Q``, the residual of eq. (31).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    P : array_like, shape (n, n)
+        Symmetric candidate solution.
+    Q : array_like, shape (n, n), optional
+        Symmetric right-hand side, default I.
+
+    Returns
+    -------
+    float
+    """
     A = square_matrix(A, "A")
     n = A.shape[0]
     P = symmetric_matrix(P, "P", n)
@@ -179,6 +203,11 @@ def gamma_bound(P, Q) -> float:
     ----------
     P, Q : array_like, shape (n, n)
         Symmetric positive definite.
+
+    Returns
+    -------
+    float
+        The bound gamma of eq. (35).
 
     Raises
     ------
@@ -260,7 +289,22 @@ class CertificateCheck:
 
 
 def schur_block(A, P, gamma) -> np.ndarray:
-    """Return the LMI block of eq. (61): ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``, (2n, 2n)."""
+    """Return the LMI block of eq. (61): ``[[P A + A^T P + I, P], [P, -I / gamma^2]]``.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    P : array_like, shape (n, n)
+        Symmetric Lyapunov matrix.
+    gamma : float
+        Perturbation gain, > 0.
+
+    Returns
+    -------
+    ndarray, shape (2n, 2n)
+        Symmetric.
+    """
     A = square_matrix(A, "A")
     n = A.shape[0]
     P = symmetric_matrix(P, "P", n)

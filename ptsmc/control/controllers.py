@@ -59,7 +59,18 @@ N_GAINS = 8
 
 @register_jitable
 def sat(x):
-    """Saturation sat(x) = min(1, max(-1, x)): the paper's replacement for sgn (Remark 3)."""
+    """Saturation sat(x) = min(1, max(-1, x)): the paper's replacement for sgn (Remark 3).
+
+    Parameters
+    ----------
+    x : float or ndarray
+        Argument (s / phi in eq. 8).
+
+    Returns
+    -------
+    float or ndarray
+        In [-1, 1].
+    """
     return np.minimum(1.0, np.maximum(-1.0, x))
 
 
@@ -132,14 +143,35 @@ class Controller:
     label: ClassVar[str]
 
     def packed(self) -> tuple[int, np.ndarray, np.ndarray]:
-        """(code, gains[8], nominal model[8]) for the compiled simulator."""
+        """Pack the law for the compiled simulator.
+
+        Returns
+        -------
+        code : int
+            The law's index in :data:`CONTROLLER_NAMES`.
+        gains : ndarray, shape (8,)
+            Its gains, in the order the kernel reads them.
+        nominal : ndarray, shape (8,)
+            The nominal model's parameters (zeros for the model-free laws).
+        """
         raise NotImplementedError
 
     def torque(self, t, q, dq, qd, dqd, ddqd) -> np.ndarray:
-        """Joint torques [N m]; arguments of shape (2,) or (N, 2), see the module docstring.
+        """Joint torques of the law (eq. 8 for the proposed one); see the module docstring.
 
-        ``t`` [s] (a finite number or array) is validated although every law here is
-        time-invariant.
+        Parameters
+        ----------
+        t : float or array_like
+            Time [s], finite (validated although every law here is time-invariant).
+        q, dq : array_like, shape (2,) or (N, 2)
+            Measured joint angles [rad] and velocities [rad/s].
+        qd, dqd, ddqd : array_like, same shape
+            Reference of eq. (67) [rad, rad/s, rad/s^2].
+
+        Returns
+        -------
+        ndarray, shape like ``q``
+            [N m].
         """
         _finite(t, "t")
         arrs = [as_joint_array(a, n) for a, n in
@@ -158,6 +190,16 @@ class Controller:
 
         Near e = e' = 0 (inside any boundary layer) the law is tau ~ Kp_eff e + Kd_eff e' + ...;
         the simulator uses this to bound the stable RK4 step.
+
+        Parameters
+        ----------
+        q2 : float or array_like
+            Elbow angle(s) [rad] (the model-based laws' stiffness depends on M(q)).
+
+        Returns
+        -------
+        Kp_eff, Kd_eff : ndarray, shape ``q2.shape + (2, 2)``
+            [N m/rad], [N m s/rad].
         """
         raise NotImplementedError
 

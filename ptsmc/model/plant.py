@@ -55,7 +55,20 @@ __all__ = [
 
 @register_jitable
 def inertia_terms(m1, m2, L1, L2, q2):
-    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``."""
+    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``.
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    q2 : float or ndarray
+        Elbow angle [rad].
+
+    Returns
+    -------
+    m11, m12, m22 : float or ndarray
+        Shaped like ``q2`` [kg m^2].
+    """
     c2 = np.cos(q2)
     m2l2 = m2 * L2 * L2
     m12c = m2 * L1 * L2 * c2
@@ -67,7 +80,20 @@ def inertia_terms(m1, m2, L1, L2, q2):
 
 @register_jitable
 def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
-    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66)."""
+    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66); elementwise.
+
+    Parameters
+    ----------
+    m2, L1, L2 : float
+        Mass of link 2 [kg] and link lengths [m].
+    q2, dq1, dq2 : float or ndarray
+        Elbow angle [rad] and joint velocities [rad/s].
+
+    Returns
+    -------
+    n1, n2 : float or ndarray
+        [N m].
+    """
     hs = m2 * L1 * L2 * np.sin(q2)
     n1 = -hs * (2.0 * dq1 * dq2 + dq2 * dq2)
     n2 = hs * dq1 * dq1
@@ -76,13 +102,39 @@ def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
 
 @register_jitable
 def friction_terms(v1, v2, p1, p2, dq1, dq2):
-    """Friction F(q') = (v1 q1' + p1 sgn q1', v2 q2' + p2 sgn q2'), eq. (66)."""
+    """Friction F(q') = (v1 q1' + p1 sgn q1', v2 q2' + p2 sgn q2'), eq. (66); elementwise.
+
+    Parameters
+    ----------
+    v1, v2, p1, p2 : float
+        Viscous [N m s] and Coulomb [N m] coefficients.
+    dq1, dq2 : float or ndarray
+        Joint velocities [rad/s].
+
+    Returns
+    -------
+    f1, f2 : float or ndarray
+        [N m].
+    """
     return v1 * dq1 + p1 * np.sign(dq1), v2 * dq2 + p2 * np.sign(dq2)
 
 
 @register_jitable
 def acceleration_terms(m11, m12, m22, r1, r2):
-    """Solve M a = r for a 2x2 symmetric M (exact closed form of ``np.linalg.solve``)."""
+    """Solve M a = r for a 2x2 symmetric M (exact closed form of ``np.linalg.solve``), eq. (1).
+
+    Parameters
+    ----------
+    m11, m12, m22 : float or ndarray
+        Entries of M [kg m^2].
+    r1, r2 : float or ndarray
+        Right-hand side [N m].
+
+    Returns
+    -------
+    a1, a2 : float or ndarray
+        The solution [rad/s^2].
+    """
     det = m11 * m22 - m12 * m12
     return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
 
@@ -107,11 +159,23 @@ class InertiaBounds:
     q2_range: tuple[float, float]
 
     def lower(self) -> np.ndarray:
-        """Matrix of lower bounds [[m11-, m12-], [m12-, m22-]]."""
+        """Return the matrix of lower bounds [[m11-, m12-], [m12-, m22-]].
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+            [kg m^2].
+        """
         return np.array([[self.m11[0], self.m12[0]], [self.m12[0], self.m22[0]]])
 
     def upper(self) -> np.ndarray:
-        """Matrix of upper bounds [[m11+, m12+], [m12+, m22+]]."""
+        """Return the matrix of upper bounds [[m11+, m12+], [m12+, m22+]].
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+            [kg m^2].
+        """
         return np.array([[self.m11[1], self.m12[1]], [self.m12[1], self.m22[1]]])
 
 
@@ -195,7 +259,19 @@ class Plant:
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
-        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1)."""
+        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1).
+
+        Parameters
+        ----------
+        mass_scale, length_scale : float
+            Factors on m1, m2 and on L1, L2, > 0.
+        friction_scale : float
+            Factor on v1, v2, p1, p2, >= 0.
+
+        Returns
+        -------
+        Plant
+        """
         ms = positive_float(mass_scale, "mass_scale")
         ls = positive_float(length_scale, "length_scale")
         fs = nonnegative_float(friction_scale, "friction_scale")
@@ -204,11 +280,22 @@ class Plant:
             v1=self.v1 * fs, v2=self.v2 * fs, p1=self.p1 * fs, p2=self.p2 * fs)
 
     def frictionless(self) -> Plant:
-        """Return a copy with v = p = 0 (energy is then conserved under tau = 0)."""
+        """Return a copy with v = p = 0 (energy is then conserved under tau = 0).
+
+        Returns
+        -------
+        Plant
+        """
         return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 
     def as_array(self) -> np.ndarray:
-        """Parameters as a float array in the order m1, m2, L1, L2, v1, v2, p1, p2."""
+        """Return the parameters as a float array, in the order of :data:`PLANT_FIELDS`.
+
+        Returns
+        -------
+        ndarray, shape (8,)
+            m1, m2, L1, L2, v1, v2, p1, p2.
+        """
         return np.array([getattr(self, f) for f in PLANT_FIELDS], dtype=float)
 
     # ---- dynamics ---------------------------------------------------------------------------
@@ -254,7 +341,18 @@ class Plant:
         return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
 
     def coriolis(self, q, dq) -> np.ndarray:
-        """Coriolis and centrifugal vector N(q, q'), eq. (66); shape like ``q`` [N m]."""
+        """Coriolis and centrifugal vector N(q, q'), eq. (66).
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        ndarray, shape like ``q``
+            [N m].
+        """
         q, dq = self._pair(q, dq)
         return np.stack(coriolis_terms(self.m2, self.L1, self.L2, q[..., 1],
                                        dq[..., 0], dq[..., 1]), -1)
@@ -262,7 +360,17 @@ class Plant:
     def coriolis_matrix(self, q, dq) -> np.ndarray:
         """Matrix C(q, q') with N = C(q, q') q' and M' - 2C skew-symmetric (Christoffel form).
 
-        ``C = m2 L1 L2 sin(q2) [[-q2', -(q1' + q2')], [q1', 0]]``; shape (2, 2) or (N, 2, 2).
+        ``C = m2 L1 L2 sin(q2) [[-q2', -(q1' + q2')], [q1', 0]]``.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2, 2) or (N, 2, 2)
+            [kg m^2 / s].
         """
         q, dq = self._pair(q, dq)
         hs = self.m2 * self.L1 * self.L2 * np.sin(q[..., 1])
@@ -272,7 +380,18 @@ class Plant:
         return np.stack([row1, row2], -2)
 
     def mass_matrix_dot(self, q, dq) -> np.ndarray:
-        """Time derivative M'(q, q') = dM/dq2 * q2'; shape (2, 2) or (N, 2, 2)."""
+        """Time derivative M'(q, q') = dM/dq2 * q2' of eq. (66).
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2, 2) or (N, 2, 2)
+            [kg m^2 / s].
+        """
         q, dq = self._pair(q, dq)
         g = -self.m2 * self.L1 * self.L2 * np.sin(q[..., 1]) * dq[..., 1]
         row1 = np.stack([2.0 * g, g], -1)
@@ -280,7 +399,18 @@ class Plant:
         return np.stack([row1, row2], -2)
 
     def friction(self, dq) -> np.ndarray:
-        """Friction torque F(q') = v q' + p sgn(q'), eq. (66); shape like ``dq`` [N m]."""
+        """Friction torque F(q') = v q' + p sgn(q'), eq. (66).
+
+        Parameters
+        ----------
+        dq : array_like, shape (2,) or (N, 2)
+            Joint velocities [rad/s].
+
+        Returns
+        -------
+        ndarray, shape like ``dq``
+            [N m].
+        """
         dq = as_joint_array(dq, "dq")
         return np.stack(friction_terms(self.v1, self.v2, self.p1, self.p2,
                                        dq[..., 0], dq[..., 1]), -1)
@@ -296,6 +426,11 @@ class Plant:
             Joint torques [N m].
         disturbance : array_like, same shape, optional
             External torque d(t) [N m] (scenario 3).
+
+        Returns
+        -------
+        ndarray, shape like ``q``
+            [rad/s^2].
         """
         q, dq = self._pair(q, dq)
         tau = as_joint_array(tau, "tau")
@@ -351,15 +486,35 @@ class Plant:
                 "tau": inertial + d}
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
-        """Kinetic energy T = 1/2 q'^T M(q) q' [J]; the arm's total energy (no gravity)."""
+        """Kinetic energy T = 1/2 q'^T M(q) q'; the arm's total energy on the horizontal plane.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
+        """
         q, dq = self._pair(q, dq)
         M = self.mass_matrix(q)
         return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
 
     def inertia_bounds(self, q2_range: tuple[float, float] = (-math.pi, math.pi)) -> InertiaBounds:
-        """Bounds of Assumption 1, eq. (11), over ``q2_range`` [rad] (exact: M is affine in cos q2).
+        """Bounds of Assumption 1, eq. (11), over ``q2_range`` (exact: M is affine in cos q2).
 
         For Table 2 over all q2: M11 in [10, 14], M12 in [0, 2], M22 = 1.
+
+        Parameters
+        ----------
+        q2_range : pair of float
+            Range (low, high) of the elbow angle [rad]; default a full turn.
+
+        Returns
+        -------
+        InertiaBounds
         """
         try:
             lo, hi = (float(v) for v in q2_range)

@@ -21,7 +21,20 @@ REFERENCE_FIELDS = ("o1", "o2", "a1", "a2", "w")
 
 @register_jitable
 def reference_terms(o1, o2, a1, a2, w, t):
-    """(qd1, qd2, qd1', qd2', qd1'', qd2'') of eq. (67), elementwise in ``t`` (numpy and numba)."""
+    """(qd1, qd2, qd1', qd2', qd1'', qd2'') of eq. (67), elementwise in ``t`` (numpy and numba).
+
+    Parameters
+    ----------
+    o1, o2, a1, a2, w : float
+        Offsets [rad], amplitudes [rad] and angular frequency [rad/s].
+    t : float or ndarray
+        Time [s].
+
+    Returns
+    -------
+    tuple of 6 float or ndarray
+        Positions [rad], velocities [rad/s], accelerations [rad/s^2], joint 1 then joint 2.
+    """
     s = np.sin(w * t)
     c = np.cos(w * t)
     return (o1 + a1 * s, o2 + a2 * c,
@@ -90,6 +103,12 @@ class Reference:
         return (np.stack(r[0:2], -1), np.stack(r[2:4], -1), np.stack(r[4:6], -1))
 
     def bounds(self) -> dict[str, np.ndarray]:
-        """Upper bounds of |qd|, |qd'|, |qd''| per joint (used by Theorem 1's condition (18))."""
+        """Upper bounds of |qd|, |qd'|, |qd''| per joint (used by Theorem 1's condition (18)).
+
+        Returns
+        -------
+        dict of str to ndarray, shape (2,)
+            ``"qd"`` [rad], ``"dqd"`` [rad/s], ``"ddqd"`` [rad/s^2].
+        """
         a = np.array([self.a1, self.a2])
         return {"qd": np.abs([self.o1, self.o2]) + a, "dqd": a * self.w, "ddqd": a * self.w**2}

@@ -118,6 +118,17 @@ def reference_system(reference: Reference, *,
     """Return the desired trajectory of eq. (67) as a static, input-free python-control system.
 
     Outputs ``qd1, qd2, dqd1, dqd2, ddqd1, ddqd2`` at time t.
+
+    Parameters
+    ----------
+    reference : Reference
+        Eq. (67) (``load_dataset().reference``).
+    name : str
+        The system's name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
     """
     if not isinstance(reference, Reference):
         raise ValueError(f"reference must be a Reference, got {type(reference).__name__}")

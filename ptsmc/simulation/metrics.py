@@ -67,7 +67,19 @@ def metric_axis_label(name: str) -> str:
 
 
 def metrics_rows(result) -> list[dict]:
-    """One dict per (row, joint): controller, scenario, joint, and every metric."""
+    """Tabulate a result's metrics: one dict per (row, joint).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch run.
+
+    Returns
+    -------
+    list of dict
+        Keys ``controller``, ``scenario``, ``joint`` (1 or 2) and every name of
+        :data:`METRIC_NAMES` (units :data:`METRIC_UNITS`).
+    """
     out = []
     for i, r in enumerate(result.rows):
         for j in range(2):
@@ -78,14 +90,39 @@ def metrics_rows(result) -> list[dict]:
 
 
 def write_metrics_csv(result, path) -> Path:
-    """Write :func:`metrics_rows` to a CSV file (parent folders created)."""
+    """Write :func:`metrics_rows` to a CSV file (6 significant digits, parent folders created).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch run.
+    path : str or path-like
+        The file (written atomically).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     rows = metrics_rows(result)
     header = list(rows[0])
     return write_csv(Path(path), header, ([d[k] for k in header] for d in rows), float_g(6))
 
 
 def format_table(result, metrics=("rms", "peak_e", "peak_tau", "chattering")) -> str:
-    """Format the metrics as a fixed-width text table, 3 significant digits (stable under nbval)."""
+    """Format the metrics as a fixed-width text table, 3 significant digits (stable under nbval).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch run.
+    metrics : sequence of str
+        The columns (names of :data:`METRIC_NAMES`).
+
+    Returns
+    -------
+    str
+        One line per (row, joint) under a header.
+    """
     head = f"{'controller':<10} {'scenario':<12} {'joint':>5} " + " ".join(
         f"{m:>11}" for m in metrics)
     lines = [head, "-" * len(head)]

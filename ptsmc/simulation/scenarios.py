@@ -122,13 +122,30 @@ class Scenario:
             raise InputError(f"transient must be < duration ({self.duration}), got {self.transient}")
 
     def true_plant(self, nominal: Plant) -> Plant:
-        """Return the plant the arm really is in this scenario (the controllers' model stays nominal)."""
+        """Return the plant the arm really is in this scenario (the controllers' model stays nominal).
+
+        Parameters
+        ----------
+        nominal : Plant
+            The nominal arm (Table 2).
+
+        Returns
+        -------
+        Plant
+            ``nominal`` with masses x ``mass_scale`` and lengths x ``length_scale``.
+        """
         if not isinstance(nominal, Plant):
             raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
         return nominal.perturbed(self.mass_scale, self.length_scale)
 
     def noise_mask(self) -> np.ndarray:
-        """Float mask (4,) of the corrupted signals, order q1, q2, dq1, dq2."""
+        """Mask of the corrupted signals.
+
+        Returns
+        -------
+        ndarray, shape (4,)
+            1.0 for each signal of ``noise_signals``, else 0.0, in the order q1, q2, dq1, dq2.
+        """
         return np.array([1.0 if n in self.noise_signals else 0.0 for n in NOISE_SIGNALS])
 
     def noise(self, seed: int, stream: int = 0, duration: float | None = None) -> np.ndarray:
@@ -136,6 +153,18 @@ class Scenario:
 
         Drawn as ``Generator(SeedSequence([seed, stream])).uniform(-A, A)``, so the samples are a
         pure function of (seed, stream): rows with the same stream see the same noise.
+
+        Parameters
+        ----------
+        seed, stream : int
+            >= 0.
+        duration : float, optional
+            Span to cover [s]; default the scenario's.
+
+        Returns
+        -------
+        ndarray, shape (n_hold, 4)
+            [rad] for q1, q2 and [rad/s] for dq1, dq2; zeros without noise.
         """
         duration = self.duration if duration is None else positive_float(duration, "duration")
         if duration / self.noise_hold > MAX_STEPS:
@@ -151,9 +180,17 @@ class Scenario:
         return rng.uniform(-a, a, size=(n_hold, 4)) * self.noise_mask()
 
     def disturbance(self, t) -> np.ndarray:
-        """d(t) = a sin(w t) on each joint [N m]; ``t`` [s] finite, scalar or shape (T,).
+        """External torque d(t) = a sin(w t) on each joint (scenario 3).
 
-        Returns shape (2,) or (T, 2).
+        Parameters
+        ----------
+        t : float or array_like, shape (T,)
+            Time [s], finite.
+
+        Returns
+        -------
+        ndarray, shape (2,) or (T, 2)
+            [N m].
         """
         try:
             t = np.asarray(t, dtype=float)

@@ -388,13 +388,34 @@ class SimulationResult:
         return self.ddqd[None] - self.ddq
 
     def metric(self, name: str) -> np.ndarray:
-        """One metric for every row, shape (N, 2) (joint 1, joint 2)."""
+        """Return one metric for every row.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            Joint 1, joint 2 (unit :data:`~ptsmc.simulation.metrics.METRIC_UNITS`).
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         return self.metrics[:, METRIC_NAMES.index(name), :]
 
     def index(self, controller: str, scenario: str) -> int:
-        """Row index of (controller name, scenario name)."""
+        """Return the row index of a (controller, scenario) pair.
+
+        Parameters
+        ----------
+        controller, scenario : str
+            Names.
+
+        Returns
+        -------
+        int
+        """
         for i, r in enumerate(self.rows):
             if r.controller.name == controller and r.scenario.name == scenario:
                 return i
@@ -423,12 +444,33 @@ def stable_step_limit(row: Row) -> float:
     on cos q2 only), scaled by dt, must lie in the RK4 stability region
     ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit is found by bisection (relative accuracy
     1e-4). It bounds the stiffness, not the accuracy. See :func:`stable_step_limits` for a batch.
+
+    Parameters
+    ----------
+    row : Row
+        The closed loop.
+
+    Returns
+    -------
+    float
+        [s]; ``inf`` when no step is unstable (e.g. the free arm).
     """
     return float(stable_step_limits([row])[0])
 
 
 def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
-    """:func:`stable_step_limit` of every row, shape (N,), vectorised over distinct rows [s]."""
+    """Return :func:`stable_step_limit` of every row, vectorised over the distinct rows.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        [s].
+    """
     keys: dict = {}
     index = np.empty(len(rows), np.int64)
     for i, r in enumerate(rows):
@@ -464,8 +506,26 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
 
     ``DEFAULT_DT`` when every row's :func:`stable_step_limits` allows it; otherwise the smallest
     k >= 1 with ``dt <= margin x`` the stiffest row's limit (a stiff boundary layer, large h / phi,
-    needs a finer step). Halving keeps every 1 ms grid point on the grid. Raises ``ValueError``
-    when that takes more than ``MAX_STEPS`` steps over ``duration``.
+    needs a finer step). Halving keeps every 1 ms grid point on the grid.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+    duration : float
+        Simulated time [s].
+    margin : float
+        Fraction of the stiffest row's stability limit the step may use.
+
+    Returns
+    -------
+    float
+        The step [s].
+
+    Raises
+    ------
+    InputError
+        The step needs more than ``MAX_STEPS`` steps over ``duration``.
     """
     limits = stable_step_limits(rows)
     lim = float(limits.min())
@@ -642,6 +702,25 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
 
     Uses only the numpy API (``Plant.forward_dynamics``, ``Controller.torque``,
     ``Scenario.noise``/``disturbance``), so it checks the compiled kernel independently.
+
+    Parameters
+    ----------
+    row : Row
+        The closed loop.
+    duration : float, optional
+        Simulated time [s]; default the scenario's.
+    seed : int
+        Noise seed (as :func:`simulate`).
+    t_eval : array_like, optional
+        Output times [s] (solve_ivp's).
+    rtol, atol : float
+        solve_ivp's tolerances.
+    method : str
+        solve_ivp's method.
+    reference : Reference, optional
+        Default the scenario's.
+    q0, dq0 : pair of float, optional
+        Initial state; default the scenario's.
 
     Returns
     -------

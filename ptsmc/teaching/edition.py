@@ -46,7 +46,17 @@ def _meaningful(line: str) -> bool:
 
 
 def solution_lines(nb) -> set[str]:
-    """Return the stripped, meaningful source lines of every ``solution`` cell of a notebook."""
+    """Return the stripped, meaningful source lines of every ``solution`` cell of a notebook.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A notebook (``nbformat.read``).
+
+    Returns
+    -------
+    set of str
+    """
     if not hasattr(nb, "cells"):
         raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
     out = set()

@@ -207,6 +207,12 @@ def noise_figure(scenario: Scenario, seed: int = 0, stream: int = 0, duration: f
         Time span [s] (the paper: 200 s).
     signal : {"q1", "q2", "dq1", "dq2"}
         Which fed-back signal's noise to show.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     names = ("q1", "q2", "dq1", "dq2")
     if signal not in names:
@@ -243,6 +249,21 @@ def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | No
     """Draw the arm at ``q`` (default qd(0)) and the reference's tip path: Fig. 1.
 
     Joint positions: elbow ``(L1 cos q1, L1 sin q1)``, tip ``elbow + L2 (cos(q1+q2), sin(q1+q2))``.
+
+    Parameters
+    ----------
+    plant : Plant
+        Link lengths.
+    reference : Reference
+        Eq. (67): the tip path drawn, and the default pose qd(0).
+    q : pair of float, optional
+        Joint angles [rad] of the drawn pose.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     q = reference(0.0)[0] if q is None else np.asarray(q, float)
     if q.shape != (2,):
@@ -295,6 +316,10 @@ def paper_figure(number: int, result=None, *, data, seed: int = 0) -> Figure:
         :func:`ptsmc.dataset.load_dataset`.
     seed : int
         Noise seed for Fig. 6 (the batch's).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     if number not in PAPER_FIGURES:
         raise ValueError(f"number must be one of {sorted(PAPER_FIGURES)}, got {number!r}")
@@ -310,7 +335,25 @@ def paper_figure(number: int, result=None, *, data, seed: int = 0) -> Figure:
 
 def save_paper_figures(result, folder, *, data, numbers: Sequence[int] | None = None,
                        seed: int = 0) -> list[Path]:
-    """Write paper figures as PNG into ``folder`` (created); return the written paths."""
+    """Write paper figures as PNG into ``folder`` (created).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The section 6 batch.
+    folder : str or path-like
+        Output folder.
+    data : Dataset
+        As for :func:`paper_figure`.
+    numbers : sequence of int, optional
+        Which figures (default all of :data:`PAPER_FIGURES`).
+    seed : int
+        Noise seed for Fig. 6.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
@@ -338,6 +381,19 @@ def inertia_figure(plant: Plant, q2_band: tuple[float, float] | None = None,
 
     The dotted lines are ``plant.inertia_bounds()`` (eq. 11); ``q2_band`` (e.g. the reference's
     range of q2, [0.2, 0.4] rad) is shaded.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm.
+    q2_band : pair of float, optional
+        A q2 range [rad] to shade.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     q2 = np.linspace(-np.pi, np.pi, 721)
     M = plant.mass_matrix_q2(q2)
@@ -368,6 +424,21 @@ def coupling_figure(plant: Plant, reference: Reference, duration: float = 10.0,
 
     One axis per joint: ``d_i`` (solid black) and its parts ``sum_{j != i} m_ij qd_j''``,
     ``n_i`` and ``f_i``; also ``m_ii qd_i''`` for scale. Computed by :meth:`Plant.coupling_torque`.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm.
+    reference : Reference
+        Eq. (67).
+    duration : float
+        Time span [s].
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.linspace(0.0, duration, 2001)
     qd, dqd, ddqd = reference(t)
@@ -408,6 +479,12 @@ def pole_figure(poles: Mapping[str, np.ndarray], title: str | None = None,
         E.g. ``{"A_new, kp = 5": ct.ss(A, ...).poles()}``.
     symlog : bool
         Symmetric-log real axis (for poles spread over decades, e.g. -5 and -1.6e3).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(6.4, 4.2), dpi=_DPI, layout="constrained")
     ax = fig.subplots()
@@ -440,6 +517,14 @@ def lyapunov_figure(t, V, dV, labels: Sequence[str] = ("link 1", "link 2"),
         V_i [rad^2/s^2] and V_i' [rad^2/s^3] per column.
     band : float, optional
         Level of V at the boundary layer, phi^2 / 2, drawn dotted.
+    labels : sequence of str
+        Legend label per column.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.asarray(t, float)
     V = np.asarray(V, float).reshape(t.size, -1)
@@ -475,6 +560,14 @@ def ratio_figure(t, ratio, gamma: float, labels: Sequence[str] | None = None,
         The measured ratio [1/s] per trajectory (columns).
     gamma : float
         The certified bound [1/s], drawn dashed.
+    labels : sequence of str, optional
+        Legend label per column.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.asarray(t, float)
     ratio = np.asarray(ratio, float).reshape(t.size, -1)

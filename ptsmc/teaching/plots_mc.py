@@ -35,6 +35,21 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
 
     ``joint=None`` plots the worse of the two joints of every sample; metrics in ``log`` use a
     logarithmic axis (they span decades across controllers).
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metrics : sequence of str
+        One axis per metric.
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+    log : sequence of str
+        Metrics drawn on a log axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(3.6 * len(metrics), 3.6), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
@@ -63,7 +78,23 @@ def sensitivity(result: MonteCarloResult, metric: str = "rms", controller: str =
     """Spearman rank correlation of a metric with each drawn parameter, for one controller.
 
     Ranks make it insensitive to outliers and to monotone rescaling; |rho| near 1 means that
-    parameter alone orders the samples. Returns ``{parameter: rho}`` in PARAM_NAMES order.
+    parameter alone orders the samples.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metric : str
+        One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+    controller : str
+        A controller of the run.
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+
+    Returns
+    -------
+    dict of str to float
+        ``{parameter: rho}`` in :data:`PARAM_NAMES` order (NaN if the metric is constant).
     """
     m = result.metric(metric, controller)
     y = m.max(axis=1) if joint is None else m[:, joint - 1]
@@ -84,7 +115,27 @@ def _ranks(x):
 
 def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller: str = "proposed",
                        params=None, joint: int | None = None, n_worst: int = 5) -> Figure:
-    """Plot the metric against each drawn parameter for one controller; worst samples ringed."""
+    """Plot the metric against each drawn parameter for one controller; worst samples ringed.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metric : str
+        One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+    controller : str
+        A controller of the run.
+    params : sequence of str, optional
+        Parameters on the x axes (default the four with the largest |rho|).
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+    n_worst : int
+        How many worst samples to ring.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     rho = sensitivity(result, metric, controller, joint)
     params = sorted(PARAM_NAMES, key=lambda p: -abs(rho[p]))[:4] if params is None else params
     fig = Figure(figsize=(3.2 * len(params), 3.2), layout="constrained")
@@ -161,7 +212,21 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
 
 def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index: int = 0,
                         x: str = "rms", y: str = "chattering") -> Figure:
-    """Chattering against tracking error as the boundary layer phi grows, one curve per sweep."""
+    """Plot chattering against tracking error as the boundary layer phi grows, one curve per sweep.
+
+    Parameters
+    ----------
+    sweeps : dict of str to GainSweep
+        Label (e.g. the scenario) -> a sweep over phi.
+    kp_index, h_index : int
+        Which (kp, h) point of the sweeps.
+    x, y : str
+        Metrics on the axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(6.4, 4.4), layout="constrained")
     ax = fig.subplots()
     for k, (name, sw) in enumerate(sweeps.items()):
