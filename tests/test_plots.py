@@ -114,13 +114,13 @@ def test_no_recorded_trajectories_is_an_error():
         plots.tracking_figure(r, "noise", 1)
 
 
-def test_reproduce_step_writes_one_png_per_paper_figure(batch, tmp_path):
-    paths = plots.figures_step(batch, PAPER, tmp_path, lambda *a: None)
+def test_reproduce_step_writes_one_png_per_paper_figure(reproduced):
+    root, written, _ = reproduced        # the session's one reproduce run
+    paths = [p for p in written if p.parent == root / "figures"]
     names = sorted(p.name for p in paths)
     assert names == sorted(s.filename for s in plots.PAPER_FIGURES.values())
     assert "fig02_uncertainty_link1.png" in names and "fig06_noise_signal.png" in names
     for p in paths:
-        assert p.parent == tmp_path / "figures"
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
