@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ptsmc._io import atomic_write
 from ptsmc.errors import InputError
+from ptsmc.validate import integer
 
 __all__ = ["write_csv", "float_repr", "float_g"]
 
@@ -46,8 +47,7 @@ def float_g(digits: int) -> Callable[[float], str]:
     callable
         ``float -> str``.
     """
-    if isinstance(digits, bool) or not isinstance(digits, int) or digits < 1:
-        raise InputError(f"digits must be an integer >= 1, got {digits!r}")
+    integer(digits, "digits", 1)
     fmt = f"{{:.{digits}g}}"
     return lambda x: fmt.format(float(x))
 

@@ -46,6 +46,7 @@ __all__ = [
     "load_controllers",
     "load_scenarios",
     "load_gain_reasons",
+    "check_dataset",
 ]
 
 #: the files a data folder must hold
@@ -359,6 +360,33 @@ class Dataset:
             raise InputError(f"unknown controller {name!r}; choose one of "
                              f"{', '.join(self.controllers)}")
         return self.controllers[name]
+
+
+def check_dataset(data, name: str = "data") -> Dataset:
+    """Return ``data`` if it is a :class:`Dataset`.
+
+    Parameters
+    ----------
+    data : Any
+        What a caller passed as its dataset.
+    name : str
+        The argument's name, for the error message.
+
+    Returns
+    -------
+    Dataset
+
+    Raises
+    ------
+    InputError
+        Not a Dataset (the message says where to get one).
+    """
+    from ptsmc.errors import InputError
+
+    if not isinstance(data, Dataset):
+        raise InputError(f"{name} must be a Dataset (ptsmc.dataset.load_dataset()), got "
+                         f"{type(data).__name__}")
+    return data
 
 
 def load_dataset(folder: str | Path | None = None) -> Dataset:

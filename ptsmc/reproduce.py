@@ -18,8 +18,8 @@ import numpy as np
 
 from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import COMPARED
-from ptsmc.dataset import Dataset, load_dataset
-from ptsmc.errors import InputError, OutputError
+from ptsmc.dataset import Dataset, check_dataset, load_dataset
+from ptsmc.errors import OutputError
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
 from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.simulation.simulate import make_rows, simulate
@@ -63,9 +63,7 @@ def paper_batch(data: Dataset, seed: int = 0, dt: float | None = None, record_ev
     SimulationResult
         Rows controller-major in the order of ``COMPARED`` x ``SCENARIO_NAMES``.
     """
-    if not isinstance(data, Dataset):
-        raise InputError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
-                         f"{type(data).__name__}")
+    check_dataset(data)
     rows = make_rows([data.controller(c) for c in COMPARED],
                      [data.scenario(s) for s in SCENARIO_NAMES], data.plant)
     kw = {} if dt is None else {"dt": dt}

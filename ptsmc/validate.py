@@ -243,8 +243,9 @@ def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration"
                              f"{names[0]})")
 
 
-def integer(value: Any, name: str, minimum: int | None = None) -> int:
-    """Return ``value`` as an ``int`` (Python or numpy integer, not bool), optionally >= minimum.
+def integer(value: Any, name: str, minimum: int | None = None,
+            maximum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` (Python or numpy integer, not bool) within optional bounds.
 
     Parameters
     ----------
@@ -252,16 +253,24 @@ def integer(value: Any, name: str, minimum: int | None = None) -> int:
         The value to check.
     name : str
         What the value is, for the error message.
-    minimum : int, optional
-        Smallest allowed value.
+    minimum, maximum : int, optional
+        Smallest and largest allowed values.
 
     Returns
     -------
     int
     """
     if isinstance(value, bool) or not isinstance(value, int | np.integer) \
-            or (minimum is not None and value < minimum):
-        bound = "" if minimum is None else f" >= {minimum}"
+            or (minimum is not None and value < minimum) \
+            or (maximum is not None and value > maximum):
+        if minimum is not None and maximum is not None:
+            bound = f" in {minimum}..{maximum}"
+        elif minimum is not None:
+            bound = f" >= {minimum}"
+        elif maximum is not None:
+            bound = f" <= {maximum}"
+        else:
+            bound = ""
         raise InputError(f"{name} must be an integer{bound}, got {value!r}")
     return int(value)
 

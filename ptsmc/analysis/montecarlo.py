@@ -49,7 +49,7 @@ import numpy as np
 from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES, ProposedController
 from ptsmc.csvfile import float_repr
 from ptsmc.csvfile import write_csv as write_csv_file
-from ptsmc.dataset import Dataset
+from ptsmc.dataset import Dataset, check_dataset
 from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.model.plant import Plant
@@ -110,17 +110,10 @@ def _controllers(names) -> tuple[str, ...]:
     return names
 
 
-def _data(data) -> Dataset:
-    if not isinstance(data, Dataset):
-        raise ValueError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
-                         f"{type(data).__name__}")
-    return data
-
-
 def _scenario(scenario, data: Dataset) -> Scenario:
     if isinstance(scenario, Scenario):
         return scenario
-    return _data(data).scenario(scenario)
+    return check_dataset(data).scenario(scenario)
 
 
 def _joint(joint) -> int:
@@ -736,7 +729,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
         Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
         (the message names the row).
     """
-    law = _data(data).controller("proposed")
+    law = check_dataset(data).controller("proposed")
     kp = _values(kp_values, "kp_values")
     h = _values(h_values, "h_values")
     phi = _values((law.phi,) if phi_values is None else phi_values, "phi_values")

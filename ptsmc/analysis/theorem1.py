@@ -40,7 +40,7 @@ import numpy as np
 
 from ptsmc.model.plant import InertiaBounds, Plant
 from ptsmc.model.reference import Reference
-from ptsmc.validate import pair, positive_float
+from ptsmc.validate import integer, pair, positive_float
 
 __all__ = [
     "Condition18Result",
@@ -249,8 +249,7 @@ def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: flo
     e_max = positive_float(e_max, "e_max")
     de_max = positive_float(de_max, "de_max")
     for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 2:
-            raise ValueError(f"{name} must be an integer >= 2, got {v!r}")
+        integer(v, name, 2)
     h = np.array(pair(h, "h", nonnegative=True))
     kp_ = np.array(pair(kp, "kp", nonnegative=True))
     c_ = np.array(pair(c, "c", positive=True))

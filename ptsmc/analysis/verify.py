@@ -22,7 +22,7 @@ import numpy as np
 
 from ptsmc.control.controllers import boundary_layer_gains
 from ptsmc.control.linear import closed_loop_matrix
-from ptsmc.validate import positive_float, square_matrix, symmetric_matrix
+from ptsmc.validate import integer, positive_float, square_matrix, symmetric_matrix
 
 __all__ = [
     "HurwitzCheck",
@@ -462,8 +462,7 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
     if result.x.shape[1] == 0:
         raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
     n = len(result.rows)
-    if isinstance(row, bool) or not isinstance(row, int | np.integer) or not 0 <= row < n:
-        raise ValueError(f"row must be an integer in 0..{n - 1}, got {row!r}")
+    integer(row, "row", 0, n - 1)
     missing = [k for k in ("kp", "h", "c", "phi") if not hasattr(certificate, k)]
     if missing:
         raise ValueError(f"certificate must have attributes kp, h, c, phi; "

@@ -641,9 +641,7 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     reference = _batch_reference(rows) if reference is None else reference
     if not isinstance(reference, Reference):
         raise InputError(f"reference must be a Reference, got {type(reference).__name__}")
-    if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
-            or record_every < 0:
-        raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
+    nonnegative_int(record_every, "record_every")
     seed = nonnegative_int(seed, "seed")  # validated even without noise: nothing ignored silently
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")

@@ -28,6 +28,8 @@ import textwrap
 from collections.abc import Iterable
 from pathlib import Path
 
+from ptsmc.validate import integer
+
 __all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines"]
 
 SOLUTION_TAG = "solution"
@@ -72,8 +74,10 @@ def _exercise_info(cell, where: str) -> tuple[int, list[str], str]:
         raise ValueError(f"{where}: a '{SOLUTION_TAG}' cell needs metadata "
                          f"'{EXERCISE_KEY}': {{'number': ..., 'names': [...], 'hint': ...}}")
     number, names, hint = info.get("number"), info.get("names", []), info.get("hint", "")
-    if isinstance(number, bool) or not isinstance(number, int) or number < 1:
-        raise ValueError(f"{where}: {EXERCISE_KEY}.number must be an integer >= 1, got {number!r}")
+    try:
+        integer(number, f"{EXERCISE_KEY}.number", 1)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
     if not isinstance(names, list) or not all(isinstance(n, str) and n.isidentifier()
                                               for n in names):
         raise ValueError(f"{where}: {EXERCISE_KEY}.names must be a list of identifiers, "

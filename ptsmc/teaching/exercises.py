@@ -34,6 +34,7 @@ import numpy as np
 
 from ptsmc.control.controllers import Controller, ProposedController
 from ptsmc.model.plant import InertiaBounds, Plant
+from ptsmc.validate import integer, nonnegative_int
 
 __all__ = [
     "ExerciseError",
@@ -270,10 +271,8 @@ def check_controller(fn: Callable, reference, *, n_checks: int = 200, seed: int 
     _given(n, name, fn)
     if not callable(fn):
         _fail(n, f"{name} should be a function, got {type(fn).__name__}")
-    if isinstance(n_checks, bool) or not isinstance(n_checks, int) or n_checks < 2:
-        raise ValueError(f"n_checks must be an integer >= 2, got {n_checks!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    integer(n_checks, "n_checks", 2)
+    nonnegative_int(seed, "seed")
     for tol_name, tol in (("rtol", rtol), ("atol", atol)):
         if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating) \
                 or not (math.isfinite(tol) and tol >= 0):

@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 
 from ptsmc.analysis.montecarlo import compare_controllers
 from ptsmc.control.controllers import COMPARED, ProposedController
-from ptsmc.dataset import Dataset
+from ptsmc.dataset import Dataset, check_dataset
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
 from ptsmc.simulation.simulate import DEFAULT_DT
 from ptsmc.teaching.plots import tracking_figure
@@ -32,13 +32,6 @@ __all__ = ["explorer_update", "gain_explorer", "default_gains", "SLIDER_RANGES"]
 SLIDER_RANGES = {"kp": (0.0, 50.0, 0.5), "h": (0.0, 200.0, 1.0), "c": (0.5, 20.0, 0.5),
                  "phi": (-2.5, 0.0, 0.05)}
 _UNITS = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
-
-
-def _data(data) -> Dataset:
-    if not isinstance(data, Dataset):
-        raise ValueError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
-                         f"{type(data).__name__}")
-    return data
 
 
 def default_gains(data: Dataset) -> dict[str, float]:
@@ -53,7 +46,7 @@ def default_gains(data: Dataset) -> dict[str, float]:
     -------
     dict of str to float
     """
-    p = _data(data).controller("proposed")
+    p = check_dataset(data).controller("proposed")
     return {"kp": p.kp[0], "h": p.h[0], "c": p.c[0], "phi": p.phi}
 
 
@@ -96,7 +89,7 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
     """
     if isinstance(link, bool) or link not in (1, 2):
         raise ValueError(f"link must be 1 or 2, got {link!r}")
-    sc = _data(data).scenario(scenario)
+    sc = check_dataset(data).scenario(scenario)
     ctrl = ProposedController(kp=kp, h=h, c=c, phi=phi)
     gains = {"kp": ctrl.kp, "h": ctrl.h, "c": ctrl.c, "phi": ctrl.phi}
     res = compare_controllers(sc, data=data, proposed=gains, controllers=COMPARED)  # finer dt if stiff
@@ -135,7 +128,7 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
     import ipywidgets as w
     from IPython.display import display
 
-    _data(data).scenario(scenario)  # refuses an unknown name
+    check_dataset(data).scenario(scenario)  # refuses an unknown name
     if isinstance(link, bool) or link not in (1, 2):
         raise ValueError(f"link must be 1 or 2, got {link!r}")
     g = default_gains(data)
