@@ -40,8 +40,6 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
-
 #: public name -> the module that defines it
 _API = {
     "load_dataset": "ptsmc.dataset",
@@ -81,6 +79,10 @@ __all__ = sorted(_API)
 
 def __getattr__(name: str):
     """Import a public name of :data:`__all__` on first use (PEP 562)."""
+    if name == "__version__":  # one source of truth: pyproject.toml, via the installed metadata
+        from importlib.metadata import version
+
+        return version("ptsmc")
     if name in _API:
         value = getattr(importlib.import_module(_API[name]), name)
         globals()[name] = value

@@ -36,3 +36,11 @@ def test_import_ptsmc_is_cheap():
             "'control') if m in sys.modules]; print(','.join(heavy))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_version_comes_from_the_package_metadata():
+    import tomllib
+    from pathlib import Path
+
+    meta = tomllib.loads((Path(__file__).resolve().parent.parent / "pyproject.toml").read_text())
+    assert ptsmc.__version__ == meta["project"]["version"]

@@ -231,3 +231,16 @@ def test_closed_stdout_is_quiet(tmp_path):
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 141, err
     assert err == ""
+
+
+def test_a_solver_error_is_one_line_exit_2(monkeypatch, capsys):
+    """Every PtsmcError (here SolverError, a RuntimeError) is one line and status 2."""
+    from ptsmc.analysis import lmi_report
+    from ptsmc.errors import SolverError
+
+    def stall(*args, **kwargs):
+        raise SolverError("cvxopt stalled after 500 iterations on the paper LMI")
+
+    monkeypatch.setattr(lmi_report, "lmi_summary", stall)
+    assert main(["lmi"]) == 2
+    assert_one_line_error(capsys.readouterr().err, "cvxopt stalled after 500 iterations")

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from ptsmc.csvfile import float_g, write_csv
 
-__all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
+__all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_UNIT", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
            "M_IAE", "M_ISE", "M_ITAE", "M_RMS", "M_PEAK_E", "M_PEAK_TAU", "M_ENERGY",
            "M_CHATTERING", "metrics_rows", "write_metrics_csv", "format_table"]
 
@@ -35,6 +35,8 @@ METRIC_UNITS = ("rad s", "rad^2 s", "rad s^2", "rad", "rad", "N m", "N^2 m^2 s",
 METRIC_LABELS = {"iae": "IAE", "ise": "ISE", "itae": "ITAE", "rms": "RMS error after the transient",
                  "peak_e": "peak |e| after the transient", "peak_tau": r"peak $|\tau|$",
                  "energy": r"$\int \tau^2 dt$", "chattering": "chattering index"}
+#: the unit of each metric by name
+METRIC_UNIT = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
 N_METRICS = len(METRIC_NAMES)
 #: slot of each metric in the simulator's metric arrays (``SimulationResult.metrics[:, slot, :]``)
 M_IAE = METRIC_NAMES.index("iae")
@@ -63,7 +65,7 @@ def metric_axis_label(name: str) -> str:
 
     if name not in METRIC_NAMES:
         raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
-    return f"{METRIC_LABELS[name]} [{METRIC_UNITS[METRIC_NAMES.index(name)]}]"
+    return f"{METRIC_LABELS[name]} [{METRIC_UNIT[name]}]"
 
 
 def metrics_rows(result) -> list[dict]:

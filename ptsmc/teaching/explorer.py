@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from ptsmc.analysis.montecarlo import compare_controllers
 from ptsmc.control.controllers import COMPARED, ProposedController
 from ptsmc.dataset import Dataset, check_dataset
-from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
+from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNIT
 from ptsmc.simulation.simulate import DEFAULT_DT
 from ptsmc.teaching.plots import tracking_figure
 
@@ -31,7 +31,6 @@ __all__ = ["explorer_update", "gain_explorer", "default_gains", "SLIDER_RANGES"]
 #: (min, max, step) of an ``ipywidgets.FloatLogSlider``
 SLIDER_RANGES = {"kp": (0.0, 50.0, 0.5), "h": (0.0, 200.0, 1.0), "c": (0.5, 20.0, 0.5),
                  "phi": (-2.5, 0.0, 0.05)}
-_UNITS = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
 
 
 def default_gains(data: Dataset) -> dict[str, float]:
@@ -161,7 +160,7 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
         display(fig)
         after = data.scenario(scenario).transient
         print(f"proposed law, link {link}: RMS error after {after:g} s = {m['rms'] * 1e3:.4g} mrad, "
-              f"chattering index = {m['chattering']:.4g} {_UNITS['chattering']}, "
-              f"peak |tau| = {m['peak_tau']:.4g} {_UNITS['peak_tau']}")
+              f"chattering index = {m['chattering']:.4g} {METRIC_UNIT['chattering']}, "
+              f"peak |tau| = {m['peak_tau']:.4g} {METRIC_UNIT['peak_tau']}")
 
     return w.interactive(show, **controls)
