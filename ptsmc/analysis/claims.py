@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ptsmc.analysis.lmi_paper import anew
 from ptsmc.control.controllers import COMPARED, CONTROLLER_LABELS
 
 __all__ = [
@@ -153,7 +154,7 @@ def _per(vals: dict, fmt=_g) -> str:
 
 
 def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | None = None,
-                 h_paper: float = 55.0, h_min_observed: float | None = None) -> list[Claim]:
+                 h_paper: float | None = None, h_min_observed: float | None = None) -> list[Claim]:
     """Every claim of sections 6-7 (and Remark 3) with the measured metric and a computed verdict.
 
     Parameters
@@ -169,8 +170,8 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
     h_min : float, optional
         Smallest switching gain satisfying condition (18) of Theorem 1 a priori, over a grid of
         states (:func:`ptsmc.theorem1.condition18_grid`, accelerations bounded from the torque).
-    h_paper : float
-        The paper's h (Remark 3).
+    h_paper : float, optional
+        The paper's h (Remark 3); default the smaller h of the result's proposed law.
     h_min_observed : float, optional
         The same a posteriori, along the simulated runs with their measured accelerations
         (:func:`ptsmc.theorem1.condition18_runs`). With neither value the claim "h = 55 satisfies
@@ -341,10 +342,8 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         f"{int(np.count_nonzero(nominal_slot))} nonzero of {nominal_slot.size}",
         "no model parameter used", _verdict([not np.any(nominal_slot)]))
 
-    kp = np.asarray(getattr(row.controller, "kp", (5.0, 5.0)), float)
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, :2] = -np.diag(kp)
+    kp = np.asarray(row.controller.kp, float)
+    A = anew(kp)
     lam = np.linalg.eigvals(A)
     re_max = float(lam.real.max())
     re_shown = 0.0 if abs(re_max) < 1e-12 else re_max   # no "-0" from rounding noise
@@ -360,11 +359,14 @@ def build_ledger(result, paper_lmi_status: str | None = None, h_min: float | Non
         meas, "A_new Hurwitz (max Re < 0) and, when supplied, the LMI solved as feasible",
         _verdict(ok))
 
+    law = result.rows[result.index("proposed", "nominal")].controller
+    h_paper = float(min(law.h)) if h_paper is None else float(h_paper)
+    law_c = float(min(law.c))
     given = [(name, v) for name, v in (("h_min", h_min), ("h_min_observed", h_min_observed))
              if v is not None]
     label = {"h_min": "a priori, grid of states", "h_min_observed": "a posteriori, along the noise-free runs"}
     add("h_satisfies_18", "Remark 3",
-        f"h = {h_paper:g}, c = 5 satisfy condition (18) of Theorem 1.",
+        f"h = {h_paper:g}, c = {law_c:g} satisfy condition (18) of Theorem 1.",
         "smallest sufficient h of condition (18) [N m]",
         "; ".join(f"{n} = {_g(v)}" + (f" ({label[n]})" if len(given) > 1 else "")
                   for n, v in given) or "not supplied",
