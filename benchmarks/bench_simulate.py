@@ -101,7 +101,7 @@ def main(argv=None):
 
     from ptsmc.simulation.interop import closed_loop
 
-    sys = closed_loop(row.controller, row.plant)
+    sys = closed_loop(row.controller, row.plant, reference=row.scenario.reference)
     T = np.linspace(0.0, DURATION, 501)
     wall = best_of(lambda: ct.input_output_response(sys, T, 0, x0, solve_ivp_method="RK45",
                                                     solve_ivp_kwargs={"rtol": 1e-6}), 1)

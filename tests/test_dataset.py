@@ -97,7 +97,8 @@ def run(*argv) -> tuple[int, str]:
 
 def test_the_packaged_set_is_the_paper(dataset):
     p = dataset.plant
-    assert p.as_array().tolist() == [10, 1, 1, 1, 0.1, 0.1, 0.1, 0.1]           # Table 2
+    table2 = {"m1": 10, "m2": 1, "L1": 1, "L2": 1, "v1": 0.1, "v2": 0.1, "p1": 0.1, "p2": 0.1}
+    assert {k: getattr(p, k) for k in table2} == table2                              # Table 2
     r = dataset.reference
     assert (r.o1, r.o2, r.a1, r.a2, r.w) == (0.3, 0.3, 0.1, 0.1, 1.0)              # eq. (67)
     law = dataset.controllers["proposed"]
