@@ -34,7 +34,10 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    p = Parser(prog="python -m ptsmc", description=__doc__.splitlines()[0])
+    p = Parser(prog="python -m ptsmc",
+               description="Reproduce and audit Mary & Kara (2016): P + sliding-mode control of a "
+                           "2-link arm. Bad input is one line 'ptsmc: error: ...' and exit status "
+                           "2. See 'python -m ptsmc COMMAND --help'.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for module in COMMANDS:
         module.register(sub)
