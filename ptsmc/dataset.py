@@ -30,7 +30,7 @@ from typing import Any
 
 from ptsmc.control.controllers import CONTROLLER_NAMES, Controller, gain_keys, make_controller
 from ptsmc.errors import DataError
-from ptsmc.model.plant import PLANT_FIELDS, Plant
+from ptsmc.model.plant import Plant
 from ptsmc.model.reference import REFERENCE_FIELDS, Reference
 from ptsmc.simulation.scenarios import SCENARIO_KEYS, SCENARIO_REQUIRED, Scenario
 from ptsmc.validate import check_complete, check_keys, table
@@ -141,11 +141,13 @@ def load_plant(path: str | Path) -> Plant:
         check_keys(doc, ["plant"], str(path))
     except ValueError as exc:
         raise _data_error(str(path), exc) from None
-    tab = _complete_table(doc, "plant", PLANT_FIELDS, path)
+    if "plant" not in doc:
+        raise DataError(f"{path}: missing table [plant]")
+    where = f"{path} [plant]"
     try:
-        return Plant(**tab)
+        return Plant.from_dict(doc["plant"], where=where)
     except ValueError as exc:
-        raise _data_error(f"{path} [plant]", exc) from None
+        raise _data_error(where, exc) from None
 
 
 def load_reference(path: str | Path) -> Reference:
