@@ -279,7 +279,7 @@ def test_notebook_07_functions_follow_the_data(ds):
 
 BAD = [
     ("plant.toml", "plant", "m1", "-1.0", r"plant.toml \[plant\]: m1 must be > 0, got -1.0"),
-    ("plant.toml", "plant", "v2", "'slow'", r"plant.toml \[plant\]: v2 must be a number, got 'slow'"),
+    ("plant.toml", "plant", "v2", "'slow'", r"plant.toml \[plant\]: v2 must be a number, got the string"),
     ("plant.toml", "plant", "p1", None, r"plant.toml \[plant\]: missing key\(s\) p1"),
     ("plant.toml", "plant", "m2", "nan", r"plant.toml \[plant\]: m2 must be finite, got nan"),
     ("gains.toml", "proposed", "phi", "0.0", r"gains.toml \[proposed\]: phi must be > 0, got 0.0"),
@@ -289,8 +289,10 @@ BAD = [
     ("scenarios.toml", "reference", "w", "-1.0", r"scenarios.toml \[reference\]: w must be >= 0"),
     ("scenarios.toml", "reference", "o1", None, r"scenarios.toml \[reference\]: missing key\(s\) o1"),
     ("scenarios.toml", "defaults", "q0", None, r"scenarios.toml \[nominal\]: missing key\(s\) q0"),
-    ("scenarios.toml", "defaults", "duration", "0.0", r"scenarios.toml \[nominal\]: duration must be > 0"),
-    ("scenarios.toml", "noise", "noise_signals", "['q3']", r"scenarios.toml \[noise\]: noise_signals"),
+    ("scenarios.toml", "defaults", "duration", "0.0",
+     r"scenarios.toml \[defaults\]: duration = 0 s is outside the plausible range"),
+    ("scenarios.toml", "defaults", "noise_signals", "['q3']",
+     r"scenarios.toml \[nominal\]: noise_signals must be distinct names from"),
     ("scenarios.toml", "uncertainty", "mass_scale", "true",
      r"scenarios.toml \[uncertainty\]: mass_scale must be a number, got True"),
 ]

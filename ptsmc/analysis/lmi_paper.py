@@ -87,13 +87,14 @@ def anew(kp) -> np.ndarray:
     Parameters
     ----------
     kp : float or pair of float
-        Diagonal of Kp [N m/rad], > 0.
+        Diagonal of Kp [N m/rad], >= 0 (as in ``gains.toml``; kp = 0 gives a double
+        eigenvalue 0, as far from Hurwitz as any other kp).
 
     Returns
     -------
     ndarray, shape (4, 4)
     """
-    k = gain_pair(kp, "kp", positive=True)
+    k = gain_pair(kp, "kp")  # >= 0, as gains.toml allows
     return closed_loop_matrix(np.eye(2), np.diag(k), np.zeros((2, 2)))
 
 
@@ -445,8 +446,8 @@ def paper_lmi(kp_structure: bool = True, kp=None, eps: float = 1e-6,
     kp_structure : bool
         Keep ``X = P K`` with ``K = [[0, 0], [Kp, 0]]`` (True) or leave X free (False).
     kp : float or pair of float
-        Diagonal of Kp, > 0: required with ``kp_structure`` (the paper's is the proposed law's
-        ``kp``), ignored without.
+        Diagonal of Kp, >= 0 as ``gains.toml`` allows: required with ``kp_structure`` (the
+        paper's is the proposed law's ``kp``), ignored without.
     eps : float
         Strictness margin, > 0.
     solver : str
@@ -461,14 +462,16 @@ def paper_lmi(kp_structure: bool = True, kp=None, eps: float = 1e-6,
     Raises
     ------
     ValueError
-        ``eps <= 0``, ``kp`` not positive, unknown solver.
+        ``eps <= 0``, ``kp`` negative, unknown solver.
+    SolverError
+        The solver ran out of its iteration or time budget (:func:`ptsmc.analysis.sdp.solve`).
     """
     eps = check_eps(eps)
     solver = check_solver(solver)
     n = N_JOINTS
     if kp_structure and kp is None:
         raise InputError("paper_lmi(kp_structure=True) needs kp (the diagonal of Kp)")
-    k = gain_pair(kp, "kp", positive=True) if kp_structure else None
+    k = gain_pair(kp, "kp") if kp_structure else None  # kp >= 0, as gains.toml allows
     A_I = pc.Constant("A_I", np.block([[np.zeros((n, n)), np.eye(n)],
                                        [np.zeros((n, n)), np.zeros((n, n))]]))
     C = pc.Constant("C", np.eye(2 * n))

@@ -7,13 +7,13 @@ the dispatcher :mod:`ptsmc.cli.main`).
 from __future__ import annotations
 
 import argparse
-import os
 import re
 from pathlib import Path
 
 from ptsmc.errors import InputError
 
-__all__ = ["UsageError", "Parser", "check_output", "parse_pair", "pair_type", "add_data_option"]
+__all__ = ["UsageError", "Parser", "check_output", "data_inputs", "parse_pair", "pair_type",
+           "add_data_option"]
 
 
 class UsageError(InputError):
@@ -43,44 +43,66 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def check_output(path: str, option: str, *, folder: bool = False) -> Path:
-    """Refuse, before any work, an output path that cannot be written.
+def check_output(path: str, option: str, *, folder: bool = False, stdout: bool = False,
+                 inputs=(), make_folders: bool = False) -> Path | None:
+    """Refuse, before any work, an output path that cannot or must not be written.
+
+    A front of :func:`ptsmc._io.check_outputs` for one output.
 
     Parameters
     ----------
     path : str
-        The path given on the command line; non-empty. For a file (``folder=False``) it must
-        not be a folder, for a folder it must not be a file; its nearest existing parent must be
-        a writable folder.
+        The path given on the command line.
     option : str
         The option that gave it (named in the message).
     folder : bool
-        The output is a folder.
+        The output is a folder (it may be missing: the command creates it).
+    stdout : bool
+        ``"-"`` means standard output.
+    inputs : iterable of path, optional
+        Files the command reads; default the packaged data files (:func:`data_inputs`).
+    make_folders : bool
+        The command creates missing folders above the file.
 
     Returns
     -------
-    pathlib.Path
+    pathlib.Path or None
+        None for standard output.
 
     Raises
     ------
-    UsageError
-        The path cannot be written.
+    OutputError
+        Empty name, a folder for a file (or a file for a folder), a device, read-only, missing
+        or dangling folders, link loops, or a path resolving to an input file or into the
+        ptsmc package (see :func:`ptsmc._io.check_outputs`).
     """
-    if not path or not str(path).strip():
-        raise UsageError(f"{option} must name a {'folder' if folder else 'file'}, got {path!r}")
-    p = Path(path)
-    if not folder and (p.is_dir() or str(path).endswith(os.sep)):
-        raise UsageError(f"{option} {str(path)!r} is a folder; give a file name")
-    if folder and p.exists() and not p.is_dir():
-        raise UsageError(f"{option} {str(path)!r} exists and is not a folder")
-    parent = p.parent if not folder else p
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir():
-        raise UsageError(f"{option} {str(path)!r}: {str(parent)!r} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise UsageError(f"{option} {str(path)!r}: folder {str(parent)!r} is not writable")
-    return p
+    from ptsmc._io import check_outputs
+
+    inputs = list(inputs) or data_inputs()
+    if folder:
+        check_outputs(folders={option: path}, inputs=inputs)
+        return Path(path)
+    check_outputs({option: path}, inputs=inputs, stdout=[option] if stdout else [],
+                  make_folders=make_folders)
+    return None if stdout and path == "-" else Path(path)
+
+
+def data_inputs(folder=None) -> list[Path]:
+    """Return the data files a command reads from ``folder`` (no output may be one of them).
+
+    Parameters
+    ----------
+    folder : str or path-like, optional
+        ``--data DIR``; default the packaged data folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from ptsmc.dataset import DATA_FILES, packaged_data_folder
+
+    folder = packaged_data_folder() if folder is None else Path(folder)
+    return [folder / n for n in DATA_FILES]
 
 
 def parse_pair(text: str, name: str) -> tuple[float, float]:
