@@ -22,10 +22,13 @@ __all__ = [
     "nonnegative_float",
     "pair",
     "as_joint_array",
+    "square_matrix",
+    "symmetric_matrix",
     "check_steps",
     "integer",
     "nonnegative_int",
     "workers",
+    "nesting_depth",
     "table",
     "check_keys",
     "check_complete",
@@ -52,17 +55,64 @@ def finite_float(value: Any, name: str) -> float:
     Raises
     ------
     InputError
-        Not a number, or NaN / infinite.
+        Not a number (a string or a bool is not one), NaN / infinite, or an
+        integer too large for a float.
     """
     if isinstance(value, bool):
         raise InputError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, str | bytes | bytearray):  # m1 = "10" in a TOML file is a mistake
+        raise InputError(f"{name} must be a number, got the string {_short(value)} (write the number "
+                         f"without quotes)")
     try:
         out = float(value)
+    except OverflowError:
+        digits = int(abs(int(value)).bit_length() * 0.30103) + 1 if isinstance(value, int) else 0
+        got = f"an integer of about {digits} digits" if digits else _short(value)
+        raise InputError(f"{name} must be a number a float can hold (|x| < 1.8e308), got {got}") \
+            from None
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
+        raise InputError(f"{name} must be a number, got {_short(value)}") from None
     if not math.isfinite(out):
         raise InputError(f"{name} must be finite, got {out}")
     return out
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a message stays one readable line)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond the str-conversion limit
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[:limit - 5] + " ...>"
+
+
+_KIND_WORDS = {"U": "strings", "S": "bytes", "V": "records", "b": "booleans"}
+
+
+def nesting_depth(value: Any, limit: int = 64) -> int:
+    """Count how deeply lists/tuples nest in ``value`` (0 for a scalar), up to ``limit``.
+
+    Iterative, so a deeply nested TOML array gives a number, not a RecursionError.
+
+    Parameters
+    ----------
+    value : Any
+        A parsed TOML value.
+    limit : int
+        Stop counting here.
+
+    Returns
+    -------
+    int
+    """
+    depth, level = 0, [value]
+    while depth < limit:
+        level = [v for x in level if isinstance(x, list | tuple) for v in x] \
+            if any(isinstance(x, list | tuple) for x in level) else None
+        if level is None:
+            return depth
+        depth += 1
+    return depth
 
 
 def positive_float(value: Any, name: str) -> float:
@@ -121,6 +171,13 @@ def pair(value: Any, name: str, *, positive: bool = False, nonnegative: bool = F
     -------
     tuple of float, length 2
     """
+    depth = nesting_depth(value)
+    if depth > 1:
+        raise InputError(f"{name} must be a scalar or a pair (2 values), got an array nested "
+                         f"{depth}{'+' if depth >= 64 else ''} deep")
+    if isinstance(value, str | bytes):
+        raise InputError(f"{name} must be a number or a pair of numbers, got the string "
+                         f"{_short(value)}")
     arr = np.asarray(value, dtype=object)
     if arr.ndim == 0:
         items = [value, value]
@@ -148,9 +205,13 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     -------
     ndarray of float
     """
+    raw = np.asarray(x) if nesting_depth(x, 3) <= 2 else None
+    if raw is None or raw.dtype.kind in "USVb":  # strings, bytes, records, bools: not numbers
+        raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
+                         f"{'a deeper array' if raw is None else _KIND_WORDS[raw.dtype.kind]}")
     try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
+        arr = raw.astype(float, copy=False)
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
     ok = arr.shape == (2,) or (allow_batch and arr.ndim == 2 and arr.shape[1] == 2)
     if not ok:
@@ -159,6 +220,61 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
     return arr
+
+
+def square_matrix(A: Any, name: str, n: int | None = None) -> np.ndarray:
+    """Return ``A`` as a finite real square float matrix (of size ``n`` if given).
+
+    Parameters
+    ----------
+    A : array_like
+        The matrix.
+    name : str
+        What it is, for the error message.
+    n : int, optional
+        Required size.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+    """
+    try:
+        arr = np.asarray(A, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a real numeric matrix") from None
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise InputError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite (no NaN or inf)")
+    return arr
+
+
+def symmetric_matrix(P: Any, name: str, n: int | None = None, rtol: float = 1e-9) -> np.ndarray:
+    """Return ``P`` as a finite symmetric square matrix, symmetrised exactly.
+
+    Parameters
+    ----------
+    P : array_like
+        The matrix.
+    name : str
+        What it is, for the error message.
+    n : int, optional
+        Required size.
+    rtol : float
+        Allowed asymmetry ``max |P - P^T|`` relative to ``max(1, max |P|)``.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        ``(P + P^T) / 2``.
+    """
+    arr = square_matrix(P, name, n)
+    asym = float(np.max(np.abs(arr - arr.T)))
+    if asym > rtol * max(1.0, float(np.max(np.abs(arr)))):
+        raise InputError(f"{name} must be symmetric, got max |{name} - {name}^T| = {asym:.3g}")
+    return 0.5 * (arr + arr.T)
 
 
 def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration", "dt")) -> None:
@@ -186,8 +302,9 @@ def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration"
                              f"{names[0]})")
 
 
-def integer(value: Any, name: str, minimum: int | None = None) -> int:
-    """Return ``value`` as an ``int`` (Python or numpy integer, not bool), optionally >= minimum.
+def integer(value: Any, name: str, minimum: int | None = None,
+            maximum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` (Python or numpy integer, not bool) within optional bounds.
 
     Parameters
     ----------
@@ -195,16 +312,24 @@ def integer(value: Any, name: str, minimum: int | None = None) -> int:
         The value to check.
     name : str
         What the value is, for the error message.
-    minimum : int, optional
-        Smallest allowed value.
+    minimum, maximum : int, optional
+        Smallest and largest allowed values.
 
     Returns
     -------
     int
     """
     if isinstance(value, bool) or not isinstance(value, int | np.integer) \
-            or (minimum is not None and value < minimum):
-        bound = "" if minimum is None else f" >= {minimum}"
+            or (minimum is not None and value < minimum) \
+            or (maximum is not None and value > maximum):
+        if minimum is not None and maximum is not None:
+            bound = f" in {minimum}..{maximum}"
+        elif minimum is not None:
+            bound = f" >= {minimum}"
+        elif maximum is not None:
+            bound = f" <= {maximum}"
+        else:
+            bound = ""
         raise InputError(f"{name} must be an integer{bound}, got {value!r}")
     return int(value)
 

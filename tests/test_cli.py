@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from helpers import PAPER, data_file_with, plant_with
 
-from ptsmc.cli.main import UsageError, main, parse_pair
+from ptsmc.cli.args import UsageError, parse_pair
+from ptsmc.cli.main import main
 from ptsmc.dataset import packaged_data_folder
 from ptsmc.simulation.simulate import Row, simulate, simulate_named
 
@@ -126,7 +127,7 @@ def test_missing_arguments_exit_2(capsys):
 @pytest.mark.parametrize("name, text, fragments", [
     ("gains.toml", "[proposed\nkp = 5\n", ["gains.toml: invalid TOML"]),
     ("gains.toml", "[proposed]\nkq = 5.0\n", ["gains.toml [proposed]", "unknown key(s) kq"]),
-    ("scenarios.toml", data_file_with("scenarios.toml", "nominal", "description", "'x'\nmass_scale = -1.0"),
+    ("scenarios.toml", data_file_with("scenarios.toml", "nominal", "mass_scale", "-1.0"),
      ["scenarios.toml [nominal]: mass_scale must be > 0"]),
     ("scenarios.toml", data_file_with("scenarios.toml", "reference", "w", None),
      ["scenarios.toml [reference]: missing key(s) w"]),
@@ -230,3 +231,16 @@ def test_closed_stdout_is_quiet(tmp_path):
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 141, err
     assert err == ""
+
+
+def test_a_solver_error_is_one_line_exit_2(monkeypatch, capsys):
+    """Every PtsmcError (here SolverError, a RuntimeError) is one line and status 2."""
+    from ptsmc.analysis import lmi_report
+    from ptsmc.errors import SolverError
+
+    def stall(*args, **kwargs):
+        raise SolverError("cvxopt stalled after 500 iterations on the paper LMI")
+
+    monkeypatch.setattr(lmi_report, "lmi_summary", stall)
+    assert main(["lmi"]) == 2
+    assert_one_line_error(capsys.readouterr().err, "cvxopt stalled after 500 iterations")

@@ -70,7 +70,18 @@ class RobustnessMap:
     failed: np.ndarray
 
     def metric(self, name: str, joint: int | None = None) -> np.ndarray:
-        """One metric, shape (S, K, H): joint 1 or 2, or (``None``) the worse of the two joints.
+        """Return one metric, shape (S, K, H), for one joint or the worse of the two.
+
+        Parameters
+        ----------
+        name : str
+            One of ``METRIC_NAMES``.
+        joint : {1, 2}, optional
+            One joint; ``None``: the worse of the two.
+
+        Returns
+        -------
+        ndarray, shape (S, K, H)
 
         Raises
         ------
@@ -87,11 +98,36 @@ class RobustnessMap:
         return m[..., int(joint) - 1]
 
     def worst(self, name: str, joint: int | None = None) -> np.ndarray:
-        """The metric's worst value over the streams, shape (K, H) (every metric: larger is worse)."""
+        """Return the metric's worst value over the streams (every metric: larger is worse).
+
+        Parameters
+        ----------
+        name : str
+            One of ``METRIC_NAMES``.
+        joint : {1, 2}, optional
+            One joint; ``None``: the worse of the two.
+
+        Returns
+        -------
+        ndarray, shape (K, H)
+        """
         return self.metric(name, joint).max(axis=0)
 
     def stream_spread(self, name: str, joint: int | None = None) -> np.ndarray:
-        """(max - min) / max of the metric over the streams, shape (K, H): 0 = noise-independent."""
+        """Return (max - min) / max of the metric over the streams: 0 = noise-independent.
+
+        Parameters
+        ----------
+        name : str
+            One of ``METRIC_NAMES``.
+        joint : {1, 2}, optional
+            One joint; ``None``: the worse of the two.
+
+        Returns
+        -------
+        ndarray, shape (K, H)
+            In [0, 1]; 0 where the metric's maximum is 0.
+        """
         m = self.metric(name, joint)
         top = m.max(axis=0)
         return np.divide(top - m.min(axis=0), top, out=np.zeros_like(top), where=top > 0)

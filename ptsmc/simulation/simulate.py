@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Sequence
+import os
+from collections.abc import Iterable, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,11 +33,12 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import Controller, control_terms
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.csvfile import float_g
 from ptsmc.csvfile import write_csv as write_csv_file
-from ptsmc.errors import InputError, SimulationError
+from ptsmc.errors import InputError, InputTypeError, OutputError, SimulationError
 from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from ptsmc.model.reference import Reference, reference_terms
 from ptsmc.simulation.metrics import (
@@ -97,6 +99,7 @@ class Row:
 
     @property
     def label(self) -> str:
+        """``"controller/scenario"``, e.g. ``"proposed/noise"`` (used in messages)."""
         return f"{self.controller.name}/{self.scenario.name}"
 
 
@@ -153,8 +156,8 @@ def _drop_stale_kernel_cache() -> None:
         for f in list(cache.glob("simulate.*.nbi")) + list(cache.glob("simulate.*.nbc")):
             f.unlink(missing_ok=True)
         cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:  # read-only install: numba then falls back to its own cache locations
+        write_text_atomic(stamp, digest)  # two processes starting at once: never a torn stamp
+    except (OSError, OutputError):  # read-only install: numba falls back to its own cache
         pass
 
 
@@ -387,13 +390,34 @@ class SimulationResult:
         return self.ddqd[None] - self.ddq
 
     def metric(self, name: str) -> np.ndarray:
-        """One metric for every row, shape (N, 2) (joint 1, joint 2)."""
+        """Return one metric for every row.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            Joint 1, joint 2 (unit :data:`~ptsmc.simulation.metrics.METRIC_UNITS`).
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         return self.metrics[:, METRIC_NAMES.index(name), :]
 
     def index(self, controller: str, scenario: str) -> int:
-        """Row index of (controller name, scenario name)."""
+        """Return the row index of a (controller, scenario) pair.
+
+        Parameters
+        ----------
+        controller, scenario : str
+            Names.
+
+        Returns
+        -------
+        int
+        """
         for i, r in enumerate(self.rows):
             if r.controller.name == controller and r.scenario.name == scenario:
                 return i
@@ -422,12 +446,33 @@ def stable_step_limit(row: Row) -> float:
     on cos q2 only), scaled by dt, must lie in the RK4 stability region
     ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit is found by bisection (relative accuracy
     1e-4). It bounds the stiffness, not the accuracy. See :func:`stable_step_limits` for a batch.
+
+    Parameters
+    ----------
+    row : Row
+        The closed loop.
+
+    Returns
+    -------
+    float
+        [s]; ``inf`` when no step is unstable (e.g. the free arm).
     """
     return float(stable_step_limits([row])[0])
 
 
 def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
-    """:func:`stable_step_limit` of every row, shape (N,), vectorised over distinct rows [s]."""
+    """Return :func:`stable_step_limit` of every row, vectorised over the distinct rows.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        [s].
+    """
     keys: dict = {}
     index = np.empty(len(rows), np.int64)
     for i, r in enumerate(rows):
@@ -459,12 +504,30 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
 
 
 def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> float:
-    """The RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
+    """Choose the RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
 
     ``DEFAULT_DT`` when every row's :func:`stable_step_limits` allows it; otherwise the smallest
     k >= 1 with ``dt <= margin x`` the stiffest row's limit (a stiff boundary layer, large h / phi,
-    needs a finer step). Halving keeps every 1 ms grid point on the grid. Raises ``ValueError``
-    when that takes more than ``MAX_STEPS`` steps over ``duration``.
+    needs a finer step). Halving keeps every 1 ms grid point on the grid.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+    duration : float
+        Simulated time [s].
+    margin : float
+        Fraction of the stiffest row's stability limit the step may use.
+
+    Returns
+    -------
+    float
+        The step [s].
+
+    Raises
+    ------
+    InputError
+        The step needs more than ``MAX_STEPS`` steps over ``duration``.
     """
     limits = stable_step_limits(rows)
     lim = float(limits.min())
@@ -516,7 +579,7 @@ def _pack(rows: Sequence[Row], seed, duration, q0, dq0, reference):
 
 
 def _batch_reference(rows) -> Reference:
-    """The reference every row's scenario shares (the kernel evaluates one per batch)."""
+    """Return the reference every row's scenario shares (the kernel evaluates one per batch)."""
     refs = {r.scenario.reference for r in rows}
     if len(refs) > 1:
         raise InputError(f"rows have different references {sorted(map(repr, refs))}; "
@@ -559,12 +622,15 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     """
     if isinstance(rows, Row):
         rows = [rows]
+    if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | Iterable):
+        raise InputTypeError(f"rows must be a Row or a sequence of Row, got "
+                             f"{type(rows).__name__}")
     rows = list(rows)
     if not rows:
         raise ValueError("rows must contain at least one Row")
     for i, r in enumerate(rows):
         if not isinstance(r, Row):
-            raise ValueError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+            raise InputTypeError(f"rows[{i}] must be a Row, got {type(r).__name__}")
     if duration is None:
         durs = {r.scenario.duration for r in rows}
         if len(durs) > 1:
@@ -579,10 +645,8 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     dq0 = None if dq0 is None else pair(dq0, "dq0")
     reference = _batch_reference(rows) if reference is None else reference
     if not isinstance(reference, Reference):
-        raise InputError(f"reference must be a Reference, got {type(reference).__name__}")
-    if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
-            or record_every < 0:
-        raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
+        raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
+    nonnegative_int(record_every, "record_every")
     seed = nonnegative_int(seed, "seed")  # validated even without noise: nothing ignored silently
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
@@ -637,10 +701,29 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
                        t_eval=None, rtol: float = 1e-10, atol: float = 1e-12,
                        method: str = "RK45", reference: Reference | None = None,
                        q0=None, dq0=None):
-    """The same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances), for cross-checks.
+    """Integrate the same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances).
 
     Uses only the numpy API (``Plant.forward_dynamics``, ``Controller.torque``,
     ``Scenario.noise``/``disturbance``), so it checks the compiled kernel independently.
+
+    Parameters
+    ----------
+    row : Row
+        The closed loop.
+    duration : float, optional
+        Simulated time [s]; default the scenario's.
+    seed : int
+        Noise seed (as :func:`simulate`).
+    t_eval : array_like, optional
+        Output times [s] (solve_ivp's).
+    rtol, atol : float
+        solve_ivp's tolerances.
+    method : str
+        solve_ivp's method.
+    reference : Reference, optional
+        Default the scenario's.
+    q0, dq0 : pair of float, optional
+        Initial state; default the scenario's.
 
     Returns
     -------
@@ -701,21 +784,36 @@ def write_csv(path, result: SimulationResult, row: int = 0) -> Path:
 
     Parameters
     ----------
-    path : str or path-like
-        The file (written atomically; parent folders created).
+    path : str or path-like or text file
+        The file (written atomically; parent folders created), or an open text file such as
+        ``sys.stdout`` (``simulate --csv -``).
     result : SimulationResult
         A run with recorded trajectories.
     row : int
-        Row index into ``result.rows``.
+        Row index into ``result.rows``, 0 <= row < len(rows) (negative indices are refused, not
+        wrapped).
 
     Returns
     -------
     pathlib.Path
+        (or the text file given)
+
+    Raises
+    ------
+    InputTypeError
+        ``result`` is not a SimulationResult, ``path`` not a file name or text file.
+    InputError
+        ``row`` out of range, or no recorded trajectory (``record_every=0``).
     """
     if not isinstance(result, SimulationResult):
-        raise InputError(f"result must be a SimulationResult, got {type(result).__name__}")
+        raise InputTypeError(f"result must be a SimulationResult, got {type(result).__name__}")
+    if not hasattr(path, "write") and not isinstance(path, str | os.PathLike):
+        raise InputTypeError(f"path must be a file name or an open text file, got "
+                             f"{type(path).__name__}")
     row = nonnegative_int(row, "row")
     if row >= len(result.rows):
         raise InputError(f"row must be < {len(result.rows)}, got {row}")
+    if result.t.size == 0:
+        raise InputError("result holds no recorded trajectory (simulated with record_every=0)")
     data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
     return write_csv_file(path, CSV_COLUMNS, data.tolist(), float_g(10))

@@ -23,13 +23,14 @@ short text written for the student, not taken from the solution. In the student 
 
 from __future__ import annotations
 
-import argparse
 import ast
 import textwrap
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines", "register"]
+from ptsmc.validate import integer
+
+__all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines"]
 
 SOLUTION_TAG = "solution"
 EXERCISE_KEY = "exercise"
@@ -42,12 +43,22 @@ def _is_solution(cell) -> bool:
 
 
 def _meaningful(line: str) -> bool:
-    """A line worth comparing: stripped, with at least two letters or digits."""
+    """Tell whether a line is worth comparing: stripped, with at least two letters or digits."""
     return sum(ch.isalnum() for ch in line) >= 2
 
 
 def solution_lines(nb) -> set[str]:
-    """The stripped, meaningful source lines of every ``solution`` cell of a notebook node."""
+    """Return the stripped, meaningful source lines of every ``solution`` cell of a notebook.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A notebook (``nbformat.read``).
+
+    Returns
+    -------
+    set of str
+    """
     if not hasattr(nb, "cells"):
         raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
     out = set()
@@ -63,8 +74,10 @@ def _exercise_info(cell, where: str) -> tuple[int, list[str], str]:
         raise ValueError(f"{where}: a '{SOLUTION_TAG}' cell needs metadata "
                          f"'{EXERCISE_KEY}': {{'number': ..., 'names': [...], 'hint': ...}}")
     number, names, hint = info.get("number"), info.get("names", []), info.get("hint", "")
-    if isinstance(number, bool) or not isinstance(number, int) or number < 1:
-        raise ValueError(f"{where}: {EXERCISE_KEY}.number must be an integer >= 1, got {number!r}")
+    try:
+        integer(number, f"{EXERCISE_KEY}.number", 1)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
     if not isinstance(names, list) or not all(isinstance(n, str) and n.isidentifier()
                                               for n in names):
         raise ValueError(f"{where}: {EXERCISE_KEY}.names must be a list of identifiers, "
@@ -218,30 +231,12 @@ def student_edition(src, out_dir) -> list[Path]:
                 from None
         _student_notebook(nb, str(p))
         books.append((p, nb))
+    from ptsmc._io import atomic_write, check_outputs
+
+    targets = [out / p.name for p, _ in books]
+    check_outputs([("--out", t) for t in targets], inputs=paths, make_folders=True)
     out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for p, nb in books:
-        target = out / p.name
-        nbformat.write(nb, target)
-        written.append(target)
-    return written
-
-
-def _handler(args: argparse.Namespace) -> int:
-    from ptsmc.cli.main import check_output
-
-    check_output(args.out, "--out", folder=True)
-    paths = student_edition(args.src, args.out)
-    print(f"wrote {len(paths)} student notebook(s) to {args.out}")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add the ``student-edition`` sub-command (see :mod:`ptsmc.cli`)."""
-    p = subparsers.add_parser("student-edition",
-                              help="write the notebooks without solutions, outputs cleared")
-    p.add_argument("--out", required=True, help="output folder (not the source folder)")
-    p.add_argument("--src", default="notebooks",
-                   help="solution-edition folder or notebook (default: ./notebooks)")
-    p.set_defaults(func=_handler)
-
+    for (_, nb), target in zip(books, targets, strict=True):
+        with atomic_write(target, "w") as fh:  # old or complete notebook, never torn
+            nbformat.write(nb, fh)
+    return targets

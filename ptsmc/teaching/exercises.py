@@ -34,6 +34,7 @@ import numpy as np
 
 from ptsmc.control.controllers import Controller, ProposedController
 from ptsmc.model.plant import InertiaBounds, Plant
+from ptsmc.validate import integer, nonnegative_int
 
 __all__ = [
     "ExerciseError",
@@ -270,10 +271,8 @@ def check_controller(fn: Callable, reference, *, n_checks: int = 200, seed: int 
     _given(n, name, fn)
     if not callable(fn):
         _fail(n, f"{name} should be a function, got {type(fn).__name__}")
-    if isinstance(n_checks, bool) or not isinstance(n_checks, int) or n_checks < 2:
-        raise ValueError(f"n_checks must be an integer >= 2, got {n_checks!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    integer(n_checks, "n_checks", 2)
+    nonnegative_int(seed, "seed")
     for tol_name, tol in (("rtol", rtol), ("atol", atol)):
         if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating) \
                 or not (math.isfinite(tol) and tol >= 0):
@@ -344,7 +343,7 @@ def _proposed_variants(g: Mapping) -> dict[str, Callable]:
 
 
 def _paper_gains(data) -> dict:
-    """The proposed law's gains of a dataset as a dict kp, h, c, phi."""
+    """Return the proposed law's gains of a dataset as a dict kp, h, c, phi."""
     p = data.controller("proposed")
     return {"kp": p.kp, "h": p.h, "c": p.c, "phi": p.phi}
 
@@ -576,7 +575,7 @@ class Trajectory:
 
 @functools.lru_cache(maxsize=4)
 def exercise5_trajectory(data) -> Trajectory:
-    """The trajectory of exercise 5: proposed law (Remark 3), nominal scenario, 0-5 s every 10 ms.
+    """Simulate exercise 5's trajectory: proposed law (Remark 3), nominal scenario, every 10 ms.
 
     Simulated with :func:`ptsmc.simulate.simulate` (RK4, dt = 1 ms) on the dataset's arm from rest
     at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of (18) matters);

@@ -126,6 +126,11 @@ def controller_style(name: str, n_points: int | None = None, slot: int = 0) -> d
         ``None``: no markers.
     slot : int
         Position of the curve in its axes (0, 1, ...), for the marker shift.
+
+    Returns
+    -------
+    dict
+        Keywords for ``Axes.plot``: color, linestyle, linewidth, label (and the marker keys).
     """
     st = dict(CONTROLLER_STYLES.get(name, {"color": "black", "linestyle": "-", "marker": "."}))
     marker = st.pop("marker")
@@ -196,13 +201,13 @@ def _track(n, scenario, link, what):
 PAPER_FIGURES: dict[int, PaperFigure] = {
     1: PaperFigure(1, "schematic", "", 0, "fig01_schematic",
                    "2-link arm on the horizontal plane"),
-    2: _track(2, "uncertainty", 1, "model uncertainty (masses and lengths +10 %)"),
-    3: _track(3, "uncertainty", 2, "model uncertainty (masses and lengths +10 %)"),
+    2: _track(2, "uncertainty", 1, "model uncertainty"),
+    3: _track(3, "uncertainty", 2, "model uncertainty"),
     4: _track(4, "noise", 1, "feedback noise"),
     5: _track(5, "noise", 2, "feedback noise"),
     6: PaperFigure(6, "noise", "noise", 0, "fig06_noise_signal", "Feedback noise"),
-    7: _track(7, "disturbance", 1, "external disturbance d(t) = 5 sin 3t N m"),
-    8: _track(8, "disturbance", 2, "external disturbance d(t) = 5 sin 3t N m"),
+    7: _track(7, "disturbance", 1, "external disturbance"),
+    8: _track(8, "disturbance", 2, "external disturbance"),
 }
 
 
@@ -223,7 +228,7 @@ def _letter(ax, text):
 
 
 def _caption(fig, text):
-    """The caption under the figure (a figure x-label, so the layout leaves room for it)."""
+    """Print the caption under the figure (a figure x-label, so the layout leaves room)."""
     width = int(fig.get_figwidth() * 14)  # characters per line at 8.5 pt
     fig.supxlabel(textwrap.fill(text, width), fontsize=8.5, style="italic")
 
@@ -392,7 +397,7 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
 def noise_figure(scenario: Scenario, seed: int = 0, stream: int = 0, duration: float = 200.0,
                  signal: str = "q1", title: str | None = None, caption: str | None = None,
                  zoom: float = 0.2) -> Figure:
-    r"""The held feedback noise of a scenario and its statistics: the paper's Fig. 6.
+    r"""Plot the held feedback noise of a scenario and its statistics: the paper's Fig. 6.
 
     The noise model (``data/scenarios.toml``): independent draws uniform on [-A, A], each held
     for ``T = noise_hold`` seconds. Panels: (a) the first ``zoom`` seconds; (b) the histogram
@@ -507,7 +512,7 @@ def noise_figure(scenario: Scenario, seed: int = 0, stream: int = 0, duration: f
 
 def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | None = None,
                      caption: str | None = None) -> Figure:
-    """The arm on the horizontal plane at ``q`` (default qd(0)), its joint angles and tip path.
+    """Draw the arm on the horizontal plane at ``q`` (default qd(0)), its angles and tip path.
 
     The geometry of eq. (66): point masses m1 at the elbow and m2 at the tip, elbow
     ``(L1 cos q1, L1 sin q1)``, tip ``elbow + L2 (cos(q1+q2), sin(q1+q2))``; q1 is measured from
@@ -524,6 +529,10 @@ def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | No
         Joint angles [rad] drawn; default ``reference(0)``.
     title, caption : str, optional
         Figure title and a caption under the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Raises
     ------
@@ -628,8 +637,21 @@ def paper_figure(number: int, result=None, *, data, seed: int = 0) -> Figure:
                             caption=spec.caption)
     if result is None:
         raise InputError(f"Fig. {number} needs result (the section 6 batch)")
-    return tracking_figure(result, spec.scenario, spec.link, title=spec.title,
-                           caption=spec.caption)
+    detail = _scenario_detail(data.scenario(spec.scenario))
+    return tracking_figure(result, spec.scenario, spec.link, title=spec.title + detail,
+                           caption=spec.caption[:-1] + detail + ".")
+
+
+def _scenario_detail(sc: Scenario) -> str:
+    """Return the scenario's numbers, from its data: what Figs. 2-5, 7, 8 are under."""
+    parts = []
+    if sc.mass_scale != 1.0 or sc.length_scale != 1.0:
+        parts.append(f"masses x {sc.mass_scale:g}, lengths x {sc.length_scale:g}")
+    if sc.noise_amplitude > 0:
+        parts.append(f"noise amplitude {sc.noise_amplitude:g}, held {sc.noise_hold * 1e3:g} ms")
+    if sc.disturbance_amplitude != 0:
+        parts.append(f"d(t) = {sc.disturbance_amplitude:g} sin({sc.disturbance_frequency:g} t) N m")
+    return f" ({'; '.join(parts)})" if parts else ""
 
 
 def save_figure(fig: Figure, path, dpi: int = _FILE_DPI) -> Path:
@@ -645,6 +667,11 @@ def save_figure(fig: Figure, path, dpi: int = _FILE_DPI) -> Path:
         Target file, suffix ``.png``, ``.pdf`` or ``.svg``; its folder must exist.
     dpi : int
         Raster resolution [dots per inch] (PNG; the default 300 is print quality).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
 
     Raises
     ------
@@ -701,13 +728,29 @@ def save_paper_figures(result, folder, *, data, numbers: Sequence[int] | None = 
 
 
 def figures_step(result, data, root: Path, say) -> list[Path]:
-    """``reproduce`` step: every paper figure into ``root/figures/`` as PNG and PDF."""
+    """Write every paper figure into ``root/figures/`` as PNG and PDF (a ``reproduce`` step).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The section 6 batch.
+    data : Dataset
+        The data it was simulated from.
+    root : pathlib.Path
+        Output root.
+    say : callable
+        Progress printer (unused: the paths are reported by ``reproduce``).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
     return save_paper_figures(result, Path(root) / "figures", data=data)
 
 
 def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: float = 3.0,
                   dpi: int = 64, title: str | None = None):
-    r"""An animation of the arm of eq. (66) following the reference: a simulated row, frame by frame.
+    r"""Animate the arm of eq. (66) following the reference: a simulated row, frame by frame.
 
     Each frame draws the arm at the simulated q(t) (dark, solid), the arm at the desired qd(t) of
     eq. (67) (light grey, under it) and the tip's path so far. Forward kinematics as in
@@ -813,6 +856,19 @@ def inertia_figure(plant: Plant, q2_band: tuple[float, float] | None = None,
 
     The dotted lines are ``plant.inertia_bounds()`` (eq. 11); ``q2_band`` (e.g. the reference's
     range of q2, [0.2, 0.4] rad) is shaded.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm.
+    q2_band : pair of float, optional
+        A q2 range [rad] to shade.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     q2 = np.linspace(-np.pi, np.pi, 721)
     M = plant.mass_matrix_q2(q2)
@@ -844,6 +900,21 @@ def coupling_figure(plant: Plant, reference: Reference, duration: float = 10.0,
 
     One axis per joint: ``d_i`` (solid black) and its parts ``sum_{j != i} m_ij qd_j''``,
     ``n_i`` and ``f_i``; also ``m_ii qd_i''`` for scale. Computed by :meth:`Plant.coupling_torque`.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm.
+    reference : Reference
+        Eq. (67).
+    duration : float
+        Time span [s].
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.linspace(0.0, duration, 2001)
     qd, dqd, ddqd = reference(t)
@@ -889,6 +960,10 @@ def pole_figure(poles: Mapping[str, np.ndarray], title: str | None = None,
         E.g. ``{"A_new, kp = 5": ct.ss(A, ...).poles()}``.
     symlog : bool
         Symmetric-log real axis (for poles spread over decades, e.g. -5 and -1.6e3).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(6.4, 4.2), dpi=_DPI, layout="constrained")
     ax = fig.subplots()
@@ -921,6 +996,10 @@ def lyapunov_figure(t, V, dV, labels: Sequence[str] = ("link 1", "link 2"),
         V_i [rad^2/s^2] and V_i' [rad^2/s^3] per column.
     band : float, optional
         Level of V at the boundary layer, phi^2 / 2, drawn dotted.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.asarray(t, float)
     V = np.asarray(V, float).reshape(t.size, -1)
@@ -958,6 +1037,10 @@ def ratio_figure(t, ratio, gamma: float, labels: Sequence[str] | None = None,
         The measured ratio [1/s] per trajectory (columns).
     gamma : float
         The certified bound [1/s], drawn dashed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.asarray(t, float)
     ratio = np.asarray(ratio, float).reshape(t.size, -1)

@@ -35,6 +35,21 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
 
     ``joint=None`` plots the worse of the two joints of every sample; metrics in ``log`` use a
     logarithmic axis (they span decades across controllers).
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metrics : sequence of str
+        One axis per metric.
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+    log : sequence of str
+        Metrics drawn on a log axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(3.6 * len(metrics), 3.6), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
@@ -57,7 +72,7 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
         ax.grid(True, axis="y", alpha=0.3)
     which = "worse joint" if joint is None else f"joint {joint}"
     fig.suptitle(f"{result.n_samples} arms, parameters uniform within ±{result.spread:g} of "
-                 f"Table 2, scenario '{result.scenario}' ({which})")
+                 f"the nominal arm, scenario '{result.scenario}' ({which})")
     return fig
 
 
@@ -66,7 +81,23 @@ def sensitivity(result: MonteCarloResult, metric: str = "rms", controller: str =
     """Spearman rank correlation of a metric with each drawn parameter, for one controller.
 
     Ranks make it insensitive to outliers and to monotone rescaling; |rho| near 1 means that
-    parameter alone orders the samples. Returns ``{parameter: rho}`` in PARAM_NAMES order.
+    parameter alone orders the samples.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metric : str
+        One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+    controller : str
+        A controller of the run.
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+
+    Returns
+    -------
+    dict of str to float
+        ``{parameter: rho}`` in :data:`PARAM_NAMES` order (NaN if the metric is constant).
     """
     m = result.metric(metric, controller)
     y = m.max(axis=1) if joint is None else m[:, joint - 1]
@@ -87,7 +118,27 @@ def _ranks(x):
 
 def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller: str = "proposed",
                        params=None, joint: int | None = None, n_worst: int = 5) -> Figure:
-    """The metric against each drawn parameter for one controller; the worst samples ringed."""
+    """Plot the metric against each drawn parameter for one controller; worst samples ringed.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metric : str
+        One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+    controller : str
+        A controller of the run.
+    params : sequence of str, optional
+        Parameters on the x axes (default the four with the largest |rho|).
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+    n_worst : int
+        How many worst samples to ring.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     rho = sensitivity(result, metric, controller, joint)
     params = sorted(PARAM_NAMES, key=lambda p: -abs(rho[p]))[:4] if params is None else params
     fig = Figure(figsize=(3.2 * len(params), 3.2), layout="constrained")
@@ -115,8 +166,30 @@ def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller
 
 
 def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: int = 0,
-                   joint: int | None = None) -> Figure:
-    """Heatmaps of metrics over the (kp, h) grid at one phi (log colour scale), paper point marked."""
+                   joint: int | None = None, mark: tuple[float, float] | None = None,
+                   mark_label: str = "paper") -> Figure:
+    """Plot heatmaps of metrics over the (kp, h) grid at one phi (log colour scale).
+
+    Parameters
+    ----------
+    sweep : GainSweep
+        From :func:`ptsmc.analysis.montecarlo.gain_sweep`.
+    metrics : sequence of str
+        One heatmap per metric (:data:`~ptsmc.simulation.metrics.METRIC_NAMES`).
+    phi_index : int
+        Which phi of the sweep.
+    joint : {1, 2}, optional
+        One joint instead of the worse of the two.
+    mark : pair of float, optional
+        A grid point (kp, h) to mark with a star, e.g. the Remark 3 gains of the data
+        (``law.kp[0], law.h[0]``); nothing is marked by default.
+    mark_label : str
+        Legend text of the mark.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(4.4 * len(metrics), 3.8), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
     for ax, m in zip(axs, metrics, strict=True):
@@ -131,19 +204,20 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
         ax.set_xlabel(r"switching gain $h$ [N m]")
         ax.set_ylabel(r"proportional gain $k_p$ [N m/rad]")
         fig.colorbar(im, ax=ax, label=_label(m))
-        for a, b, lab in ((5.0, 55.0, "paper"),):
-            if a in sweep.kp and b in sweep.h:
-                ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), marker="*",
-                        markersize=14, color="white", markeredgecolor="black", linestyle="none",
-                        label=f"{lab} (kp = {a:g}, h = {b:g})")
-                ax.legend(loc="lower right", fontsize=8)
+        if mark is not None and mark[0] in sweep.kp and mark[1] in sweep.h:
+            a, b = mark
+            ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), marker="*",
+                    markersize=14, color="white", markeredgecolor="black", linestyle="none",
+                    label=f"{mark_label} (kp = {a:g}, h = {b:g})")
+            ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(rf"Proposed law over $(k_p, h)$, $\phi$ = {sweep.phi[phi_index]:g} rad/s, "
                  f"scenario '{sweep.scenario}'")
     return fig
 
 
 def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index: int = 0,
-                        x: str = "rms", y: str = "chattering") -> Figure:
+                        x: str = "rms", y: str = "chattering",
+                        mark_phi: float | None = None) -> Figure:
     r"""Tracking against chattering as the boundary layer phi of eq. (8) grows, per scenario.
 
     Three axes: (a) metric ``x`` against phi, (b) metric ``y`` against phi, (c) ``y`` against
@@ -160,6 +234,14 @@ def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index
         The grid point shown.
     x, y : str
         Metric names (``METRIC_NAMES``).
+    mark_phi : float, optional
+        A phi [rad/s] to mark with a dotted line in (a) and (b), e.g. the data's
+        (``law.phi``); nothing is marked by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axes (a), (b), (c) in that order.
     """
     fig = Figure(figsize=(10.0, 3.8), layout="constrained")
     ax_x, ax_y, ax_t = fig.subplots(1, 3)
@@ -184,9 +266,10 @@ def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index
     for ax in (ax_x, ax_y):
         ax.set_xscale("log")
         ax.set_xlabel(r"boundary layer $\phi$ [rad/s]")
-        ax.axvline(0.05, color="0.5", linestyle=":", linewidth=1.0)
-        ax.text(0.05, 1.0, r" paper $\phi$", transform=ax.get_xaxis_transform(), fontsize=7,
-                va="top", color="0.35")
+        if mark_phi is not None:
+            ax.axvline(mark_phi, color="0.5", linestyle=":", linewidth=1.0)
+            ax.text(mark_phi, 1.0, r" paper $\phi$", transform=ax.get_xaxis_transform(),
+                    fontsize=7, va="top", color="0.35")
     ax_x.set_ylabel(_label(x))
     ax_y.set_ylabel(_label(y))
     ax_t.set_xlabel(_label(x))
@@ -203,20 +286,28 @@ def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index
     return fig
 
 
-def robustness_map_figure(rmap, paper: tuple[float, float] = (5.0, 55.0)) -> Figure:
-    r"""The dense (kp, h) map of the proposed law: (a) RMS error, (b) chattering, (c) stream spread.
+def robustness_map_figure(rmap, mark: tuple[float, float] | None = None,
+                          mark_label: str = "the paper's gains") -> Figure:
+    r"""Map the proposed law over (kp, h): (a) RMS error, (b) chattering, (c) stream spread.
 
     (a) and (b): the worst over the noise streams of the worse joint, log colour scale with
     labelled contour lines (readable in greyscale); (c): the spread of the RMS error over the
     streams, (max - min) / max, which says how much of (a) is one noise draw's accident. The
-    paper's point (Remark 3: kp = 5, h = 55) is a white star.
+    point ``mark`` (e.g. the Remark 3 gains of the data) is a white star.
 
     Parameters
     ----------
     rmap : RobustnessMap
         From :func:`ptsmc.analysis.robustness.robustness_map`.
-    paper : (float, float)
-        The (kp, h) point marked.
+    mark : pair of float, optional
+        A (kp, h) point to mark, e.g. ``(law.kp[0], law.h[0])``; nothing is marked by default.
+    mark_label : str
+        What the mark is, for the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axes (a), (b), (c), then their colour bars.
     """
     from matplotlib.colors import Normalize
 
@@ -243,9 +334,9 @@ def robustness_map_figure(rmap, paper: tuple[float, float] = (5.0, 55.0)) -> Fig
             lv = np.unique(np.round(np.geomspace(norm.vmin, norm.vmax, 6)[1:-1], 12))
             cs = ax.contour(rmap.h, rmap.kp, v, levels=lv, colors="white", linewidths=0.8)
             ax.clabel(cs, fontsize=7, fmt=lambda x: f"{x:.2g}")
-        ax.plot(paper[1], paper[0], marker="*", markersize=14, color="white",
-                markeredgecolor="black", linestyle="none",
-                label=f"paper (kp = {paper[0]:g}, h = {paper[1]:g})")
+        if mark is not None:
+            ax.plot(mark[1], mark[0], marker="*", markersize=14, color="white",
+                    markeredgecolor="black", linestyle="none")
         ax.set_xlabel(r"switching gain $h$ [N m]")
         ax.set_title(f"({letter}) {METRIC_LABELS.get(m, 'RMS error')}, {what}", fontsize=9,
                      loc="left")
@@ -253,7 +344,7 @@ def robustness_map_figure(rmap, paper: tuple[float, float] = (5.0, 55.0)) -> Fig
     fig.suptitle(rf"Proposed law over {rmap.kp.size} x {rmap.h.size} (kp, h), "
                  rf"$\phi$ = {rmap.phi:g} rad/s, scenario '{rmap.scenario}', "
                  f"{rmap.streams} noise streams ({rmap.kp.size * rmap.h.size * rmap.streams:,} "
-                 "closed loops, worse joint)\n"
-                 rf"white star: the paper's gains, $k_p$ = {paper[0]:g}, $h$ = {paper[1]:g}",
-                 fontsize=10)
+                 "closed loops, worse joint)"
+                 + ("" if mark is None else "\n" + rf"white star: {mark_label}, "
+                    rf"$k_p$ = {mark[0]:g}, $h$ = {mark[1]:g}"), fontsize=10)
     return fig
