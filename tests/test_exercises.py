@@ -46,8 +46,9 @@ def test_exercise1_bounds_agree_with_the_plant():
     (None, EX1_RIGHT, r"Exercise 1: M_of is None -- fill in the cell above"),
     (_M_of(), None, r"M_bounds is None -- fill in the cell above"),
     (_M_of(cos_factor=1.0), EX1_RIGHT, r"M11 at q2 = 0 should be 3.44, got 2.96 .* check the cos"),
-    (_M_of(arm=ex.Plant()), EX1_RIGHT, r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
-    (lambda q2: np.ones(3), EX1_RIGHT, r"M_of\(pi/2\) should have shape \(2, 2\), got \(3,\)"),
+    (_M_of(arm=ex.paper_data().plant), EX1_RIGHT,
+     r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
+    (lambda q2: np.ones(3), EX1_RIGHT, r"M_of\(pi/2\) should have shape \(2, 2\), got shape \(3,\)"),
     (lambda q2: 1 / 0, EX1_RIGHT, r"calling M_of raised ZeroDivisionError"),
     (lambda q2: np.array([[1.0, 2.0], [0.0, 1.0]]), EX1_RIGHT, r"should be symmetric"),
     (_M_of(), {"m11": (2.0, 3.44)}, r"keys 'm11', 'm12', 'm22', got \['m11'\]"),
@@ -95,7 +96,7 @@ def _wrong(kind):
         if kind == "swap":
             return kp * e + h * np.clip((e + c * de) / phi, -1, 1)
         if kind == "hardcoded":
-            return proposed_right(t, q, dq, qd, dqd, ddqd, **ex.EX2_GAINS)
+            return proposed_right(t, q, dq, qd, dqd, ddqd, **ex.remark3_gains())
         if kind == "single_only":
             return proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi).ravel()[:2]
         if kind == "row_mix":
@@ -111,7 +112,7 @@ def _wrong(kind):
     ("no_kp", r"the proportional term kp_i e_i is missing"),
     ("swap", r"s = e' \+ c e"),
     ("hardcoded", r"proposed_torque with kp = \(3.0, 8.0\).* should be"),
-    ("single_only", r"should return shape \(200, 2\), got \(2,\) -- keep the batch axis first"),
+    ("single_only", r"should return shape \(200, 2\), got shape \(2,\) -- keep the batch axis first"),
     ("row_mix", r"single state\) at q = .* should be|differs from .* on one state"),
 ], ids=lambda x: x if x.isidentifier() else "")
 def test_exercise2_rejects(kind, match):
@@ -128,7 +129,7 @@ def test_exercise2_rejects_none_and_non_callables():
 
 def test_random_states_cover_both_sides_of_the_boundary_layer():
     rng = np.random.Generator(np.random.PCG64(0))
-    q, dq, qd, dqd, _ = ex._random_states(rng, 200)
+    q, dq, qd, dqd, _ = ex.random_states(rng, 200)
     s = np.abs((dqd - dq) + 5.0 * (qd - q))
     inside = s < 0.05
     assert 0.1 < inside.mean() < 0.9
@@ -249,7 +250,7 @@ P_WRONG = ct.lyap(A4, np.eye(2))             # solves A P + P A^T = -I: not a ce
     (P_RIGHT, "infeasible", 0.1, r"lmi_status should be 'optimal'.* got 'infeasible'"),
     (P_RIGHT, None, 0.1, r"lmi_status is None -- fill in the cell above"),
     (None, "optimal", 0.1, r"P_lyap is None"),
-    (np.eye(3), "optimal", 0.1, r"P_lyap should have shape \(2, 2\), got \(3, 3\)"),
+    (np.eye(3), "optimal", 0.1, r"P_lyap should have shape \(2, 2\), got shape \(3, 3\)"),
     (np.array([[3.0, 1.0], [0.0, 1.5]]), "optimal", 0.1, r"P_lyap should be symmetric"),
     (-P_RIGHT, "optimal", 0.1, r"P_lyap should be positive definite"),
     (P_WRONG, "optimal", 0.1, r"A\^T P \+ P A should be negative definite.* lyap\(A.T, Q\)"),
@@ -317,9 +318,8 @@ def test_exercise5_trajectory_is_read_only_and_consistent(traj):
     ("lower_outside", r"multiplied by the upper bound m_ii\^\+"),
 ])
 def test_exercise5_rejects_typical_mistakes(traj, variant, match):
-    b = ex.Plant().inertia_bounds()
-    h = ex._h_min_condition18(traj, ex.Plant(), b, (5.0, 5.0), (5.0, 5.0), variant)
-    with pytest.raises(ExerciseError, match=r"Exercise 5: h_min\[\d\] \(joint \d\) should be .*"
+    h = ex.h_min_condition18(traj, ex.paper_data().plant, (5.0, 5.0), (5.0, 5.0), variant)
+    with pytest.raises(ExerciseError, match=r"Exercise 5: h_min\[\d\] \(joint \d\) \[N m\] should be .*"
                                             + match):
         ex.check_smallest_h(h, True)
 
@@ -328,9 +328,9 @@ def test_exercise5_rejects_wrong_flag_and_shapes(traj):
     h = _h_min_by_loop(traj)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be False: the paper's h"):
         ex.check_smallest_h(h, True)
-    with pytest.raises(ExerciseError, match=r"h_min should have shape \(2,\), got \(\)"):
+    with pytest.raises(ExerciseError, match=r"h_min should have shape \(2,\), got shape \(\)"):
         ex.check_smallest_h(36.0, True)
-    with pytest.raises(ExerciseError, match=r"h_min\[0\] \(joint 1\) should be 245.14"):
+    with pytest.raises(ExerciseError, match=r"h_min\[0\] \(joint 1\) \[N m\] should be 245.14"):
         ex.check_smallest_h(h * [1.01, 1.0], True)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be True or False"):
         ex.check_smallest_h(h, "yes")
@@ -374,9 +374,9 @@ def test_exercise6_rejects_phi(phi, match):
 
 def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
     rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6]))
-    with pytest.raises(ExerciseError, match=r"rms_choice should be the max over both joints"):
+    with pytest.raises(ExerciseError, match=r"rms_choice, the max over both joints"):
         ex.check_boundary_layer(0.6, rms * 1.05, chat)
-    with pytest.raises(ExerciseError, match=r"chat_choice should be .* 738.8 N m/s"):
+    with pytest.raises(ExerciseError, match=r"chat_choice, the max over both joints .* should be 738.7"):
         ex.check_boundary_layer(0.6, rms, chat / 2)
     with pytest.raises(ExerciseError, match=r"chat_choice is None"):
         ex.check_boundary_layer(0.6, rms, None)

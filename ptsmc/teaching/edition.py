@@ -1,113 +1,152 @@
-r"""Student edition of the notebooks: solution cells replaced by stubs, every output cleared.
+r"""Student edition and autograder of the notebooks, made by otter-grader's ``otter assign``.
 
 ``python -m ptsmc student-edition --out DIR [--src notebooks]``
 
-The solution edition (the notebooks in the repository, run by nbval like every other) marks each
-cell that holds an answer with the cell tag ``solution`` and a metadata entry::
+A notebook with exercises is an otter-grader *master notebook*: its first raw cell is
+``# ASSIGNMENT CONFIG`` (YAML), and each exercise is fenced by otter's raw cells
+``# BEGIN QUESTION`` ... ``# BEGIN SOLUTION`` ... ``# END SOLUTION`` ... ``# BEGIN TESTS`` ...
+``# END TESTS`` ... ``# END QUESTION``. Inside solution cells, ``# BEGIN SOLUTION`` /
+``# END SOLUTION`` comment regions and lines ending in ``# SOLUTION`` are what the student does
+not see; test cells are otter's exception-based tests (one function that calls a checker of
+:mod:`ptsmc.teaching.exercises` with ``graded=True``, and its call), hidden ones marked
+``hidden: true`` in a ``BEGIN TEST CONFIG`` block. See otter-grader's documentation, "Creating
+Assignments", for the format.
 
-    "exercise": {"number": 2, "names": ["proposed_torque"], "hint": "e = qd - q; ..."}
+This module adds three things around ``otter assign`` and does not re-implement it:
 
-``names`` lists the variables the exercise's check cell reads (code cells only) and ``hint`` is a
-short text written for the student, not taken from the solution. In the student edition:
-
-- a solution code cell becomes a stub that sets each name to ``None`` under the hint, so the
-  check cell below still runs and fails with its checker's message ("``M_bounds`` is None -- fill
-  in the cell above"), never with a NameError; a solution markdown cell becomes an answer prompt;
-- the ``solution`` tag and the ``exercise`` entry are removed, and so is per-cell run metadata
-  (``execution``, ``collapsed``, ``scrolled``); notebook metadata keeps only ``kernelspec`` and
-  ``language_info``;
-- every code cell loses its outputs and execution count;
-- before writing, the edition checks that no line of any solution cell survives in any cell,
-  and refuses (``ValueError``) if one would.
+- it runs ``otter assign --no-pdfs`` (in a subprocess, into a scratch folder) on every master
+  notebook of ``--src`` and lays the result out as ``DIR/student/`` (the notebooks to hand out:
+  otter's student notebooks, and every other notebook with its outputs cleared) and
+  ``DIR/autograder/<notebook>/`` (otter's autograder notebook, ``otter_config.json`` and the
+  autograder zip that ``otter run`` and Gradescope take);
+- before anything is written to ``DIR`` it checks that no line of a solution or of a hidden test
+  survives in a student notebook (:func:`leaked_lines`), and refuses (``ValueError``) if one would;
+- it writes every file through :mod:`ptsmc._io` (atomic), and refuses an ``--out`` that is, or
+  holds, a source notebook.
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
-import textwrap
+import re
+import subprocess
+import sys
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["SOLUTION_TAG", "EXERCISE_KEY", "student_edition", "solution_lines", "register"]
+from ptsmc._io import write_bytes_atomic
 
-SOLUTION_TAG = "solution"
-EXERCISE_KEY = "exercise"
-_KEEP_NOTEBOOK_METADATA = ("kernelspec", "language_info")
-_DROP_CELL_METADATA = ("execution", "collapsed", "scrolled", EXERCISE_KEY)
+__all__ = ["is_master_notebook", "solution_lines", "hidden_test_lines", "leaked_lines",
+           "student_edition", "register"]
 
-
-def _is_solution(cell) -> bool:
-    return SOLUTION_TAG in cell.get("metadata", {}).get("tags", [])
+_CONFIG = re.compile(r"^\s*#\s*ASSIGNMENT\s+CONFIG", re.IGNORECASE)
+_FENCE = re.compile(r"^\s*#\s*(BEGIN|END)\s+(SOLUTION|TESTS|QUESTION)\b", re.IGNORECASE)
+_REGION = re.compile(r"^\s*#\s*(BEGIN|END)\s+SOLUTION\b", re.IGNORECASE)
+_SOLUTION_LINE = re.compile(r"#\s*SOLUTION\s*$")
+_HIDDEN = re.compile(r"^\s*hidden\s*:\s*true\b", re.IGNORECASE | re.MULTILINE)
 
 
 def _meaningful(line: str) -> bool:
-    """A line worth comparing: stripped, with at least two letters or digits."""
-    return sum(ch.isalnum() for ch in line) >= 2
+    """A line worth comparing: stripped, with at least two letters or digits, not a fence."""
+    return sum(ch.isalnum() for ch in line) >= 2 and not _REGION.match(line)
+
+
+def is_master_notebook(nb) -> bool:
+    """Whether a notebook node is an otter-grader master notebook (an ASSIGNMENT CONFIG cell)."""
+    return any(c.cell_type == "raw" and _CONFIG.match(c.source) for c in nb.cells)
+
+
+def _blocks(nb):
+    """Yield ``(cell, block)`` with ``block`` the innermost otter block: solution/tests/None."""
+    stack: list[str] = []
+    for cell in nb.cells:
+        m = _FENCE.match(cell.source) if cell.cell_type == "raw" else None
+        if m:
+            kind = m.group(2).lower()
+            if m.group(1).upper() == "BEGIN":
+                stack.append(kind)
+            elif stack and stack[-1] == kind:
+                stack.pop()
+            continue
+        yield cell, (stack[-1] if stack and stack[-1] != "question" else None)
 
 
 def solution_lines(nb) -> set[str]:
-    """The stripped, meaningful source lines of every ``solution`` cell of a notebook node."""
+    """The stripped, meaningful lines of a master notebook that the student must not see.
+
+    Markdown solution cells entirely; in code solution cells, the lines inside
+    ``# BEGIN SOLUTION`` / ``# END SOLUTION`` comment regions and the right-hand side of every
+    line ending in ``# SOLUTION`` (the student keeps ``name = ...``).
+    """
     if not hasattr(nb, "cells"):
         raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
-    out = set()
-    for cell in nb.cells:
-        if _is_solution(cell):
-            out.update(s for s in (ln.strip() for ln in cell.source.splitlines()) if _meaningful(s))
+    out: set[str] = set()
+    for cell, block in _blocks(nb):
+        if block != "solution":
+            continue
+        if cell.cell_type == "markdown":
+            out.update(s for s in (ln.strip() for ln in cell.source.splitlines())
+                       if _meaningful(s))
+            continue
+        inside = False
+        for line in cell.source.splitlines():
+            m = _REGION.match(line)
+            if m:
+                inside = m.group(1).upper() == "BEGIN"
+                continue
+            s = line.strip()
+            if inside and _meaningful(s):
+                out.add(s)
+            elif _SOLUTION_LINE.search(s):
+                rhs = s.split("=", 1)[1] if "=" in s else s
+                rhs = _SOLUTION_LINE.sub("", rhs).strip()
+                if _meaningful(rhs):
+                    out.add(rhs)
     return out
 
 
-def _exercise_info(cell, where: str) -> tuple[int, list[str], str]:
-    info = cell.get("metadata", {}).get(EXERCISE_KEY)
-    if not isinstance(info, dict):
-        raise ValueError(f"{where}: a '{SOLUTION_TAG}' cell needs metadata "
-                         f"'{EXERCISE_KEY}': {{'number': ..., 'names': [...], 'hint': ...}}")
-    number, names, hint = info.get("number"), info.get("names", []), info.get("hint", "")
-    if isinstance(number, bool) or not isinstance(number, int) or number < 1:
-        raise ValueError(f"{where}: {EXERCISE_KEY}.number must be an integer >= 1, got {number!r}")
-    if not isinstance(names, list) or not all(isinstance(n, str) and n.isidentifier()
-                                              for n in names):
-        raise ValueError(f"{where}: {EXERCISE_KEY}.names must be a list of identifiers, "
-                         f"got {names!r}")
-    if not isinstance(hint, str) or not hint.strip():
-        raise ValueError(f"{where}: {EXERCISE_KEY}.hint must be a non-empty string")
-    if cell.cell_type == "code":
-        if not names:
-            raise ValueError(f"{where}: {EXERCISE_KEY}.names must list the variables the check "
-                             f"cell reads")
-        defined = _defined_names(cell.source, where)
-        missing = [n for n in names if n not in defined]
-        if missing:
-            raise ValueError(f"{where}: the solution does not define {', '.join(missing)} "
-                             f"listed in {EXERCISE_KEY}.names")
-    return number, names, hint.strip()
+def hidden_test_lines(nb) -> set[str]:
+    """Meaningful lines of hidden test cells that no public test cell also has."""
+    hidden, public = set(), set()
+    for cell, block in _blocks(nb):
+        if block == "tests" and cell.cell_type == "code":
+            lines = {s for s in (ln.strip() for ln in cell.source.splitlines()) if _meaningful(s)}
+            (hidden if _HIDDEN.search(cell.source) else public).update(lines)
+    return hidden - public
 
 
-def _defined_names(source: str, where: str) -> set[str]:
-    try:
-        tree = ast.parse(source)
-    except SyntaxError as exc:
-        raise ValueError(f"{where}: solution cell is not valid Python ({exc.msg}, line "
-                         f"{exc.lineno})") from None
-    out = set()
-    for node in tree.body:
-        if isinstance(node, ast.FunctionDef | ast.ClassDef):
-            out.add(node.name)
-        targets = (node.targets if isinstance(node, ast.Assign)
-                   else [node.target] if isinstance(node, ast.AnnAssign | ast.AugAssign) else [])
-        for t in targets:
-            out.update(n.id for n in ast.walk(t) if isinstance(n, ast.Name))
-    return out
+def leaked_lines(master, student) -> list[str]:
+    """Solution and hidden-test lines of ``master`` found anywhere in ``student`` (cells, metadata).
+
+    Parameters
+    ----------
+    master, student : notebook nodes
+        The master notebook and the student notebook made from it.
+
+    Returns
+    -------
+    list of str
+        The leaked lines, sorted; empty when the student edition is clean.
+    """
+    secret = solution_lines(master) | hidden_test_lines(master)
+    lines = {s.strip() for c in student.cells for s in c.source.splitlines()}
+    lines |= {s.strip() for text in _strings(student.metadata) for s in text.splitlines()}
+    lines |= {s.strip() for c in student.cells for text in _strings(c.metadata)
+              for s in text.splitlines()}
+    found = secret & lines
+    return sorted(found)
 
 
-def _stub(cell_type: str, number: int, names: list[str], hint: str) -> str:
-    if cell_type == "markdown":
-        return f"**Exercise {number}, your answer:** *write it here.*\n\n*Hint: {hint}*"
-    wrapped = textwrap.wrap(f"Hint: {hint}", width=96)
-    lines = [f"# Exercise {number}: replace each None below with your answer."]
-    lines += [f"# {w}" for w in wrapped]
-    lines += [f"{name} = None" for name in names]
-    return "\n".join(lines)
+def _strings(obj) -> list[str]:
+    """Every string inside a JSON-like object (notebook metadata)."""
+    if isinstance(obj, str):
+        return [obj]
+    if isinstance(obj, dict):
+        return [s for v in obj.values() for s in _strings(v)]
+    if isinstance(obj, list | tuple):
+        return [s for v in obj for s in _strings(v)]
+    return []
 
 
 def _collect(src) -> list[Path]:
@@ -133,7 +172,7 @@ def _collect(src) -> list[Path]:
     for p in paths:
         if p.suffix != ".ipynb":
             raise ValueError(f"{str(p)!r} is not a notebook (*.ipynb)")
-    seen = {}
+    seen: dict[str, Path] = {}
     for p in paths:
         if p.name in seen:
             raise ValueError(f"two source notebooks are named {p.name!r} ({str(seen[p.name])!r} "
@@ -142,57 +181,60 @@ def _collect(src) -> list[Path]:
     return paths
 
 
-def _student_notebook(nb, where: str):
-    """Transform one notebook node in place; return the number of stubbed cells."""
-    secret = solution_lines(nb)
-    stubbed = 0
-    for k, cell in enumerate(nb.cells):
-        md = cell.setdefault("metadata", {})
-        if _is_solution(cell):
-            number, names, hint = _exercise_info(cell, f"{where}, cell {k}")
-            cell.source = _stub(cell.cell_type, number, names, hint)
-            md["tags"] = [t for t in md.get("tags", []) if t != SOLUTION_TAG]
-            stubbed += 1
-        for key in _DROP_CELL_METADATA:
-            md.pop(key, None)
-        if not md.get("tags", True):
-            md.pop("tags")
+def _read(p: Path):
+    import nbformat
+
+    try:
+        return nbformat.read(p, as_version=4)
+    except Exception as exc:  # noqa: BLE001 -- nbformat raises several types for a broken file
+        raise ValueError(f"{p}: not a readable notebook ({type(exc).__name__}: {exc})") from None
+
+
+def _cleared(nb):
+    """A reading copy: outputs, execution counts and run metadata removed."""
+    for cell in nb.cells:
+        cell.metadata.pop("execution", None)
         if cell.cell_type == "code":
             cell.outputs = []
             cell.execution_count = None
-    for key in list(nb.metadata):
-        if key not in _KEEP_NOTEBOOK_METADATA:
-            del nb.metadata[key]
-    for k, cell in enumerate(nb.cells):
-        for line in cell.source.splitlines():
-            if line.strip() in secret:
-                raise ValueError(f"{where}, cell {k}: the solution line {line.strip()!r} would "
-                                 f"remain in the student edition; reword that cell")
-    return stubbed
+    return nb
+
+
+def _otter_assign(master: Path, scratch: Path) -> Path:
+    """Run ``otter assign --no-pdfs master scratch/<stem>``; return that result folder."""
+    result = scratch / master.stem
+    cmd = [sys.executable, "-m", "otter", "assign", "--no-pdfs", str(master.resolve()),
+           str(result.resolve())]
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=master.resolve().parent)
+    if proc.returncode != 0:
+        lines = [ln for ln in (proc.stderr or proc.stdout).strip().splitlines() if ln.strip()]
+        raise ValueError(f"{master}: otter assign failed: {lines[-1] if lines else 'no message'}")
+    return result
 
 
 def student_edition(src, out_dir) -> list[Path]:
-    """Write the student edition of notebooks to ``out_dir``.
+    """Write the student edition (``out_dir/student``) and autograders (``out_dir/autograder``).
 
     Parameters
     ----------
     src : str, Path or iterable of paths
         A folder (its ``*.ipynb``, not recursive), one notebook, or a list of notebooks: the
-        solution edition.
+        solution edition. Master notebooks (with an otter ASSIGNMENT CONFIG cell) go through
+        ``otter assign``; the others are copied with their outputs cleared.
     out_dir : str or Path
-        Destination folder (created); must differ from every source notebook's folder.
+        Destination folder (created); must not be, or hold, a source notebook's folder.
 
     Returns
     -------
     list of Path
-        The notebooks written, in source order.
+        Every file written, student notebooks first (in source order).
 
     Raises
     ------
     ValueError
-        Missing or empty source, no notebooks, two sources with one file name, an empty
-        ``out_dir`` or one equal to a source folder, a solution cell without valid ``exercise``
-        metadata, or a solution line that would leak.
+        Missing or empty source, no notebooks, two sources with one file name, an ``out_dir``
+        that would overwrite a source, ``otter assign`` failing on a master notebook, or a
+        solution or hidden-test line that would reach a student notebook.
     """
     import nbformat
 
@@ -206,24 +248,41 @@ def student_edition(src, out_dir) -> list[Path]:
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {str(out)!r} exists and is not a folder")
     for p in paths:
-        if out.resolve() == p.resolve().parent:
-            raise ValueError(f"--out {str(out)!r} is the source folder; the student edition "
-                             f"would overwrite the solutions")
-    books = []
-    for p in paths:
-        try:
-            nb = nbformat.read(p, as_version=4)
-        except Exception as exc:  # nbformat raises several types for a broken file
-            raise ValueError(f"{p}: not a readable notebook ({type(exc).__name__}: {exc})") \
-                from None
-        _student_notebook(nb, str(p))
-        books.append((p, nb))
-    out.mkdir(parents=True, exist_ok=True)
+        folder = p.resolve().parent
+        for target in (out.resolve(), (out / "student").resolve()):
+            if target == folder:
+                raise ValueError(f"--out {str(out)!r}: {str(target)!r} is the source folder of "
+                                 f"{p.name}; the student edition would overwrite the solutions")
+    student: list[tuple[str, bytes]] = []
+    autograder: list[tuple[str, bytes]] = []
+    with tempfile.TemporaryDirectory(prefix="ptsmc-edition-") as tmp:
+        scratch = Path(tmp)
+        for p in paths:
+            nb = _read(p)
+            if not is_master_notebook(nb):
+                student.append((p.name, nbformat.writes(_cleared(nb)).encode()))
+                continue
+            result = _otter_assign(p, scratch)
+            made = result / "student" / p.name
+            if not made.is_file():
+                raise ValueError(f"{p}: otter assign wrote no student notebook {made.name}")
+            handout = _read(made)
+            leaks = leaked_lines(nb, handout)
+            if leaks:
+                raise ValueError(f"{p}: {len(leaks)} solution or hidden-test line(s) would "
+                                 f"remain in the student edition, e.g. {leaks[0]!r}; reword "
+                                 f"that cell")
+            student.append((p.name, nbformat.writes(_cleared(handout)).encode()))
+            for f in sorted((result / "autograder").rglob("*")):
+                if f.is_file():
+                    rel = f.relative_to(result / "autograder")
+                    autograder.append((f"{p.stem}/{rel.as_posix()}", f.read_bytes()))
     written = []
-    for p, nb in books:
-        target = out / p.name
-        nbformat.write(nb, target)
-        written.append(target)
+    for folder, files in (("student", student), ("autograder", autograder)):
+        for name, data in files:
+            target = out / folder / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            written.append(write_bytes_atomic(target, data))
     return written
 
 
@@ -231,17 +290,27 @@ def _handler(args: argparse.Namespace) -> int:
     from ptsmc.cli.main import check_output
 
     check_output(args.out, "--out", folder=True)
+    if not _otter_importable():
+        raise ValueError("otter-grader is not installed (python -m pip install -r "
+                         "environment.txt)")
     paths = student_edition(args.src, args.out)
-    print(f"wrote {len(paths)} student notebook(s) to {args.out}")
+    n_student = sum(1 for p in paths if p.parent.name == "student")
+    print(f"wrote {n_student} student notebook(s) to {Path(args.out) / 'student'} and "
+          f"{len(paths) - n_student} autograder file(s) to {Path(args.out) / 'autograder'}")
     return 0
 
 
+def _otter_importable() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("otter") is not None
+
+
 def register(subparsers) -> None:
-    """Add the ``student-edition`` sub-command (see :mod:`ptsmc.cli`)."""
+    """Add the ``student-edition`` sub-command (see :mod:`ptsmc.cli.main`)."""
     p = subparsers.add_parser("student-edition",
-                              help="write the notebooks without solutions, outputs cleared")
+                              help="otter assign: student notebooks and autograders")
     p.add_argument("--out", required=True, help="output folder (not the source folder)")
     p.add_argument("--src", default="notebooks",
                    help="solution-edition folder or notebook (default: ./notebooks)")
     p.set_defaults(func=_handler)
-
