@@ -1,33 +1,34 @@
-"""ptsmc.edition: the student edition runs, every check fails with its checker's message, and
-nothing of the solutions survives; the CLI refuses bad input with exit status 2."""
+"""ptsmc.teaching.edition: otter assign makes the student edition and the autograder; otter run
+grades a correct submission with full marks and a wrong one with the checker's messages; nothing
+of the solutions or the hidden tests survives; the CLI refuses bad input with exit status 2.
+
+The otter runs take about 30 s together (assign once per module, two ``otter run`` in parallel).
+"""
 
 from __future__ import annotations
 
 import json
+import re
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import nbformat
 import pytest
-from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_raw_cell
 
 from ptsmc.cli.main import main
-from ptsmc.teaching.edition import EXERCISE_KEY, SOLUTION_TAG, solution_lines, student_edition
+from ptsmc.teaching.edition import (
+    hidden_test_lines,
+    is_master_notebook,
+    leaked_lines,
+    solution_lines,
+    student_edition,
+)
 
 SOLUTION_NB = Path(__file__).resolve().parent.parent / "notebooks" / "07_exercises.ipynb"
-N_EXERCISES = 6
-
-
-def _strings(node):
-    """Every string (keys included) inside a JSON structure."""
-    if isinstance(node, str):
-        yield node
-    elif isinstance(node, dict):
-        for k, v in node.items():
-            yield k
-            yield from _strings(v)
-    elif isinstance(node, list):
-        for v in node:
-            yield from _strings(v)
+QUESTIONS = [f"ex{i}" for i in range(1, 8)]
 
 
 @pytest.fixture(scope="module")
@@ -36,147 +37,237 @@ def solution_nb():
 
 
 @pytest.fixture(scope="module")
-def student_path(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("student")
-    (path,) = student_edition([SOLUTION_NB], out)
-    return path
+def edition(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("edition")
+    student_edition(SOLUTION_NB, out)
+    return out
 
 
 @pytest.fixture(scope="module")
-def executed(student_path):
-    """The student edition run top to bottom in a fresh kernel, errors allowed."""
-    from nbclient import NotebookClient
-
-    nb = nbformat.read(student_path, as_version=4)
-    NotebookClient(nb, timeout=120, allow_errors=True, kernel_name="python3",
-                   resources={"metadata": {"path": str(student_path.parent)}}).execute()
-    return nb
+def student_nb(edition):
+    return nbformat.read(edition / "student" / SOLUTION_NB.name, as_version=4)
 
 
-def _errors(cell):
-    return [o for o in cell.get("outputs", []) if o.output_type == "error"]
+# --------------------------------------------------------------------------------------------
+# The student edition
+# --------------------------------------------------------------------------------------------
 
 
-def test_solution_edition_has_six_exercises_with_checks(solution_nb):
-    sols = [c for c in solution_nb.cells if SOLUTION_TAG in c.metadata.get("tags", [])]
-    checks = [c for c in solution_nb.cells if "check" in c.metadata.get("tags", [])]
-    assert sorted({c.metadata[EXERCISE_KEY]["number"] for c in sols}) == list(range(1, 7))
-    assert len(checks) == N_EXERCISES
-    for c in checks:   # the stored outputs of the solution edition: every check passes
-        assert [o.get("text") for o in c.outputs] == [c.outputs[0].text]
-        assert c.outputs[0].text.endswith(": correct\n")
+def test_layout_is_otters(edition):
+    assert sorted(p.name for p in (edition / "student").iterdir()) == [SOLUTION_NB.name]
+    auto = edition / "autograder" / SOLUTION_NB.stem
+    names = sorted(p.name for p in auto.iterdir())
+    assert SOLUTION_NB.name in names and "otter_config.json" in names
+    assert any(re.fullmatch(r"07_exercises-autograder_.*\.zip", n) for n in names)
 
 
-def test_every_check_cell_fails_with_its_checkers_message(executed):
-    checks = [c for c in executed.cells if "check" in c.metadata.get("tags", [])]
-    assert len(checks) == N_EXERCISES
-    for n, cell in enumerate(checks, start=1):
-        errs = _errors(cell)
-        assert len(errs) == 1, cell.source
-        assert errs[0].ename == "ExerciseError", (cell.source, errs[0].ename, errs[0].evalue)
-        assert errs[0].evalue.startswith(f"Exercise {n}: ")
-        assert "is None -- fill in the cell above" in errs[0].evalue
+def test_no_solution_line_survives(solution_nb, student_nb, edition):
+    """Independently of ptsmc's own leak check: grep the student file for solution snippets."""
+    text = (edition / "student" / SOLUTION_NB.name).read_text()
+    for snippet in ["np.clip(s / phi", "np.block([[Z, I2]", "pc.SymmetricVariable",
+                    "2 * math.sqrt(200.0)", "phi_choice = 0.6", "m_up * (c * np.abs",
+                    "M_hi = M_of(q2_range[1])", "(s^2 + k_{p1})", "lyap.solve(",
+                    "extra_points=50", "gain_sets=[EX2_HIDDEN_GAINS]", "optimal=True",
+                    "noise_seed=noise_seed"]:
+        assert snippet not in text, snippet
+    assert leaked_lines(solution_nb, student_nb) == []
 
 
-def test_only_check_cells_fail_and_no_name_error(executed):
-    for cell in executed.cells:
+def test_stubs_are_skeletons(student_nb):
+    src = "\n".join(c.source for c in student_nb.cells if c.cell_type == "code")
+    for fn in ("M_of(q2)", "proposed_torque(t, q, dq, qd, dqd, ddqd, kp, h, c, phi)",
+               "A_new(kp)", "ctc_torque(t, q, dq, qd, dqd, ddqd)"):
+        assert f"def {fn}:" in src
+    assert src.count('raise NotImplementedError("Exercise') == 4
+    for name in ("M_bounds", "A_new_poles", "any_hurwitz", "lmi_status", "P_lyap", "gamma_bound",
+                 "h_min", "h_paper_enough", "phi_choice", "rms_choice", "chat_choice", "ctc_kp",
+                 "ctc_kv"):
+        assert re.search(rf"^{name} = \.\.\.$", src, re.M), name
+    assert "= None" not in src
+    checks = re.findall(r'grader\.check\("(ex\d)"\)', src)
+    assert checks == QUESTIONS
+    assert all(c.outputs == [] for c in student_nb.cells if c.cell_type == "code")
+
+
+def test_public_tests_ship_hidden_tests_do_not(student_nb):
+    tests = student_nb.metadata["otter"]["tests"]
+    assert sorted(tests) == QUESTIONS
+    for q, body in tests.items():
+        assert "hidden=False" in body and "hidden=True" not in body, q
+        assert "graded=True" in body
+
+
+def test_the_autograder_keeps_the_hidden_tests(edition):
+    import zipfile
+
+    auto = edition / "autograder" / SOLUTION_NB.stem
+    (zp,) = auto.glob("*.zip")
+    with zipfile.ZipFile(zp) as z:
+        tests = {n: z.read(n).decode() for n in z.namelist() if n.startswith("tests/")}
+    assert sorted(Path(n).stem for n in tests) == QUESTIONS
+    hidden = sum(body.count("hidden=True") for body in tests.values())
+    assert hidden == 6 and "extra_points=50" in tests["tests/ex1.py"]
+
+
+# --------------------------------------------------------------------------------------------
+# Autograding with otter run
+# --------------------------------------------------------------------------------------------
+
+
+def _wrong_submission(solution: Path, target: Path) -> None:
+    """The solutions with two mistakes: ex1 the full-range bounds, ex2 e = q - qd (sign flipped)."""
+    nb = nbformat.read(solution, as_version=4)
+    n_edits = 0
+    for cell in nb.cells:
         if cell.cell_type != "code":
             continue
-        errs = _errors(cell)
-        assert all(e.ename != "NameError" for e in errs), cell.source
-        if "check" not in cell.metadata.get("tags", []):
-            assert not errs, (cell.source, [e.evalue for e in errs])
+        if "M_bounds = bounds" in cell.source:
+            cell.source = cell.source.replace(
+                "M_bounds = bounds", 'M_bounds = {**bounds, "m11": (1.52, 3.44)}')
+            n_edits += 1
+        if "e = np.asarray(qd) - np.asarray(q)" in cell.source:
+            cell.source = cell.source.replace(
+                "e = np.asarray(qd) - np.asarray(q)", "e = np.asarray(q) - np.asarray(qd)"
+            ).replace("de = np.asarray(dqd) - np.asarray(dq)", "de = np.asarray(dq) - np.asarray(dqd)")
+            n_edits += 1
+    assert n_edits == 2
+    nbformat.write(nb, target)
 
 
-def test_no_solution_line_survives(solution_nb, student_path):
-    secret = solution_lines(solution_nb)
-    assert len(secret) > 40                      # the comparison has something to compare
-    doc = json.loads(student_path.read_text())
-    strings = list(_strings(doc))
-    student_lines = {ln.strip() for s in strings for ln in s.splitlines()}
-    for line in secret:
-        assert line not in student_lines, line
-        if len(line) >= 12:
-            assert not any(line in s for s in strings), line
+def _otter_run(zip_path: Path, submission: Path, out: Path) -> dict:
+    out.mkdir()
+    proc = subprocess.run([sys.executable, "-m", "otter", "run", "-a", str(zip_path), "-o",
+                           str(out), str(submission)], capture_output=True, text=True,
+                          cwd=submission.parent, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads((out / "results.json").read_text())
 
 
-def test_solution_metadata_and_outputs_are_stripped(student_path, solution_nb):
-    doc = json.loads(student_path.read_text())
-    text = student_path.read_text()
-    assert f'"{SOLUTION_TAG}"' not in text and f'"{EXERCISE_KEY}"' not in text
-    assert set(doc["metadata"]) <= {"kernelspec", "language_info"}
-    for cell in doc["cells"]:
-        assert "execution" not in cell["metadata"]
-        if cell["cell_type"] == "code":
-            assert cell["outputs"] == [] and cell["execution_count"] is None
-    # the hints, written for the student, are kept in the stubs
-    stubs = "\n".join("".join(c["source"]) for c in doc["cells"])
-    for c in solution_nb.cells:
-        if SOLUTION_TAG in c.metadata.get("tags", []):
-            first_words = c.metadata[EXERCISE_KEY]["hint"].split()[:4]
-            assert " ".join(first_words) in stubs
+@pytest.fixture(scope="module")
+def graded(edition, tmp_path_factory):
+    auto = edition / "autograder" / SOLUTION_NB.stem
+    (zp,) = auto.glob("*.zip")
+    work = tmp_path_factory.mktemp("submissions")
+    right = work / "right" / SOLUTION_NB.name
+    wrong = work / "wrong" / SOLUTION_NB.name
+    right.parent.mkdir()
+    wrong.parent.mkdir()
+    right.write_bytes((auto / SOLUTION_NB.name).read_bytes())
+    _wrong_submission(auto / SOLUTION_NB.name, wrong)
+    with ThreadPoolExecutor(2) as pool:
+        r = pool.submit(_otter_run, zp, right, work / "right-out")
+        w = pool.submit(_otter_run, zp, wrong, work / "wrong-out")
+        return {"right": r.result(), "wrong": w.result()}
 
 
-def test_stub_sets_each_name_to_none(student_path):
-    nb = nbformat.read(student_path, as_version=4)
-    stub = next(c.source for c in nb.cells if c.source.startswith("# Exercise 1:"))
-    assert "M_of = None" in stub and "M_bounds = None" in stub
+def _scores(results: dict) -> dict:
+    return {t["name"]: (t["score"], t["max_score"], t.get("output", ""))
+            for t in results["tests"] if t["name"] in QUESTIONS}
+
+
+@pytest.mark.slow
+def test_a_correct_submission_gets_full_marks(graded):
+    scores = _scores(graded["right"])
+    assert sorted(scores) == QUESTIONS
+    assert all(s == m and m > 0 for s, m, _ in scores.values()), scores
+
+
+@pytest.mark.slow
+def test_a_wrong_submission_fails_the_right_cells_with_the_checkers_message(graded):
+    scores = _scores(graded["wrong"])
+    for q in QUESTIONS[2:]:
+        s, m, _ = scores[q]
+        assert s == m, (q, scores[q])
+    s1, m1, out1 = scores["ex1"]
+    assert s1 == 0 and m1 == 2
+    assert ("Exercise 1: the lower bound of M11, M_bounds['m11'][0], is not right (got 1.52) -- "
+            "that is the bound over all q2") in out1
+    assert "should be 2" not in out1  # graded mode: the hint, not the expected value
+    s2, _, out2 = scores["ex2"]
+    assert s2 == 0
+    assert re.search(r"Exercise 2: tau from proposed_torque .* is not right \(got .*\) -- the "
+                     r"sign is flipped", out2)
+    assert "Traceback" not in out1 + out2
 
 
 # --------------------------------------------------------------------------------------------
-# Bad input, through the API and the CLI
+# Helpers and bad input
 # --------------------------------------------------------------------------------------------
 
 
-def _write(path: Path, cells) -> Path:
-    nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3",
-                                                            "display_name": "Python 3",
-                                                            "language": "python"}})
-    path.parent.mkdir(parents=True, exist_ok=True)
-    nbformat.write(nb, path)
-    return path
+def _master(tmp_path: Path, extra=()) -> Path:
+    cells = [
+        new_raw_cell("# ASSIGNMENT CONFIG\nname: a\nexport_cell: false\ncheck_all_cell: false\n"
+                     "run_tests: false\ngenerate: false\ntests:\n  ok_format: false"),
+        new_raw_cell("# BEGIN QUESTION\nname: q1\npoints: 1"),
+        new_markdown_cell("Set `answer`."),
+        new_raw_cell("# BEGIN SOLUTION"),
+        new_code_cell("# a number\nanswer = 41 + 1  # SOLUTION"),
+        new_raw_cell("# END SOLUTION"),
+        new_raw_cell("# BEGIN TESTS"),
+        new_code_cell("def test_q1(answer):\n    assert answer == 42\n\n\ntest_q1(answer)"),
+        new_code_cell('""" # BEGIN TEST CONFIG\nhidden: true\n""" # END TEST CONFIG\n'
+                      'def test_q1_hidden(answer):\n    assert answer * 2 == 84\n\n\n'
+                      'test_q1_hidden(answer)'),
+        new_raw_cell("# END TESTS"),
+        new_raw_cell("# END QUESTION"),
+        *extra,
+    ]
+    nb = new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    folder = tmp_path / "src"
+    folder.mkdir(exist_ok=True)
+    nbformat.write(nb, folder / "a.ipynb")
+    reading = new_notebook(cells=[new_markdown_cell("# B"), new_code_cell(
+        "print(1)", execution_count=1, outputs=[nbformat.v4.new_output("stream", text="1\n")])])
+    nbformat.write(reading, folder / "b.ipynb")
+    return folder
 
 
-def _solution(source, **info):
-    c = new_code_cell(source)
-    c.metadata["tags"] = [SOLUTION_TAG]
-    if info:
-        c.metadata[EXERCISE_KEY] = info
-    return c
+def test_solution_and_hidden_lines_of_a_master(tmp_path):
+    nb = nbformat.read(_master(tmp_path) / "a.ipynb", as_version=4)
+    assert is_master_notebook(nb)
+    assert solution_lines(nb) == {"answer = 41 + 1"}
+    assert hidden_test_lines(nb) == {'""" # BEGIN TEST CONFIG', 'hidden: true',
+                                     '""" # END TEST CONFIG', "def test_q1_hidden(answer):",
+                                     "assert answer * 2 == 84", "test_q1_hidden(answer)"}
 
 
-@pytest.fixture
-def src(tmp_path) -> Path:
-    cell = _solution("answer = 41 + 1", number=1, names=["answer"], hint="add two numbers")
-    out = new_code_cell("print(answer)", execution_count=3,
-                        outputs=[nbformat.v4.new_output("stream", text="42\n")])
-    _write(tmp_path / "src" / "a.ipynb", [new_markdown_cell("# A"), cell, out])
-    return tmp_path / "src"
+def test_cli_writes_student_and_autograder(tmp_path, capsys):
+    src = _master(tmp_path)
+    out = tmp_path / "out"
+    assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 0
+    assert "wrote 2 student notebook(s)" in capsys.readouterr().out
+    a = nbformat.read(out / "student" / "a.ipynb", as_version=4)
+    src_a = "\n".join(c.source for c in a.cells)
+    assert "answer = ..." in src_a and "41 + 1" not in src_a
+    assert "answer * 2 == 84" not in json.dumps(a.metadata)  # the hidden test stays out
+    b = nbformat.read(out / "student" / "b.ipynb", as_version=4)
+    assert b.cells[1].outputs == [] and b.cells[1].execution_count is None
+    assert (out / "autograder" / "a" / "a.ipynb").is_file()
 
 
-def test_cli_writes_the_student_edition(src, tmp_path, capsys):
-    assert main(["student-edition", "--src", str(src), "--out", str(tmp_path / "out")]) == 0
-    assert "wrote 1 student notebook(s)" in capsys.readouterr().out
-    nb = nbformat.read(tmp_path / "out" / "a.ipynb", as_version=4)
-    assert "answer = None" in nb.cells[1].source and "41 + 1" not in nb.cells[1].source
-    assert nb.cells[2].outputs == [] and nb.cells[2].execution_count is None
-
-
-def test_api_accepts_a_single_notebook_and_returns_paths(src, tmp_path):
-    assert student_edition(src / "a.ipynb", tmp_path / "o") == [tmp_path / "o" / "a.ipynb"]
+def test_a_leak_is_refused_before_anything_is_written(tmp_path, capsys):
+    src = _master(tmp_path, extra=[new_code_cell("answer = 41 + 1")])
+    out = tmp_path / "out"
+    assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "1 solution or hidden-test line(s) would remain" in err
+    assert "'answer = 41 + 1'" in err and not out.exists()
 
 
 @pytest.mark.parametrize("case, message", [
     ("missing", "source '.*nowhere' not found"),
     ("empty", r"no notebooks \(\*.ipynb\) in"),
-    ("same", "is the source folder; the student edition would overwrite the solutions"),
+    ("same", "is the source folder of a.ipynb; the student edition would overwrite"),
+    ("same-student", "is the source folder of a.ipynb"),
     ("broken", "not a readable notebook"),
-    ("no-meta", "a 'solution' cell needs metadata 'exercise'"),
-    ("undefined", "the solution does not define missing listed in exercise.names"),
-    ("leak", "the solution line 'answer = 41 \\+ 1' would remain in the student edition"),
+    ("otter-fails", "otter assign failed"),
     ("not-nb", r"is not a notebook \(\*.ipynb\)"),
 ])
-def test_cli_bad_input_exits_2_with_one_line(case, message, src, tmp_path, capsys):
+def test_cli_bad_input_exits_2_with_one_line(case, message, tmp_path, capsys):
+    src = _master(tmp_path)
     s, out = src, tmp_path / "out"
     if case == "missing":
         s = tmp_path / "nowhere"
@@ -185,24 +276,25 @@ def test_cli_bad_input_exits_2_with_one_line(case, message, src, tmp_path, capsy
         s.mkdir()
     elif case == "same":
         out = src
+    elif case == "same-student":
+        out = src.parent
+        src.rename(src.parent / "student")
+        s = src.parent / "student"
     elif case == "broken":
-        (src / "b.ipynb").write_text("{not json")
-    elif case == "no-meta":
-        _write(src / "b.ipynb", [_solution("x = 1")])
-    elif case == "undefined":
-        _write(src / "b.ipynb", [_solution("x = 1", number=2, names=["missing"], hint="h")])
-    elif case == "leak":
-        _write(src / "b.ipynb", [_solution("answer = 41 + 1", number=1, names=["answer"],
-                                           hint="h"), new_code_cell("answer = 41 + 1")])
+        (src / "c.ipynb").write_text("{not json")
+    elif case == "otter-fails":
+        nb = nbformat.read(src / "a.ipynb", as_version=4)
+        nb.cells[0].source += "\nno_such_otter_key: 1"
+        nbformat.write(nb, src / "a.ipynb")
     elif case == "not-nb":
         s = src / "notes.txt"
         s.write_text("hi")
     assert main(["student-edition", "--src", str(s), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("ptsmc: error: ")
-    assert pytest.importorskip("re").search(message, err), err
-    if case != "same":
-        assert not (out / "a.ipynb").exists()          # nothing half-written
+    assert re.search(message, err), err
+    if case != "same-student":
+        assert not (out / "student" / "a.ipynb").exists()      # nothing half-written
 
 
 def test_cli_requires_out(capsys):
@@ -230,10 +322,3 @@ def test_student_edition_rejects_bad_paths(tmp_path, monkeypatch, src, out, matc
 def test_solution_lines_needs_a_notebook():
     with pytest.raises(ValueError, match="nb must be a notebook node .*got int"):
         solution_lines(3)
-
-
-def test_cli_empty_out_is_refused(tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-    assert main(["student-edition", "--out", "", "--src", str(SOLUTION_NB)]) == 2
-    assert capsys.readouterr().err.strip() == "ptsmc: error: --out must name a folder, got ''"
-    assert list(tmp_path.iterdir()) == []

@@ -76,8 +76,8 @@ def solution_lines(nb) -> set[str]:
     """The stripped, meaningful lines of a master notebook that the student must not see.
 
     Markdown solution cells entirely; in code solution cells, the lines inside
-    ``# BEGIN SOLUTION`` / ``# END SOLUTION`` comment regions and the right-hand side of every
-    line ending in ``# SOLUTION`` (the student keeps ``name = ...``).
+    ``# BEGIN SOLUTION`` / ``# END SOLUTION`` comment regions and every line ending in
+    ``# SOLUTION`` without that comment (the student gets ``name = ...`` instead).
     """
     if not hasattr(nb, "cells"):
         raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
@@ -99,10 +99,9 @@ def solution_lines(nb) -> set[str]:
             if inside and _meaningful(s):
                 out.add(s)
             elif _SOLUTION_LINE.search(s):
-                rhs = s.split("=", 1)[1] if "=" in s else s
-                rhs = _SOLUTION_LINE.sub("", rhs).strip()
-                if _meaningful(rhs):
-                    out.add(rhs)
+                full = _SOLUTION_LINE.sub("", s).strip()  # the line as written, comment dropped
+                if _meaningful(full):
+                    out.add(full)
     return out
 
 
@@ -255,10 +254,10 @@ def student_edition(src, out_dir) -> list[Path]:
                                  f"{p.name}; the student edition would overwrite the solutions")
     student: list[tuple[str, bytes]] = []
     autograder: list[tuple[str, bytes]] = []
+    books = [(p, _read(p)) for p in paths]  # every source readable before otter runs
     with tempfile.TemporaryDirectory(prefix="ptsmc-edition-") as tmp:
         scratch = Path(tmp)
-        for p in paths:
-            nb = _read(p)
+        for p, nb in books:
             if not is_master_notebook(nb):
                 student.append((p.name, nbformat.writes(_cleared(nb)).encode()))
                 continue
