@@ -23,7 +23,8 @@ from pathlib import Path
 __all__ = ["main", "parse_pair", "check_output", "UsageError"]
 
 #: modules that add sub-commands (``register(subparsers)``)
-_EXTENSIONS: list[str] = ["ptsmc.teaching.edition", "ptsmc.analysis.montecarlo", "ptsmc.cli.lmi"]
+_EXTENSIONS: list[str] = ["ptsmc.teaching.edition", "ptsmc.analysis.montecarlo", "ptsmc.cli.lmi",
+                         "ptsmc.cli.book"]
 
 
 class UsageError(ValueError):
