@@ -9,9 +9,12 @@ import numpy as np
 import pytest
 
 from ptsmc.control.controllers import ComputedTorqueController
+from ptsmc.dataset import load_dataset
 from ptsmc.simulation.simulate import make_rows, simulate
 from ptsmc.teaching import exercises as ex
 from ptsmc.teaching.exercises import ExerciseError
+
+DS = load_dataset()
 
 KP = (200.0, 200.0)
 KV = (2 * math.sqrt(200.0),) * 2
@@ -19,7 +22,7 @@ KV = (2 * math.sqrt(200.0),) * 2
 
 def ctc_law(kp=KP, kv=KV, model=None):
     """Computed torque written from the textbook formula (not the package's class)."""
-    model = ex.paper_data().plant if model is None else model
+    model = DS.plant if model is None else model
     kp, kv = np.asarray(kp), np.asarray(kv)
 
     def f(t, q, dq, qd, dqd, ddqd):
@@ -34,22 +37,22 @@ def test_simulate_law_equals_the_compiled_kernel():
 
     (The full 5 s table is compared by nbval in notebook 07; 1.5 s covers every term here.)
     """
-    data = ex.paper_data()
+    data = DS
     scs = [data.scenarios[s] for s in ("nominal", "uncertainty", "noise", "disturbance")]
     ctrl = ComputedTorqueController(kp=KP, kv=KV, model=data.plant)
-    want = simulate(make_rows([ctrl], scs, nominal=data.plant), seed=3, record_every=0,
+    want = simulate(make_rows([ctrl], scs, data.plant), seed=3, record_every=0,
                     duration=1.5).metrics
-    got = ex.simulate_law(ctrl.torque, scs, seed=3, duration=1.5)
+    got = ex.simulate_law(ctrl.torque, scs, nominal=data.plant, seed=3, duration=1.5)
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-15)
 
 
 def test_simulate_law_marks_a_diverging_row_nan():
-    sc = ex.paper_data().scenarios["nominal"]
+    sc = DS.scenarios["nominal"]
 
     def push(t, q, dq, qd, dqd, ddqd):
         return 1e9 * np.ones_like(q)
 
-    met = ex.simulate_law(push, [sc], duration=0.5)
+    met = ex.simulate_law(push, [sc], nominal=DS.plant, duration=0.5)
     assert met.shape == (1, 8, 2) and np.all(np.isnan(met))
 
 
@@ -58,13 +61,13 @@ def test_simulate_law_marks_a_diverging_row_nan():
     ({"duration": 1.0005}, r"not a whole number of steps"),
 ])
 def test_simulate_law_rejects_bad_options(kwargs, match):
-    sc = ex.paper_data().scenarios["nominal"]
+    sc = DS.scenarios["nominal"]
     with pytest.raises(ValueError, match=match):
-        ex.simulate_law(ctc_law(), [sc], **kwargs)
+        ex.simulate_law(ctc_law(), [sc], nominal=DS.plant, **kwargs)
 
 
 def test_check_ctc_accepts_a_textbook_ctc(capsys):
-    goal = ex.check_ctc(ctc_law(), KP, KV)
+    goal = ex.check_ctc(ctc_law(), KP, KV, data=DS)
     assert capsys.readouterr().out == "Exercise 7: correct\n"
     assert goal["rms_uncertainty"] < goal["rms_uncertainty_proposed"]
     assert goal["chattering_noise"] < goal["chattering_noise_proposed"]
@@ -77,10 +80,10 @@ def test_check_ctc_accepts_a_textbook_ctc(capsys):
     ("swap", r"Kp multiplies e and Kv multiplies e'"),
 ])
 def test_check_ctc_names_typical_slips(variant, match):
-    law = ex.ctc_variants(KP, KV, ex.paper_data().plant)
+    law = ex.ctc_variants(KP, KV, DS.plant)
     wrong = next(f for hint, f in law.items() if re.search(match, hint))
     with pytest.raises(ExerciseError, match=r"^Exercise 7: tau from ctc_torque .*" + match):
-        ex.check_ctc(wrong, KP, KV)
+        ex.check_ctc(wrong, KP, KV, data=DS)
 
 
 @pytest.mark.parametrize("kp, kv, match", [
@@ -93,24 +96,24 @@ def test_check_ctc_names_typical_slips(variant, match):
 ])
 def test_check_ctc_rejects_gains_that_miss_the_goal(kp, kv, match):
     with pytest.raises(ExerciseError, match=r"^Exercise 7: .*" + match):
-        ex.check_ctc(ctc_law(kp, kv), kp, kv)
+        ex.check_ctc(ctc_law(kp, kv), kp, kv, data=DS)
 
 
 def test_check_ctc_graded_mode_hides_the_numbers():
     kp, kv = (1600.0, 1600.0), (80.0, 80.0)
     with pytest.raises(ExerciseError) as info:
-        ex.check_ctc(ctc_law(kp, kv), kp, kv, graded=True)
+        ex.check_ctc(ctc_law(kp, kv), kp, kv, data=DS, graded=True)
     assert "7713" not in str(info.value) and "softer gains" in str(info.value)
 
 
 def test_the_goal_band_is_a_real_choice():
     """Some critically damped gains pass, softer and stiffer ones fail (seed 0)."""
-    data = ex.paper_data()
-    prop = ex.goal_metrics(data.controllers["proposed"])
+    data = DS
+    prop = ex.goal_metrics(data.controller("proposed"), data=data)
     verdicts = []
     for kp in (25.0, 200.0, 1600.0):
         g = ex.goal_metrics(ComputedTorqueController(kp=(kp, kp), kv=(2 * math.sqrt(kp),) * 2,
-                                                     model=data.plant))
+                                                     model=data.plant), data=data)
         verdicts.append(g["rms_uncertainty"] < prop["rms_uncertainty"]
                         and g["chattering_noise"] < prop["chattering_noise"])
     assert verdicts == [False, True, False]

@@ -7,8 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from ptsmc.dataset import load_dataset
 from ptsmc.teaching import exercises as ex
 from ptsmc.teaching.exercises import ExerciseError, Feedback
+
+DS = load_dataset()
 
 EX1_RIGHT = {"m11": (2.0, 3.44), "m12": (0.08, 0.8), "m22": (0.32, 0.32)}
 
@@ -70,7 +73,7 @@ def test_stubs_ellipsis_and_not_implemented():
     with pytest.raises(ExerciseError, match=r"A_new_poles is still \.\.\. .*one per kp"):
         ex.check_not_hurwitz(ex.a_new, ..., ...)
     with pytest.raises(ExerciseError, match=r"ctc_kp is still \.\.\. .*a pair \(kp1, kp2\)"):
-        ex.check_ctc(lambda *a: None, ..., ...)
+        ex.check_ctc(lambda *a: None, ..., ..., data=DS)
 
 
 def test_a_function_stub_with_ellipsis_body_names_the_expected_shape():
@@ -84,7 +87,8 @@ def test_a_function_stub_with_ellipsis_body_names_the_expected_shape():
 @pytest.mark.parametrize("check, args, value", [
     (ex.check_inertia_bounds, (_M_of, {**EX1_RIGHT, "m11": (1.52, 3.44)}), "should be 2, got"),
     (ex.check_not_hurwitz, (ex.a_new, [np.zeros(4)] * 4, False), "0.707107j"),
-    (ex.check_smallest_h, (np.array([200.0, 31.30]), False), "should be 245.1"),
+    (lambda *a, **k: ex.check_smallest_h(*a, data=DS, **k), (np.array([200.0, 31.30]), False),
+     "should be 245.1"),
 ], ids=["ex1", "ex3", "ex5"])
 def test_graded_mode_gives_the_hint_not_the_expected_value(check, args, value):
     with pytest.raises(ExerciseError) as full:
@@ -104,7 +108,7 @@ def test_graded_mode_of_the_controller_check_hides_the_torque():
         return np.asarray(kp) * e + np.asarray(h) * np.clip((de + np.asarray(c) * e) / phi, -1, 1)
 
     with pytest.raises(ExerciseError) as graded:
-        ex.check_proposed_law(wrong, graded=True)
+        ex.check_proposed_law(wrong, data=DS, graded=True)
     msg = str(graded.value)
     assert msg.startswith("Exercise 2: tau from proposed_torque") and "is not right (got" in msg
     assert "should be" not in msg and msg.endswith("not q - qd")
@@ -117,7 +121,7 @@ def test_a_batch_shape_mistake_names_the_expected_shape():
 
     with pytest.raises(ExerciseError, match=r"should return shape \(200, 2\), got shape "
                                             r"\(2, 200\) \(that is the transpose\)"):
-        ex.check_proposed_law(transposed)
+        ex.check_proposed_law(transposed, data=DS)
 
     def scalar_math(t, q, dq, qd, dqd, ddqd, kp, h, c, phi):
         return np.array([math.cos(q[0]), 0.0])
@@ -125,13 +129,11 @@ def test_a_batch_shape_mistake_names_the_expected_shape():
     with pytest.raises(ExerciseError, match=r"calling proposed_torque.* on a batch \(inputs of "
                                             r"shape \(200, 2\), expected output shape \(200, 2\)\) "
                                             r"raised TypeError"):
-        ex.check_proposed_law(scalar_math)
+        ex.check_proposed_law(scalar_math, data=DS)
 
 
 def test_check_controller_takes_a_graded_flag_and_an_exercise_number():
-    from ptsmc.control.controllers import PDSMCController
-
-    law = PDSMCController(kp=(100.0, 100.0), kd=(20.0, 20.0), k=(10.0, 10.0), c=(5.0, 5.0))
+    law = DS.controller("pdsmc")
     with pytest.raises(ExerciseError, match=r"^Exercise 8: tau from fn .* is not right"):
         ex.check_controller(lambda t, q, dq, qd, dqd, ddqd: 0.0 * q, law, name="fn",
                             exercise=8, graded=True)

@@ -9,8 +9,12 @@ import numpy as np
 import pytest
 
 from ptsmc.control.controllers import ProposedController
+from ptsmc.dataset import load_dataset
 from ptsmc.teaching import exercises as ex
 from ptsmc.teaching.exercises import ExerciseError
+
+DS = load_dataset()  # the packaged Table 2 data set
+LAW = DS.controller("proposed")  # Remark 3
 
 # --------------------------------------------------------------------------------------------
 # Exercise 1
@@ -46,7 +50,7 @@ def test_exercise1_bounds_agree_with_the_plant():
     (None, EX1_RIGHT, r"Exercise 1: M_of is None -- fill in the cell above"),
     (_M_of(), None, r"M_bounds is None -- fill in the cell above"),
     (_M_of(cos_factor=1.0), EX1_RIGHT, r"M11 at q2 = 0 should be 3.44, got 2.96 .* check the cos"),
-    (_M_of(arm=ex.paper_data().plant), EX1_RIGHT,
+    (_M_of(arm=DS.plant), EX1_RIGHT,
      r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
     (lambda q2: np.ones(3), EX1_RIGHT, r"M_of\(pi/2\) should have shape \(2, 2\), got shape \(3,\)"),
     (lambda q2: 1 / 0, EX1_RIGHT, r"calling M_of raised ZeroDivisionError"),
@@ -79,7 +83,7 @@ def proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi):
 
 
 def test_exercise2_accepts_the_law(capsys):
-    ex.check_proposed_law(proposed_right)
+    ex.check_proposed_law(proposed_right, data=DS)
     assert capsys.readouterr().out == "Exercise 2: correct\n"
 
 
@@ -96,7 +100,7 @@ def _wrong(kind):
         if kind == "swap":
             return kp * e + h * np.clip((e + c * de) / phi, -1, 1)
         if kind == "hardcoded":
-            return proposed_right(t, q, dq, qd, dqd, ddqd, **ex.remark3_gains())
+            return proposed_right(t, q, dq, qd, dqd, ddqd, **ex.proposed_gains(DS))
         if kind == "single_only":
             return proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi).ravel()[:2]
         if kind == "row_mix":
@@ -117,14 +121,14 @@ def _wrong(kind):
 ], ids=lambda x: x if x.isidentifier() else "")
 def test_exercise2_rejects(kind, match):
     with pytest.raises(ExerciseError, match="Exercise 2: .*" + match):
-        ex.check_proposed_law(_wrong(kind))
+        ex.check_proposed_law(_wrong(kind), data=DS)
 
 
 def test_exercise2_rejects_none_and_non_callables():
     with pytest.raises(ExerciseError, match="proposed_torque is None -- fill in the cell above"):
-        ex.check_proposed_law(None)
+        ex.check_proposed_law(None, data=DS)
     with pytest.raises(ExerciseError, match="calling proposed_torque.* raised TypeError"):
-        ex.check_proposed_law(lambda t, q: q)
+        ex.check_proposed_law(lambda t, q: q, data=DS)
 
 
 def test_random_states_cover_both_sides_of_the_boundary_layer():
@@ -136,7 +140,7 @@ def test_random_states_cover_both_sides_of_the_boundary_layer():
 
 
 def test_check_controller_with_a_controller_and_a_callable(capsys):
-    law = ProposedController(kp=(1.0, 2.0), phi=0.2)
+    law = ProposedController(kp=(1.0, 2.0), h=(55.0, 55.0), c=(5.0, 5.0), phi=0.2)
 
     def fn(t, q, dq, qd, dqd, ddqd):
         return proposed_right(t, q, dq, qd, dqd, ddqd, (1.0, 2.0), (55.0, 55.0), (5.0, 5.0), 0.2)
@@ -145,14 +149,14 @@ def test_check_controller_with_a_controller_and_a_callable(capsys):
     ex.check_controller(fn, law.torque, n_checks=50, seed=3)
     assert capsys.readouterr().out == ""          # silent: it is a building block
     with pytest.raises(ExerciseError, match=r"Exercise 7: tau from law"):
-        ex.check_controller(fn, ProposedController(), name="law", exercise=7)
+        ex.check_controller(fn, LAW, name="law", exercise=7)
 
 
 def test_check_controller_rejects_bad_arguments():
     with pytest.raises(ValueError, match="n_checks must be an integer >= 2, got 1"):
-        ex.check_controller(lambda *a: a[1], ProposedController(), n_checks=1)
+        ex.check_controller(lambda *a: a[1], LAW, n_checks=1)
     with pytest.raises(ExerciseError, match="controller should be a function, got int"):
-        ex.check_controller(3, ProposedController())
+        ex.check_controller(3, LAW)
 
 
 def test_check_controller_is_reproducible_and_seeded():
@@ -160,12 +164,12 @@ def test_check_controller_is_reproducible_and_seeded():
 
     def spy(t, q, dq, qd, dqd, ddqd):
         calls.append(np.array(q, copy=True))
-        return ProposedController().torque(t, q, dq, qd, dqd, ddqd)
+        return LAW.torque(t, q, dq, qd, dqd, ddqd)
 
-    ex.check_controller(spy, ProposedController(), n_checks=10, seed=5)
+    ex.check_controller(spy, LAW, n_checks=10, seed=5)
     first = calls[0]
     calls.clear()
-    ex.check_controller(spy, ProposedController(), n_checks=10, seed=5)
+    ex.check_controller(spy, LAW, n_checks=10, seed=5)
     np.testing.assert_array_equal(calls[0], first)
 
 
@@ -276,7 +280,7 @@ def test_exercise4_matrix_is_hurwitz_and_the_wrong_P_is_positive_definite():
 
 @pytest.fixture(scope="module")
 def traj():
-    return ex.exercise5_trajectory()
+    return ex.exercise5_trajectory(DS)
 
 
 def _h_min_by_loop(traj):
@@ -300,7 +304,7 @@ def _h_min_by_loop(traj):
 def test_exercise5_accepts_and_matches_a_scalar_loop(traj, capsys):
     h = _h_min_by_loop(traj)
     np.testing.assert_allclose(h, [245.14, 31.30], atol=0.01)
-    ex.check_smallest_h(h, False)          # h = 55 < 245: (18) is not met in the reaching phase
+    ex.check_smallest_h(h, False, data=DS)  # h = 55 < 245: (18) fails in the reaching phase
     assert capsys.readouterr().out == "Exercise 5: correct\n"
 
 
@@ -318,22 +322,22 @@ def test_exercise5_trajectory_is_read_only_and_consistent(traj):
     ("lower_outside", r"multiplied by the upper bound m_ii\^\+"),
 ])
 def test_exercise5_rejects_typical_mistakes(traj, variant, match):
-    h = ex.h_min_condition18(traj, ex.paper_data().plant, (5.0, 5.0), (5.0, 5.0), variant)
+    h = ex.h_min_condition18(traj, DS.plant, (5.0, 5.0), (5.0, 5.0), variant)
     with pytest.raises(ExerciseError, match=r"Exercise 5: h_min\[\d\] \(joint \d\) \[N m\] should be .*"
                                             + match):
-        ex.check_smallest_h(h, True)
+        ex.check_smallest_h(h, True, data=DS)
 
 
 def test_exercise5_rejects_wrong_flag_and_shapes(traj):
     h = _h_min_by_loop(traj)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be False: the paper's h"):
-        ex.check_smallest_h(h, True)
+        ex.check_smallest_h(h, True, data=DS)
     with pytest.raises(ExerciseError, match=r"h_min should have shape \(2,\), got shape \(\)"):
-        ex.check_smallest_h(36.0, True)
+        ex.check_smallest_h(36.0, True, data=DS)
     with pytest.raises(ExerciseError, match=r"h_min\[0\] \(joint 1\) \[N m\] should be 245.14"):
-        ex.check_smallest_h(h * [1.01, 1.0], True)
+        ex.check_smallest_h(h * [1.01, 1.0], True, data=DS)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be True or False"):
-        ex.check_smallest_h(h, "yes")
+        ex.check_smallest_h(h, "yes", data=DS)
 
 
 # --------------------------------------------------------------------------------------------
@@ -343,7 +347,7 @@ def test_exercise5_rejects_wrong_flag_and_shapes(traj):
 
 def test_exercise6_bounds_leave_a_feasible_band():
     phis = np.round(np.arange(0.3, 1.01, 0.05), 2)
-    rms, chat = ex.boundary_layer_metrics(phis)
+    rms, chat = ex.boundary_layer_metrics(phis, data=DS)
     ok = (rms <= ex.EX6_RMS_MAX) & (chat <= ex.EX6_CHATTERING_MAX)
     band = phis[ok]
     assert band.size >= 5                                   # nonempty, and not a knife edge
@@ -354,8 +358,8 @@ def test_exercise6_bounds_leave_a_feasible_band():
 
 
 def test_exercise6_accepts_a_feasible_phi(capsys):
-    rms, chat = ex.boundary_layer_metrics([0.6])
-    ex.check_boundary_layer(0.6, rms[0], chat[0])
+    rms, chat = ex.boundary_layer_metrics([0.6], data=DS)
+    ex.check_boundary_layer(0.6, rms[0], chat[0], data=DS)
     assert capsys.readouterr().out == "Exercise 6: correct\n"
 
 
@@ -369,17 +373,17 @@ def test_exercise6_accepts_a_feasible_phi(capsys):
 ])
 def test_exercise6_rejects_phi(phi, match):
     with pytest.raises(ExerciseError, match="Exercise 6: .*" + match):
-        ex.check_boundary_layer(phi, 1.6e-3, 700.0)
+        ex.check_boundary_layer(phi, 1.6e-3, 700.0, data=DS)
 
 
 def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
-    rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6]))
+    rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6], data=DS))
     with pytest.raises(ExerciseError, match=r"rms_choice, the max over both joints"):
-        ex.check_boundary_layer(0.6, rms * 1.05, chat)
+        ex.check_boundary_layer(0.6, rms * 1.05, chat, data=DS)
     with pytest.raises(ExerciseError, match=r"chat_choice, the max over both joints .* should be 738.7"):
-        ex.check_boundary_layer(0.6, rms, chat / 2)
+        ex.check_boundary_layer(0.6, rms, chat / 2, data=DS)
     with pytest.raises(ExerciseError, match=r"chat_choice is None"):
-        ex.check_boundary_layer(0.6, rms, None)
+        ex.check_boundary_layer(0.6, rms, None, data=DS)
 
 
 # --------------------------------------------------------------------------------------------
@@ -388,19 +392,19 @@ def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), seed=-1),
+    (lambda: ex.check_controller(LAW.torque, LAW, seed=-1),
      "seed must be an integer >= 0, got -1"),
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), seed=1.5),
+    (lambda: ex.check_controller(LAW.torque, LAW, seed=1.5),
      "seed must be an integer >= 0, got 1.5"),
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(), rtol=-1.0),
+    (lambda: ex.check_controller(LAW.torque, LAW, rtol=-1.0),
      "rtol must be a finite number >= 0, got -1.0"),
-    (lambda: ex.check_controller(ProposedController().torque, ProposedController(),
+    (lambda: ex.check_controller(LAW.torque, LAW,
                                  atol=math.nan), "atol must be a finite number >= 0, got nan"),
-    (lambda: ex.check_controller(ProposedController().torque, 3),
+    (lambda: ex.check_controller(LAW.torque, 3),
      r"reference must be a Controller or a callable .*got int"),
-    (lambda: ex.boundary_layer_metrics(["a"]), r"phis must be a number or a 1-D sequence of "
+    (lambda: ex.boundary_layer_metrics(["a"], data=DS), r"phis must be a number or a 1-D sequence of "
                                                r"numbers > 0 \[rad/s\], got \['a'\]"),
-    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]]), r"phis must be .* got shape \(1, 2\)"),
+    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]], data=DS), r"phis must be .* got shape \(1, 2\)"),
     (lambda: ex.check_inertia_bounds(_M_of(), {}, arm=3), "arm must be a Plant, got int"),
     (lambda: ex.check_inertia_bounds(_M_of(), {}, q2_range=(1.0,)),
      r"q2_range must be a pair \(low, high\)"),
@@ -408,7 +412,7 @@ def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
      "eps must be a finite number > 0, got -1.0"),
     (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, A=np.ones(3)),
      r"A must be a finite square matrix, got shape \(3,\)"),
-    (lambda: ex.check_smallest_h([1.0, 1.0], True, traj=3), "traj must be a Trajectory"),
+    (lambda: ex.check_smallest_h([1.0, 1.0], True, traj=3, data=DS), "traj must be a Trajectory"),
 ], ids=["seed-neg", "seed-float", "rtol", "atol", "reference", "phis-str", "phis-2d", "arm",
         "q2-range", "eps", "A-shape", "traj"])
 def test_checker_arguments_are_validated(call, match):
@@ -419,7 +423,7 @@ def test_checker_arguments_are_validated(call, match):
 def test_boundary_layer_rejects_bool_and_unsimulable_phi():
     with pytest.raises(ExerciseError, match="Exercise 6: phi_choice should be a number "
                                             r"\[rad/s\], got True"):
-        ex.check_boundary_layer(True, 1.0, 1.0)
+        ex.check_boundary_layer(True, 1.0, 1.0, data=DS)
     with pytest.raises(ExerciseError, match="Exercise 6: phi_choice = 1e-300 cannot be simulated "
                                             r"\(.*RK4 steps.*\) -- a layer this thin is sgn-like"):
-        ex.check_boundary_layer(1e-300, 1.0, 1.0)
+        ex.check_boundary_layer(1e-300, 1.0, 1.0, data=DS)

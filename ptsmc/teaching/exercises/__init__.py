@@ -23,7 +23,9 @@ exercise  the student provides                        checker                   
 
 Shared: :mod:`.feedback` (the error type, the message format, stub and shape checks),
 :mod:`.controller_check` (any controller function against a reference law on random states),
-:mod:`.problems` (the paper's data set as the exercises use it).
+:mod:`.problems` (the Remark 3 gains of a data set). Checkers that need the paper's arm, gains
+or scenarios take the data set as ``data`` (``ptsmc.dataset.load_dataset()``, loaded in the
+notebook).
 """
 
 from ptsmc.teaching.exercises.controller_check import check_controller, random_states
@@ -61,7 +63,7 @@ from ptsmc.teaching.exercises.ex7_own_law import (
     simulate_law,
 )
 from ptsmc.teaching.exercises.feedback import ExerciseError, Feedback
-from ptsmc.teaching.exercises.problems import PaperData, paper_data, remark3_gains
+from ptsmc.teaching.exercises.problems import proposed_gains
 
 __all__ = [
     "ExerciseError", "Feedback", "check_controller", "random_states",
@@ -74,5 +76,5 @@ __all__ = [
     "boundary_layer_metrics", "check_boundary_layer",
     "EX7_DT", "simulate_law", "law_metrics", "metrics_table_with", "ctc_variants",
     "goal_metrics", "check_ctc",
-    "PaperData", "paper_data", "remark3_gains",
+    "proposed_gains",
 ]

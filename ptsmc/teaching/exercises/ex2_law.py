@@ -9,7 +9,7 @@ import numpy as np
 from ptsmc.control.controllers import ProposedController
 from ptsmc.teaching.exercises.controller_check import check_controller
 from ptsmc.teaching.exercises.feedback import Feedback
-from ptsmc.teaching.exercises.problems import remark3_gains
+from ptsmc.teaching.exercises.problems import proposed_gains
 
 __all__ = ["EX2_OTHER_GAINS", "EX2_HIDDEN_GAINS", "proposed_variants", "check_proposed_law"]
 
@@ -53,7 +53,7 @@ def proposed_variants(g: Mapping) -> dict[str, Callable]:
     }
 
 
-def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0, *,
+def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0, *, data,
                        gain_sets: Sequence[Mapping] | None = None, graded: bool = False) -> None:
     """Exercise 2: ``proposed_torque`` implements eq. (8) with the boundary layer of Remark 3.
 
@@ -64,9 +64,10 @@ def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0, *,
         or (N, 2); ``kp, h, c`` pairs, ``phi`` a float.
     n_checks, seed : int
         Size and seed of the random batch (see :func:`check_controller`).
+    data : ptsmc.dataset.Dataset
+        Gives the proposed law's gains (Remark 3), the first gain set checked.
     gain_sets : sequence of mappings, optional
-        The gains to check with (default: Remark 3's from the data set and
-        :data:`EX2_OTHER_GAINS`).
+        The gains to check with (default: the data set's and :data:`EX2_OTHER_GAINS`).
     graded : bool
         Graded mode: the hint, not the expected torque.
 
@@ -79,7 +80,7 @@ def check_proposed_law(proposed_torque, n_checks: int = 200, seed: int = 0, *,
     fb = Feedback(2, graded)
     fb.given("proposed_torque", proposed_torque,
              "a function (t, q, dq, qd, dqd, ddqd, kp, h, c, phi) -> tau")
-    sets = [remark3_gains(), EX2_OTHER_GAINS] if gain_sets is None else list(gain_sets)
+    sets = [proposed_gains(data), EX2_OTHER_GAINS] if gain_sets is None else list(gain_sets)
     for gains in sets:
         def fn(t, q, dq, qd, dqd, ddqd, _g=gains):
             return proposed_torque(t, q, dq, qd, dqd, ddqd, **_g)

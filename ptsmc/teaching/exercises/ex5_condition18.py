@@ -9,7 +9,7 @@ import numpy as np
 
 from ptsmc.model.plant import InertiaBounds, Plant
 from ptsmc.teaching.exercises.feedback import RTOL, Feedback, close
-from ptsmc.teaching.exercises.problems import paper_data, remark3_gains
+from ptsmc.teaching.exercises.problems import proposed_gains
 
 __all__ = ["EX5_Q0", "Trajectory", "exercise5_trajectory", "h_min_condition18",
            "check_smallest_h"]
@@ -42,14 +42,18 @@ class Trajectory:
         return self.dqd - self.dq
 
 
-@functools.lru_cache(maxsize=1)
-def exercise5_trajectory() -> Trajectory:
+@functools.lru_cache(maxsize=4)
+def exercise5_trajectory(data) -> Trajectory:
     """The trajectory of exercise 5: proposed law (Remark 3), nominal scenario, 0-5 s every 10 ms.
 
-    Simulated with :func:`ptsmc.simulation.simulate.simulate` (RK4, dt = 1 ms) on the Table 2
-    arm of the data set from rest at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the
-    kp |e| term of (18) matters); accelerations from :meth:`Plant.forward_dynamics` with the
-    recorded torque.
+    Simulated with :func:`ptsmc.simulation.simulate.simulate` (RK4, dt = 1 ms) on the data
+    set's arm from rest at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of
+    (18) matters); accelerations from :meth:`Plant.forward_dynamics` with the recorded torque.
+
+    Parameters
+    ----------
+    data : ptsmc.dataset.Dataset
+        Plant, proposed gains and the ``nominal`` scenario (with its reference).
 
     Returns
     -------
@@ -59,13 +63,12 @@ def exercise5_trajectory() -> Trajectory:
     from ptsmc.control.controllers import ProposedController
     from ptsmc.simulation.simulate import make_rows, simulate
 
-    data = paper_data()
-    res = simulate(make_rows([ProposedController(**remark3_gains())],
-                             [data.scenarios["nominal"]], nominal=data.plant),
-                   record_every=10, q0=EX5_Q0, dq0=(0.0, 0.0), reference=data.reference)
+    sc = data.scenario("nominal")
+    res = simulate(make_rows([ProposedController(**proposed_gains(data))], [sc], data.plant),
+                   record_every=10, q0=EX5_Q0, dq0=(0.0, 0.0))
     q, dq, tau = res.q[0], res.dq[0], res.tau[0]
     ddq = data.plant.forward_dynamics(q, dq, tau)
-    qd, dqd, ddqd = data.reference(res.t)
+    qd, dqd, ddqd = sc.reference(res.t)
     arrays = [np.array(a, copy=True) for a in (res.t, q, dq, ddq, qd, dqd, ddqd, tau)]
     for a in arrays:
         a.setflags(write=False)
@@ -119,7 +122,7 @@ _HINTS = {
 }
 
 
-def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *,
+def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *, data,
                      graded: bool = False) -> None:
     """Exercise 5: ``h_min`` is the smallest h (per joint) meeting condition (18) on ``traj``.
 
@@ -137,7 +140,9 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *,
     h_paper_enough : bool
         Whether the paper's h (Remark 3) meets the condition on the whole trajectory.
     traj : Trajectory, optional
-        Default :func:`exercise5_trajectory`.
+        Default :func:`exercise5_trajectory` ``(data)``.
+    data : ptsmc.dataset.Dataset
+        The arm (its inertia bounds, N and F) and the proposed gains.
     graded : bool
         Graded mode: the hint, not the expected value.
 
@@ -147,12 +152,12 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *,
         ``h_min`` off by more than rtol 1e-6, or a wrong ``h_paper_enough``.
     """
     fb = Feedback(5, graded)
-    traj = exercise5_trajectory() if traj is None else traj
+    traj = exercise5_trajectory(data) if traj is None else traj
     if not isinstance(traj, Trajectory):
         raise ValueError(f"traj must be a Trajectory (see exercise5_trajectory), got "
                          f"{type(traj).__name__}")
-    plant = paper_data().plant
-    g = remark3_gains()
+    plant = data.plant
+    g = proposed_gains(data)
     got = fb.array("h_min", h_min, shape=(2,), expect="an array of shape (2,) [N m]")
     want = h_min_condition18(traj, plant, g["kp"], g["c"])
     for i in range(2):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ptsmc.teaching.exercises.feedback import Feedback, close
-from ptsmc.teaching.exercises.problems import paper_data, remark3_gains
+from ptsmc.teaching.exercises.problems import proposed_gains
 
 __all__ = ["EX6_RMS_MAX", "EX6_CHATTERING_MAX", "EX6_SEED", "EX6_METRIC_RTOL",
            "boundary_layer_metrics", "check_boundary_layer"]
@@ -20,14 +20,14 @@ EX6_SEED = 0
 EX6_METRIC_RTOL = 0.02
 
 
-def _controller(phi: float):
+def _controller(data, phi: float):
     from ptsmc.control.controllers import ProposedController
 
-    g = remark3_gains()
+    g = proposed_gains(data)
     return ProposedController(kp=g["kp"], h=g["h"], c=g["c"], phi=phi)
 
 
-def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.ndarray]:
+def boundary_layer_metrics(phis, seed: int = EX6_SEED, *, data) -> tuple[np.ndarray, np.ndarray]:
     """Max over joints of the RMS error [rad] and of the chattering index [N m/s] for each phi.
 
     Proposed law with the Remark 3 gains and boundary layer ``phi`` [rad/s], the ``noise``
@@ -41,6 +41,8 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.n
         Boundary layers [rad/s], > 0.
     seed : int
         Noise seed.
+    data : ptsmc.dataset.Dataset
+        The arm, the proposed gains and the ``noise`` scenario.
 
     Returns
     -------
@@ -55,20 +57,19 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED) -> tuple[np.ndarray, np.n
                          f"got {phis!r}") from None
     if arr.ndim != 1:
         raise ValueError(f"phis must be a number or a 1-D sequence, got shape {arr.shape}")
-    data = paper_data()
-    sc = data.scenarios["noise"]
+    sc = data.scenario("noise")
     rms, chat = np.empty(arr.size), np.empty(arr.size)
     for k, phi in enumerate(float(p) for p in arr):
-        ctrl = _controller(phi)
+        ctrl = _controller(data, phi)
         dt = auto_step([Row(sc.true_plant(data.plant), ctrl, sc)], sc.duration, margin=0.95)
-        res = simulate(make_rows([ctrl], [sc], nominal=data.plant), dt=dt, seed=seed,
-                       record_every=0, check_step=False, reference=data.reference)
+        res = simulate(make_rows([ctrl], [sc], data.plant), dt=dt, seed=seed, record_every=0,
+                       check_step=False)
         rms[k] = res.metric("rms")[0].max()
         chat[k] = res.metric("chattering")[0].max()
     return rms, chat
 
 
-def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, seed: int = EX6_SEED,
+def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, data, seed: int = EX6_SEED,
                          graded: bool = False) -> None:
     """Exercise 6: ``phi_choice`` keeps chattering <= 1000 N m/s and RMS error <= 2.5 mrad.
 
@@ -86,6 +87,8 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, seed: int = EX6
         The student's max-over-joints RMS error for it [rad].
     chat_choice : float
         The student's max-over-joints chattering index for it [N m/s].
+    data : ptsmc.dataset.Dataset
+        The arm, the proposed gains and the ``noise`` scenario.
     seed : int
         Noise seed of the bound check.
     graded : bool
@@ -101,7 +104,7 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, seed: int = EX6
     if phi <= 0:
         fb.problem(f"phi_choice should be a finite number > 0 [rad/s], got {phi:g}")
     try:
-        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi], seed=seed))
+        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi], seed=seed, data=data))
     except ValueError as exc:  # a layer so thin that RK4 needs too many steps
         fb.problem(f"phi_choice = {phi:g} cannot be simulated ({exc}) -- a layer this thin "
                    f"is sgn-like and chatters far above the bound; choose a larger phi")
@@ -116,7 +119,7 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, seed: int = EX6
                    f"the bound {EX6_RMS_MAX:g} rad -- a narrower boundary layer (smaller phi) "
                    f"tracks tighter")
     if seed != EX6_SEED:
-        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi], seed=EX6_SEED))
+        rms, chat = (float(a[0]) for a in boundary_layer_metrics([phi], seed=EX6_SEED, data=data))
     for name, value, want, unit in (("rms_choice", rms_choice, rms, "rad"),
                                     ("chat_choice", chat_choice, chat, "N m/s")):
         v = fb.scalar(name, value, unit)

@@ -20,7 +20,6 @@ from ptsmc.control.controllers import ComputedTorqueController
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
 from ptsmc.teaching.exercises.controller_check import check_controller
 from ptsmc.teaching.exercises.feedback import Feedback, fmt
-from ptsmc.teaching.exercises.problems import paper_data
 
 __all__ = ["EX7_DT", "simulate_law", "law_metrics", "metrics_table_with", "ctc_variants",
            "goal_metrics", "check_ctc"]
@@ -32,8 +31,8 @@ _RK4_REAL_LIMIT = 2.5
 _MAX_STATE = 1e6
 
 
-def simulate_law(torque: Callable, scenarios: Sequence, *, nominal=None, reference=None,
-                 dt: float = EX7_DT, seed: int = 0, duration: float | None = None) -> np.ndarray:
+def simulate_law(torque: Callable, scenarios: Sequence, *, nominal, dt: float = EX7_DT,
+                 seed: int = 0, duration: float | None = None) -> np.ndarray:
     """Simulate a controller function on each scenario; metrics as the compiled kernel's.
 
     A plain numpy RK4 loop, one batch over the scenarios (the function is called with arrays of
@@ -47,11 +46,10 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal=None, referen
     torque : callable ``(t, q, dq, qd, dqd, ddqd) -> tau``
         Arrays of shape (N, 2); ``t`` a float [s].
     scenarios : sequence of Scenario
-        One row each; the real plant is ``scenario.true_plant(nominal)``.
-    nominal : Plant, optional
-        The Table 2 arm of the data set (default).
-    reference : Reference, optional
-        eq. (67) of the data set (default).
+        One row each; the real plant is ``scenario.true_plant(nominal)``, the reference of
+        eq. (67) the scenarios' (all must share one).
+    nominal : Plant
+        The arm of the data set (Table 2).
     dt : float
         RK4 step [s], > 0.
     seed : int
@@ -65,12 +63,12 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal=None, referen
         Metrics in the order of ``METRIC_NAMES`` per row and joint; NaN where the state left
         |x| < 1e6 (the row diverged).
     """
-    data = paper_data()
-    nominal = data.plant if nominal is None else nominal
-    reference = data.reference if reference is None else reference
     scs = list(scenarios)
     if not scs:
         raise ValueError("scenarios must hold at least one Scenario")
+    reference = scs[0].reference
+    if any(sc.reference != reference for sc in scs):
+        raise ValueError("the scenarios must share one reference (eq. 67)")
     if not (isinstance(dt, float | int) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a finite number > 0 [s], got {dt!r}")
     T = scs[0].duration if duration is None else float(duration)
@@ -156,17 +154,16 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal=None, referen
     return out
 
 
-def law_metrics(torque: Callable, scenario: str = "uncertainty", **kwargs) -> dict:
-    """Metrics of ``torque`` in one named scenario of the data set: name -> array (2,).
+def law_metrics(torque: Callable, scenario: str = "uncertainty", *, data, **kwargs) -> dict:
+    """Metrics of ``torque`` in one named scenario of ``data``: name -> array (2,).
 
     ``kwargs`` go to :func:`simulate_law`.
     """
-    sc = paper_data().scenarios[scenario]
-    met = simulate_law(torque, [sc], **kwargs)[0]
+    met = simulate_law(torque, [data.scenario(scenario)], nominal=data.plant, **kwargs)[0]
     return {m: met[i] for i, m in enumerate(METRIC_NAMES)}
 
 
-def metrics_table_with(torque: Callable, label: str = "your law",
+def metrics_table_with(torque: Callable, label: str = "your law", *, data,
                        scenarios: Sequence[str] = ("nominal", "uncertainty", "noise",
                                                    "disturbance"),
                        metrics: Sequence[str] = ("rms", "peak_tau", "chattering"),
@@ -176,6 +173,18 @@ def metrics_table_with(torque: Callable, label: str = "your law",
     The four compared laws come from the compiled kernel with the data set's gains; the extra
     row from the student's own function. Values are the maximum over the two joints.
 
+    Parameters
+    ----------
+    torque : callable ``(t, q, dq, qd, dqd, ddqd) -> tau``
+    label : str
+        The extra row's name.
+    data : ptsmc.dataset.Dataset
+        The arm, the compared laws with their gains, the scenarios.
+    scenarios, metrics : sequence of str
+        The table's scenarios and metric columns.
+    seed : int
+        Noise seed.
+
     Returns
     -------
     str
@@ -183,14 +192,15 @@ def metrics_table_with(torque: Callable, label: str = "your law",
     """
     from ptsmc.simulation.simulate import make_rows, simulate
 
-    data = paper_data()
     units = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
-    scs = [data.scenarios[s] for s in scenarios]
-    names = [c for c in ("proposed", "ctc", "smc", "pdsmc") if c in data.controllers]
-    res = simulate(make_rows([data.controllers[c] for c in names], scs, nominal=data.plant),
-                   seed=seed, record_every=0, reference=data.reference)
+    from ptsmc.control.controllers import COMPARED
+
+    scs = [data.scenario(s) for s in scenarios]
+    names = list(COMPARED)
+    res = simulate(make_rows([data.controller(c) for c in names], scs, data.plant), seed=seed,
+                   record_every=0)
     idx = [METRIC_NAMES.index(m) for m in metrics]
-    own = simulate_law(torque, scs, seed=seed)
+    own = simulate_law(torque, scs, nominal=data.plant, seed=seed)
     labels = [data.controllers[c].label for c in names]
     wl = max(len(x) for x in [*labels, label, "controller"]) + 2
     ws = max(len(s) for s in [*scenarios, "scenario"]) + 2
@@ -233,7 +243,7 @@ def ctc_variants(kp, kv, model) -> dict[str, Callable]:
     }
 
 
-def goal_metrics(controller, seed: int = 0) -> dict:
+def goal_metrics(controller, *, data, seed: int = 0) -> dict:
     """The two numbers of exercise 7's goal for a package controller (compiled kernel).
 
     Returns
@@ -245,15 +255,13 @@ def goal_metrics(controller, seed: int = 0) -> dict:
     """
     from ptsmc.simulation.simulate import make_rows, simulate
 
-    data = paper_data()
-    scs = [data.scenarios["uncertainty"], data.scenarios["noise"]]
-    res = simulate(make_rows([controller], scs, nominal=data.plant), seed=seed, record_every=0,
-                   reference=data.reference)
+    scs = [data.scenario("uncertainty"), data.scenario("noise")]
+    res = simulate(make_rows([controller], scs, data.plant), seed=seed, record_every=0)
     return {"rms_uncertainty": float(res.metric("rms")[0].max()),
             "chattering_noise": float(res.metric("chattering")[1].max())}
 
 
-def check_ctc(ctc_torque, ctc_kp, ctc_kv, *, n_checks: int = 200, seed: int = 0,
+def check_ctc(ctc_torque, ctc_kp, ctc_kv, *, data, n_checks: int = 200, seed: int = 0,
               noise_seed: int = 0, graded: bool = False) -> dict:
     """Exercise 7: ``ctc_torque`` is computed torque, and its gains beat the proposed law twice.
 
@@ -276,6 +284,8 @@ def check_ctc(ctc_torque, ctc_kp, ctc_kv, *, n_checks: int = 200, seed: int = 0,
     ctc_torque : callable ``(t, q, dq, qd, dqd, ddqd) -> tau``
     ctc_kp, ctc_kv : pair of float
         Position gains [1/s^2] and velocity gains [1/s].
+    data : ptsmc.dataset.Dataset
+        The nominal model (the arm), the proposed law, the scenarios.
     n_checks, seed : int
         The random batch of step 1.
     noise_seed : int
@@ -298,7 +308,6 @@ def check_ctc(ctc_torque, ctc_kp, ctc_kv, *, n_checks: int = 200, seed: int = 0,
     kv = fb.array("ctc_kv", ctc_kv, shape=(2,), expect="a pair (kv1, kv2) [1/s]")
     if np.any(kp <= 0) or np.any(kv <= 0):
         fb.problem(f"ctc_kp and ctc_kv should be positive, got {fmt(kp)} and {fmt(kv)}")
-    data = paper_data()
     ctc = ComputedTorqueController(kp=tuple(kp), kv=tuple(kv), model=data.plant)
     check_controller(ctc_torque, ctc, n_checks=n_checks, seed=seed, name="ctc_torque",
                      exercise=7, variants=ctc_variants(kp, kv, data.plant), graded=graded)
@@ -310,8 +319,8 @@ def check_ctc(ctc_torque, ctc_kp, ctc_kv, *, n_checks: int = 200, seed: int = 0,
     if fastest * EX7_DT > _RK4_REAL_LIMIT:
         fb.problem(f"the fastest error pole, -{fastest:.4g} 1/s, times dt = {EX7_DT:g} s is "
                    f"beyond RK4's stability interval ({_RK4_REAL_LIMIT:g}) -- lower kv")
-    own = goal_metrics(ctc, noise_seed)
-    prop = goal_metrics(data.controllers["proposed"], noise_seed)
+    own = goal_metrics(ctc, data=data, seed=noise_seed)
+    prop = goal_metrics(data.controller("proposed"), data=data, seed=noise_seed)
     if not own["rms_uncertainty"] < prop["rms_uncertainty"]:
         what = "" if graded else (f" ({own['rms_uncertainty']:.3g} rad vs "
                                   f"{prop['rms_uncertainty']:.3g} rad)")
