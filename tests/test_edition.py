@@ -2,7 +2,9 @@
 grades a correct submission with full marks and a wrong one with the checker's messages; nothing
 of the solutions or the hidden tests survives; the CLI refuses bad input with exit status 2.
 
-The otter runs take about 30 s together (assign once per module, two ``otter run`` in parallel).
+One ``otter assign`` for the module and two ``otter run`` in parallel: about 30 s on an idle
+2-core machine (the grading tests are marked slow); the bad-input tests replace the otter
+subprocess and take milliseconds.
 """
 
 from __future__ import annotations
@@ -36,10 +38,27 @@ def solution_nb():
     return nbformat.read(SOLUTION_NB, as_version=4)
 
 
+def _reading_notebook(path: Path) -> None:
+    nb = new_notebook(cells=[new_markdown_cell("# B"), new_code_cell(
+        "print(1)", execution_count=1, outputs=[nbformat.v4.new_output("stream", text="1\n")])])
+    nbformat.write(nb, path)
+
+
 @pytest.fixture(scope="module")
 def edition(tmp_path_factory) -> Path:
+    """The CLI on notebook 07 and a reading notebook: one otter assign for the whole module."""
+    import contextlib
+    import io
+
+    src = tmp_path_factory.mktemp("src")
+    (src / SOLUTION_NB.name).write_bytes(SOLUTION_NB.read_bytes())
+    _reading_notebook(src / "b.ipynb")
     out = tmp_path_factory.mktemp("edition")
-    student_edition(SOLUTION_NB, out)
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 0
+    assert printed.getvalue().startswith(f"wrote 2 student notebook(s) to {out / 'student'} and 3 "
+                                         f"autograder file(s)")
     return out
 
 
@@ -54,7 +73,10 @@ def student_nb(edition):
 
 
 def test_layout_is_otters(edition):
-    assert sorted(p.name for p in (edition / "student").iterdir()) == [SOLUTION_NB.name]
+    assert sorted(p.name for p in (edition / "student").iterdir()) == [SOLUTION_NB.name,
+                                                                         "b.ipynb"]
+    b = nbformat.read(edition / "student" / "b.ipynb", as_version=4)
+    assert b.cells[1].outputs == [] and b.cells[1].execution_count is None
     auto = edition / "autograder" / SOLUTION_NB.stem
     names = sorted(p.name for p in auto.iterdir())
     assert SOLUTION_NB.name in names and "otter_config.json" in names
@@ -219,9 +241,7 @@ def _master(tmp_path: Path, extra=()) -> Path:
     folder = tmp_path / "src"
     folder.mkdir(exist_ok=True)
     nbformat.write(nb, folder / "a.ipynb")
-    reading = new_notebook(cells=[new_markdown_cell("# B"), new_code_cell(
-        "print(1)", execution_count=1, outputs=[nbformat.v4.new_output("stream", text="1\n")])])
-    nbformat.write(reading, folder / "b.ipynb")
+    _reading_notebook(folder / "b.ipynb")
     return folder
 
 
@@ -234,22 +254,23 @@ def test_solution_and_hidden_lines_of_a_master(tmp_path):
                                      "assert answer * 2 == 84", "test_q1_hidden(answer)"}
 
 
-def test_cli_writes_student_and_autograder(tmp_path, capsys):
+def _fake_otter(monkeypatch, student_cells):
+    """Replace the otter subprocess by one that writes the given student notebook (fast)."""
+    def run(cmd, **kwargs):
+        result = Path(cmd[-1])
+        (result / "student").mkdir(parents=True)
+        (result / "autograder").mkdir()
+        master = nbformat.read(cmd[-2], as_version=4)
+        nbformat.write(new_notebook(cells=student_cells, metadata=master.metadata),
+                       result / "student" / Path(cmd[-2]).name)
+        return subprocess.CompletedProcess(cmd, 0, "", "")
+    monkeypatch.setattr("ptsmc.teaching.edition.subprocess.run", run)
+
+
+def test_a_leak_is_refused_before_anything_is_written(tmp_path, capsys, monkeypatch):
+    """ptsmc's own guard behind otter: a solution line in a student cell stops everything."""
     src = _master(tmp_path)
-    out = tmp_path / "out"
-    assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 0
-    assert "wrote 2 student notebook(s)" in capsys.readouterr().out
-    a = nbformat.read(out / "student" / "a.ipynb", as_version=4)
-    src_a = "\n".join(c.source for c in a.cells)
-    assert "answer = ..." in src_a and "41 + 1" not in src_a
-    assert "answer * 2 == 84" not in json.dumps(a.metadata)  # the hidden test stays out
-    b = nbformat.read(out / "student" / "b.ipynb", as_version=4)
-    assert b.cells[1].outputs == [] and b.cells[1].execution_count is None
-    assert (out / "autograder" / "a" / "a.ipynb").is_file()
-
-
-def test_a_leak_is_refused_before_anything_is_written(tmp_path, capsys):
-    src = _master(tmp_path, extra=[new_code_cell("answer = 41 + 1")])
+    _fake_otter(monkeypatch, [new_code_cell("answer = ..."), new_code_cell("answer = 41 + 1")])
     out = tmp_path / "out"
     assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 2
     err = capsys.readouterr().err
@@ -263,10 +284,10 @@ def test_a_leak_is_refused_before_anything_is_written(tmp_path, capsys):
     ("same", "is the source folder of a.ipynb; the student edition would overwrite"),
     ("same-student", "is the source folder of a.ipynb"),
     ("broken", "not a readable notebook"),
-    ("otter-fails", "otter assign failed"),
+    ("otter-fails", "otter assign failed: ValueError: Unexpected key found in config"),
     ("not-nb", r"is not a notebook \(\*.ipynb\)"),
 ])
-def test_cli_bad_input_exits_2_with_one_line(case, message, tmp_path, capsys):
+def test_cli_bad_input_exits_2_with_one_line(case, message, tmp_path, capsys, monkeypatch):
     src = _master(tmp_path)
     s, out = src, tmp_path / "out"
     if case == "missing":
@@ -283,9 +304,10 @@ def test_cli_bad_input_exits_2_with_one_line(case, message, tmp_path, capsys):
     elif case == "broken":
         (src / "c.ipynb").write_text("{not json")
     elif case == "otter-fails":
-        nb = nbformat.read(src / "a.ipynb", as_version=4)
-        nb.cells[0].source += "\nno_such_otter_key: 1"
-        nbformat.write(nb, src / "a.ipynb")
+        def run(cmd, **kwargs):  # what otter assign says about a bad config key (no otter run)
+            return subprocess.CompletedProcess(cmd, 1, "", "Traceback ...\nValueError: "
+                                               "Unexpected key found in config: 'no_such_key'\n")
+        monkeypatch.setattr("ptsmc.teaching.edition.subprocess.run", run)
     elif case == "not-nb":
         s = src / "notes.txt"
         s.write_text("hi")
