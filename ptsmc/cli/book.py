@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import argparse
 
+from ptsmc.cli.args import check_output
+
 __all__ = ["register"]
 
 
 def _handler(args: argparse.Namespace) -> int:
-    from ptsmc.cli.main import check_output
     from ptsmc.teaching.book import build_book
 
     check_output(args.out, "--out", folder=True)
@@ -23,7 +24,13 @@ def _handler(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    """Add the ``book`` sub-command (see :mod:`ptsmc.cli.main`)."""
+    """Add the ``book`` sub-command to an argparse ``subparsers`` object.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers``.
+    """
     p = subparsers.add_parser("book", help="build the static HTML book of the notebooks")
     p.add_argument("--out", required=True, help="output folder (created)")
     p.add_argument("--src", default="notebooks", help="notebooks folder (default: ./notebooks)")

@@ -1,6 +1,6 @@
 r"""Student edition and autograder of the notebooks, made by otter-grader's ``otter assign``.
 
-``python -m ptsmc student-edition --out DIR [--src notebooks]``
+``python -m ptsmc student-edition --out DIR [--src notebooks]`` (:mod:`ptsmc.cli.edition`)
 
 A notebook with exercises is an otter-grader *master notebook*: its first raw cell is
 ``# ASSIGNMENT CONFIG`` (YAML), and each exercise is fenced by otter's raw cells
@@ -27,7 +27,6 @@ This module adds three things around ``otter assign`` and does not re-implement 
 
 from __future__ import annotations
 
-import argparse
 import re
 import subprocess
 import sys
@@ -38,7 +37,7 @@ from pathlib import Path
 from ptsmc._io import write_bytes_atomic
 
 __all__ = ["is_master_notebook", "solution_lines", "hidden_test_lines", "leaked_lines",
-           "student_edition", "register"]
+           "student_edition"]
 
 _CONFIG = re.compile(r"^\s*#\s*ASSIGNMENT\s+CONFIG", re.IGNORECASE)
 _FENCE = re.compile(r"^\s*#\s*(BEGIN|END)\s+(SOLUTION|TESTS|QUESTION)\b", re.IGNORECASE)
@@ -283,33 +282,3 @@ def student_edition(src, out_dir) -> list[Path]:
             target.parent.mkdir(parents=True, exist_ok=True)
             written.append(write_bytes_atomic(target, data))
     return written
-
-
-def _handler(args: argparse.Namespace) -> int:
-    from ptsmc.cli.main import check_output
-
-    check_output(args.out, "--out", folder=True)
-    if not _otter_importable():
-        raise ValueError("otter-grader is not installed (python -m pip install -r "
-                         "environment.txt)")
-    paths = student_edition(args.src, args.out)
-    n_student = sum(1 for p in paths if p.parent.name == "student")
-    print(f"wrote {n_student} student notebook(s) to {Path(args.out) / 'student'} and "
-          f"{len(paths) - n_student} autograder file(s) to {Path(args.out) / 'autograder'}")
-    return 0
-
-
-def _otter_importable() -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec("otter") is not None
-
-
-def register(subparsers) -> None:
-    """Add the ``student-edition`` sub-command (see :mod:`ptsmc.cli.main`)."""
-    p = subparsers.add_parser("student-edition",
-                              help="otter assign: student notebooks and autograders")
-    p.add_argument("--out", required=True, help="output folder (not the source folder)")
-    p.add_argument("--src", default="notebooks",
-                   help="solution-edition folder or notebook (default: ./notebooks)")
-    p.set_defaults(func=_handler)
