@@ -117,3 +117,11 @@ def test_the_goal_band_is_a_real_choice():
         verdicts.append(g["rms_uncertainty"] < prop["rms_uncertainty"]
                         and g["chattering_noise"] < prop["chattering_noise"])
     assert verdicts == [False, True, False]
+
+
+def test_the_table_of_a_stub_is_one_line():
+    def ctc_torque(t, q, dq, qd, dqd, ddqd):
+        raise NotImplementedError("Exercise 7: write the computed-torque law")
+
+    with pytest.raises(ExerciseError, match=r"^Exercise 7: ctc_torque is not written yet"):
+        ex.metrics_table_with(ctc_torque, "my CTC", data=DS)

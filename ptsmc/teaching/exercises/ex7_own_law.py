@@ -195,6 +195,11 @@ def metrics_table_with(torque: Callable, label: str = "your law", *, data,
     units = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
     from ptsmc.control.controllers import COMPARED
 
+    # a stub or a broken law: one line "Exercise 7: ..." before any simulation, not a traceback
+    name = getattr(torque, "__name__", "the law")
+    zeros = np.zeros((len(scenarios), 2))
+    Feedback(7).call(name, torque, 0.0, zeros, zeros, zeros, zeros, zeros,
+                     where=f"on a batch of shape {zeros.shape}")
     scs = [data.scenario(s) for s in scenarios]
     names = list(COMPARED)
     res = simulate(make_rows([data.controller(c) for c in names], scs, data.plant), seed=seed,
