@@ -14,7 +14,13 @@ import nbformat
 import pytest
 
 from ptsmc.cli.main import main
-from ptsmc.teaching.book import READING_ORDER, build_book, external_references, reading_order
+from ptsmc.teaching.book import (
+    READING_ORDER,
+    build_book,
+    external_references,
+    reading_order,
+    staged_notebook,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -151,3 +157,20 @@ def test_cli_bad_input_exits_2_with_one_line(case, message, tmp_path, capsys):
     assert err.count("\n") == 1 and err.startswith("ptsmc: error: ")
     assert re.search(message, err), err
     assert not (tmp_path / "out").exists()
+
+
+def test_staged_notebook_drops_otter_markup_and_the_players_cdn_stylesheet(tmp_path):
+    player = ('<link rel="stylesheet"\nhref="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/'
+              'css/font-awesome.min.css">\n<div class="animation"><img id="_anim_imgabc123">'
+              '<i class="fa fa-play"></i></div>')
+    out = nbformat.v4.new_output("display_data", data={"text/html": player, "text/plain": "<A>"})
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_raw_cell("# ASSIGNMENT CONFIG\nname: a"),
+        nbformat.v4.new_raw_cell("# BEGIN QUESTION\nname: q1"),
+        nbformat.v4.new_raw_cell("plain raw text stays"),
+        nbformat.v4.new_code_cell("anim", outputs=[out])])
+    nbformat.write(nb, tmp_path / "a.ipynb")
+    staged = nbformat.reads(staged_notebook(tmp_path / "a.ipynb").decode(), as_version=4)
+    assert [c.source for c in staged.cells] == ["plain raw text stays", "anim"]
+    html = staged.cells[1].outputs[0]["data"]["text/html"]
+    assert "maxcdn" not in html and '<img id="_anim_imgabc123">' in html and "fa-play" in html

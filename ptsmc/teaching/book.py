@@ -4,12 +4,13 @@ r"""The static HTML book of the notebooks, built offline from their stored outpu
 
 The build stages a Sphinx source folder in a scratch directory: ``book/conf.py`` and
 ``book/index.md`` of the repository (the toctree filled with the notebooks in reading order),
-the notebooks (copies: otter-grader's raw markup cells of an exercise notebook dropped, nothing
-else changed), ``README.md`` as a page and the claims ledger ``data/results/claims.txt`` as a page.
-Sphinx with myst-nb renders the stored outputs (``nb_execution_mode = "off"``: nothing is
-executed), MathJax 3 comes from the ``sphinx-mathjax-offline`` package, and no step fetches
-anything: the result is checked for references to other hosts (:func:`external_references`)
-before it is copied into ``DIR`` file by file through :mod:`ptsmc._io`.
+the notebooks (copies: otter-grader's raw markup cells dropped and the CDN stylesheet of
+matplotlib's animation player unlinked, nothing else changed), ``README.md`` as a page and the
+claims ledger ``data/results/claims.txt`` as a page. Sphinx with myst-nb renders the stored
+outputs (``nb_execution_mode = "off"``: nothing is executed), MathJax 3 comes from the
+``sphinx-mathjax-offline`` package, and no step fetches anything: the result is checked for
+references to other hosts (:func:`external_references`) before it is copied into ``DIR`` file
+by file through :mod:`ptsmc._io`.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from pathlib import Path
 
 from ptsmc._io import write_bytes_atomic, write_text_atomic
 
-__all__ = ["READING_ORDER", "reading_order", "external_references", "build_book"]
+__all__ = ["READING_ORDER", "reading_order", "staged_notebook", "external_references",
+           "build_book"]
 
 #: notebook number prefixes in reading order: model, simulations, proofs and LMI, Monte Carlo,
 #: exercises, digital control (08, if present)
@@ -30,6 +32,10 @@ READING_ORDER = ("01", "05", "02", "03", "04", "06", "07", "08")
 
 _OTTER_MARKUP = re.compile(r"^\s*#\s*(ASSIGNMENT\s+CONFIG|(BEGIN|END)\s+(QUESTION|SOLUTION|TESTS))",
                            re.IGNORECASE)
+# the Font Awesome 4 stylesheet that matplotlib's animation player (``to_jshtml``) links from a CDN;
+# the theme's bundled Font Awesome (loaded on every page) draws the player's buttons instead
+_PLAYER_CSS = re.compile(r"<link[^>]*href=[\"']https?://[^\"']*font-awesome[^\"']*[\"'][^>]*>",
+                         re.IGNORECASE)
 # src/href attributes that point at another host (http:, https:, protocol-relative //host)
 _EXTERNAL = re.compile(r"""(?:src|href)\s*=\s*["']((?:https?:)?//[^"']+)["']""", re.IGNORECASE)
 # JavaScript/CSS that loads from another host: url(...), import(...), fetch("http...")
@@ -99,16 +105,38 @@ def external_references(html_dir: str | Path) -> list[str]:
     return sorted(set(found))
 
 
-def _staged_notebook(path: Path) -> bytes:
-    """The notebook as the book shows it: otter-grader's raw markup cells dropped."""
+def staged_notebook(path: str | Path) -> bytes:
+    """The notebook as the book shows it.
+
+    Two changes to a copy, nothing else: otter-grader's raw markup cells are dropped, and the
+    CDN stylesheet link of matplotlib's animation player is removed from HTML outputs (the
+    theme's bundled Font Awesome draws its buttons), so the page loads nothing from outside.
+
+    Parameters
+    ----------
+    path : str or Path
+        A notebook.
+
+    Returns
+    -------
+    bytes
+        The staged copy, serialised (nbformat 4).
+    """
     import nbformat
 
+    path = Path(path)
     try:
         nb = nbformat.read(path, as_version=4)
     except Exception as exc:  # noqa: BLE001 -- nbformat raises several types for a broken file
         raise ValueError(f"{path}: not a readable notebook ({type(exc).__name__}: {exc})") \
             from None
     nb.cells = [c for c in nb.cells if not (c.cell_type == "raw" and _OTTER_MARKUP.match(c.source))]
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            html = out.get("data", {}).get("text/html")
+            if html is not None:
+                text = "".join(html) if isinstance(html, list) else html
+                out["data"]["text/html"] = _PLAYER_CSS.sub("", text)
     return nbformat.writes(nb).encode()
 
 
@@ -118,7 +146,7 @@ def _stage(src_dir: Path, book_dir: Path, readme: Path, claims: Path, stage: Pat
             raise ValueError(f"book sources: {str(book_dir / name)!r} not found")
     docs = []
     for nb in reading_order(src_dir):
-        (stage / nb.name).write_bytes(_staged_notebook(nb))
+        (stage / nb.name).write_bytes(staged_notebook(nb))
         docs.append(nb.stem)
     (stage / "conf.py").write_text((book_dir / "conf.py").read_text())
     index = (book_dir / "index.md").read_text()
