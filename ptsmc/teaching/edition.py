@@ -52,7 +52,16 @@ def _meaningful(line: str) -> bool:
 
 
 def is_master_notebook(nb) -> bool:
-    """Whether a notebook node is an otter-grader master notebook (an ASSIGNMENT CONFIG cell)."""
+    """Whether a notebook node is an otter-grader master notebook (an ASSIGNMENT CONFIG cell).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+
+    Returns
+    -------
+    bool
+    """
     return any(c.cell_type == "raw" and _CONFIG.match(c.source) for c in nb.cells)
 
 
@@ -77,6 +86,15 @@ def solution_lines(nb) -> set[str]:
     Markdown solution cells entirely; in code solution cells, the lines inside
     ``# BEGIN SOLUTION`` / ``# END SOLUTION`` comment regions and every line ending in
     ``# SOLUTION`` without that comment (the student gets ``name = ...`` instead).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A master notebook.
+
+    Returns
+    -------
+    set of str
     """
     if not hasattr(nb, "cells"):
         raise ValueError(f"nb must be a notebook node (nbformat.read), got {type(nb).__name__}")
@@ -105,7 +123,17 @@ def solution_lines(nb) -> set[str]:
 
 
 def hidden_test_lines(nb) -> set[str]:
-    """Meaningful lines of hidden test cells that no public test cell also has."""
+    """Meaningful lines of hidden test cells that no public test cell also has.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A master notebook.
+
+    Returns
+    -------
+    set of str
+    """
     hidden, public = set(), set()
     for cell, block in _blocks(nb):
         if block == "tests" and cell.cell_type == "code":

@@ -13,7 +13,17 @@ EX3_KP_GRID = ((0.5, 0.5), (5.0, 5.0), (55.0, 2.0), (1000.0, 10.0))
 
 
 def a_new(kp) -> np.ndarray:
-    """A_new = [[0, I], [-Kp, 0]] of eq. (42) for Kp = diag(kp), shape (4, 4)."""
+    """A_new = [[0, I], [-Kp, 0]] of eq. (42) for Kp = diag(kp).
+
+    Parameters
+    ----------
+    kp : pair of float
+        Proportional gains [N m/rad].
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+    """
     A = np.zeros((4, 4))
     A[:2, 2:] = np.eye(2)
     A[2:, :2] = -np.diag(np.asarray(kp, float))

@@ -155,9 +155,21 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal, dt: float = 
 
 
 def law_metrics(torque: Callable, scenario: str = "uncertainty", *, data, **kwargs) -> dict:
-    """Metrics of ``torque`` in one named scenario of ``data``: name -> array (2,).
+    """Metrics of a controller function in one named scenario (section 6), by :func:`simulate_law`.
 
-    ``kwargs`` go to :func:`simulate_law`.
+    Parameters
+    ----------
+    torque : callable ``(t, q, dq, qd, dqd, ddqd) -> tau``
+    scenario : str
+        A scenario of ``data``.
+    data : ptsmc.dataset.Dataset
+    **kwargs
+        Passed to :func:`simulate_law` (``dt``, ``seed``, ``duration``).
+
+    Returns
+    -------
+    dict
+        Metric name (``METRIC_NAMES``) -> ndarray, shape (2,), per joint.
     """
     met = simulate_law(torque, [data.scenario(scenario)], nominal=data.plant, **kwargs)[0]
     return {m: met[i] for i, m in enumerate(METRIC_NAMES)}
@@ -223,7 +235,19 @@ def metrics_table_with(torque: Callable, label: str = "your law", *, data,
 
 
 def ctc_variants(kp, kv, model) -> dict[str, Callable]:
-    """Typical wrong computed-torque laws, keyed by the hint that names the slip."""
+    """Typical wrong versions of computed torque [28], keyed by the hint that names the slip.
+
+    Parameters
+    ----------
+    kp, kv : pair of float
+        The gains [1/s^2], [1/s].
+    model : Plant
+        The nominal model M^, N^, F^.
+
+    Returns
+    -------
+    dict hint -> callable ``(t, q, dq, qd, dqd, ddqd) -> tau``
+    """
     kp, kv = np.asarray(kp, float), np.asarray(kv, float)
 
     def law(with_m=True, with_n=True, with_f=True, sign=1.0, swap=False):

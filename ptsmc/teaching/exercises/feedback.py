@@ -45,7 +45,17 @@ class ExerciseError(AssertionError):
 
 
 def fmt(x) -> str:
-    """Short, one-line number or array format for messages (6 significant digits)."""
+    """Short, one-line number or array format for messages (6 significant digits).
+
+    Parameters
+    ----------
+    x : object
+        A number, an array_like, or anything printable.
+
+    Returns
+    -------
+    str
+    """
     try:
         arr = np.asarray(x)
     except Exception:  # noqa: BLE001 -- anything the student passed must be printable
@@ -66,7 +76,19 @@ def fmt(x) -> str:
 
 
 def close(a, b, rtol: float = RTOL, atol: float = ATOL) -> bool:
-    """``|a - b| <= atol + rtol |b|`` elementwise, for all elements (shapes must broadcast)."""
+    """``|a - b| <= atol + rtol |b|`` elementwise, for all elements (shapes must broadcast).
+
+    Parameters
+    ----------
+    a, b : array_like
+        The value and the reference.
+    rtol, atol : float
+        Relative and absolute tolerance.
+
+    Returns
+    -------
+    bool
+    """
     a, b = np.asarray(a), np.asarray(b)
     return bool(np.all(np.abs(a - b) <= atol + rtol * np.abs(b)))
 
