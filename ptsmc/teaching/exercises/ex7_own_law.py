@@ -1,12 +1,13 @@
-"""Exercise 7 (open-ended): your own computed-torque law, simulated and placed in the table.
+"""Exercise 7 (open-ended): your own computed-torque law, checked and placed in the table.
 
 The student writes a computed-torque controller [28] with the package's controller interface,
 ``tau = ctc_torque(t, q, dq, qd, dqd, ddqd)`` (shapes (2,) or (N, 2), batch axis first), on the
 nominal Table 2 model, with gains of their choice. :func:`check_ctc` verifies the law against
-:class:`~ptsmc.control.controllers.ComputedTorqueController` with the same gains, then simulates
-the student's own function (:func:`simulate_law`, a numpy RK4 loop with the compiled kernel's
-conventions) for the table, and checks the design goal of the exercise. :func:`metrics_table_with` prints the
-metrics table of the paper's comparison with the student's row added.
+:class:`~ptsmc.control.controllers.ComputedTorqueController` with the same gains on random
+states, then checks the gains and the design goal (:func:`goal_metrics`, that class in the
+compiled kernel). :func:`metrics_table_with` simulates the student's own function
+(:func:`simulate_law`, a numpy RK4 loop with the compiled kernel's conventions) and prints the
+paper's comparison table with the student's row added.
 """
 
 from __future__ import annotations
