@@ -34,9 +34,15 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
     Returns
     -------
     dict
-        ``paper``, ``paper_free_X`` and ``design`` (:meth:`to_dict` of the results); "A" and "P"
-        of ``design`` are the certificate's binding vertex matrix and Lyapunov matrix,
-        "lmi_max_eig" the largest eigenvalue of the eq. (61) block there.
+        ``paper``, ``paper_free_X`` and ``design`` (:meth:`to_dict` of the results).
+        ``paper["status"]`` is "infeasible" when the solver's problem status is (cvxopt's claimed
+        word is ``paper["solver_claimed_status"]``); ``paper["infeasibility_proof"]`` is the
+        solver-independent proof (eigenvector argument, a numpy-checked dual certificate, and
+        cvxopt's Farkas ray checked by the same code). ``design`` is the boundary-layer
+        certificate in the acceleration channel ``B = [0; I]`` (named in ``design["channel"]``),
+        unweighted, in unscaled coordinates: "A" and "P" are the binding vertex matrix and the
+        Lyapunov matrix, "lmi_max_eig" the largest eigenvalue of the Schur block
+        ``[[PA + A^TP + I, PB], [B^TP, -I/gamma^2]]`` there.
 
     Raises
     ------
@@ -80,16 +86,30 @@ def format_summary(out: dict, eps: float = 1e-6) -> str:
     """
     p, f, d = out["paper"], out["paper_free_X"], out["design"]
     kmax = None if f["K"] is None else float(np.max(np.abs(f["K"])))
-    return "\n".join([
-        f"Paper LMI (64)-(65), X = P K with K = [[0,0],[Kp,0]], Kp = diag{tuple(p['kp'])}:",
-        f"  solver status: claimed={p['status']} problem={p['problem_status']} "
+    proof = p.get("infeasibility_proof")
+    lines = [
+        f"Paper LMI (64)-(65) with X = P K, K = [[0,0],[Kp,0]] (our reading; (64) has X free), "
+        f"Kp = diag{tuple(p['kp'])}: {p['status']}",
+        f"  solver: claimed={p['solver_claimed_status']} problem={p['problem_status']} "
         f"primal={p['primal_status']}; beta={_fmt(p['beta'])}",
-        f"  {p['reason'] or 'certified'}",
+    ]
+    if proof is not None:
+        lines.append(f"  proof without the solver: A_new has max real part "
+                     f"{proof['max_real_part']:.3g} (trace {proof['trace_A']:.3g}); dual "
+                     f"certificate valid: {proof['dual']['valid']} (residual "
+                     f"{proof['dual']['residual']:.1e}, <Z, F0> = {proof['dual']['objective']:.3g})")
+        if "solver_dual" in proof:
+            sd = proof["solver_dual"]
+            lines.append(f"  cvxopt's Farkas ray checked in numpy: valid {sd['valid']} "
+                         f"(residual {sd['residual']:.1e}, tol 1e-6)")
+    return "\n".join(lines + [
         "Paper LMI with X free (relaxation):",
         f"  status {f['status']}; beta={_fmt(f['beta'])} (floor eps={eps:g}); "
         f"K proportional: {f['proportional']}; max |K| = {_fmt(kmax)}",
-        f"Boundary-layer design (polytopic descriptor LMI over the Assumption 1 box), "
+        f"Boundary-layer certificate (polytopic descriptor LMI over the Assumption 1 box), "
         f"kp={d['kp']}, h={d['h']}, c={d['c']}, phi={d['phi']:g}:",
-        f"  certified gamma = {d['gamma']:.6g} (solver optimum {d['gamma_opt']:.6g}); "
-        f"max eig of eq. (61) block = {d['lmi_max_eig']:.3g}; Hurwitz: {d['hurwitz']}",
+        f"  channel {d['channel_description']}; weight (w_e, w_de) = {tuple(d['weight'])}",
+        f"  certified gamma = {d['gamma']:.6g} [rad/s^2 per unit |x|] (stage 1 {d['gamma_opt']:.6g}, "
+        f"ceiling 1/||G||_inf {d['ceiling']:.6g}); unit-free margin {d['lmi_margin']:.3g}; "
+        f"Hurwitz: {d['hurwitz']}",
     ])
