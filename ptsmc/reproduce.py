@@ -11,19 +11,20 @@ from __future__ import annotations
 
 import functools
 import json
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from ptsmc._io import write_text_atomic
+from ptsmc._io import check_outputs, staged_outputs, write_text_atomic
 from ptsmc.control.controllers import COMPARED
-from ptsmc.dataset import Dataset, load_dataset
-from ptsmc.errors import InputError, OutputError
+from ptsmc.dataset import DATA_FILES, Dataset, load_dataset
+from ptsmc.errors import InputError, OutputError, PtsmcError
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
 from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.simulation.simulate import make_rows, simulate
-from ptsmc.teaching.plots import figures_step
+from ptsmc.teaching.plots import PAPER_FIGURES, figures_step
 
 __all__ = ["reproduce", "paper_batch", "source_checkout", "STEPS"]
 
@@ -121,10 +122,34 @@ def _claims_step(result, data, root: Path, say):
 #: steps run after the batch: ``step(result, data, root, say) -> list of written paths``
 STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step]
 
+#: the files each step writes, relative to the project root (checked before the run starts)
+STEP_OUTPUTS = {
+    _metrics_step: ["data/results/metrics.csv"],
+    _lmi_step: ["data/results/lmi.json"],
+    _claims_step: ["data/results/claims.txt"],
+    figures_step: [f"figures/{f.filename}" for f in PAPER_FIGURES.values()],
+}
+
+def _progress_line(msg: str) -> None:
+    """Progress on a terminal (stderr), so that stdout keeps only the results."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def output_paths(root) -> list[Path]:
+    """Every file :func:`reproduce` writes under ``root`` (in the order it writes them)."""
+    return [Path(root) / rel for step in STEPS for rel in STEP_OUTPUTS.get(step, ())]
+
 
 def reproduce(out=None, quiet: bool = False, seed: int = 0,
               data: Dataset | None = None) -> list[Path]:
-    """Run the section 6 batch and every step of :data:`STEPS`; return the written paths.
+    """Run the section 6 batch and every step of :data:`STEPS`; write the outputs as one set.
+
+    Every output location is checked first (:func:`ptsmc._io.check_outputs`: writable, not an
+    input, not inside the package, no two outputs the same file). The outputs are then
+    rendered to temporary files beside their targets and renamed only when every step has
+    succeeded (:func:`ptsmc._io.staged_outputs`): a failure or an interrupt before that leaves
+    every previous output untouched; a failure during the renames leaves the previous set plus
+    complete new files, and the error says which.
 
     Parameters
     ----------
@@ -145,7 +170,8 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     Raises
     ------
     OutputError
-        No ``out`` outside a source checkout, or a file that cannot be written.
+        No ``out`` outside a source checkout, an output location refused (before any work), or
+        a file that cannot be written.
     """
     if out is None:
         root = source_checkout()
@@ -156,13 +182,25 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
         root = Path(out)
     data = load_dataset() if data is None else data
     say = (lambda *a: None) if quiet else print
+    check_outputs([("--out", p) for p in output_paths(root)],
+                  inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)
+    tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
+    tell("reproduce: simulating the section 6 batch (a fresh environment first compiles the "
+         "kernel, about 8 s)")
     t0 = time.perf_counter()
     result = paper_batch(data, seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
         f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
-    written = []
-    for step in STEPS:
-        written += step(result, data, root, say)
+    try:
+        with staged_outputs() as written:
+            for k, step in enumerate(STEPS):
+                tell(f"reproduce: step {k + 1}/{len(STEPS)}: {step.__name__.strip('_')}")
+                step(result, data, root, say)
+    except PtsmcError as exc:
+        if not written:  # failed before any rename: say so, keep the error's type
+            exc.args = (f"{exc.args[0] if exc.args else exc}; no output was replaced "
+                        f"(every file keeps its previous content)", *exc.args[1:])
+        raise
     for p in written:
         say(f"wrote {p}")
-    return written
+    return list(written)

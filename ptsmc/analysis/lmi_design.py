@@ -476,7 +476,7 @@ def _descriptor_problem(Abar, Ms, B, W, eps, *, beta_fixed=None, p_trace=None):
 
 def _stage1(Abar, Ms, B, W, eps, solver):
     prob, P, _, beta, _ = _descriptor_problem(Abar, Ms, B, W, eps)
-    status, reason = solve(prob, solver, max_iterations=100)
+    status, reason = solve(prob, solver, max_iterations=100, stall="status")
     if status["claimedStatus"] in ("infeasible", "failure", "solver error") or \
             status["problemStatus"] == "infeasible" or not beta.valued:
         raise LMIInfeasible(f"boundary-layer LMI (stage 1, min beta) has no solution, i.e. no one P "
@@ -557,7 +557,7 @@ def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
         beta2 = beta1 * (1.0 + used)
         prob, P, Gs, beta, t = _descriptor_problem(Abar, Ms, Bs, W, eps, beta_fixed=beta2,
                                                    p_trace=p_trace)
-        status2, reason2 = solve(prob, solver, max_iterations=100)
+        status2, reason2 = solve(prob, solver, max_iterations=100, stall="status")
         margin = float(t.value) if t.valued else float("nan")
         if status2["claimedStatus"] == "optimal" and P.valued and margin > 0:
             break

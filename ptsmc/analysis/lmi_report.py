@@ -16,7 +16,7 @@ __all__ = ["lmi_summary", "format_summary"]
 
 
 def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
-                solver: str = "cvxopt") -> dict:
+                solver: str = "cvxopt", progress=None) -> dict:
     """Solve the paper's LMI (64)-(65), its free-X relaxation and the boundary-layer design.
 
     Parameters
@@ -30,6 +30,9 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
         Strictness margin, > 0.
     solver : str
         picos solver.
+    progress : callable, optional
+        ``progress(message)`` is called before each of the three solves (the command line
+        prints it on a terminal).
 
     Returns
     -------
@@ -48,21 +51,41 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
     ------
     LMIInfeasible
         The design has no certificate.
+    SolverError
+        A solve ran out of its iteration or time budget (:func:`ptsmc.analysis.sdp.solve`); the
+        message names the problem.
     InputError
-        Invalid eps, solver, law or plant.
+        Invalid eps, solver, law or plant (checked before any solve; the law's gains were
+        checked by :class:`ProposedController`, the rules of ``gains.toml``: kp >= 0).
     """
     from ptsmc.analysis.lmi_design import certify_boundary_layer
     from ptsmc.analysis.lmi_paper import paper_lmi, paper_lmi_free_X
+    from ptsmc.analysis.sdp import check_eps, check_solver
+    from ptsmc.errors import SolverError
 
     if not isinstance(law, ProposedController):
         raise InputError(f"law must be a ProposedController, got {type(law).__name__}")
     if not isinstance(plant, Plant):
         raise InputError(f"plant must be a Plant, got {type(plant).__name__}")
-    paper = paper_lmi(kp_structure=True, kp=law.kp, eps=eps, solver=solver)
-    free = paper_lmi_free_X(eps=eps, solver=solver)
-    cert = certify_boundary_layer(law.kp, law.h, law.c, law.phi, plant.inertia_bounds(), eps=eps,
-                                  solver=solver)
-    return {"paper": paper.to_dict(), "paper_free_X": free.to_dict(), "design": cert.to_dict()}
+    eps = check_eps(eps)  # every option checked before the first solve
+    solver = check_solver(solver)
+    bounds = plant.inertia_bounds()
+    parts = {}
+    for key, what, run in [
+            ("paper", "paper LMI (64)-(65) with K = [[0,0],[Kp,0]]",
+             lambda: paper_lmi(kp_structure=True, kp=law.kp, eps=eps, solver=solver)),
+            ("paper_free_X", "paper LMI with X free",
+             lambda: paper_lmi_free_X(eps=eps, solver=solver)),
+            ("design", "boundary-layer design",
+             lambda: certify_boundary_layer(law.kp, law.h, law.c, law.phi, bounds, eps=eps,
+                                            solver=solver))]:
+        if progress is not None:
+            progress(f"lmi: solving the {what}")
+        try:
+            parts[key] = run().to_dict()
+        except SolverError as exc:  # name the problem that stalled
+            raise SolverError(f"{what}, eps = {eps:g}: {exc}") from None
+    return parts
 
 
 def _fmt(x) -> str:

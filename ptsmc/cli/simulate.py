@@ -2,25 +2,34 @@
 
 from __future__ import annotations
 
-from ptsmc.cli.args import add_data_option, check_output, pair_type
+import sys
+
+from ptsmc.cli.args import add_data_option, check_output, data_inputs, pair_type
 
 __all__ = ["register"]
 
 
 def _handler(args) -> int:
-    from ptsmc.dataset import load_dataset
+    from ptsmc.dataset import check_plausible_overrides, load_dataset
     from ptsmc.simulation.simulate import DEFAULT_DT, simulate_named, write_csv
     from ptsmc.validate import check_steps
 
-    check_output(args.csv, "--csv")
+    check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))
     data = load_dataset(args.data)
+    # overrides meet the bounds of the data files (--duration: the RK4 step count bounds it)
+    for key in ("q0", "dq0"):
+        check_plausible_overrides({key: getattr(args, key)}, data, where=f"--{key}")
     duration = data.scenario(args.scenario).duration if args.duration is None else args.duration
     dt = DEFAULT_DT if args.dt is None else args.dt
     check_steps(duration, dt, ("--duration", "--dt"))  # the CSV holds every step
+    if sys.stderr.isatty() and duration / dt > 1e6:  # a long run: say so before it starts
+        print(f"ptsmc: simulating {duration / dt:,.0f} RK4 steps and writing every one...",
+              file=sys.stderr, flush=True)
     result = simulate_named(data, args.controller, args.scenario, duration=args.duration,
                             dt=args.dt, q0=args.q0, dq0=args.dq0, seed=args.seed)
-    path = write_csv(args.csv, result)
-    print(f"wrote {path}")
+    path = write_csv(sys.stdout if args.csv == "-" else args.csv, result)
+    if args.csv != "-":  # with --csv - stdout is the CSV: nothing else goes there
+        print(f"wrote {path}")
     return 0
 
 
@@ -46,6 +55,6 @@ def register(subparsers) -> None:
     s.add_argument("--dq0", type=pair_type("--dq0"), default=None,
                    help="initial velocities W1,W2 [rad/s], default the scenario's")
     s.add_argument("--seed", type=int, default=0, help="noise seed (scenario noise)")
-    s.add_argument("--csv", required=True, help="output file")
+    s.add_argument("--csv", required=True, help="output file, or - for standard output")
     add_data_option(s)
     s.set_defaults(func=_handler)

@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Sequence
+import os
+from collections.abc import Iterable, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,11 +33,12 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import Controller, control_terms
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.csvfile import float_g
 from ptsmc.csvfile import write_csv as write_csv_file
-from ptsmc.errors import InputError, SimulationError
+from ptsmc.errors import InputError, InputTypeError, OutputError, SimulationError
 from ptsmc.model.plant import Plant, acceleration_terms, coriolis_terms, friction_terms, inertia_terms
 from ptsmc.model.reference import Reference, reference_terms
 from ptsmc.simulation.metrics import (
@@ -153,8 +155,8 @@ def _drop_stale_kernel_cache() -> None:
         for f in list(cache.glob("simulate.*.nbi")) + list(cache.glob("simulate.*.nbc")):
             f.unlink(missing_ok=True)
         cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:  # read-only install: numba then falls back to its own cache locations
+        write_text_atomic(stamp, digest)  # two processes starting at once: never a torn stamp
+    except (OSError, OutputError):  # read-only install: numba falls back to its own cache
         pass
 
 
@@ -559,12 +561,15 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     """
     if isinstance(rows, Row):
         rows = [rows]
+    if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | Iterable):
+        raise InputTypeError(f"rows must be a Row or a sequence of Row, got "
+                             f"{type(rows).__name__}")
     rows = list(rows)
     if not rows:
         raise ValueError("rows must contain at least one Row")
     for i, r in enumerate(rows):
         if not isinstance(r, Row):
-            raise ValueError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+            raise InputTypeError(f"rows[{i}] must be a Row, got {type(r).__name__}")
     if duration is None:
         durs = {r.scenario.duration for r in rows}
         if len(durs) > 1:
@@ -579,7 +584,7 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     dq0 = None if dq0 is None else pair(dq0, "dq0")
     reference = _batch_reference(rows) if reference is None else reference
     if not isinstance(reference, Reference):
-        raise InputError(f"reference must be a Reference, got {type(reference).__name__}")
+        raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
             or record_every < 0:
         raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
@@ -701,21 +706,36 @@ def write_csv(path, result: SimulationResult, row: int = 0) -> Path:
 
     Parameters
     ----------
-    path : str or path-like
-        The file (written atomically; parent folders created).
+    path : str or path-like or text file
+        The file (written atomically; parent folders created), or an open text file such as
+        ``sys.stdout`` (``simulate --csv -``).
     result : SimulationResult
         A run with recorded trajectories.
     row : int
-        Row index into ``result.rows``.
+        Row index into ``result.rows``, 0 <= row < len(rows) (negative indices are refused, not
+        wrapped).
 
     Returns
     -------
     pathlib.Path
+        (or the text file given)
+
+    Raises
+    ------
+    InputTypeError
+        ``result`` is not a SimulationResult, ``path`` not a file name or text file.
+    InputError
+        ``row`` out of range, or no recorded trajectory (``record_every=0``).
     """
     if not isinstance(result, SimulationResult):
-        raise InputError(f"result must be a SimulationResult, got {type(result).__name__}")
+        raise InputTypeError(f"result must be a SimulationResult, got {type(result).__name__}")
+    if not hasattr(path, "write") and not isinstance(path, str | os.PathLike):
+        raise InputTypeError(f"path must be a file name or an open text file, got "
+                             f"{type(path).__name__}")
     row = nonnegative_int(row, "row")
     if row >= len(result.rows):
         raise InputError(f"row must be < {len(result.rows)}, got {row}")
+    if result.t.size == 0:
+        raise InputError("result holds no recorded trajectory (simulated with record_every=0)")
     data = np.column_stack([result.t, result.x[row], result.qd, result.e[row], result.tau[row]])
     return write_csv_file(path, CSV_COLUMNS, data.tolist(), float_g(10))

@@ -9,8 +9,9 @@ matplotlib's animation player unlinked, nothing else changed), ``README.md`` as 
 claims ledger ``data/results/claims.txt`` as a page. Sphinx with myst-nb renders the stored
 outputs (``nb_execution_mode = "off"``: nothing is executed), MathJax 3 comes from the
 ``sphinx-mathjax-offline`` package, and no step fetches anything: the result is checked for
-references to other hosts (:func:`external_references`) before it is copied into ``DIR`` file
-by file through :mod:`ptsmc._io`.
+references to other hosts (:func:`external_references`) before it is copied into ``DIR``
+through :mod:`ptsmc._io` (every output checked against the inputs first, all files renamed into
+place together).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ptsmc._io import write_bytes_atomic, write_text_atomic
+from ptsmc._io import check_outputs, staged_outputs, write_bytes_atomic, write_text_atomic
 
 __all__ = ["READING_ORDER", "reading_order", "staged_notebook", "external_references",
            "build_book"]
@@ -224,10 +225,15 @@ def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Pa
         if ext:
             raise ValueError(f"the built book references {len(ext)} outside address(es), e.g. "
                              f"{ext[0]}; it would not work offline")
-        for f in sorted(html.rglob("*")):
-            if f.is_file() and f.name != ".buildinfo":
-                target = out / f.relative_to(html)
-                target.parent.mkdir(parents=True, exist_ok=True)
+        files = [f for f in sorted(html.rglob("*")) if f.is_file() and f.name != ".buildinfo"]
+        outputs = [(out / f.relative_to(html), f) for f in files]
+        inputs = [*reading_order(src_dir), readme, claims, book_dir / "conf.py",
+                  book_dir / "index.md"]
+        check_outputs([("--out", t) for t, _ in outputs], inputs=inputs, make_folders=True)
+        for target, _ in outputs:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        with staged_outputs():  # all or nothing: renamed into place together at the end
+            for target, f in outputs:
                 write_bytes_atomic(target, f.read_bytes())
-    write_text_atomic(out / ".nojekyll", "")
+            write_text_atomic(out / ".nojekyll", "")
     return out / "index.html"

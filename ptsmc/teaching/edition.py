@@ -21,8 +21,9 @@ This module adds three things around ``otter assign`` and does not re-implement 
   autograder zip that ``otter run`` and Gradescope take);
 - before anything is written to ``DIR`` it checks that no line of a solution or of a hidden test
   survives in a student notebook (:func:`leaked_lines`), and refuses (``ValueError``) if one would;
-- it writes every file through :mod:`ptsmc._io` (atomic), and refuses an ``--out`` that is, or
-  holds, a source notebook.
+- it checks every output against the inputs first (:func:`ptsmc._io.check_outputs`: no output
+  may be a source notebook) and writes all files through :mod:`ptsmc._io`, all or nothing
+  (:func:`ptsmc._io.staged_outputs`).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
-from ptsmc._io import write_bytes_atomic
+from ptsmc._io import check_outputs, staged_outputs, write_bytes_atomic
 
 __all__ = ["is_master_notebook", "solution_lines", "hidden_test_lines", "leaked_lines",
            "student_edition"]
@@ -303,10 +304,14 @@ def student_edition(src, out_dir) -> list[Path]:
                 if f.is_file():
                     rel = f.relative_to(result / "autograder")
                     autograder.append((f"{p.stem}/{rel.as_posix()}", f.read_bytes()))
-    written = []
-    for folder, files in (("student", student), ("autograder", autograder)):
-        for name, data in files:
-            target = out / folder / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            written.append(write_bytes_atomic(target, data))
+    outputs = [(out / folder / name, data) for folder, files in
+               (("student", student), ("autograder", autograder)) for name, data in files]
+    # every target checked against the inputs before the first byte is written; then all or
+    # nothing: the files are renamed into place together at the end of the block
+    check_outputs([("--out", t) for t, _ in outputs], inputs=paths, make_folders=True)
+    for target, _ in outputs:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    with staged_outputs() as written:
+        for target, data in outputs:
+            write_bytes_atomic(target, data)
     return written
