@@ -70,7 +70,7 @@ async function one(page) {
 
 
 def ensure_chromium() -> str:
-    """The Chromium binary, installed with apt-get (Debian's ``chromium``) if it is missing."""
+    """Return the Chromium binary, installed with apt-get (Debian's ``chromium``) if missing."""
     for name in ("chromium", "chromium-browser"):
         path = shutil.which(name)
         if path:
@@ -154,7 +154,7 @@ def check(book: Path, timeout: float = 300.0, screenshot: tuple[str, Path] | Non
 
 
 def verdict(r: dict) -> list[str]:
-    """The problems of one page result (empty: the page passes)."""
+    """List the problems of one page result (empty: the page passes)."""
     bad = []
     if r["broken"]:
         bad.append(f"{len(r['broken'])} image(s) did not load: {r['broken'][:2]}")
@@ -170,6 +170,7 @@ def verdict(r: dict) -> list[str]:
 
 
 def main(argv=None) -> int:
+    """Check every page of a built book; print one line per page; return the exit status."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("book", type=Path, help="the built book folder")
     p.add_argument("--screenshot", default=None, help="PAGE.html:OUT.png, one screenshot")

@@ -75,7 +75,7 @@ def _reason(exc: OSError) -> str:
 
 
 def _fault_pause(stage: str, target: Path) -> None:
-    """The test hook: wait for a signal at ``stage`` when ``PTSMC_FAULT_PAUSE`` asks for it."""
+    """Wait for a signal at ``stage`` when ``PTSMC_FAULT_PAUSE`` asks for it (a test hook)."""
     spec = os.environ.get(FAULT_ENV)
     if not spec:
         return
@@ -209,7 +209,19 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`); return the path."""
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The target file; its folder must exist.
+    text : str
+        The whole content (UTF-8).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     if not isinstance(text, str):
         raise InputTypeError(f"text must be a str, got {type(text).__name__}")
     with atomic_write(path, "w") as fh:
@@ -218,7 +230,19 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
 
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`); return the path."""
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The target file; its folder must exist.
+    data : bytes
+        The whole content.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     if not isinstance(data, bytes | bytearray | memoryview):
         raise InputTypeError(f"data must be bytes, got {type(data).__name__}")
     with atomic_write(path, "wb") as fh:
@@ -290,7 +314,12 @@ def staged_outputs() -> Iterator[list[Path]]:
 
 
 def package_folder() -> Path:
-    """The installed ptsmc package folder (its real path); no output may land inside it."""
+    """Return the installed ptsmc package folder (its real path); no output may land inside it.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     return Path(os.path.realpath(Path(__file__).parent))
 
 
@@ -321,8 +350,11 @@ def _writable(p: Path, st) -> bool:
 
 
 def _check_folder_usable(folder: Path, option: str, shown: str, *, create: bool) -> None:
-    """The folder that receives an output: exists (or, with ``create``, can be made) and is
-    writable; never a file, a dangling link or a link loop."""
+    """Check the folder that receives an output.
+
+    It exists (or, with ``create``, can be made) and is writable; never a file, a dangling link
+    or a link loop.
+    """
     f = folder
     while True:
         try:
@@ -419,6 +451,17 @@ def check_output_folder(path, option: str) -> Path:
     The folder may be missing (the command creates it) if the nearest existing folder above it
     is writable; if it exists it must be a writable folder.
 
+    Parameters
+    ----------
+    path : str or path-like
+        The folder given on the command line.
+    option : str
+        The option that gave it (named in the message).
+
+    Returns
+    -------
+    pathlib.Path
+
     Raises
     ------
     OutputError
@@ -441,7 +484,7 @@ def check_output_folder(path, option: str) -> Path:
 
 
 def _identity(p: Path) -> tuple:
-    """What "the same file" means: (device, inode) if it exists, else the real path."""
+    """Return what "the same file" means: (device, inode) if it exists, else the real path."""
     real = os.path.realpath(p)
     try:
         st = os.stat(real)

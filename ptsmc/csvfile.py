@@ -1,4 +1,4 @@
-"""The one CSV writer: a header line and rows, ``\n`` line ends, written atomically (:mod:`ptsmc._io`).
+r"""The one CSV writer: a header line and rows, ``\n`` line ends, written atomically (:mod:`ptsmc._io`).
 
 Trajectories (``simulate --csv``), the metrics table (``reproduce``) and the Monte Carlo samples
 (``montecarlo --csv``) are all written by :func:`write_csv`, so quoting, line endings, folder
@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ptsmc._io import atomic_write
 from ptsmc.errors import InputError
+from ptsmc.validate import integer
 
 __all__ = ["write_csv", "float_repr", "float_g"]
 
@@ -46,8 +47,7 @@ def float_g(digits: int) -> Callable[[float], str]:
     callable
         ``float -> str``.
     """
-    if isinstance(digits, bool) or not isinstance(digits, int) or digits < 1:
-        raise InputError(f"digits must be an integer >= 1, got {digits!r}")
+    integer(digits, "digits", 1)
     fmt = f"{{:.{digits}g}}"
     return lambda x: fmt.format(float(x))
 

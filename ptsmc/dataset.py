@@ -32,7 +32,7 @@ from typing import Any
 
 from ptsmc.control.controllers import CONTROLLER_NAMES, Controller, gain_keys, make_controller
 from ptsmc.errors import DataError
-from ptsmc.model.plant import PLANT_FIELDS, Plant
+from ptsmc.model.plant import Plant
 from ptsmc.model.reference import REFERENCE_FIELDS, Reference
 from ptsmc.plausibility import BOUNDS_FILE, check_plausible, parse_bounds
 from ptsmc.simulation.scenarios import SCENARIO_KEYS, Scenario
@@ -49,6 +49,7 @@ __all__ = [
     "load_controllers",
     "load_scenarios",
     "load_gain_reasons",
+    "check_dataset",
     "scenario_data_keys",
     "check_plausible_overrides",
     "SCENARIO_OWN_KEYS",
@@ -137,7 +138,7 @@ def _bounds_file(path: Path) -> dict:
 
 
 def _bounds(data_file: str | Path, section: str) -> tuple[dict, str]:
-    """The plausibility bounds of ``section`` for a data file, and the bounds file's path.
+    """Return the plausibility bounds of ``section`` for a data file, and the bounds file's path.
 
     From ``bounds.toml`` beside the data file when the folder has one, else the packaged
     ``bounds.toml`` (bounds only ever refuse a value; they never change one).
@@ -212,16 +213,15 @@ def load_plant(path: str | Path) -> Plant:
         check_keys(doc, ["plant"], str(path))
     except ValueError as exc:
         raise _data_error(str(path), exc) from None
-    tab = _complete_table(doc, "plant", PLANT_FIELDS, path)
+    if "plant" not in doc:
+        raise DataError(f"{path}: missing table [plant]")
+    where = f"{path} [plant]"
     try:
-        plant = Plant(**tab)
+        plant = Plant.from_dict(doc["plant"], where=where)
     except ValueError as exc:
-        raise _data_error(f"{path} [plant]", exc) from None
-    _plausible(tab, path, "plant", f"{path} [plant]")  # valid numbers, now plausible ones
-    try:
-        return plant
-    except ValueError as exc:
-        raise _data_error(f"{path} [plant]", exc) from None
+        raise _data_error(where, exc) from None
+    _plausible(dict(doc["plant"]), path, "plant", where)  # valid numbers, now plausible ones
+    return plant
 
 
 def load_reference(path: str | Path) -> Reference:
@@ -387,9 +387,16 @@ SCENARIO_OWN_KEYS = ("description", "mass_scale", "length_scale", "noise_amplitu
 
 
 def scenario_data_keys() -> tuple[str, ...]:
-    """Every key a scenario needs from ``scenarios.toml``: the fields of
-    :class:`~ptsmc.simulation.scenarios.Scenario` except ``name`` (the table's) and
-    ``reference`` (the ``[reference]`` table). A field added to Scenario is required at once."""
+    """Return every key a scenario needs from ``scenarios.toml``.
+
+    These are the fields of :class:`~ptsmc.simulation.scenarios.Scenario` except ``name`` (the
+    table's) and ``reference`` (the ``[reference]`` table). A field added to Scenario is required
+    at once.
+
+    Returns
+    -------
+    tuple of str
+    """
     return tuple(f.name for f in dataclasses.fields(Scenario)
                  if f.name not in ("name", "reference"))
 
@@ -468,6 +475,33 @@ class Dataset:
             raise InputError(f"unknown controller {name!r}; choose one of "
                              f"{', '.join(self.controllers)}")
         return self.controllers[name]
+
+
+def check_dataset(data, name: str = "data") -> Dataset:
+    """Return ``data`` if it is a :class:`Dataset`.
+
+    Parameters
+    ----------
+    data : Any
+        What a caller passed as its dataset.
+    name : str
+        The argument's name, for the error message.
+
+    Returns
+    -------
+    Dataset
+
+    Raises
+    ------
+    InputError
+        Not a Dataset (the message says where to get one).
+    """
+    from ptsmc.errors import InputError
+
+    if not isinstance(data, Dataset):
+        raise InputError(f"{name} must be a Dataset (ptsmc.dataset.load_dataset()), got "
+                         f"{type(data).__name__}")
+    return data
 
 
 def load_dataset(folder: str | Path | None = None) -> Dataset:

@@ -102,7 +102,7 @@ def _positive_int(value, name: str) -> int:
 @contextlib.contextmanager
 def connect(scheduler: str, n_workers: int | None = None,
             timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
-    """A :class:`distributed.Client` for ``scheduler``; closed (and a local cluster stopped) on exit.
+    """Yield a :class:`distributed.Client` for ``scheduler``; closed (and a local cluster stopped) on exit.
 
     Parameters
     ----------

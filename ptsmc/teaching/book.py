@@ -44,7 +44,7 @@ _EXTERNAL_LOAD = re.compile(r"""(?:url\(|import\(|fetch\(|\.src\s*=\s*)["']?(htt
 
 
 def reading_order(folder: str | Path) -> list[Path]:
-    """The notebooks of ``folder`` in the book's reading order (:data:`READING_ORDER`).
+    """Return the notebooks of ``folder`` in the book's reading order (:data:`READING_ORDER`).
 
     Parameters
     ----------
@@ -79,12 +79,22 @@ def reading_order(folder: str | Path) -> list[Path]:
 
 
 def external_references(html_dir: str | Path) -> list[str]:
-    """References to other hosts in the built pages: ``file: url`` for each, sorted.
+    """Find references to other hosts in the built pages: ``file: url`` for each, sorted.
 
     Scans every ``.html`` file's ``src``/``href`` attributes that a browser loads on its own
     (scripts, styles, images, iframes: ``<a href>`` links that a reader may follow are
     allowed) and every ``.js``/``.css`` file for ``url(...)``/``import(...)``/``fetch(...)`` of
     an ``http(s)`` address.
+
+    Parameters
+    ----------
+    html_dir : str or Path
+        The built book.
+
+    Returns
+    -------
+    list of str
+        ``"page: address"`` for each outside reference; empty for an offline book.
     """
     root = Path(html_dir)
     found = []
@@ -107,7 +117,7 @@ def external_references(html_dir: str | Path) -> list[str]:
 
 
 def staged_notebook(path: str | Path) -> bytes:
-    """The notebook as the book shows it.
+    """Return the notebook as the book shows it.
 
     Two changes to a copy, nothing else: otter-grader's raw markup cells are dropped, and the
     CDN stylesheet link of matplotlib's animation player is removed from HTML outputs (the

@@ -48,7 +48,7 @@ _HIDDEN = re.compile(r"^\s*hidden\s*:\s*true\b", re.IGNORECASE | re.MULTILINE)
 
 
 def _meaningful(line: str) -> bool:
-    """A line worth comparing: stripped, with at least two letters or digits, not a fence."""
+    """Tell whether a line is worth comparing: two letters or digits at least, not a fence."""
     return sum(ch.isalnum() for ch in line) >= 2 and not _REGION.match(line)
 
 
@@ -82,7 +82,7 @@ def _blocks(nb):
 
 
 def solution_lines(nb) -> set[str]:
-    """The stripped, meaningful lines of a master notebook that the student must not see.
+    """Return the stripped, meaningful lines of a master notebook that the student must not see.
 
     Markdown solution cells entirely; in code solution cells, the lines inside
     ``# BEGIN SOLUTION`` / ``# END SOLUTION`` comment regions and every line ending in
@@ -218,7 +218,7 @@ def _read(p: Path):
 
 
 def _cleared(nb):
-    """A reading copy: outputs, execution counts and run metadata removed."""
+    """Make a reading copy: outputs, execution counts and run metadata removed."""
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
         if cell.cell_type == "code":

@@ -35,6 +35,21 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
 
     ``joint=None`` plots the worse of the two joints of every sample; metrics in ``log`` use a
     logarithmic axis (they span decades across controllers).
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metrics : sequence of str
+        One axis per metric.
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+    log : sequence of str
+        Metrics drawn on a log axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(3.6 * len(metrics), 3.6), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
@@ -54,7 +69,7 @@ def distribution_figure(result: MonteCarloResult, metrics=("rms", "peak_tau", "c
         ax.grid(True, axis="y", alpha=0.3)
     which = "worse joint" if joint is None else f"joint {joint}"
     fig.suptitle(f"{result.n_samples} arms, parameters uniform within ±{result.spread:g} of "
-                 f"Table 2, scenario '{result.scenario}' ({which})")
+                 f"the nominal arm, scenario '{result.scenario}' ({which})")
     return fig
 
 
@@ -63,7 +78,23 @@ def sensitivity(result: MonteCarloResult, metric: str = "rms", controller: str =
     """Spearman rank correlation of a metric with each drawn parameter, for one controller.
 
     Ranks make it insensitive to outliers and to monotone rescaling; |rho| near 1 means that
-    parameter alone orders the samples. Returns ``{parameter: rho}`` in PARAM_NAMES order.
+    parameter alone orders the samples.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metric : str
+        One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+    controller : str
+        A controller of the run.
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+
+    Returns
+    -------
+    dict of str to float
+        ``{parameter: rho}`` in :data:`PARAM_NAMES` order (NaN if the metric is constant).
     """
     m = result.metric(metric, controller)
     y = m.max(axis=1) if joint is None else m[:, joint - 1]
@@ -84,7 +115,27 @@ def _ranks(x):
 
 def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller: str = "proposed",
                        params=None, joint: int | None = None, n_worst: int = 5) -> Figure:
-    """The metric against each drawn parameter for one controller; the worst samples ringed."""
+    """Plot the metric against each drawn parameter for one controller; worst samples ringed.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    metric : str
+        One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+    controller : str
+        A controller of the run.
+    params : sequence of str, optional
+        Parameters on the x axes (default the four with the largest |rho|).
+    joint : {1, 2}, optional
+        One joint instead of the worse one.
+    n_worst : int
+        How many worst samples to ring.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     rho = sensitivity(result, metric, controller, joint)
     params = sorted(PARAM_NAMES, key=lambda p: -abs(rho[p]))[:4] if params is None else params
     fig = Figure(figsize=(3.2 * len(params), 3.2), layout="constrained")
@@ -111,8 +162,30 @@ def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller
 
 
 def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: int = 0,
-                   joint: int | None = None) -> Figure:
-    """Heatmaps of metrics over the (kp, h) grid at one phi (log colour scale), paper point marked."""
+                   joint: int | None = None, mark: tuple[float, float] | None = None,
+                   mark_label: str = "paper") -> Figure:
+    """Plot heatmaps of metrics over the (kp, h) grid at one phi (log colour scale).
+
+    Parameters
+    ----------
+    sweep : GainSweep
+        From :func:`ptsmc.analysis.montecarlo.gain_sweep`.
+    metrics : sequence of str
+        One heatmap per metric (:data:`~ptsmc.simulation.metrics.METRIC_NAMES`).
+    phi_index : int
+        Which phi of the sweep.
+    joint : {1, 2}, optional
+        One joint instead of the worse of the two.
+    mark : pair of float, optional
+        A grid point (kp, h) to mark with a star, e.g. the Remark 3 gains of the data
+        (``law.kp[0], law.h[0]``); nothing is marked by default.
+    mark_label : str
+        Legend text of the mark.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(4.4 * len(metrics), 3.8), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
     for ax, m in zip(axs, metrics, strict=True):
@@ -127,11 +200,11 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
         ax.set_xlabel(r"switching gain $h$ [N m]")
         ax.set_ylabel(r"proportional gain $k_p$ [N m/rad]")
         fig.colorbar(im, ax=ax, label=_label(m))
-        for a, b, lab in ((5.0, 55.0, "paper"),):
-            if a in sweep.kp and b in sweep.h:
-                ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), "r*", markersize=12,
-                        label=f"{lab} (kp = {a:g}, h = {b:g})")
-                ax.legend(loc="lower right", fontsize=8)
+        if mark is not None and mark[0] in sweep.kp and mark[1] in sweep.h:
+            a, b = mark
+            ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), "r*", markersize=12,
+                    label=f"{mark_label} (kp = {a:g}, h = {b:g})")
+            ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(rf"Proposed law over $(k_p, h)$, $\phi$ = {sweep.phi[phi_index]:g} rad/s, "
                  f"scenario '{sweep.scenario}'")
     return fig
@@ -139,7 +212,21 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
 
 def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index: int = 0,
                         x: str = "rms", y: str = "chattering") -> Figure:
-    """Chattering against tracking error as the boundary layer phi grows, one curve per sweep."""
+    """Plot chattering against tracking error as the boundary layer phi grows, one curve per sweep.
+
+    Parameters
+    ----------
+    sweeps : dict of str to GainSweep
+        Label (e.g. the scenario) -> a sweep over phi.
+    kp_index, h_index : int
+        Which (kp, h) point of the sweeps.
+    x, y : str
+        Metrics on the axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(6.4, 4.4), layout="constrained")
     ax = fig.subplots()
     for k, (name, sw) in enumerate(sweeps.items()):

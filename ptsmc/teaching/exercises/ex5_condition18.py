@@ -44,7 +44,7 @@ class Trajectory:
 
 @functools.lru_cache(maxsize=4)
 def exercise5_trajectory(data) -> Trajectory:
-    """The trajectory of exercise 5: proposed law (Remark 3), nominal scenario, 0-5 s every 10 ms.
+    """Simulate exercise 5's trajectory: proposed law (Remark 3), nominal scenario, 0-5 s, 10 ms.
 
     Simulated with :func:`ptsmc.simulation.simulate.simulate` (RK4, dt = 1 ms) on the data
     set's arm from rest at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of
@@ -109,6 +109,11 @@ def h_min_condition18(traj: Trajectory, plant: Plant, kp, c, variant: str = "") 
         The law's proportional gain [N m/rad] and sliding slope [1/s].
     variant : str
         A typical mistake to reproduce (hints only; see the module source), or ``""``.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        [N m].
     """
     bounds = plant.inertia_bounds()
     return np.maximum(_rhs(traj, plant, bounds, kp, c, variant).max(axis=0), 0.0)

@@ -181,7 +181,7 @@ def metrics_table_with(torque: Callable, label: str = "your law", *, data,
                                                    "disturbance"),
                        metrics: Sequence[str] = ("rms", "peak_tau", "chattering"),
                        seed: int = 0) -> str:
-    """The paper's comparison table with one more row: ``torque`` simulated by :func:`simulate_law`.
+    """Tabulate section 6's comparison with one more row: ``torque`` (:func:`simulate_law`).
 
     The four compared laws come from the compiled kernel with the data set's gains; the extra
     row from the student's own function. Values are the maximum over the two joints.
@@ -274,7 +274,16 @@ def ctc_variants(kp, kv, model) -> dict[str, Callable]:
 
 
 def goal_metrics(controller, *, data, seed: int = 0) -> dict:
-    """The two numbers of exercise 7's goal for a package controller (compiled kernel).
+    """Compute the two numbers of exercise 7's goal for a package controller (compiled kernel).
+
+    Parameters
+    ----------
+    controller : Controller
+        A law of the package (:class:`ComputedTorqueController` with the student's gains).
+    data : ptsmc.dataset.Dataset
+        The arm and the ``uncertainty`` and ``noise`` scenarios.
+    seed : int
+        Noise seed.
 
     Returns
     -------

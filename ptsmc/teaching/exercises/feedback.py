@@ -40,7 +40,7 @@ class ExerciseError(AssertionError):
     """
 
     def _render_traceback_(self) -> list[str]:
-        """The lines IPython shows instead of a traceback: the one-line message."""
+        """Return the lines IPython shows instead of a traceback: the one-line message."""
         return [str(self)]
 
 
@@ -76,7 +76,7 @@ def fmt(x) -> str:
 
 
 def close(a, b, rtol: float = RTOL, atol: float = ATOL) -> bool:
-    """``|a - b| <= atol + rtol |b|`` elementwise, for all elements (shapes must broadcast).
+    """Test ``|a - b| <= atol + rtol |b|`` elementwise, for all elements (shapes broadcast).
 
     Parameters
     ----------
@@ -123,11 +123,27 @@ class Feedback:
     # -- messages --------------------------------------------------------------------------
 
     def error(self, text: str) -> ExerciseError:
-        """An :class:`ExerciseError` ``Exercise N: text`` (about the form of an answer)."""
+        """Build an :class:`ExerciseError` ``Exercise N: text`` (about the form of an answer).
+
+        Parameters
+        ----------
+        text : str
+            The message after the prefix.
+
+        Returns
+        -------
+        ExerciseError
+        """
         return ExerciseError(f"Exercise {self.number}: {text}")
 
     def problem(self, text: str):
-        """Raise ``Exercise N: text``: a message with no expected value in it (both modes)."""
+        """Raise ``Exercise N: text``: a message with no expected value in it (both modes).
+
+        Parameters
+        ----------
+        text : str
+            The message after the prefix.
+        """
         raise self.error(text)
 
     def fail(self, what: str, *, want, got=None, hint: str = "", why: str = ""):
@@ -164,7 +180,19 @@ class Feedback:
     def given(self, name: str, value, expect: str = ""):
         """Return ``value``, or raise if it is still a stub (``None`` or ``...``).
 
-        ``expect`` says what the answer should be (``"a dict {'m11': (lo, hi), ...}"``).
+        Parameters
+        ----------
+        name : str
+            The variable's name in the notebook.
+        value : object
+            The student's value.
+        expect : str
+            What the answer should be (``"a dict {'m11': (lo, hi), ...}"``), for the message.
+
+        Returns
+        -------
+        object
+            ``value``.
         """
         if value is None or value is Ellipsis:
             what = "None" if value is None else "still ..."
@@ -175,7 +203,21 @@ class Feedback:
     def call(self, name: str, fn: Callable, *args, where: str = "", **kwargs):
         """Call the student's function; a stub or an exception becomes one clear message.
 
-        ``where`` describes the call for messages (``"on a batch of shape (200, 2)"``).
+        Parameters
+        ----------
+        name : str
+            The function's name in the notebook.
+        fn : callable
+            The student's function.
+        *args, **kwargs
+            Its arguments.
+        where : str
+            The call, for messages (``"on a batch of shape (200, 2)"``).
+
+        Returns
+        -------
+        object
+            What ``fn`` returned.
         """
         self.given(name, fn, "a function")
         if not callable(fn):
@@ -193,7 +235,25 @@ class Feedback:
             self.problem(f"calling {name}{at} raised {type(exc).__name__}: {exc}")
 
     def array(self, name: str, value, shape=None, dtype=float, expect: str = "") -> np.ndarray:
-        """``value`` as a finite numeric array of ``shape``, or raise naming the expected shape."""
+        """Return ``value`` as a finite numeric array of ``shape``, or raise naming the shape.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name in the notebook.
+        value : array_like
+            The student's value.
+        shape : tuple of int, optional
+            The expected shape.
+        dtype : type
+            ``float`` or ``complex``.
+        expect : str
+            What the answer should be, for the stub message.
+
+        Returns
+        -------
+        ndarray
+        """
         self.given(name, value, expect or (f"an array of shape {shape}" if shape else ""))
         try:
             arr = np.asarray(value, dtype=dtype)
@@ -208,7 +268,21 @@ class Feedback:
         return arr
 
     def scalar(self, name: str, value, unit: str = "") -> float:
-        """``value`` as a finite float (not a bool), or raise."""
+        """Return ``value`` as a finite float (not a bool), or raise.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name in the notebook.
+        value : object
+            The student's value.
+        unit : str
+            Its unit, for messages.
+
+        Returns
+        -------
+        float
+        """
         self.given(name, value, f"a number{f' [{unit}]' if unit else ''}")
         try:
             if isinstance(value, bool | np.bool_):
@@ -222,7 +296,19 @@ class Feedback:
         return v
 
     def boolean(self, name: str, value) -> bool:
-        """``value`` as a bool (Python or numpy), or raise."""
+        """Return ``value`` as a bool (Python or numpy), or raise.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name in the notebook.
+        value : object
+            The student's value.
+
+        Returns
+        -------
+        bool
+        """
         self.given(name, value, "True or False")
         if not isinstance(value, bool | np.bool_):
             self.problem(f"{name} should be True or False, got {value!r}")

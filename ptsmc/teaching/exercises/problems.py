@@ -13,7 +13,7 @@ __all__ = ["proposed_gains"]
 
 
 def proposed_gains(data) -> dict:
-    """The proposed law's gains of a data set as a dict: ``kp``, ``h``, ``c`` (pairs), ``phi``.
+    """Return the proposed law's gains of a data set: ``kp``, ``h``, ``c`` (pairs), ``phi``.
 
     Parameters
     ----------
