@@ -48,7 +48,13 @@ class Bound:
     reason: str
 
     def describe(self) -> str:
-        """``[min, max] unit``."""
+        """Describe the bound as text.
+
+        Returns
+        -------
+        str
+            ``[min, max] unit``.
+        """
         unit = f" {self.unit}" if self.unit else ""
         return f"[{self.min:g}, {self.max:g}]{unit}"
 
@@ -130,8 +136,10 @@ def parse_bounds(doc: Mapping[str, Any], path: str) -> dict[str, dict[str, Bound
 
 
 def _elements(value: Any) -> list[float] | None:
-    """The numbers of a scalar or a flat list of numbers; None for anything else (the key's
-    own validator reports those)."""
+    """Return the numbers of a scalar or a flat list of numbers, None for anything else.
+
+    Anything else is left to the key's own validator.
+    """
     items = value if isinstance(value, list | tuple) else [value]
     out = []
     for v in items:

@@ -90,9 +90,20 @@ _KIND_WORDS = {"U": "strings", "S": "bytes", "V": "records", "b": "booleans"}
 
 
 def nesting_depth(value: Any, limit: int = 64) -> int:
-    """How deeply lists/tuples nest in ``value`` (0 for a scalar), counted up to ``limit``.
+    """Count how deeply lists/tuples nest in ``value`` (0 for a scalar), up to ``limit``.
 
     Iterative, so a deeply nested TOML array gives a number, not a RecursionError.
+
+    Parameters
+    ----------
+    value : Any
+        A parsed TOML value.
+    limit : int
+        Stop counting here.
+
+    Returns
+    -------
+    int
     """
     depth, level = 0, [value]
     while depth < limit:
@@ -291,8 +302,9 @@ def check_steps(duration: float, dt: float, names: tuple[str, str] = ("duration"
                              f"{names[0]})")
 
 
-def integer(value: Any, name: str, minimum: int | None = None) -> int:
-    """Return ``value`` as an ``int`` (Python or numpy integer, not bool), optionally >= minimum.
+def integer(value: Any, name: str, minimum: int | None = None,
+            maximum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` (Python or numpy integer, not bool) within optional bounds.
 
     Parameters
     ----------
@@ -300,16 +312,24 @@ def integer(value: Any, name: str, minimum: int | None = None) -> int:
         The value to check.
     name : str
         What the value is, for the error message.
-    minimum : int, optional
-        Smallest allowed value.
+    minimum, maximum : int, optional
+        Smallest and largest allowed values.
 
     Returns
     -------
     int
     """
     if isinstance(value, bool) or not isinstance(value, int | np.integer) \
-            or (minimum is not None and value < minimum):
-        bound = "" if minimum is None else f" >= {minimum}"
+            or (minimum is not None and value < minimum) \
+            or (maximum is not None and value > maximum):
+        if minimum is not None and maximum is not None:
+            bound = f" in {minimum}..{maximum}"
+        elif minimum is not None:
+            bound = f" >= {minimum}"
+        elif maximum is not None:
+            bound = f" <= {maximum}"
+        else:
+            bound = ""
         raise InputError(f"{name} must be an integer{bound}, got {value!r}")
     return int(value)
 

@@ -140,7 +140,6 @@ def eq49_on_eigenvectors(P, kp, gamma) -> np.ndarray:
         Per eigenvector (unit norm): column 0 the real part of ``v^* L v`` with L the matrix of
         eq. (49), column 1 ``gamma^2 |P v|^2 + |v|^2``. The columns agree and are > 0.
     """
-
     P = symmetric_matrix(P, "P", 4)
     g = positive_float(gamma, "gamma")
     A = anew(kp)
@@ -238,7 +237,6 @@ def infeasibility_certificate(A) -> DualCertificate:
         ``A`` is Hurwitz (then eq. 49 may be feasible and no such certificate exists), or not a
         finite square matrix.
     """
-
     A = square_matrix(A, "A")
     n = A.shape[0]
     lam, V = np.linalg.eig(A)
@@ -274,7 +272,6 @@ def check_infeasibility_certificate(A, cert: DualCertificate, tol: float = 1e-9)
     -------
     DualCheck
     """
-
     A = square_matrix(A, "A")
     n = A.shape[0]
     Z = symmetric_matrix(cert.Z, "Z", 2 * n)

@@ -88,6 +88,7 @@ class Row:
 
     @property
     def label(self) -> str:
+        """``"controller/scenario"``, e.g. ``"proposed/noise"`` (used in messages)."""
         return f"{self.controller.name}/{self.scenario.name}"
 
 
@@ -217,13 +218,34 @@ class SimulationResult:
         return self.ddqd[None] - self.ddq
 
     def metric(self, name: str) -> np.ndarray:
-        """One metric for every row, shape (N, 2) (joint 1, joint 2)."""
+        """Return one metric for every row.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            Joint 1, joint 2 (unit :data:`~ptsmc.simulation.metrics.METRIC_UNITS`).
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         return self.metrics[:, METRIC_NAMES.index(name), :]
 
     def index(self, controller: str, scenario: str) -> int:
-        """Row index of (controller name, scenario name)."""
+        """Return the row index of a (controller, scenario) pair.
+
+        Parameters
+        ----------
+        controller, scenario : str
+            Names.
+
+        Returns
+        -------
+        int
+        """
         for i, r in enumerate(self.rows):
             if r.controller.name == controller and r.scenario.name == scenario:
                 return i
@@ -252,12 +274,33 @@ def stable_step_limit(row: Row) -> float:
     on cos q2 only), scaled by dt, must lie in the RK4 stability region
     ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit is found by bisection (relative accuracy
     1e-4). It bounds the stiffness, not the accuracy. See :func:`stable_step_limits` for a batch.
+
+    Parameters
+    ----------
+    row : Row
+        The closed loop.
+
+    Returns
+    -------
+    float
+        [s]; ``inf`` when no step is unstable (e.g. the free arm).
     """
     return float(stable_step_limits([row])[0])
 
 
 def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
-    """:func:`stable_step_limit` of every row, shape (N,), vectorised over distinct rows [s]."""
+    """Return :func:`stable_step_limit` of every row, vectorised over the distinct rows.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        [s].
+    """
     keys: dict = {}
     index = np.empty(len(rows), np.int64)
     for i, r in enumerate(rows):
@@ -289,12 +332,30 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
 
 
 def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> float:
-    """The RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
+    """Choose the RK4 step for rows that may be stiffer than the default: ``DEFAULT_DT / 2**k``.
 
     ``DEFAULT_DT`` when every row's :func:`stable_step_limits` allows it; otherwise the smallest
     k >= 1 with ``dt <= margin x`` the stiffest row's limit (a stiff boundary layer, large h / phi,
-    needs a finer step). Halving keeps every 1 ms grid point on the grid. Raises ``ValueError``
-    when that takes more than ``MAX_STEPS`` steps over ``duration``.
+    needs a finer step). Halving keeps every 1 ms grid point on the grid.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+    duration : float
+        Simulated time [s].
+    margin : float
+        Fraction of the stiffest row's stability limit the step may use.
+
+    Returns
+    -------
+    float
+        The step [s].
+
+    Raises
+    ------
+    InputError
+        The step needs more than ``MAX_STEPS`` steps over ``duration``.
     """
     limits = stable_step_limits(rows)
     lim = float(limits.min())
@@ -313,7 +374,7 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
 
 
 def _run_group(code: int, grav: bool):
-    """The compiled ``kernel.run_group`` for this (law, gravity) pair, called without dispatch.
+    """Return the compiled ``kernel.run_group`` of this (law, gravity) pair, to call without dispatch.
 
     ``run_group`` specialises on literal values (``numba.literally``); a plain call from Python
     first tries the non-literal signature and retries, some 20 ms per call. Once a pair is
@@ -426,7 +487,7 @@ def _pack(rows: Sequence[Row], seed, duration, dt, q0, dq0, reference):
 
 
 def _batch_reference(rows) -> Reference:
-    """The reference every row's scenario shares (the kernel evaluates one per batch)."""
+    """Return the reference every row's scenario shares (the kernel evaluates one per batch)."""
     refs = {r.scenario.reference for r in rows}
     if len(refs) > 1:
         raise InputError(f"rows have different references {sorted(map(repr, refs))}; "
@@ -493,9 +554,7 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     reference = _batch_reference(rows) if reference is None else reference
     if not isinstance(reference, Reference):
         raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
-    if isinstance(record_every, bool) or not isinstance(record_every, int | np.integer) \
-            or record_every < 0:
-        raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
+    nonnegative_int(record_every, "record_every")
     seed = nonnegative_int(seed, "seed")  # validated even without noise: nothing ignored silently
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
@@ -552,7 +611,7 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
                        t_eval=None, rtol: float = 1e-10, atol: float = 1e-12,
                        method: str = "RK45", reference: Reference | None = None,
                        q0=None, dq0=None):
-    """The same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances), for cross-checks.
+    """Integrate the same closed loop with scipy ``solve_ivp`` (adaptive, tight tolerances).
 
     Uses only the numpy API (``Plant.forward_dynamics``, ``Controller.torque``,
     ``Scenario.noise``/``disturbance``) and its own numpy code for the digital settings, so it
@@ -562,6 +621,25 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
     delay line and the limit give the torque held on [t_k, t_k + T_s), and solve_ivp integrates
     the arm over that interval with the torque fixed (the semantics of
     :mod:`ptsmc.simulation.scenarios`).
+
+    Parameters
+    ----------
+    row : Row
+        The closed loop.
+    duration : float, optional
+        Simulated time [s]; default the scenario's.
+    seed : int
+        Noise seed (as :func:`simulate`).
+    t_eval : array_like, optional
+        Output times [s] (solve_ivp's).
+    rtol, atol : float
+        solve_ivp's tolerances.
+    method : str
+        solve_ivp's method.
+    reference : Reference, optional
+        Default the scenario's.
+    q0, dq0 : pair of float, optional
+        Initial state; default the scenario's.
 
     Returns
     -------

@@ -46,8 +46,11 @@ _C6 = -1.13596475577881948265e-11
 
 @intrinsic
 def _select(typingctx, cond, a, b):
-    """LLVM ``select``: one instruction, no branch (numba's ``a if c else b`` makes basic blocks,
-    which slow its compiler down on the large inlined lane loops and may block vectorisation)."""
+    """Emit LLVM ``select``: one instruction, no branch.
+
+    numba's ``a if c else b`` makes basic blocks, which slow its compiler down on the large inlined
+    lane loops and may block vectorisation.
+    """
     if not isinstance(cond, types.Boolean) or a != b or not isinstance(a, types.Float | types.Integer):
         return None
 
@@ -59,13 +62,13 @@ def _select(typingctx, cond, a, b):
 
 @njit(inline="always")
 def select(cond, a, b):
-    """``a if cond else b`` for two floats (or two integers) of one type, branch-free."""
+    """Return ``a if cond else b`` for two floats (or two integers) of one type, branch-free."""
     return _select(cond, a, b)
 
 
 @njit(inline="always", error_model="numpy")
 def sincos(x):
-    """``(sin x, cos x)`` of a float, branch-free (vectorisable); within 2 ulp for |x| <= 1e6."""
+    """Return ``(sin x, cos x)`` of a float, branch-free (vectorisable); 2 ulp for |x| <= 1e6."""
     k = np.floor(x * _TWO_OVER_PI + 0.5)
     r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
     z = r * r
