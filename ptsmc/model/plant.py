@@ -68,13 +68,39 @@ __all__ = [
 
 @register_jitable
 def inertia_terms(m1, m2, L1, L2, q2):
-    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``."""
+    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``.
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    q2 : float or ndarray
+        Elbow angle [rad].
+
+    Returns
+    -------
+    m11, m12, m22 : float or ndarray
+        Shaped like ``q2`` [kg m^2].
+    """
     return inertia_from_cos(m1, m2, L1, L2, np.cos(q2))
 
 
 @register_jitable
 def inertia_from_cos(m1, m2, L1, L2, c2):
-    """:func:`inertia_terms` given ``c2 = cos q2`` (the simulator brings its own vector cosine)."""
+    """Return :func:`inertia_terms` given ``c2 = cos q2`` (eq. 66).
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    c2 : float or ndarray
+        cos q2.
+
+    Returns
+    -------
+    m11, m12, m22 : float or ndarray
+        Shaped like ``c2`` [kg m^2].
+    """
     m2l2 = m2 * L2 * L2
     m12c = m2 * L1 * L2 * c2
     m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
@@ -85,13 +111,39 @@ def inertia_from_cos(m1, m2, L1, L2, c2):
 
 @register_jitable
 def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
-    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66)."""
+    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66); elementwise.
+
+    Parameters
+    ----------
+    m2, L1, L2 : float
+        Mass of link 2 [kg] and link lengths [m].
+    q2, dq1, dq2 : float or ndarray
+        Elbow angle [rad] and joint velocities [rad/s].
+
+    Returns
+    -------
+    n1, n2 : float or ndarray
+        [N m].
+    """
     return coriolis_from_sin(m2, L1, L2, np.sin(q2), dq1, dq2)
 
 
 @register_jitable
 def coriolis_from_sin(m2, L1, L2, s2, dq1, dq2):
-    """:func:`coriolis_terms` given ``s2 = sin q2``."""
+    """Return :func:`coriolis_terms` given ``s2 = sin q2`` (eq. 66).
+
+    Parameters
+    ----------
+    m2, L1, L2 : float
+        Mass of link 2 [kg] and link lengths [m].
+    s2, dq1, dq2 : float or ndarray
+        sin q2 and the joint velocities [rad/s].
+
+    Returns
+    -------
+    n1, n2 : float or ndarray
+        [N m].
+    """
     hs = m2 * L1 * L2 * s2
     n1 = -hs * (2.0 * dq1 * dq2 + dq2 * dq2)
     n2 = hs * dq1 * dq1
@@ -123,13 +175,40 @@ def gravity_terms(m1, m2, L1, L2, g, q1, q2):
 
     ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``: the gradient
     of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`).
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    g : float
+        Gravitational acceleration in the plane of motion [m/s^2].
+    q1, q2 : float or ndarray
+        Joint angles [rad], from the horizontal.
+
+    Returns
+    -------
+    g1, g2 : float or ndarray
+        [N m].
     """
     return gravity_from_cos(m1, m2, L1, L2, g, np.cos(q1), np.cos(q1 + q2))
 
 
 @register_jitable
 def gravity_from_cos(m1, m2, L1, L2, g, c1, c12):
-    """:func:`gravity_terms` given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``."""
+    """Return :func:`gravity_terms` given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``.
+
+    Parameters
+    ----------
+    m1, m2, L1, L2, g : float
+        Link masses [kg], lengths [m] and gravitational acceleration [m/s^2].
+    c1, c12 : float or ndarray
+        cos q1 and cos(q1 + q2).
+
+    Returns
+    -------
+    g1, g2 : float or ndarray
+        [N m].
+    """
     g2 = m2 * g * L2 * c12
     return (m1 + m2) * g * L1 * c1 + g2, g2
 
@@ -289,6 +368,17 @@ class Plant:
         """Return a copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1).
 
         Gravity is kept: it is the environment, not a parameter of the arm.
+
+        Parameters
+        ----------
+        mass_scale, length_scale : float
+            Factors on m1, m2 and on L1, L2, > 0.
+        friction_scale : float
+            Factor on v1, v2, p1, p2, >= 0.
+
+        Returns
+        -------
+        Plant
         """
         ms = positive_float(mass_scale, "mass_scale")
         ls = positive_float(length_scale, "length_scale")
@@ -310,11 +400,20 @@ class Plant:
         """Return the eight Table 2 parameters as a float array (m1, m2, L1, L2, v1, v2, p1, p2).
 
         ``gravity`` is not included (see :meth:`packed`).
+
+        Returns
+        -------
+        ndarray, shape (8,)
         """
         return np.array([getattr(self, f) for f in PLANT_FIELDS], dtype=float)
 
     def packed(self) -> np.ndarray:
-        """All nine parameters, order m1, m2, L1, L2, v1, v2, p1, p2, gravity (for the kernel)."""
+        """Return all nine parameters, order m1, m2, L1, L2, v1, v2, p1, p2, gravity (the kernel's).
+
+        Returns
+        -------
+        ndarray, shape (9,)
+        """
         return np.array([getattr(self, f) for f in PLANT_TOML_FIELDS], dtype=float)
 
     # ---- dynamics ---------------------------------------------------------------------------
@@ -439,6 +538,16 @@ class Plant:
 
         ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)`` (angles
         from the horizontal), the gradient of :meth:`potential_energy`.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (N, 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape like ``q``
+            [N m].
         """
         q = as_joint_array(q, "q")
         return np.stack(gravity_terms(self.m1, self.m2, self.L1, self.L2, self.gravity,
@@ -518,7 +627,18 @@ class Plant:
                 "gravity": gr, "d": d, "tau": inertial + d}
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
-        """Kinetic energy T = 1/2 q'^T M(q) q' [J]."""
+        """Kinetic energy T = 1/2 q'^T M(q) q' [J].
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
+        """
         q, dq = self._pair(q, dq)
         M = self.mass_matrix(q)
         return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
@@ -527,6 +647,16 @@ class Plant:
         """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) [J] (0 at q1 = q1 + q2 = 0).
 
         Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`).
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (N, 2)
+            Joint angles [rad].
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
         """
         q = as_joint_array(q, "q")
         g = self.gravity
@@ -534,7 +664,18 @@ class Plant:
                 + self.m2 * g * self.L2 * np.sin(q[..., 0] + q[..., 1]))
 
     def energy(self, q, dq) -> np.ndarray:
-        """Total mechanical energy T + V [J]: conserved when frictionless with tau = d = 0."""
+        """Total mechanical energy T + V [J]: conserved when frictionless with tau = d = 0.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
+        """
         return self.kinetic_energy(q, dq) + self.potential_energy(q)
 
     def inertia_bounds(self, q2_range: tuple[float, float] = (-math.pi, math.pi)) -> InertiaBounds:

@@ -554,6 +554,22 @@ def tables(REF, DIST, dt, n_steps):
     t_k + dt/2, ``RT[k, 2]`` at t_k + dt (the very expressions the stages use), each row
     (qd1, qd2, qd1', qd2', qd1'', qd2''); ``DT[d, k, st]`` = a_d sin(w_d t) on the same times for
     each distinct disturbance (row 0 of ``DIST`` is (0, 0): no disturbance).
+
+    Parameters
+    ----------
+    REF : float64 (5,)
+        Reference parameters (o1, o2, a1, a2, w) of eq. (67).
+    DIST : float64 (n_dist, 2)
+        Distinct (amplitude [N m], frequency [rad/s]) of d(t).
+    dt : float
+        RK4 step [s].
+    n_steps : int
+        Steps of the run.
+
+    Returns
+    -------
+    RT : float64 (n_steps + 1, 3, 6)
+    DT : float64 (n_dist, n_steps + 1, 3)
     """
     h2 = 0.5 * dt
     RT = np.empty((n_steps + 1, 3, 6))
