@@ -84,6 +84,8 @@ def test_sweep_heatmaps_colour_the_sweep_and_mark_only_on_request(sweep):
         star = [ln for ln in ax.lines if ln.get_marker() == "*"]
         assert len(star) == 1
         assert (star[0].get_xdata()[0], star[0].get_ydata()[0]) == (1, 1)   # h = 55, kp = 5
+        assert ax.get_legend() is None       # named in the title: no legend over the grid cells
+    assert "white star: paper, $k_p$ = 5, $h$ = 55" in fig._suptitle.get_text()
 
 
 def test_unknown_metric_is_refused(run):

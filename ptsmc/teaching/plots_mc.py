@@ -209,9 +209,11 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
             ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), marker="*",
                     markersize=14, color="white", markeredgecolor="black", linestyle="none",
                     label=f"{mark_label} (kp = {a:g}, h = {b:g})")
-            ax.legend(loc="lower right", fontsize=8)
+    # the mark is named in the title: a legend inside the axes would hide grid cells
+    named = "" if mark is None else (f"\nwhite star: {mark_label}, $k_p$ = {mark[0]:g}, "
+                                     f"$h$ = {mark[1]:g}")
     fig.suptitle(rf"Proposed law over $(k_p, h)$, $\phi$ = {sweep.phi[phi_index]:g} rad/s, "
-                 f"scenario '{sweep.scenario}'")
+                 f"scenario '{sweep.scenario}'" + named)
     return fig
 
 
