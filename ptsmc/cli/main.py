@@ -1,4 +1,4 @@
-"""Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo,student-edition}``.
+"""Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo,student-edition,book}``.
 
 Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML, an output
 path that cannot be written) prints one line ``ptsmc: error: ...`` and exits with status 2,
@@ -19,13 +19,13 @@ import os
 import signal
 import sys
 
-from ptsmc.cli import edition, lmi, montecarlo, reproduce, simulate
+from ptsmc.cli import book, edition, lmi, montecarlo, reproduce, simulate
 from ptsmc.cli.args import Parser
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: the sub-command modules, in the order of ``--help``
-COMMANDS = (simulate, reproduce, lmi, montecarlo, edition)
+COMMANDS = (simulate, reproduce, lmi, montecarlo, edition, book)
 
 
 def build_parser() -> argparse.ArgumentParser:

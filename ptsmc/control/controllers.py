@@ -10,7 +10,9 @@ controller sees them), ``qd, dqd, ddqd`` the reference of eq. (67); every argume
 ``e = qd - q``, ``e' = qd' - q'`` (eq. 5-6), ``s = e' + c e`` (eq. 7).
 
 The control laws themselves are the elementwise kernels ``*_terms`` below: plain numpy code,
-registered with numba so that the batch simulator compiles the very same source.
+registered with numba. The batch simulator's lane loops (:mod:`ptsmc.simulation.kernel`) restate
+them operation for operation with scalar builtins (so it vectorises and compiles fast); tests
+compare the two.
 Model-based controllers (CTC, SMC) carry their own *nominal* model (a :class:`Plant`), which stays
 nominal when the plant is perturbed (scenario 1). No gain has a default: the paper's (Remark 3) and
 the comparison gains are read from ``data/gains.toml`` (``load_dataset().controllers``).
@@ -25,7 +27,13 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ptsmc.errors import InputError
-from ptsmc.model.plant import Plant, coriolis_terms, friction_terms, inertia_terms
+from ptsmc.model.plant import (
+    Plant,
+    coriolis_from_sin,
+    friction_terms,
+    gravity_from_cos,
+    inertia_from_cos,
+)
 from ptsmc.validate import as_joint_array, check_keys, pair, positive_float
 
 __all__ = [
@@ -83,26 +91,63 @@ def proposed_terms(kp1, kp2, h1, h2, c1, c2, phi, e1, e2, de1, de2):
 
 
 @register_jitable
-def model_terms(nom, q2, w1, w2, a1, a2):
-    """M^(q) a + N^(q, q') + F^(q') with the nominal model ``nom`` (array m1..p2)."""
-    m11, m12, m22 = inertia_terms(nom[0], nom[1], nom[2], nom[3], q2)
-    n1, n2 = coriolis_terms(nom[1], nom[2], nom[3], q2, w1, w2)
-    f1, f2 = friction_terms(nom[4], nom[5], nom[6], nom[7], w1, w2)
-    return m11 * a1 + m12 * a2 + n1 + f1, m12 * a1 + m22 * a2 + n2 + f2
+def model_terms(nom, q1, q2, w1, w2, a1, a2):
+    """M^(q) a + N^(q, q') + F^(q') + G^(q) with the nominal model ``nom`` (m1..p2, gravity)."""
+    gnom = nom[8] if nom.size > 8 else 0.0     # model-free laws carry zeros(8)
+    return model_from_trig(nom[0], nom[1], nom[2], nom[3], nom[4], nom[5], nom[6], nom[7], gnom,
+                           np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2), w1, w2, a1, a2)
 
 
 @register_jitable
-def ctc_terms(nom, kp1, kp2, kv1, kv2, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Compute the computed-torque law [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^."""
-    return model_terms(nom, q2, w1, w2,
-                       ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2)
+def model_from_trig(m1, m2, L1, L2, v1, v2, p1, p2, gnom, s2, c2, c1, c12, w1, w2, a1, a2):
+    """:func:`model_terms` given the nominal parameters, sin q2, cos q2, cos q1 and cos(q1 + q2).
+
+    On the horizontal plane (``gnom = 0``) the gravity term is skipped (c1, c12 unused). The
+    batch simulator calls this with its vectorised sine and cosine.
+    """
+    m11, m12, m22 = inertia_from_cos(m1, m2, L1, L2, c2)
+    n1, n2 = coriolis_from_sin(m2, L1, L2, s2, w1, w2)
+    f1, f2 = friction_terms(v1, v2, p1, p2, w1, w2)
+    u1 = m11 * a1 + m12 * a2 + n1 + f1
+    u2 = m12 * a1 + m22 * a2 + n2 + f2
+    if gnom != 0.0:
+        g1, g2 = gravity_from_cos(m1, m2, L1, L2, gnom, c1, c12)
+        u1 = u1 + g1
+        u2 = u2 + g2
+    return u1, u2
 
 
 @register_jitable
-def smc_terms(nom, c1, c2, k1, k2, phi, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Compute standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi), s = e' + c e."""
-    u1, u2 = model_terms(nom, q2, w1, w2, ddqd1 + c1 * de1, ddqd2 + c2 * de2)
+def ctc_acceleration(kp1, kp2, kv1, kv2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Return the acceleration command of computed torque: qd'' + Kv e' + Kp e."""
+    return ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2
+
+
+@register_jitable
+def ctc_terms(nom, kp1, kp2, kv1, kv2, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Compute the computed-torque law [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^ + G^."""
+    a1, a2 = ctc_acceleration(kp1, kp2, kv1, kv2, e1, e2, de1, de2, ddqd1, ddqd2)
+    return model_terms(nom, q1, q2, w1, w2, a1, a2)
+
+
+@register_jitable
+def smc_acceleration(c1, c2, de1, de2, ddqd1, ddqd2):
+    """Return the equivalent-control acceleration of the standard SMC: qd'' + c e'."""
+    return ddqd1 + c1 * de1, ddqd2 + c2 * de2
+
+
+@register_jitable
+def smc_switching(u1, u2, c1, c2, k1, k2, phi, e1, e2, de1, de2):
+    """Add the switching term K sat(s / phi), s = e' + c e, to the model torque u."""
     return u1 + k1 * sat((de1 + c1 * e1) / phi), u2 + k2 * sat((de2 + c2 * e2) / phi)
+
+
+@register_jitable
+def smc_terms(nom, c1, c2, k1, k2, phi, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Compute standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi), s = e' + c e."""
+    a1, a2 = smc_acceleration(c1, c2, de1, de2, ddqd1, ddqd2)
+    u1, u2 = model_terms(nom, q1, q2, w1, w2, a1, a2)
+    return smc_switching(u1, u2, c1, c2, k1, k2, phi, e1, e2, de1, de2)
 
 
 @register_jitable
@@ -122,9 +167,9 @@ def control_terms(code, g, nom, q1, q2, w1, w2, qd1, qd2, dqd1, dqd2, ddqd1, ddq
     if code == 0:
         return proposed_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], e1, e2, de1, de2)
     if code == 1:
-        return ctc_terms(nom, g[0], g[1], g[2], g[3], q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
+        return ctc_terms(nom, g[0], g[1], g[2], g[3], q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
     if code == 2:
-        return smc_terms(nom, g[0], g[1], g[2], g[3], g[4], q2, w1, w2, e1, e2, de1, de2,
+        return smc_terms(nom, g[0], g[1], g[2], g[3], g[4], q1, q2, w1, w2, e1, e2, de1, de2,
                          ddqd1, ddqd2)
     if code == 3:
         return pdsmc_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], e1, e2, de1, de2)
@@ -143,16 +188,10 @@ class Controller:
     label: ClassVar[str]
 
     def packed(self) -> tuple[int, np.ndarray, np.ndarray]:
-        """Pack the law for the compiled simulator.
+        """(code, gains[8], nominal model) for the compiled simulator.
 
-        Returns
-        -------
-        code : int
-            The law's index in :data:`CONTROLLER_NAMES`.
-        gains : ndarray, shape (8,)
-            Its gains, in the order the kernel reads them.
-        nominal : ndarray, shape (8,)
-            The nominal model's parameters (zeros for the model-free laws).
+        The nominal model is :meth:`Plant.packed` (m1..p2, gravity; 9 values) for the model-based
+        laws (CTC, SMC) and zeros(8) for the model-free ones, which carry no model parameter.
         """
         raise NotImplementedError
 
@@ -319,7 +358,7 @@ class ProposedController(Controller):
 
 @dataclass(frozen=True)
 class ComputedTorqueController(Controller):
-    """Computed torque control [28]: ``tau = M^(q)(qd'' + Kv e' + Kp e) + N^(q, q') + F^(q')``.
+    """Computed torque control [28]: ``tau = M^(q)(qd'' + Kv e' + Kp e) + N^(q, q') + F^(q') + G^(q)``.
 
     Parameters
     ----------
@@ -347,7 +386,7 @@ class ComputedTorqueController(Controller):
         """See :meth:`Controller.packed`."""
         g = np.zeros(N_GAINS)
         g[:4] = [*self.kp, *self.kv]
-        return CODES["ctc"], g, self.model.as_array()
+        return CODES["ctc"], g, self.model.packed()
 
     def stiffness(self, q2):
         """See :meth:`Controller.stiffness`."""
@@ -357,7 +396,7 @@ class ComputedTorqueController(Controller):
 
 @dataclass(frozen=True)
 class SlidingModeController(Controller):
-    """Standard SMC: ``tau = M^(q)(qd'' + c e') + N^ + F^ + K sat(s / phi)``, ``s = e' + c e``.
+    """Standard SMC: ``tau = M^(q)(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi)``, ``s = e' + c e``.
 
     Equivalent control from the nominal model plus a switching term in a boundary layer phi.
 
@@ -393,7 +432,7 @@ class SlidingModeController(Controller):
         """See :meth:`Controller.packed`."""
         g = np.zeros(N_GAINS)
         g[:5] = [*self.c, *self.k, self.phi]
-        return CODES["smc"], g, self.model.as_array()
+        return CODES["smc"], g, self.model.packed()
 
     def stiffness(self, q2):
         """See :meth:`Controller.stiffness`."""
