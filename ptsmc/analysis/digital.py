@@ -1,0 +1,628 @@
+r"""The laws on a digital controller: zero-order hold, a one-sample computation delay, the z-plane.
+
+The paper simulates continuous-time controllers with exact velocities. A real controller samples
+the joints every ``T`` seconds, computes the law, and holds the torque until the next sample
+(zero-order hold, ZOH); often the torque computed from the sample at ``t_k`` is only applied at
+``t_{k+1}`` (a one-sample computation delay). This module asks, for each law's *linear region*
+(inside any boundary layer, :meth:`ptsmc.control.controllers.Controller.stiffness`), at which
+sample periods the sampled loop stays stable.
+
+The linearised arm (eq. 1 about a point of the trajectory with q2 frozen, velocities small, the
+viscous friction V kept, the Coulomb friction and N(q, q') dropped) in the deviation state
+``x = (q, q')`` is
+
+.. math::  \dot x = A x + B \tau, \qquad A = \begin{bmatrix} 0 & I \\ 0 & -M^{-1} V \end{bmatrix},
+           \quad B = \begin{bmatrix} 0 \\ M^{-1} \end{bmatrix},
+
+and every law's linear region is ``tau = -K x`` with ``K = [Kp_eff, Kd_eff]`` (``e = -q``; for the
+proposed law, eq. 8 inside the layer, ``Kp_eff = kp + h c / phi``, ``Kd_eff = h / phi``).
+Over one sample period with the torque held, the exact discretisation (ZOH) is
+``x_{k+1} = F x_k + G u_k`` with ``F = e^{A T}``, ``G = \int_0^T e^{A s} ds B``
+(python-control ``c2d(sys, T, "zoh")``). The loop is then
+
+- no delay: ``u_k = -K x_k``, ``x_{k+1} = (F - G K) x_k``;
+- one-sample delay: ``u_k = -K x_{k-1}``, so the torque being applied is a state,
+  ``[x_{k+1}; u_k] = [[F, G], [-K, 0]] [x_k; u_{k-1}]``.
+
+It is asymptotically stable when every pole (eigenvalue) lies strictly inside the unit circle of
+the z-plane, i.e. the spectral radius is below 1. As ``T -> 0`` the poles tend to ``e^{lambda T}``
+of the continuous loop (and, with the delay, two extra poles at ``z = 0``).
+
+A hand rule explains the numbers: the fastest mode of a stiff PD is the velocity loop
+``m z_{k+1} = m z_k - T kd z_k`` of the smallest inertia eigenvalue ``m``. Without delay its pole
+``1 - a`` (``a = T kd / m``) leaves the unit circle at ``a = 2``; with the delay the poles of
+``z^2 - z + a`` have modulus ``sqrt(a)`` and leave it at ``a = 1``, at the angle 60 degrees
+(an oscillation at ``f_s / 6``). The delay halves the largest stable period.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from scipy.linalg import expm
+
+from ptsmc.control.controllers import Controller, ProposedController
+from ptsmc.errors import InfeasibleError, InputError
+from ptsmc.model.plant import Plant
+
+__all__ = [
+    "Q2_GRID",
+    "StabilityLimit",
+    "linear_plant",
+    "feedback_gain",
+    "discrete_closed_loop",
+    "discrete_poles",
+    "spectral_radius",
+    "largest_stable_period",
+    "stability_limits",
+    "critical_gain_scale",
+    "redesign_boundary_layer",
+    "saturation_describing_function",
+    "limit_cycle_prediction",
+    "oscillation",
+    "velocity_quantum",
+]
+
+#: M(q) depends on cos q2 only: q2 in [0, pi] covers the circle (5 degree steps) [rad]
+Q2_GRID = np.linspace(0.0, math.pi, 37)
+#: relative accuracy of the bisections on the sample period and on phi
+_RTOL = 1e-5
+#: the period scan starts at 0.01 / |fastest continuous pole| and grows by this factor
+_SCAN_RATIO = 1.25
+
+
+# --------------------------------------------------------------------------------------------
+# Validation
+# --------------------------------------------------------------------------------------------
+
+
+def _plant(plant) -> Plant:
+    if not isinstance(plant, Plant):
+        raise InputError(f"plant must be a Plant, got {type(plant).__name__}")
+    return plant
+
+
+def _controller(controller) -> Controller:
+    if not isinstance(controller, Controller):
+        raise InputError(f"controller must be a Controller, got {type(controller).__name__}")
+    return controller
+
+
+def _positive(value, name: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a positive number, got {value!r}") from None
+    if isinstance(value, bool) or not (math.isfinite(x) and x > 0):
+        raise InputError(f"{name} must be a positive finite number, got {value!r}")
+    return x
+
+
+def _delay(delay) -> int:
+    if isinstance(delay, bool) or delay not in (0, 1):
+        raise InputError(f"delay must be 0 or 1 (samples), got {delay!r}")
+    return int(delay)
+
+
+def _q2(q2) -> float:
+    try:
+        x = float(q2)
+    except (TypeError, ValueError):
+        raise InputError(f"q2 must be a finite angle [rad], got {q2!r}") from None
+    if isinstance(q2, bool) or not math.isfinite(x):
+        raise InputError(f"q2 must be a finite angle [rad], got {q2!r}")
+    return x
+
+
+def _grid(q2_grid) -> np.ndarray:
+    try:
+        g = np.asarray(q2_grid, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"q2_grid must be a sequence of angles [rad], got {q2_grid!r}") from None
+    if g.size == 0 or not np.all(np.isfinite(g)):
+        raise InputError(f"q2_grid must be a non-empty sequence of finite angles [rad], "
+                         f"got {g.tolist()}")
+    return g
+
+
+# --------------------------------------------------------------------------------------------
+# The linearised loop, continuous and sampled
+# --------------------------------------------------------------------------------------------
+
+
+def linear_plant(plant: Plant, q2: float) -> ct.StateSpace:
+    """The arm of eq. (1) linearised at joint angle ``q2``, as a python-control system.
+
+    State ``x = (q1, q2, q1', q2')`` (deviations [rad, rad/s]), input ``tau`` [N m], output ``x``:
+    ``A = [[0, I], [0, -M^-1 V]]``, ``B = [0; M^-1]`` with M(q2) of eq. (66) and the viscous
+    friction ``V = diag(v1, v2)`` of the plant. N(q, q') (quadratic in the velocities) and the
+    Coulomb friction (not differentiable at rest) are left out.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    q2 : float
+        Elbow angle [rad] at which M is frozen.
+
+    Returns
+    -------
+    control.StateSpace
+        Continuous-time, 4 states, 2 inputs, 4 outputs.
+    """
+    plant, q2 = _plant(plant), _q2(q2)
+    Minv = np.linalg.inv(plant.mass_matrix(np.array([0.0, q2])))
+    A = np.zeros((4, 4))
+    A[:2, 2:] = np.eye(2)
+    A[2:, 2:] = -Minv @ np.diag([plant.v1, plant.v2])
+    B = np.vstack([np.zeros((2, 2)), Minv])
+    return ct.ss(A, B, np.eye(4), np.zeros((4, 2)))
+
+
+def feedback_gain(controller: Controller, q2: float) -> np.ndarray:
+    """``K = [Kp_eff, Kd_eff]`` (2 x 4) of the law's linear region, ``tau = -K x`` (eq. 8 in the layer).
+
+    From :meth:`Controller.stiffness` (the proposed law: ``kp + h c / phi`` and ``h / phi``;
+    CTC, SMC: their nominal M^(q2) times their gains; PD-SMC: its PD part, the sgn term is not
+    linear in any neighbourhood of s = 0).
+    """
+    controller, q2 = _controller(controller), _q2(q2)
+    kp, kd = controller.stiffness(q2)
+    return np.hstack([np.asarray(kp, float), np.asarray(kd, float)])
+
+
+def discrete_closed_loop(plant: Plant, controller: Controller, q2: float, period: float,
+                         delay: int = 0) -> np.ndarray:
+    """The sampled closed loop's state matrix: ZOH discretisation plus the law's linear region.
+
+    ``F, G`` from ``control.c2d(linear_plant(plant, q2), period, "zoh")``; with ``delay = 0``
+    the loop is ``F - G K`` (4 x 4); with ``delay = 1`` (the torque computed from the sample at
+    t_k is applied on [t_{k+1}, t_{k+2})) it is ``[[F, G], [-K, 0]]`` (6 x 6) in the state
+    ``[x_k; u_{k-1}]``.
+
+    Parameters
+    ----------
+    plant : Plant
+    controller : Controller
+    q2 : float
+        Elbow angle [rad].
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (6, 6)
+    """
+    period, delay = _positive(period, "period"), _delay(delay)
+    K = feedback_gain(controller, q2)
+    d = ct.c2d(linear_plant(plant, q2), period, "zoh")
+    F, G = np.asarray(d.A), np.asarray(d.B)
+    if delay == 0:
+        return F - G @ K
+    return np.block([[F, G], [-K, np.zeros((2, 2))]])
+
+
+def discrete_poles(plant: Plant, controller: Controller, q2: float, period: float,
+                   delay: int = 0) -> np.ndarray:
+    """Poles (z-plane) of :func:`discrete_closed_loop`, by python-control (``ss(...).poles()``)."""
+    Acl = discrete_closed_loop(plant, controller, q2, period, delay)
+    n = Acl.shape[0]
+    sys = ct.ss(Acl, np.zeros((n, 1)), np.zeros((1, n)), np.zeros((1, 1)), _positive(period, "period"))
+    return np.asarray(sys.poles())
+
+
+def spectral_radius(plant: Plant, controller: Controller, q2: float, period: float,
+                    delay: int = 0) -> float:
+    """Largest pole modulus of the sampled loop; below 1 means asymptotically stable."""
+    return float(np.max(np.abs(np.linalg.eigvals(
+        discrete_closed_loop(plant, controller, q2, period, delay)))))
+
+
+def _continuous_loop(plant: Plant, controller: Controller, q2: float) -> np.ndarray:
+    sys = linear_plant(plant, q2)
+    return np.asarray(sys.A) - np.asarray(sys.B) @ feedback_gain(controller, q2)
+
+
+# Batched internals (every angle of a grid at once). The ZOH is the exponential of the augmented
+# matrix [[A, B], [0, 0]] T, whose top blocks are [F, G]: the same discretisation c2d computes,
+# checked against it in tests/test_digital.py.
+
+
+def _zoh(plant: Plant, grid: np.ndarray, period) -> tuple[np.ndarray, np.ndarray]:
+    """F (n, 4, 4), G (n, 4, 2) of the linearised arm at every angle of ``grid``; ``period``
+    a scalar or one per angle [s]."""
+    q = np.stack([np.zeros_like(grid), grid], -1)
+    Minv = np.linalg.inv(plant.mass_matrix(q))
+    n = grid.size
+    aug = np.zeros((n, 6, 6))
+    aug[:, :2, 2:4] = np.eye(2)
+    aug[:, 2:4, 2:4] = -Minv @ np.diag([plant.v1, plant.v2])
+    aug[:, 2:4, 4:] = Minv
+    E = expm(aug * np.broadcast_to(np.asarray(period, float), (n,))[:, None, None])
+    return E[:, :4, :4], E[:, :4, 4:]
+
+
+def _gains(controller: Controller, grid: np.ndarray, scale=1.0, keep=None) -> np.ndarray:
+    """K (n, 2, 4) at every angle; ``keep + scale (K - keep)`` when scaled."""
+    kp, kd = controller.stiffness(grid)
+    K = np.concatenate([np.asarray(kp, float), np.asarray(kd, float)], -1)
+    if keep is None:
+        keep = np.zeros_like(K)
+    return keep + np.asarray(scale, float).reshape(-1, 1, 1) * (K - keep)
+
+
+def _loop(F: np.ndarray, G: np.ndarray, K: np.ndarray, delay: int) -> np.ndarray:
+    if delay == 0:
+        return F - G @ K
+    n = F.shape[0]
+    out = np.zeros((n, 6, 6))
+    out[:, :4, :4] = F
+    out[:, :4, 4:] = G
+    out[:, 4:, :4] = -K
+    return out
+
+
+def _radius(A: np.ndarray) -> np.ndarray:
+    return np.max(np.abs(np.linalg.eigvals(A)), axis=-1)
+
+
+# --------------------------------------------------------------------------------------------
+# The largest stable period
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StabilityLimit:
+    """The largest sample period at which a law's sampled linear loop is stable, over q2.
+
+    Attributes
+    ----------
+    controller : str
+        The controller's name.
+    delay : int
+        Computation delay [samples].
+    period : float
+        Worst case over ``q2_grid``: every period in (0, ``period``) is stable at every q2 of the
+        grid [s].
+    q2 : float
+        The grid angle [rad] of the worst case.
+    periods : ndarray
+        The limit at each angle of ``q2_grid`` [s].
+    q2_grid : ndarray
+        Elbow angles [rad].
+    """
+
+    controller: str
+    delay: int
+    period: float
+    q2: float
+    periods: np.ndarray
+    q2_grid: np.ndarray
+
+    @property
+    def rate(self) -> float:
+        """The lowest stable sample rate 1 / period [Hz]."""
+        return 1.0 / self.period
+
+
+def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
+                          q2_grid: Sequence[float] = Q2_GRID) -> StabilityLimit:
+    """The largest sample period at which the law's sampled linear loop is stable, worst over q2.
+
+    At every angle of ``q2_grid`` the spectral radius of :func:`discrete_closed_loop` is scanned
+    upward from ``T = 0.1 / |fastest continuous pole|`` (factor 1.25; the radius there is checked
+    to be below 1) to its first value >= 1, and the crossing is bisected to a relative 1e-5.
+    So every period from ``T = 0.1 / |fastest pole|`` up to the limit is stable at that angle
+    (longer ones may regain stability in windows; they are not counted). An angle still stable
+    at ``1000 / |fastest pole|`` gets ``inf``.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    delay : {0, 1}
+        Computation delay [samples].
+    q2_grid : sequence of float
+        Elbow angles [rad]; default 0..pi in 5 degree steps (M depends on cos q2 only).
+
+    Returns
+    -------
+    StabilityLimit
+
+    Raises
+    ------
+    InfeasibleError
+        The continuous linear loop is not asymptotically stable (e.g. the zero controller).
+    """
+    plant, controller, delay = _plant(plant), _controller(controller), _delay(delay)
+    grid = _grid(q2_grid)
+    fast = np.empty(grid.size)
+    for i, q2 in enumerate(grid):
+        lam = np.linalg.eigvals(_continuous_loop(plant, controller, q2))
+        if np.max(lam.real) >= 0.0:
+            raise InfeasibleError(
+                f"{controller.name}: the continuous linear loop at q2 = {q2:.4g} rad is not "
+                f"asymptotically stable (largest real part of its poles {np.max(lam.real):.3g} "
+                "1/s); no sample period makes the sampled loop stable")
+        fast[i] = np.max(np.abs(lam))
+    K = _gains(controller, grid)
+
+    def rho(T):
+        return _radius(_loop(*_zoh(plant, grid, T), K, delay))
+
+    T = 0.1 / fast
+    r = rho(T)
+    if np.any(r >= 1.0):
+        i = int(np.argmax(r >= 1.0))
+        raise InfeasibleError(f"{controller.name}: the sampled loop at q2 = {grid[i]:.4g} rad is "
+                              f"unstable already at T = {T[i]:.3g} s (0.1 / |fastest pole|)")
+    lo, hi = T.copy(), np.full(grid.size, np.inf)
+    unbounded = np.zeros(grid.size, bool)
+    while True:
+        live = ~np.isfinite(hi)
+        if not live.any():
+            break
+        T = np.where(live, lo * _SCAN_RATIO, lo)
+        bad = rho(T) >= 1.0
+        hi = np.where(live & bad, T, hi)
+        lo = np.where(live & ~bad, T, lo)
+        runaway = live & ~bad & (lo > 1e3 / fast)
+        unbounded |= runaway
+        hi = np.where(runaway, lo, hi)  # stable up to 1000 / |fastest pole|: no limit found
+    while np.any(hi - lo > _RTOL * hi):
+        mid = 0.5 * (lo + hi)
+        bad = rho(mid) >= 1.0
+        hi = np.where(bad, mid, hi)
+        lo = np.where(bad, lo, mid)
+    lo[unbounded] = np.inf
+    i = int(np.argmin(lo))
+    return StabilityLimit(controller.name, delay, float(lo[i]), float(grid[i]), lo, grid)
+
+
+def stability_limits(plant: Plant, controllers: Mapping[str, Controller] | Sequence[Controller],
+                     delays: Sequence[int] = (0, 1),
+                     q2_grid: Sequence[float] = Q2_GRID) -> list[StabilityLimit]:
+    """:func:`largest_stable_period` for every controller and delay (controller-major order)."""
+    ctrls = list(controllers.values()) if isinstance(controllers, Mapping) else list(controllers)
+    return [largest_stable_period(plant, c, d, q2_grid) for c in ctrls for d in delays]
+
+
+# --------------------------------------------------------------------------------------------
+# Redesign: a boundary layer chosen for a stated rate
+# --------------------------------------------------------------------------------------------
+
+
+def _sliding_keep(controller: ProposedController, n: int) -> np.ndarray:
+    """The kp part of the proposed law's K (what the saturation does not scale), (n, 2, 4)."""
+    keep = np.zeros((n, 2, 4))
+    keep[:, :, :2] = np.diag(controller.kp)
+    return keep
+
+
+def critical_gain_scale(plant: Plant, controller: Controller, q2: float, period: float,
+                        delay: int = 0, *, sliding_only: bool = False) -> float:
+    """The factor on the linear-region gain at which the sampled loop reaches the unit circle.
+
+    ``kappa`` such that ``K -> kappa K`` puts the largest pole on ``|z| = 1`` (the gain margin of
+    the sampled loop when ``kappa > 1``). With ``sliding_only`` (proposed law) only the sliding
+    term ``h sat(s / phi)``'s part of K is scaled and ``kp`` kept: what the saturation's
+    describing function does when s leaves the layer. Bisection to a relative 1e-5; ``inf``
+    if no factor up to 1e9 destabilises the loop.
+    """
+    plant, controller = _plant(plant), _controller(controller)
+    q2, period, delay = _q2(q2), _positive(period, "period"), _delay(delay)
+    grid = np.array([q2])
+    keep = None
+    if sliding_only:
+        if not isinstance(controller, ProposedController):
+            raise InputError("sliding_only needs a ProposedController")
+        keep = _sliding_keep(controller, 1)
+    F, G = _zoh(plant, grid, period)
+
+    def unstable(k):
+        return bool(_radius(_loop(F, G, _gains(controller, grid, k, keep), delay))[0] >= 1.0)
+
+    if unstable(1e-9):
+        raise InfeasibleError(f"{controller.name}: the sampled loop at T = {period:g} s is "
+                              "unstable even with a vanishing gain")
+    lo, hi = 1e-9, 1.0
+    while not unstable(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e9:
+            return math.inf
+    while hi - lo > _RTOL * hi:
+        mid = 0.5 * (lo + hi)
+        if unstable(mid):
+            hi = mid
+        else:
+            lo = mid
+    return lo
+
+
+def redesign_boundary_layer(plant: Plant, controller: ProposedController, period: float,
+                            delay: int = 1, gain_margin: float = 2.0,
+                            q2_grid: Sequence[float] = Q2_GRID) -> ProposedController:
+    """The proposed law (eq. 8) with the thinnest boundary layer implementable at a stated rate.
+
+    Rule: keep kp, h and c (h is the switching gain Theorem 1 needs outside the layer); choose
+    the smallest ``phi`` for which the sampled linear loop, with every gain of its linear region
+    multiplied by ``gain_margin``, is stable at ``period`` with ``delay``, at every angle of
+    ``q2_grid``. ``gain_margin = 2`` is the classical 6 dB; ``gain_margin = 1`` gives the
+    stability boundary itself. Widening the layer lowers ``Kd_eff = h / phi`` and
+    ``Kp_eff = kp + h c / phi``: it costs tracking accuracy, which the notebook measures.
+
+    Parameters
+    ----------
+    plant : Plant
+    controller : ProposedController
+        The gains to keep (kp, h, c); its phi is the starting point of the search.
+    period : float
+        Sample period [s].
+    delay : {0, 1}
+        Computation delay [samples].
+    gain_margin : float
+        >= 1.
+    q2_grid : sequence of float
+        Elbow angles [rad].
+
+    Returns
+    -------
+    ProposedController
+        With the new phi (relative accuracy 1e-5); the input itself if it already complies.
+    """
+    plant = _plant(plant)
+    if not isinstance(controller, ProposedController):
+        raise InputError(f"controller must be a ProposedController, got "
+                         f"{type(controller).__name__}")
+    period, delay = _positive(period, "period"), _delay(delay)
+    gain_margin = _positive(gain_margin, "gain_margin")
+    if gain_margin < 1.0:
+        raise InputError(f"gain_margin must be >= 1, got {gain_margin!r}")
+    grid = _grid(q2_grid)
+    F, G = _zoh(plant, grid, period)
+
+    def complies(phi):
+        c = dataclasses.replace(controller, phi=phi)
+        return bool(np.all(_radius(_loop(F, G, _gains(c, grid, gain_margin), delay)) < 1.0))
+
+    if complies(controller.phi):
+        return controller
+    lo, hi = controller.phi, controller.phi * _SCAN_RATIO
+    while not complies(hi):
+        lo, hi = hi, hi * _SCAN_RATIO
+        if hi > 1e6 * controller.phi:
+            raise InfeasibleError(f"no boundary layer up to phi = {hi:.3g} rad/s makes the law "
+                                  f"stable at T = {period:g} s with delay {delay}")
+    while hi - lo > _RTOL * hi:
+        mid = 0.5 * (lo + hi)
+        if complies(mid):
+            hi = mid
+        else:
+            lo = mid
+    return dataclasses.replace(controller, phi=hi)
+
+
+# --------------------------------------------------------------------------------------------
+# What the nonlinear law does where the linear loop is unstable
+# --------------------------------------------------------------------------------------------
+
+
+def saturation_describing_function(amplitude) -> np.ndarray:
+    """Describing function of ``sat(x)`` (unit slope, unit limit) for a sine of the given amplitude.
+
+    ``N(a) = 1`` for ``a <= 1``, else ``(2 / pi) (asin(1/a) + (1/a) sqrt(1 - 1/a^2))``: the
+    equivalent gain of the saturation on the first harmonic.
+    """
+    a = np.asarray(amplitude, dtype=float)
+    if not np.all(np.isfinite(a)) or np.any(a <= 0):
+        raise InputError(f"amplitude must be positive and finite, got {a.tolist()}")
+    r = np.minimum(1.0, 1.0 / a)
+    return (2.0 / math.pi) * (np.arcsin(r) + r * np.sqrt(1.0 - r * r))
+
+
+def limit_cycle_prediction(plant: Plant, controller: ProposedController, q2: float,
+                           period: float, delay: int = 1) -> dict[str, float]:
+    """Describing-function estimate of the proposed law's limit cycle on an unstable sampled loop.
+
+    Where the sampled linear loop (inside the layer) is unstable, s grows until it leaves the
+    boundary layer, and sat(s / phi) then acts on the first harmonic as the smaller gain
+    ``N(a / phi) h / phi``. The oscillation settles where that gain puts the loop on the unit
+    circle: ``N = kappa`` of :func:`critical_gain_scale` (sliding term only). Its frequency is
+    the angle of the critical pole times ``f_s / (2 pi)``. Both joints are assumed to see the same
+    equivalent gain (an approximation the notebook checks against the simulation).
+
+    Returns
+    -------
+    dict
+        ``kappa`` (critical scale, < 1 where the loop is unstable), ``frequency`` [Hz] and
+        ``s_amplitude`` [rad/s] (amplitude a of s at which N(a / phi) = kappa; NaN if the loop
+        is stable, kappa >= 1).
+    """
+    if not isinstance(controller, ProposedController):
+        raise InputError(f"controller must be a ProposedController, got "
+                         f"{type(controller).__name__}")
+    kappa = critical_gain_scale(plant, controller, q2, period, delay, sliding_only=True)
+    grid = np.array([_q2(q2)])
+    K = _gains(controller, grid, min(kappa, 1.0), _sliding_keep(controller, 1))
+    z = np.linalg.eigvals(_loop(*_zoh(plant, grid, period), K, delay))[0]
+    zc = z[np.argmax(np.abs(z))]
+    freq = abs(math.atan2(zc.imag, zc.real)) / (2.0 * math.pi * period)
+    if kappa >= 1.0:
+        return {"kappa": float(kappa), "frequency": float(freq), "s_amplitude": math.nan}
+    lo, hi = 1.0, 2.0
+    while saturation_describing_function(hi) > kappa:
+        lo, hi = hi, 2.0 * hi
+    while hi - lo > _RTOL * hi:
+        mid = 0.5 * (lo + hi)
+        if saturation_describing_function(mid) > kappa:
+            lo = mid
+        else:
+            hi = mid
+    return {"kappa": float(kappa), "frequency": float(freq),
+            "s_amplitude": float(0.5 * (lo + hi) * controller.phi)}
+
+
+def oscillation(t, y, t_from: float | None = None) -> dict[str, float]:
+    """Amplitude and frequency of a sustained oscillation in a sampled signal.
+
+    Over ``t >= t_from`` (default: the second half), the signal less its least-squares straight
+    line is taken; the amplitude is half its peak-to-peak, the frequency the peak of its
+    Hann-windowed FFT (zero-padded 8 times) and, as a cross-check, half the rate of its
+    zero crossings.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Uniformly spaced times [s].
+    y : array_like, shape (T,)
+        The signal.
+    t_from : float, optional
+        Start of the analysed window [s].
+
+    Returns
+    -------
+    dict
+        ``amplitude`` (unit of y), ``frequency`` [Hz] (FFT peak), ``frequency_crossings`` [Hz].
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.shape != t.shape or t.size < 8:
+        raise InputError(f"t and y must be 1-D of equal length >= 8, got {t.shape} and {y.shape}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
+        raise InputError("t and y must be finite")
+    dt = np.diff(t)
+    if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean():
+        raise InputError("t must be increasing and uniformly spaced")
+    t_from = t[t.size // 2] if t_from is None else float(t_from)
+    w = t >= t_from
+    if w.sum() < 8:
+        raise InputError(f"fewer than 8 samples after t_from = {t_from} s")
+    tw, yw = t[w], y[w]
+    yw = yw - np.polyval(np.polyfit(tw, yw, 1), tw)
+    n = yw.size
+    spec = np.abs(np.fft.rfft(yw * np.hanning(n), 8 * n))
+    spec[0] = 0.0
+    freq = np.fft.rfftfreq(8 * n, dt.mean())[int(np.argmax(spec))]
+    crossings = np.count_nonzero(np.signbit(yw[1:]) != np.signbit(yw[:-1]))
+    return {"amplitude": float(0.5 * np.ptp(yw)), "frequency": float(freq),
+            "frequency_crossings": float(crossings / (2.0 * (tw[-1] - tw[0])))}
+
+
+def velocity_quantum(counts: int, period: float) -> float:
+    """Smallest non-zero backward-difference velocity of an encoder: ``2 pi / (counts T)`` [rad/s].
+
+    One count of an encoder with ``counts`` per turn, divided by the sample period: the velocity
+    estimate jumps between multiples of this. Where it exceeds the boundary layer phi of the
+    proposed law, the estimate alone throws s out of the layer.
+    """
+    if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts <= 0:
+        raise InputError(f"counts must be a positive integer (counts per turn), got {counts!r}")
+    return 2.0 * math.pi / (int(counts) * _positive(period, "period"))
