@@ -1,0 +1,290 @@
+"""The sampled-data analysis (issue 15): ZOH discretisation, delay, stability limits, redesign.
+
+Expected values come from outside the code under test: the check numbers of SPEC (computed by an
+earlier independent session), the discretisation by hand (the exponential of the augmented
+matrix, and the closed form of the frictionless double integrator), and the Jury criterion on
+the scalar modes the stiff PD decouples into.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from ptsmc.analysis import digital as dg
+from ptsmc.control.controllers import ZeroController
+from ptsmc.errors import InfeasibleError, InputError
+
+
+def _hand_zoh(plant, q2, T):
+    """ZOH by hand: top block row of expm([[A, B], [0, 0]] T) (Van Loan)."""
+    M = plant.mass_matrix(np.array([0.0, q2]))
+    Mi = np.linalg.inv(M)
+    aug = np.zeros((6, 6))
+    aug[:2, 2:4] = np.eye(2)
+    aug[2:4, 2:4] = -Mi @ np.diag([plant.v1, plant.v2])
+    aug[2:4, 4:] = Mi
+    E = expm(aug * T)
+    return E[:4, :4], E[:4, 4:]
+
+
+def _min_inertia(plant, q2):
+    return float(np.linalg.eigvalsh(plant.mass_matrix(np.array([0.0, q2])))[0])
+
+
+def _jury_boundary(m, kp, kd, delay):
+    """Largest stable T of the scalar sampled loop m z'' = -kp z - kd z' (ZOH), by Jury's test.
+
+    Frictionless ZOH: F = [[1, T], [0, 1]], G = [T^2 / (2 m), T / m]. The characteristic
+    polynomial is written out by hand and tested with Jury's conditions, not with eigenvalues.
+    """
+    def stable(T):
+        g1, g2 = T * T / (2 * m), T / m
+        if delay == 0:
+            # det(z I - F + G K): z^2 + a1 z + a0
+            a1 = -2 + kp * g1 + kd * g2
+            a0 = 1 - kd * g2 + kp * g1
+            return abs(a0) < 1 and abs(a1) < 1 + a0
+        # [[F, G], [-K, 0]]: z^3 - 2 z^2 + (1 + kp g1 + kd g2) z + (kp g1 - kd g2)
+        a2, a1, a0 = -2.0, 1 + kp * g1 + kd * g2, kp * g1 - kd * g2
+        # Jury for z^3 + a2 z^2 + a1 z + a0
+        p1 = 1 + a2 + a1 + a0
+        pm1 = -1 + a2 - a1 + a0
+        return p1 > 0 and pm1 < 0 and abs(a0) < 1 and abs(a0 * a0 - 1) > abs(a0 * a2 - a1)
+
+    T_hi = 1e-5
+    while stable(T_hi):
+        T_hi *= 1.1
+    return brentq(lambda T: 1.0 if stable(T) else -1.0, T_hi / 1.1, T_hi, xtol=1e-14)
+
+
+# ---- the discretisation ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("q2, T", [(0.0, 1e-3), (0.4, 1e-3), (2.0, 5e-3), (math.pi, 2e-4)])
+def test_c2d_matches_hand_zoh(plant, controllers, q2, T):
+    """python-control's ZOH (discrete_closed_loop) equals expm of the augmented matrix."""
+    F, G = _hand_zoh(plant, q2, T)
+    K = dg.feedback_gain(controllers["proposed"], q2)
+    np.testing.assert_allclose(dg.discrete_closed_loop(plant, controllers["proposed"], q2, T, 0),
+                               F - G @ K, rtol=1e-10, atol=1e-12)
+    want = np.block([[F, G], [-K, np.zeros((2, 2))]])
+    np.testing.assert_allclose(dg.discrete_closed_loop(plant, controllers["proposed"], q2, T, 1),
+                               want, rtol=1e-10, atol=1e-12)
+
+
+def test_frictionless_zoh_closed_form(plant, controllers):
+    """Without friction the arm is a double integrator: F = [[I, T I], [0, I]], G = [T^2/2; T] M^-1."""
+    arm = plant.frictionless()
+    T, q2 = 1e-3, 0.7
+    Mi = np.linalg.inv(arm.mass_matrix(np.array([0.0, q2])))
+    F = np.block([[np.eye(2), T * np.eye(2)], [np.zeros((2, 2)), np.eye(2)]])
+    G = np.vstack([T * T / 2 * Mi, T * Mi])
+    K = dg.feedback_gain(controllers["ctc"], q2)
+    np.testing.assert_allclose(dg.discrete_closed_loop(arm, controllers["ctc"], q2, T),
+                               F - G @ K, rtol=1e-9, atol=1e-12)
+
+
+def test_spec_check_numbers(plant, controllers):
+    """SPEC: PD 5505 e + 1100 e' at q2 = 0.4: radius 0.995 at 1 kHz, 1.24 with one-sample delay."""
+    p = controllers["proposed"]
+    kp, kd = p.stiffness(0.4)
+    np.testing.assert_allclose(np.diag(kp), 5505.0)
+    np.testing.assert_allclose(np.diag(kd), 1100.0)
+    assert dg.spectral_radius(plant, p, 0.4, 1e-3, 0) == pytest.approx(0.995, abs=5e-4)
+    assert dg.spectral_radius(plant, p, 0.4, 1e-3, 1) == pytest.approx(1.24, abs=5e-3)
+    # SPEC: "above 1 from about 670 Hz without delay"; the crossing is in fact at 765 Hz
+    assert dg.spectral_radius(plant, p, 0.4, 1 / 670, 0) > 1.0
+    assert dg.spectral_radius(plant, p, 0.4, 1 / 770, 0) < 1.0 < \
+        dg.spectral_radius(plant, p, 0.4, 1 / 760, 0)
+
+
+def test_poles_tend_to_continuous(plant, controllers):
+    """As T -> 0 the sampled poles tend to exp(lambda T), the error shrinking like T^2 or faster."""
+    p, q2 = controllers["smc"], 1.0
+    sys = dg.linear_plant(plant, q2)
+    lam = np.linalg.eigvals(np.asarray(sys.A) - np.asarray(sys.B) @ dg.feedback_gain(p, q2))
+    errs = []
+    for T in (1e-4, 5e-5):
+        z = dg.discrete_poles(plant, p, q2, T)
+        want = np.exp(lam * T)
+        errs.append(max(np.min(np.abs(z - w)) for w in want))
+    assert errs[1] < errs[0] / 3.5
+
+
+# ---- the largest stable period ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_limit_matches_jury_on_decoupled_modes(plant, controllers, delay):
+    """Kp, Kd multiples of I: the loop splits into the modes of M; the smallest eigenvalue of M
+    sets the limit, which Jury's test on the scalar polynomial gives independently."""
+    p = controllers["proposed"]
+    grid = np.array([0.0, 0.4, 1.5, math.pi])
+    lim = dg.largest_stable_period(plant.frictionless(), p, delay, grid)
+    kp, kd = 5505.0, 1100.0
+    want = [_jury_boundary(_min_inertia(plant, q2), kp, kd, delay) for q2 in grid]
+    np.testing.assert_allclose(lim.periods, want, rtol=3e-5)
+    assert lim.q2 == 0.0  # the stretched arm has the smallest inertia eigenvalue
+    # hand rule of the module docstring: T kd / m = 2 (no delay), = 1 (delay), within 1 %
+    m = _min_inertia(plant, 0.0)
+    assert lim.period == pytest.approx((2.0 if delay == 0 else 1.0) * m / kd, rel=1e-2)
+
+
+@pytest.fixture(scope="module")
+def limits(plant, controllers):
+    """(name, delay) -> StabilityLimit of the four compared laws (gains of data/gains.toml)."""
+    got = dg.stability_limits(plant, {n: controllers[n] for n in ("proposed", "ctc", "smc",
+                                                                  "pdsmc")})
+    return {(x.controller, x.delay): x for x in got}
+
+
+def test_limit_brackets_the_radius(plant, controllers, limits):
+    """Just below the limit the python-control loop is stable, just above it is not."""
+    assert len(limits) == 8
+    for (name, delay), lim in limits.items():
+        assert dg.spectral_radius(plant, controllers[name], lim.q2, lim.period * 0.999,
+                                  delay) < 1.0
+        assert dg.spectral_radius(plant, controllers[name], lim.q2, lim.period * 1.001,
+                                  delay) > 1.0
+        assert lim.period == pytest.approx(lim.periods.min())
+        assert lim.rate == pytest.approx(1.0 / lim.period)
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_limit_with_strong_friction(plant, controllers, delay):
+    """The batched closed-form ZOH inside the search agrees with c2d also when V matters."""
+    arm = dataclasses.replace(plant, v1=2.0, v2=3.0)
+    for name in ("proposed", "smc"):
+        lim = dg.largest_stable_period(arm, controllers[name], delay, [0.0, 1.0, 2.5])
+        for q2, T in zip(lim.q2_grid, lim.periods, strict=True):
+            assert dg.spectral_radius(arm, controllers[name], q2, T * 0.9999, delay) < 1.0
+            assert dg.spectral_radius(arm, controllers[name], q2, T * 1.0001, delay) > 1.0
+
+
+def test_delay_lowers_the_limit(limits):
+    for name in ("proposed", "ctc", "smc", "pdsmc"):
+        assert limits[name, 1].period < limits[name, 0].period
+
+
+def test_proposed_law_at_1khz(limits):
+    """The paper's gains: 1 kHz is enough without delay, not with a one-sample delay."""
+    assert limits["proposed", 0].period > 1e-3 > limits["proposed", 1].period
+
+
+def test_unstable_continuous_loop_is_refused(plant):
+    with pytest.raises(InfeasibleError, match="not asymptotically stable"):
+        dg.largest_stable_period(plant, ZeroController())
+
+
+# ---- redesign --------------------------------------------------------------------------------
+
+
+def test_redesign_rule(plant, controllers):
+    """The thinnest layer that keeps the 6 dB margin at 1 kHz with the delay, and no thinner."""
+    p = controllers["proposed"]
+    r = dg.redesign_boundary_layer(plant, p, 1e-3, delay=1, gain_margin=2.0)
+    assert (r.kp, r.h, r.c) == (p.kp, p.h, p.c) and r.phi > p.phi
+    doubled = dataclasses.replace(p, phi=r.phi / 2.0)  # the same linear gains times 2
+    assert dg.largest_stable_period(plant, doubled, 1).period > 1e-3
+    thinner = dataclasses.replace(p, phi=r.phi / 2.0 * 0.999)
+    assert dg.largest_stable_period(plant, thinner, 1).period < 1e-3
+    # margin 1: the boundary; by the hand rule h / phi = m_min / T (within 1 %)
+    b = dg.redesign_boundary_layer(plant, p, 1e-3, delay=1, gain_margin=1.0)
+    assert b.phi == pytest.approx(p.h[0] * 1e-3 / _min_inertia(plant, 0.0), rel=1e-2)
+    assert b.phi == pytest.approx(r.phi / 2.0, rel=1e-4)
+
+
+def test_redesign_keeps_a_compliant_law(plant, controllers):
+    p = dataclasses.replace(controllers["proposed"], phi=1.0)
+    assert dg.redesign_boundary_layer(plant, p, 1e-3) is p
+
+
+# ---- limit cycles ----------------------------------------------------------------------------
+
+
+def test_describing_function():
+    assert dg.saturation_describing_function(0.5) == 1.0
+    assert dg.saturation_describing_function(1.0) == pytest.approx(1.0)
+    a = np.array([2.0, 10.0, 1e3])
+    n = dg.saturation_describing_function(a)
+    assert np.all(np.diff(n) < 0)
+    assert n[-1] == pytest.approx(4 / (math.pi * 1e3), rel=1e-6)
+    # a = 2: (2/pi)(pi/6 + (1/2) sqrt(3)/2) = 0.609
+    assert n[0] == pytest.approx(2 / math.pi * (math.pi / 6 + math.sqrt(3) / 4), rel=1e-12)
+
+
+def test_limit_cycle_frequency_rule(plant, controllers):
+    """Delay: the critical poles of z^2 - z + a sit at 60 degrees (f_s / 6); no delay: at z = -1."""
+    p = controllers["proposed"]
+    d1 = dg.limit_cycle_prediction(plant, p, 0.4, 1e-3, 1)
+    assert 0 < d1["kappa"] < 1
+    assert d1["frequency"] == pytest.approx(1000 / 6, rel=0.03)
+    assert d1["s_amplitude"] > p.phi
+    assert dg.saturation_describing_function(d1["s_amplitude"] / p.phi) == \
+        pytest.approx(d1["kappa"], rel=1e-4)
+    d0 = dg.limit_cycle_prediction(plant, p, 0.4, 1 / 600, 0)
+    assert d0["frequency"] == pytest.approx(300.0, rel=1e-6)
+    stable = dg.limit_cycle_prediction(plant, p, 0.4, 1e-3, 0)
+    assert stable["kappa"] > 1 and math.isnan(stable["s_amplitude"])
+
+
+def test_oscillation_recovers_a_sine():
+    t = np.arange(0, 1.0, 1e-4)
+    y = 0.3 * np.sin(2 * np.pi * 166.0 * t + 0.4) + 0.05 * t + 1.0
+    o = dg.oscillation(t, y, 0.2)
+    assert o["amplitude"] == pytest.approx(0.3, rel=1e-2)  # the straight-line fit of a partial period
+    assert o["frequency"] == pytest.approx(166.0, abs=0.5)
+    assert o["frequency_crossings"] == pytest.approx(166.0, rel=1e-2)
+
+
+def test_velocity_quantum():
+    assert dg.velocity_quantum(2**16, 1e-3) == pytest.approx(2 * math.pi / 65.536)
+
+
+# ---- bad input ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"period": 0.0}, "period"), ({"period": -1e-3}, "period"), ({"period": math.nan}, "period"),
+    ({"period": True}, "period"), ({"period": "1ms"}, "period"), ({"delay": 2}, "delay"),
+    ({"delay": True}, "delay"), ({"q2": math.inf}, "q2"), ({"q2": "x"}, "q2"),
+    ({"plant": "arm"}, "plant"), ({"controller": 3}, "controller"),
+])
+def test_bad_input(plant, controllers, kwargs, match):
+    args = {"plant": plant, "controller": controllers["proposed"], "q2": 0.4, "period": 1e-3,
+            "delay": 0} | kwargs
+    with pytest.raises(InputError, match=match):
+        dg.discrete_closed_loop(**args)
+
+
+def test_bad_input_elsewhere(plant, controllers):
+    p = controllers["proposed"]
+    with pytest.raises(InputError, match="q2_grid"):
+        dg.largest_stable_period(plant, p, 0, [])
+    with pytest.raises(InputError, match="q2_grid"):
+        dg.largest_stable_period(plant, p, 0, [0.0, math.nan])
+    with pytest.raises(InputError, match="gain_margin"):
+        dg.redesign_boundary_layer(plant, p, 1e-3, gain_margin=0.5)
+    with pytest.raises(InputError, match="ProposedController"):
+        dg.redesign_boundary_layer(plant, controllers["smc"], 1e-3)
+    with pytest.raises(InputError, match="ProposedController"):
+        dg.limit_cycle_prediction(plant, controllers["ctc"], 0.4, 1e-3)
+    with pytest.raises(InputError, match="amplitude"):
+        dg.saturation_describing_function([1.0, 0.0])
+    with pytest.raises(InputError, match="counts"):
+        dg.velocity_quantum(0, 1e-3)
+    with pytest.raises(InputError, match="counts"):
+        dg.velocity_quantum(2.5, 1e-3)
+    t = np.arange(100) * 1e-3
+    with pytest.raises(InputError, match="uniformly"):
+        dg.oscillation(t ** 2, t)
+    with pytest.raises(InputError, match="equal length"):
+        dg.oscillation(t, t[:-1])
+    with pytest.raises(InputError, match="fewer than 8"):
+        dg.oscillation(t, t, t_from=0.098)
