@@ -58,6 +58,7 @@ __all__ = [
     "discrete_closed_loop",
     "discrete_poles",
     "spectral_radius",
+    "spectral_radii",
     "largest_stable_period",
     "stability_limits",
     "critical_gain_scale",
@@ -66,6 +67,8 @@ __all__ = [
     "limit_cycle_prediction",
     "oscillation",
     "velocity_quantum",
+    "LEDGER_RATE",
+    "remark3_at_1khz",
 ]
 
 #: M(q) depends on cos q2 only: q2 in [0, pi] covers the circle (5 degree steps) [rad]
@@ -223,6 +226,32 @@ def spectral_radius(plant: Plant, controller: Controller, q2: float, period: flo
     """Largest pole modulus of the sampled loop; below 1 means asymptotically stable."""
     return float(np.max(np.abs(np.linalg.eigvals(
         discrete_closed_loop(plant, controller, q2, period, delay)))))
+
+
+def spectral_radii(plant: Plant, controller: Controller, periods, delay: int = 0,
+                   q2_grid: Sequence[float] = Q2_GRID) -> np.ndarray:
+    """Spectral radius of the sampled loop for every period and angle, shape (P, Q).
+
+    The same loop as :func:`discrete_closed_loop`, batched (closed-form ZOH, see below).
+
+    Parameters
+    ----------
+    plant : Plant
+    controller : Controller
+    periods : array_like, shape (P,)
+        Sample periods [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+    q2_grid : sequence of float
+        Elbow angles [rad].
+    """
+    plant, controller, delay = _plant(plant), _controller(controller), _delay(delay)
+    grid = _grid(q2_grid)
+    T = np.asarray(periods, dtype=float).reshape(-1)
+    if T.size == 0 or not np.all(np.isfinite(T)) or np.any(T <= 0):
+        raise InputError(f"periods must be positive finite sample periods [s], got {T.tolist()}")
+    K = _gains(controller, grid)
+    return np.stack([_radius(_loop(*_zoh(plant, grid, t), K, delay)) for t in T])
 
 
 def _continuous_loop(plant: Plant, controller: Controller, q2: float) -> np.ndarray:
@@ -657,3 +686,52 @@ def velocity_quantum(counts: int, period: float) -> float:
     if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts <= 0:
         raise InputError(f"counts must be a positive integer (counts per turn), got {counts!r}")
     return 2.0 * math.pi / (int(counts) * _positive(period, "period"))
+
+
+# --------------------------------------------------------------------------------------------
+# The claims ledger's row
+# --------------------------------------------------------------------------------------------
+
+#: the sample rate of "a usual controller" in the ledger's claim [Hz]
+LEDGER_RATE = 1000.0
+
+
+def remark3_at_1khz(plant: Plant, controller: ProposedController, rate: float = LEDGER_RATE,
+                    q2_grid: Sequence[float] = Q2_GRID) -> dict[str, str]:
+    """The claims-ledger row "the gains of Remark 3 can be implemented at 1 kHz", with its verdict.
+
+    The paper does not say it; a reader takes it for granted. Measured: the sampled linear loop of
+    the proposed law inside its boundary layer (eq. 8 as the PD ``(kp + h c/phi) e + (h/phi) e'``)
+    with ZOH at ``rate``, worst over ``q2_grid``, without and with a one-sample computation delay.
+    Criterion: each of the two cases is one comparison, "stable at ``rate``" (spectral radius
+    < 1 at every q2); ``supported`` if both hold, ``partly supported`` if one, ``refuted`` if none.
+
+    Returns
+    -------
+    dict
+        ``key``, ``section``, ``claim``, ``metric``, ``measured``, ``criterion``, ``verdict``
+        (the fields of :class:`ptsmc.analysis.claims.Claim`).
+    """
+    if not isinstance(controller, ProposedController):
+        raise InputError(f"controller must be a ProposedController, got "
+                         f"{type(controller).__name__}")
+    rate = _positive(rate, "rate")
+    grid = _grid(q2_grid)
+    lims = [largest_stable_period(plant, controller, d, grid) for d in (0, 1)]
+    radii = [float(spectral_radii(plant, controller, [1.0 / rate], d, grid).max()) for d in (0, 1)]
+    ok = [lim.period >= 1.0 / rate for lim in lims]
+    verdict = "supported" if all(ok) else "refuted" if not any(ok) else "partly supported"
+    measured = (f"lowest stable rate {lims[0].rate:.4g} Hz without delay, {lims[1].rate:.4g} Hz "
+                f"with a one-sample delay (worst at q2 = {lims[1].q2:.3g} rad); spectral radius "
+                f"at {rate:.4g} Hz: {radii[0]:.3g} / {radii[1]:.3g}")
+    return {
+        "key": "remark3_1khz",
+        "section": "Remark 3",
+        "claim": f"the gains of Remark 3 can be implemented at {rate:.4g} Hz",
+        "metric": "spectral radius of the ZOH-sampled boundary-layer loop, worst over q2 [-]",
+        "measured": measured,
+        "criterion": (f"stable (radius < 1 at every q2 in [{grid.min():.3g}, {grid.max():.3g}] "
+                      f"rad) at {rate:.4g} Hz without delay; and with a one-sample computation "
+                      "delay"),
+        "verdict": verdict,
+    }
