@@ -49,6 +49,8 @@ from scipy.linalg import expm
 from ptsmc.control.controllers import Controller, ProposedController
 from ptsmc.errors import InfeasibleError, InputError
 from ptsmc.model.plant import Plant
+from ptsmc.simulation.scenarios import Scenario
+from ptsmc.simulation.simulate import Row, simulate
 
 __all__ = [
     "Q2_GRID",
@@ -67,6 +69,10 @@ __all__ = [
     "limit_cycle_prediction",
     "oscillation",
     "velocity_quantum",
+    "sampled",
+    "RateSweep",
+    "rate_sweep",
+    "limit_cycle_run",
     "LEDGER_RATE",
     "remark3_at_1khz",
 ]
@@ -686,6 +692,145 @@ def velocity_quantum(counts: int, period: float) -> float:
     if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts <= 0:
         raise InputError(f"counts must be a positive integer (counts per turn), got {counts!r}")
     return 2.0 * math.pi / (int(counts) * _positive(period, "period"))
+
+
+# --------------------------------------------------------------------------------------------
+# The nonlinear law on the sampled-data simulator
+# --------------------------------------------------------------------------------------------
+
+
+def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Scenario:
+    """A copy of ``scenario`` with the controller sampled every ``period`` [s] (ZOH, ``delay``).
+
+    Further fields of :class:`ptsmc.simulation.scenarios.Scenario` (``torque_limit``,
+    ``encoder_counts``, ``velocity_estimate``, ``velocity_cutoff``) can be set by keyword. The
+    name says what changed, e.g. ``nominal@1000Hz+d1``.
+    """
+    if not isinstance(scenario, Scenario):
+        raise InputError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    period, delay = _positive(period, "period"), _delay(delay)
+    name = f"{scenario.name}@{1.0 / period:.6g}Hz" + ("+d1" if delay else "")
+    try:
+        return dataclasses.replace(scenario, name=name, control_period=period,
+                                   control_delay=delay, **changes)
+    except TypeError as exc:
+        raise InputError(f"unknown Scenario field in {sorted(changes)}: {exc}") from None
+
+
+@dataclass(frozen=True)
+class RateSweep:
+    """Metrics of the nonlinear sampled-data loop against the sample rate.
+
+    Attributes
+    ----------
+    controller : str
+    delay : int
+        Computation delay [samples].
+    periods : ndarray, shape (R,)
+        Sample periods [s] (whole multiples of ``dt``).
+    dt : float
+        RK4 step of the plant between samples [s].
+    rms, peak_tau, chattering : ndarray, shape (R, 2)
+        Per period and joint: RMS tracking error after the transient [rad], peak applied torque
+        [N m], torque variation per second [N m/s] (:mod:`ptsmc.simulation.metrics`).
+    failed : ndarray of bool, shape (R,)
+        Rows whose state left the simulator's bounds (their metrics are NaN).
+    continuous : dict
+        The same metrics (shape (2,)) of the continuous-time law at the same ``dt``.
+    """
+
+    controller: str
+    delay: int
+    periods: np.ndarray
+    dt: float
+    rms: np.ndarray
+    peak_tau: np.ndarray
+    chattering: np.ndarray
+    failed: np.ndarray
+    continuous: dict
+
+    @property
+    def rates(self) -> np.ndarray:
+        """Sample rates 1 / period [Hz]."""
+        return 1.0 / self.periods
+
+
+def rate_sweep(plant: Plant, controller: Controller, scenario: Scenario, multiples: Sequence[int],
+               dt: float, delay: int = 0, *, duration: float | None = None,
+               seed: int = 0) -> RateSweep:
+    """Simulate the nonlinear loop (eq. 1 with the law) sampled every ``k dt`` for each k.
+
+    One batch on :func:`ptsmc.simulation.simulate.simulate` (RK4 at ``dt`` between samples, ZOH,
+    the scenario's torque limits and encoder), plus the continuous-time law at the same ``dt``.
+    Metrics only, no trajectories.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is (already perturbed if the scenario says so).
+    controller : Controller
+    scenario : Scenario
+        The base test condition (its own sampling settings are replaced).
+    multiples : sequence of int
+        Sample periods in steps: ``period = k dt``, each k >= 1.
+    dt : float
+        RK4 step [s].
+    delay : {0, 1}
+    duration : float, optional
+        Simulated time [s]; default the scenario's.
+    seed : int
+        Noise seed (scenario 2).
+    """
+    dt, delay = _positive(dt, "dt"), _delay(delay)
+    ks = []
+    for k in multiples:
+        if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
+            raise InputError(f"multiples must be integers >= 1 (sample period = k dt), got {k!r}")
+        ks.append(int(k))
+    if not ks:
+        raise InputError("multiples must not be empty")
+    rows = [Row(plant, controller, dataclasses.replace(scenario, control_period=0.0,
+                                                       control_delay=0))]
+    rows += [Row(plant, controller, sampled(scenario, k * dt, delay)) for k in ks]
+    res = simulate(rows, duration=duration, dt=dt, seed=seed, record_every=0, on_failure="nan",
+                   check_step=False)
+    if res.failed[0]:
+        raise InfeasibleError(f"{controller.name}: the continuous-time loop itself fails at "
+                              f"dt = {dt:g} s")
+    rms, peak, chat = (res.metric(m) for m in ("rms", "peak_tau", "chattering"))
+    return RateSweep(controller.name, delay, np.array(ks) * dt, dt, rms[1:], peak[1:], chat[1:],
+                     res.failed[1:].copy(),
+                     {"rms": rms[0], "peak_tau": peak[0], "chattering": chat[0]})
+
+
+def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, period: float,
+                    delay: int, *, substeps: int = 4, duration: float = 2.0, t_from: float = 1.0,
+                    seed: int = 0):
+    """One recorded sampled-data run and the oscillation of s and tau in it.
+
+    Returns
+    -------
+    result : SimulationResult
+        Recorded every RK4 step (``dt = period / substeps``).
+    osc : dict
+        ``"s"`` and ``"tau"``: per joint, :func:`oscillation` of ``s = e' + c e`` (c of the law,
+        or 5 1/s if it has none) and of the applied torque, measured at the sample instants
+        over ``t >= t_from``.
+    """
+    period = _positive(period, "period")
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
+    dt = period / substeps
+    row = Row(plant, controller, sampled(scenario, period, delay))
+    res = simulate(row, duration=duration, dt=dt, seed=seed, check_step=False)
+    c = np.asarray(getattr(controller, "c", (5.0, 5.0)), float)
+    take = slice(0, None, substeps)  # the sample instants
+    t = res.t[take]
+    s = (res.de[0] + c * res.e[0])[take]
+    tau = res.tau[0][take]
+    osc = {"s": [oscillation(t, s[:, j], t_from) for j in range(2)],
+           "tau": [oscillation(t, tau[:, j], t_from) for j in range(2)]}
+    return res, osc
 
 
 # --------------------------------------------------------------------------------------------
