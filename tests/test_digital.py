@@ -288,3 +288,65 @@ def test_bad_input_elsewhere(plant, controllers):
         dg.oscillation(t, t[:-1])
     with pytest.raises(InputError, match="fewer than 8"):
         dg.oscillation(t, t, t_from=0.098)
+
+
+# ---- exercise 8 ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def ex8_hand(plant):
+    """Exercise 8's answers by Jury's test on the decoupled modes (friction 0.1 << kd = 500)."""
+    from ptsmc.teaching.exercise_digital import EX8_GAINS
+
+    g = EX8_GAINS
+    kp = g["kp"][0] + g["h"][0] * g["c"][0] / g["phi"]
+    kd = g["h"][0] / g["phi"]
+    m = _min_inertia(plant, 0.0)
+    return {"f_min": 1 / _jury_boundary(m, kp, kd, 0), "f_min_delay": 1 / _jury_boundary(m, kp, kd, 1),
+            "at_pi": 1 / _jury_boundary(_min_inertia(plant, math.pi), kp, kd, 0)}
+
+
+def test_exercise8_accepts_the_hand_answer(plant, ex8_hand, capsys):
+    from ptsmc.teaching.exercise_digital import check_lowest_rate
+
+    check_lowest_rate(ex8_hand["f_min"], ex8_hand["f_min_delay"], 0.0, plant)
+    check_lowest_rate(ex8_hand["f_min"] * 1.005, ex8_hand["f_min_delay"], -2 * math.pi, plant)
+    assert capsys.readouterr().out.count("Exercise 8: correct") == 2
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"f_min": None}, "f_min is None"),
+    ({"f_min": "fast"}, "f_min should be a number"),
+    ({"f_min": True}, "f_min should be a number"),
+    ({"f_min": math.nan}, "finite"),
+    ({"f_min_delay": "f_min"}, "rate without delay"),
+    ({"f_min": "f_min_delay"}, "rate with the delay"),
+    ({"f_min": "at_pi"}, "scan q2"),
+    ({"f_min": "period"}, "not the period"),
+    ({"f_min": "low"}, "unstable at that rate"),
+    ({"f_min": "high"}, "already stable"),
+    ({"q2_worst": 1.0}, "q2_worst should be 0 rad"),
+])
+def test_exercise8_hints(plant, ex8_hand, change, match):
+    from ptsmc.teaching.exercise_digital import check_lowest_rate
+    from ptsmc.teaching.exercises import ExerciseError
+
+    special = {"f_min_delay": ex8_hand["f_min_delay"], "f_min": ex8_hand["f_min"],
+               "at_pi": ex8_hand["at_pi"], "period": 1 / ex8_hand["f_min"],
+               "low": 0.9 * ex8_hand["f_min"], "high": 1.1 * ex8_hand["f_min"]}
+    args = {"f_min": ex8_hand["f_min"], "f_min_delay": ex8_hand["f_min_delay"], "q2_worst": 0.0}
+    for k, v in change.items():
+        args[k] = special.get(v, v) if isinstance(v, str) and v in special else v
+    with pytest.raises(ExerciseError, match=match):
+        check_lowest_rate(plant=plant, **args)
+
+
+def test_exercise8_graded_hides_the_value(plant, ex8_hand):
+    from ptsmc.teaching.exercise_digital import check_lowest_rate
+    from ptsmc.teaching.exercises import ExerciseError
+
+    with pytest.raises(ExerciseError) as info:
+        check_lowest_rate(0.9 * ex8_hand["f_min"], ex8_hand["f_min_delay"], 0.0, plant,
+                          graded=True)
+    assert f"{ex8_hand['f_min']:.4g}" not in str(info.value)
+    assert "unstable at that rate" in str(info.value)
