@@ -73,6 +73,8 @@ __all__ = [
     "RateSweep",
     "rate_sweep",
     "limit_cycle_run",
+    "worst_gain_margin",
+    "compare_designs",
     "LEDGER_RATE",
     "remark3_at_1khz",
 ]
@@ -831,6 +833,72 @@ def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, pe
     osc = {"s": [oscillation(t, s[:, j], t_from) for j in range(2)],
            "tau": [oscillation(t, tau[:, j], t_from) for j in range(2)]}
     return res, osc
+
+
+def worst_gain_margin(plant: Plant, controller: Controller, period: float, delay: int = 1,
+                      q2_grid: Sequence[float] = Q2_GRID) -> float:
+    """The smallest :func:`critical_gain_scale` over ``q2_grid``: the sampled loop's gain margin.
+
+    Above 1 the loop is stable at every angle, with room for that factor on every gain of the
+    linear region; below 1 it is unstable somewhere.
+    """
+    return float(min(critical_gain_scale(plant, controller, q2, period, delay)
+                     for q2 in _grid(q2_grid)))
+
+
+def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
+                    scenarios: Mapping[str, Scenario], period: float, delay: int = 1, *,
+                    substeps: int = 4, seed: int = 0,
+                    q2_grid: Sequence[float] = Q2_GRID) -> list[dict]:
+    """Boundary-layer designs side by side: linear margins and simulated cost at one sample rate.
+
+    For each law: its ``phi``, ``Kp_eff`` and ``Kd_eff`` (joint 1), the lowest stable rate with
+    ``delay`` (worst over q2), the gain margin at ``period`` (:func:`worst_gain_margin`), and,
+    for each scenario, the simulated RMS error after the transient (max over the joints) [rad],
+    peak torque [N m] and chattering index [N m/s] of the continuous-time law and of the law
+    sampled at ``period`` with ``delay`` (ZOH, RK4 at ``period / substeps``). One batch.
+
+    Returns
+    -------
+    list of dict
+        One per law: ``name``, ``phi``, ``kp_eff``, ``kd_eff``, ``rate_limit``, ``gain_margin``,
+        and ``"continuous"`` / ``"sampled"``: dict scenario -> dict metric -> float.
+    """
+    plant = _plant(plant)
+    period, delay = _positive(period, "period"), _delay(delay)
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
+    for name, law in laws.items():
+        if not isinstance(law, ProposedController):
+            raise InputError(f"laws[{name!r}] must be a ProposedController, got "
+                             f"{type(law).__name__}")
+    rows, keys = [], []
+    for name, law in laws.items():
+        for sname, sc in scenarios.items():
+            true = sc.true_plant(plant)
+            rows.append(Row(true, law, dataclasses.replace(sc, control_period=0.0,
+                                                           control_delay=0)))
+            keys.append((name, "continuous", sname))
+            rows.append(Row(true, law, sampled(sc, period, delay)))
+            keys.append((name, "sampled", sname))
+    res = simulate(rows, dt=period / substeps, seed=seed, record_every=0, on_failure="nan",
+                   check_step=False)
+    out = []
+    for name, law in laws.items():
+        kp, kd = law.stiffness(0.0)
+        d = {"name": name, "phi": law.phi, "kp_eff": float(kp[0, 0]), "kd_eff": float(kd[0, 0]),
+             "rate_limit": largest_stable_period(plant, law, delay, q2_grid).rate,
+             "gain_margin": worst_gain_margin(plant, law, period, delay, q2_grid),
+             "continuous": {}, "sampled": {}}
+        out.append(d)
+    index = {k: i for i, k in enumerate(keys)}
+    for d in out:
+        for kind in ("continuous", "sampled"):
+            for sname in scenarios:
+                i = index[(d["name"], kind, sname)]
+                d[kind][sname] = {m: float(np.max(res.metric(m)[i]))
+                                  for m in ("rms", "peak_tau", "chattering")}
+    return out
 
 
 # --------------------------------------------------------------------------------------------
