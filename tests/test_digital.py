@@ -350,3 +350,124 @@ def test_exercise8_graded_hides_the_value(plant, ex8_hand):
                           graded=True)
     assert f"{ex8_hand['f_min']:.4g}" not in str(info.value)
     assert "unstable at that rate" in str(info.value)
+
+
+# ---- the nonlinear sampled-data simulator (kernel's simulate) --------------------------------
+
+
+def _numpy_sampled(plant, law, scenario, duration, substeps):
+    """An independent per-sample loop of the posted semantics: ZOH, delay, quantiser, difference,
+    torque limit, RK4 substeps. Returns the sample times, true states and applied torques."""
+    from ptsmc.model.reference import Reference
+
+    ref = Reference()
+    Ts = scenario.control_period
+    dt = Ts / substeps
+    x = np.array([*scenario.q0, *scenario.dq0], float)
+    lim = np.asarray(scenario.torque_limit, float)
+    n = int(round(duration / Ts))
+    q_prev = None
+    pending = np.zeros(2)
+    ts, xs, taus = [], [], []
+
+    def f(x, tau):
+        return np.r_[x[2:], plant.forward_dynamics(x[:2], x[2:], tau)]
+
+    for k in range(n):
+        t = k * Ts
+        qd, dqd, ddqd = (a.reshape(2) for a in ref(np.array([t])))
+        q, v = x[:2].copy(), x[2:].copy()
+        if scenario.encoder_counts:
+            d = 2 * np.pi / scenario.encoder_counts
+            q = d * np.floor(q / d + 0.5)
+        if scenario.velocity_estimate == "difference":
+            v = np.zeros(2) if q_prev is None else (q - q_prev) / Ts
+            q_prev = q
+        cmd = law.torque(t, q, v, qd, dqd, ddqd)
+        if scenario.control_delay:
+            tau, pending = pending, cmd
+        else:
+            tau = cmd
+        tau = np.clip(tau, -lim, lim)
+        ts.append(t)
+        xs.append(x.copy())
+        taus.append(tau)
+        for _ in range(substeps):
+            k1 = f(x, tau)
+            k2 = f(x + dt / 2 * k1, tau)
+            k3 = f(x + dt / 2 * k2, tau)
+            k4 = f(x + dt * k3, tau)
+            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return np.array(ts), np.array(xs), np.array(taus)
+
+
+@pytest.mark.parametrize("changes", [
+    {"control_delay": 0},
+    {"control_delay": 1},
+    {"control_delay": 1, "torque_limit": (13.0, 11.0)},
+    {"control_delay": 1, "encoder_counts": 4096, "velocity_estimate": "difference"},
+])
+def test_simulator_matches_a_numpy_sampled_loop(plant, controllers, scenarios, changes):
+    """kernel's sampled-data simulate() against the independent loop above, sample by sample."""
+    from ptsmc.simulation.simulate import Row, simulate
+
+    sc = dataclasses.replace(scenarios["nominal"], control_period=1e-3, **changes)
+    law = controllers["proposed"]
+    res = simulate(Row(plant, law, sc), duration=0.2, dt=2.5e-4, check_step=False)
+    t, x, tau = _numpy_sampled(plant, law, sc, 0.2, 4)
+    np.testing.assert_allclose(res.t[::4][:t.size], t, atol=1e-12)
+    np.testing.assert_allclose(res.x[0, ::4][:t.size], x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(res.tau[0, ::4][:t.size], tau, rtol=0, atol=1e-7)
+
+
+def test_sampled_loop_converges_to_the_continuous_one(plant, controllers, scenarios):
+    """Far above the bandwidth the ZOH loop tends to the continuous loop, first order in T."""
+    from ptsmc.simulation.simulate import Row, simulate
+
+    law = controllers["ctc"]
+    base = scenarios["nominal"]
+    dt = 2.5e-5
+    rows = [Row(plant, law, base)] + [Row(plant, law, dataclasses.replace(
+        base, control_period=k * dt)) for k in (4, 8, 16)]
+    res = simulate(rows, duration=1.0, dt=dt, check_step=False)
+    err = [np.max(np.abs(res.q[i] - res.q[0])) for i in (1, 2, 3)]
+    assert err[0] < 1e-5
+    for a, b in zip(err, err[1:], strict=False):
+        assert 1.7 < b / a < 2.3  # doubling T doubles the deviation
+
+
+def _s_amplitude(plant, law, scenario, rate, delay, substeps=4, duration=1.5):
+    _, osc = dg.limit_cycle_run(plant, law, scenario, 1.0 / rate, delay, substeps=substeps,
+                                duration=duration, t_from=0.75)
+    return max(o["amplitude"] for o in osc["s"])
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_linear_boundary_agrees_with_simulation(plant, controllers, scenarios, delay):
+    """Tolerance 3 %: 3 % above the linear limit over the q2 the reference visits (qd2 in
+    [0.2, 0.4] rad) the simulated s settles inside phi / 10; 3 % below the limit at the most
+    favourable visited angle it keeps oscillating outside phi / 2 (a limit cycle)."""
+    law = controllers["proposed"]
+    visited = np.linspace(0.2, 0.4, 5)
+    lim = dg.largest_stable_period(plant, law, delay, visited)
+    hi_rate = 1.03 / lim.period
+    lo_rate = 0.97 / lim.periods.max()
+    quiet = _s_amplitude(plant, law, scenarios["nominal"], hi_rate, delay)
+    loud = _s_amplitude(plant, law, scenarios["nominal"], lo_rate, delay)
+    assert quiet < law.phi / 10
+    assert loud > law.phi / 2
+
+
+def test_limit_cycle_matches_the_prediction(plant, controllers, scenarios):
+    """1 kHz with the delay: the simulated limit cycle sits at f_s / 6 (the nearest whole number
+    of samples per period to the predicted frequency) and its amplitude in s is within 25 % of
+    the describing function's."""
+    law = controllers["proposed"]
+    _, osc = dg.limit_cycle_run(plant, law, scenarios["nominal"], 1e-3, 1, duration=2.0)
+    pred = dg.limit_cycle_prediction(plant, law, 0.3, 1e-3, 1)
+    j = int(np.argmax([o["amplitude"] for o in osc["s"]]))
+    assert osc["s"][j]["frequency"] == pytest.approx(1000 / 6, rel=0.01)
+    assert osc["s"][j]["frequency_crossings"] == pytest.approx(1000 / 6, rel=0.01)
+    assert pred["frequency"] == pytest.approx(1000 / 6, rel=0.03)
+    assert osc["s"][j]["amplitude"] == pytest.approx(pred["s_amplitude"], rel=0.25)
+    assert osc["tau"][j]["amplitude"] == pytest.approx(law.h[j], rel=0.05)  # bang-bang at +-h

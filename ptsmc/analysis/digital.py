@@ -73,8 +73,10 @@ __all__ = [
     "RateSweep",
     "rate_sweep",
     "limit_cycle_run",
+    "simulated_limit",
     "worst_gain_margin",
     "compare_designs",
+    "hardware_study",
     "LEDGER_RATE",
     "remark3_at_1khz",
 ]
@@ -805,6 +807,31 @@ def rate_sweep(plant: Plant, controller: Controller, scenario: Scenario, multipl
                      {"rms": rms[0], "peak_tau": peak[0], "chattering": chat[0]})
 
 
+def simulated_limit(sweep: RateSweep, factor: float = 10.0) -> tuple[float, float]:
+    """Where the simulated loop stops oscillating: a bracket (loud rate, quiet rate) [Hz].
+
+    A run is *loud* when it failed or its chattering index exceeds ``factor`` times the
+    continuous-time law's on either joint (a sustained oscillation, e.g. the limit cycle of the
+    saturating law, or a divergence); *quiet* otherwise. Returns ``(loud, quiet)``: ``quiet`` is
+    the lowest rate of the sweep such that it and every higher rate are quiet, ``loud`` the next
+    lower rate of the sweep (NaN if the whole sweep is quiet; ``quiet`` is NaN if the fastest
+    run is loud). The linear limit should lie between them.
+    """
+    if not isinstance(sweep, RateSweep):
+        raise InputError(f"sweep must be a RateSweep, got {type(sweep).__name__}")
+    factor = _positive(factor, "factor")
+    order = np.argsort(sweep.rates)[::-1]
+    ref = np.maximum(sweep.continuous["chattering"], 1e-12)
+    loud = sweep.failed | np.any(~(sweep.chattering <= factor * ref), axis=1)
+    quiet_rate, loud_rate = math.nan, math.nan
+    for i in order:
+        if loud[i]:
+            loud_rate = float(sweep.rates[i])
+            break
+        quiet_rate = float(sweep.rates[i])
+    return loud_rate, quiet_rate
+
+
 def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, period: float,
                     delay: int, *, substeps: int = 4, duration: float = 2.0, t_from: float = 1.0,
                     seed: int = 0):
@@ -898,6 +925,48 @@ def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
                 i = index[(d["name"], kind, sname)]
                 d[kind][sname] = {m: float(np.max(res.metric(m)[i]))
                                   for m in ("rms", "peak_tau", "chattering")}
+    return out
+
+
+def hardware_study(plant: Plant, laws: Mapping[str, Controller],
+                   variants: Mapping[str, Scenario], dt: float, *,
+                   duration: float | None = None, seed: int = 0) -> dict:
+    """Every law in every scenario variant (e.g. + torque limits, + encoder), one batch.
+
+    Parameters
+    ----------
+    plant : Plant
+        The nominal arm (each variant perturbs it as its scenario says).
+    laws : mapping name -> Controller
+    variants : mapping label -> Scenario
+        Sampled or continuous scenarios; their periods must be whole multiples of ``dt``.
+    dt : float
+        RK4 step [s].
+    duration : float, optional
+        Simulated time [s]; default the scenarios'.
+    seed : int
+        Noise seed.
+
+    Returns
+    -------
+    dict
+        ``(variant, law) -> {"rms", "peak_tau", "chattering": max over the joints, "failed": bool}``.
+    """
+    plant = _plant(plant)
+    keys, rows = [], []
+    for v, sc in variants.items():
+        if not isinstance(sc, Scenario):
+            raise InputError(f"variants[{v!r}] must be a Scenario, got {type(sc).__name__}")
+        for name, law in laws.items():
+            rows.append(Row(sc.true_plant(plant), _controller(law), sc))
+            keys.append((v, name))
+    res = simulate(rows, dt=_positive(dt, "dt"), duration=duration, seed=seed, record_every=0,
+                   on_failure="nan", check_step=False)
+    out = {}
+    for i, key in enumerate(keys):
+        d = {m: float(np.max(res.metric(m)[i])) for m in ("rms", "peak_tau", "chattering")}
+        d["failed"] = bool(res.failed[i])
+        out[key] = d
     return out
 
 
