@@ -358,9 +358,7 @@ def test_exercise8_graded_hides_the_value(plant, ex8_hand):
 def _numpy_sampled(plant, law, scenario, duration, substeps):
     """An independent per-sample loop of the posted semantics: ZOH, delay, quantiser, difference,
     torque limit, RK4 substeps. Returns the sample times, true states and applied torques."""
-    from ptsmc.model.reference import Reference
-
-    ref = Reference()
+    ref = scenario.reference
     Ts = scenario.control_period
     dt = Ts / substeps
     x = np.array([*scenario.q0, *scenario.dq0], float)
