@@ -306,16 +306,18 @@ def ex8_hand(plant):
             "at_pi": 1 / _jury_boundary(_min_inertia(plant, math.pi), kp, kd, 0)}
 
 
-def test_exercise8_accepts_the_hand_answer(plant, ex8_hand, capsys):
+def test_exercise8_accepts_the_hand_answer(dataset, ex8_hand, capsys):
     from ptsmc.teaching.exercise_digital import check_lowest_rate
 
-    check_lowest_rate(ex8_hand["f_min"], ex8_hand["f_min_delay"], 0.0, plant)
-    check_lowest_rate(ex8_hand["f_min"] * 1.005, ex8_hand["f_min_delay"], -2 * math.pi, plant)
+    check_lowest_rate(ex8_hand["f_min"], ex8_hand["f_min_delay"], 0.0, data=dataset)
+    check_lowest_rate(ex8_hand["f_min"] * 1.005, ex8_hand["f_min_delay"], -2 * math.pi,
+                      data=dataset)
     assert capsys.readouterr().out.count("Exercise 8: correct") == 2
 
 
 @pytest.mark.parametrize("change, match", [
     ({"f_min": None}, "f_min is None"),
+    ({"f_min": ...}, "f_min is still ..."),
     ({"f_min": "fast"}, "f_min should be a number"),
     ({"f_min": True}, "f_min should be a number"),
     ({"f_min": math.nan}, "finite"),
@@ -327,7 +329,7 @@ def test_exercise8_accepts_the_hand_answer(plant, ex8_hand, capsys):
     ({"f_min": "high"}, "already stable"),
     ({"q2_worst": 1.0}, "q2_worst should be 0 rad"),
 ])
-def test_exercise8_hints(plant, ex8_hand, change, match):
+def test_exercise8_hints(dataset, ex8_hand, change, match):
     from ptsmc.teaching.exercise_digital import check_lowest_rate
     from ptsmc.teaching.exercises import ExerciseError
 
@@ -338,21 +340,46 @@ def test_exercise8_hints(plant, ex8_hand, change, match):
     for k, v in change.items():
         args[k] = special.get(v, v) if isinstance(v, str) and v in special else v
     with pytest.raises(ExerciseError, match=match):
-        check_lowest_rate(plant=plant, **args)
+        check_lowest_rate(data=dataset, **args)
 
 
-def test_exercise8_graded_hides_the_value(plant, ex8_hand):
+def test_exercise8_graded_hides_the_value(dataset, ex8_hand):
     from ptsmc.teaching.exercise_digital import check_lowest_rate
     from ptsmc.teaching.exercises import ExerciseError
 
     with pytest.raises(ExerciseError) as info:
-        check_lowest_rate(0.9 * ex8_hand["f_min"], ex8_hand["f_min_delay"], 0.0, plant,
+        check_lowest_rate(0.9 * ex8_hand["f_min"], ex8_hand["f_min_delay"], 0.0, data=dataset,
                           graded=True)
     assert f"{ex8_hand['f_min']:.4g}" not in str(info.value)
-    assert "unstable at that rate" in str(info.value)
+    assert "is not right (got" in str(info.value) and "unstable at that rate" in str(info.value)
 
 
 # ---- the nonlinear sampled-data simulator (kernel's simulate) --------------------------------
+
+
+def _sampled_simulation_available() -> bool:
+    """Whether simulate() runs sampled-data scenarios (issue 15's kernel part, branch kernel)."""
+    from ptsmc.dataset import load_dataset
+    from ptsmc.simulation.simulate import Row, simulate
+
+    ds = load_dataset()
+    try:
+        sc = dataclasses.replace(ds.scenarios["nominal"], control_period=1e-3)
+    except TypeError:  # Scenario has no sampled-data keys yet
+        return False
+    try:
+        simulate(Row(ds.plant, ds.controllers["proposed"], sc), duration=0.002, dt=5e-4,
+                 check_step=False)
+    except ValueError as exc:
+        if "not simulated yet" in str(exc):
+            return False
+        raise
+    return True
+
+
+#: the tests below need the sampled-data kernel; they run as soon as it is merged
+needs_kernel = pytest.mark.skipif(not _sampled_simulation_available(),
+                                  reason="simulate() does not run sampled-data scenarios yet")
 
 
 def _numpy_sampled(plant, law, scenario, duration, substeps):
@@ -399,6 +426,7 @@ def _numpy_sampled(plant, law, scenario, duration, substeps):
     return np.array(ts), np.array(xs), np.array(taus)
 
 
+@needs_kernel
 @pytest.mark.parametrize("changes", [
     {"control_delay": 0},
     {"control_delay": 1},
@@ -418,6 +446,7 @@ def test_simulator_matches_a_numpy_sampled_loop(plant, controllers, scenarios, c
     np.testing.assert_allclose(res.tau[0, ::4][:t.size], tau, rtol=0, atol=1e-7)
 
 
+@needs_kernel
 def test_sampled_loop_converges_to_the_continuous_one(plant, controllers, scenarios):
     """Far above the bandwidth the ZOH loop tends to the continuous loop, first order in T."""
     from ptsmc.simulation.simulate import Row, simulate
@@ -440,6 +469,7 @@ def _s_amplitude(plant, law, scenario, rate, delay, substeps=4, duration=1.5):
     return max(o["amplitude"] for o in osc["s"])
 
 
+@needs_kernel
 @pytest.mark.parametrize("delay", [0, 1])
 def test_linear_boundary_agrees_with_simulation(plant, controllers, scenarios, delay):
     """Tolerance 3 %: 3 % above the linear limit over the q2 the reference visits (qd2 in
@@ -456,6 +486,7 @@ def test_linear_boundary_agrees_with_simulation(plant, controllers, scenarios, d
     assert loud > law.phi / 2
 
 
+@needs_kernel
 def test_limit_cycle_matches_the_prediction(plant, controllers, scenarios):
     """1 kHz with the delay: the simulated limit cycle sits at f_s / 6 (the nearest whole number
     of samples per period to the predicted frequency) and its amplitude in s is within 25 % of

@@ -807,22 +807,29 @@ def rate_sweep(plant: Plant, controller: Controller, scenario: Scenario, multipl
                      {"rms": rms[0], "peak_tau": peak[0], "chattering": chat[0]})
 
 
-def simulated_limit(sweep: RateSweep, factor: float = 10.0) -> tuple[float, float]:
-    """Where the simulated loop stops oscillating: a bracket (loud rate, quiet rate) [Hz].
+def simulated_limit(sweep: RateSweep, factor: float = 10.0,
+                    peak_factor: float = 3.0) -> tuple[float, float]:
+    """Where the simulated loop stops misbehaving: a bracket (loud rate, quiet rate) [Hz].
 
-    A run is *loud* when it failed or its chattering index exceeds ``factor`` times the
-    continuous-time law's on either joint (a sustained oscillation, e.g. the limit cycle of the
-    saturating law, or a divergence); *quiet* otherwise. Returns ``(loud, quiet)``: ``quiet`` is
-    the lowest rate of the sweep such that it and every higher rate are quiet, ``loud`` the next
-    lower rate of the sweep (NaN if the whole sweep is quiet; ``quiet`` is NaN if the fastest
-    run is loud). The linear limit should lie between them.
+    A run is *loud* when it failed, or its chattering index exceeds ``factor`` times the
+    continuous-time law's on a joint (a sustained oscillation: the limit cycle of a saturating
+    law), or its peak torque exceeds ``peak_factor`` times the continuous law's (a growing
+    transient); *quiet* otherwise. Returns ``(loud, quiet)``: ``quiet`` is the lowest rate of the
+    sweep such that it and every higher rate are quiet, ``loud`` the next lower rate of the
+    sweep (NaN if the whole sweep is quiet; ``quiet`` is NaN if the fastest run is loud). The
+    linear limit should lie between them, up to the slow decay of a barely stable loop within
+    the simulated time.
     """
     if not isinstance(sweep, RateSweep):
         raise InputError(f"sweep must be a RateSweep, got {type(sweep).__name__}")
     factor = _positive(factor, "factor")
+    peak_factor = _positive(peak_factor, "peak_factor")
     order = np.argsort(sweep.rates)[::-1]
-    ref = np.maximum(sweep.continuous["chattering"], 1e-12)
-    loud = sweep.failed | np.any(~(sweep.chattering <= factor * ref), axis=1)
+    chat = np.maximum(sweep.continuous["chattering"], 1e-12)
+    peak = np.maximum(sweep.continuous["peak_tau"], 1e-12)
+    with np.errstate(invalid="ignore"):
+        loud = (sweep.failed | np.any(~(sweep.chattering <= factor * chat), axis=1)
+                | np.any(~(sweep.peak_tau <= peak_factor * peak), axis=1))
     quiet_rate, loud_rate = math.nan, math.nan
     for i in order:
         if loud[i]:
