@@ -58,8 +58,9 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
 
     Parameters
     ----------
-    path : str or path-like
-        The file (replaced atomically: a failed write leaves the previous file intact).
+    path : str or path-like or text file
+        The file (replaced atomically: a failed write leaves the previous file intact), or an
+        open text file such as ``sys.stdout`` (written as it goes).
     header : sequence of str
         Column names.
     rows : iterable of sequences
@@ -71,6 +72,7 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
     Returns
     -------
     pathlib.Path
+        (or the text file given)
 
     Raises
     ------
@@ -79,17 +81,24 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
     OutputError
         The file cannot be written.
     """
-    import numpy as np
-
+    header = [str(h) for h in header]
+    if hasattr(path, "write"):  # an open text file: ``--csv -`` writes to sys.stdout
+        _write_rows(path, getattr(path, "name", "<stream>"), header, rows, float_format)
+        return path
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    header = [str(h) for h in header]
     with atomic_write(path, "w", newline="") as fh:
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(header)
-        for k, row in enumerate(rows):
-            row = list(row)
-            if len(row) != len(header):
-                raise InputError(f"{path}: row {k} has {len(row)} values for {len(header)} columns")
-            w.writerow([float_format(v) if isinstance(v, float | np.floating) else v for v in row])
+        _write_rows(fh, path, header, rows, float_format)
     return path
+
+
+def _write_rows(fh, name, header, rows, float_format) -> None:
+    import numpy as np
+
+    w = csv.writer(fh, lineterminator="\n")
+    w.writerow(header)
+    for k, row in enumerate(rows):
+        row = list(row)
+        if len(row) != len(header):
+            raise InputError(f"{name}: row {k} has {len(row)} values for {len(header)} columns")
+        w.writerow([float_format(v) if isinstance(v, float | np.floating) else v for v in row])

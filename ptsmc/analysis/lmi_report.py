@@ -16,7 +16,7 @@ __all__ = ["lmi_summary", "format_summary"]
 
 
 def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
-                solver: str = "cvxopt") -> dict:
+                solver: str = "cvxopt", progress=None) -> dict:
     """Solve the paper's LMI (64)-(65), its free-X relaxation and the boundary-layer design.
 
     Parameters
@@ -30,33 +30,62 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
         Strictness margin, > 0.
     solver : str
         picos solver.
+    progress : callable, optional
+        ``progress(message)`` is called before each of the three solves (the command line
+        prints it on a terminal).
 
     Returns
     -------
     dict
-        ``paper``, ``paper_free_X`` and ``design`` (:meth:`to_dict` of the results); "A" and "P"
-        of ``design`` are the certificate's binding vertex matrix and Lyapunov matrix,
-        "lmi_max_eig" the largest eigenvalue of the eq. (61) block there.
+        ``paper``, ``paper_free_X`` and ``design`` (:meth:`to_dict` of the results).
+        ``paper["status"]`` is "infeasible" when the solver's problem status is (cvxopt's claimed
+        word is ``paper["solver_claimed_status"]``); ``paper["infeasibility_proof"]`` is the
+        solver-independent proof (eigenvector argument, a numpy-checked dual certificate, and
+        cvxopt's Farkas ray checked by the same code). ``design`` is the boundary-layer
+        certificate in the acceleration channel ``B = [0; I]`` (named in ``design["channel"]``),
+        unweighted, in unscaled coordinates: "A" and "P" are the binding vertex matrix and the
+        Lyapunov matrix, "lmi_max_eig" the largest eigenvalue of the Schur block
+        ``[[PA + A^TP + I, PB], [B^TP, -I/gamma^2]]`` there.
 
     Raises
     ------
     LMIInfeasible
         The design has no certificate.
+    SolverError
+        A solve ran out of its iteration or time budget (:func:`ptsmc.analysis.sdp.solve`); the
+        message names the problem.
     InputError
-        Invalid eps, solver, law or plant.
+        Invalid eps, solver, law or plant (checked before any solve; the law's gains were
+        checked by :class:`ProposedController`, the rules of ``gains.toml``: kp >= 0).
     """
     from ptsmc.analysis.lmi_design import certify_boundary_layer
     from ptsmc.analysis.lmi_paper import paper_lmi, paper_lmi_free_X
+    from ptsmc.analysis.sdp import check_eps, check_solver
+    from ptsmc.errors import SolverError
 
     if not isinstance(law, ProposedController):
         raise InputError(f"law must be a ProposedController, got {type(law).__name__}")
     if not isinstance(plant, Plant):
         raise InputError(f"plant must be a Plant, got {type(plant).__name__}")
-    paper = paper_lmi(kp_structure=True, kp=law.kp, eps=eps, solver=solver)
-    free = paper_lmi_free_X(eps=eps, solver=solver)
-    cert = certify_boundary_layer(law.kp, law.h, law.c, law.phi, plant.inertia_bounds(), eps=eps,
-                                  solver=solver)
-    return {"paper": paper.to_dict(), "paper_free_X": free.to_dict(), "design": cert.to_dict()}
+    eps = check_eps(eps)  # every option checked before the first solve
+    solver = check_solver(solver)
+    bounds = plant.inertia_bounds()
+    parts = {}
+    for key, what, run in [
+            ("paper", "paper LMI (64)-(65) with K = [[0,0],[Kp,0]]",
+             lambda: paper_lmi(kp_structure=True, kp=law.kp, eps=eps, solver=solver)),
+            ("paper_free_X", "paper LMI with X free",
+             lambda: paper_lmi_free_X(eps=eps, solver=solver)),
+            ("design", "boundary-layer design",
+             lambda: certify_boundary_layer(law.kp, law.h, law.c, law.phi, bounds, eps=eps,
+                                            solver=solver))]:
+        if progress is not None:
+            progress(f"lmi: solving the {what}")
+        try:
+            parts[key] = run().to_dict()
+        except SolverError as exc:  # name the problem that stalled
+            raise SolverError(f"{what}, eps = {eps:g}: {exc}") from None
+    return parts
 
 
 def _fmt(x) -> str:
@@ -80,16 +109,30 @@ def format_summary(out: dict, eps: float = 1e-6) -> str:
     """
     p, f, d = out["paper"], out["paper_free_X"], out["design"]
     kmax = None if f["K"] is None else float(np.max(np.abs(f["K"])))
-    return "\n".join([
-        f"Paper LMI (64)-(65), X = P K with K = [[0,0],[Kp,0]], Kp = diag{tuple(p['kp'])}:",
-        f"  solver status: claimed={p['status']} problem={p['problem_status']} "
+    proof = p.get("infeasibility_proof")
+    lines = [
+        f"Paper LMI (64)-(65) with X = P K, K = [[0,0],[Kp,0]] (our reading; (64) has X free), "
+        f"Kp = diag{tuple(p['kp'])}: {p['status']}",
+        f"  solver: claimed={p['solver_claimed_status']} problem={p['problem_status']} "
         f"primal={p['primal_status']}; beta={_fmt(p['beta'])}",
-        f"  {p['reason'] or 'certified'}",
+    ]
+    if proof is not None:
+        lines.append(f"  proof without the solver: A_new has max real part "
+                     f"{proof['max_real_part']:.3g} (trace {proof['trace_A']:.3g}); dual "
+                     f"certificate valid: {proof['dual']['valid']} (residual "
+                     f"{proof['dual']['residual']:.1e}, <Z, F0> = {proof['dual']['objective']:.3g})")
+        if "solver_dual" in proof:
+            sd = proof["solver_dual"]
+            lines.append(f"  cvxopt's Farkas ray checked in numpy: valid {sd['valid']} "
+                         f"(residual {sd['residual']:.1e}, tol 1e-6)")
+    return "\n".join(lines + [
         "Paper LMI with X free (relaxation):",
         f"  status {f['status']}; beta={_fmt(f['beta'])} (floor eps={eps:g}); "
         f"K proportional: {f['proportional']}; max |K| = {_fmt(kmax)}",
-        f"Boundary-layer design (polytopic descriptor LMI over the Assumption 1 box), "
+        f"Boundary-layer certificate (polytopic descriptor LMI over the Assumption 1 box), "
         f"kp={d['kp']}, h={d['h']}, c={d['c']}, phi={d['phi']:g}:",
-        f"  certified gamma = {d['gamma']:.6g} (solver optimum {d['gamma_opt']:.6g}); "
-        f"max eig of eq. (61) block = {d['lmi_max_eig']:.3g}; Hurwitz: {d['hurwitz']}",
+        f"  channel {d['channel_description']}; weight (w_e, w_de) = {tuple(d['weight'])}",
+        f"  certified gamma = {d['gamma']:.6g} [rad/s^2 per unit |x|] (stage 1 {d['gamma_opt']:.6g}, "
+        f"ceiling 1/||G||_inf {d['ceiling']:.6g}); unit-free margin {d['lmi_margin']:.3g}; "
+        f"Hurwitz: {d['hurwitz']}",
     ])

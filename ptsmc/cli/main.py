@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 
 from ptsmc.cli import edition, lmi, montecarlo, reproduce, simulate
@@ -53,8 +54,24 @@ def main(argv=None) -> int:
     -------
     int
         0 ok; 2 a usage, input, data, output or computation error (any
-        :class:`ptsmc.errors.PtsmcError`, printed as one line); 130 interrupted; 141 stdout closed.
+        :class:`ptsmc.errors.PtsmcError`, printed as one line); 130 interrupted (Ctrl-C); 141
+        stdout closed; 143 terminated (SIGTERM, temporary files removed).
     """
+    from ptsmc._io import raise_on_sigterm
+
+    try:
+        with raise_on_sigterm():  # SIGTERM unwinds like Ctrl-C: no temporary file is left
+            return _run(argv)
+    except KeyboardInterrupt:
+        print("ptsmc: interrupted", file=sys.stderr)
+        return 130
+    except SystemExit as exc:
+        if exc.code == 128 + signal.SIGTERM:
+            print("ptsmc: terminated", file=sys.stderr)
+        raise
+
+
+def _run(argv) -> int:
     from ptsmc.errors import PtsmcError
 
     try:
@@ -77,6 +94,3 @@ def main(argv=None) -> int:
         msg = str(exc).splitlines()[0] if str(exc) else "allocation failed"
         print(f"ptsmc: error: out of memory ({msg}); lower the size of the run", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("ptsmc: interrupted", file=sys.stderr)
-        return 130

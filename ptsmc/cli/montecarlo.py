@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from ptsmc.cli.args import add_data_option, check_output
+import sys
+
+from ptsmc.cli.args import add_data_option, check_output, data_inputs
 
 __all__ = ["register"]
 
@@ -11,18 +13,21 @@ def _handler(args) -> int:
     from ptsmc.analysis.montecarlo import monte_carlo_csv
     from ptsmc.dataset import load_dataset
 
-    check_output(args.csv, "--csv")  # before the (long) run
-    summary = monte_carlo_csv(args.csv, args.samples, seed=args.seed, spread=args.spread,
-                              data=load_dataset(args.data), controllers=args.controllers,
-                              scenario=args.scenario, workers=args.workers, chunk=args.chunk,
-                              progress=not args.quiet, scheduler=args.scheduler,
-                              connect_timeout=args.connect_timeout)
+    check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))  # before the run
+    to_stdout = args.csv == "-"
+    summary = monte_carlo_csv(sys.stdout if to_stdout else args.csv, args.samples, seed=args.seed,
+                              spread=args.spread, data=load_dataset(args.data),
+                              controllers=args.controllers, scenario=args.scenario,
+                              workers=args.workers, chunk=args.chunk, progress=not args.quiet,
+                              scheduler=args.scheduler, connect_timeout=args.connect_timeout,
+                              allow_large=args.allow_large)
+    say = (lambda *a: print(*a, file=sys.stderr)) if to_stdout else print  # stdout is the CSV
     if not args.quiet:
-        print(summary.format())
+        say(summary.format())
         failed = sum(summary.failed.values())
-        print(f"wrote {args.csv}: {args.samples} samples x {len(summary.controllers)} "
-              f"controllers ({failed} failed); chunks simulated in {summary.elapsed:.2f} s of "
-              f"worker time")
+        say(f"wrote {'standard output' if to_stdout else args.csv}: {args.samples} samples x "
+            f"{len(summary.controllers)} controllers ({failed} failed); chunks simulated in "
+            f"{summary.elapsed:.2f} s of worker time")
     return 0
 
 
@@ -63,6 +68,9 @@ def register(subparsers) -> None:
     p.add_argument("--connect-timeout", type=float, default=10.0,
                    help="seconds to wait for the Dask scheduler (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    p.add_argument("--csv", required=True, help="output file")
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even if the run is estimated beyond 1 h here "
+                        "(ptsmc.analysis.montecarlo.MAX_RUN_SECONDS)")
+    p.add_argument("--csv", required=True, help="output file, or - for standard output")
     add_data_option(p)
     p.set_defaults(func=_handler)
