@@ -847,7 +847,8 @@ def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, pe
     Returns
     -------
     result : SimulationResult
-        Recorded every RK4 step (``dt = period / substeps``).
+        Recorded every RK4 step (``dt = period / substeps``), over ``duration`` rounded to a
+        whole number of sample periods.
     osc : dict
         ``"s"`` and ``"tau"``: per joint, :func:`oscillation` of ``s = e' + c e`` (c of the law,
         or 5 1/s if it has none) and of the applied torque, measured at the sample instants
@@ -857,6 +858,7 @@ def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, pe
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
     dt = period / substeps
+    duration = max(1, round(_positive(duration, "duration") / period)) * period  # whole samples
     row = Row(plant, controller, sampled(scenario, period, delay))
     res = simulate(row, duration=duration, dt=dt, seed=seed, check_step=False)
     c = np.asarray(getattr(controller, "c", (5.0, 5.0)), float)
