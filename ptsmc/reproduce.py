@@ -14,8 +14,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
-
 from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import COMPARED
 from ptsmc.dataset import Dataset, load_dataset
@@ -102,16 +100,11 @@ def _lmi_step(result, data, root: Path, say):
 
 
 def _claims_step(result, data, root: Path, say):
-    from ptsmc.analysis.claims import build_ledger, format_ledger
-    from ptsmc.analysis.theorem1 import condition18_grid, condition18_runs
+    from ptsmc.analysis.claims import format_ledger, paper_ledger
 
-    law = result.rows[result.index("proposed", "nominal")].controller
-    h_min = condition18_grid(data.plant, h=law.h, kp=law.kp, c=law.c,
-                             reference=data.reference).h_required
-    h_obs = max(float(np.max(r.h_required)) for r in condition18_runs(result).values())
-    ledger = build_ledger(result, paper_lmi_status=_lmi_summary(data)["paper"]["problem_status"],
-                          h_min=float(np.max(h_min)), h_paper=float(min(law.h)),
-                          h_min_observed=h_obs)
+    ledger = paper_ledger(data.plant, data.controllers, data.scenarios, data.reference,
+                          paper_lmi_status=_lmi_summary(data)["paper"]["problem_status"],
+                          batch=result)
     text = format_ledger(ledger)
     path = write_text_atomic(_results(root) / "claims.txt", text + "\n")
     say(text.splitlines()[-1])

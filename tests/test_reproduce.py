@@ -43,7 +43,8 @@ def test_lmi_summary_is_a_rechecked_certificate(written):
 def test_claims_ledger_checks_the_lmi_and_condition_18(written):
     root, _ = written
     text = (root / "data" / "results" / "claims.txt").read_text()
-    assert "kp_from_lmi: REFUTED" in text and "h_satisfies_18: PARTLY SUPPORTED" in text
+    assert "kp_from_lmi: REFUTED" in text and "h_satisfies_18: REFUTED" in text
+    assert "h_reaches: REFUTED" in text and "(holds in " in text
     assert "not checked" not in text.split("summary:")[0]
     assert text.rstrip().splitlines()[-1].startswith("summary:")
 

@@ -30,6 +30,16 @@ trajectory the measured ``q''`` is used. On a grid (:func:`condition18_grid`) ``
 given or bounded self-consistently by ``|M^-1| (|tau|_max + |N| + |F| + d)`` with
 ``|tau_i| <= kp_i e_max + h_i``. The smallest h is then the least solution of ``h >= a + B h``,
 found by a linear program. It is infinite when no h satisfies that.
+
+Where the chain loses finiteness, and what replaces it
+------------------------------------------------------
+For Table 2 the LP is infeasible for every error box: bounding ``m_ij q_j''`` through the
+torque makes ``h >= a + B h`` with spectral radius ``rho(B) > 1`` over the reference's q2 range,
+even with the state's exact inertia (:func:`coupling_radius`, closed form
+``|m12| / (sqrt(m11 m22) - |m12|)``). :func:`reaching_lp` is a sharper sufficient reaching
+condition that keeps the signed entries of ``M^-1`` per joint; it is linear in h and always has
+a least pair. Evaluating (18) with the accelerations of a simulation run with the tested h
+(:func:`condition18_runs`) is circular: an a-posteriori illustration, not a proof.
 """
 
 from __future__ import annotations
@@ -49,6 +59,10 @@ __all__ = [
     "condition18_trajectory",
     "condition18_grid",
     "condition18_runs",
+    "coupling_radius",
+    "least_reaching_gain",
+    "ReachingLP",
+    "reaching_lp",
     "sliding_derivative",
     "reaching_check",
 ]
@@ -95,7 +109,8 @@ def _coeffs(b: InertiaBounds):
 
 
 def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant, kp, c,
-                    bounds: InertiaBounds | None = None, eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> np.ndarray:
+                    bounds: InertiaBounds | None = None, eta=(0.0, 0.0),
+                    d_max=(0.0, 0.0)) -> np.ndarray:
     """Smallest h_i allowed by eq. (18) at each sample: its right-hand side minus ``kp_i |e_i|``.
 
     Parameters
@@ -202,6 +217,31 @@ def condition18_trajectory(q, dq, ddq, qd, dqd, ddqd, *, h, kp, c, plant: Plant,
                               "outside_layer_only": phi is not None})
 
 
+def _grid_states(ref: Reference, e_max: float, de_max: float, q2_points: int, dq_points: int):
+    """States of the grid of :func:`condition18_grid` and :func:`reaching_lp`: (q, q') (S, 2) each."""
+    rb = ref.bounds()
+    q2 = np.linspace(ref.o2 - ref.a2 - e_max, ref.o2 + ref.a2 + e_max, q2_points)
+    w1 = np.linspace(-(rb["dqd"][0] + de_max), rb["dqd"][0] + de_max, dq_points)
+    w2 = np.linspace(-(rb["dqd"][1] + de_max), rb["dqd"][1] + de_max, dq_points)
+    G2, W1, W2 = np.meshgrid(q2, w1, w2, indexing="ij")
+    qq = np.stack([np.zeros(G2.size), G2.ravel()], -1)
+    dq = np.stack([W1.ravel(), W2.ravel()], -1)
+    return qq, dq, q2, w1, w2
+
+
+def _grid_args(plant, reference, e_max, de_max, q2_points, dq_points):
+    if not isinstance(plant, Plant):
+        raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
+    if not isinstance(reference, Reference):
+        raise ValueError(f"reference must be a Reference, got {type(reference).__name__}")
+    e_max = positive_float(e_max, "e_max")
+    de_max = positive_float(de_max, "de_max")
+    for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 2:
+            raise ValueError(f"{name} must be an integer >= 2, got {v!r}")
+    return e_max, de_max
+
+
 def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
                      de_max: float = 0.5, ddq_max=None, q2_points: int = 25,
                      dq_points: int = 9, bounds: InertiaBounds | None = None,
@@ -223,27 +263,16 @@ def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: flo
     """
     from scipy.optimize import linprog
 
+    e_max, de_max = _grid_args(plant, reference, e_max, de_max, q2_points, dq_points)
     b = _bounds(plant, bounds)
     ref = reference
-    if not isinstance(ref, Reference):
-        raise ValueError(f"reference must be a Reference, got {type(ref).__name__}")
-    e_max = positive_float(e_max, "e_max")
-    de_max = positive_float(de_max, "de_max")
-    for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 2:
-            raise ValueError(f"{name} must be an integer >= 2, got {v!r}")
     h = np.array(pair(h, "h", nonnegative=True))
     kp_ = np.array(pair(kp, "kp", nonnegative=True))
     c_ = np.array(pair(c, "c", positive=True))
     eta_ = np.array(pair(eta, "eta", nonnegative=True))
     d_ = np.array(pair(d_max, "d_max", nonnegative=True))
     rb = ref.bounds()
-    q2 = np.linspace(ref.o2 - ref.a2 - e_max, ref.o2 + ref.a2 + e_max, q2_points)
-    w1 = np.linspace(-(rb["dqd"][0] + de_max), rb["dqd"][0] + de_max, dq_points)
-    w2 = np.linspace(-(rb["dqd"][1] + de_max), rb["dqd"][1] + de_max, dq_points)
-    G2, W1, W2 = np.meshgrid(q2, w1, w2, indexing="ij")
-    qq = np.stack([np.zeros(G2.size), G2.ravel()], -1)
-    dq = np.stack([W1.ravel(), W2.ravel()], -1)
+    qq, dq, q2, w1, w2 = _grid_states(ref, e_max, de_max, q2_points, dq_points)
     n = np.abs(plant.coriolis(qq, dq))
     f = np.abs(plant.friction(dq))
     mii_hi, mii_lo, mij = _coeffs(b)
@@ -276,6 +305,201 @@ def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: flo
     return Condition18Result(req, h, np.array([sat, sat]), int(a.shape[0]), "grid", detail)
 
 
+# --------------------------------------------------------------------------------------------
+# Where the paper's chain loses finiteness, and a sharper sufficient reaching condition
+# --------------------------------------------------------------------------------------------
+
+
+def coupling_radius(plant: Plant, q2, *, bounds: InertiaBounds | None = None) -> dict:
+    r"""Spectral radius of the h-to-h gain of eq. (18)'s bounding chain, at given ``q2`` [rad].
+
+    Eq. (18) bounds the coupling torque ``sum_{j != i} m_ij q_j''`` by ``m_ij^+ |q_j''|`` and,
+    for an a-priori check, ``|q''|`` must itself be bounded from the torque:
+    ``|q''| <= |M^-1| |tau|`` with ``|tau_k| <= h_k + ...``. Every h then reappears on the right
+    of (18): ``h >= a + B h``. A finite h exists only when ``rho(B) < 1``. Two versions of B:
+
+    * ``exact``: the chain with the state's own inertia (``m_ii^+ = m_ii^- = m_ii(q)``,
+      ``m_ij^+ = |m_ij(q)|``), ``B = |m12| [[|W21|, W22], [W11, |W12|]]``, W = M^-1. Its radius
+      has the closed form ``|m12| / (sqrt(m11 m22) - |m12|)`` (inf when the root is <= |m12|),
+      so the chain is finite at a state iff ``2 |m12| < sqrt(m11 m22)``. It does not depend on
+      the error box: the loss is in the step, not in the region.
+    * ``paper``: with Assumption 1's bounds as printed in (18) (``m_ii^+ / m_ii^-`` in front of
+      ``m_ij^+``), the B that :func:`condition18_grid` uses.
+
+    Parameters
+    ----------
+    plant : Plant
+    q2 : array_like, shape (S,)
+        Elbow angles [rad].
+    bounds : InertiaBounds, optional
+        Assumption 1 bounds for the ``paper`` version, default ``plant.inertia_bounds()``.
+
+    Returns
+    -------
+    dict
+        ``q2`` (S,), ``exact`` (S,), ``paper`` (S,) spectral radii, ``closed_form`` (S,).
+    """
+    b = _bounds(plant, bounds)
+    q2 = np.atleast_1d(np.asarray(q2, dtype=float))
+    if q2.ndim != 1 or not np.all(np.isfinite(q2)):
+        raise ValueError(f"q2 must be a finite 1-D array [rad], got shape {q2.shape}")
+    qq = np.stack([np.zeros_like(q2), q2], -1)
+    M = plant.mass_matrix(qq)
+    W = np.abs(np.linalg.inv(M))
+    m12 = np.abs(M[:, 0, 1])
+    B_ex = np.empty_like(W)
+    B_ex[:, 0, :] = m12[:, None] * W[:, 1, :]
+    B_ex[:, 1, :] = m12[:, None] * W[:, 0, :]
+    mii_hi, mii_lo, mij = _coeffs(b)
+    k = mii_hi * mij / mii_lo
+    B_pa = np.empty_like(W)
+    B_pa[:, 0, :] = k[0] * W[:, 1, :]
+    B_pa[:, 1, :] = k[1] * W[:, 0, :]
+    root = np.sqrt(M[:, 0, 0] * M[:, 1, 1])
+    with np.errstate(divide="ignore"):
+        closed = np.where(root > m12, m12 / np.maximum(root - m12, 1e-300), np.inf)
+    return {"q2": q2, "exact": np.max(np.abs(np.linalg.eigvals(B_ex)), axis=-1),
+            "paper": np.max(np.abs(np.linalg.eigvals(B_pa)), axis=-1), "closed_form": closed}
+
+
+def least_reaching_gain(M, a) -> np.ndarray:
+    r"""Least ``h >= 0`` with ``W_ii h_i - |W_ij| h_j >= a_i`` at every state, W = M^-1 (an LP).
+
+    The constraints are those of :func:`reaching_lp`. At one state the least h is ``|M| a``
+    (entrywise absolute value of M): with both rows binding,
+    ``[[W11, -|W12|], [-|W21|, W22]]^-1 = det(M) [[W22, |W12|], [|W21|, W11]] = |M|``.
+    Over several states each row ``h_i >= (a_i + |W_ij| h_j) / W_ii`` is nondecreasing in h, so a
+    componentwise least solution exists; minimising ``h_1 + h_2`` (scipy ``linprog``, HiGHS)
+    finds it.
+
+    Parameters
+    ----------
+    M : array_like, shape (S, 2, 2)
+        Inertia matrices (symmetric positive definite) at the states.
+    a : array_like, shape (S, 2)
+        Right-hand sides [rad/s^2].
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        The least h [N m]; ``inf`` if the LP is infeasible (never for positive definite M).
+    """
+    from scipy.optimize import linprog
+
+    M = np.asarray(M, dtype=float)
+    a = np.asarray(a, dtype=float)
+    if M.ndim != 3 or M.shape[1:] != (2, 2) or a.shape != (M.shape[0], 2):
+        raise ValueError(f"M must have shape (S, 2, 2) and a shape (S, 2), got {M.shape}, {a.shape}")
+    if not (np.all(np.isfinite(M)) and np.all(np.isfinite(a))):
+        raise ValueError("M and a must be finite")
+    if np.any(np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2))) <= 0):
+        raise ValueError("M must be positive definite at every state")
+    W = np.linalg.inv(M)
+    rows = np.empty((M.shape[0], 2, 2))                   # -(W_ii h_i - |W_ij| h_j) <= -a_i
+    rows[:, 0] = np.stack([-W[:, 0, 0], np.abs(W[:, 0, 1])], -1)
+    rows[:, 1] = np.stack([np.abs(W[:, 1, 0]), -W[:, 1, 1]], -1)
+    lp = linprog(np.ones(2), A_ub=rows.reshape(-1, 2), b_ub=-a.reshape(-1),
+                 bounds=[(0, None), (0, None)], method="highs")
+    return np.asarray(lp.x, float) if lp.status == 0 else np.full(2, np.inf)
+
+
+@dataclass(frozen=True)
+class ReachingLP:
+    """Result of :func:`reaching_lp`.
+
+    Attributes
+    ----------
+    h_least : ndarray, shape (2,)
+        Least (h1, h2) [N m] for which the sufficient reaching condition holds on the grid.
+    h : ndarray, shape (2,)
+        The gain tested.
+    satisfied : bool
+        ``h`` meets the condition strictly at every grid state and on both joints.
+    margin : ndarray, shape (2,)
+        Smallest ``W_ii h_i - |W_ij| h_j - a_i`` over the states [rad/s^2], per joint.
+    n_states : int
+    detail : dict
+        Grid ranges, the binding state per joint, and ``constraints``: ``diag`` (S, 2) = W_ii,
+        ``off`` (S, 2) = |W_ij|, ``a`` (S, 2), so that the condition at a gain h is
+        ``diag_i h_i - off_i h_j > a_i`` at every state.
+    """
+
+    h_least: np.ndarray
+    h: np.ndarray
+    satisfied: bool
+    margin: np.ndarray
+    n_states: int
+    detail: dict = field(default_factory=dict, repr=False)
+
+
+def reaching_lp(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
+                de_max: float = 0.5, q2_points: int = 25, dq_points: int = 9,
+                eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> ReachingLP:
+    r"""A sharper sufficient reaching condition than eq. (18): the signed ``M^-1`` kept per joint.
+
+    Outside the boundary layer of joint i (``sat(s_i/phi) = sgn s_i``), with ``W = M(q)^-1`` and
+    the law of eq. (8), eq. (1) gives (``n``, ``f`` the Coriolis and friction terms, d the
+    external torque)
+
+    .. math::  \mathrm{sgn}(s_i)\,\dot s_i = \mathrm{sgn}(s_i)\big(c_i\dot e_i + \ddot q_{di}
+               - \textstyle\sum_k W_{ik}(k_{p,k} e_k - n_k - f_k + d_k)\big)
+               - W_{ii} h_i - W_{ij} h_j\,\mathrm{sgn}(s_i)\,\mathrm{sat}(s_j/\phi).
+
+    So ``s_i s_i' <= -eta_i |s_i|`` for every sign pattern, every ``|e_k| <= e_max``,
+    ``|e_i'| <= de_max`` and ``|d_k| <= d_max_k`` when
+
+    .. math::  W_{ii} h_i - |W_{ij}|\,h_j \ge a_i = \eta_i + c_i\dot e_{max} + |\ddot q_{di}|_{max}
+               + \big|\textstyle\sum_k W_{ik}(n_k + f_k)\big|
+               + \textstyle\sum_k |W_{ik}|\,(k_{p,k} e_{max} + d_{max,k}).
+
+    Unlike (18) the torque enters the acceleration exactly (no bound of ``|q_j''|`` by the
+    torque, no ``m_ii^+/m_ii^-``) and ``kp e`` is not taken as a credit. It is linear in h, so
+    over the grid of :func:`condition18_grid` the least pair is a linear program
+    (:func:`least_reaching_gain`). It is sufficient, not necessary.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm (true model: this check needs the model, not only bounds).
+    h, kp, c : pair of float
+        Gain to test [N m], proportional gain [N m/rad], sliding slope [1/s].
+    reference : Reference
+        Eq. (67); gives the q2 range and ``|qd'|``, ``|qd''|`` bounds.
+    e_max, de_max, q2_points, dq_points, eta, d_max
+        As in :func:`condition18_grid`.
+
+    Returns
+    -------
+    ReachingLP
+    """
+    e_max, de_max = _grid_args(plant, reference, e_max, de_max, q2_points, dq_points)
+    h = np.array(pair(h, "h", nonnegative=True))
+    kp_ = np.array(pair(kp, "kp", nonnegative=True))
+    c_ = np.array(pair(c, "c", positive=True))
+    eta_ = np.array(pair(eta, "eta", nonnegative=True))
+    d_ = np.array(pair(d_max, "d_max", nonnegative=True))
+    rb = reference.bounds()
+    qq, dq, q2, w1, w2 = _grid_states(reference, e_max, de_max, q2_points, dq_points)
+    M = plant.mass_matrix(qq)
+    W = np.linalg.inv(M)
+    nf = plant.coriolis(qq, dq) + plant.friction(dq)
+    a = (eta_ + c_ * de_max + rb["ddqd"] + np.abs(np.einsum("sik,sk->si", W, nf))
+         + np.einsum("sik,k->si", np.abs(W), kp_ * e_max + d_))
+    h_least = least_reaching_gain(M, a)
+    constraints = {"diag": np.stack([W[:, 0, 0], W[:, 1, 1]], -1),
+                   "off": np.stack([np.abs(W[:, 0, 1]), np.abs(W[:, 1, 0])], -1), "a": a}
+    lhs = np.stack([W[:, 0, 0] * h[0] - np.abs(W[:, 0, 1]) * h[1],
+                    W[:, 1, 1] * h[1] - np.abs(W[:, 1, 0]) * h[0]], -1)
+    slack = lhs - a
+    arg = slack.argmin(axis=0)
+    detail = {"q2_range": [float(q2[0]), float(q2[-1])], "dq_max": [float(w1[-1]), float(w2[-1])],
+              "e_max": e_max, "de_max": de_max,
+              "binding_state": [{"q2": float(qq[k, 1]), "dq": dq[k].tolist()} for k in arg],
+              "constraints": constraints}
+    return ReachingLP(h_least, h, bool(np.all(slack > 0)), slack.min(axis=0), int(M.shape[0]),
+                      detail)
+
+
 def condition18_runs(result, controller: str = "proposed",
                      bounds: InertiaBounds | None = None) -> dict[str, Condition18Result]:
     """Eq. (18) a posteriori along every noise-free run of ``controller`` in a simulated batch.
@@ -283,7 +507,9 @@ def condition18_runs(result, controller: str = "proposed",
     For each row of ``controller`` whose scenario has no measurement noise (Theorem 1 assumes
     exact measurements), :func:`condition18_trajectory` with the row's true plant, the row's gains
     ``kp, h, c``, its measured ``q''`` (:attr:`ptsmc.simulate.SimulationResult.ddq`) and
-    ``d_max`` = the scenario's disturbance amplitude. Every sample counts (also inside the layer).
+    ``d_max`` = the scenario's disturbance amplitude. Every sample counts (also inside the layer
+    and the reaching phase). Circular as a proof (the accelerations were produced by the tested
+    h): an a-posteriori illustration only.
 
     Parameters
     ----------
