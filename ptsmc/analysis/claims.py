@@ -94,6 +94,7 @@ __all__ = [
     "model_free_arms",
     "build_ledger",
     "paper_ledger",
+    "design_evidence",
     "format_ledger",
     "verdict_counts",
     "check_verdicts",
@@ -1133,18 +1134,41 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
     **run_kw
         Passed to :func:`ledger_runs` (``n_seeds``, ``seed``, ``dt``, ``refinements``, ``arms``).
     """
-    from ptsmc.analysis.theorem1 import condition18_grid, condition18_runs, reaching_lp
-
-    law = controllers["proposed"]
     if runs is None:
         runs = ledger_runs(plant, controllers, scenarios, thresholds=thresholds, **run_kw)
     elif run_kw:
         raise ValueError(f"pass either runs or ledger_runs arguments, not both: {sorted(run_kw)}")
-    design = {
+    design = design_evidence(plant, controllers["proposed"], reference,
+                             paper_lmi_status=paper_lmi_status, batch=batch)
+    return build_ledger(runs, thresholds=thresholds, registry=registry,
+                        extras={**design, **(extras or {})})
+
+
+def design_evidence(plant, law, reference, *, paper_lmi_status: str | None = None,
+                    batch=None) -> dict:
+    """The ingredients of the design claims (``kp_from_lmi``, ``h_satisfies_18``, ``h_reaches``).
+
+    Parameters
+    ----------
+    plant : Plant
+    law : ProposedController
+        The law of eq. (8) with ``kp``, ``h``, ``c``.
+    reference : Reference
+    paper_lmi_status : str, optional
+    batch : SimulationResult, optional
+        For the a-posteriori reading of (18) (:func:`ptsmc.theorem1.condition18_runs`).
+
+    Returns
+    -------
+    dict
+        ``kp``, ``paper_lmi_status``, ``condition18``, ``reaching``, ``condition18_runs``: the
+        ``extras`` of :func:`build_ledger`.
+    """
+    from ptsmc.analysis.theorem1 import condition18_grid, condition18_runs, reaching_lp
+
+    return {
         "kp": law.kp, "paper_lmi_status": paper_lmi_status,
         "condition18": condition18_grid(plant, h=law.h, kp=law.kp, c=law.c, reference=reference),
         "reaching": reaching_lp(plant, h=law.h, kp=law.kp, c=law.c, reference=reference),
         "condition18_runs": None if batch is None else condition18_runs(batch),
     }
-    return build_ledger(runs, thresholds=thresholds, registry=registry,
-                        extras={**design, **(extras or {})})
