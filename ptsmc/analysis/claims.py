@@ -175,7 +175,7 @@ class Comparison:
 
     @property
     def holds(self) -> bool:
-        """``value op limit``."""
+        """``value op limit`` (bool)."""
         return bool(_OPS[self.op](self.value, self.limit))
 
 
@@ -228,7 +228,21 @@ REGISTRY: dict[str, ClaimSpec] = {}
 def register(spec: ClaimSpec, registry: dict | None = None) -> ClaimSpec:
     """Add a claim to ``registry`` (default :data:`REGISTRY`); a key may be registered once.
 
-    Returns the spec, so it can be used as ``register(ClaimSpec(...))`` at import time.
+    Parameters
+    ----------
+    spec : ClaimSpec
+    registry : dict, optional
+        Default :data:`REGISTRY`.
+
+    Returns
+    -------
+    ClaimSpec
+        ``spec``, so that ``register(ClaimSpec(...))`` can stand at import time.
+
+    Raises
+    ------
+    ValueError
+        Not a ClaimSpec, or the key is already registered.
     """
     reg = REGISTRY if registry is None else registry
     if not isinstance(spec, ClaimSpec):
@@ -305,6 +319,11 @@ def recovery_time(t, e) -> np.ndarray:
     t : ndarray, shape (T,)
     e : ndarray, shape (T, 2)
         Tracking error over the transient window.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        ``inf`` for a joint that never comes back below 10 %.
     """
     out = np.empty(e.shape[1])
     for j in range(e.shape[1]):
@@ -350,18 +369,52 @@ class RunView:
     failed: np.ndarray | None = None
 
     def index(self, controller: str, case: str) -> int:
-        """Row of (controller, case); :class:`NotChecked` if absent."""
+        """Row of (controller, case); raises :class:`NotChecked` if absent.
+
+        Parameters
+        ----------
+        controller, case : str
+            Controller name and scenario (or arm) name.
+
+        Returns
+        -------
+        int
+        """
         try:
             return self.labels.index((controller, case))
         except ValueError:
             raise NotChecked(f"no row {controller}/{case} in this run") from None
 
     def m(self, name: str, controller: str, case: str) -> np.ndarray:
-        """One metric, shape (2,)."""
+        """One metric of (controller, case).
+
+        Parameters
+        ----------
+        name : str
+            A metric of :data:`ptsmc.metrics.METRIC_NAMES` or ``chattering_bw``.
+        controller, case : str
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
         return np.asarray(self.metrics[name][self.index(controller, case)], float)
 
     def window(self, fn: Callable, controller: str, case: str, t0=0.0, t1=None) -> np.ndarray:
-        """``fn(t, e)`` over t0 <= t <= t1 (default: the transient window)."""
+        """``fn(t, e)`` over ``t0 <= t <= t1`` (default: the transient window).
+
+        Parameters
+        ----------
+        fn : callable
+            ``fn(t (T,), e (T, 2)) -> ndarray (2,)``.
+        controller, case : str
+        t0, t1 : float
+            Window [s]; ``t1`` default the scenario's transient.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
         if self.e.shape[1] == 0:
             raise ValueError("run has no recorded trajectories; simulate with record_every=1")
         i = self.index(controller, case)
@@ -393,11 +446,30 @@ class Evidence:
     chattering: str = "chattering_bw"
 
     def chat(self, controller: str, case: str) -> np.ndarray:
-        """The chattering index in use for (controller, scenario), shape (2,) [N m/s]."""
+        """The chattering index in use (``self.chattering``) for (controller, scenario).
+
+        Parameters
+        ----------
+        controller, case : str
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            [N m/s].
+        """
         return self.paper.m(self.chattering, controller, case)
 
     def need(self, key: str):
-        """``extras[key]``, or :class:`NotChecked` when it was not supplied."""
+        """``extras[key]``; raises :class:`NotChecked` when it was not supplied.
+
+        Parameters
+        ----------
+        key : str
+
+        Returns
+        -------
+        object
+        """
         if self.extras.get(key) is None:
             raise NotChecked(f"{key} not supplied")
         return self.extras[key]
@@ -793,7 +865,7 @@ class Claim:
 
     @property
     def measured(self) -> str:
-        """The comparisons as one line of text (reference run, 3 significant digits)."""
+        """The comparisons as one line of text (reference run, 3 significant digits; str)."""
         return "; ".join(f"{c.label} {_g(c.value)}" for c in self.comparisons)
 
 
@@ -904,7 +976,17 @@ def build_ledger(runs: Sequence[Evidence], *, thresholds: Thresholds | None = No
 
 
 def verdict_counts(claims: list[Claim]) -> dict[str, int]:
-    """Number of claims per verdict, in the order of :data:`VERDICTS`."""
+    """Number of claims per verdict, in the order of :data:`VERDICTS`.
+
+    Parameters
+    ----------
+    claims : list of Claim
+
+    Returns
+    -------
+    dict
+        Verdict -> count (every verdict, zeros included).
+    """
     return {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
 
 
@@ -949,6 +1031,17 @@ def format_ledger(claims: list[Claim], width: int = 100) -> str:
 
     Each comparison line reads ``label: value op limit [low, high] holds k/n``: the value in the
     reference run, its range over the runs and the number of runs in which it holds.
+
+    Parameters
+    ----------
+    claims : list of Claim
+    width : int
+        Line width for wrapping.
+
+    Returns
+    -------
+    str
+        One block per claim and a closing ``summary:`` line.
     """
     def wrap(label, text):
         return textwrap.fill(text, width=width, initial_indent=f"  {label:<10}",
@@ -1010,6 +1103,16 @@ def model_free_arms(plant) -> dict:
     payloads of 0.5 and 1 kg at the tip (this point-mass model: added to m2); the arm in a
     vertical plane (gravity 9.81 m/s^2, angles from the horizontal). The paper tested +10 % in a
     horizontal plane only. The controllers are not told: CTC and SMC keep their nominal model.
+
+    Parameters
+    ----------
+    plant : Plant
+        The nominal arm.
+
+    Returns
+    -------
+    dict
+        Name -> Plant, ``"nominal"`` first.
     """
     import dataclasses
 
@@ -1133,6 +1236,11 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
         Runs already simulated by :func:`ledger_runs` (then ``run_kw`` must be empty).
     **run_kw
         Passed to :func:`ledger_runs` (``n_seeds``, ``seed``, ``dt``, ``refinements``, ``arms``).
+
+    Returns
+    -------
+    list of Claim
+        As :func:`build_ledger`.
     """
     if runs is None:
         runs = ledger_runs(plant, controllers, scenarios, thresholds=thresholds, **run_kw)

@@ -256,6 +256,25 @@ def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: flo
     state, and the least h with ``h >= a(x) + B(x) h`` at every state comes from a linear
     program (inf when infeasible, e.g. when the coupling gain ``B`` has spectral radius >= 1).
 
+    Parameters
+    ----------
+    plant : Plant
+        N, F and (default) the inertia bounds.
+    h, kp, c : pair of float
+        Gain to test [N m], proportional gain [N m/rad], sliding slope [1/s].
+    reference : Reference
+        Eq. (67): the q2 range and the bounds of qd', qd''.
+    e_max, de_max : float
+        Error box [rad], [rad/s], > 0.
+    ddq_max : pair of float, optional
+        Given bound of |q''| [rad/s^2] instead of the self-consistent one.
+    q2_points, dq_points : int
+        Grid points (>= 2).
+    bounds : InertiaBounds, optional
+        Assumption 1 bounds, default ``plant.inertia_bounds()``.
+    eta, d_max : pair of float
+        Extra margin and external-torque bound [N m], >= 0.
+
     Returns
     -------
     Condition18Result
@@ -597,7 +616,22 @@ class ReachingCheck:
 
 
 def reaching_check(e, de, dde, c, phi: float) -> ReachingCheck:
-    """Numerical check of Theorem 1's ``V' = s s' < 0`` outside the boundary layer, eq. (15)-(17)."""
+    """Numerical check of Theorem 1's ``V' = s s' < 0`` outside the boundary layer, eq. (15)-(17).
+
+    Parameters
+    ----------
+    e, de, dde : array_like, shape (T, 2) or (N, T, 2)
+        Error [rad], its rate [rad/s] and acceleration [rad/s^2].
+    c : pair of float
+        Sliding slopes [1/s] (eq. 7).
+    phi : float
+        Boundary layer [rad/s], > 0.
+
+    Returns
+    -------
+    ReachingCheck
+        NaN entries where a joint has no sample outside the layer (nothing to check).
+    """
     phi = positive_float(phi, "phi")
     s, _, vd = sliding_derivative(e, de, dde, c)
     s, vd = s.reshape(-1, 2), vd.reshape(-1, 2)

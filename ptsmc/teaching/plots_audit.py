@@ -73,6 +73,14 @@ def sliding_band_figure(t, s, phi: float, *, t_max: float | None = None,
         Boundary layer [rad/s].
     t_max : float, optional
         Right end of the time axis [s].
+    labels : sequence of str
+        Joint names for the axis labels.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = np.asarray(t, float)
     s = np.asarray(s, float).reshape(t.size, -1)
@@ -124,6 +132,14 @@ def phase_portrait_figure(e, de, c, phi: float, *, t=None,
         Boundary layer [rad/s].
     t : array_like, shape (T,), optional
         Time [s], to print when the layer is reached.
+    labels : sequence of str
+        Joint names for the panel titles.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     e = np.asarray(e, float).reshape(-1, 2)
     de = np.asarray(de, float).reshape(-1, 2)
@@ -167,8 +183,20 @@ def phase_portrait_figure(e, de, c, phi: float, *, t=None,
 def coupling_radius_figure(radius: Mapping, *, q2_band=None, title: str | None = None) -> Figure:
     r"""Spectral radius of (18)'s h-to-h gain against q2 (:func:`ptsmc.theorem1.coupling_radius`).
 
-    Above 1 no finite h satisfies the a-priori chain. ``q2_band`` (low, high) [rad] shades the
-    range the reference visits.
+    Above 1 no finite h satisfies the a-priori chain.
+
+    Parameters
+    ----------
+    radius : mapping
+        :func:`ptsmc.theorem1.coupling_radius`: ``q2``, ``paper``, ``exact``.
+    q2_band : pair of float, optional
+        (low, high) [rad], shaded: the range the reference visits.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     q2 = np.asarray(radius["q2"], float)
     fig = Figure(figsize=(6.6, 3.6), dpi=_DPI, layout="constrained")
@@ -200,6 +228,16 @@ def reaching_region_figure(constraints: Mapping, h_least, h_paper, *, h_max: flo
         |W_ij| and ``a`` (S, 2); the condition is ``W_ii h_i - |W_ij| h_j > a_i`` at every state.
     h_least, h_paper : pair of float
         The least pair (:func:`ptsmc.theorem1.reaching_lp`) and the paper's gain [N m].
+    h_max : float
+        Axis range [N m].
+    n : int
+        Grid points per axis.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     hs = np.linspace(0.0, h_max, n)
     H1, H2 = np.meshgrid(hs, hs, indexing="xy")
@@ -244,6 +282,12 @@ def chattering_step_figure(steps, old: Mapping, new: Mapping, *, bandwidth: floa
         actuator-filtered ``chattering_bw`` [N m/s], at ``steps``.
     bandwidth : float
         The actuator cut-off of ``new`` [Hz] (for the legend).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     steps = np.asarray(steps, float)
     fig = Figure(figsize=(7.6, 3.9), dpi=_DPI, layout="constrained")
@@ -283,6 +327,12 @@ def model_free_figure(arms: Sequence[str], rms: Mapping, *, limit: float,
         NaN for a run that diverged (drawn at the top as a cross).
     limit : float
         The ``negligible_error`` threshold [rad].
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(8.0, 4.6), dpi=_DPI, layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
