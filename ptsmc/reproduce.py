@@ -101,11 +101,13 @@ def _lmi_step(result, data, root: Path, say):
 
 
 def _claims_step(result, data, root: Path, say):
+    from ptsmc.analysis import digital  # registers the "Remark 3 at 1 kHz" row (issue 15)
     from ptsmc.analysis.claims import format_ledger, paper_ledger
 
     ledger = paper_ledger(data.plant, data.controllers, data.scenarios, data.reference,
                           paper_lmi_status=_lmi_summary(data)["paper"]["problem_status"],
-                          batch=result)
+                          batch=result,
+                          extras=digital.ledger_extras(data.plant, data.controllers["proposed"]))
     text = format_ledger(ledger)
     path = write_text_atomic(_results(root) / "claims.txt", text + "\n")
     say(text.splitlines()[-1])

@@ -500,3 +500,34 @@ def test_limit_cycle_matches_the_prediction(plant, controllers, scenarios):
     assert pred["frequency"] == pytest.approx(1000 / 6, rel=0.03)
     assert osc["s"][j]["amplitude"] == pytest.approx(pred["s_amplitude"], rel=0.25)
     assert osc["tau"][j]["amplitude"] == pytest.approx(law.h[j], rel=0.05)  # bang-bang at +-h
+
+
+# ---- the claims ledger's row -------------------------------------------------------------------
+
+
+def _empty_run():
+    from ptsmc.analysis.claims import Evidence, RunView
+
+    return Evidence(RunView((), {}, np.zeros(0), np.zeros((0, 0, 2)), 1.0, 1e-3, 0,
+                            np.zeros(0, bool)))
+
+
+def test_ledger_row(plant, controllers):
+    """Registered in the ledger; refuted for Remark 3 (the delay), supported for a wide layer."""
+    from ptsmc.analysis.claims import REGISTRY, build_ledger, format_ledger
+
+    assert REGISTRY["remark3_1khz"] is dg.LEDGER_CLAIM
+    reg = {"remark3_1khz": dg.LEDGER_CLAIM}
+    law = controllers["proposed"]
+    ex = dg.ledger_extras(plant, law)
+    d = ex[dg.LEDGER_KEY]
+    assert d["radius"][0] < 1.0 < d["radius"][1]
+    assert d["lowest_rate"][0] < 1000.0 < d["lowest_rate"][1]
+    [row] = build_ledger([_empty_run()], registry=reg, extras=ex)
+    assert row.verdict == "refuted"
+    assert "one-sample delay" in format_ledger([row])
+    wide = dataclasses.replace(law, phi=0.2)
+    [row] = build_ledger([_empty_run()], registry=reg, extras=dg.ledger_extras(plant, wide))
+    assert row.verdict == "supported"
+    [row] = build_ledger([_empty_run()], registry=reg)
+    assert row.verdict == "not checked"

@@ -46,6 +46,7 @@ import control as ct
 import numpy as np
 from scipy.linalg import expm
 
+from ptsmc.analysis.claims import ClaimSpec, Comparison, register
 from ptsmc.control.controllers import Controller, ProposedController
 from ptsmc.errors import InfeasibleError, InputError
 from ptsmc.model.plant import Plant
@@ -78,7 +79,9 @@ __all__ = [
     "compare_designs",
     "hardware_study",
     "LEDGER_RATE",
-    "remark3_at_1khz",
+    "LEDGER_KEY",
+    "LEDGER_CLAIM",
+    "ledger_extras",
 ]
 
 #: M(q) depends on cos q2 only: q2 in [0, pi] covers the circle (5 degree steps) [rad]
@@ -985,44 +988,47 @@ def hardware_study(plant: Plant, laws: Mapping[str, Controller],
 
 #: the sample rate of "a usual controller" in the ledger's claim [Hz]
 LEDGER_RATE = 1000.0
+#: the key of the ledger's ingredient (``paper_ledger(..., extras=ledger_extras(...))``)
+LEDGER_KEY = "digital_1khz"
 
 
-def remark3_at_1khz(plant: Plant, controller: ProposedController, rate: float = LEDGER_RATE,
-                    q2_grid: Sequence[float] = Q2_GRID) -> dict[str, str]:
-    """The claims-ledger row "the gains of Remark 3 can be implemented at 1 kHz", with its verdict.
+def ledger_extras(plant: Plant, controller: ProposedController, rate: float = LEDGER_RATE,
+                  q2_grid: Sequence[float] = Q2_GRID) -> dict[str, dict]:
+    """The ingredient of the ledger row "the gains of Remark 3 can be implemented at 1 kHz".
 
-    The paper does not say it; a reader takes it for granted. Measured: the sampled linear loop of
-    the proposed law inside its boundary layer (eq. 8 as the PD ``(kp + h c/phi) e + (h/phi) e'``)
-    with ZOH at ``rate``, worst over ``q2_grid``, without and with a one-sample computation delay.
-    Criterion: each of the two cases is one comparison, "stable at ``rate``" (spectral radius
-    < 1 at every q2); ``supported`` if both hold, ``partly supported`` if one, ``refuted`` if none.
+    The sampled linear loop of the proposed law inside its boundary layer (eq. 8 as the PD
+    ``(kp + h c/phi) e + (h/phi) e'``) with ZOH at ``rate``, worst over ``q2_grid``, without and
+    with a one-sample computation delay.
 
     Returns
     -------
     dict
-        ``key``, ``section``, ``claim``, ``metric``, ``measured``, ``criterion``, ``verdict``
-        (the fields of :class:`ptsmc.analysis.claims.Claim`).
+        ``{LEDGER_KEY: {"rate", "radius": (no delay, delay), "lowest_rate": (no delay, delay)}}``
+        for ``paper_ledger(..., extras=...)``.
     """
     if not isinstance(controller, ProposedController):
         raise InputError(f"controller must be a ProposedController, got "
                          f"{type(controller).__name__}")
     rate = _positive(rate, "rate")
     grid = _grid(q2_grid)
-    lims = [largest_stable_period(plant, controller, d, grid) for d in (0, 1)]
-    radii = [float(spectral_radii(plant, controller, [1.0 / rate], d, grid).max()) for d in (0, 1)]
-    ok = [lim.period >= 1.0 / rate for lim in lims]
-    verdict = "supported" if all(ok) else "refuted" if not any(ok) else "partly supported"
-    measured = (f"lowest stable rate {lims[0].rate:.4g} Hz without delay, {lims[1].rate:.4g} Hz "
-                f"with a one-sample delay (worst at q2 = {lims[1].q2:.3g} rad); spectral radius "
-                f"at {rate:.4g} Hz: {radii[0]:.3g} / {radii[1]:.3g}")
-    return {
-        "key": "remark3_1khz",
-        "section": "Remark 3",
-        "claim": f"the gains of Remark 3 can be implemented at {rate:.4g} Hz",
-        "metric": "spectral radius of the ZOH-sampled boundary-layer loop, worst over q2 [-]",
-        "measured": measured,
-        "criterion": (f"stable (radius < 1 at every q2 in [{grid.min():.3g}, {grid.max():.3g}] "
-                      f"rad) at {rate:.4g} Hz without delay; and with a one-sample computation "
-                      "delay"),
-        "verdict": verdict,
-    }
+    radius = tuple(float(spectral_radii(plant, controller, [1.0 / rate], d, grid).max())
+                   for d in (0, 1))
+    lowest = tuple(largest_stable_period(plant, controller, d, grid).rate for d in (0, 1))
+    return {LEDGER_KEY: {"rate": rate, "radius": radius, "lowest_rate": lowest}}
+
+
+def _ledger_evaluate(ev, th):
+    d = ev.need(LEDGER_KEY)
+    return [Comparison(f"spectral radius at {d['rate']:g} Hz, no delay", d["radius"][0], "<", 1.0),
+            Comparison(f"spectral radius at {d['rate']:g} Hz, one-sample delay", d["radius"][1],
+                       "<", 1.0)]
+
+
+LEDGER_CLAIM = register(ClaimSpec(
+    key="remark3_1khz", section="Remark 3",
+    claim="The gains of Remark 3 can be implemented at 1 kHz (a sampled controller with "
+          "zero-order hold; usually one sample of computation delay).",
+    metric="spectral radius of the ZOH-sampled boundary-layer loop, worst over q2 in [0, pi] [-]",
+    criterion=lambda th: "radius < 1 at 1 kHz without delay and with a one-sample delay "
+                         "(ptsmc.analysis.digital, notebook 08)",
+    evaluate=_ledger_evaluate, scope="design"))
