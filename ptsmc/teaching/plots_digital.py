@@ -111,20 +111,25 @@ def radius_figure(plant: Plant, controllers: Mapping[str, Controller], rates: Se
 
 
 def rate_sweep_figure(sweeps: Sequence[RateSweep], limits: Sequence[StabilityLimit] = ()) -> Figure:
-    """Nonlinear simulation against the sample rate: RMS tracking error and peak torque per joint.
+    """Nonlinear simulation against the sample rate: RMS tracking error and chattering per joint.
 
     One line per sweep (solid: no delay, dashed: delay), the continuous-time law's value as a
     dotted horizontal line, the linear stability limit of the same law and delay as a vertical
-    line of the same style.
+    grey line of the same style. The chattering index (total variation of the torque per second)
+    shows a limit cycle at once; diverged runs are marked with crosses.
     """
+    from matplotlib.ticker import FixedLocator, NullFormatter
+
     fig = Figure(figsize=(10.5, 6.0), layout="constrained")
     axs = fig.subplots(2, 2, sharex=True)
     marks = {0: "o", 1: "s"}
+    lo = min(sw.rates.min() for sw in sweeps)
+    hi = max(sw.rates.max() for sw in sweeps)
     for sw in sweeps:
+        ok = ~sw.failed
         for j in range(2):
-            for row, (key, vals) in enumerate((("rms", sw.rms), ("peak_tau", sw.peak_tau))):
+            for row, (key, vals) in enumerate((("rms", sw.rms), ("chattering", sw.chattering))):
                 ax = axs[row, j]
-                ok = ~sw.failed
                 ax.plot(sw.rates[ok], vals[ok, j], DELAY_STYLES[sw.delay], color="black",
                         marker=marks[sw.delay], markersize=4, markerfacecolor="white",
                         label=f"{CONTROLLER_LABELS.get(sw.controller, sw.controller)}, "
@@ -138,17 +143,21 @@ def rate_sweep_figure(sweeps: Sequence[RateSweep], limits: Sequence[StabilityLim
     for lim in limits:
         for ax in axs.flat:
             ax.axvline(lim.rate, color="0.6", ls=DELAY_STYLES[lim.delay], lw=1.0)
+    ticks = [t for t in (10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000) if lo <= t <= hi]
     for j in range(2):
-        axs[0, j].set_yscale("log")
         axs[0, j].set_ylabel(f"RMS error joint {j + 1}, t > 1 s [rad]")
-        axs[1, j].set_ylabel(f"peak |tau| joint {j + 1} [N m]")
+        axs[1, j].set_ylabel(f"chattering index joint {j + 1} [N m/s]")
         axs[1, j].set_xlabel("sample rate [Hz] (grey verticals: linear stability limit)")
-        axs[1, j].set_xscale("log")
         for ax in axs[:, j]:
-            ax.grid(True, which="both", alpha=0.25)
-    handles, labels = axs[0, 0].get_legend_handles_labels()
+            ax.set_yscale("log")
+            ax.set_xscale("log")
+            ax.xaxis.set_major_locator(FixedLocator(ticks))
+            ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+            ax.grid(True, which="major", alpha=0.3)
+    handles, labels = axs[1, 1].get_legend_handles_labels()
     keep = dict(zip(labels, handles, strict=True))
-    axs[0, 0].legend(keep.values(), keep.keys(), fontsize=8)
+    axs[1, 1].legend(keep.values(), keep.keys(), fontsize=8, loc="lower left")
     return fig
 
 
