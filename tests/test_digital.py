@@ -531,3 +531,22 @@ def test_ledger_row(plant, controllers):
     assert row.verdict == "supported"
     [row] = build_ledger([_empty_run()], registry=reg)
     assert row.verdict == "not checked"
+
+
+@needs_kernel
+def test_torque_limits_follow_their_stated_rule(dataset):
+    """[digital]'s torque limits: at least twice what the paper's task needs (eq. 67 on the
+    Table 2 arm, plus scenario 3's disturbance), and below the proposed law's h (so they act)."""
+    sc = dataset.scenarios["digital"]
+    plant, ref = dataset.plant, sc.reference
+    t = np.linspace(0.0, 2 * np.pi / ref.w, 4001)
+    qd, dqd, ddqd = ref(t)
+    need = np.abs(np.einsum("nij,nj->ni", plant.mass_matrix(qd), ddqd) + plant.coriolis(qd, dqd)
+                  + plant.friction(dqd)).max(axis=0)
+    d = dataset.scenarios["disturbance"].disturbance_amplitude
+    lim = np.asarray(sc.torque_limit)
+    assert np.all(lim >= 2 * (need + d))
+    assert np.all(lim - 2 * (need + d) < 1.0)  # "rounded up to 1 N m"
+    assert np.all(lim < np.asarray(dataset.controllers["proposed"].h))
+    assert sc.control_period == 1e-3 and sc.control_delay == 1
+    assert sc.encoder_counts == 2**16 and sc.velocity_estimate == "difference"
