@@ -1,8 +1,13 @@
 r"""The planar 2-link arm of the paper: eq. (1)-(4), (66) and Table 2.
 
-Model (horizontal plane, no gravity, point masses at the link tips):
+Model (point masses at the link tips):
 
-.. math::  M(q)\,\ddot q + N(q, \dot q) + F(\dot q) = \tau + d(t)
+.. math::  M(q)\,\ddot q + N(q, \dot q) + F(\dot q) + G(q) = \tau + d(t)
+
+The paper's arm moves in a horizontal plane (G = 0, ``gravity = 0`` in ``data/plant.toml``). With
+``gravity = g > 0`` the arm moves in a vertical plane, angles measured from the horizontal:
+``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``, the gradient of
+the potential energy ``V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2)``.
 
 ==========  ======  ==============================
 parameter   unit    meaning
@@ -11,6 +16,7 @@ m1, m2      kg      link (tip) masses
 L1, L2      m       link lengths
 v1, v2      N m s   viscous friction
 p1, p2      N m     Coulomb friction
+gravity     m/s^2   gravitational acceleration in the plane of motion (0: horizontal plane)
 ==========  ======  ==============================
 
 The values of Table 2 live in ``data/plant.toml`` (read by :func:`ptsmc.dataset.load_dataset`),
@@ -19,17 +25,19 @@ never in code.
 Batch convention (everywhere in ptsmc): joint vectors have shape ``(2,)`` or ``(N, 2)`` (batch axis
 first); matrices then have shape ``(2, 2)`` or ``(N, 2, 2)``.
 
-The scalar kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms`` and
-``acceleration_terms`` are written with numpy ufuncs only, so the very same source serves numpy
-arrays here and is compiled by numba inside the batch simulator (:mod:`ptsmc.simulate`): there is one
-implementation of the physics.
+The elementwise kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms``,
+``gravity_terms`` and ``acceleration_terms`` (and their ``*_from_cos`` / ``*_from_sin`` forms) are
+written with numpy ufuncs only and serve numpy arrays and numba alike. The batch simulator's SIMD
+lane loops (:mod:`ptsmc.simulation.kernel`) restate the same formulas, operation for operation, with
+scalar builtins (numba compiles them far faster and vectorises them); tests check the two against
+each other (``tests/test_digital_sim.py``, ``tests/test_simulate.py``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba.extending import register_jitable
@@ -42,9 +50,14 @@ __all__ = [
     "Plant",
     "InertiaBounds",
     "PLANT_FIELDS",
+    "PLANT_TOML_FIELDS",
     "inertia_terms",
+    "inertia_from_cos",
     "coriolis_terms",
+    "coriolis_from_sin",
     "friction_terms",
+    "gravity_terms",
+    "gravity_from_cos",
     "acceleration_terms",
 ]
 
@@ -56,7 +69,12 @@ __all__ = [
 @register_jitable
 def inertia_terms(m1, m2, L1, L2, q2):
     """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``."""
-    c2 = np.cos(q2)
+    return inertia_from_cos(m1, m2, L1, L2, np.cos(q2))
+
+
+@register_jitable
+def inertia_from_cos(m1, m2, L1, L2, c2):
+    """:func:`inertia_terms` given ``c2 = cos q2`` (the simulator brings its own vector cosine)."""
     m2l2 = m2 * L2 * L2
     m12c = m2 * L1 * L2 * c2
     m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
@@ -68,7 +86,13 @@ def inertia_terms(m1, m2, L1, L2, q2):
 @register_jitable
 def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
     """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66)."""
-    hs = m2 * L1 * L2 * np.sin(q2)
+    return coriolis_from_sin(m2, L1, L2, np.sin(q2), dq1, dq2)
+
+
+@register_jitable
+def coriolis_from_sin(m2, L1, L2, s2, dq1, dq2):
+    """:func:`coriolis_terms` given ``s2 = sin q2``."""
+    hs = m2 * L1 * L2 * s2
     n1 = -hs * (2.0 * dq1 * dq2 + dq2 * dq2)
     n2 = hs * dq1 * dq1
     return n1, n2
@@ -78,6 +102,23 @@ def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
 def friction_terms(v1, v2, p1, p2, dq1, dq2):
     """Friction F(q') = (v1 q1' + p1 sgn q1', v2 q2' + p2 sgn q2'), eq. (66)."""
     return v1 * dq1 + p1 * np.sign(dq1), v2 * dq2 + p2 * np.sign(dq2)
+
+
+@register_jitable
+def gravity_terms(m1, m2, L1, L2, g, q1, q2):
+    """Gravity vector G(q) = (G1, G2) [N m] of a vertical-plane arm, angles from the horizontal.
+
+    ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``: the gradient
+    of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`).
+    """
+    return gravity_from_cos(m1, m2, L1, L2, g, np.cos(q1), np.cos(q1 + q2))
+
+
+@register_jitable
+def gravity_from_cos(m1, m2, L1, L2, g, c1, c12):
+    """:func:`gravity_terms` given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``."""
+    g2 = m2 * g * L2 * c12
+    return (m1 + m2) * g * L1 * c1 + g2, g2
 
 
 @register_jitable
@@ -95,6 +136,8 @@ def acceleration_terms(m11, m12, m22, r1, r2):
 PLANT_FIELDS = ("m1", "m2", "L1", "L2", "v1", "v2", "p1", "p2")
 #: units of :data:`PLANT_FIELDS`
 PLANT_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
+#: every key of a ``[plant]`` table: the eight Table 2 parameters and the gravitational acceleration
+PLANT_TOML_FIELDS = PLANT_FIELDS + ("gravity",)
 
 
 @dataclass(frozen=True)
@@ -129,6 +172,10 @@ class Plant:
         Viscous friction coefficients [N m s], >= 0.
     p1, p2 : float
         Coulomb friction levels [N m], >= 0.
+    gravity : float, keyword
+        Gravitational acceleration g [m/s^2] in the plane of motion, >= 0: 0 (the default: no
+        gravity) for the paper's horizontal plane, 9.81 for a vertical plane (see
+        :meth:`gravity_torque`). Data files state it (``data/plant.toml``).
 
     Raises
     ------
@@ -149,11 +196,12 @@ class Plant:
     v2: float
     p1: float
     p2: float
+    gravity: float = field(default=0.0, kw_only=True)
 
     def __post_init__(self):
         for name in ("m1", "m2", "L1", "L2"):
             object.__setattr__(self, name, positive_float(getattr(self, name), name))
-        for name in ("v1", "v2", "p1", "p2"):
+        for name in ("v1", "v2", "p1", "p2", "gravity"):
             object.__setattr__(self, name, nonnegative_float(getattr(self, name), name))
         # det M(q) = m1 m2 L1^2 L2^2 + m2^2 L1^2 L2^2 sin^2 q2: its minimum over q2 (at q2 = 0).
         with np.errstate(over="ignore", invalid="ignore"):
@@ -165,15 +213,20 @@ class Plant:
         if not (m11 > 0 and det > 0):
             raise InputError(f"inertia matrix M(q) of {self} is not positive definite")
 
+    def __repr__(self) -> str:
+        """Table 2 fields; ``gravity`` only when nonzero (the paper's horizontal plane reads as Table 2)."""
+        fields = PLANT_FIELDS if self.gravity == 0.0 else PLANT_TOML_FIELDS
+        return f"Plant({', '.join(f'{f}={getattr(self, f)!r}' for f in fields)})"
+
     # ---- construction -------------------------------------------------------------------
     @classmethod
     def from_dict(cls, params: dict, where: str = "plant") -> Plant:
-        """Build from a mapping with exactly the keys of :data:`PLANT_FIELDS`.
+        """Build from a mapping with exactly the keys of :data:`PLANT_TOML_FIELDS`.
 
         Parameters
         ----------
         params : Mapping
-            m1, m2, L1, L2, v1, v2, p1, p2 (all required).
+            m1, m2, L1, L2, v1, v2, p1, p2, gravity (all required).
         where : str
             Prefix of the error message (e.g. the file and table).
 
@@ -186,8 +239,8 @@ class Plant:
         InputError
             ``params`` is not a mapping, lacks a key, has an unknown key or a bad value.
         """
-        check_keys(as_table(params, where), PLANT_FIELDS, where)
-        check_complete(params, PLANT_FIELDS, where)
+        check_keys(as_table(params, where), PLANT_TOML_FIELDS, where)
+        check_complete(params, PLANT_TOML_FIELDS, where)
         try:
             return cls(**params)
         except ValueError as exc:
@@ -195,7 +248,10 @@ class Plant:
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
-        """A copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1)."""
+        """A copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1).
+
+        Gravity is kept: it is the environment, not a parameter of the arm.
+        """
         ms = positive_float(mass_scale, "mass_scale")
         ls = positive_float(length_scale, "length_scale")
         fs = nonnegative_float(friction_scale, "friction_scale")
@@ -208,8 +264,15 @@ class Plant:
         return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 
     def as_array(self) -> np.ndarray:
-        """Parameters as a float array in the order m1, m2, L1, L2, v1, v2, p1, p2."""
+        """The eight Table 2 parameters as a float array, order m1, m2, L1, L2, v1, v2, p1, p2.
+
+        ``gravity`` is not included (see :meth:`packed`).
+        """
         return np.array([getattr(self, f) for f in PLANT_FIELDS], dtype=float)
+
+    def packed(self) -> np.ndarray:
+        """All nine parameters, order m1, m2, L1, L2, v1, v2, p1, p2, gravity (for the kernel)."""
+        return np.array([getattr(self, f) for f in PLANT_TOML_FIELDS], dtype=float)
 
     # ---- dynamics ---------------------------------------------------------------------------
     def mass_matrix(self, q) -> np.ndarray:
@@ -285,8 +348,18 @@ class Plant:
         return np.stack(friction_terms(self.v1, self.v2, self.p1, self.p2,
                                        dq[..., 0], dq[..., 1]), -1)
 
+    def gravity_torque(self, q) -> np.ndarray:
+        """Gravity vector G(q) [N m], shape like ``q``; zero for the horizontal plane.
+
+        ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)`` (angles
+        from the horizontal), the gradient of :meth:`potential_energy`.
+        """
+        q = as_joint_array(q, "q")
+        return np.stack(gravity_terms(self.m1, self.m2, self.L1, self.L2, self.gravity,
+                                      q[..., 0], q[..., 1]), -1)
+
     def forward_dynamics(self, q, dq, tau, disturbance=None) -> np.ndarray:
-        """Joint accelerations q'' = M(q)^-1 (tau + d - N - F), eq. (1).
+        """Joint accelerations q'' = M(q)^-1 (tau + d - N - F - G), eq. (1) with gravity.
 
         Parameters
         ----------
@@ -301,7 +374,7 @@ class Plant:
         tau = as_joint_array(tau, "tau")
         if tau.shape != q.shape:
             raise InputError(f"tau must have shape {q.shape}, got {tau.shape}")
-        r = tau - self.coriolis(q, dq) - self.friction(dq)
+        r = tau - self.coriolis(q, dq) - self.friction(dq) - self.gravity_torque(q)
         if disturbance is not None:
             d = as_joint_array(disturbance, "disturbance")
             if d.shape != q.shape:
@@ -314,11 +387,12 @@ class Plant:
         r"""Independent joint decomposition, eq. (2)-(4): ``m_ii(q) q_i'' + d_i = tau_i``.
 
         Each joint is seen as a single inertia ``m_ii(q)`` driven by its torque and disturbed
-        by the coupling torque ``d_i``, eq. (4); with no gravity
+        by the coupling torque ``d_i``, eq. (4):
 
-        .. math::  d_i = \sum_{j \neq i} m_{ij}(q)\,\ddot q_j + n_i(q, \dot q) + f_i(\dot q),
+        .. math::  d_i = \sum_{j \neq i} m_{ij}(q)\,\ddot q_j + n_i(q, \dot q) + f_i(\dot q) + g_i(q),
 
-        so ``m_ii q_i'' + d_i`` equals ``tau_i = (M(q) q'' + N(q, q') + F(q'))_i`` of eq. (1).
+        so ``m_ii q_i'' + d_i`` equals ``tau_i = (M(q) q'' + N(q, q') + F(q') + G(q))_i`` of eq. (1)
+        (``g_i = 0`` on the paper's horizontal plane).
 
         Parameters
         ----------
@@ -329,7 +403,8 @@ class Plant:
         -------
         dict of str to ndarray, each shaped like ``q`` [N m]
             ``"inertial"`` (m_ii q_i''), ``"cross"`` (sum_{j != i} m_ij q_j''), ``"coriolis"``
-            (n_i), ``"friction"`` (f_i), ``"d"`` (cross + coriolis + friction, eq. 4) and
+            (n_i), ``"friction"`` (f_i), ``"gravity"`` (g_i), ``"d"`` (cross + coriolis +
+            friction + gravity, eq. 4) and
             ``"tau"`` (inertial + d, the torque of eq. 1).
 
         Raises
@@ -346,15 +421,30 @@ class Plant:
         cross = np.einsum("...ij,...j->...i", M, ddq) - inertial
         cor = self.coriolis(q, dq)
         fr = self.friction(dq)
-        d = cross + cor + fr
-        return {"inertial": inertial, "cross": cross, "coriolis": cor, "friction": fr, "d": d,
-                "tau": inertial + d}
+        gr = self.gravity_torque(q)
+        d = cross + cor + fr + gr
+        return {"inertial": inertial, "cross": cross, "coriolis": cor, "friction": fr,
+                "gravity": gr, "d": d, "tau": inertial + d}
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
-        """Kinetic energy T = 1/2 q'^T M(q) q' [J]; the arm's total energy (no gravity)."""
+        """Kinetic energy T = 1/2 q'^T M(q) q' [J]."""
         q, dq = self._pair(q, dq)
         M = self.mass_matrix(q)
         return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
+
+    def potential_energy(self, q) -> np.ndarray:
+        """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) [J] (0 at q1 = q1 + q2 = 0).
+
+        Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`).
+        """
+        q = as_joint_array(q, "q")
+        g = self.gravity
+        return ((self.m1 + self.m2) * g * self.L1 * np.sin(q[..., 0])
+                + self.m2 * g * self.L2 * np.sin(q[..., 0] + q[..., 1]))
+
+    def energy(self, q, dq) -> np.ndarray:
+        """Total mechanical energy T + V [J]: conserved when frictionless with tau = d = 0."""
+        return self.kinetic_energy(q, dq) + self.potential_energy(q)
 
     def inertia_bounds(self, q2_range: tuple[float, float] = (-math.pi, math.pi)) -> InertiaBounds:
         """Bounds of Assumption 1, eq. (11), over ``q2_range`` [rad] (exact: M is affine in cos q2).
