@@ -157,7 +157,7 @@ def rate_sweep_figure(sweeps: Sequence[RateSweep], limits: Sequence[StabilityLim
             ax.grid(True, which="major", alpha=0.3)
     handles, labels = axs[1, 1].get_legend_handles_labels()
     keep = dict(zip(labels, handles, strict=True))
-    axs[1, 1].legend(keep.values(), keep.keys(), fontsize=8, loc="lower left")
+    axs[0, 0].legend(keep.values(), keep.keys(), fontsize=8, loc="upper right")
     return fig
 
 
