@@ -534,10 +534,33 @@ def test_ledger_row(plant, controllers):
 
 
 @needs_kernel
+def test_load_hardware_refuses_bad_tables(dataset, tmp_path):
+    from ptsmc.errors import DataError
+
+    base = dataset.scenarios["nominal"]
+    good = ('description = "x"\ncontrol_period = 1e-3\ncontrol_delay = 1\n'
+            'torque_limit = [13.0, 11.0]\nencoder_counts = 65536\nvelocity_estimate = "difference"\n'
+            'velocity_cutoff = inf\n')
+    f = tmp_path / "d.toml"
+    f.write_text("[digital]\n" + good)
+    assert dg.load_hardware(base, f).torque_limit == (13.0, 11.0)
+    for text, match in [("[other]\n" + good, "missing table"),
+                        ("[digital]\n" + good.replace("control_delay = 1\n", ""), "missing key"),
+                        ("[digital]\n" + good + "gain = 2\n", "unknown key"),
+                        ("[digital]\n" + good.replace("= 65536", "= -1"), "encoder_counts"),
+                        ("[digital]\n" + good.replace("[13.0, 11.0]", "[13.0]"), "torque_limit")]:
+        f.write_text(text)
+        with pytest.raises(DataError, match=match):
+            dg.load_hardware(base, f)
+    with pytest.raises(InputError, match="scenario"):
+        dg.load_hardware("nominal")
+
+
+@needs_kernel
 def test_torque_limits_follow_their_stated_rule(dataset):
     """[digital]'s torque limits: at least twice what the paper's task needs (eq. 67 on the
     Table 2 arm, plus scenario 3's disturbance), and below the proposed law's h (so they act)."""
-    sc = dataset.scenarios["digital"]
+    sc = dg.load_hardware(dataset.scenarios["nominal"])
     plant, ref = dataset.plant, sc.reference
     t = np.linspace(0.0, 2 * np.pi / ref.w, 4001)
     qd, dqd, ddqd = ref(t)
