@@ -154,7 +154,7 @@ def _grid(q2_grid) -> np.ndarray:
 
 
 def linear_plant(plant: Plant, q2: float) -> ct.StateSpace:
-    """The arm of eq. (1) linearised at joint angle ``q2``, as a python-control system.
+    """Linearise the arm of eq. (1) at joint angle ``q2``; return a python-control system.
 
     State ``x = (q1, q2, q1', q2')`` (deviations [rad, rad/s]), input ``tau`` [N m], output ``x``:
     ``A = [[0, I], [0, -M^-1 V]]``, ``B = [0; M^-1]`` with M(q2) of eq. (66) and the viscous
@@ -188,6 +188,18 @@ def feedback_gain(controller: Controller, q2: float) -> np.ndarray:
     From :meth:`Controller.stiffness` (the proposed law: ``kp + h c / phi`` and ``h / phi``;
     CTC, SMC: their nominal M^(q2) times their gains; PD-SMC: its PD part, the sgn term is not
     linear in any neighbourhood of s = 0).
+
+    Parameters
+    ----------
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    q2 : float
+        Elbow angle [rad].
+
+    Returns
+    -------
+    ndarray, shape (2, 4)
+        ``[Kp_eff, Kd_eff]`` [N m/rad, N m s/rad].
     """
     controller, q2 = _controller(controller), _q2(q2)
     kp, kd = controller.stiffness(q2)
@@ -196,7 +208,7 @@ def feedback_gain(controller: Controller, q2: float) -> np.ndarray:
 
 def discrete_closed_loop(plant: Plant, controller: Controller, q2: float, period: float,
                          delay: int = 0) -> np.ndarray:
-    """The sampled closed loop's state matrix: ZOH discretisation plus the law's linear region.
+    """Build the sampled closed loop's state matrix: ZOH discretisation and the law's linear region.
 
     ``F, G`` from ``control.c2d(linear_plant(plant, q2), period, "zoh")``; with ``delay = 0``
     the loop is ``F - G K`` (4 x 4); with ``delay = 1`` (the torque computed from the sample at
@@ -229,7 +241,26 @@ def discrete_closed_loop(plant: Plant, controller: Controller, q2: float, period
 
 def discrete_poles(plant: Plant, controller: Controller, q2: float, period: float,
                    delay: int = 0) -> np.ndarray:
-    """Poles (z-plane) of :func:`discrete_closed_loop`, by python-control (``ss(...).poles()``)."""
+    """Poles (z-plane) of :func:`discrete_closed_loop`, by python-control (``ss(...).poles()``).
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    q2 : float
+        Elbow angle [rad].
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+
+    Returns
+    -------
+    ndarray of complex
+        The poles (4 without delay, 6 with).
+    """
     Acl = discrete_closed_loop(plant, controller, q2, period, delay)
     n = Acl.shape[0]
     sys = ct.ss(Acl, np.zeros((n, 1)), np.zeros((1, n)), np.zeros((1, 1)), _positive(period, "period"))
@@ -238,7 +269,26 @@ def discrete_poles(plant: Plant, controller: Controller, q2: float, period: floa
 
 def spectral_radius(plant: Plant, controller: Controller, q2: float, period: float,
                     delay: int = 0) -> float:
-    """Largest pole modulus of the sampled loop; below 1 means asymptotically stable."""
+    """Largest pole modulus of the sampled loop; below 1 means asymptotically stable.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    q2 : float
+        Elbow angle [rad].
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+
+    Returns
+    -------
+    float
+        max |z| over the poles.
+    """
     return float(np.max(np.abs(np.linalg.eigvals(
         discrete_closed_loop(plant, controller, q2, period, delay)))))
 
@@ -259,6 +309,11 @@ def spectral_radii(plant: Plant, controller: Controller, periods, delay: int = 0
         Computation delay [samples].
     q2_grid : sequence of float
         Elbow angles [rad].
+
+    Returns
+    -------
+    ndarray, shape (P, Q)
+        Per period and angle.
     """
     plant, controller, delay = _plant(plant), _controller(controller), _delay(delay)
     grid = _grid(q2_grid)
@@ -294,8 +349,10 @@ def _phi12(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _zoh(plant: Plant, grid: np.ndarray, period) -> tuple[np.ndarray, np.ndarray]:
-    """F (n, 4, 4), G (n, 4, 2) of the linearised arm at every angle of ``grid``; ``period``
-    a scalar or one per angle [s]."""
+    """Return F (n, 4, 4), G (n, 4, 2) of the linearised arm at every angle of ``grid``.
+
+    ``period`` is a scalar or one per angle [s].
+    """
     n = grid.size
     T = np.broadcast_to(np.asarray(period, float), (n,))
     Minv = np.linalg.inv(plant.mass_matrix(np.stack([np.zeros_like(grid), grid], -1)))
@@ -389,7 +446,7 @@ class StabilityLimit:
 
 def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
                           q2_grid: Sequence[float] = Q2_GRID) -> StabilityLimit:
-    """The largest sample period at which the law's sampled linear loop is stable, worst over q2.
+    """Find the largest sample period at which the law's sampled linear loop is stable, over q2.
 
     At every angle of ``q2_grid`` the spectral radius of :func:`discrete_closed_loop` is scanned
     upward from ``T = 0.1 / |fastest continuous pole|`` (factor 1.25; the radius there is checked
@@ -466,7 +523,24 @@ def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
 def stability_limits(plant: Plant, controllers: Mapping[str, Controller] | Sequence[Controller],
                      delays: Sequence[int] = (0, 1),
                      q2_grid: Sequence[float] = Q2_GRID) -> list[StabilityLimit]:
-    """:func:`largest_stable_period` for every controller and delay (controller-major order)."""
+    """:func:`largest_stable_period` for every controller and delay (controller-major order).
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controllers : mapping name -> Controller, or sequence of Controller
+        The laws.
+    delays : sequence of {0, 1}
+        Computation delays [samples].
+    q2_grid : sequence of float
+        Elbow angles [rad].
+
+    Returns
+    -------
+    list of StabilityLimit
+        Controller-major, one per (controller, delay).
+    """
     ctrls = list(controllers.values()) if isinstance(controllers, Mapping) else list(controllers)
     return [largest_stable_period(plant, c, d, q2_grid) for c in ctrls for d in delays]
 
@@ -477,7 +551,7 @@ def stability_limits(plant: Plant, controllers: Mapping[str, Controller] | Seque
 
 
 def _sliding_keep(controller: ProposedController, n: int) -> np.ndarray:
-    """The kp part of the proposed law's K (what the saturation does not scale), (n, 2, 4)."""
+    """Return the kp part of the proposed law's K (what the saturation leaves), (n, 2, 4)."""
     keep = np.zeros((n, 2, 4))
     keep[:, :, :2] = np.diag(controller.kp)
     return keep
@@ -485,13 +559,33 @@ def _sliding_keep(controller: ProposedController, n: int) -> np.ndarray:
 
 def critical_gain_scale(plant: Plant, controller: Controller, q2: float, period: float,
                         delay: int = 0, *, sliding_only: bool = False) -> float:
-    """The factor on the linear-region gain at which the sampled loop reaches the unit circle.
+    """Find the factor on the linear-region gain that puts the sampled loop on the unit circle.
 
     ``kappa`` such that ``K -> kappa K`` puts the largest pole on ``|z| = 1`` (the gain margin of
     the sampled loop when ``kappa > 1``). With ``sliding_only`` (proposed law) only the sliding
     term ``h sat(s / phi)``'s part of K is scaled and ``kp`` kept: what the saturation's
     describing function does when s leaves the layer. Bisection to a relative 1e-5; ``inf``
     if no factor up to 1e9 destabilises the loop.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    q2 : float
+        Elbow angle [rad].
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+    sliding_only : bool
+        Scale only the sliding term's part of K (ProposedController).
+
+    Returns
+    -------
+    float
+        kappa (inf if no factor up to 1e9 destabilises the loop).
     """
     plant, controller = _plant(plant), _controller(controller)
     q2, period, delay = _q2(q2), _positive(period, "period"), _delay(delay)
@@ -526,7 +620,7 @@ def critical_gain_scale(plant: Plant, controller: Controller, q2: float, period:
 def redesign_boundary_layer(plant: Plant, controller: ProposedController, period: float,
                             delay: int = 1, gain_margin: float = 2.0,
                             q2_grid: Sequence[float] = Q2_GRID) -> ProposedController:
-    """The proposed law (eq. 8) with the thinnest boundary layer implementable at a stated rate.
+    """Give the proposed law (eq. 8) the thinnest boundary layer implementable at a stated rate.
 
     Rule: keep kp, h and c (h is the switching gain Theorem 1 needs outside the layer); choose
     the smallest ``phi`` for which the sampled linear loop, with every gain of its linear region
@@ -592,10 +686,20 @@ def redesign_boundary_layer(plant: Plant, controller: ProposedController, period
 
 
 def saturation_describing_function(amplitude) -> np.ndarray:
-    """Describing function of ``sat(x)`` (unit slope, unit limit) for a sine of the given amplitude.
+    """Evaluate the describing function of ``sat(x)`` (unit slope and limit) for a sine's amplitude.
 
     ``N(a) = 1`` for ``a <= 1``, else ``(2 / pi) (asin(1/a) + (1/a) sqrt(1 - 1/a^2))``: the
     equivalent gain of the saturation on the first harmonic.
+
+    Parameters
+    ----------
+    amplitude : array_like
+        Amplitude of the sine at the input, relative to the saturation's corner, > 0.
+
+    Returns
+    -------
+    ndarray
+        N(a), in (0, 1].
     """
     a = np.asarray(amplitude, dtype=float)
     if not np.all(np.isfinite(a)) or np.any(a <= 0):
@@ -621,6 +725,19 @@ def limit_cycle_prediction(plant: Plant, controller: ProposedController, q2: flo
         ``kappa`` (critical scale, < 1 where the loop is unstable), ``frequency`` [Hz] and
         ``s_amplitude`` [rad/s] (amplitude a of s at which N(a / phi) = kappa; NaN if the loop
         is stable, kappa >= 1).
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    q2 : float
+        Elbow angle [rad].
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
     """
     if not isinstance(controller, ProposedController):
         raise InputError(f"controller must be a ProposedController, got "
@@ -697,6 +814,18 @@ def velocity_quantum(counts: int, period: float) -> float:
     One count of an encoder with ``counts`` per turn, divided by the sample period: the velocity
     estimate jumps between multiples of this. Where it exceeds the boundary layer phi of the
     proposed law, the estimate alone throws s out of the layer.
+
+    Parameters
+    ----------
+    counts : int
+        Encoder counts per turn, > 0.
+    period : float
+        Sample period T [s], > 0.
+
+    Returns
+    -------
+    float
+        The velocity quantum [rad/s].
     """
     if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts <= 0:
         raise InputError(f"counts must be a positive integer (counts per turn), got {counts!r}")
@@ -709,11 +838,27 @@ def velocity_quantum(counts: int, period: float) -> float:
 
 
 def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Scenario:
-    """A copy of ``scenario`` with the controller sampled every ``period`` [s] (ZOH, ``delay``).
+    """Copy ``scenario`` with the controller sampled every ``period`` [s] (ZOH, ``delay``).
 
     Further fields of :class:`ptsmc.simulation.scenarios.Scenario` (``torque_limit``,
     ``encoder_counts``, ``velocity_estimate``, ``velocity_cutoff``) can be set by keyword. The
     name says what changed, e.g. ``nominal@1000Hz+d1``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base test condition.
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+    **changes
+        Further Scenario fields (torque_limit, encoder_counts, velocity_estimate, velocity_cutoff).
+
+    Returns
+    -------
+    Scenario
+        The sampled copy.
     """
     if not isinstance(scenario, Scenario):
         raise InputError(f"scenario must be a Scenario, got {type(scenario).__name__}")
@@ -751,6 +896,11 @@ def load_hardware(scenario: Scenario, path=None, table: str = "digital") -> Scen
     ------
     DataError
         The file, the table or a key is missing or invalid (the message names them).
+
+    Returns
+    -------
+    Scenario
+        ``scenario`` with the table's hardware, named after the table.
     """
     from ptsmc.dataset import packaged_data_folder, read_toml
 
@@ -839,6 +989,11 @@ def rate_sweep(plant: Plant, controller: Controller, scenario: Scenario, multipl
         Simulated time [s]; default the scenario's.
     seed : int
         Noise seed (scenario 2).
+
+    Returns
+    -------
+    RateSweep
+        Metrics per period and of the continuous law.
     """
     dt, delay = _positive(dt, "dt"), _delay(delay)
     ks = []
@@ -874,6 +1029,20 @@ def simulated_limit(sweep: RateSweep, factor: float = 10.0,
     sweep (NaN if the whole sweep is quiet; ``quiet`` is NaN if the fastest run is loud). The
     linear limit should lie between them, up to the slow decay of a barely stable loop within
     the simulated time.
+
+    Parameters
+    ----------
+    sweep : RateSweep
+        From :func:`rate_sweep`.
+    factor : float
+        Chattering index over the continuous law's that counts as loud.
+    peak_factor : float
+        Peak torque over the continuous law's that counts as loud.
+
+    Returns
+    -------
+    tuple of float
+        (loud rate, quiet rate) [Hz].
     """
     if not isinstance(sweep, RateSweep):
         raise InputError(f"sweep must be a RateSweep, got {type(sweep).__name__}")
@@ -908,6 +1077,27 @@ def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, pe
         ``"s"`` and ``"tau"``: per joint, :func:`oscillation` of ``s = e' + c e`` (c of the law,
         or 5 1/s if it has none) and of the applied torque, measured at the sample instants
         over ``t >= t_from``.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    scenario : Scenario
+        The base test condition.
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+    substeps : int
+        RK4 steps per sample period, >= 1.
+    duration : float
+        Simulated time [s] (rounded to whole sample periods).
+    t_from : float
+        Start of the analysed window [s].
+    seed : int
+        Noise seed.
     """
     period = _positive(period, "period")
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
@@ -928,10 +1118,28 @@ def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, pe
 
 def worst_gain_margin(plant: Plant, controller: Controller, period: float, delay: int = 1,
                       q2_grid: Sequence[float] = Q2_GRID) -> float:
-    """The smallest :func:`critical_gain_scale` over ``q2_grid``: the sampled loop's gain margin.
+    """Return the smallest :func:`critical_gain_scale` over ``q2_grid``: the gain margin.
 
     Above 1 the loop is stable at every angle, with room for that factor on every gain of the
     linear region; below 1 it is unstable somewhere.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+    q2_grid : sequence of float
+        Elbow angles [rad].
+
+    Returns
+    -------
+    float
+        The gain margin (< 1: unstable at some angle).
     """
     return float(min(critical_gain_scale(plant, controller, q2, period, delay)
                      for q2 in _grid(q2_grid)))
@@ -954,6 +1162,25 @@ def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
     list of dict
         One per law: ``name``, ``phi``, ``kp_eff``, ``kd_eff``, ``rate_limit``, ``gain_margin``,
         and ``"continuous"`` / ``"sampled"``: dict scenario -> dict metric -> float.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    laws : mapping name -> ProposedController
+        The designs to compare.
+    scenarios : mapping name -> Scenario
+        The test conditions.
+    period : float
+        Sample period T [s], > 0.
+    delay : {0, 1}
+        Computation delay [samples].
+    substeps : int
+        RK4 steps per sample period, >= 1.
+    seed : int
+        Noise seed.
+    q2_grid : sequence of float
+        Elbow angles [rad].
     """
     plant = _plant(plant)
     period, delay = _positive(period, "period"), _delay(delay)
@@ -1046,7 +1273,7 @@ LEDGER_KEY = "digital_1khz"
 
 def ledger_extras(plant: Plant, controller: ProposedController, rate: float = LEDGER_RATE,
                   q2_grid: Sequence[float] = Q2_GRID) -> dict[str, dict]:
-    """The ingredient of the ledger row "the gains of Remark 3 can be implemented at 1 kHz".
+    """Compute the ingredient of the ledger row "the gains of Remark 3 can be implemented at 1 kHz".
 
     The sampled linear loop of the proposed law inside its boundary layer (eq. 8 as the PD
     ``(kp + h c/phi) e + (h/phi) e'``) with ZOH at ``rate``, worst over ``q2_grid``, without and
@@ -1057,6 +1284,17 @@ def ledger_extras(plant: Plant, controller: ProposedController, rate: float = LE
     dict
         ``{LEDGER_KEY: {"rate", "radius": (no delay, delay), "lowest_rate": (no delay, delay)}}``
         for ``paper_ledger(..., extras=...)``.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    rate : float
+        Sample rate [Hz] of the claim.
+    q2_grid : sequence of float
+        Elbow angles [rad].
     """
     if not isinstance(controller, ProposedController):
         raise InputError(f"controller must be a ProposedController, got "

@@ -36,15 +36,34 @@ _GRID = np.linspace(*EX8_Q2_RANGE, 37)
 
 
 def exercise8_controller():
-    """The law of exercise 8 (:data:`EX8_GAINS`), a ProposedController."""
+    """Build the law of exercise 8 (:data:`EX8_GAINS`), a ProposedController.
+
+    Returns
+    -------
+    ProposedController
+        With :data:`EX8_GAINS`.
+    """
     from ptsmc.control.controllers import ProposedController
 
     return ProposedController(**EX8_GAINS)
 
 
 def exercise8_answer(plant) -> dict[str, float]:
-    """The expected answers on ``plant``: ``f_min``, ``f_min_delay`` [Hz], ``q2_worst`` [rad],
-    and ``f_min_at_pi`` (the easiest angle, for the hint)."""
+    """Compute the expected answers on ``plant``.
+
+    ``f_min``, ``f_min_delay`` [Hz], ``q2_worst`` [rad], and ``f_min_at_pi`` (the easiest
+    angle, for the hint).
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm (the data set's).
+
+    Returns
+    -------
+    dict
+        ``f_min``, ``f_min_delay``, ``f_min_at_pi`` [Hz] and ``q2_worst`` [rad].
+    """
     from ptsmc.analysis.digital import largest_stable_period
 
     ctrl = exercise8_controller()

@@ -41,6 +41,23 @@ def z_plane_figure(plant: Plant, controller: Controller, q2: float,
     One panel per delay; the unit circle (the stability boundary); each pole's shade is its
     sample rate (colour bar, a map whose lightness is monotonic, so it reads in greyscale); the
     poles at ``mark_rate`` are drawn as large open stars.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controller : Controller
+        Its linear region is :meth:`Controller.stiffness`.
+    q2 : float
+        Elbow angle [rad].
+    rates : sequence of float
+        Sample rates [Hz].
+    mark_rate : float
+        The rate [Hz] whose poles (or line) are marked.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     rates = np.sort(np.asarray(rates, float))[::-1]
     fig = Figure(figsize=(9.5, 4.2), layout="constrained")
@@ -82,6 +99,25 @@ def radius_figure(plant: Plant, controllers: Mapping[str, Controller], rates: Se
 
     Solid: no delay; dashed: one-sample delay. Above the line |z| = 1 the loop is unstable. The
     crossing points of ``limits`` (:func:`ptsmc.analysis.digital.stability_limits`) are marked.
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm as it really is.
+    controllers : mapping name -> Controller, or sequence of Controller
+        The laws.
+    rates : sequence of float
+        Sample rates [Hz].
+    limits : sequence of StabilityLimit
+        From :func:`ptsmc.analysis.digital.stability_limits`, marked on the figure.
+    mark_rate : float
+        The rate [Hz] whose poles (or line) are marked.
+    q2_grid : sequence of float
+        Elbow angles [rad].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     rates = np.sort(np.asarray(rates, float))
     fig = Figure(figsize=(9.5, 4.2), layout="constrained")
@@ -117,6 +153,17 @@ def rate_sweep_figure(sweeps: Sequence[RateSweep], limits: Sequence[StabilityLim
     dotted horizontal line, the linear stability limit of the same law and delay as a vertical
     grey line of the same style. The chattering index (total variation of the torque per second)
     shows a limit cycle at once; diverged runs are marked with crosses.
+
+    Parameters
+    ----------
+    sweeps : sequence of RateSweep
+        From :func:`ptsmc.analysis.digital.rate_sweep`.
+    limits : sequence of StabilityLimit
+        From :func:`ptsmc.analysis.digital.stability_limits`, marked on the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     from matplotlib.ticker import FixedLocator, NullFormatter
 
@@ -163,10 +210,27 @@ def rate_sweep_figure(sweeps: Sequence[RateSweep], limits: Sequence[StabilityLim
 
 def limit_cycle_figure(result, window: tuple[float, float], c: Sequence[float],
                        phi: float | None = None, prediction: Mapping | None = None) -> Figure:
-    """s = e' + c e and the applied torque over a short window of one recorded run, per joint.
+    """Plot s = e' + c e and the applied torque over a short window of one recorded run.
 
     ``phi`` draws the boundary layer +-phi on the s panels; ``prediction`` (from
     :func:`ptsmc.analysis.digital.limit_cycle_prediction`) the predicted amplitude of s.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        One recorded run (:func:`ptsmc.analysis.digital.limit_cycle_run`).
+    window : tuple of float
+        (start, end) of the plotted window [s].
+    c : sequence of float
+        Sliding slope per joint [1/s].
+    phi : float, optional
+        Boundary layer [rad/s], drawn as +-phi.
+    prediction : mapping, optional
+        From :func:`ptsmc.analysis.digital.limit_cycle_prediction`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     t = result.t
     w = (t >= window[0]) & (t <= window[1])
