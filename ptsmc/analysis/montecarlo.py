@@ -52,6 +52,7 @@ from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES, ProposedContro
 from ptsmc.csvfile import float_repr
 from ptsmc.csvfile import write_csv as write_csv_file
 from ptsmc.dataset import Dataset
+from ptsmc.errors import InputTypeError
 from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.model.plant import Plant
@@ -80,6 +81,17 @@ __all__ = [
 
 #: default number of samples per simulated chunk (bounds the memory; see module docstring)
 DEFAULT_CHUNK = 1000
+
+#: run-size estimates: assumed throughput [trajectory-steps/s per worker thread]. Measured with
+#: the four compared laws on the project's 2-core machine: 2e6 (loaded) to 1e7 (proposed law
+#: alone, idle; ``benchmarks/bench_montecarlo.py``); the estimate takes a middle value.
+EST_STEPS_PER_SECOND = 4e6
+#: run-size estimates: bytes per (sample, controller) row: the result's arrays (about 240 B)
+#: plus the CSV columns as Python objects while writing (about 1.1 kB), measured with tracemalloc
+EST_BYTES_PER_ROW = 1500
+#: largest run :func:`monte_carlo` starts without ``allow_large=True`` (``--allow-large``)
+MAX_RUN_SECONDS = 3600.0
+MAX_RUN_BYTES = 4 * 1024**3
 #: spawn key of the parameter generator (the noise generator has none): keeps them independent
 _PARAM_SPAWN_KEY = (1,)
 
@@ -419,6 +431,114 @@ def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float 
         dt=dt, duration=duration, elapsed=elapsed)
 
 
+@dataclass(frozen=True)
+class RunEstimate:
+    """Estimated size of a Monte Carlo run (see :func:`estimate_run`).
+
+    Attributes
+    ----------
+    rows : int
+        Closed loops (samples x controllers).
+    steps : int
+        RK4 steps per closed loop.
+    seconds : float
+        Estimated wall time [s] at :data:`EST_STEPS_PER_SECOND` per worker.
+    bytes : float
+        Estimated peak memory [B] at :data:`EST_BYTES_PER_ROW`.
+    workers : int
+    """
+
+    rows: int
+    steps: int
+    seconds: float
+    bytes: float
+    workers: int
+
+    @property
+    def too_large(self) -> bool:
+        """Beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES`."""
+        return self.seconds > MAX_RUN_SECONDS or self.bytes > MAX_RUN_BYTES
+
+    def describe(self) -> str:
+        """One line: rows, steps, estimated time and memory."""
+        return (f"{self.rows:,} closed loops x {self.steps:,} RK4 steps: estimated "
+                f"{_duration_text(self.seconds)} on {self.workers} worker(s) and "
+                f"{_bytes_text(self.bytes)} of memory")
+
+
+def _duration_text(s: float) -> str:
+    if s < 120:
+        return f"{s:.2g} s"
+    if s < 3600:
+        return f"{s / 60:.3g} min"
+    if s < 3 * 86400:
+        return f"{s / 3600:.3g} h"
+    return f"{s / 86400:.3g} days"
+
+
+def _bytes_text(b: float) -> str:
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if b >= size:
+            return f"{b / size:.3g} {unit}"
+    return f"{b / 2**10:.3g} KiB"
+
+
+def estimate_run(samples: int, n_controllers: int, duration: float, dt: float,
+                 workers: int | None = None, *, chunk: int | None = None) -> RunEstimate:
+    """Estimate the wall time and memory of :func:`monte_carlo` before running it.
+
+    Parameters
+    ----------
+    samples, n_controllers : int
+        Samples (>= 1) and controllers per sample (>= 1).
+    duration, dt : float
+        Simulated time and RK4 step [s], > 0.
+    workers : int, optional
+        Worker threads (default: the cores numba sees).
+    chunk : int, optional
+        Samples per chunk when the rows are streamed to a file chunk by chunk
+        (:func:`monte_carlo_csv`): the memory then holds one chunk. Default: everything in
+        memory (:func:`monte_carlo`).
+
+    Returns
+    -------
+    RunEstimate
+        A rough estimate (within a factor of a few): the throughput depends on the machine,
+        the laws and the load; memory grows linearly with the rows.
+    """
+    import numba
+
+    samples = integer(samples, "samples", 1)
+    n_controllers = integer(n_controllers, "n_controllers", 1)
+    duration = positive_float(duration, "duration")
+    dt = positive_float(dt, "dt")
+    w = numba.config.NUMBA_NUM_THREADS if workers is None else _workers(workers)
+    rows = samples * n_controllers
+    held = rows if chunk is None else min(samples, integer(chunk, "chunk", 1)) * n_controllers
+    steps = int(math.ceil(duration / dt - 1e-9))
+    return RunEstimate(rows=rows, steps=steps,
+                       seconds=rows * steps / (EST_STEPS_PER_SECOND * w),
+                       bytes=float(held) * EST_BYTES_PER_ROW, workers=w)
+
+
+def check_run_size(estimate: RunEstimate, allow_large: bool = False,
+                   flag: str = "allow_large=True, --allow-large on the command line,") -> None:
+    """Refuse a run beyond :data:`MAX_RUN_SECONDS` or :data:`MAX_RUN_BYTES` unless allowed.
+
+    Raises
+    ------
+    InputError
+        The estimate exceeds a bound and ``allow_large`` is False; the message gives the
+        estimate, the bounds and ``flag`` (how to ask for it anyway).
+    """
+    from ptsmc.errors import InputError
+
+    if estimate.too_large and not allow_large:
+        raise InputError(f"run too large: {estimate.describe()}; the limit is "
+                         f"{_duration_text(MAX_RUN_SECONDS)} and {_bytes_text(MAX_RUN_BYTES)} "
+                         f"(pass {flag} to run it anyway, or lower the samples)")
+
+
 def _progress_enabled(progress) -> bool:
     if progress is not None and not isinstance(progress, bool | np.bool_):
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
@@ -430,7 +550,8 @@ def _progress_enabled(progress) -> bool:
 def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Dataset,
                 controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
                 workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
-                dt: float = DEFAULT_DT, duration: float | None = None) -> MonteCarloResult:
+                dt: float = DEFAULT_DT, duration: float | None = None,
+                allow_large: bool = False) -> MonteCarloResult:
     """Run every chosen controller on ``samples`` randomly perturbed arms (metrics only).
 
     Parameters
@@ -456,6 +577,9 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Datas
         tqdm bar on stderr; shown only when stderr is a terminal (None: whenever it is).
     dt, duration : float
         RK4 step [s] and simulated time [s] (default the scenario's, 5 s).
+    allow_large : bool
+        Run even if :func:`estimate_run` exceeds :data:`MAX_RUN_SECONDS` (1 h) or
+        :data:`MAX_RUN_BYTES` (4 GiB); otherwise such a run is refused before it starts.
 
     Returns
     -------
@@ -466,12 +590,19 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Datas
     ------
     ValueError
         samples <= 0, spread outside [0, 1), unknown controllers or scenario, workers <= 0,
-        chunk <= 0, or dt above the RK4 stability limit of a corner of the parameter box.
+        chunk <= 0, dt above the RK4 stability limit of a corner of the parameter box, or a run
+        estimated beyond the size bounds without ``allow_large``.
     """
     samples = integer(samples, "samples", 1)
     chunk = integer(chunk, "chunk", 1)
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration, data)
+    if not isinstance(allow_large, bool):
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
+    est = estimate_run(samples, len(names), duration, dt, workers)
+    check_run_size(est, allow_large)
+    if _progress_enabled(progress):
+        print(f"monte carlo: {est.describe()}", file=sys.stderr)
     nominal = data.plant
     table = data.controllers
     _check_step(nominal, spread, [table[n] for n in names], sc, dt)
@@ -493,14 +624,17 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     """Write one line per (sample, controller): :meth:`MonteCarloResult.columns`.
 
     Floats are written with ``repr`` (shortest exact round trip), so equal results give
-    byte-identical files.
+    byte-identical files. ``path`` is a file name (written atomically with
+    :func:`ptsmc._io.atomic_write`, parent folders created) or an open text file
+    (``sys.stdout``).
     """
     if not isinstance(result, MonteCarloResult):
-        raise ValueError(f"result must be a MonteCarloResult, got {type(result).__name__}")
+        raise InputTypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
     cols = result.columns()
     names = list(cols)
     data = [cols[n].tolist() for n in names]
-    return write_csv_file(Path(path), names, zip(*data, strict=True), float_repr)
+    return write_csv_file(path if hasattr(path, "write") else Path(path), names,
+                          zip(*data, strict=True), float_repr)
 
 
 @dataclass
@@ -568,7 +702,7 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
                     chunk: int | None = None, progress: bool | None = None,
                     dt: float = DEFAULT_DT, duration: float | None = None,
                     scheduler: str | None = None, client=None,
-                    connect_timeout: float = 10.0) -> StreamSummary:
+                    connect_timeout: float = 10.0, allow_large: bool = False) -> StreamSummary:
     """:func:`monte_carlo` streamed to a CSV file chunk by chunk, here or on a Dask cluster.
 
     The file is the one :func:`write_csv` writes for ``monte_carlo(samples, seed, ...)``, byte for
@@ -580,8 +714,8 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
 
     Parameters
     ----------
-    path : str or path-like
-        Output CSV file.
+    path : str or path-like or text file
+        Output CSV file (or an open text file such as ``sys.stdout``, written as it goes).
     samples, seed, spread, data, controllers, scenario, dt, duration
         As for :func:`monte_carlo`.
     workers : int, optional
@@ -599,6 +733,10 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
         An already connected Dask client (instead of ``scheduler``).
     connect_timeout : float
         Seconds to wait for the scheduler before giving up (before any work).
+    allow_large : bool
+        Run here (or on ``scheduler="local"``) even if :func:`estimate_run` exceeds
+        :data:`MAX_RUN_SECONDS`; otherwise such a run is refused before it starts. The memory
+        holds one chunk. On a remote cluster its size decides, and no bound is applied.
 
     Returns
     -------
@@ -618,6 +756,14 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration, data)
     _check_step(data.plant, spread, [data.controllers[n] for n in names], sc, dt)
+    if not isinstance(allow_large, bool):
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
+    if client is None and scheduler in (None, "local"):  # this machine: bound the run first
+        est = estimate_run(samples, len(names), duration, dt,
+                           workers if scheduler is None else None, chunk=chunk or DEFAULT_CHUNK)
+        check_run_size(est, allow_large)
+        if _progress_enabled(progress):
+            print(f"monte carlo: {est.describe()}", file=sys.stderr)
     summary = StreamSummary(controllers=names)
     local = scheduler is None and client is None
     fn = functools.partial(_chunk_task, seed=seed, data=data, spread=spread, controllers=names,
@@ -648,7 +794,8 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
                 cols = part.columns()
                 yield from zip(*[cols[n].tolist() for n in header], strict=True)
 
-        write_csv_file(Path(path), header, lines(), float_repr)
+        write_csv_file(path if hasattr(path, "write") else Path(path), header, lines(),
+                       float_repr)
     return summary
 
 
@@ -658,20 +805,62 @@ def _chunk_task(start: int, stop: int, **kw) -> MonteCarloResult:
 
 
 def read_csv(path) -> dict[str, np.ndarray]:
-    """Columns of a file written by :func:`write_csv` (floats exact)."""
-    with Path(path).open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    """Columns of a file written by :func:`write_csv` (floats exact).
+
+    Raises
+    ------
+    TypeError
+        ``path`` is not a file name.
+    DataError
+        The file is missing, not readable, empty, lacks the header, has a line of another
+        length than the header, or a value that does not parse; the message names the file
+        and the line.
+    """
+    from ptsmc.errors import DataError
+
+    if not isinstance(path, str | Path) or not str(path):
+        raise InputTypeError(f"path must be a file name, got {path!r}")
+    try:
+        with Path(path).open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise DataError(f"{path}: {(exc.strerror or str(exc)).lower()}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise DataError(f"{path}: not a ptsmc montecarlo CSV ({exc})") from None
+    if not rows:
+        raise DataError(f"{path}: empty file (no header line)")
     head, body = rows[0], rows[1:]
+    want = ("sample", "controller", "scenario", *PARAM_NAMES)
+    if tuple(head[:len(want)]) != want or "failed" not in head:
+        raise DataError(f"{path}: line 1 is not a ptsmc montecarlo header (expected "
+                        f"{','.join(want)},...,failed)")
+    for i, r in enumerate(body):
+        if len(r) != len(head):
+            raise DataError(f"{path}: line {i + 2} has {len(r)} values, the header {len(head)}")
     out = {}
     for k, name in enumerate(head):
         vals = [r[k] for r in body]
-        if name in ("controller", "scenario"):
-            out[name] = np.array(vals)
-        elif name in ("sample", "failed"):
-            out[name] = np.array(vals, dtype=int)
-        else:
-            out[name] = np.array(vals, dtype=float)
+        try:
+            if name in ("controller", "scenario"):
+                out[name] = np.array(vals, dtype=str)
+            elif name in ("sample", "failed"):
+                out[name] = np.array([int(v) for v in vals], dtype=int)
+            else:
+                out[name] = np.array([float(v) for v in vals], dtype=float)
+        except ValueError:
+            bad = next(i for i, v in enumerate(vals) if not _parses(v, name))
+            kind = "an integer" if name in ("sample", "failed") else "a number"
+            raise DataError(f"{path}: line {bad + 2}, column {name}: {vals[bad]!r} is not "
+                            f"{kind}") from None
     return out
+
+
+def _parses(v: str, name: str) -> bool:
+    try:
+        (int if name in ("sample", "failed") else float)(v)
+    except ValueError:
+        return False
+    return True
 
 
 # --------------------------------------------------------------------------------------------
