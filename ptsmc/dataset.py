@@ -32,7 +32,7 @@ from typing import Any
 
 from ptsmc.control.controllers import CONTROLLER_NAMES, Controller, gain_keys, make_controller
 from ptsmc.errors import DataError
-from ptsmc.model.plant import PLANT_FIELDS, Plant
+from ptsmc.model.plant import PLANT_TOML_FIELDS, Plant
 from ptsmc.model.reference import REFERENCE_FIELDS, Reference
 from ptsmc.plausibility import BOUNDS_FILE, check_plausible, parse_bounds
 from ptsmc.simulation.scenarios import SCENARIO_KEYS, Scenario
@@ -212,7 +212,7 @@ def load_plant(path: str | Path) -> Plant:
         check_keys(doc, ["plant"], str(path))
     except ValueError as exc:
         raise _data_error(str(path), exc) from None
-    tab = _complete_table(doc, "plant", PLANT_FIELDS, path)
+    tab = _complete_table(doc, "plant", PLANT_TOML_FIELDS, path)
     try:
         plant = Plant(**tab)
     except ValueError as exc:
