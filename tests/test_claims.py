@@ -152,10 +152,10 @@ def test_design_claims_from_extras():
     assert all(c.verdict == "refuted" and c.n_runs == 1 for c in led.values())   # once, not per run
     assert [s.n_hold for s in led["h_reaches"].comparisons] == [0, 1]
     assert "43.1, 15.9" in led["h_satisfies_18"].note and "circular" in led["h_satisfies_18"].note
-    # trace(A_new) = 0: never Hurwitz. kp = -1: eigenvalues +-1 (hand), so max Re = 1
-    ok = dict(extras, kp=(-1.0, -1.0), paper_lmi_status="optimal")
+    # trace(A_new) = 0: never Hurwitz. kp = 0: every eigenvalue 0 (hand), so max Re = 0, not < 0
+    ok = dict(extras, kp=(0.0, 0.0), paper_lmi_status="optimal")
     c = ledger_of([make_view()], ["kp_from_lmi"], extras=ok)["kp_from_lmi"]
-    assert c.comparisons[0].value == pytest.approx(1.0) and c.comparisons[1].n_hold == 1
+    assert c.comparisons[0].value == 0.0 and c.comparisons[1].n_hold == 1
     assert c.verdict == "refuted"
     assert ledger_of([make_view()], ["h_reaches"])["h_reaches"].verdict == "not checked"
 

@@ -729,11 +729,10 @@ def _model_free(ev, th):
         lambda th: "max Re eig(A_new) < 0, and the LMI solved as feasible (1 = yes) when supplied",
         scope="design")
 def _kp_from_lmi(ev, th):
+    from ptsmc.analysis.lmi_paper import anew
+
     kp = np.asarray(ev.need("kp"), float)
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, :2] = -np.diag(kp)
-    re = float(np.linalg.eigvals(A).real.max())
+    re = float(np.linalg.eigvals(anew(kp)).real.max())
     out = [Comparison(f"max Re eig(A_new), kp = {kp[0]:g}, {kp[1]:g}",
                       0.0 if abs(re) < 1e-12 else re, "<", 0.0)]
     status = ev.extras.get("paper_lmi_status")

@@ -50,7 +50,7 @@ import numpy as np
 
 from ptsmc.model.plant import InertiaBounds, Plant
 from ptsmc.model.reference import Reference
-from ptsmc.validate import pair, positive_float
+from ptsmc.validate import integer, pair, positive_float
 
 __all__ = [
     "Condition18Result",
@@ -237,8 +237,7 @@ def _grid_args(plant, reference, e_max, de_max, q2_points, dq_points):
     e_max = positive_float(e_max, "e_max")
     de_max = positive_float(de_max, "de_max")
     for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 2:
-            raise ValueError(f"{name} must be an integer >= 2, got {v!r}")
+        integer(v, name, 2)
     return e_max, de_max
 
 
