@@ -446,7 +446,7 @@ class Evidence:
     chattering: str = "chattering_bw"
 
     def chat(self, controller: str, case: str) -> np.ndarray:
-        """The chattering index in use (``self.chattering``) for (controller, scenario).
+        """Return the chattering index in use (``self.chattering``) for (controller, scenario).
 
         Parameters
         ----------
@@ -485,7 +485,7 @@ def _n(c):
 
 
 def _claim(key, section, claim, metric, criterion, scope="runs", chattering=False):
-    """Decorator: register ``evaluate`` as the claim ``key``."""
+    """Register the decorated ``evaluate`` as the claim ``key`` (a decorator)."""
     def deco(fn):
         register(ClaimSpec(key, section, claim, metric, criterion, fn, scope, chattering))
         return fn
@@ -493,7 +493,7 @@ def _claim(key, section, claim, metric, criterion, scope="runs", chattering=Fals
 
 
 def _ratio(a, b):
-    """a / b with 0/0 -> 1 and x/0 -> inf (no NaN in a comparison)."""
+    """Return a / b with 0/0 -> 1 and x/0 -> inf (no NaN in a comparison)."""
     a, b = float(a), float(b)
     if b == 0.0:
         return 1.0 if a == 0.0 else math.inf
@@ -774,7 +774,7 @@ def _h_reaches(ev, th):
 
 
 def aggregate(outcomes: Mapping) -> str:
-    """The verdict from per-run outcomes, by the strict rule of the module docstring.
+    """Aggregate per-run outcomes into a verdict, by the strict rule of the module docstring.
 
     Parameters
     ----------
@@ -975,7 +975,7 @@ def build_ledger(runs: Sequence[Evidence], *, thresholds: Thresholds | None = No
 
 
 def verdict_counts(claims: list[Claim]) -> dict[str, int]:
-    """Number of claims per verdict, in the order of :data:`VERDICTS`.
+    """Count the claims per verdict, in the order of :data:`VERDICTS`.
 
     Parameters
     ----------
@@ -1026,7 +1026,7 @@ def check_verdicts(claims: list[Claim], **expected) -> None:
 
 
 def format_ledger(claims: list[Claim], width: int = 100) -> str:
-    """The ledger as plain text, one block per claim (3 significant digits: stable under nbval).
+    """Format the ledger as plain text, one block per claim (3 significant digits: nbval-stable).
 
     Each comparison line reads ``label: value op limit [low, high] holds k/n``: the value in the
     reference run, its range over the runs and the number of runs in which it holds.
@@ -1096,7 +1096,7 @@ def _view(result, idx, labels, seed, bw, e_all=None) -> RunView:
 
 
 def model_free_arms(plant) -> dict:
-    """The arms of the model-free experiment: name -> Plant (all from ``plant``, the nominal arm).
+    """Build the arms of the model-free experiment: name -> Plant (from ``plant``, the nominal).
 
     Masses (both links) and lengths (both links) scaled by 0.5, 0.7, 1.3, 1.5, one at a time;
     payloads of 0.5 and 1 kg at the tip (this point-mass model: added to m2); the arm in a
@@ -1216,7 +1216,7 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
                  thresholds: Thresholds | None = None, registry: Mapping | None = None,
                  extras: Mapping | None = None, runs: Sequence[Evidence] | None = None,
                  **run_kw) -> list[Claim]:
-    """The whole ledger: :func:`ledger_runs`, the design ingredients and :func:`build_ledger`.
+    """Build the whole ledger: :func:`ledger_runs`, the design ingredients, :func:`build_ledger`.
 
     Parameters
     ----------
@@ -1253,7 +1253,7 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
 
 def design_evidence(plant, law, reference, *, paper_lmi_status: str | None = None,
                     batch=None) -> dict:
-    """The ingredients of the design claims (``kp_from_lmi``, ``h_satisfies_18``, ``h_reaches``).
+    """Compute the ingredients of the design claims (kp_from_lmi, h_satisfies_18, h_reaches).
 
     Parameters
     ----------

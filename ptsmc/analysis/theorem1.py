@@ -453,7 +453,7 @@ class ReachingLP:
 def reaching_lp(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
                 de_max: float = 0.5, q2_points: int = 25, dq_points: int = 9,
                 eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> ReachingLP:
-    r"""A sharper sufficient reaching condition than eq. (18): the signed ``M^-1`` kept per joint.
+    r"""Check a sharper sufficient reaching condition than eq. (18), keeping the signed ``M^-1``.
 
     Outside the boundary layer of joint i (``sat(s_i/phi) = sgn s_i``), with ``W = M(q)^-1`` and
     the law of eq. (8), eq. (1) gives (``n``, ``f`` the Coriolis and friction terms, d the

@@ -1,6 +1,7 @@
-r"""Figures of the audit: the sliding variable against its boundary layer, the phase portrait,
-where condition (18)'s chain loses finiteness, the chattering indices against the step, and the
-model-free experiment (notebooks 02 and 05).
+r"""Figures of the audit (notebooks 02 and 05).
+
+The sliding variable against its boundary layer, the phase portrait, where condition (18)'s chain
+loses finiteness, the chattering indices against the step, and the model-free experiment.
 
 Every function returns a :class:`matplotlib.figure.Figure` (no pyplot state); lines differ by
 style and marker as well as colour, so the figures read in greyscale.
@@ -116,7 +117,7 @@ def sliding_band_figure(t, s, phi: float, *, t_max: float | None = None,
 def phase_portrait_figure(e, de, c, phi: float, *, t=None,
                           labels: Sequence[str] = ("link 1", "link 2"),
                           title: str | None = None) -> Figure:
-    r"""The canonical sliding-mode picture: ``(e_i, e_i')`` per joint with the sliding line.
+    r"""Draw the canonical sliding-mode picture: ``(e_i, e_i')`` per joint, with the sliding line.
 
     Draws the sliding line ``s = e' + c e = 0``, the boundary layer ``|e' + c e| <= phi`` (shaded
     band between two parallel lines), the trajectory's reaching phase (before it first enters the
@@ -219,7 +220,7 @@ def coupling_radius_figure(radius: Mapping, *, q2_band=None, title: str | None =
 
 def reaching_region_figure(constraints: Mapping, h_least, h_paper, *, h_max: float = 120.0,
                            n: int = 97, title: str | None = None) -> Figure:
-    r"""The (h1, h2) plane: where the sharper reaching condition holds, its least pair, the paper's h.
+    r"""Draw the (h1, h2) plane: where the sharper reaching condition holds, its least pair, h.
 
     Parameters
     ----------
