@@ -687,7 +687,7 @@ def _concl_smooth(ev, th):
 
 
 @_claim("sat_avoids_chattering", "Remark 3",
-        "Replacing sgn by a saturation of boundary +-0.05 avoids chattering.",
+        "Replacing sgn by a saturation (Remark 3's boundary layer) avoids chattering.",
         "chattering index of the proposed law (sat) vs PD-SMC (sgn), noise-free scenarios [N m/s]",
         lambda th: f"PD-SMC / proposed >= {th.chatter_free:g} in nominal, uncertainty, "
                    "disturbance, per link (6 comparisons); under noise see noise_smoother",
@@ -724,7 +724,7 @@ def _model_free(ev, th):
 
 
 @_claim("kp_from_lmi", "Remark 3",
-        "kp1 = kp2 = 5 comes from solving the LMI (60)-(61); A_new is then Hurwitz (Theorem 2).",
+        "Remark 3's kp comes from solving the LMI (60)-(61); A_new is then Hurwitz (Theorem 2).",
         "max Re eig(A_new), A_new = [[0, I], [-Kp, 0]] (numpy); the solver's status of (60)-(61)",
         lambda th: "max Re eig(A_new) < 0, and the LMI solved as feasible (1 = yes) when supplied",
         scope="design")
@@ -743,11 +743,11 @@ def _kp_from_lmi(ev, th):
 
 
 @_claim("h_satisfies_18", "Remark 3",
-        "h = 55, c = 5 satisfy condition (18) of Theorem 1.",
+        "Remark 3's h and c satisfy condition (18) of Theorem 1.",
         "least h of (18) a priori over the grid of states, accelerations bounded from the torque "
         "(theorem1.condition18_grid) [N m]",
         lambda th: "least h_i <= the paper's h_i, per joint. The a-posteriori value along the "
-                   "runs uses accelerations produced by h = 55 itself (circular): shown, not counted",
+                   "runs uses accelerations produced by that h itself (circular): shown, not counted",
         scope="design")
 def _h_satisfies_18(ev, th):
     g = ev.need("condition18")
@@ -756,7 +756,7 @@ def _h_satisfies_18(ev, th):
 
 
 @_claim("h_reaches", "Remark 3",
-        "h = 55 makes the boundary layer reachable (what condition (18) is for).",
+        "Remark 3's h makes the boundary layer reachable (what condition (18) is for).",
         "margin W_ii h_i - |W_ij| h_j - a_i of the sharper sufficient reaching condition over the "
         "grid (theorem1.reaching_lp), [rad/s^2]",
         lambda th: "margin > 0 on both joints with the paper's h (sufficient, not necessary)",
@@ -967,7 +967,7 @@ def build_ledger(runs: Sequence[Evidence], *, thresholds: Thresholds | None = No
             hmax = np.max([r.h_required for r in post.values()], axis=0)
             note = ("a posteriori along the noise-free runs, every sample including the reaching "
                     f"phase: least h = {_g(hmax[0])}, {_g(hmax[1])} N m; circular (the "
-                    "accelerations were produced by h = 55), an illustration only")
+                    "accelerations were produced by the tested h), an illustration only")
         out.append(Claim(spec.key, spec.section, spec.claim, spec.metric, spec.criterion(th),
                          verdict, summ, len(done), sum(bool(v) for v in outcomes.values()),
                          desc if spec.scope == "runs" else "design (once)", old, note))
