@@ -446,7 +446,7 @@ class Evidence:
     chattering: str = "chattering_bw"
 
     def chat(self, controller: str, case: str) -> np.ndarray:
-        """The chattering index in use (``self.chattering``) for (controller, scenario).
+        """Return the chattering index in use (``self.chattering``) for (controller, scenario).
 
         Parameters
         ----------
@@ -485,7 +485,7 @@ def _n(c):
 
 
 def _claim(key, section, claim, metric, criterion, scope="runs", chattering=False):
-    """Decorator: register ``evaluate`` as the claim ``key``."""
+    """Register the decorated ``evaluate`` as the claim ``key`` (a decorator)."""
     def deco(fn):
         register(ClaimSpec(key, section, claim, metric, criterion, fn, scope, chattering))
         return fn
@@ -493,7 +493,7 @@ def _claim(key, section, claim, metric, criterion, scope="runs", chattering=Fals
 
 
 def _ratio(a, b):
-    """a / b with 0/0 -> 1 and x/0 -> inf (no NaN in a comparison)."""
+    """Return a / b with 0/0 -> 1 and x/0 -> inf (no NaN in a comparison)."""
     a, b = float(a), float(b)
     if b == 0.0:
         return 1.0 if a == 0.0 else math.inf
@@ -687,7 +687,7 @@ def _concl_smooth(ev, th):
 
 
 @_claim("sat_avoids_chattering", "Remark 3",
-        "Replacing sgn by a saturation of boundary +-0.05 avoids chattering.",
+        "Replacing sgn by a saturation (Remark 3's boundary layer) avoids chattering.",
         "chattering index of the proposed law (sat) vs PD-SMC (sgn), noise-free scenarios [N m/s]",
         lambda th: f"PD-SMC / proposed >= {th.chatter_free:g} in nominal, uncertainty, "
                    "disturbance, per link (6 comparisons); under noise see noise_smoother",
@@ -724,16 +724,15 @@ def _model_free(ev, th):
 
 
 @_claim("kp_from_lmi", "Remark 3",
-        "kp1 = kp2 = 5 comes from solving the LMI (60)-(61); A_new is then Hurwitz (Theorem 2).",
+        "Remark 3's kp comes from solving the LMI (60)-(61); A_new is then Hurwitz (Theorem 2).",
         "max Re eig(A_new), A_new = [[0, I], [-Kp, 0]] (numpy); the solver's status of (60)-(61)",
         lambda th: "max Re eig(A_new) < 0, and the LMI solved as feasible (1 = yes) when supplied",
         scope="design")
 def _kp_from_lmi(ev, th):
+    from ptsmc.analysis.lmi_paper import anew
+
     kp = np.asarray(ev.need("kp"), float)
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, :2] = -np.diag(kp)
-    re = float(np.linalg.eigvals(A).real.max())
+    re = float(np.linalg.eigvals(anew(kp)).real.max())
     out = [Comparison(f"max Re eig(A_new), kp = {kp[0]:g}, {kp[1]:g}",
                       0.0 if abs(re) < 1e-12 else re, "<", 0.0)]
     status = ev.extras.get("paper_lmi_status")
@@ -744,11 +743,11 @@ def _kp_from_lmi(ev, th):
 
 
 @_claim("h_satisfies_18", "Remark 3",
-        "h = 55, c = 5 satisfy condition (18) of Theorem 1.",
+        "Remark 3's h and c satisfy condition (18) of Theorem 1.",
         "least h of (18) a priori over the grid of states, accelerations bounded from the torque "
         "(theorem1.condition18_grid) [N m]",
         lambda th: "least h_i <= the paper's h_i, per joint. The a-posteriori value along the "
-                   "runs uses accelerations produced by h = 55 itself (circular): shown, not counted",
+                   "runs uses accelerations produced by that h itself (circular): shown, not counted",
         scope="design")
 def _h_satisfies_18(ev, th):
     g = ev.need("condition18")
@@ -757,7 +756,7 @@ def _h_satisfies_18(ev, th):
 
 
 @_claim("h_reaches", "Remark 3",
-        "h = 55 makes the boundary layer reachable (what condition (18) is for).",
+        "Remark 3's h makes the boundary layer reachable (what condition (18) is for).",
         "margin W_ii h_i - |W_ij| h_j - a_i of the sharper sufficient reaching condition over the "
         "grid (theorem1.reaching_lp), [rad/s^2]",
         lambda th: "margin > 0 on both joints with the paper's h (sufficient, not necessary)",
@@ -775,7 +774,7 @@ def _h_reaches(ev, th):
 
 
 def aggregate(outcomes: Mapping) -> str:
-    """The verdict from per-run outcomes, by the strict rule of the module docstring.
+    """Aggregate per-run outcomes into a verdict, by the strict rule of the module docstring.
 
     Parameters
     ----------
@@ -968,7 +967,7 @@ def build_ledger(runs: Sequence[Evidence], *, thresholds: Thresholds | None = No
             hmax = np.max([r.h_required for r in post.values()], axis=0)
             note = ("a posteriori along the noise-free runs, every sample including the reaching "
                     f"phase: least h = {_g(hmax[0])}, {_g(hmax[1])} N m; circular (the "
-                    "accelerations were produced by h = 55), an illustration only")
+                    "accelerations were produced by the tested h), an illustration only")
         out.append(Claim(spec.key, spec.section, spec.claim, spec.metric, spec.criterion(th),
                          verdict, summ, len(done), sum(bool(v) for v in outcomes.values()),
                          desc if spec.scope == "runs" else "design (once)", old, note))
@@ -976,7 +975,7 @@ def build_ledger(runs: Sequence[Evidence], *, thresholds: Thresholds | None = No
 
 
 def verdict_counts(claims: list[Claim]) -> dict[str, int]:
-    """Number of claims per verdict, in the order of :data:`VERDICTS`.
+    """Count the claims per verdict, in the order of :data:`VERDICTS`.
 
     Parameters
     ----------
@@ -1027,7 +1026,7 @@ def check_verdicts(claims: list[Claim], **expected) -> None:
 
 
 def format_ledger(claims: list[Claim], width: int = 100) -> str:
-    """The ledger as plain text, one block per claim (3 significant digits: stable under nbval).
+    """Format the ledger as plain text, one block per claim (3 significant digits: nbval-stable).
 
     Each comparison line reads ``label: value op limit [low, high] holds k/n``: the value in the
     reference run, its range over the runs and the number of runs in which it holds.
@@ -1097,7 +1096,7 @@ def _view(result, idx, labels, seed, bw, e_all=None) -> RunView:
 
 
 def model_free_arms(plant) -> dict:
-    """The arms of the model-free experiment: name -> Plant (all from ``plant``, the nominal arm).
+    """Build the arms of the model-free experiment: name -> Plant (from ``plant``, the nominal).
 
     Masses (both links) and lengths (both links) scaled by 0.5, 0.7, 1.3, 1.5, one at a time;
     payloads of 0.5 and 1 kg at the tip (this point-mass model: added to m2); the arm in a
@@ -1217,7 +1216,7 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
                  thresholds: Thresholds | None = None, registry: Mapping | None = None,
                  extras: Mapping | None = None, runs: Sequence[Evidence] | None = None,
                  **run_kw) -> list[Claim]:
-    """The whole ledger: :func:`ledger_runs`, the design ingredients and :func:`build_ledger`.
+    """Build the whole ledger: :func:`ledger_runs`, the design ingredients, :func:`build_ledger`.
 
     Parameters
     ----------
@@ -1254,7 +1253,7 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
 
 def design_evidence(plant, law, reference, *, paper_lmi_status: str | None = None,
                     batch=None) -> dict:
-    """The ingredients of the design claims (``kp_from_lmi``, ``h_satisfies_18``, ``h_reaches``).
+    """Compute the ingredients of the design claims (kp_from_lmi, h_satisfies_18, h_reaches).
 
     Parameters
     ----------

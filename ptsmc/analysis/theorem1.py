@@ -50,7 +50,7 @@ import numpy as np
 
 from ptsmc.model.plant import InertiaBounds, Plant
 from ptsmc.model.reference import Reference
-from ptsmc.validate import pair, positive_float
+from ptsmc.validate import integer, pair, positive_float
 
 __all__ = [
     "Condition18Result",
@@ -237,8 +237,7 @@ def _grid_args(plant, reference, e_max, de_max, q2_points, dq_points):
     e_max = positive_float(e_max, "e_max")
     de_max = positive_float(de_max, "de_max")
     for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 2:
-            raise ValueError(f"{name} must be an integer >= 2, got {v!r}")
+        integer(v, name, 2)
     return e_max, de_max
 
 
@@ -454,7 +453,7 @@ class ReachingLP:
 def reaching_lp(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
                 de_max: float = 0.5, q2_points: int = 25, dq_points: int = 9,
                 eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> ReachingLP:
-    r"""A sharper sufficient reaching condition than eq. (18): the signed ``M^-1`` kept per joint.
+    r"""Check a sharper sufficient reaching condition than eq. (18), keeping the signed ``M^-1``.
 
     Outside the boundary layer of joint i (``sat(s_i/phi) = sgn s_i``), with ``W = M(q)^-1`` and
     the law of eq. (8), eq. (1) gives (``n``, ``f`` the Coriolis and friction terms, d the
