@@ -51,7 +51,7 @@ import numpy as np
 from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES, ProposedController
 from ptsmc.csvfile import float_repr
 from ptsmc.csvfile import write_csv as write_csv_file
-from ptsmc.dataset import Dataset
+from ptsmc.dataset import Dataset, check_dataset
 from ptsmc.errors import InputTypeError
 from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
@@ -126,17 +126,10 @@ def _controllers(names) -> tuple[str, ...]:
     return names
 
 
-def _data(data) -> Dataset:
-    if not isinstance(data, Dataset):
-        raise ValueError(f"data must be a Dataset (ptsmc.dataset.load_dataset()), got "
-                         f"{type(data).__name__}")
-    return data
-
-
 def _scenario(scenario, data: Dataset) -> Scenario:
     if isinstance(scenario, Scenario):
         return scenario
-    return _data(data).scenario(scenario)
+    return check_dataset(data).scenario(scenario)
 
 
 def _joint(joint) -> int:
@@ -214,6 +207,8 @@ class MonteCarloResult:
         Metric (order :data:`ptsmc.metrics.METRIC_NAMES`) per joint; NaN for failed rows.
     failed : ndarray of bool, shape (R,)
         Rows whose state exploded (left as NaN metrics).
+    dt, duration : float
+        RK4 step and simulated time of every row [s].
     elapsed : float
         Wall time of the simulation [s] (not compared by ``==``).
     """
@@ -227,26 +222,51 @@ class MonteCarloResult:
     params: np.ndarray
     metrics: np.ndarray
     failed: np.ndarray
-    dt: float = DEFAULT_DT
-    duration: float = 5.0
+    dt: float
+    duration: float
     elapsed: float = field(default=0.0, compare=False)
 
     @property
     def n_samples(self) -> int:
+        """Number of distinct samples (perturbed arms) in the result."""
         return len(np.unique(self.sample))
 
     def __len__(self) -> int:
         return len(self.sample)
 
     def select(self, controller: str) -> np.ndarray:
-        """Boolean mask of the rows of one controller, shape (R,)."""
+        """Return the boolean mask of the rows of one controller.
+
+        Parameters
+        ----------
+        controller : str
+            A controller of the run.
+
+        Returns
+        -------
+        ndarray of bool, shape (R,)
+        """
         if controller not in self.controllers:
             raise ValueError(f"controller {controller!r} not in this result; "
                              f"choose from {', '.join(self.controllers)}")
         return self.controller == controller
 
     def metric(self, name: str, controller: str | None = None, joint: int | None = None):
-        """One metric: shape (R, 2), or (S, 2) for one controller, or (.,) for one joint (1 or 2)."""
+        """Return one metric of every row (or of one controller's rows, or one joint).
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`METRIC_NAMES`.
+        controller : str, optional
+            Only this controller's rows.
+        joint : {1, 2}, optional
+            Only this joint.
+
+        Returns
+        -------
+        ndarray, shape (R, 2), (S, 2), (R,) or (S,)
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         m = self.metrics[:, METRIC_NAMES.index(name), :]
@@ -257,7 +277,20 @@ class MonteCarloResult:
         return m
 
     def param(self, name: str, controller: str | None = None) -> np.ndarray:
-        """One drawn parameter (m1 .. p2) of every row, or of one controller's rows."""
+        """Return one drawn parameter (m1 .. p2) of every row, or of one controller's rows.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`PARAM_NAMES`.
+        controller : str, optional
+            Only this controller's rows.
+
+        Returns
+        -------
+        ndarray, shape (R,) or (S,)
+            In :data:`PARAM_UNITS`.
+        """
         if name not in PARAM_NAMES:
             raise ValueError(f"unknown parameter {name!r}; choose one of {', '.join(PARAM_NAMES)}")
         v = self.params[:, PARAM_NAMES.index(name)]
@@ -265,8 +298,26 @@ class MonteCarloResult:
 
     def worst(self, metric: str = "rms", controller: str = "proposed", joint: int | None = None,
               n: int = 5) -> np.ndarray:
-        """Row indices of the ``n`` worst rows of one controller (largest metric; max over joints
-        unless ``joint`` is given; failed rows first)."""
+        """Return the row indices of the ``n`` worst rows of one controller.
+
+        Worst: largest metric (max over joints unless ``joint`` is given), failed rows first.
+
+        Parameters
+        ----------
+        metric : str
+            One of :data:`METRIC_NAMES`.
+        controller : str
+            A controller of the run.
+        joint : {1, 2}, optional
+            One joint instead of the max over both.
+        n : int
+            How many, >= 1.
+
+        Returns
+        -------
+        ndarray of int
+            Indices into the result's rows, worst first.
+        """
         idx = np.flatnonzero(self.select(controller))
         m = self.metric(metric)[idx]
         score = m.max(axis=1) if joint is None else m[:, _joint(joint) - 1]
@@ -275,7 +326,13 @@ class MonteCarloResult:
         return idx[order[:integer(n, "n", 1)]]
 
     def columns(self) -> dict[str, np.ndarray]:
-        """Flat columns: sample, controller, scenario, parameters, ``<metric>_<joint>``, failed."""
+        """Flatten into columns: sample, controller, scenario, parameters, metrics, failed.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Metrics as ``<metric>_<joint>`` (e.g. ``rms_1``), one value per row.
+        """
         cols = {"sample": self.sample, "controller": self.controller,
                 "scenario": np.full(len(self), self.scenario)}
         for k, p in enumerate(PARAM_NAMES):
@@ -289,6 +346,16 @@ class MonteCarloResult:
     @classmethod
     def concat(cls, parts: Sequence[MonteCarloResult]) -> MonteCarloResult:
         """Join chunk results of one run into one result, in sample order.
+
+        Parameters
+        ----------
+        parts : sequence of MonteCarloResult
+            Chunks of one run (same seed, spread, scenario, controllers, dt, duration) covering
+            consecutive sample ranges, in any order.
+
+        Returns
+        -------
+        MonteCarloResult
 
         Raises
         ------
@@ -327,7 +394,17 @@ class MonteCarloResult:
                    elapsed=sum(p.elapsed for p in parts))
 
     def summary(self, metrics=("rms", "peak_tau", "chattering")) -> str:
-        """Median and 95th percentile per controller (max over joints), 3 significant digits."""
+        """Tabulate the median and 95th percentile per controller (max over joints), 3 digits.
+
+        Parameters
+        ----------
+        metrics : sequence of str
+            Names of :data:`METRIC_NAMES`.
+
+        Returns
+        -------
+        str
+        """
         head = f"{'controller':<10} {'failed':>6} " + " ".join(
             f"{m + ' p50':>14} {m + ' p95':>14}" for m in metrics)
         lines = [head, "-" * len(head)]
@@ -397,12 +474,27 @@ def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float 
               controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
               workers: int | None = None, dt: float = DEFAULT_DT, duration: float | None = None,
               check_step: bool = True) -> MonteCarloResult:
-    """Samples ``start .. stop-1`` of a Monte Carlo run: a pure function of its arguments.
+    """Run samples ``start .. stop-1`` of a Monte Carlo run: a pure function of its arguments.
 
     Parameters are those of :func:`monte_carlo`; ``start``/``stop`` (0 <= start < stop) select
     the samples. Mapping this over disjoint ranges (any engine: Dask, multiprocessing) and joining
     with :meth:`MonteCarloResult.concat` gives the result of one :func:`monte_carlo` call, bit for
     bit.
+
+    Parameters
+    ----------
+    seed : int
+        Run seed, >= 0.
+    start, stop : int
+        Sample range, 0 <= start < stop.
+    data, spread, controllers, scenario, workers, dt, duration
+        As for :func:`monte_carlo`.
+    check_step : bool
+        Check RK4 stability at the corners of the parameter box first.
+
+    Returns
+    -------
+    MonteCarloResult
     """
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration, data)
@@ -627,6 +719,17 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     byte-identical files. ``path`` is a file name (written atomically with
     :func:`ptsmc._io.atomic_write`, parent folders created) or an open text file
     (``sys.stdout``).
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        A run.
+    path : str, path-like or text file
+        The CSV file, or an open text file.
+
+    Returns
+    -------
+    pathlib.Path or the file object
     """
     if not isinstance(result, MonteCarloResult):
         raise InputTypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
@@ -900,7 +1003,19 @@ class GainSweep:
     failed: np.ndarray
 
     def metric(self, name: str, joint: int | None = None) -> np.ndarray:
-        """Shape (F, K, H, 2), or (F, K, H) for one joint (1 or 2)."""
+        """Return one metric over the grid.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`METRIC_NAMES`.
+        joint : {1, 2}, optional
+            Only this joint.
+
+        Returns
+        -------
+        ndarray, shape (F, K, H, 2) or (F, K, H)
+        """
         if name not in METRIC_NAMES:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         m = self.metrics[..., METRIC_NAMES.index(name), :]
@@ -926,7 +1041,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
                scenario: str | Scenario = "nominal", seed: int = 0, dt: float | None = None,
                duration: float | None = None, workers: int | None = None,
                scheduler: str | None = None, client=None, chunk: int | None = None) -> GainSweep:
-    """The proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
+    """Simulate the proposed law, eq. (8) with sat(s/phi), over every (phi, kp, h), as one batch.
 
     Parameters
     ----------
@@ -971,7 +1086,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
         Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
         (the message names the row).
     """
-    law = _data(data).controller("proposed")
+    law = check_dataset(data).controller("proposed")
     kp = _values(kp_values, "kp_values")
     h = _values(h_values, "h_values")
     phi = _values((law.phi,) if phi_values is None else phi_values, "phi_values")
@@ -1021,7 +1136,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
 
 
 def _sweep_rows(plant, scenario, c, grid, start, stop) -> list[Row]:
-    """The proposed law at grid points ``start .. stop-1`` of ``grid`` [(phi, kp, h)]."""
+    """Simulate the proposed law at grid points ``start .. stop-1`` of ``grid`` [(phi, kp, h)]."""
     return [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), scenario)
             for f, a, b in grid[start:stop]]
 

@@ -10,10 +10,10 @@ import numpy as np
 import picos as pc
 
 from ptsmc.errors import LMIInfeasible, SolverError
-from ptsmc.validate import pair, positive_float
+from ptsmc.validate import integer, pair, positive_float
 
 __all__ = ["LMIInfeasible", "SolverError", "N_JOINTS", "check_solver", "check_eps", "solve",
-           "variable_value", "gain_pair", "integer_in", "MAX_ITERATIONS", "TIME_LIMIT"]
+           "variable_value", "gain_pair", "MAX_ITERATIONS", "TIME_LIMIT"]
 
 N_JOINTS = 2
 
@@ -26,7 +26,22 @@ N_JOINTS = 2
 
 
 def check_solver(solver) -> str:
-    """``solver`` if picos has it, else ``ValueError`` listing the available ones."""
+    """Return ``solver`` if picos has it.
+
+    Parameters
+    ----------
+    solver : str
+        A picos solver name.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        Unknown solver (the message lists the available ones).
+    """
     if not isinstance(solver, str):
         raise ValueError(f"solver must be a string, got {solver!r}")
     avail = pc.available_solvers()
@@ -36,7 +51,17 @@ def check_solver(solver) -> str:
 
 
 def check_eps(eps) -> float:
-    """The strictness margin eps as a float > 0."""
+    """Return the strictness margin eps as a float > 0.
+
+    Parameters
+    ----------
+    eps : float
+        The margin of the strict LMIs.
+
+    Returns
+    -------
+    float
+    """
     return positive_float(eps, "eps")
 
 
@@ -49,8 +74,10 @@ TIME_LIMIT = 60.0
 
 
 class _Deadline(BaseException):
-    """Raised by the SIGALRM handler of :func:`_deadline` (a BaseException: no solver's
-    ``except Exception`` swallows it)."""
+    """Raised by the SIGALRM handler of :func:`_deadline`.
+
+    A BaseException: no solver's ``except Exception`` swallows it.
+    """
 
 
 @contextlib.contextmanager
@@ -118,8 +145,8 @@ def solve(problem: pc.Problem, solver: str, *, max_iterations: int | None = None
     ValueError
         Invalid ``max_iterations``, ``time_limit`` or ``stall``.
     """
-    max_iterations = integer_in(MAX_ITERATIONS if max_iterations is None else max_iterations,
-                                "max_iterations", 1, 100_000)
+    max_iterations = integer(MAX_ITERATIONS if max_iterations is None else max_iterations,
+                             "max_iterations", 1, 100_000)
     time_limit = positive_float(TIME_LIMIT if time_limit is None else time_limit, "time_limit")
     if stall not in ("raise", "status"):
         raise ValueError(f"stall must be 'raise' or 'status', got {stall!r}")
@@ -157,25 +184,42 @@ def solve(problem: pc.Problem, solver: str, *, max_iterations: int | None = None
 
 
 def _iterations(sol) -> int | None:
-    """Iterations the solver reports (cvxopt's ``iterations``), or None if it does not."""
+    """Return the iterations the solver reports (cvxopt's ``iterations``), or None."""
     info = getattr(sol, "info", None)
     raw = info.get("cvxopt_sol") if isinstance(info, dict) else None
     it = raw.get("iterations") if isinstance(raw, dict) else None
     return int(it) if isinstance(it, int) else None
 
 
-def integer_in(value, name: str, lo: int, hi: int) -> int:
-    """``value`` as an int in ``lo .. hi`` (bool and non-integers refused), else ValueError."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not lo <= value <= hi:
-        raise ValueError(f"{name} must be an integer in {lo}..{hi}, got {value!r}")
-    return int(value)
-
-
 def variable_value(var) -> np.ndarray | None:
-    """A picos variable's value as a float array, or None when it is not valued."""
+    """Return a picos variable's value as a float array, or None when it is not valued.
+
+    Parameters
+    ----------
+    var : picos variable
+        A solved problem's variable.
+
+    Returns
+    -------
+    ndarray or None
+    """
     return np.array(var.value, dtype=float) if var.valued else None
 
 
 def gain_pair(value, name, *, positive=False) -> np.ndarray:
-    """A validated pair of gains as an array (>= 0, or > 0 with ``positive``)."""
+    """Return a validated pair of gains as an array (>= 0, or > 0 with ``positive``).
+
+    Parameters
+    ----------
+    value : float or pair of float
+        The gains.
+    name : str
+        Their name, for the error message.
+    positive : bool
+        Require > 0.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+    """
     return np.array(pair(value, name, positive=positive, nonnegative=not positive))

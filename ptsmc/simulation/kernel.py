@@ -184,7 +184,7 @@ def _model(grav, n, q1, q2, w1, w2, a1, a2):
 
 @_inline
 def _ctc(grav, g, n, q1, q2, w1, w2, r):
-    """Computed torque: tau = M^(qd'' + Kv e' + Kp e) + N^ + F^ + G^ (ctc_terms)."""
+    """Compute computed torque: tau = M^(qd'' + Kv e' + Kp e) + N^ + F^ + G^ (ctc_terms)."""
     e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
     return _model(grav, n, q1, q2, w1, w2, r[4] + g[2] * de1 + g[0] * e1,
                   r[5] + g[3] * de2 + g[1] * e2)
@@ -192,7 +192,7 @@ def _ctc(grav, g, n, q1, q2, w1, w2, r):
 
 @_inline
 def _smc(grav, g, n, q1, q2, w1, w2, r):
-    """Standard SMC: tau = M^(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi) (smc_terms)."""
+    """Compute standard SMC: tau = M^(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi) (smc_terms)."""
     e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
     u1, u2 = _model(grav, n, q1, q2, w1, w2, r[4] + g[0] * de1, r[5] + g[1] * de2)
     return (u1 + g[2] * _sat((de1 + g[0] * e1) / g[4]),
@@ -201,7 +201,7 @@ def _smc(grav, g, n, q1, q2, w1, w2, r):
 
 @_inline
 def _accel(grav, p, q1, q2, w1, w2, tau1, tau2, d):
-    """q'' of eq. (1): M(q)^-1 (tau + d - N - F - G) of the real arm p = (m1..p2, g)."""
+    """Return q'' of eq. (1): M(q)^-1 (tau + d - N - F - G) of the real arm p = (m1..p2, g)."""
     m1, m2, L1, L2 = p[0], p[1], p[2], p[3]
     s2, c2 = sincos(q2)
     m2l2 = m2 * L2 * L2
@@ -380,7 +380,7 @@ def _metrics_pass(W, r, wt, tw, af):
 
 @njit(cache=True, error_model="numpy")
 def _sample(code, grav, F, W, r, Ts, first):
-    """Controller update at a sample instant: encoder, velocity estimate, law, delay, saturation.
+    """Update the controller at a sample instant: encoder, velocity estimate, law, delay, limit.
 
     Slots QP: previous encoder positions, VF: filtered velocities, UP: previous command (delay
     line), TK: the torque held until the next sample. See ptsmc.simulation.scenarios.
@@ -548,7 +548,7 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
 
 @njit(cache=True, error_model="numpy")
 def tables(REF, DIST, dt, n_steps):
-    """Reference and disturbance on the RK4 stage times, shared by every row of the batch.
+    """Tabulate reference and disturbance on the RK4 stage times, shared by the batch's rows.
 
     The reference of eq. (67) depends on time only: ``RT[k, 0]`` at t_k, ``RT[k, 1]`` at
     t_k + dt/2, ``RT[k, 2]`` at t_k + dt (the very expressions the stages use), each row
