@@ -497,14 +497,15 @@ def test_student_edition_refuses_to_overwrite_a_source_notebook_through_a_link(t
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")])
     nbformat.write(nb, src / "a.ipynb")
     before = (src / "a.ipynb").read_text()
-    (out / "a.ipynb").symlink_to(src / "a.ipynb")
+    (out / "student").mkdir()  # the student edition goes to out/student/ (otter's layout)
+    (out / "student" / "a.ipynb").symlink_to(src / "a.ipynb")
     assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 2
     _one_line(capsys.readouterr().err, f"is the input file {str(src / 'a.ipynb')!r}")
     assert (src / "a.ipynb").read_text() == before
-    (out / "a.ipynb").unlink()
+    (out / "student" / "a.ipynb").unlink()
     assert main(["student-edition", "--src", str(src), "--out", str(out)]) == 0
-    assert nbformat.read(out / "a.ipynb", as_version=4).cells[0].source == "x = 1"
-    assert _leftovers(out) == []
+    assert nbformat.read(out / "student" / "a.ipynb", as_version=4).cells[0].source == "x = 1"
+    assert _leftovers(out / "student") == []
 
 
 def test_a_long_file_name_still_gets_a_temporary_file(tmp_path):

@@ -72,6 +72,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from numba import njit
 
+from ptsmc.analysis.lmi_paper import anew
 from ptsmc.control.controllers import COMPARED, CONTROLLER_LABELS
 from ptsmc.simulation.metrics import METRIC_NAMES
 
@@ -729,8 +730,6 @@ def _model_free(ev, th):
         lambda th: "max Re eig(A_new) < 0, and the LMI solved as feasible (1 = yes) when supplied",
         scope="design")
 def _kp_from_lmi(ev, th):
-    from ptsmc.analysis.lmi_paper import anew
-
     kp = np.asarray(ev.need("kp"), float)
     re = float(np.linalg.eigvals(anew(kp)).real.max())
     out = [Comparison(f"max Re eig(A_new), kp = {kp[0]:g}, {kp[1]:g}",

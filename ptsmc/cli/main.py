@@ -1,4 +1,4 @@
-"""Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo,student-edition}``.
+"""Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo,student-edition,book}``.
 
 Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML, an output
 path that cannot be written) prints one line ``ptsmc: error: ...`` and exits with status 2,
@@ -19,13 +19,13 @@ import os
 import signal
 import sys
 
-from ptsmc.cli import edition, lmi, montecarlo, reproduce, simulate
+from ptsmc.cli import book, edition, lmi, montecarlo, reproduce, simulate
 from ptsmc.cli.args import Parser
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: the sub-command modules, in the order of ``--help``
-COMMANDS = (simulate, reproduce, lmi, montecarlo, edition)
+COMMANDS = (simulate, reproduce, lmi, montecarlo, edition, book)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -35,7 +35,10 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    p = Parser(prog="python -m ptsmc", description=__doc__.splitlines()[0])
+    p = Parser(prog="python -m ptsmc",
+               description="Reproduce and audit Mary & Kara (2016): P + sliding-mode control of a "
+                           "2-link arm. Bad input is one line 'ptsmc: error: ...' and exit status "
+                           "2. See 'python -m ptsmc COMMAND --help'.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for module in COMMANDS:
         module.register(sub)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from ptsmc.csvfile import float_g, write_csv
 
-__all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
+__all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_UNIT", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
            "M_IAE", "M_ISE", "M_ITAE", "M_RMS", "M_PEAK_E", "M_PEAK_TAU", "M_ENERGY",
            "M_CHATTERING", "metrics_rows", "write_metrics_csv", "format_table"]
 
@@ -35,6 +35,8 @@ METRIC_UNITS = ("rad s", "rad^2 s", "rad s^2", "rad", "rad", "N m", "N^2 m^2 s",
 METRIC_LABELS = {"iae": "IAE", "ise": "ISE", "itae": "ITAE", "rms": "RMS error after the transient",
                  "peak_e": "peak |e| after the transient", "peak_tau": r"peak $|\tau|$",
                  "energy": r"$\int \tau^2 dt$", "chattering": "chattering index"}
+#: the unit of each metric by name
+METRIC_UNIT = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
 N_METRICS = len(METRIC_NAMES)
 #: slot of each metric in the simulator's metric arrays (``SimulationResult.metrics[:, slot, :]``)
 M_IAE = METRIC_NAMES.index("iae")
@@ -63,11 +65,23 @@ def metric_axis_label(name: str) -> str:
 
     if name not in METRIC_NAMES:
         raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
-    return f"{METRIC_LABELS[name]} [{METRIC_UNITS[METRIC_NAMES.index(name)]}]"
+    return f"{METRIC_LABELS[name]} [{METRIC_UNIT[name]}]"
 
 
 def metrics_rows(result) -> list[dict]:
-    """One dict per (row, joint): controller, scenario, joint, and every metric."""
+    """Tabulate a result's metrics: one dict per (row, joint).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch run.
+
+    Returns
+    -------
+    list of dict
+        Keys ``controller``, ``scenario``, ``joint`` (1 or 2) and every name of
+        :data:`METRIC_NAMES` (units :data:`METRIC_UNITS`).
+    """
     out = []
     for i, r in enumerate(result.rows):
         for j in range(2):
@@ -78,14 +92,39 @@ def metrics_rows(result) -> list[dict]:
 
 
 def write_metrics_csv(result, path) -> Path:
-    """Write :func:`metrics_rows` to a CSV file (parent folders created)."""
+    """Write :func:`metrics_rows` to a CSV file (6 significant digits, parent folders created).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch run.
+    path : str or path-like
+        The file (written atomically).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     rows = metrics_rows(result)
     header = list(rows[0])
     return write_csv(Path(path), header, ([d[k] for k in header] for d in rows), float_g(6))
 
 
 def format_table(result, metrics=("rms", "peak_e", "peak_tau", "chattering")) -> str:
-    """A fixed-width text table, 3 significant digits (stable under nbval)."""
+    """Format the metrics as a fixed-width text table, 3 significant digits (stable under nbval).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A batch run.
+    metrics : sequence of str
+        The columns (names of :data:`METRIC_NAMES`).
+
+    Returns
+    -------
+    str
+        One line per (row, joint) under a header.
+    """
     head = f"{'controller':<10} {'scenario':<12} {'joint':>5} " + " ".join(
         f"{m:>11}" for m in metrics)
     lines = [head, "-" * len(head)]
