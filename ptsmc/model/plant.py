@@ -68,13 +68,39 @@ __all__ = [
 
 @register_jitable
 def inertia_terms(m1, m2, L1, L2, q2):
-    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``."""
+    """Entries (M11, M12, M22) of the inertia matrix, eq. (66); elementwise in ``q2``.
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    q2 : float or ndarray
+        Elbow angle [rad].
+
+    Returns
+    -------
+    m11, m12, m22 : float or ndarray
+        Shaped like ``q2`` [kg m^2].
+    """
     return inertia_from_cos(m1, m2, L1, L2, np.cos(q2))
 
 
 @register_jitable
 def inertia_from_cos(m1, m2, L1, L2, c2):
-    """:func:`inertia_terms` given ``c2 = cos q2`` (the simulator brings its own vector cosine)."""
+    """Entries (M11, M12, M22) of eq. (66) given ``c2 = cos q2`` (the simulator's own cosine).
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    c2 : float or ndarray
+        cos q2.
+
+    Returns
+    -------
+    m11, m12, m22 : float or ndarray
+        Shaped like ``c2`` [kg m^2].
+    """
     m2l2 = m2 * L2 * L2
     m12c = m2 * L1 * L2 * c2
     m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
@@ -85,13 +111,41 @@ def inertia_from_cos(m1, m2, L1, L2, c2):
 
 @register_jitable
 def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
-    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66)."""
+    """Coriolis/centrifugal vector N(q, q') = (n1, n2), eq. (66); elementwise.
+
+    Parameters
+    ----------
+    m2, L1, L2 : float
+        Mass of link 2 [kg] and link lengths [m].
+    q2, dq1, dq2 : float or ndarray
+        Elbow angle [rad] and joint velocities [rad/s].
+
+    Returns
+    -------
+    n1, n2 : float or ndarray
+        [N m].
+    """
     return coriolis_from_sin(m2, L1, L2, np.sin(q2), dq1, dq2)
 
 
 @register_jitable
 def coriolis_from_sin(m2, L1, L2, s2, dq1, dq2):
-    """:func:`coriolis_terms` given ``s2 = sin q2``."""
+    """Coriolis/centrifugal vector N of eq. (66) given ``s2 = sin q2``.
+
+    Parameters
+    ----------
+    m2, L1, L2 : float
+        Mass of link 2 [kg] and link lengths [m].
+    s2 : float or ndarray
+        sin q2.
+    dq1, dq2 : float or ndarray
+        Joint velocities [rad/s].
+
+    Returns
+    -------
+    n1, n2 : float or ndarray
+        [N m].
+    """
     hs = m2 * L1 * L2 * s2
     n1 = -hs * (2.0 * dq1 * dq2 + dq2 * dq2)
     n2 = hs * dq1 * dq1
@@ -119,17 +173,47 @@ def friction_terms(v1, v2, p1, p2, dq1, dq2):
 
 @register_jitable
 def gravity_terms(m1, m2, L1, L2, g, q1, q2):
-    """Gravity vector G(q) = (G1, G2) [N m] of a vertical-plane arm, angles from the horizontal.
+    """Gravity vector G(q) = (G1, G2) of a vertical-plane arm, angles from the horizontal.
 
     ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``: the gradient
-    of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`).
+    of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`). Zero for
+    Table 2's horizontal plane (``g = 0``).
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    g : float
+        Gravitational acceleration in the arm's plane [m/s^2].
+    q1, q2 : float or ndarray
+        Joint angles [rad].
+
+    Returns
+    -------
+    G1, G2 : float or ndarray
+        [N m].
     """
     return gravity_from_cos(m1, m2, L1, L2, g, np.cos(q1), np.cos(q1 + q2))
 
 
 @register_jitable
 def gravity_from_cos(m1, m2, L1, L2, g, c1, c12):
-    """:func:`gravity_terms` given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``."""
+    """Gravity vector G(q) given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``.
+
+    Parameters
+    ----------
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    g : float
+        Gravitational acceleration in the arm's plane [m/s^2].
+    c1, c12 : float or ndarray
+        cos q1 and cos(q1 + q2).
+
+    Returns
+    -------
+    G1, G2 : float or ndarray
+        [N m].
+    """
     g2 = m2 * g * L2 * c12
     return (m1 + m2) * g * L1 * c1 + g2, g2
 
@@ -286,9 +370,20 @@ class Plant:
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
-        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1).
+        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1).
 
         Gravity is kept: it is the environment, not a parameter of the arm.
+
+        Parameters
+        ----------
+        mass_scale, length_scale : float
+            Factors on m1, m2 and on L1, L2, > 0.
+        friction_scale : float
+            Factor on v1, v2, p1, p2, >= 0.
+
+        Returns
+        -------
+        Plant
         """
         ms = positive_float(mass_scale, "mass_scale")
         ls = positive_float(length_scale, "length_scale")
@@ -307,14 +402,25 @@ class Plant:
         return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 
     def as_array(self) -> np.ndarray:
-        """Return the eight Table 2 parameters as a float array (m1, m2, L1, L2, v1, v2, p1, p2).
+        """Return the eight Table 2 parameters as a float array, in the order of :data:`PLANT_FIELDS`.
 
         ``gravity`` is not included (see :meth:`packed`).
+
+        Returns
+        -------
+        ndarray, shape (8,)
+            m1, m2, L1, L2, v1, v2, p1, p2.
         """
         return np.array([getattr(self, f) for f in PLANT_FIELDS], dtype=float)
 
     def packed(self) -> np.ndarray:
-        """All nine parameters, order m1, m2, L1, L2, v1, v2, p1, p2, gravity (for the kernel)."""
+        """Return all nine parameters for the compiled simulator.
+
+        Returns
+        -------
+        ndarray, shape (9,)
+            m1, m2, L1, L2, v1, v2, p1, p2, gravity (:data:`PLANT_TOML_FIELDS`).
+        """
         return np.array([getattr(self, f) for f in PLANT_TOML_FIELDS], dtype=float)
 
     # ---- dynamics ---------------------------------------------------------------------------
@@ -435,10 +541,17 @@ class Plant:
                                        dq[..., 0], dq[..., 1]), -1)
 
     def gravity_torque(self, q) -> np.ndarray:
-        """Gravity vector G(q) [N m], shape like ``q``; zero for the horizontal plane.
+        """Gravity torque G(q) [N m] (zero on the horizontal plane of Table 2).
 
-        ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)`` (angles
-        from the horizontal), the gradient of :meth:`potential_energy`.
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (N, 2)
+            Joint angles [rad], from the horizontal.
+
+        Returns
+        -------
+        ndarray, shape like ``q``
+            [N m].
         """
         q = as_joint_array(q, "q")
         return np.stack(gravity_terms(self.m1, self.m2, self.L1, self.L2, self.gravity,
@@ -518,15 +631,36 @@ class Plant:
                 "gravity": gr, "d": d, "tau": inertial + d}
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
-        """Kinetic energy T = 1/2 q'^T M(q) q' [J]."""
+        """Kinetic energy T = 1/2 q'^T M(q) q'.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
+        """
         q, dq = self._pair(q, dq)
         M = self.mass_matrix(q)
         return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
 
     def potential_energy(self, q) -> np.ndarray:
-        """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) [J] (0 at q1 = q1 + q2 = 0).
+        """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) (0 at q1 = q1 + q2 = 0).
 
         Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`).
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (N, 2)
+            Joint angles [rad], from the horizontal.
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
         """
         q = as_joint_array(q, "q")
         g = self.gravity
@@ -534,7 +668,18 @@ class Plant:
                 + self.m2 * g * self.L2 * np.sin(q[..., 0] + q[..., 1]))
 
     def energy(self, q, dq) -> np.ndarray:
-        """Total mechanical energy T + V [J]: conserved when frictionless with tau = d = 0."""
+        """Total mechanical energy T + V: conserved when frictionless with tau = d = 0.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (2,) or (N, 2)
+            Joint angles [rad] and velocities [rad/s].
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            [J].
+        """
         return self.kinetic_energy(q, dq) + self.potential_energy(q)
 
     def inertia_bounds(self, q2_range: tuple[float, float] = (-math.pi, math.pi)) -> InertiaBounds:

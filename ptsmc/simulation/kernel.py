@@ -554,6 +554,22 @@ def tables(REF, DIST, dt, n_steps):
     t_k + dt/2, ``RT[k, 2]`` at t_k + dt (the very expressions the stages use), each row
     (qd1, qd2, qd1', qd2', qd1'', qd2''); ``DT[d, k, st]`` = a_d sin(w_d t) on the same times for
     each distinct disturbance (row 0 of ``DIST`` is (0, 0): no disturbance).
+
+    Parameters
+    ----------
+    REF : ndarray, shape (5,)
+        The reference's (o1, o2, a1, a2, w), eq. (67).
+    DIST : ndarray, shape (D, 2)
+        Distinct disturbances (amplitude [N m], frequency [rad/s]).
+    dt : float
+        RK4 step [s].
+    n_steps : int
+        Number of steps.
+
+    Returns
+    -------
+    RT : ndarray, shape (n_steps + 1, 3, 6)
+    DT : ndarray, shape (D, n_steps + 1, 3)
     """
     h2 = 0.5 * dt
     RT = np.empty((n_steps + 1, 3, 6))

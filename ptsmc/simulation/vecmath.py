@@ -62,13 +62,34 @@ def _select(typingctx, cond, a, b):
 
 @njit(inline="always")
 def select(cond, a, b):
-    """Return ``a if cond else b`` for two floats (or two integers) of one type, branch-free."""
+    """Return ``a if cond else b`` for two floats (or two integers) of one type, branch-free.
+
+    Parameters
+    ----------
+    cond : bool
+    a, b : float or int
+        Of one type.
+
+    Returns
+    -------
+    float or int
+    """
     return _select(cond, a, b)
 
 
 @njit(inline="always", error_model="numpy")
 def sincos(x):
-    """Return ``(sin x, cos x)`` of a float, branch-free (vectorisable); 2 ulp for |x| <= 1e6."""
+    """Return ``(sin x, cos x)`` of a float, branch-free (vectorisable); 2 ulp for |x| <= 1e6.
+
+    Parameters
+    ----------
+    x : float
+        Angle [rad].
+
+    Returns
+    -------
+    sin_x, cos_x : float
+    """
     k = np.floor(x * _TWO_OVER_PI + 0.5)
     r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
     z = r * r
