@@ -87,7 +87,7 @@ def inertia_terms(m1, m2, L1, L2, q2):
 
 @register_jitable
 def inertia_from_cos(m1, m2, L1, L2, c2):
-    """Return :func:`inertia_terms` given ``c2 = cos q2`` (eq. 66).
+    """Entries (M11, M12, M22) of eq. (66) given ``c2 = cos q2`` (the simulator's own cosine).
 
     Parameters
     ----------
@@ -130,14 +130,16 @@ def coriolis_terms(m2, L1, L2, q2, dq1, dq2):
 
 @register_jitable
 def coriolis_from_sin(m2, L1, L2, s2, dq1, dq2):
-    """Return :func:`coriolis_terms` given ``s2 = sin q2`` (eq. 66).
+    """Coriolis/centrifugal vector N of eq. (66) given ``s2 = sin q2``.
 
     Parameters
     ----------
     m2, L1, L2 : float
         Mass of link 2 [kg] and link lengths [m].
-    s2, dq1, dq2 : float or ndarray
-        sin q2 and the joint velocities [rad/s].
+    s2 : float or ndarray
+        sin q2.
+    dq1, dq2 : float or ndarray
+        Joint velocities [rad/s].
 
     Returns
     -------
@@ -171,23 +173,24 @@ def friction_terms(v1, v2, p1, p2, dq1, dq2):
 
 @register_jitable
 def gravity_terms(m1, m2, L1, L2, g, q1, q2):
-    """Gravity vector G(q) = (G1, G2) [N m] of a vertical-plane arm, angles from the horizontal.
+    """Gravity vector G(q) = (G1, G2) of a vertical-plane arm, angles from the horizontal.
 
     ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)``: the gradient
-    of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`).
+    of the potential energy of the two tip masses (see :meth:`Plant.potential_energy`). Zero for
+    Table 2's horizontal plane (``g = 0``).
 
     Parameters
     ----------
     m1, m2, L1, L2 : float
         Link masses [kg] and lengths [m].
     g : float
-        Gravitational acceleration in the plane of motion [m/s^2].
+        Gravitational acceleration in the arm's plane [m/s^2].
     q1, q2 : float or ndarray
-        Joint angles [rad], from the horizontal.
+        Joint angles [rad].
 
     Returns
     -------
-    g1, g2 : float or ndarray
+    G1, G2 : float or ndarray
         [N m].
     """
     return gravity_from_cos(m1, m2, L1, L2, g, np.cos(q1), np.cos(q1 + q2))
@@ -195,18 +198,20 @@ def gravity_terms(m1, m2, L1, L2, g, q1, q2):
 
 @register_jitable
 def gravity_from_cos(m1, m2, L1, L2, g, c1, c12):
-    """Return :func:`gravity_terms` given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``.
+    """Gravity vector G(q) given ``c1 = cos q1`` and ``c12 = cos(q1 + q2)``.
 
     Parameters
     ----------
-    m1, m2, L1, L2, g : float
-        Link masses [kg], lengths [m] and gravitational acceleration [m/s^2].
+    m1, m2, L1, L2 : float
+        Link masses [kg] and lengths [m].
+    g : float
+        Gravitational acceleration in the arm's plane [m/s^2].
     c1, c12 : float or ndarray
         cos q1 and cos(q1 + q2).
 
     Returns
     -------
-    g1, g2 : float or ndarray
+    G1, G2 : float or ndarray
         [N m].
     """
     g2 = m2 * g * L2 * c12
@@ -365,7 +370,7 @@ class Plant:
 
     def perturbed(self, mass_scale: float = 1.0, length_scale: float = 1.0,
                   friction_scale: float = 1.0) -> Plant:
-        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1: 1.1, 1.1).
+        """Return a copy with masses, lengths and friction coefficients scaled (scenario 1).
 
         Gravity is kept: it is the environment, not a parameter of the arm.
 
@@ -397,22 +402,24 @@ class Plant:
         return dataclasses.replace(self, v1=0.0, v2=0.0, p1=0.0, p2=0.0)
 
     def as_array(self) -> np.ndarray:
-        """Return the eight Table 2 parameters as a float array (m1, m2, L1, L2, v1, v2, p1, p2).
+        """Return the eight Table 2 parameters as a float array, in the order of :data:`PLANT_FIELDS`.
 
         ``gravity`` is not included (see :meth:`packed`).
 
         Returns
         -------
         ndarray, shape (8,)
+            m1, m2, L1, L2, v1, v2, p1, p2.
         """
         return np.array([getattr(self, f) for f in PLANT_FIELDS], dtype=float)
 
     def packed(self) -> np.ndarray:
-        """Return all nine parameters, order m1, m2, L1, L2, v1, v2, p1, p2, gravity (the kernel's).
+        """Return all nine parameters for the compiled simulator.
 
         Returns
         -------
         ndarray, shape (9,)
+            m1, m2, L1, L2, v1, v2, p1, p2, gravity (:data:`PLANT_TOML_FIELDS`).
         """
         return np.array([getattr(self, f) for f in PLANT_TOML_FIELDS], dtype=float)
 
@@ -534,15 +541,12 @@ class Plant:
                                        dq[..., 0], dq[..., 1]), -1)
 
     def gravity_torque(self, q) -> np.ndarray:
-        """Gravity vector G(q) [N m], shape like ``q``; zero for the horizontal plane.
-
-        ``G1 = (m1 + m2) g L1 cos q1 + m2 g L2 cos(q1 + q2)``, ``G2 = m2 g L2 cos(q1 + q2)`` (angles
-        from the horizontal), the gradient of :meth:`potential_energy`.
+        """Gravity torque G(q) [N m] (zero on the horizontal plane of Table 2).
 
         Parameters
         ----------
         q : array_like, shape (2,) or (N, 2)
-            Joint angles [rad].
+            Joint angles [rad], from the horizontal.
 
         Returns
         -------
@@ -627,7 +631,7 @@ class Plant:
                 "gravity": gr, "d": d, "tau": inertial + d}
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
-        """Kinetic energy T = 1/2 q'^T M(q) q' [J].
+        """Kinetic energy T = 1/2 q'^T M(q) q'.
 
         Parameters
         ----------
@@ -644,14 +648,14 @@ class Plant:
         return 0.5 * np.einsum("...i,...ij,...j->...", dq, M, dq)
 
     def potential_energy(self, q) -> np.ndarray:
-        """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) [J] (0 at q1 = q1 + q2 = 0).
+        """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) (0 at q1 = q1 + q2 = 0).
 
         Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`).
 
         Parameters
         ----------
         q : array_like, shape (2,) or (N, 2)
-            Joint angles [rad].
+            Joint angles [rad], from the horizontal.
 
         Returns
         -------
@@ -664,7 +668,7 @@ class Plant:
                 + self.m2 * g * self.L2 * np.sin(q[..., 0] + q[..., 1]))
 
     def energy(self, q, dq) -> np.ndarray:
-        """Total mechanical energy T + V [J]: conserved when frictionless with tau = d = 0.
+        """Total mechanical energy T + V: conserved when frictionless with tau = d = 0.
 
         Parameters
         ----------

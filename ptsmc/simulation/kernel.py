@@ -557,19 +557,19 @@ def tables(REF, DIST, dt, n_steps):
 
     Parameters
     ----------
-    REF : float64 (5,)
-        Reference parameters (o1, o2, a1, a2, w) of eq. (67).
-    DIST : float64 (n_dist, 2)
-        Distinct (amplitude [N m], frequency [rad/s]) of d(t).
+    REF : ndarray, shape (5,)
+        The reference's (o1, o2, a1, a2, w), eq. (67).
+    DIST : ndarray, shape (D, 2)
+        Distinct disturbances (amplitude [N m], frequency [rad/s]).
     dt : float
         RK4 step [s].
     n_steps : int
-        Steps of the run.
+        Number of steps.
 
     Returns
     -------
-    RT : float64 (n_steps + 1, 3, 6)
-    DT : float64 (n_dist, n_steps + 1, 3)
+    RT : ndarray, shape (n_steps + 1, 3, 6)
+    DT : ndarray, shape (D, n_steps + 1, 3)
     """
     h2 = 0.5 * dt
     RT = np.empty((n_steps + 1, 3, 6))

@@ -88,7 +88,7 @@ def sincos(x):
 
     Returns
     -------
-    sin, cos : float
+    sin_x, cos_x : float
     """
     k = np.floor(x * _TWO_OVER_PI + 0.5)
     r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
