@@ -170,3 +170,16 @@ def test_no_dask_without_a_scheduler(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+def test_robustness_map_on_dask_equals_one_batch(client):
+    from ptsmc.analysis.robustness import robustness_map
+
+    law = DATA.controllers["proposed"]
+    sc = DATA.scenarios["noise"]
+    kw = dict(kp_values=[0.0, 5.0, 10.0], h_values=[40.0, 55.0], phi=law.phi, c=law.c,
+              streams=2, seed=4)
+    here = robustness_map(DATA.plant, sc, **kw)
+    there = robustness_map(DATA.plant, sc, **kw, client=client, chunk=5)
+    assert np.array_equal(here.metrics, there.metrics, equal_nan=True)
+    assert np.array_equal(here.failed, there.failed) and here.dt == there.dt

@@ -39,6 +39,7 @@ __all__ = [
     "connect",
     "ordered_results",
     "map_ordered",
+    "simulate_rows",
 ]
 
 #: the ``scheduler`` value that starts a LocalCluster on this machine
@@ -176,7 +177,7 @@ def n_workers_of(client) -> int:
 
 
 def ordered_results(client, fn: Callable, ranges: Sequence[tuple[int, int]], *,
-                    window: int | None = None, key: str = "ptsmc-chunk",
+                    args: tuple = (), window: int | None = None, key: str = "ptsmc-chunk",
                     on_done: Callable[[int, int], None] | None = None) -> Iterator[Any]:
     """Run ``fn(start, stop)`` for every range on the cluster; yield the results in range order.
 
@@ -188,10 +189,13 @@ def ordered_results(client, fn: Callable, ranges: Sequence[tuple[int, int]], *,
     Parameters
     ----------
     client : distributed.Client
-    fn : callable ``(start: int, stop: int) -> result``
+    fn : callable ``(start: int, stop: int, *args) -> result``
         A picklable pure function of the range.
     ranges : sequence of (int, int)
         From :func:`plan_chunks`.
+    args : tuple
+        Further arguments of every call; Dask futures among them (``client.scatter``) are
+        resolved on the worker, so large inputs travel once, not with every chunk.
     window : int, optional
         Chunks in flight, >= 1 (default twice the cluster's worker threads, at least 2).
     key : str
@@ -229,7 +233,7 @@ def ordered_results(client, fn: Callable, ranges: Sequence[tuple[int, int]], *,
         nonlocal nxt_submit
         while nxt_submit < len(ranges) and nxt_submit - nxt_yield < window:
             a, b = ranges[nxt_submit]
-            fut = client.submit(fn, a, b, key=f"{key}-{token}-{a}-{b}", pure=False)
+            fut = client.submit(fn, a, b, *args, key=f"{key}-{token}-{a}-{b}", pure=False)
             index_of[fut.key] = nxt_submit
             futures[nxt_submit] = fut
             pending.add(fut)
@@ -299,3 +303,58 @@ def map_ordered(fn: Callable, ranges: Sequence[tuple[int, int]], *, scheduler: s
         return
     with connect(scheduler, n_workers, timeout) as cl:
         yield from ordered_results(cl, fn, ranges, key=key, on_done=on_done)
+
+
+def simulate_rows(rows: Sequence, *, client=None, scheduler: str | None = None,
+                  n_workers: int | None = None, chunk: int | None = None,
+                  timeout: float = CONNECT_TIMEOUT, **simulate_kwargs):
+    """Metrics of a batch of closed loops simulated on Dask in chunks of rows.
+
+    Each row of :func:`ptsmc.simulation.simulate.simulate` is integrated independently, so
+    simulating the rows in chunks on several workers gives the same metrics, bit for bit, as one
+    call here. The rows travel to the cluster once (``client.scatter``).
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The closed loops.
+    client : distributed.Client, optional
+        A connected client; otherwise ``scheduler`` is connected (:func:`connect`).
+    scheduler : str, optional
+        ``"local"`` or a scheduler address (used when ``client`` is None).
+    n_workers : int, optional
+        Local cluster size (``scheduler="local"``).
+    chunk : int, optional
+        Rows per task (default planned from the rows and the workers, :func:`plan_chunks`).
+    timeout : float
+        Seconds to wait for the scheduler.
+    **simulate_kwargs
+        Passed to ``simulate`` (``dt``, ``duration``, ``seed``, ...); every task runs with
+        ``record_every=0``, one thread, ``on_failure="nan"`` and no step check (check the step
+        on the client first).
+
+    Returns
+    -------
+    metrics : ndarray, shape (N, n_metrics, 2)
+    failed : ndarray of bool, shape (N,)
+    """
+    import numpy as np
+
+    rows = list(rows)
+    with contextlib.ExitStack() as stack:
+        if client is None:
+            client = stack.enter_context(connect(scheduler, n_workers, timeout))
+        ranges = plan_chunks(len(rows), n_workers_of(client), chunk)
+        [shared] = client.scatter([rows])
+        parts = list(ordered_results(client, _rows_task, ranges, args=(shared, simulate_kwargs),
+                                     key="ptsmc-rows"))
+    return np.concatenate([m for m, _ in parts]), np.concatenate([f for _, f in parts])
+
+
+def _rows_task(start: int, stop: int, rows, kwargs):
+    """One task of :func:`simulate_rows`: metrics and failures of ``rows[start:stop]``."""
+    from ptsmc.simulation.simulate import simulate
+
+    res = simulate(rows[start:stop], record_every=0, workers=1, on_failure="nan",
+                   check_step=False, **kwargs)
+    return res.metrics, res.failed

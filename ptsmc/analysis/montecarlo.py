@@ -1119,16 +1119,10 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
                                  f"({rows[int(bad[0])].label})")
         from ptsmc.analysis import distributed as dist
 
-        fn = functools.partial(_sweep_task, plant=plant, scenario=sc, c=c, grid=grid,
-                               duration=duration, dt=dt, seed=seed)
-        with contextlib.ExitStack() as stack:
-            if client is None:
-                client = stack.enter_context(dist.connect(scheduler, _workers(workers)))
-            ranges = dist.plan_chunks(len(grid), dist.n_workers_of(client),
-                                      None if chunk is None else integer(chunk, "chunk", 1))
-            parts = list(dist.map_ordered(fn, ranges, client=client, key="ptsmc-sweep"))
-        metrics = np.concatenate([m for m, _ in parts])
-        failed = np.concatenate([f for _, f in parts])
+        metrics, failed = dist.simulate_rows(
+            rows, client=client, scheduler=scheduler, n_workers=_workers(workers),
+            chunk=None if chunk is None else integer(chunk, "chunk", 1),
+            duration=duration, dt=dt, seed=seed)
         used_dt = dt
     return GainSweep(kp=kp, h=h, phi=phi, c=c, scenario=sc.name, dt=used_dt,
                      metrics=metrics.reshape(shape + metrics.shape[1:]),
@@ -1139,14 +1133,6 @@ def _sweep_rows(plant, scenario, c, grid, start, stop) -> list[Row]:
     """Simulate the proposed law at grid points ``start .. stop-1`` of ``grid`` [(phi, kp, h)]."""
     return [Row(plant, ProposedController(kp=(a, a), h=(b, b), c=c, phi=f), scenario)
             for f, a, b in grid[start:stop]]
-
-
-def _sweep_task(start, stop, *, plant, scenario, c, grid, duration, dt, seed):
-    """One Dask task of :func:`gain_sweep`: metrics and failures of grid points start..stop-1."""
-    res = simulate(_sweep_rows(plant, scenario, c, grid, start, stop), duration=duration,
-                   dt=dt, seed=seed, record_every=0, workers=1, on_failure="nan",
-                   check_step=False)
-    return res.metrics, res.failed
 
 
 def compare_controllers(scenario: str | Scenario = "nominal", *, data: Dataset,

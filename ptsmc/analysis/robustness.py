@@ -155,7 +155,8 @@ def _count(value, name: str) -> int:
 
 def robustness_map(nominal: Plant, scenario: Scenario, kp_values, h_values, *, phi: float,
                    c: tuple[float, float], streams: int = 3, seed: int = 0,
-                   workers: int | None = None) -> RobustnessMap:
+                   workers: int | None = None, scheduler: str | None = None, client=None,
+                   chunk: int | None = None) -> RobustnessMap:
     r"""Simulate the proposed law, eq. (8), over a (kp, h) grid x ``streams`` noise streams.
 
     Parameters
@@ -175,7 +176,15 @@ def robustness_map(nominal: Plant, scenario: Scenario, kp_values, h_values, *, p
     seed : int
         Noise seed, >= 0.
     workers : int, optional
-        Threads of the batch simulator (results do not depend on it).
+        Threads of the batch simulator (results do not depend on it), or worker processes
+        with ``scheduler="local"``.
+    scheduler : str, optional
+        Run the map on Dask in chunks of loops: ``"local"`` or a scheduler address
+        (:func:`ptsmc.analysis.distributed.simulate_rows`); the metrics are the same, bit for bit.
+    client : distributed.Client, optional
+        An already connected Dask client (instead of ``scheduler``).
+    chunk : int, optional
+        Loops per Dask task (default planned from the map size and the workers).
 
     Returns
     -------
@@ -206,11 +215,19 @@ def robustness_map(nominal: Plant, scenario: Scenario, kp_values, h_values, *, p
     plant = scenario.true_plant(nominal)
     rows = [Row(plant, law, scenario, noise_stream=s) for s in range(streams) for law in laws]
     dt = auto_step(rows, scenario.duration)
-    res = simulate(rows, dt=dt, seed=int(seed), record_every=0, workers=workers,
-                   on_failure="nan", check_step=False)
+    if scheduler is None and client is None:
+        res = simulate(rows, dt=dt, seed=int(seed), record_every=0, workers=workers,
+                       on_failure="nan", check_step=False)
+        metrics, failed = res.metrics, res.failed
+    else:
+        from ptsmc.analysis import distributed as dist
+
+        metrics, failed = dist.simulate_rows(rows, client=client, scheduler=scheduler,
+                                             n_workers=workers, chunk=chunk, dt=dt,
+                                             seed=int(seed))
     shape = (streams, kp.size, h.size)
     law = laws[0]
     return RobustnessMap(kp=kp, h=h, phi=float(law.phi), c=tuple(law.c), scenario=scenario.name,
-                         seed=int(seed), streams=streams, dt=float(res.dt),
-                         metrics=res.metrics.reshape(shape + res.metrics.shape[1:]),
-                         failed=res.failed.reshape(shape))
+                         seed=int(seed), streams=streams, dt=float(dt),
+                         metrics=metrics.reshape(shape + metrics.shape[1:]),
+                         failed=failed.reshape(shape))
