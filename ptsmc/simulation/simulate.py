@@ -38,11 +38,12 @@ from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.csvfile import float_g
 from ptsmc.csvfile import write_csv as write_csv_file
 from ptsmc.errors import InputError, InputTypeError, SimulationError
-from ptsmc.model.plant import Plant
+from ptsmc.model.plant import PLANT_TOML_FIELDS, Plant, inertia_terms
 from ptsmc.model.reference import Reference
 from ptsmc.simulation import kernel as _k
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
 from ptsmc.simulation.scenarios import Scenario
+from ptsmc.simulation.streams import uniform_streams
 from ptsmc.validate import MAX_STEPS, check_steps, nonnegative_int, pair, positive_float
 from ptsmc.validate import workers as check_workers
 
@@ -54,6 +55,9 @@ __all__ = [
     "SimulationResult",
     "make_rows",
     "simulate",
+    "simulate_arms",
+    "check_arms",
+    "ARM_FIELDS",
     "simulate_reference",
     "stable_step_limit",
     "stable_step_limits",
@@ -398,77 +402,138 @@ def _control_substeps(sc: Scenario, dt: float, label: str) -> int:
     return nsub
 
 
-def _pack(rows: Sequence[Row], seed, duration, dt, q0, dq0, reference):
-    """Lane tables of the compiled kernel: rows grouped into blocks of equal law, sampling, gravity.
+def _controller_table(ctrls) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the codes (C,), gains (C, 8) and nominal models (C, 9) of distinct controllers."""
+    codes = np.empty(len(ctrls), np.int64)
+    gains = np.zeros((len(ctrls), 8))
+    noms = np.zeros((len(ctrls), 9))    # model-free laws carry zeros(8): no gravity slot
+    for j, c in enumerate(ctrls):
+        code, g, nom = c.packed()
+        codes[j] = code
+        gains[j] = g
+        noms[j, :nom.size] = nom
+    return codes, gains, noms
 
+
+def _scenario_fields(sc: Scenario, q0, dq0) -> np.ndarray:
+    """Return the lane fields ``F_X0 ..`` of one scenario (initial state, limits, encoder, ...)."""
+    f = np.zeros(_k.N_FIELDS)
+    f[_k.F_X0:_k.F_X0 + 2] = sc.q0 if q0 is None else q0
+    f[_k.F_X0 + 2:_k.F_X0 + 4] = sc.dq0 if dq0 is None else dq0
+    f[_k.F_LIM:_k.F_LIM + 2] = sc.torque_limit
+    f[_k.F_ENC] = sc.encoder_step
+    f[_k.F_VDIFF] = 1.0 if sc.velocity_estimate == "difference" else 0.0
+    f[_k.F_VFILT] = 1.0 if sc.velocity_cutoff != math.inf else 0.0
+    f[_k.F_VGAIN] = sc.velocity_filter_gain
+    f[_k.F_DELAY] = float(sc.control_delay)
+    return f
+
+
+def _noise_table(scens, scen_of, streams, seed, duration):
+    """Draw the held noise of every (noise model, stream) the rows use, as :meth:`Scenario.noise`.
+
+    Rows whose scenarios share (amplitude, hold, signals) and the stream share one realisation.
+    The streams are drawn by :func:`ptsmc.simulation.streams.uniform_streams` (the same numbers,
+    bit for bit); the first of each model is compared with :meth:`Scenario.noise`, which draws
+    them all should the two ever differ.
+
+    Returns
+    -------
+    NOISE : ndarray, shape (n_noise, n_hold, 4)
+    index : ndarray of int, shape (n,)
+        Each row's realisation (-1: no noise).
+    hold : float
+        The shared hold [s].
+    """
+    index = np.full(scen_of.size, -1, np.int64)
+    kinds: dict = {}
+    kind_of = np.full(len(scens), -1, np.int64)
+    for j, sc in enumerate(scens):
+        if sc.noise_amplitude > 0:
+            key = (sc.noise_amplitude, sc.noise_hold, sc.noise_signals)
+            kind_of[j] = kinds.setdefault(key, (len(kinds), sc))[0]
+    kind = kind_of[scen_of]
+    noisy = np.flatnonzero(kind >= 0)
+    if noisy.size == 0:
+        return np.zeros((1, 1, 4)), index, 1.0
+    holds = {key[1] for key in kinds}
+    if len(holds) > 1:
+        raise ValueError(f"rows of one batch must share noise_hold, got {sorted(holds)}")
+    # distinct (model, stream) pairs, in order of first appearance
+    uniq, first, inverse = np.unique(np.stack([kind[noisy], streams[noisy]], axis=1), axis=0,
+                                     return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    index[noisy] = rank[inverse.reshape(-1)]
+    uniq = uniq[order]
+    parts = []
+    for k, sc in kinds.values():
+        sel = np.flatnonzero(uniq[:, 0] == k)
+        ids = uniq[sel, 1]
+        ref = sc.noise(seed, int(ids[0]), duration)        # validates the span, the first row
+        out = uniform_streams(seed, ids, -sc.noise_amplitude, sc.noise_amplitude, ref.shape)
+        mask = sc.noise_mask()
+        if not np.all(mask == 1.0):     # x * 1.0 is x: skip the pass over the table
+            out *= mask
+        if not np.array_equal(out[0], ref):
+            for m, i in enumerate(ids.tolist()):    # Scenario.noise changed: follow it
+                out[m] = sc.noise(seed, i, duration)
+        parts.append((sel, out))
+    if len(parts) == 1:
+        NOISE = parts[0][1]
+    else:
+        NOISE = np.empty((uniq.shape[0], *parts[0][1].shape[1:]))
+        for sel, out in parts:
+            NOISE[sel] = out
+    return NOISE, index, holds.pop()
+
+
+def _pack(plants, ctrls, ctrl_of, scens, scen_of, streams, seed, duration, dt, q0, dq0,
+          reference, label):
+    """Build the kernel's lane tables: rows grouped into blocks of equal law, sampling, gravity.
+
+    Row ``i`` is the arm ``plants[i]`` (m1..p2, gravity) under ``ctrls[ctrl_of[i]]`` in
+    ``scens[scen_of[i]]`` with noise stream ``streams[i]``; ``label(i)`` names it in messages.
     Groups keep the order of first appearance and each group keeps the rows' order; a group's
     last block is padded with copies of its last row (padding lanes write no output).
     """
-    n = len(rows)
+    n = plants.shape[0]
     B = _k.BLOCK
+    codes, gains, noms = _controller_table(ctrls)
+    scen_f = np.stack([_scenario_fields(sc, q0, dq0) for sc in scens])
+    firsts = np.unique(scen_of, return_index=True)
+    nsub = np.zeros(len(scens), np.int64)
+    for j, i in zip(firsts[0].tolist(), firsts[1].tolist(), strict=True):
+        nsub[j] = _control_substeps(scens[j], dt, f"row {i} ({label(i)})")
+    dist = {(0.0, 0.0): 0}
+    dist_of = np.empty(len(scens), np.int64)
+    for j, sc in enumerate(scens):
+        dkey = (sc.disturbance_amplitude, sc.disturbance_frequency)
+        if sc.disturbance_amplitude == 0.0:
+            dkey = (0.0, 0.0)
+        dist_of[j] = dist.setdefault(dkey, len(dist))
     rowF = np.zeros((n, _k.N_FIELDS))
+    rowF[:, _k.F_PLANT:_k.F_PLANT + 9] = plants
+    rowF[:, _k.F_NOM:_k.F_NOM + 9] = noms[ctrl_of]
+    rowF[:, _k.F_GAIN:_k.F_GAIN + 8] = gains[ctrl_of]
+    rowF[:, _k.F_X0:] = scen_f[scen_of, _k.F_X0:]
     rowI = np.empty((n, _k.N_IFIELDS), np.int64)
     rowI[:, _k.I_ROW] = np.arange(n)
-    rowF[:, _k.F_PLANT:_k.F_PLANT + 9] = [
-        (p.m1, p.m2, p.L1, p.L2, p.v1, p.v2, p.p1, p.p2, p.gravity) for p in (r.plant for r in rows)]
-    ctrl: dict = {}      # id -> (code, gains, nominal)
-    scen: dict = {}      # id -> (nsub, scenario fields, disturbance index)
-    dist = {(0.0, 0.0): 0}
-    noise_keys: dict = {}
-    noises = []
-    holds = set()
+    rowI[:, _k.I_DIST] = dist_of[scen_of]
+    NOISE, rowI[:, _k.I_NOISE], hold = _noise_table(scens, scen_of, streams, seed, duration)
     keys = np.empty((n, 3), np.int64)
-    for i, r in enumerate(rows):
-        c = ctrl.get(id(r.controller))
-        if c is None:
-            code, g, nom = r.controller.packed()
-            full = np.zeros(9)
-            full[:nom.size] = nom  # model-free laws carry zeros(8): no gravity slot
-            c = ctrl[id(r.controller)] = (code, g, full, r.controller)
-        sc = r.scenario
-        v = scen.get(id(sc))
-        if v is None:
-            dkey = (sc.disturbance_amplitude, sc.disturbance_frequency)
-            if sc.disturbance_amplitude == 0.0:
-                dkey = (0.0, 0.0)
-            di = dist.setdefault(dkey, len(dist))
-            f = np.zeros(_k.N_FIELDS)
-            f[_k.F_X0:_k.F_X0 + 2] = sc.q0 if q0 is None else q0
-            f[_k.F_X0 + 2:_k.F_X0 + 4] = sc.dq0 if dq0 is None else dq0
-            f[_k.F_LIM:_k.F_LIM + 2] = sc.torque_limit
-            f[_k.F_ENC] = sc.encoder_step
-            f[_k.F_VDIFF] = 1.0 if sc.velocity_estimate == "difference" else 0.0
-            f[_k.F_VFILT] = 1.0 if sc.velocity_cutoff != math.inf else 0.0
-            f[_k.F_VGAIN] = sc.velocity_filter_gain
-            f[_k.F_DELAY] = float(sc.control_delay)
-            v = scen[id(sc)] = (_control_substeps(sc, dt, f"row {i} ({r.label})"), f, di, sc)
-        code, g, nom, _ = c
-        nsub, f, di, _ = v
-        rowF[i, _k.F_X0:] = f[_k.F_X0:]
-        rowF[i, _k.F_NOM:_k.F_NOM + 9] = nom
-        rowF[i, _k.F_GAIN:_k.F_GAIN + 8] = g
-        rowI[i, _k.I_DIST] = di
-        rowI[i, _k.I_NOISE] = -1
-        if sc.noise_amplitude > 0:
-            nk = (sc.noise_amplitude, sc.noise_hold, sc.noise_signals, r.noise_stream)
-            if nk not in noise_keys:
-                noise_keys[nk] = len(noises)
-                noises.append(sc.noise(seed, r.noise_stream, duration))
-            rowI[i, _k.I_NOISE] = noise_keys[nk]
-            holds.add(sc.noise_hold)
-        keys[i] = code, nsub, 0
+    keys[:, 0] = codes[ctrl_of]
+    keys[:, 1] = nsub[scen_of]
     keys[:, 2] = (rowF[:, _k.F_PLANT + 8] != 0.0) | (rowF[:, _k.F_NOM + 8] != 0.0)
-    if len(holds) > 1:
-        raise ValueError(f"rows of one batch must share noise_hold, got {sorted(holds)}")
-    hold = holds.pop() if holds else 1.0
-    NOISE = np.stack(noises) if noises else np.zeros((1, 1, 4))
     DIST = np.array(list(dist), float).reshape(-1, 2)
     # ---- group rows by block key (stable), pad each group to whole blocks ----
     uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     order = np.argsort(first, kind="stable")      # groups in order of first appearance
     lanes, kblocks = [], []
+    inverse = inverse.reshape(-1)
     for gidx in order:
-        members = np.flatnonzero(inverse.reshape(-1) == gidx)
+        members = np.flatnonzero(inverse == gidx)
         nb = -(-members.size // B)
         padded = np.concatenate([members, np.full(nb * B - members.size, members[-1])])
         lanes.append(padded.reshape(nb, B))
@@ -476,14 +541,34 @@ def _pack(rows: Sequence[Row], seed, duration, dt, q0, dq0, reference):
     lane_rows = np.concatenate(lanes)                         # (n_blocks, B) row of each lane
     F = np.ascontiguousarray(rowF[lane_rows].transpose(0, 2, 1))      # (n_blocks, field, lane)
     IX = np.ascontiguousarray(rowI[lane_rows].transpose(0, 2, 1))
-    pad = np.zeros(lane_rows.shape, bool)
-    for b, members in enumerate(lane_rows):               # padding: repeats of the last row
-        dup = np.flatnonzero(members[1:] == members[:-1]) + 1
-        pad[b, dup] = True
+    pad = np.zeros(lane_rows.shape, bool)                 # padding: repeats of the last row
+    pad[:, 1:] = lane_rows[:, 1:] == lane_rows[:, :-1]
     IX[:, _k.I_ROW, :][pad] = -1
     K = np.array(kblocks, np.int64).reshape(-1, _k.N_KFIELDS)
     nb = K.shape[0]
     return (K, F.reshape(nb, -1), IX.reshape(nb, -1), reference.as_array(), DIST, NOISE, hold)
+
+
+def _pack_rows(rows: Sequence[Row], seed, duration, dt, q0, dq0, reference):
+    """:func:`_pack` of a list of Row: distinct controllers and scenarios by identity."""
+    ctrls: dict = {}
+    scens: dict = {}
+    plants: dict = {}
+    n = len(rows)
+    ctrl_of = np.empty(n, np.int64)
+    scen_of = np.empty(n, np.int64)
+    plant_of = np.empty(n, np.int64)
+    streams = np.empty(n, np.int64)
+    for i, r in enumerate(rows):
+        ctrl_of[i] = ctrls.setdefault(id(r.controller), (len(ctrls), r.controller))[0]
+        scen_of[i] = scens.setdefault(id(r.scenario), (len(scens), r.scenario))[0]
+        plant_of[i] = plants.setdefault(id(r.plant), (len(plants), r.plant))[0]
+        streams[i] = (nonnegative_int(r.noise_stream, "stream") if r.scenario.noise_amplitude > 0
+                      else 0)     # validated where it is used, as Scenario.noise does
+    table = np.array([p.packed() for _, p in plants.values()]).reshape(-1, 9)
+    return _pack(table[plant_of], [c for _, c in ctrls.values()], ctrl_of,
+                 [s for _, s in scens.values()], scen_of, streams, seed, duration, dt, q0, dq0,
+                 reference, lambda i: rows[i].label)
 
 
 def _batch_reference(rows) -> Reference:
@@ -566,28 +651,15 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
             i = int(bad[0])
             raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
                              f"{limits[i]:.3g} s of row {i} ({rows[i].label})")
-    n_steps = int(round(duration / dt))
-    if abs(n_steps * dt - duration) > 1e-9 * duration:
-        raise ValueError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
+    n_steps = _n_steps(duration, dt)
     transients = {r.scenario.transient for r in rows}
     if len(transients) > 1:
         raise ValueError(f"rows have different metric transients {sorted(transients)} s; "
                          "simulate them in separate batches")
     transient = transients.pop()
-    K, F, IX, REF, DIST, NOISE, hold = _pack(rows, seed, duration, dt, q0, dq0, reference)
-    n = len(rows)
+    tables = _pack_rows(rows, seed, duration, dt, q0, dq0, reference)
     stride = int(record_every)
-    n_rec = n_steps // stride + 1 if stride > 0 else 0
-    XREC = np.zeros((n, n_rec, 4))
-    TREC = np.zeros((n, n_rec, 2))
-    MET = np.zeros((n, N_METRICS, 2))
-    FAIL = np.full(n, -1, np.int64)
-    with _threads(workers):
-        RT, DT = _k.tables(REF, DIST, dt, n_steps)
-        for code, grav in sorted({(int(c), bool(g)) for c, g in K[:, [_k.K_CODE, _k.K_GRAV]]}):
-            blocks = np.flatnonzero((K[:, _k.K_CODE] == code) & (K[:, _k.K_GRAV] == grav))
-            _run_group(code, grav)(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps,
-                                   transient, stride, XREC, TREC, MET, FAIL, MAX_STATE)
+    XREC, TREC, MET, FAIL = _integrate(tables, len(rows), dt, n_steps, transient, stride, workers)
     failed = FAIL >= 0
     if failed.any():
         if on_failure == "raise":
@@ -600,11 +672,191 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
                 first = -(-FAIL[i] // stride)  # first record not written: step FAIL[i] onwards
                 XREC[i, first:] = np.nan
                 TREC[i, first:] = np.nan
-    t = np.arange(n_rec) * (dt * stride) if stride > 0 else np.zeros(0)
+    t = np.arange(XREC.shape[1]) * (dt * stride) if stride > 0 else np.zeros(0)
     qd, dqd, ddqd = reference(t)
     return SimulationResult(rows=rows, t=t, x=XREC, tau=TREC, qd=qd.reshape(-1, 2),
                             dqd=dqd.reshape(-1, 2), ddqd=ddqd.reshape(-1, 2), metrics=MET, dt=dt,
                             transient=transient, failed=failed)
+
+
+def _n_steps(duration: float, dt: float) -> int:
+    """RK4 steps over ``duration``, which must be a whole number of steps ``dt``."""
+    n_steps = int(round(duration / dt))
+    if abs(n_steps * dt - duration) > 1e-9 * duration:
+        raise ValueError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
+    return n_steps
+
+
+def _integrate(tables, n: int, dt: float, n_steps: int, transient: float, stride: int, workers):
+    """Run the compiled kernel on packed lane tables: records, metrics and failure steps."""
+    K, F, IX, REF, DIST, NOISE, hold = tables
+    n_rec = n_steps // stride + 1 if stride > 0 else 0
+    XREC = np.zeros((n, n_rec, 4))
+    TREC = np.zeros((n, n_rec, 2))
+    MET = np.zeros((n, N_METRICS, 2))
+    FAIL = np.full(n, -1, np.int64)
+    with _threads(workers):
+        RT, DT = _k.tables(REF, DIST, dt, n_steps)
+        for code, grav in sorted({(int(c), bool(g)) for c, g in K[:, [_k.K_CODE, _k.K_GRAV]]}):
+            blocks = np.flatnonzero((K[:, _k.K_CODE] == code) & (K[:, _k.K_GRAV] == grav))
+            _run_group(code, grav)(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps,
+                                   transient, stride, XREC, TREC, MET, FAIL, MAX_STATE)
+    return XREC, TREC, MET, FAIL
+
+
+#: column of each field in the ``arms`` array of :func:`simulate_arms`
+ARM_FIELDS = PLANT_TOML_FIELDS
+
+
+def check_arms(arms, name: str = "arms") -> np.ndarray:
+    """Validate an array of plants as :class:`Plant` validates one (the batch form of Plant).
+
+    Parameters
+    ----------
+    arms : array_like, shape (A, 9)
+        Columns :data:`ARM_FIELDS`: m1, m2 [kg], L1, L2 [m] > 0; v1, v2 [N m s], p1, p2 [N m],
+        gravity [m/s^2] >= 0; all finite.
+    name : str
+        The argument's name, for the messages.
+
+    Returns
+    -------
+    ndarray of float, shape (A, 9)
+        C-contiguous.
+
+    Raises
+    ------
+    InputTypeError
+        Not numbers.
+    InputError
+        Wrong shape, a value out of its range (the message names the arm, the field and the
+        value), or an arm whose inertia matrix M(q) overflows or is not positive definite.
+    """
+    try:
+        a = np.ascontiguousarray(arms, dtype=float)
+    except (TypeError, ValueError):
+        raise InputTypeError(f"{name} must be an array of numbers of shape (A, "
+                             f"{len(ARM_FIELDS)}), got {type(arms).__name__}") from None
+    if a.ndim != 2 or a.shape[1] != len(ARM_FIELDS) or a.shape[0] == 0:
+        raise InputError(f"{name} must have shape (A, {len(ARM_FIELDS)}) with A >= 1 (columns "
+                         f"{', '.join(ARM_FIELDS)}), got shape {a.shape}")
+    positive = np.zeros(len(ARM_FIELDS), bool)
+    positive[:4] = True                           # m1, m2, L1, L2
+    bad = ~np.isfinite(a) | np.where(positive, a <= 0, a < 0)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        what = "finite" if not math.isfinite(a[i, j]) else "> 0" if positive[j] else ">= 0"
+        raise InputError(f"{name}[{i}, {j}] ({ARM_FIELDS[j]}) must be {what}, got {a[i, j]!r}")
+    with np.errstate(over="ignore", invalid="ignore"):
+        m11, m12, m22 = inertia_terms(a[:, 0], a[:, 1], a[:, 2], a[:, 3], 0.0)
+        det = m11 * m22 - m12 * m12
+    ok = np.isfinite(m11) & np.isfinite(m12) & np.isfinite(m22) & np.isfinite(det) & \
+        (m11 > 0) & (det > 0)
+    if not ok.all():
+        i = int(np.flatnonzero(~ok)[0])
+        raise InputError(f"{name}[{i}]: inertia matrix M(q) of {a[i].tolist()} is not finite "
+                         f"and positive definite; use SI units of a realistic arm")
+    return a
+
+
+def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
+                  duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
+                  q0=None, dq0=None, workers: int | None = None,
+                  on_failure: str = "raise") -> tuple[np.ndarray, np.ndarray]:
+    """Simulate every arm under every controller in one scenario, metrics only (no Row objects).
+
+    The array form of :func:`simulate` with ``record_every=0`` for a product batch: row
+    ``r = a * C + c`` (arm-major, C = ``len(controllers)``) is the closed loop
+    ``Row(Plant(*arms[a, :8], gravity=arms[a, 8]), controllers[c], scenario,
+    noise_stream=noise_streams[a])``, and its metrics are those :func:`simulate` gives that Row,
+    bit for bit (the same lane tables; ``tests/test_simulate.py``). For batches of many arms
+    (Monte Carlo): no Plant or Row is built per row.
+
+    ``arms`` are the real plants (apply the scenario's own scaling first, as
+    :meth:`Scenario.true_plant` does); the controllers keep their own nominal models. There is no
+    step check per row (:func:`stable_step_limits` needs Rows): the caller bounds ``dt`` (Monte
+    Carlo checks the corners of its parameter box), and a row that explodes is reported.
+
+    Parameters
+    ----------
+    arms : array_like, shape (A, 9)
+        The real plants, columns :data:`ARM_FIELDS` (m1, m2, L1, L2, v1, v2, p1, p2, gravity;
+        validated by :func:`check_arms`).
+    controllers : sequence of Controller, length C >= 1
+        The laws; every arm runs under each.
+    scenario : Scenario
+        The test condition of every row (reference, initial state, noise, disturbance, digital
+        settings).
+    noise_streams : array_like of int, shape (A,), optional
+        Noise stream of each arm's rows, >= 0 (default 0 for every arm).
+    duration, dt, seed, q0, dq0, workers
+        As for :func:`simulate` (``duration`` default the scenario's).
+    on_failure : {"raise", "nan"}
+        As for :func:`simulate`.
+
+    Returns
+    -------
+    metrics : ndarray, shape (A * C, 8, 2)
+        Metric (order ``METRIC_NAMES``) per row and joint; NaN for failed rows.
+    failed : ndarray of bool, shape (A * C,)
+
+    Raises
+    ------
+    InputTypeError, InputError
+        Bad arms, controllers, scenario or noise streams; other arguments as :func:`simulate`.
+    SimulationError
+        A row exploded and ``on_failure="raise"``.
+    """
+    arms = check_arms(arms)
+    if isinstance(controllers, Controller) or not isinstance(controllers, Sequence | Iterable):
+        raise InputTypeError(f"controllers must be a sequence of Controller, got "
+                             f"{type(controllers).__name__}")
+    ctrls = list(controllers)
+    if not ctrls:
+        raise InputError("controllers must contain at least one Controller")
+    for i, c in enumerate(ctrls):
+        if not isinstance(c, Controller):
+            raise InputTypeError(f"controllers[{i}] must be a Controller, got {type(c).__name__}")
+    if not isinstance(scenario, Scenario):
+        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    n_arms, nc = arms.shape[0], len(ctrls)
+    if noise_streams is None:
+        streams = np.zeros(n_arms, np.int64)
+    else:
+        s = np.asarray(noise_streams)
+        if s.shape != (n_arms,) or not np.issubdtype(s.dtype, np.integer) or \
+                (s.size and int(s.min()) < 0):
+            raise InputError(f"noise_streams must be integers >= 0 of shape ({n_arms},), got "
+                             f"{s.dtype} of shape {s.shape}")
+        streams = s.astype(np.int64)
+    duration = scenario.duration if duration is None else positive_float(duration, "duration")
+    dt = positive_float(dt, "dt")
+    if dt > duration:
+        raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
+    check_steps(duration, dt)
+    q0 = None if q0 is None else pair(q0, "q0")
+    dq0 = None if dq0 is None else pair(dq0, "dq0")
+    seed = nonnegative_int(seed, "seed")
+    if on_failure not in ("raise", "nan"):
+        raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
+    workers = check_workers(workers)
+    n_steps = _n_steps(duration, dt)
+    n = n_arms * nc
+    ctrl_of = np.tile(np.arange(nc), n_arms)
+
+    def label(i):
+        return f"arm {i // nc}, {ctrls[i % nc].name}/{scenario.name}"
+
+    tables = _pack(np.repeat(arms, nc, axis=0), ctrls, ctrl_of, [scenario],
+                   np.zeros(n, np.int64), np.repeat(streams, nc), seed, duration, dt, q0, dq0,
+                   scenario.reference, label)
+    _, _, MET, FAIL = _integrate(tables, n, dt, n_steps, scenario.transient, 0, workers)
+    failed = FAIL >= 0
+    if failed.any() and on_failure == "raise":
+        i = int(np.flatnonzero(failed)[0])
+        raise SimulationError(f"row {i} ({label(i)}): state non-finite or beyond {MAX_STATE:g} "
+                              f"at t = {FAIL[i] * dt:.4f} s")
+    return MET, failed
 
 
 def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0,
