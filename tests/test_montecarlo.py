@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import subprocess
@@ -11,7 +12,7 @@ import time
 import numba
 import numpy as np
 import pytest
-from helpers import PAPER, proposed_with
+from helpers import PAPER, data_file_with, proposed_with
 
 from ptsmc.analysis import montecarlo as mc
 from ptsmc.analysis.montecarlo import (
@@ -23,8 +24,10 @@ from ptsmc.analysis.montecarlo import (
 )
 from ptsmc.cli.main import main
 from ptsmc.control.controllers import COMPARED
+from ptsmc.dataset import DATA_FILES, load_dataset, packaged_data_folder
+from ptsmc.model.plant import Plant
 from ptsmc.simulation.metrics import METRIC_NAMES
-from ptsmc.simulation.simulate import DEFAULT_DT, Row, stable_step_limits
+from ptsmc.simulation.simulate import DEFAULT_DT, Row, simulate, stable_step_limits
 
 #: the proposed law with the Remark 3 gains of the packaged data
 PROPOSED = PAPER.controllers["proposed"]
@@ -99,6 +102,21 @@ def test_parameter_and_noise_generators_differ():
     assert not np.allclose(u / 0.5, noise.ravel()[:8] / 0.015)
 
 
+def numpy_draws(seed, start, stop, spread, nominal):
+    """The parameters as the module docstring defines them: numpy's objects, one per sample."""
+    return np.array([nominal.as_array() * (1.0 + np.random.Generator(np.random.PCG64(
+        np.random.SeedSequence([seed, i], spawn_key=(1,)))).uniform(-spread, spread, 8))
+        for i in range(start, stop)])
+
+
+@pytest.mark.parametrize("seed, start, stop, spread", [(0, 0, 2000, 0.1), (11, 5, 17, 0.5),
+                                                       (2**32 + 3, 0, 3, 0.1), (4, 7, 8, 0.0)],
+                         ids=["2000", "offset", "seed-two-words", "spread0"])
+def test_draws_are_numpys_generator_bit_for_bit(seed, start, stop, spread):
+    np.testing.assert_array_equal(draw_parameters(seed, start, stop, spread),
+                                  numpy_draws(seed, start, stop, spread, PAPER.plant))
+
+
 # ---- runs ----------------------------------------------------------------------------------
 
 
@@ -159,6 +177,92 @@ def test_worst_rows_are_sorted(small_run):
 def test_summary_is_a_table(small_run):
     text = small_run.summary()
     assert text.splitlines()[0].startswith("controller") and len(text.splitlines()) == 2 + 4
+
+
+# ---- the array path equals the Row path (issue 13) -----------------------------------------
+
+
+def row_path(data, seed, start, stop, controllers, scenario, *, spread=0.1, dt=DEFAULT_DT,
+             gravity=None):
+    """Samples start..stop-1 as run_chunk built them before issue 13: a Plant and a Row per
+    (sample, controller), numpy's generator objects, then :func:`simulate`."""
+    g = data.plant.gravity if gravity is None else gravity
+    params = numpy_draws(seed, start, stop, spread, data.plant)
+    rows = [Row(scenario.true_plant(Plant(*p, gravity=g)), data.controllers[n], scenario,
+                noise_stream=i)
+            for i, p in zip(range(start, stop), params, strict=True) for n in controllers]
+    res = simulate(rows, duration=DUR, dt=dt, seed=seed, record_every=0, on_failure="nan",
+                   check_step=False)
+    return params, res
+
+
+#: every scenario of the data and two sampled-data ones (1 kHz with delay, encoder, limits and
+#: noise; 500 Hz with a filtered difference velocity on the perturbed arm)
+ALL_SCENARIOS = {
+    **SCENARIOS,
+    "digital-noise": dataclasses.replace(
+        SCENARIOS["noise"], name="digital-noise", control_period=1e-3, control_delay=1,
+        torque_limit=(13.0, 11.0), encoder_counts=65536, velocity_estimate="difference"),
+    "digital-filtered": dataclasses.replace(
+        SCENARIOS["uncertainty"], name="digital-filtered", control_period=2e-3,
+        velocity_estimate="difference", velocity_cutoff=50.0, torque_limit=(20.0, 20.0)),
+}
+
+
+@pytest.mark.parametrize("name", list(ALL_SCENARIOS))
+def test_run_chunk_equals_the_row_path_bit_for_bit(name):
+    sc = ALL_SCENARIOS[name]
+    got = run_chunk(9, 5, 14, controllers=COMPARED, scenario=sc, duration=DUR)
+    params, ref = row_path(PAPER, 9, 5, 14, COMPARED, sc)
+    assert np.array_equal(got.params, np.repeat(params, len(COMPARED), axis=0))
+    assert np.array_equal(got.metrics, ref.metrics, equal_nan=True)
+    assert np.array_equal(got.failed, ref.failed)
+    assert not got.failed.any()
+
+
+def test_failed_rows_match_the_row_path():
+    """At dt = 0.125 s the CTC loop (double pole at -20 1/s) is beyond RK4's stability region:
+    its rows explode, NaN in both paths; the other laws' rows stay bounded."""
+    got = run_chunk(1, 0, 4, controllers=COMPARED, duration=DUR, dt=0.125, check_step=False)
+    _, ref = row_path(PAPER, 1, 0, 4, COMPARED, SCENARIOS["nominal"], dt=0.125)
+    assert got.failed[got.controller == "ctc"].all() and not got.failed.all()
+    assert np.array_equal(got.failed, ref.failed)
+    assert np.array_equal(got.metrics, ref.metrics, equal_nan=True)
+
+
+@pytest.fixture(scope="module")
+def vertical(tmp_path_factory):
+    """A copy of the packaged data whose arm moves in a vertical plane (gravity = 9.81 m/s^2)."""
+    folder = tmp_path_factory.mktemp("vertical")
+    for f in DATA_FILES:
+        (folder / f).write_text((packaged_data_folder() / f).read_text())
+    (folder / "plant.toml").write_text(data_file_with("plant.toml", "plant", "gravity", "9.81"))
+    return load_dataset(folder)
+
+
+#: laws whose gravity kernels the suite compiles anyway (tests/test_simulate.py)
+GRAVITY_LAWS = ("ctc", "zero")
+
+
+def test_perturbed_arms_keep_the_nominal_gravity(vertical):
+    assert vertical.plant.gravity == 9.81
+    sc = vertical.scenarios["uncertainty"]
+    got = mc.run_chunk(2, 0, 6, data=vertical, controllers=GRAVITY_LAWS, scenario=sc,
+                       duration=DUR)
+    _, ref = row_path(vertical, 2, 0, 6, GRAVITY_LAWS, sc)
+    assert np.array_equal(got.metrics, ref.metrics)
+    _, flat = row_path(vertical, 2, 0, 6, GRAVITY_LAWS, sc, gravity=0.0)
+    zero = got.controller == "zero"   # the free arm falls only with gravity
+    assert np.all(got.metric("rms")[zero] > 2 * flat.metrics[zero, METRIC_NAMES.index("rms")])
+
+
+def test_the_step_check_corners_keep_the_nominal_gravity(vertical, monkeypatch):
+    seen = []
+    real = mc.stable_step_limits
+    monkeypatch.setattr(mc, "stable_step_limits", lambda rows: seen.extend(rows) or real(rows))
+    mc.monte_carlo(2, data=vertical, controllers=GRAVITY_LAWS, duration=DUR, progress=False)
+    assert len(seen) == 16 * len(GRAVITY_LAWS)
+    assert all(r.plant.gravity == 9.81 for r in seen)
 
 
 # ---- sweep ---------------------------------------------------------------------------------

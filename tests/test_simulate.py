@@ -30,6 +30,7 @@ from ptsmc.simulation.simulate import (
     SimulationError,
     make_rows,
     simulate,
+    simulate_arms,
     simulate_named,
     simulate_reference,
     stable_step_limit,
@@ -342,6 +343,67 @@ def test_simulate_rejects_bad_rows(proposed_row, plant, controllers, scenarios):
                   Row(plant, controllers["proposed"], slow)])
     with pytest.raises(ValueError, match="row must be a Row, got int"):
         simulate_reference(3)
+
+
+# ---- the array form: simulate_arms ----------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def three_arms(plant):
+    """Three perturbed arms (the last with gravity), as Plants and as the (3, 9) array."""
+    arms = [plant.perturbed(1.05, 0.95), plant, dataclasses.replace(plant.perturbed(0.9, 1.1),
+                                                                   gravity=9.81)]
+    return arms, np.array([p.packed() for p in arms])
+
+
+@pytest.mark.parametrize("scenario", ["nominal", "noise", "disturbance"])
+def test_simulate_arms_equals_the_rows(three_arms, controllers, scenarios, scenario):
+    plants, arms = three_arms
+    sc = scenarios[scenario]
+    laws = [controllers["ctc"], controllers["zero"]]    # gravity kernels compiled elsewhere too
+    streams = [4, 0, 4]
+    metrics, failed = simulate_arms(arms, laws, sc, noise_streams=streams, duration=1.5, seed=3)
+    rows = [Row(p, c, sc, noise_stream=s) for p, s in zip(plants, streams, strict=True)
+            for c in laws]
+    ref = simulate(rows, duration=1.5, seed=3, record_every=0)
+    assert np.array_equal(metrics, ref.metrics) and np.array_equal(failed, ref.failed)
+
+
+def test_simulate_arms_names_the_exploding_row(plant, controllers, scenarios):
+    # dt = 0.15 s: the exact CTC loop (double pole at -20 1/s) is outside the RK4 region
+    args = ([plant.packed()], [controllers["proposed"], controllers["ctc"]], scenarios["nominal"])
+    with pytest.raises(SimulationError, match=r"row 1 \(arm 0, ctc/nominal\): state non-finite "
+                                              r"or beyond 1e\+06 at t = "):
+        simulate_arms(*args, dt=0.15, duration=15.0)
+    metrics, failed = simulate_arms(*args, dt=0.15, duration=15.0, on_failure="nan")
+    assert failed.tolist() == [False, True] and np.isnan(metrics[1]).all()
+
+
+@pytest.mark.parametrize("arms, kw, msg", [
+    ("arm", {}, r"arms must be an array of numbers of shape \(A, 9\), got str"),
+    (np.ones((2, 8)), {}, r"arms must have shape \(A, 9\) with A >= 1 \(columns m1, m2, L1, L2, "
+                          r"v1, v2, p1, p2, gravity\), got shape \(2, 8\)"),
+    (np.ones((0, 9)), {}, r"got shape \(0, 9\)"),
+    (np.r_[0.0, np.ones(8)][None], {}, r"arms\[0, 0\] \(m1\) must be > 0, got 0.0"),
+    (np.r_[np.ones(8), -9.81][None], {}, r"arms\[0, 8\] \(gravity\) must be >= 0, got -9.81"),
+    (np.r_[np.ones(5), np.nan, np.ones(3)][None], {}, r"arms\[0, 5\] \(v2\) must be finite"),
+    (np.r_[1.0, 1.0, 1e200, np.ones(6)][None], {}, r"arms\[0\]: inertia matrix M\(q\) .* is not finite and "
+                                          r"positive definite"),
+    (np.ones((1, 9)), {"controllers": []}, "controllers must contain at least one Controller"),
+    (np.ones((1, 9)), {"controllers": ["pd"]}, r"controllers\[0\] must be a Controller, got str"),
+    (np.ones((1, 9)), {"scenario": "nominal"}, "scenario must be a Scenario, got str"),
+    (np.ones((2, 9)), {"noise_streams": [0]}, r"noise_streams must be integers >= 0 of shape "
+                                              r"\(2,\), got int64 of shape \(1,\)"),
+    (np.ones((1, 9)), {"noise_streams": [-1]}, "noise_streams must be integers >= 0"),
+    (np.ones((1, 9)), {"noise_streams": [0.5]}, r"got float64 of shape \(1,\)"),
+    (np.ones((1, 9)), {"on_failure": "ignore"}, "on_failure must be 'raise' or 'nan'"),
+    (np.ones((1, 9)), {"dt": 3e-4, "duration": 1.0}, "must be a whole number of steps"),
+], ids=["type", "columns", "empty", "mass", "gravity", "nan", "overflow", "no-laws", "law-type",
+        "scenario", "streams-shape", "streams-negative", "streams-float", "on-failure", "steps"])
+def test_simulate_arms_rejects_bad_input(controllers, scenarios, arms, kw, msg):
+    args = {"controllers": [controllers["zero"]], "scenario": scenarios["nominal"], **kw}
+    with pytest.raises(ValueError, match=msg):
+        simulate_arms(arms, args.pop("controllers"), args.pop("scenario"), **args)
 
 
 @pytest.mark.parametrize("kw, msg", [

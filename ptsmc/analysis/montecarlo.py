@@ -14,17 +14,26 @@ Reproducibility
 ---------------
 Sample ``i`` of seed ``s`` draws its parameters from
 ``Generator(PCG64(SeedSequence([s, i], spawn_key=(1,))))`` and uses the noise stream ``i``
-(``Row(noise_stream=i)``, i.e. ``SeedSequence([s, i])`` in :meth:`Scenario.noise`); the distinct
-spawn key keeps parameters and noise independent. So a sample is a pure function of ``(seed, i)``,
-and a *chunk* of samples ``[start, stop)`` is a pure function of ``(seed, start, stop)``
-(:func:`run_chunk`). Each batch row is integrated independently by the compiled kernel, so results
-are bit-identical whatever the chunk size and the number of worker threads.
+(``SeedSequence([s, i])``, as :meth:`Scenario.noise` draws it); the distinct spawn key keeps
+parameters and noise independent. So a sample is a pure function of ``(seed, i)``, and a *chunk*
+of samples ``[start, stop)`` is a pure function of ``(seed, start, stop)`` (:func:`run_chunk`).
+Each batch row is integrated independently by the compiled kernel, so results are bit-identical
+whatever the chunk size and the number of worker threads.
+
+Speed
+-----
+A chunk builds no Python object per sample: the streams are seeded vectorised
+(:mod:`ptsmc.simulation.streams`, numpy's numbers bit for bit), the perturbed arms are one
+array and :func:`ptsmc.simulation.simulate.simulate_arms` packs them into the kernel's lane
+tables directly. The result equals that of a Plant and a Row per (sample, controller) through
+:func:`~ptsmc.simulation.simulate.simulate`, bit for bit (``tests/test_montecarlo.py``). The
+nominal plant's gravity is kept by every perturbed arm (the environment, not a drawn parameter).
 
 Memory
 ------
 Rows are simulated ``chunk`` samples at a time with ``record_every=0``: no trajectory is stored,
-the metrics accumulate while the batch steps, and per chunk only the rows and (noise scenario) one
-held-noise array of shape (n_hold, 4) per sample are alive.
+the metrics accumulate while the batch steps, and per chunk only the lane tables and (noise
+scenario) the held noise, shape (chunk, n_hold, 4), are alive.
 
 Scale-out
 ---------
@@ -58,7 +67,15 @@ from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.model.plant import Plant
 from ptsmc.simulation.metrics import METRIC_NAMES
 from ptsmc.simulation.scenarios import Scenario
-from ptsmc.simulation.simulate import DEFAULT_DT, Row, auto_step, simulate, stable_step_limits
+from ptsmc.simulation.simulate import (
+    DEFAULT_DT,
+    Row,
+    auto_step,
+    simulate,
+    simulate_arms,
+    stable_step_limits,
+)
+from ptsmc.simulation.streams import uniform_streams
 from ptsmc.validate import check_keys, check_steps, finite_float, integer, pair, positive_float
 from ptsmc.validate import workers as _workers
 
@@ -174,12 +191,28 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float, nominal: Pl
     stop = integer(stop, "stop", start + 1)
     spread = _spread(spread)
     centre = _plant(nominal).as_array()
-    out = np.empty((stop - start, len(PARAM_NAMES)))
-    for r, i in enumerate(range(start, stop)):
-        ss = np.random.SeedSequence([seed, i], spawn_key=_PARAM_SPAWN_KEY)
-        u = np.random.Generator(np.random.PCG64(ss)).uniform(-spread, spread, len(PARAM_NAMES))
-        out[r] = centre * (1.0 + u)
-    return out
+    # one SeedSequence([seed, i], spawn_key=(1,)) per sample, seeded vectorised (ptsmc.simulation.streams)
+    u = uniform_streams(seed, np.arange(start, stop), -spread, spread, (len(PARAM_NAMES),),
+                        spawn_key=_PARAM_SPAWN_KEY)
+    return centre * (1.0 + u)
+
+
+def _true_arms(scenario: Scenario, nominal: Plant, params: np.ndarray) -> np.ndarray:
+    """Return the real arms of drawn samples: ``scenario.true_plant(Plant(*p, gravity=g))`` packed.
+
+    Vectorised: masses x ``mass_scale``, lengths x ``length_scale``, the nominal plant's gravity
+    (the environment, not a drawn parameter). The first sample is checked against
+    :meth:`Scenario.true_plant` itself, which builds every arm should the two ever differ.
+    """
+    g = nominal.gravity
+    arms = np.empty((params.shape[0], len(PARAM_NAMES) + 1))
+    arms[:, :-1] = params
+    arms[:, -1] = g
+    arms[:, 0:2] *= scenario.mass_scale
+    arms[:, 2:4] *= scenario.length_scale
+    if not np.array_equal(arms[0], scenario.true_plant(Plant(*params[0], gravity=g)).packed()):
+        arms = np.array([scenario.true_plant(Plant(*p, gravity=g)).packed() for p in params])
+    return arms
 
 
 # --------------------------------------------------------------------------------------------
@@ -449,7 +482,7 @@ def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: flo
         f = [hi if bits >> k & 1 else lo for k in range(4)]
         p = Plant(m1=centre.m1 * f[0], m2=centre.m2 * f[1], L1=centre.L1 * f[2],
                   L2=centre.L2 * f[3], v1=centre.v1 * lo, v2=centre.v2 * lo,
-                  p1=centre.p1 * lo, p2=centre.p2 * lo)
+                  p1=centre.p1 * lo, p2=centre.p2 * lo, gravity=centre.gravity)
         rows += [Row(scenario.true_plant(p), c, scenario) for c in ctrls]
     limits = stable_step_limits(rows)
     for r, lim in zip(rows, limits, strict=True):
@@ -506,20 +539,18 @@ def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float 
     if check_step:
         _check_step(nominal, spread, ctrls, sc, dt)
     params = draw_parameters(seed, start, stop, spread, nominal)
-    rows = []
-    for k, i in enumerate(range(start, stop)):
-        plant = sc.true_plant(Plant(*params[k]))
-        rows += [Row(plant, c, sc, noise_stream=i) for c in ctrls]
+    arms = _true_arms(sc, nominal, params)
     t0 = time.perf_counter()
-    res = simulate(rows, duration=duration, dt=dt, seed=seed, record_every=0, workers=workers,
-                   on_failure="nan", check_step=False)
+    metrics, failed = simulate_arms(arms, ctrls, sc, noise_streams=np.arange(start, stop),
+                                    duration=duration, dt=dt, seed=seed, workers=workers,
+                                    on_failure="nan")
     elapsed = time.perf_counter() - t0
     nc = len(names)
     return MonteCarloResult(
         seed=seed, spread=spread, scenario=sc.name, controllers=names,
         sample=np.repeat(np.arange(start, stop), nc),
         controller=np.tile(np.array(names), stop - start),
-        params=np.repeat(params, nc, axis=0), metrics=res.metrics, failed=res.failed,
+        params=np.repeat(params, nc, axis=0), metrics=metrics, failed=failed,
         dt=dt, duration=duration, elapsed=elapsed)
 
 

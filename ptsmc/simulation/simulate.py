@@ -746,7 +746,8 @@ def check_arms(arms, name: str = "arms") -> np.ndarray:
     if bad.any():
         i, j = (int(v) for v in np.argwhere(bad)[0])
         what = "finite" if not math.isfinite(a[i, j]) else "> 0" if positive[j] else ">= 0"
-        raise InputError(f"{name}[{i}, {j}] ({ARM_FIELDS[j]}) must be {what}, got {a[i, j]!r}")
+        raise InputError(f"{name}[{i}, {j}] ({ARM_FIELDS[j]}) must be {what}, "
+                         f"got {float(a[i, j])!r}")
     with np.errstate(over="ignore", invalid="ignore"):
         m11, m12, m22 = inertia_terms(a[:, 0], a[:, 1], a[:, 2], a[:, 3], 0.0)
         det = m11 * m22 - m12 * m12
