@@ -65,6 +65,7 @@ from ptsmc.errors import InputTypeError
 from ptsmc.model.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.model.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.model.plant import Plant
+from ptsmc.simulation.kernel import BLOCK
 from ptsmc.simulation.metrics import METRIC_NAMES
 from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.simulate import (
@@ -96,8 +97,10 @@ __all__ = [
     "DEFAULT_CHUNK",
 ]
 
-#: default number of samples per simulated chunk (bounds the memory; see module docstring)
-DEFAULT_CHUNK = 1000
+#: default number of samples per simulated chunk (bounds the memory; see module docstring): a
+#: multiple of the kernel's block of lanes, so each law's rows of a chunk fill whole blocks (1000
+#: samples padded 24 lanes per law, 2.4 % of the work); results do not depend on it
+DEFAULT_CHUNK = 32 * BLOCK
 
 #: run-size estimates: assumed throughput [trajectory-steps/s per worker thread]. Measured with
 #: the four compared laws on the project's 2-core machine: 2e6 (loaded) to 1e7 (proposed law
