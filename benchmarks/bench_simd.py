@@ -14,8 +14,9 @@ change on the shared machine hits both; the printed ratios are ptsmc / C. Measur
 * kernel: ``simulate(rows, record_every=0, check_step=False, workers=w)`` (metrics accumulated,
   nothing recorded; the C reference computes no metrics);
 * montecarlo: ``monte_carlo(N, data=..., controllers=["proposed"], workers=w)``, the command's work:
-  drawing N perturbed arms (spread 10 %), the step check, building the rows, the kernel, the
-  result table (its arms differ from the C reference's scaling; the per-row work is the same law).
+  drawing N perturbed arms (spread 10 %), the step check, the lane tables, the kernel, the result
+  table (its arms differ from the C reference's scaling; the per-row work is the same law).
+  ``benchmarks/profile_montecarlo.py`` tables where its time goes.
 
 Run it on an idle machine: ``uptime`` is printed first.
 """

@@ -1,0 +1,105 @@
+"""Where a one-worker ``monte_carlo`` spends its time: a phase table (issue 13).
+
+Usage::
+
+    python benchmarks/profile_montecarlo.py [--samples 10000] [--controllers proposed,ctc,smc,pdsmc]
+                                            [--scenario nominal] [--workers 1] [--repeat 2]
+
+Wraps the phases of :func:`ptsmc.analysis.montecarlo.monte_carlo` with ``time.perf_counter``
+(no cProfile: its per-call overhead would inflate the Python phases) and prints, for the best of
+``--repeat`` runs, each phase's wall time and share of the run:
+
+* draw: the perturbed parameters (``draw_parameters``);
+* true arms: the scenario's scaling and gravity on the drawn parameters (``_true_arms``);
+* lane tables: ``simulate._pack`` (controller, scenario and plant fields, grouping into blocks),
+  of which noise: the held feedback noise (``_noise_table``, noise scenario only);
+* kernel: the compiled ``run_group`` calls, and kernel tables (``kernel.tables``: the reference
+  and the disturbance on the RK4 stage times);
+* step check: RK4 stability at the corners of the parameter box (``_check_step``), once a run;
+* rest: validation, result arrays, ``MonteCarloResult.concat``.
+
+"serial" is everything but the kernel: the part a second worker thread does not speed up.
+The machine's load average is printed first; run it on an idle machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import functools
+import os
+import sys
+import time
+
+from ptsmc.analysis import montecarlo as mc
+from ptsmc.dataset import load_dataset
+from ptsmc.simulation import kernel
+from ptsmc.simulation import simulate as sim
+
+TIMES: collections.defaultdict = collections.defaultdict(float)
+
+
+def _timed(name, fn):
+    @functools.wraps(fn)
+    def wrapper(*args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kw)
+        finally:
+            TIMES[name] += time.perf_counter() - t0
+    return wrapper
+
+
+def _instrument() -> None:
+    mc.draw_parameters = _timed("draw", mc.draw_parameters)
+    mc._true_arms = _timed("true arms", mc._true_arms)
+    mc._check_step = _timed("step check", mc._check_step)
+    sim._pack = _timed("lane tables", sim._pack)
+    sim._noise_table = _timed("  of which noise", sim._noise_table)
+    kernel.tables = _timed("kernel tables", kernel.tables)
+    compiled = sim._run_group
+    sim._run_group = lambda code, grav: _timed("kernel", compiled(code, grav))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=10_000)
+    ap.add_argument("--controllers", default="proposed,ctc,smc,pdsmc")
+    ap.add_argument("--scenario", default="nominal")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=2)
+    args = ap.parse_args(argv)
+    print("load average:", " ".join(f"{x:.2f}" for x in os.getloadavg()))
+    ds = load_dataset()
+    run = functools.partial(mc.monte_carlo, data=ds, controllers=args.controllers,
+                            scenario=args.scenario, workers=args.workers, progress=False)
+    run(40)                                   # compile or load the kernels
+    _instrument()
+    best = None
+    for _ in range(args.repeat):
+        TIMES.clear()
+        t0 = time.perf_counter()
+        res = run(args.samples)
+        TIMES["total"] = time.perf_counter() - t0
+        if best is None or TIMES["total"] < best["total"]:
+            best = dict(TIMES)
+    total = best.pop("total")
+    named = sum(v for k, v in best.items() if not k.startswith(" "))
+    best["rest"] = total - named
+    rows = len(res)
+    steps = rows * round(res.duration / res.dt)
+    print(f"monte_carlo({args.samples:,}, controllers={args.controllers}, "
+          f"scenario={args.scenario}, workers={args.workers}): {rows:,} rows, {total:.3f} s, "
+          f"{steps / total:.3g} trajectory-steps/s (kernel alone {steps / best['kernel']:.3g})")
+    order = ("kernel", "kernel tables", "draw", "true arms", "lane tables", "  of which noise",
+             "step check", "rest")
+    for name in order:
+        v = best.get(name, 0.0)
+        print(f"  {name:<18} {v:8.3f} s {100 * v / total:6.1f} %")
+    serial = total - best["kernel"]
+    print(f"  {'serial':<18} {serial:8.3f} s {100 * serial / total:6.1f} %")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
