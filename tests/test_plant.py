@@ -418,6 +418,14 @@ def test_toml_value_errors_name_the_file_and_table(tmp_path):
         Plant.from_dict([1, 2])
 
 
-def test_repr_shows_gravity_only_on_a_vertical_plane(plant):
-    assert repr(plant) == "Plant(m1=10.0, m2=1.0, L1=1.0, L2=1.0, v1=0.1, v2=0.1, p1=0.1, p2=0.1)"
-    assert repr(dataclasses.replace(plant, gravity=9.81)).endswith("p2=0.1, gravity=9.81)")
+def test_repr_names_every_field_and_round_trips(plant):
+    assert repr(plant) == ("Plant(m1=10.0, m2=1.0, L1=1.0, L2=1.0, v1=0.1, v2=0.1, p1=0.1, p2=0.1, "
+                           "gravity=0.0)")
+    vertical = dataclasses.replace(plant, gravity=9.81)
+    assert repr(vertical).endswith("p2=0.1, gravity=9.81)")
+    assert eval(repr(vertical), {"Plant": Plant}) == vertical
+
+
+def test_gravity_has_no_default():
+    with pytest.raises(TypeError, match="gravity"):
+        Plant(m1=10.0, m2=1.0, L1=1.0, L2=1.0, v1=0.1, v2=0.1, p1=0.1, p2=0.1)

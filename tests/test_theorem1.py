@@ -230,7 +230,7 @@ def test_reaching_lp_hand_computed():
     # kp = 0: a_i = eta_i (+ Coriolis of |q'| <= 1e-9), so the least h is |M| eta with
     # M = [[12, 1], [1, 1]]: h = (12*1 + 1*2, 1*1 + 1*2) = (14, 3).
     from ptsmc.model.plant import Plant
-    p = Plant(10.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    p = Plant(10.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, gravity=0.0)
     ref = Reference(o1=0.0, o2=np.pi / 2, a1=0.0, a2=0.0, w=1.0)
     res = th.reaching_lp(p, h=(14.5, 3.1), kp=(0, 0), c=(5, 5), reference=ref, e_max=1e-9,
                          de_max=1e-9, q2_points=2, dq_points=2, eta=(1.0, 2.0))

@@ -449,7 +449,7 @@ def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: flo
         f = [hi if bits >> k & 1 else lo for k in range(4)]
         p = Plant(m1=centre.m1 * f[0], m2=centre.m2 * f[1], L1=centre.L1 * f[2],
                   L2=centre.L2 * f[3], v1=centre.v1 * lo, v2=centre.v2 * lo,
-                  p1=centre.p1 * lo, p2=centre.p2 * lo)
+                  p1=centre.p1 * lo, p2=centre.p2 * lo, gravity=centre.gravity)
         rows += [Row(scenario.true_plant(p), c, scenario) for c in ctrls]
     limits = stable_step_limits(rows)
     for r, lim in zip(rows, limits, strict=True):
@@ -508,7 +508,7 @@ def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float 
     params = draw_parameters(seed, start, stop, spread, nominal)
     rows = []
     for k, i in enumerate(range(start, stop)):
-        plant = sc.true_plant(Plant(*params[k]))
+        plant = sc.true_plant(Plant(*params[k], gravity=nominal.gravity))
         rows += [Row(plant, c, sc, noise_stream=i) for c in ctrls]
     t0 = time.perf_counter()
     res = simulate(rows, duration=duration, dt=dt, seed=seed, record_every=0, workers=workers,

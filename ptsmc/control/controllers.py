@@ -9,10 +9,10 @@ controller sees them), ``qd, dqd, ddqd`` the reference of eq. (67); every argume
 ``(2,)`` or ``(N, 2)`` and ``tau`` [N m] has the same shape. Errors follow the paper:
 ``e = qd - q``, ``e' = qd' - q'`` (eq. 5-6), ``s = e' + c e`` (eq. 7).
 
-The control laws themselves are the elementwise kernels ``*_terms`` below: plain numpy code,
-registered with numba. The batch simulator's lane loops (:mod:`ptsmc.simulation.kernel`) restate
-them operation for operation with scalar builtins (so it vectorises and compiles fast); tests
-compare the two.
+The control laws themselves are the elementwise kernels ``*_terms`` below, dispatched by
+:func:`control_from_trig`: plain numpy code, registered with numba, the one statement of each law
+in ptsmc. :meth:`Controller.torque` calls them on arrays; the batch simulator
+(:mod:`ptsmc.simulation.kernel`) compiles them into its vectorised lane loops.
 Model-based controllers (CTC, SMC) carry their own *nominal* model (a :class:`Plant`), which stays
 nominal when the plant is perturbed (scenario 1). No gain has a default: the paper's (Remark 3) and
 the comparison gains are read from ``data/gains.toml`` (``load_dataset().controllers``).
@@ -24,16 +24,12 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba.extending import register_jitable
+from numba import types
+from numba.extending import overload, register_jitable
 
 from ptsmc.errors import InputError
-from ptsmc.model.plant import (
-    Plant,
-    coriolis_from_sin,
-    friction_terms,
-    gravity_from_cos,
-    inertia_from_cos,
-)
+from ptsmc.model.elementwise import sat, sgn
+from ptsmc.model.plant import Plant, inverse_dynamics_from_trig
 from ptsmc.validate import as_joint_array, check_keys, pair, positive_float
 
 __all__ = [
@@ -66,23 +62,6 @@ N_GAINS = 8
 
 
 @register_jitable
-def sat(x):
-    """Saturation sat(x) = min(1, max(-1, x)): the paper's replacement for sgn (Remark 3).
-
-    Parameters
-    ----------
-    x : float or ndarray
-        Argument (s / phi in eq. 8).
-
-    Returns
-    -------
-    float or ndarray
-        In [-1, 1].
-    """
-    return np.minimum(1.0, np.maximum(-1.0, x))
-
-
-@register_jitable
 def proposed_terms(kp1, kp2, h1, h2, c1, c2, phi, e1, e2, de1, de2):
     """Proposed law, eq. (8) with sgn -> sat(s/phi): tau_i = kp_i e_i + h_i sat(s_i / phi)."""
     s1 = de1 + c1 * e1
@@ -91,43 +70,9 @@ def proposed_terms(kp1, kp2, h1, h2, c1, c2, phi, e1, e2, de1, de2):
 
 
 @register_jitable
-def model_terms(nom, q1, q2, w1, w2, a1, a2):
-    """M^(q) a + N^(q, q') + F^(q') + G^(q) with the nominal model ``nom`` (m1..p2, gravity)."""
-    gnom = nom[8] if nom.size > 8 else 0.0     # model-free laws carry zeros(8)
-    return model_from_trig(nom[0], nom[1], nom[2], nom[3], nom[4], nom[5], nom[6], nom[7], gnom,
-                           np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2), w1, w2, a1, a2)
-
-
-@register_jitable
-def model_from_trig(m1, m2, L1, L2, v1, v2, p1, p2, gnom, s2, c2, c1, c12, w1, w2, a1, a2):
-    """:func:`model_terms` given the nominal parameters, sin q2, cos q2, cos q1 and cos(q1 + q2).
-
-    On the horizontal plane (``gnom = 0``) the gravity term is skipped (c1, c12 unused). The
-    batch simulator calls this with its vectorised sine and cosine.
-    """
-    m11, m12, m22 = inertia_from_cos(m1, m2, L1, L2, c2)
-    n1, n2 = coriolis_from_sin(m2, L1, L2, s2, w1, w2)
-    f1, f2 = friction_terms(v1, v2, p1, p2, w1, w2)
-    u1 = m11 * a1 + m12 * a2 + n1 + f1
-    u2 = m12 * a1 + m22 * a2 + n2 + f2
-    if gnom != 0.0:
-        g1, g2 = gravity_from_cos(m1, m2, L1, L2, gnom, c1, c12)
-        u1 = u1 + g1
-        u2 = u2 + g2
-    return u1, u2
-
-
-@register_jitable
 def ctc_acceleration(kp1, kp2, kv1, kv2, e1, e2, de1, de2, ddqd1, ddqd2):
     """Return the acceleration command of computed torque: qd'' + Kv e' + Kp e."""
     return ddqd1 + kv1 * de1 + kp1 * e1, ddqd2 + kv2 * de2 + kp2 * e2
-
-
-@register_jitable
-def ctc_terms(nom, kp1, kp2, kv1, kv2, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Compute the computed-torque law [28]: tau = M^(q)(qd'' + Kv e' + Kp e) + N^ + F^ + G^."""
-    a1, a2 = ctc_acceleration(kp1, kp2, kv1, kv2, e1, e2, de1, de2, ddqd1, ddqd2)
-    return model_terms(nom, q1, q2, w1, w2, a1, a2)
 
 
 @register_jitable
@@ -143,37 +88,123 @@ def smc_switching(u1, u2, c1, c2, k1, k2, phi, e1, e2, de1, de2):
 
 
 @register_jitable
-def smc_terms(nom, c1, c2, k1, k2, phi, q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
-    """Compute standard SMC: tau = M^(q)(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi), s = e' + c e."""
-    a1, a2 = smc_acceleration(c1, c2, de1, de2, ddqd1, ddqd2)
-    u1, u2 = model_terms(nom, q1, q2, w1, w2, a1, a2)
-    return smc_switching(u1, u2, c1, c2, k1, k2, phi, e1, e2, de1, de2)
+def pdsmc_terms(kp1, kp2, kd1, kd2, k1, k2, c1, c2, e1, e2, de1, de2):
+    """PD-SMC [29]: tau = Kp e + Kd e' + K sgn(s), s = e' + c e (discontinuous, by design)."""
+    return (kp1 * e1 + kd1 * de1 + k1 * sgn(de1 + c1 * e1),
+            kp2 * e2 + kd2 * de2 + k2 * sgn(de2 + c2 * e2))
 
 
 @register_jitable
-def pdsmc_terms(kp1, kp2, kd1, kd2, k1, k2, c1, c2, e1, e2, de1, de2):
-    """PD-SMC [29]: tau = Kp e + Kd e' + K sgn(s), s = e' + c e (discontinuous, by design)."""
-    return (kp1 * e1 + kd1 * de1 + k1 * np.sign(de1 + c1 * e1),
-            kp2 * e2 + kd2 * de2 + k2 * np.sign(de2 + c2 * e2))
+def _proposed_law(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    return proposed_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], e1, e2, de1, de2)
 
 
-@register_jitable(inline="always")
+@register_jitable
+def _ctc_law(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    a1, a2 = ctc_acceleration(g[0], g[1], g[2], g[3], e1, e2, de1, de2, ddqd1, ddqd2)
+    return inverse_dynamics_from_trig(n[0], n[1], n[2], n[3], n[4], n[5], n[6], n[7], gn,
+                                      s2, c2, c1, c12, w1, w2, a1, a2)
+
+
+@register_jitable
+def _smc_law(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    a1, a2 = smc_acceleration(g[0], g[1], de1, de2, ddqd1, ddqd2)
+    u1, u2 = inverse_dynamics_from_trig(n[0], n[1], n[2], n[3], n[4], n[5], n[6], n[7], gn,
+                                        s2, c2, c1, c12, w1, w2, a1, a2)
+    return smc_switching(u1, u2, g[0], g[1], g[2], g[3], g[4], e1, e2, de1, de2)
+
+
+@register_jitable
+def _pdsmc_law(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    return pdsmc_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], e1, e2, de1, de2)
+
+
+@register_jitable
+def _zero_law(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    return 0.0 * e1, 0.0 * e2   # 0 * e: NaN in, NaN out
+
+
+#: the laws by code (``CODES``), each f(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2,
+#: ddqd1, ddqd2)
+_LAWS = (_proposed_law, _ctc_law, _smc_law, _pdsmc_law, _zero_law)
+
+
+def control_from_trig(code, g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    """Torque of the law ``code`` (see ``CODES``): the one dispatch of the five laws.
+
+    Used by :meth:`Controller.torque` (numpy) and by the batch kernel, compiled: there ``code`` is a
+    compile-time constant and only that law is compiled into the lane loop.
+
+    Parameters
+    ----------
+    code : int
+        Controller code (``CODES``).
+    g : sequence of 8 floats
+        Packed gains of the law (:meth:`Controller.packed`).
+    n : sequence of floats
+        Nominal model m1..p2 (the first 8 values are read) of the model-based laws (CTC, SMC);
+        unused by the others.
+    gn : float or None
+        Gravity of the nominal model [m/s^2]; None: the law models no gravity (horizontal plane).
+    s2, c2, c1, c12 : float or ndarray
+        sin q2, cos q2, cos q1, cos(q1 + q2) of the *measured* angles (model-based laws only).
+    w1, w2 : float or ndarray
+        Measured joint velocities [rad/s].
+    e1, e2, de1, de2 : float or ndarray
+        Tracking errors qd - q [rad] and qd' - q' [rad/s].
+    ddqd1, ddqd2 : float or ndarray
+        Reference accelerations [rad/s^2].
+
+    Returns
+    -------
+    tau1, tau2 : float or ndarray
+        [N m].
+    """
+    return _LAWS[code](g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
+
+
+@overload(control_from_trig, inline="always")
+def _control_from_trig_jit(code, g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+    if not isinstance(code, types.IntegerLiteral):
+        return None   # the kernel passes a literal code (numba.literally); nothing else compiles it
+    law = _LAWS[code.literal_value]
+
+    def impl(code, g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2):
+        return law(g, n, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
+
+    return impl
+
+
 def control_terms(code, g, nom, q1, q2, w1, w2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
-    """Dispatch on the controller code (see ``CODES``); ``g`` is the packed gain vector."""
-    e1 = qd1 - q1
-    e2 = qd2 - q2
-    de1 = dqd1 - w1
-    de2 = dqd2 - w2
-    if code == 0:
-        return proposed_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], e1, e2, de1, de2)
-    if code == 1:
-        return ctc_terms(nom, g[0], g[1], g[2], g[3], q1, q2, w1, w2, e1, e2, de1, de2, ddqd1, ddqd2)
-    if code == 2:
-        return smc_terms(nom, g[0], g[1], g[2], g[3], g[4], q1, q2, w1, w2, e1, e2, de1, de2,
-                         ddqd1, ddqd2)
-    if code == 3:
-        return pdsmc_terms(g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], e1, e2, de1, de2)
-    return 0.0 * e1, 0.0 * e2
+    """Torque of the law ``code`` at the measured state, numpy (see :func:`control_from_trig`).
+
+    Parameters
+    ----------
+    code : int
+        Controller code (``CODES``).
+    g : ndarray, shape (8,)
+        Packed gains.
+    nom : ndarray, shape (9,) or (8,)
+        Nominal model (zeros(8) for the model-free laws).
+    q1, q2, w1, w2 : float or ndarray
+        Measured angles [rad] and velocities [rad/s].
+    qd1, qd2, dqd1, dqd2, ddqd1, ddqd2 : float or ndarray
+        Reference, eq. (67).
+
+    Returns
+    -------
+    tau1, tau2 : float or ndarray
+        [N m].
+    """
+    e1, e2 = qd1 - q1, qd2 - q2
+    de1, de2 = dqd1 - w1, dqd2 - w2
+    if code in (1, 2):
+        s2, c2, c1, c12 = np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2)
+    else:
+        s2 = c2 = c1 = c12 = 0.0
+    gn = float(nom[8]) if len(nom) > 8 else None
+    return control_from_trig(code, g, nom, gn, s2, c2, c1, c12, w1, w2, e1, e2, de1, de2, ddqd1,
+                             ddqd2)
 
 
 # --------------------------------------------------------------------------------------------

@@ -26,11 +26,11 @@ Batch convention (everywhere in ptsmc): joint vectors have shape ``(2,)`` or ``(
 first); matrices then have shape ``(2, 2)`` or ``(N, 2, 2)``.
 
 The elementwise kernels ``inertia_terms``, ``coriolis_terms``, ``friction_terms``,
-``gravity_terms`` and ``acceleration_terms`` (and their ``*_from_cos`` / ``*_from_sin`` forms) are
-written with numpy ufuncs only and serve numpy arrays and numba alike. The batch simulator's SIMD
-lane loops (:mod:`ptsmc.simulation.kernel`) restate the same formulas, operation for operation, with
-scalar builtins (numba compiles them far faster and vectorises them); tests check the two against
-each other (``tests/test_digital_sim.py``, ``tests/test_simulate.py``).
+``gravity_terms``, ``acceleration_terms`` (and the ``*_from_cos`` / ``*_from_sin`` / ``*_from_trig``
+forms, which take the sines and cosines as arguments) are the one statement of eq. (66) in ptsmc.
+They use arithmetic and the primitives of :mod:`ptsmc.model.elementwise` only, so they run on numpy
+arrays from Python and compile, inlined, into the batch simulator's vectorised lane loops
+(:mod:`ptsmc.simulation.kernel`), which passes its own vectorisable sine and cosine.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ptsmc.errors import InputError
+from ptsmc.model.elementwise import sgn
 from ptsmc.validate import as_joint_array, check_complete, check_keys, nonnegative_float, positive_float
 from ptsmc.validate import table as as_table
 
@@ -59,6 +60,8 @@ __all__ = [
     "gravity_terms",
     "gravity_from_cos",
     "acceleration_terms",
+    "inverse_dynamics_from_trig",
+    "forward_dynamics_from_trig",
 ]
 
 # --------------------------------------------------------------------------------------------
@@ -168,7 +171,7 @@ def friction_terms(v1, v2, p1, p2, dq1, dq2):
     f1, f2 : float or ndarray
         [N m].
     """
-    return v1 * dq1 + p1 * np.sign(dq1), v2 * dq2 + p2 * np.sign(dq2)
+    return v1 * dq1 + p1 * sgn(dq1), v2 * dq2 + p2 * sgn(dq2)
 
 
 @register_jitable
@@ -238,6 +241,79 @@ def acceleration_terms(m11, m12, m22, r1, r2):
     return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
 
 
+@register_jitable
+def inverse_dynamics_from_trig(m1, m2, L1, L2, v1, v2, p1, p2, g, s2, c2, c1, c12, w1, w2, a1, a2):
+    """Torque M(q) a + N(q, q') + F(q') + G(q) that gives the acceleration ``a``, eq. (1) and (66).
+
+    The model-based laws (CTC, SMC) evaluate it with their nominal model; the trigonometric values
+    are arguments so that the batch kernel passes its own vectorisable sine and cosine.
+
+    Parameters
+    ----------
+    m1, m2, L1, L2, v1, v2, p1, p2 : float
+        Plant parameters (Table 2 units).
+    g : float or None
+        Gravitational acceleration in the arm's plane [m/s^2]. None: G is not evaluated (the
+        horizontal plane; compiled, the gravity code is removed); 0 gives G = 0 as well.
+    s2, c2, c1, c12 : float or ndarray
+        sin q2, cos q2, cos q1, cos(q1 + q2).
+    w1, w2 : float or ndarray
+        Joint velocities [rad/s].
+    a1, a2 : float or ndarray
+        Joint accelerations [rad/s^2].
+
+    Returns
+    -------
+    u1, u2 : float or ndarray
+        Joint torques [N m].
+    """
+    m11, m12, m22 = inertia_from_cos(m1, m2, L1, L2, c2)
+    n1, n2 = coriolis_from_sin(m2, L1, L2, s2, w1, w2)
+    f1, f2 = friction_terms(v1, v2, p1, p2, w1, w2)
+    u1 = m11 * a1 + m12 * a2 + n1 + f1
+    u2 = m12 * a1 + m22 * a2 + n2 + f2
+    if g is not None:
+        g1, g2 = gravity_from_cos(m1, m2, L1, L2, g, c1, c12)
+        u1 = u1 + g1
+        u2 = u2 + g2
+    return u1, u2
+
+
+@register_jitable
+def forward_dynamics_from_trig(m1, m2, L1, L2, v1, v2, p1, p2, g, s2, c2, c1, c12, w1, w2, u1, u2):
+    """Joint accelerations q'' = M(q)^-1 (u - N - F - G) for the total torque ``u = tau + d``, eq. (1).
+
+    Parameters
+    ----------
+    m1, m2, L1, L2, v1, v2, p1, p2 : float
+        Plant parameters (Table 2 units).
+    g : float or None
+        Gravitational acceleration in the arm's plane [m/s^2]; None: G not evaluated (as
+        :func:`inverse_dynamics_from_trig`).
+    s2, c2, c1, c12 : float or ndarray
+        sin q2, cos q2, cos q1, cos(q1 + q2).
+    w1, w2 : float or ndarray
+        Joint velocities [rad/s].
+    u1, u2 : float or ndarray
+        Total joint torques tau + d [N m].
+
+    Returns
+    -------
+    a1, a2 : float or ndarray
+        [rad/s^2].
+    """
+    m11, m12, m22 = inertia_from_cos(m1, m2, L1, L2, c2)
+    n1, n2 = coriolis_from_sin(m2, L1, L2, s2, w1, w2)
+    f1, f2 = friction_terms(v1, v2, p1, p2, w1, w2)
+    r1 = u1 - n1 - f1
+    r2 = u2 - n2 - f2
+    if g is not None:
+        g1, g2 = gravity_from_cos(m1, m2, L1, L2, g, c1, c12)
+        r1 = r1 - g1
+        r2 = r2 - g2
+    return acceleration_terms(m11, m12, m22, r1, r2)
+
+
 # --------------------------------------------------------------------------------------------
 # Parameters
 # --------------------------------------------------------------------------------------------
@@ -295,9 +371,9 @@ class Plant:
     p1, p2 : float
         Coulomb friction levels [N m], >= 0.
     gravity : float, keyword
-        Gravitational acceleration g [m/s^2] in the plane of motion, >= 0: 0 (the default: no
-        gravity) for the paper's horizontal plane, 9.81 for a vertical plane (see
-        :meth:`gravity_torque`). Data files state it (``data/plant.toml``).
+        Gravitational acceleration g [m/s^2] in the plane of motion, >= 0, required: 0 for the
+        paper's horizontal plane, 9.81 for a vertical plane (see :meth:`gravity_torque`). Data
+        files state it (``data/plant.toml``).
 
     Raises
     ------
@@ -318,7 +394,7 @@ class Plant:
     v2: float
     p1: float
     p2: float
-    gravity: float = field(default=0.0, kw_only=True)
+    gravity: float = field(kw_only=True)
 
     def __post_init__(self):
         for name in ("m1", "m2", "L1", "L2"):
@@ -336,9 +412,8 @@ class Plant:
             raise InputError(f"inertia matrix M(q) of {self} is not positive definite")
 
     def __repr__(self) -> str:
-        """Table 2 fields; ``gravity`` only when nonzero (the paper's horizontal plane reads as Table 2)."""
-        fields = PLANT_FIELDS if self.gravity == 0.0 else PLANT_TOML_FIELDS
-        return f"Plant({', '.join(f'{f}={getattr(self, f)!r}' for f in fields)})"
+        """Return ``Plant(m1=..., ..., p2=..., gravity=...)``: every field, so ``eval(repr(p)) == p``."""
+        return f"Plant({', '.join(f'{f}={getattr(self, f)!r}' for f in PLANT_TOML_FIELDS)})"
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
@@ -578,14 +653,16 @@ class Plant:
         tau = as_joint_array(tau, "tau")
         if tau.shape != q.shape:
             raise InputError(f"tau must have shape {q.shape}, got {tau.shape}")
-        r = tau - self.coriolis(q, dq) - self.friction(dq) - self.gravity_torque(q)
+        u = tau
         if disturbance is not None:
             d = as_joint_array(disturbance, "disturbance")
             if d.shape != q.shape:
                 raise InputError(f"disturbance must have shape {q.shape}, got {d.shape}")
-            r = r + d
-        m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q[..., 1])
-        return np.stack(acceleration_terms(m11, m12, m22, r[..., 0], r[..., 1]), -1)
+            u = tau + d
+        q1, q2 = q[..., 0], q[..., 1]
+        return np.stack(forward_dynamics_from_trig(
+            *self.packed(), np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2),
+            dq[..., 0], dq[..., 1], u[..., 0], u[..., 1]), -1)
 
     def coupling_torque(self, q, dq, ddq) -> dict[str, np.ndarray]:
         r"""Independent joint decomposition, eq. (2)-(4): ``m_ii(q) q_i'' + d_i = tau_i``.

@@ -26,7 +26,10 @@ import numpy as np
 from numba import literally, njit, prange
 
 from ptsmc._io import write_text_atomic
+from ptsmc.control.controllers import control_from_trig
 from ptsmc.errors import OutputError
+from ptsmc.model.elementwise import clip
+from ptsmc.model.plant import forward_dynamics_from_trig
 from ptsmc.model.reference import reference_terms
 from ptsmc.simulation.metrics import (
     M_CHATTERING,
@@ -85,7 +88,7 @@ def drop_stale_kernel_cache() -> None:
         digest = hashlib.sha256(b"".join(
             (root / n).read_bytes()
             for n in ("model/plant.py", "control/controllers.py", "model/reference.py",
-                      "simulation/vecmath.py", "simulation/metrics.py",
+                      "simulation/vecmath.py", "simulation/metrics.py", "model/elementwise.py",
                       "simulation/kernel.py"))).hexdigest()
         cache = here / "__pycache__"
         stamp = cache / "kernel.sha256"
@@ -103,125 +106,44 @@ drop_stale_kernel_cache()
 
 
 # --------------------------------------------------------------------------------------------
-# One lane: the law, the arm, the metrics (inlined into the lane loops)
+# One lane: the law and the arm (inlined into the lane loops)
 # --------------------------------------------------------------------------------------------
 
 
-# The lane versions of eq. (66) and of the laws of ptsmc.control.controllers: the same formulas,
-# operation for operation (so the results agree bit for bit with those numpy functions for the
-# same sine and cosine), written with scalar builtins and branch-free selects so numba types them
-# quickly and LLVM vectorises the lane loops. They take scalars only: an array argument of an
-# inlined function costs reference-count calls inside the loop, which stop vectorisation.
-# tests/test_kernel.py checks them against the numpy API.
+# The law is ptsmc.control.controllers.control_from_trig and the arm is
+# ptsmc.model.plant.forward_dynamics_from_trig: the one statement of eq. (8), the comparison laws and
+# eq. (66) in ptsmc, compiled here with the vectorisable sincos. The helpers below take scalars and
+# tuples only: an array argument of an inlined function costs reference-count calls inside the
+# loop, which stop vectorisation.
 
 _inline = njit(inline="always", error_model="numpy")
 
 
 @_inline
-def _sgn(x):
-    """sgn(x): 1, -1, or x itself for +-0 and NaN (np.sign)."""
-    return select(x > 0.0, 1.0, select(x < 0.0, -1.0, x))
+def _law(code, grav, g, n, q1, q2, w1, w2, r):
+    """Torque of law ``code`` at the measured state; ``g`` gains (8), ``n`` nominal model (9).
 
-
-@_inline
-def _sat(x):
-    """sat(x) = min(1, max(-1, x)), Remark 3."""
-    return min(1.0, max(-1.0, x))
-
-
-@_inline
-def _clip(x, limit):
-    """Actuator saturation clip(x, -limit, limit); limit = inf leaves x unchanged."""
-    return min(limit, max(-limit, x))
-
-
-@_inline
-def _proposed(grav, g, n, q1, q2, w1, w2, r):
-    """Eq. (8) with the boundary layer: tau = kp e + h sat((e' + c e) / phi) (proposed_terms).
-
-    ``g`` gains (tuple of 8), ``n`` nominal model (tuple of 9), ``r`` reference (qd, qd', qd'').
+    ``r`` is the reference (qd1, qd2, qd1', qd2', qd1'', qd2'') at the evaluation time.
     """
-    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
-    return (g[0] * e1 + g[2] * _sat((de1 + g[4] * e1) / g[6]),
-            g[1] * e2 + g[3] * _sat((de2 + g[5] * e2) / g[6]))
-
-
-@_inline
-def _pdsmc(grav, g, n, q1, q2, w1, w2, r):
-    """PD-SMC: tau = kp e + kd e' + k sgn(e' + c e) (pdsmc_terms)."""
-    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
-    return (g[0] * e1 + g[2] * de1 + g[4] * _sgn(de1 + g[6] * e1),
-            g[1] * e2 + g[3] * de2 + g[5] * _sgn(de2 + g[7] * e2))
-
-
-@_inline
-def _zero(grav, g, n, q1, q2, w1, w2, r):
-    """No torque (0 * e: NaN in, NaN out, like the numpy API)."""
-    return 0.0 * (r[0] - q1), 0.0 * (r[1] - q2)
-
-
-@_inline
-def _model(grav, n, q1, q2, w1, w2, a1, a2):
-    """M a + N + F (+ G) of the parameters n = (m1..p2, g) (model_from_trig / eq. 66)."""
-    m1, m2, L1, L2 = n[0], n[1], n[2], n[3]
     s2, c2 = sincos(q2)
-    m2l2 = m2 * L2 * L2
-    m12c = m2 * L1 * L2 * c2
-    m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
-    m12 = m2l2 + m12c
-    m22 = m2l2 + 0.0 * c2
-    hs = m2 * L1 * L2 * s2
-    u1 = m11 * a1 + m12 * a2 + -hs * (2.0 * w1 * w2 + w2 * w2) + (n[4] * w1 + n[6] * _sgn(w1))
-    u2 = m12 * a1 + m22 * a2 + hs * w1 * w1 + (n[5] * w2 + n[7] * _sgn(w2))
+    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
     if grav:
-        gg = n[8]
-        gv2 = m2 * gg * L2 * sincos(q1 + q2)[1]
-        gv1 = (m1 + m2) * gg * L1 * sincos(q1)[1] + gv2
-        u1 = select(gg != 0.0, u1 + gv1, u1)
-        u2 = select(gg != 0.0, u2 + gv2, u2)
-    return u1, u2
+        return control_from_trig(code, g, n, n[8], s2, c2, sincos(q1)[1], sincos(q1 + q2)[1],
+                                 w1, w2, e1, e2, de1, de2, r[4], r[5])
+    return control_from_trig(code, g, n, None, s2, c2, 0.0, 0.0, w1, w2, e1, e2, de1, de2,
+                             r[4], r[5])
 
 
 @_inline
-def _ctc(grav, g, n, q1, q2, w1, w2, r):
-    """Compute computed torque: tau = M^(qd'' + Kv e' + Kp e) + N^ + F^ + G^ (ctc_terms)."""
-    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
-    return _model(grav, n, q1, q2, w1, w2, r[4] + g[2] * de1 + g[0] * e1,
-                  r[5] + g[3] * de2 + g[1] * e2)
-
-
-@_inline
-def _smc(grav, g, n, q1, q2, w1, w2, r):
-    """Compute standard SMC: tau = M^(qd'' + c e') + N^ + F^ + G^ + K sat(s / phi) (smc_terms)."""
-    e1, e2, de1, de2 = r[0] - q1, r[1] - q2, r[2] - w1, r[3] - w2
-    u1, u2 = _model(grav, n, q1, q2, w1, w2, r[4] + g[0] * de1, r[5] + g[1] * de2)
-    return (u1 + g[2] * _sat((de1 + g[0] * e1) / g[4]),
-            u2 + g[3] * _sat((de2 + g[1] * e2) / g[4]))
-
-
-@_inline
-def _accel(grav, p, q1, q2, w1, w2, tau1, tau2, d):
-    """Return q'' of eq. (1): M(q)^-1 (tau + d - N - F - G) of the real arm p = (m1..p2, g)."""
-    m1, m2, L1, L2 = p[0], p[1], p[2], p[3]
+def _accel(grav, p, q1, q2, w1, w2, u1, u2):
+    """Return q'' of eq. (1) of the real arm p = (m1..p2, g) under the total torque u = tau + d."""
     s2, c2 = sincos(q2)
-    m2l2 = m2 * L2 * L2
-    m12c = m2 * L1 * L2 * c2
-    m11 = (m1 + m2) * L1 * L1 + m2l2 + 2.0 * m12c
-    m12 = m2l2 + m12c
-    m22 = m2l2 + 0.0 * c2
-    hs = m2 * L1 * L2 * s2
-    n1 = -hs * (2.0 * w1 * w2 + w2 * w2)
-    n2 = hs * w1 * w1
-    r1 = tau1 + d - n1 - (p[4] * w1 + p[6] * _sgn(w1))
-    r2 = tau2 + d - n2 - (p[5] * w2 + p[7] * _sgn(w2))
     if grav:
-        gg = p[8]
-        gv2 = m2 * gg * L2 * sincos(q1 + q2)[1]
-        gv1 = (m1 + m2) * gg * L1 * sincos(q1)[1] + gv2
-        r1 = select(gg != 0.0, r1 - gv1, r1)
-        r2 = select(gg != 0.0, r2 - gv2, r2)
-    det = m11 * m22 - m12 * m12
-    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+        return forward_dynamics_from_trig(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8],
+                                          s2, c2, sincos(q1)[1], sincos(q1 + q2)[1], w1, w2,
+                                          u1, u2)
+    return forward_dynamics_from_trig(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], None,
+                                      s2, c2, 0.0, 0.0, w1, w2, u1, u2)
 
 
 # --------------------------------------------------------------------------------------------
@@ -239,7 +161,7 @@ W_X = 0 * _L          # 4 slots: q1 q2 q1' q2'
 W_DP = 4 * _L         # 4: the previous stage's derivative (q1', q2', q1'', q2'')
 W_S = 8 * _L          # 4: D1 + 2 D2 + 2 D3 + D4
 W_NZ = 12 * _L        # 4: held feedback noise
-W_DZ = 16 * _L        # 3: disturbance at t_k, t_k + dt/2, t_k + dt
+W_DZ = 16 * _L        # 1 (of 3 reserved): disturbance at the current stage's time
 W_TK = 19 * _L        # 2: applied torque at t_k (sampled: held)
 W_A = 21 * _L         # 16: metric accumulators
 W_TV = 37 * _L        # 2: torque total variation
@@ -250,7 +172,7 @@ N_SLOTS = 45
 
 
 @njit(cache=True, error_model="numpy")
-def _stage_law(code, grav, F, W, c, wgt, first, r, st):
+def _stage_law(code, grav, F, W, c, wgt, first, r):
     """RK4 stage with the continuous law evaluated at the stage state (measured = y + noise).
 
     ``code`` and ``grav`` are compile-time constants (``literally``): the law chain is pruned.
@@ -276,19 +198,11 @@ def _stage_law(code, grav, F, W, c, wgt, first, r, st):
              F[(F_NOM + 6) * _L + i], F[(F_NOM + 7) * _L + i], F[(F_NOM + 8) * _L + i])
         p = (F[i], F[_L + i], F[2 * _L + i], F[3 * _L + i], F[4 * _L + i], F[5 * _L + i],
              F[6 * _L + i], F[7 * _L + i], F[8 * _L + i])
-        if code == 0:
-            t1, t2 = _proposed(grav, g, n, m1, m2, m3, m4, rr)
-        elif code == 1:
-            t1, t2 = _ctc(grav, g, n, m1, m2, m3, m4, rr)
-        elif code == 2:
-            t1, t2 = _smc(grav, g, n, m1, m2, m3, m4, rr)
-        elif code == 3:
-            t1, t2 = _pdsmc(grav, g, n, m1, m2, m3, m4, rr)
-        else:
-            t1, t2 = _zero(grav, g, n, m1, m2, m3, m4, rr)
-        t1 = _clip(t1, F[F_LIM * _L + i])
-        t2 = _clip(t2, F[(F_LIM + 1) * _L + i])
-        a1, a2 = _accel(grav, p, y1, y2, y3, y4, t1, t2, W[W_DZ + st * _L + i])
+        t1, t2 = _law(code, grav, g, n, m1, m2, m3, m4, rr)
+        t1 = clip(t1, F[F_LIM * _L + i])
+        t2 = clip(t2, F[(F_LIM + 1) * _L + i])
+        d = W[W_DZ + i]
+        a1, a2 = _accel(grav, p, y1, y2, y3, y4, t1 + d, t2 + d)
         W[W_TK + i] = select(first, t1, W[W_TK + i])
         W[W_TK + _L + i] = select(first, t2, W[W_TK + _L + i])
         W[W_DP + i] = y3
@@ -302,7 +216,7 @@ def _stage_law(code, grav, F, W, c, wgt, first, r, st):
 
 
 @njit(cache=True, error_model="numpy")
-def _stage_held(grav, F, W, c, wgt, first, st):
+def _stage_held(grav, F, W, c, wgt, first):
     """RK4 stage with the held torque in the TK slots (sampled-data controller)."""
     literally(grav)
     for i in range(BLOCK):
@@ -312,8 +226,8 @@ def _stage_held(grav, F, W, c, wgt, first, st):
         y4 = select(first, W[W_X + 3 * _L + i], W[W_X + 3 * _L + i] + c * W[W_DP + 3 * _L + i])
         p = (F[i], F[_L + i], F[2 * _L + i], F[3 * _L + i], F[4 * _L + i], F[5 * _L + i],
              F[6 * _L + i], F[7 * _L + i], F[8 * _L + i])
-        a1, a2 = _accel(grav, p, y1, y2, y3, y4, W[W_TK + i], W[W_TK + _L + i],
-                        W[W_DZ + st * _L + i])
+        d = W[W_DZ + i]
+        a1, a2 = _accel(grav, p, y1, y2, y3, y4, W[W_TK + i] + d, W[W_TK + _L + i] + d)
         W[W_DP + i] = y3
         W[W_DP + _L + i] = y4
         W[W_DP + 2 * _L + i] = a1
@@ -322,6 +236,13 @@ def _stage_held(grav, F, W, c, wgt, first, st):
         W[W_S + _L + i] = select(first, y4, W[W_S + _L + i] + wgt * y4)
         W[W_S + 2 * _L + i] = select(first, a1, W[W_S + 2 * _L + i] + wgt * a1)
         W[W_S + 3 * _L + i] = select(first, a2, W[W_S + 3 * _L + i] + wgt * a2)
+
+
+@njit(cache=True, error_model="numpy")
+def _load_dist(W, IX, DT, k, st):
+    """Put every lane's disturbance at RK4 stage time ``st`` (0: t_k, 1: t_k + dt/2, 2: t_k + dt)."""
+    for i in range(BLOCK):
+        W[W_DZ + i] = DT[IX[I_DIST * _L + i], k, st]
 
 
 @njit(cache=True, error_model="numpy")
@@ -419,23 +340,14 @@ def _sample(code, grav, F, W, r, Ts, first):
         n = (F[(F_NOM) * _L + i], F[(F_NOM + 1) * _L + i], F[(F_NOM + 2) * _L + i],
              F[(F_NOM + 3) * _L + i], F[(F_NOM + 4) * _L + i], F[(F_NOM + 5) * _L + i],
              F[(F_NOM + 6) * _L + i], F[(F_NOM + 7) * _L + i], F[(F_NOM + 8) * _L + i])
-        if code == 0:
-            u1, u2 = _proposed(grav, g, n, y1, y2, y3, y4, rr)
-        elif code == 1:
-            u1, u2 = _ctc(grav, g, n, y1, y2, y3, y4, rr)
-        elif code == 2:
-            u1, u2 = _smc(grav, g, n, y1, y2, y3, y4, rr)
-        elif code == 3:
-            u1, u2 = _pdsmc(grav, g, n, y1, y2, y3, y4, rr)
-        else:
-            u1, u2 = _zero(grav, g, n, y1, y2, y3, y4, rr)
+        u1, u2 = _law(code, grav, g, n, y1, y2, y3, y4, rr)
         delay = F[F_DELAY * _L + i] != 0.0
         c1 = select(delay, W[W_UP + i], u1)
         c2 = select(delay, W[W_UP + _L + i], u2)
         W[W_UP + i] = u1
         W[W_UP + _L + i] = u2
-        W[W_TK + i] = _clip(c1, F[F_LIM * _L + i])
-        W[W_TK + _L + i] = _clip(c2, F[(F_LIM + 1) * _L + i])
+        W[W_TK + i] = clip(c1, F[F_LIM * _L + i])
+        W[W_TK + _L + i] = clip(c2, F[(F_LIM + 1) * _L + i])
 
 
 @njit(cache=True, error_model="numpy")
@@ -449,6 +361,11 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
     literally(code)
     literally(grav)
     h2 = 0.5 * dt
+    # The stage flag as a run-time value: a literal argument (True, False) would make numba compile
+    # a separate copy of each lane loop per call site. The stage's disturbance goes to one fixed
+    # slot (_load_dist) so that every access of a lane loop stays at a constant offset.
+    yes = n_steps >= 0
+    no = n_steps < 0
     W = np.zeros(N_SLOTS * _L)
     FK = np.full(BLOCK, -1, np.int64)
     for i in range(BLOCK):
@@ -470,10 +387,6 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                     for c in range(4):
                         W[W_NZ + c * _L + i] = NOISE[ni, j, c] if ni >= 0 else 0.0
                 j_prev = j
-        for i in range(BLOCK):
-            di = IX[I_DIST * _L + i]
-            for st in range(3):
-                W[W_DZ + st * _L + i] = DT[di, k, st]
         rk = RT[k]
         wt = 0.5 * dt if (k == 0 or k == n_steps) else dt
         after = t >= transient - 1e-12
@@ -489,12 +402,14 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                         XREC[row, rr, c] = W[W_X + c * _L + i]
         # ---- the torque at t_k and the first stage ----
         if nsub == 0:
-            _stage_law(code, grav, F, W, 0.0, 1.0, True, rk[0], 0)
+            _load_dist(W, IX, DT, k, 0)
+            _stage_law(code, grav, F, W, 0.0, 1.0, yes, rk[0])
         else:
             if k % nsub == 0:
                 _sample(code, grav, F, W, rk[0], Ts, k == 0)
             if k < n_steps:
-                _stage_held(grav, F, W, 0.0, 1.0, True, 0)
+                _load_dist(W, IX, DT, k, 0)
+                _stage_held(grav, F, W, 0.0, 1.0, yes)
         if k == 0:  # chattering counts no jump into the first torque
             for i in range(BLOCK):
                 W[W_A + 14 * _L + i] = W[W_TK + i]
@@ -511,13 +426,17 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
             break
         # ---- stages 2-4 (the noise sample and, sampled, the torque are held over the step) ----
         if nsub == 0:
-            _stage_law(code, grav, F, W, h2, 2.0, False, rk[1], 1)
-            _stage_law(code, grav, F, W, h2, 2.0, False, rk[1], 1)
-            _stage_law(code, grav, F, W, dt, 1.0, False, rk[2], 2)
+            _load_dist(W, IX, DT, k, 1)
+            _stage_law(code, grav, F, W, h2, 2.0, no, rk[1])
+            _stage_law(code, grav, F, W, h2, 2.0, no, rk[1])
+            _load_dist(W, IX, DT, k, 2)
+            _stage_law(code, grav, F, W, dt, 1.0, no, rk[2])
         else:
-            _stage_held(grav, F, W, h2, 2.0, False, 1)
-            _stage_held(grav, F, W, h2, 2.0, False, 1)
-            _stage_held(grav, F, W, dt, 1.0, False, 2)
+            _load_dist(W, IX, DT, k, 1)
+            _stage_held(grav, F, W, h2, 2.0, no)
+            _stage_held(grav, F, W, h2, 2.0, no)
+            _load_dist(W, IX, DT, k, 2)
+            _stage_held(grav, F, W, dt, 1.0, no)
         _combine(W, dt, FK, k + 1, max_state)
         alive = 0
         for i in range(BLOCK):

@@ -18,8 +18,9 @@ Beyond ``2^20 pi/2`` the reduction loses accuracy gradually; NaN and inf give Na
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
-from numba.extending import intrinsic
+from numba import njit
+
+from ptsmc.model.elementwise import select
 
 __all__ = ["sincos", "select", "ACCURATE_RANGE"]
 
@@ -42,39 +43,6 @@ _C3 = 2.48015872894767294178e-05
 _C4 = -2.75573143513906633035e-07
 _C5 = 2.08757232129817482790e-09
 _C6 = -1.13596475577881948265e-11
-
-
-@intrinsic
-def _select(typingctx, cond, a, b):
-    """Emit LLVM ``select``: one instruction, no branch.
-
-    numba's ``a if c else b`` makes basic blocks, which slow its compiler down on the large inlined
-    lane loops and may block vectorisation.
-    """
-    if not isinstance(cond, types.Boolean) or a != b or not isinstance(a, types.Float | types.Integer):
-        return None
-
-    def codegen(context, builder, signature, args):
-        return builder.select(args[0], args[1], args[2])
-
-    return a(cond, a, b), codegen
-
-
-@njit(inline="always")
-def select(cond, a, b):
-    """Return ``a if cond else b`` for two floats (or two integers) of one type, branch-free.
-
-    Parameters
-    ----------
-    cond : bool
-    a, b : float or int
-        Of one type.
-
-    Returns
-    -------
-    float or int
-    """
-    return _select(cond, a, b)
 
 
 @njit(inline="always", error_model="numpy")
@@ -100,8 +68,8 @@ def sincos(x):
         _C5 + z * _C6)))))))
     quad = k - 4.0 * np.floor(k * 0.25)          # k mod 4 in {0, 1, 2, 3}
     odd = (quad == 1.0) | (quad == 3.0)
-    sn = _select(odd, c, s)
-    cs = _select(odd, s, c)
-    sn = _select(quad >= 2.0, -sn, sn)
-    cs = _select((quad == 1.0) | (quad == 2.0), -cs, cs)
+    sn = select(odd, c, s)
+    cs = select(odd, s, c)
+    sn = select(quad >= 2.0, -sn, sn)
+    cs = select((quad == 1.0) | (quad == 2.0), -cs, cs)
     return sn, cs

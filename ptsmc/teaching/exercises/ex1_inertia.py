@@ -13,7 +13,7 @@ from ptsmc.teaching.exercises.feedback import RTOL, Feedback, close
 __all__ = ["EX1_ARM", "EX1_Q2_RANGE", "check_inertia_bounds"]
 
 #: Exercise 1's arm: lighter than Table 2 [kg, m, N m s, N m] (friction plays no part here).
-EX1_ARM = Plant(m1=4.0, m2=2.0, L1=0.6, L2=0.4, v1=0.1, v2=0.1, p1=0.1, p2=0.1)
+EX1_ARM = Plant(m1=4.0, m2=2.0, L1=0.6, L2=0.4, v1=0.1, v2=0.1, p1=0.1, p2=0.1, gravity=0.0)
 #: its joint-2 range [rad]: -60 deg .. 120 deg
 EX1_Q2_RANGE = (-math.pi / 3, 2 * math.pi / 3)
 
