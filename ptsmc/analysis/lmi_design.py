@@ -2,82 +2,27 @@ r"""A certificate for the boundary-layer loop: a polytopic descriptor LMI (Finsl
 
 :func:`certify_boundary_layer` and :func:`design_boundary_layer` return certificates (gains,
 gamma, P, the vertex matrices A) that :func:`ptsmc.analysis.verify.check_certificate` re-checks
-with numpy.
+with numpy. The derivation, step by step with a numeric check after each step, is notebook 03
+(sections 5-7); in short:
 
-Step 1: the loop inside the boundary layer
-------------------------------------------
-Inside ``|s_i| <= phi`` the law (8) with ``sat`` is the stiff PD ``tau = Kt e + Kd e'``,
-``Kt = diag(kp + h c / phi)``, ``Kd = diag(h / phi)``. With ``e = qd - q`` the plant (1) gives
-``M(q) e'' = -Kt e - Kd e' + w``, ``w = M qd'' + N + F - d``. For ``x = (e, e')``
+* Inside ``|s_i| <= phi`` eq. (8) is the PD ``tau = Kt e + Kd e'`` (:func:`boundary_layer_gains`),
+  so ``x = (e, e')`` obeys ``x' = A(M) x + B g`` with ``g = M^-1 (M qd'' + N + F - d)``.
+* ``channel="acceleration"`` (default): ``B = [0; I]``, g enters the acceleration rows only, as in
+  the paper's eq. (40)-(45). ``channel="full"`` (``B = I``, eq. (61) as printed) is a labelled
+  contrast: it caps gamma below 1 for any gains.
+* Eq. (49) for that channel, ``V' <= -|W x|^2 + |g|^2 / gamma^2`` with ``V = x^T P x``, is imposed
+  in descriptor form with Finsler's multiplier G (:func:`finsler_block`), affine in M, at every
+  vertex of the Assumption 1 box (eq. 11): one ``(P, G, beta = 1/gamma^2)`` for all vertices, a
+  common Lyapunov function also for time-varying M(q(t)). ``weight = (w_e, w_de)`` is W.
+* The ceiling ``gamma < 1 / ||W (sI - A(M))^-1 B||_inf`` (:func:`channel_ceiling`,
+  :func:`ptsmc.analysis.verify.gamma_ceiling`) bounds what any certificate can reach.
+* Stage 1 minimises beta; stage 2 fixes ``beta = (1 + backoff) beta_1`` and maximises the margin
+  ``t`` so that the certificate is strictly feasible and survives rounding. Only an "optimal"
+  stage 2 (picos' ``claimedStatus``) whose (P, gamma) pass the numpy check at every vertex is
+  returned; anything else raises :class:`LMIInfeasible`. The solver sees the channel scaled by the
+  ceiling (beta near 1); every reported number is unscaled.
 
-.. math::  \dot x = A(M) x + B g, \qquad
-           A(M) = \begin{bmatrix} 0 & I \\ -M^{-1}K_t & -M^{-1}K_d \end{bmatrix}, \quad
-           B = \begin{bmatrix} 0 \\ I \end{bmatrix}, \quad g = M^{-1} w .
-
-Step 2: the perturbation channel
---------------------------------
-The first block row is the kinematics ``e' = e'``: exact, no perturbation enters it. The
-paper's g of eq. (40)-(45), (52) is ``(0, .)``: it enters the acceleration rows only, so its
-input matrix is ``B = [0; I]`` (``channel="acceleration"``, the default; g is an angular
-acceleration [rad/s^2]). Letting g enter all four rows (``B = I``, ``channel="full"``, the
-Schur off-diagonal ``P`` of eq. (61) as printed) overstates the channel: it asks the loop to
-reject a perturbation of the kinematic row, which no feedback can, and caps gamma below 1 for
-any gains. It is kept only as a labelled contrast.
-
-Step 3: eq. (49) for this channel (the dissipation inequality)
---------------------------------------------------------------
-With ``V = x^T P x``, ``V' = 2 x^T P (A x + B g)``. Asking
-``V' <= -|W x|^2 + |g|^2 / gamma^2`` for all (x, g) is, with ``beta = 1/gamma^2``,
-
-.. math::  \begin{bmatrix} P A + A^T P + W^T W & P B \\ B^T P & -\beta I \end{bmatrix} \prec 0,
-
-the Schur form (eq. 60-61) of ``P A + A^T P + W^T W + gamma^2 P B B^T P < 0``; with B = W = I it
-is eq. (49) as printed. ``W = diag(w_e I, w_de I)`` weights the state (``|x|`` mixes rad and
-rad/s; ``weight=(1, 1)`` is the unweighted norm, ``(c, 1)`` measures both in rad/s like s).
-
-Step 4: descriptor form and Finsler's lemma
--------------------------------------------
-``A(M)`` depends on ``M^-1``, not affinely on M, so vertices of M prove nothing for A(M) in
-the interior. In descriptor form ``E(M) y = Abar x + E(M) B g`` (``y = x'``,
-``E(M) = diag(I, M)``, ``Abar = [[0, I], [-Kt, -Kd]]``) everything is affine in M. The
-inequality of step 3 is ``xi^T Theta xi < 0`` for ``xi = (x, y, g) != 0`` with ``N xi = 0``,
-
-.. math::  \Theta = \begin{bmatrix} W^TW & P & 0 \\ P & 0 & 0 \\ 0 & 0 & -\beta I \end{bmatrix},
-           \qquad N = [\bar A,\ -E(M),\ E(M) B],
-
-and by Finsler's lemma this holds iff some ``G = [G1; G2; G3]`` gives
-``Theta + G N + N^T G^T < 0`` (:func:`finsler_block`): linear in ``(P, G, beta)``, affine in M.
-
-Step 5: the polytope
---------------------
-Imposing step 4 with one ``(P, G, beta)`` at every vertex of the Assumption 1 box
-``m_ij^- <= m_ij <= m_ij^+`` (eq. 11) makes it hold on the whole box by convexity, also for
-time-varying ``M(q(t))`` (a common quadratic Lyapunov function). Conservative, not exact: one G
-for all vertices, and the box is larger than the set of ``M(q)`` the arm reaches. It certifies
-only the boundary-layer dynamics: reaching the layer is Theorem 1's job, eq. (18).
-
-Step 6: the ceiling for this channel
-------------------------------------
-Step 3 implies the bounded-real bound ``gamma < 1 / ||W (sI - A(M))^-1 B||_inf`` for every M
-of the box (:func:`ptsmc.analysis.verify.gamma_ceiling`; for one M it is also sufficient). At
-``s = 0``, ``A^-1 B = [-Kt^-1 M; 0]``, so ``gamma < 1/||w_e Kt^-1 M||_2``: for equal joint gains
-``Kt = kt I`` that is ``kt / (w_e lambda_max(M))``, 385 1/s for Remark 3 and Table 2. The peak of
-``|G(j omega)|`` is not at DC but near ``omega = sqrt(kt/lambda)``, where the damping acts:
-:func:`channel_ceiling` gives it in closed form per inertia mode lambda. For Remark 3 it is
-about ``kd / lambda_max(M)`` = 1100/14.3 = 77 1/s (unweighted): gamma is set by ``h/phi`` and the
-largest inertia, and kp moves it in the fifth digit.
-
-Stages and back-off
--------------------
-Stage 1 minimises beta (statuses: picos' ``claimedStatus`` is "optimal" when cvxopt met its
-tolerances, "unknown" when it stopped without certifying optimality, "infeasible" when it found
-a certificate of infeasibility). Stage 2 fixes ``beta = (1 + backoff) beta_1`` (the back-off:
-a slightly smaller gamma, ``gamma_2 = gamma_1 / sqrt(1 + backoff)``) and maximises the margin
-``t`` (``LMI << -t I``, ``P >> t I``, ``trace P <= p_trace``), so that the certificate is strictly
-inside the feasible set and survives rounding. Only an "optimal" stage 2 whose (P, gamma) pass
-the numpy check at every vertex is returned; anything else raises :class:`LMIInfeasible`.
-Internally the channel is scaled, ``B -> sigma B`` with sigma the numpy ceiling, so that the
-solver sees beta near 1; every reported number (``beta``, ``gamma``, ``P``, ``A``) is unscaled.
+It certifies the boundary-layer dynamics only: reaching the layer is Theorem 1's eq. (18).
 """
 
 from __future__ import annotations

@@ -32,14 +32,12 @@ r"""The paper's LMI (eq. 57-65) in picos and its audit.
    :func:`eq49_on_eigenvectors` (the eigenvector argument) and a dual (Farkas) certificate,
    :func:`infeasibility_certificate` / :func:`check_infeasibility_certificate`, checked in numpy.
 
-   *The dual certificate.* Write the LMI as ``F(P, beta) = F0 + F_P(P) + beta F_b < 0`` with
-   ``F0 = diag(I, 0)``, ``F_P(P) = [[P A + A^T P, P], [P, 0]]``, ``F_b = diag(0, -I)``, plus
-   ``P > 0``, ``beta > 0``. If ``Z >= 0``, ``W >= 0``, ``u >= 0``, not all zero, satisfy
-   ``<Z, F_P(E)> = <W, E>`` for every symmetric E, ``<Z, F_b> = u`` and ``<Z, F0> >= 0``, then a
-   feasible (P, beta) would give ``0 > <Z, F> - <W, P> - u beta = <Z, F0> >= 0``: a
-   contradiction, so no (P, beta) exists. For an eigenpair ``A v = lambda v`` with
-   ``Re lambda >= 0`` (one exists: ``trace A_new = 0``), ``z = (v, 0)``, ``Z = Re(z z^*)``,
-   ``W = 2 Re(lambda) Re(v v^*)``, ``u = 0`` is such a certificate with ``<Z, F0> = |v|^2 = 1``.
+   *The dual certificate* (derived in notebook 03, section 3, step 4). With the LMI written as
+   ``F0 + F_P(P) + beta F_b < 0``, ``F0 = diag(I, 0)``, ``F_P(P) = [[P A + A^T P, P], [P, 0]]``,
+   ``F_b = diag(0, -I)``: ``Z >= 0``, ``W >= 0``,
+   ``u >= 0`` with ``<Z, F_P(E)> = <W, E>`` for every symmetric E, ``<Z, F_b> = u`` and
+   ``<Z, F0> >= 0`` exclude every (P, beta); an eigenpair of ``A_new`` with ``Re lambda >= 0``
+   gives one.
 """
 
 from __future__ import annotations
