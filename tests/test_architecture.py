@@ -1,8 +1,8 @@
 """The package's architecture: no private name crosses a module boundary, the layers hold.
 
 The layers and the absence of import cycles are import-linter contracts (``pyproject.toml``,
-``lint-imports`` in CI); this file checks what import-linter does not: private *names*, and that eq. (66) and the
-elementwise primitives (sgn, sat, clip, select) are written in one place only.
+``lint-imports`` in CI); this file checks what import-linter does not: private *names*, and
+that eq. (66) and the elementwise primitives (sgn, sat, clip, select) are written once.
 """
 
 from __future__ import annotations
