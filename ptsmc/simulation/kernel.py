@@ -70,8 +70,6 @@ K_CODE = 0        # controller code (ptsmc.control.controllers.CODES)
 K_NSUB = 1        # RK4 steps per controller sample; 0: continuous-time controller
 K_GRAV = 2        # 1: gravity in the real arm or in the nominal model
 N_KFIELDS = 3
-# ---- accumulators: ACC[slot, lane] ----------------------------------------------------------
-_N_ACC = 16
 
 
 def drop_stale_kernel_cache() -> None:
@@ -163,7 +161,15 @@ W_S = 8 * _L          # 4: D1 + 2 D2 + 2 D3 + D4
 W_NZ = 12 * _L        # 4: held feedback noise
 W_DZ = 16 * _L        # 1 (of 3 reserved): disturbance at the current stage's time
 W_TK = 19 * _L        # 2: applied torque at t_k (sampled: held)
-W_A = 21 * _L         # 16: metric accumulators
+W_A = 21 * _L         # 16: metric accumulators, two slots (joints 1, 2) each, at W_A + A_*:
+A_IAE = 0 * _L        #   integral of |e| (trapezoid)
+A_ISE = 2 * _L        #   integral of e^2
+A_ITAE = 4 * _L       #   integral of t |e|
+A_SQ_AFTER = 6 * _L   #   sum of e^2 on the grid after the transient (RMS)
+A_PEAK_E = 8 * _L     #   max |e| after the transient
+A_PEAK_TAU = 10 * _L  #   max |tau|
+A_ENERGY = 12 * _L    #   integral of tau^2
+A_PREV_TAU = 14 * _L  #   the previous grid point's torque (chattering)
 W_TV = 37 * _L        # 2: torque total variation
 W_QP = 39 * _L        # 2: previous encoder positions
 W_VF = 41 * _L        # 2: filtered velocity estimate
@@ -267,8 +273,8 @@ def _combine(W, dt, FK, k1, max_state):
 def _metrics_pass(W, r, wt, tw, af):
     """Accumulate every lane's metrics at the grid point t_k (see ptsmc.simulation.metrics).
 
-    ``wt`` trapezoid weight, ``tw = wt t``, ``af`` 1.0 after the transient else 0.0; A[14:16]
-    holds the previous torque (the first torque at k = 0, so no jump into it is counted).
+    ``wt`` trapezoid weight, ``tw = wt t``, ``af`` 1.0 after the transient else 0.0; slot
+    A_PREV_TAU holds the previous torque (the first torque at k = 0, so no jump into it is counted).
     """
     r0 = r[0]
     r1 = r[1]
@@ -277,26 +283,26 @@ def _metrics_pass(W, r, wt, tw, af):
         t2 = W[W_TK + _L + i]
         e1 = r0 - W[W_X + i]
         e2 = r1 - W[W_X + _L + i]
-        W[W_TV + i] += abs(t1 - W[W_A + 14 * _L + i])
-        W[W_TV + _L + i] += abs(t2 - W[W_A + 15 * _L + i])
+        W[W_TV + i] += abs(t1 - W[W_A + A_PREV_TAU + i])
+        W[W_TV + _L + i] += abs(t2 - W[W_A + A_PREV_TAU + _L + i])
         ae1 = abs(e1)
         ae2 = abs(e2)
-        W[W_A + i] += wt * ae1
-        W[W_A + _L + i] += wt * ae2
-        W[W_A + 2 * _L + i] += wt * e1 * e1
-        W[W_A + 3 * _L + i] += wt * e2 * e2
-        W[W_A + 4 * _L + i] += tw * ae1
-        W[W_A + 5 * _L + i] += tw * ae2
-        W[W_A + 6 * _L + i] += af * e1 * e1
-        W[W_A + 7 * _L + i] += af * e2 * e2
-        W[W_A + 8 * _L + i] = max(W[W_A + 8 * _L + i], af * ae1)
-        W[W_A + 9 * _L + i] = max(W[W_A + 9 * _L + i], af * ae2)
-        W[W_A + 10 * _L + i] = max(W[W_A + 10 * _L + i], abs(t1))
-        W[W_A + 11 * _L + i] = max(W[W_A + 11 * _L + i], abs(t2))
-        W[W_A + 12 * _L + i] += wt * t1 * t1
-        W[W_A + 13 * _L + i] += wt * t2 * t2
-        W[W_A + 14 * _L + i] = t1
-        W[W_A + 15 * _L + i] = t2
+        W[W_A + A_IAE + i] += wt * ae1
+        W[W_A + A_IAE + _L + i] += wt * ae2
+        W[W_A + A_ISE + i] += wt * e1 * e1
+        W[W_A + A_ISE + _L + i] += wt * e2 * e2
+        W[W_A + A_ITAE + i] += tw * ae1
+        W[W_A + A_ITAE + _L + i] += tw * ae2
+        W[W_A + A_SQ_AFTER + i] += af * e1 * e1
+        W[W_A + A_SQ_AFTER + _L + i] += af * e2 * e2
+        W[W_A + A_PEAK_E + i] = max(W[W_A + A_PEAK_E + i], af * ae1)
+        W[W_A + A_PEAK_E + _L + i] = max(W[W_A + A_PEAK_E + _L + i], af * ae2)
+        W[W_A + A_PEAK_TAU + i] = max(W[W_A + A_PEAK_TAU + i], abs(t1))
+        W[W_A + A_PEAK_TAU + _L + i] = max(W[W_A + A_PEAK_TAU + _L + i], abs(t2))
+        W[W_A + A_ENERGY + i] += wt * t1 * t1
+        W[W_A + A_ENERGY + _L + i] += wt * t2 * t2
+        W[W_A + A_PREV_TAU + i] = t1
+        W[W_A + A_PREV_TAU + _L + i] = t2
 
 
 @njit(cache=True, error_model="numpy")
@@ -412,8 +418,8 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                 _stage_held(grav, F, W, 0.0, 1.0, yes)
         if k == 0:  # chattering counts no jump into the first torque
             for i in range(BLOCK):
-                W[W_A + 14 * _L + i] = W[W_TK + i]
-                W[W_A + 15 * _L + i] = W[W_TK + _L + i]
+                W[W_A + A_PREV_TAU + i] = W[W_TK + i]
+                W[W_A + A_PREV_TAU + _L + i] = W[W_TK + _L + i]
         _metrics_pass(W, rk[0], wt, wt * t, af)
         if record:
             rr = k // stride
@@ -451,13 +457,13 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
         FAIL[row] = FK[i]
         for jj in range(2):
             a = W_A + jj * _L + i
-            MET[row, M_IAE, jj] = W[a]
-            MET[row, M_ISE, jj] = W[a + 2 * _L]
-            MET[row, M_ITAE, jj] = W[a + 4 * _L]
-            MET[row, M_RMS, jj] = math.sqrt(W[a + 6 * _L] / n_after) if n_after > 0 else math.nan
-            MET[row, M_PEAK_E, jj] = W[a + 8 * _L] if n_after > 0 else math.nan
-            MET[row, M_PEAK_TAU, jj] = W[a + 10 * _L]
-            MET[row, M_ENERGY, jj] = W[a + 12 * _L]
+            MET[row, M_IAE, jj] = W[a + A_IAE]
+            MET[row, M_ISE, jj] = W[a + A_ISE]
+            MET[row, M_ITAE, jj] = W[a + A_ITAE]
+            MET[row, M_RMS, jj] = math.sqrt(W[a + A_SQ_AFTER] / n_after) if n_after > 0 else math.nan
+            MET[row, M_PEAK_E, jj] = W[a + A_PEAK_E] if n_after > 0 else math.nan
+            MET[row, M_PEAK_TAU, jj] = W[a + A_PEAK_TAU]
+            MET[row, M_ENERGY, jj] = W[a + A_ENERGY]
             MET[row, M_CHATTERING, jj] = W[W_TV + jj * _L + i] / T
         if FK[i] >= 0:
             for m in range(N_METRICS):
