@@ -2,9 +2,17 @@
 
 Fixtures build on each other: ``dataset`` -> ``plant``, ``controllers`` (nominal model),
 ``scenarios``, ``reference`` -> ``rows``.
+
+The suite runs in parallel (pytest-xdist, ``-n auto --dist loadscope`` in pyproject.toml: a test
+module or a notebook stays on one worker). Before the workers start, the controller compiles the
+batch kernel of every (law, gravity) pair into numba's disk cache, one pair per process
+(:func:`ptsmc.simulation.simulate.precompile`), so no two workers compile the same kernel; with a
+warm cache this only loads it (about a second).
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 import pytest
@@ -14,6 +22,23 @@ from ptsmc.dataset import Dataset
 from ptsmc.model.plant import Plant
 from ptsmc.model.reference import Reference
 from ptsmc.simulation.simulate import Row
+
+
+def pytest_sessionstart(session):
+    """Precompile the batch kernels once for a parallel run (see the module docstring)."""
+    config = session.config
+    n = getattr(config.option, "numprocesses", None)
+    if hasattr(config, "workerinput") or not isinstance(n, int) or n < 2 \
+            or config.option.collectonly:
+        return
+    from ptsmc.simulation.simulate import precompile
+
+    t0 = time.perf_counter()
+    precompile(processes=n)
+    reporter = config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line(f"ptsmc: batch kernels compiled or loaded in {time.perf_counter() - t0:.1f} s "
+                            f"({n} processes)")
 
 
 @pytest.fixture(scope="session")

@@ -44,7 +44,7 @@ from ptsmc.simulation.metrics import (
 )
 from ptsmc.simulation.vecmath import select, sincos
 
-__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group"]
+__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group", "compile_pair"]
 
 #: lanes per block: a multiple of the widest vector (8 doubles), small enough to stay in L1
 BLOCK = 32
@@ -544,3 +544,32 @@ def run_group(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, tr
         b = blocks[jb]
         _run_block(code, grav, K[b, K_NSUB], F[b], IX[b], RT, DT, NOISE, hold, dt, n_steps,
                    transient, stride, XREC, TREC, MET, FAIL, max_state)
+
+
+def compile_pair(code: int, grav: bool) -> None:
+    """Compile :func:`run_group` for one (law, gravity) pair, or load it from numba's cache.
+
+    Runs one step of one padding block (no row, nothing written), so the call costs only the
+    compilation (several seconds the first time) or the cache load.
+
+    Parameters
+    ----------
+    code : int
+        Controller code (``ptsmc.control.controllers.CODES``).
+    grav : bool
+        Whether the block models gravity.
+
+    Returns
+    -------
+    None
+    """
+    K = np.zeros((1, N_KFIELDS), np.int64)
+    F = np.zeros((1, N_FIELDS * BLOCK))
+    IX = np.zeros((1, N_IFIELDS * BLOCK), np.int64)
+    IX[0, :BLOCK] = -1          # padding lanes: no original row
+    IX[0, BLOCK:2 * BLOCK] = -1  # no noise
+    RT, DT = tables(np.zeros(5), np.zeros((1, 2)), 1e-3, 1)
+    with np.errstate(all="ignore"):
+        run_group(code, grav, np.zeros(1, np.int64), K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0,
+                  1e-3, 1, 0.0, 0, np.zeros((0, 1, 4)), np.zeros((0, 1, 2)),
+                  np.zeros((0, N_METRICS, 2)), np.zeros(0, np.int64), 1e6)

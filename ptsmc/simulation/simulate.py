@@ -33,7 +33,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from ptsmc.control.controllers import Controller
+from ptsmc.control.controllers import CODES, CONTROLLER_NAMES, Controller
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.csvfile import float_g
 from ptsmc.csvfile import write_csv as write_csv_file
@@ -43,11 +43,12 @@ from ptsmc.model.reference import Reference
 from ptsmc.simulation import kernel as _k
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
 from ptsmc.simulation.scenarios import Scenario
-from ptsmc.validate import MAX_STEPS, check_steps, nonnegative_int, pair, positive_float
+from ptsmc.validate import MAX_STEPS, check_steps, integer, nonnegative_int, pair, positive_float
 from ptsmc.validate import workers as check_workers
 
 __all__ = [
     "DEFAULT_DT",
+    "precompile",
     "Row",
     "auto_step",
     "SimulationError",
@@ -385,6 +386,65 @@ def _run_group(code: int, grav: bool):
         if lit == [code, grav]:
             return cres.entry_point
     return _k.run_group
+
+
+def _compile_timed(code: int, grav: bool) -> float:
+    import time
+
+    t0 = time.perf_counter()
+    _k.compile_pair(code, grav)
+    return time.perf_counter() - t0
+
+
+def precompile(controllers: Sequence[str] = CONTROLLER_NAMES, gravity: Sequence[bool] = (False, True),
+               processes: int | None = None) -> dict[tuple[str, bool], float]:
+    """Compile the batch kernel of every (law, gravity) pair into numba's cache, in parallel.
+
+    The first :func:`simulate` of a law in a fresh environment compiles its kernel (about 6 s per
+    pair on one core); the result is cached on disk, so this needs doing once per installation.
+    ``precompile`` does it ahead, one pair per process, e.g. before a class or a parallel test run
+    (the test suite calls it before its workers start, so they only load the cache).
+
+    Parameters
+    ----------
+    controllers : sequence of str
+        Names from ``CONTROLLER_NAMES`` (default: all five).
+    gravity : sequence of bool
+        Gravity flags to compile (default both: the horizontal and the vertical arm).
+    processes : int, optional
+        Worker processes, >= 1 (default: the number of CPUs, at most the number of pairs). 1
+        compiles in this process.
+
+    Returns
+    -------
+    dict
+        ``{(controller, gravity): seconds}``: compile (or cache-load) time of each pair.
+
+    Raises
+    ------
+    InputError
+        An unknown controller name, a gravity flag that is not a bool, or ``processes < 1``.
+    """
+    names = [controllers] if isinstance(controllers, str) else list(controllers)
+    unknown = [n for n in names if n not in CODES]
+    if unknown or not names:
+        raise InputError(f"controllers must be names from {', '.join(CONTROLLER_NAMES)}, got "
+                         f"{unknown or names!r}")
+    flags = list(gravity)
+    if not flags or not all(isinstance(g, bool) for g in flags):
+        raise InputError(f"gravity must be a sequence of True/False, got {gravity!r}")
+    pairs = [(n, g) for n in dict.fromkeys(names) for g in dict.fromkeys(flags)]
+    n_proc = min(len(pairs), os.cpu_count() or 1) if processes is None else integer(processes,
+                                                                                  "processes", 1)
+    if n_proc == 1:
+        return {(n, g): _compile_timed(CODES[n], g) for n, g in pairs}
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # spawn: a fresh interpreter per worker (fork after numba's threads start is unsafe)
+    with ProcessPoolExecutor(n_proc, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {(n, g): pool.submit(_compile_timed, CODES[n], g) for n, g in pairs}
+        return {key: f.result() for key, f in futures.items()}
 
 
 def _control_substeps(sc: Scenario, dt: float, label: str) -> int:
