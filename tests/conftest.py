@@ -3,8 +3,10 @@
 Fixtures build on each other: ``dataset`` -> ``plant``, ``controllers`` (nominal model),
 ``scenarios``, ``reference`` -> ``rows``.
 
-The suite runs in parallel (pytest-xdist, ``-n auto --dist loadscope`` in pyproject.toml: a test
-module or a notebook stays on one worker). Before the workers start, the controller compiles the
+The suite runs in parallel (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml): each
+test module and each notebook runs on one worker, in order (nbval's cells share a kernel); the
+tests that read the session's one ``reproduce`` run (``reproduced``) all live in
+``test_reproduce.py``, so that run happens once. Before the workers start, the controller compiles the
 batch kernel of every (law, gravity) pair into numba's disk cache, one pair per process
 (:func:`ptsmc.simulation.simulate.precompile`), so no two workers compile the same kernel; with a
 warm cache this only loads it (about a second).

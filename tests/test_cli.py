@@ -160,16 +160,6 @@ def test_unwritable_output_exit_2(tmp_path, capsys):
     assert_one_line_error(capsys.readouterr().err)
 
 
-def test_reproduce_writes_the_metrics_table(reproduced):
-    root, _, out = reproduced
-    assert "simulated 16 closed loops x 5 s" in out
-    path = root / "data" / "results" / "metrics.csv"
-    assert path.is_file() and f"wrote {path}" in out
-    lines = path.read_text().splitlines()
-    assert lines[0].startswith("controller,scenario,joint,iae,ise,itae,rms")
-    assert len(lines) == 1 + 16 * 2
-
-
 def test_parse_pair():
     assert parse_pair("1,-2.5e-1", "--x") == (1.0, -0.25)
     with pytest.raises(UsageError, match="--x must be two numbers separated by a comma, got '1,2,3'"):

@@ -251,18 +251,6 @@ def test_save_figure_png_300_dpi_pdf_vector_and_reproducible(plant, reference, t
         plots.save_figure(fig, tmp_path / "missing" / "a.png")
 
 
-def test_reproduce_writes_png_and_pdf_per_paper_figure(reproduced):
-    root, written, _ = reproduced        # the session's one reproduce run
-    paths = [p for p in written if p.parent == root / "figures"]
-    names = sorted(p.name for p in paths)
-    assert names == sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values()
-                           for ext in plots.FIGURE_FORMATS)
-    assert len(names) == 16 and "fig02_uncertainty_link1.pdf" in names
-    for p in paths:
-        head = p.read_bytes()[:8]
-        assert head == b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else head.startswith(b"%PDF")
-
-
 def test_save_paper_figures_order_and_formats(batch, tmp_path):
     paths = plots.save_paper_figures(batch, tmp_path / "figures", data=PAPER, numbers=[6, 1],
                                      formats=("svg",))

@@ -7,6 +7,7 @@ import pytest
 
 from ptsmc.analysis.verify import check_certificate
 from ptsmc.control.controllers import COMPARED
+from ptsmc.teaching import plots
 
 
 @pytest.fixture(scope="module")
@@ -67,3 +68,25 @@ def test_source_checkout_is_this_repository():
 
     root = rp.source_checkout()
     assert root == Path(__file__).resolve().parent.parent
+
+
+def test_reproduce_writes_the_metrics_table(reproduced):
+    root, _, out = reproduced
+    assert "simulated 16 closed loops x 5 s" in out
+    path = root / "data" / "results" / "metrics.csv"
+    assert path.is_file() and f"wrote {path}" in out
+    lines = path.read_text().splitlines()
+    assert lines[0].startswith("controller,scenario,joint,iae,ise,itae,rms")
+    assert len(lines) == 1 + 16 * 2
+
+
+def test_reproduce_writes_png_and_pdf_per_paper_figure(reproduced):
+    root, written, _ = reproduced        # the session's one reproduce run
+    paths = [p for p in written if p.parent == root / "figures"]
+    names = sorted(p.name for p in paths)
+    assert names == sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values()
+                           for ext in plots.FIGURE_FORMATS)
+    assert len(names) == 16 and "fig02_uncertainty_link1.pdf" in names
+    for p in paths:
+        head = p.read_bytes()[:8]
+        assert head == b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else head.startswith(b"%PDF")
