@@ -10,7 +10,8 @@ Every number of the paper (Table 2, eq. (67), Remark 3) and every choice the pap
     of its law and a ``reason`` string.
 ``scenarios.toml``
     ``[reference]`` (eq. 67: o1, o2, a1, a2, w), ``[defaults]`` shared by the scenarios, and one
-    table per scenario (section 6: nominal, uncertainty, noise, disturbance).
+    table per scenario: the four of section 6 (nominal, uncertainty, noise, disturbance:
+    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``, issue 15).
 
 :func:`load_dataset` reads a folder holding the three files (default: the set shipped inside the
 package as ``ptsmc.data``, the paper's) into a :class:`Dataset`. Data are loaded at the edges of
@@ -35,7 +36,7 @@ from ptsmc.errors import DataError
 from ptsmc.model.plant import Plant
 from ptsmc.model.reference import REFERENCE_FIELDS, Reference
 from ptsmc.plausibility import BOUNDS_FILE, check_plausible, parse_bounds
-from ptsmc.simulation.scenarios import SCENARIO_KEYS, Scenario
+from ptsmc.simulation.scenarios import SCENARIO_KEYS, SCENARIO_NAMES, Scenario
 from ptsmc.validate import check_complete, check_keys, table
 
 __all__ = [
@@ -415,7 +416,9 @@ class Dataset:
         Every law of :data:`~ptsmc.control.controllers.CONTROLLER_NAMES` with its gains; the
         model-based ones (CTC, SMC) carry ``plant`` as their nominal model.
     scenarios : Mapping of str to Scenario
-        The scenarios of section 6 (and any the folder adds), each with ``reference``.
+        Every scenario of ``scenarios.toml`` in the file's order, each with ``reference``: the
+        four of section 6 and any the folder adds (the packaged set: ``digital``). The paper's
+        computations use :attr:`paper_scenarios`, never all of these.
     gain_reasons : Mapping of str to str
         Why each controller's gains were chosen.
     folder : pathlib.Path
@@ -428,6 +431,31 @@ class Dataset:
     scenarios: Mapping[str, Scenario]
     gain_reasons: Mapping[str, str]
     folder: Path
+
+    @property
+    def paper_scenarios(self) -> dict[str, Scenario]:
+        """The four scenarios of section 6, in the paper's order (:data:`SCENARIO_NAMES`).
+
+        What the paper's reproduction (metrics table, figures, claims ledger, notebook 05) runs:
+        a scenario added to ``scenarios.toml`` is in :attr:`scenarios` but never here, so it
+        cannot change a paper number.
+
+        Returns
+        -------
+        dict of str to Scenario
+            ``nominal``, ``uncertainty``, ``noise``, ``disturbance`` (a new dict each call).
+
+        Raises
+        ------
+        DataError
+            The folder's ``scenarios.toml`` lacks one of them (the message names it).
+        """
+        missing = [n for n in SCENARIO_NAMES if n not in self.scenarios]
+        if missing:
+            raise DataError(f"{Path(self.folder) / 'scenarios.toml'}: missing the paper's "
+                            f"scenario table(s) {', '.join(f'[{n}]' for n in missing)} (section 6 "
+                            f"needs {', '.join(SCENARIO_NAMES)})")
+        return {n: self.scenarios[n] for n in SCENARIO_NAMES}
 
     def scenario(self, name: str) -> Scenario:
         """Return the scenario called ``name``.

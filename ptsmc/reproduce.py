@@ -1,8 +1,12 @@
 """``python -m ptsmc reproduce``: the paper's section 6 in one command.
 
-Runs the four compared controllers x four scenarios as one batch, prints the metrics table and
-writes it to ``OUT/data/results/metrics.csv``; the steps in ``STEPS`` add the LMI summary
-(``lmi.json``), the claims ledger (``claims.txt``) and the paper's figures (``OUT/figures/``).
+Runs the four compared controllers x the four scenarios of section 6 (``Dataset.paper_scenarios``)
+as one batch, prints the metrics table and writes it to ``OUT/data/results/metrics.csv``; the
+steps in ``STEPS`` add the LMI summary (``lmi.json``), the claims ledger (``claims.txt``), the
+paper's figures (``OUT/figures/``) and, apart from the paper's outputs, the four controllers on
+the ``digital`` scenario of ``scenarios.toml`` (issue 15: ``metrics_digital.csv``). Only the
+paper's four scenarios enter the paper's table, ledger and figures: a scenario added to
+``scenarios.toml`` changes none of them.
 ``OUT`` defaults to the repository when ptsmc runs from a source checkout
 (:func:`source_checkout`); an installed ptsmc needs an explicit folder.
 """
@@ -18,13 +22,18 @@ from pathlib import Path
 from ptsmc._io import check_outputs, staged_outputs, write_text_atomic
 from ptsmc.control.controllers import COMPARED
 from ptsmc.dataset import DATA_FILES, Dataset, check_dataset, load_dataset
-from ptsmc.errors import OutputError, PtsmcError
+from ptsmc.errors import DataError, OutputError, PtsmcError
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
-from ptsmc.simulation.scenarios import SCENARIO_NAMES
-from ptsmc.simulation.simulate import make_rows, simulate
+from ptsmc.simulation.simulate import DEFAULT_DT, make_rows, simulate
 from ptsmc.teaching.plots import PAPER_FIGURES, figures_step
 
-__all__ = ["reproduce", "paper_batch", "source_checkout", "STEPS"]
+__all__ = ["reproduce", "paper_batch", "digital_batch", "source_checkout", "STEPS",
+           "DIGITAL_SCENARIO", "DIGITAL_SUBSTEPS"]
+
+#: the scenario of ``scenarios.toml`` whose table reproduce writes beside the paper's (issue 15)
+DIGITAL_SCENARIO = "digital"
+#: RK4 steps per controller sample in that table (notebook 08's step: 0.25 ms at 1 kHz)
+DIGITAL_SUBSTEPS = 4
 
 
 def source_checkout() -> Path | None:
@@ -60,13 +69,62 @@ def paper_batch(data: Dataset, seed: int = 0, dt: float | None = None, record_ev
     Returns
     -------
     SimulationResult
-        Rows controller-major in the order of ``COMPARED`` x ``SCENARIO_NAMES``.
+        Rows controller-major in the order of ``COMPARED`` x ``SCENARIO_NAMES``
+        (:attr:`ptsmc.dataset.Dataset.paper_scenarios`; any other scenario of the data is not
+        simulated).
     """
     check_dataset(data)
     rows = make_rows([data.controller(c) for c in COMPARED],
-                     [data.scenario(s) for s in SCENARIO_NAMES], data.plant)
+                     list(data.paper_scenarios.values()), data.plant)
     kw = {} if dt is None else {"dt": dt}
     return simulate(rows, seed=seed, record_every=record_every, **kw)
+
+
+def _scenario_of(data: Dataset, name: str):
+    """Return the scenario ``name`` of ``data`` (DataError naming the table if it is missing)."""
+    if name not in data.scenarios:
+        raise DataError(f"{Path(data.folder) / 'scenarios.toml'}: missing the scenario table "
+                        f"[{name}] (reproduce writes its metrics beside the paper's; the "
+                        f"packaged data/scenarios.toml has one to copy)")
+    return data.scenarios[name]
+
+
+def _scenarios_run(data: Dataset) -> list:
+    """Every scenario reproduce simulates: the paper's four, then the digital one (DataError)."""
+    return [*data.paper_scenarios.values(), _scenario_of(data, DIGITAL_SCENARIO)]
+
+
+def digital_batch(data: Dataset, seed: int = 0, scenario: str = DIGITAL_SCENARIO):
+    """Simulate the 4 compared controllers on the ``digital`` scenario (issue 15), metrics only.
+
+    Not a result of the paper: the paper's controllers are continuous-time. The RK4 step is the
+    scenario's control period / :data:`DIGITAL_SUBSTEPS` (the plant integrated finely between
+    samples; :data:`~ptsmc.simulation.simulate.DEFAULT_DT` for a continuous scenario). A run
+    whose state leaves the simulator's bounds gets NaN metrics instead of stopping the others.
+
+    Parameters
+    ----------
+    data : Dataset
+        Plant, gains and scenarios; ``scenarios.toml`` must hold the table ``[digital]``.
+    seed : int
+        Noise seed (used where the scenario has feedback noise).
+    scenario : str
+        The scenario's name.
+
+    Returns
+    -------
+    SimulationResult
+        One row per controller of ``COMPARED``, no recorded trajectory.
+
+    Raises
+    ------
+    DataError
+        The data folder has no such scenario.
+    """
+    sc = _scenario_of(check_dataset(data), scenario)
+    dt = sc.control_period / DIGITAL_SUBSTEPS if sc.sampled else DEFAULT_DT
+    rows = make_rows([data.controller(c) for c in COMPARED], [sc], data.plant)
+    return simulate(rows, seed=seed, dt=dt, record_every=0, on_failure="nan")
 
 
 def _results(root: Path) -> Path:
@@ -78,6 +136,17 @@ def _results(root: Path) -> Path:
 def _metrics_step(result, data, root: Path, say):
     path = write_metrics_csv(result, _results(root) / "metrics.csv")
     say(format_table(result))
+    return [path]
+
+
+def _digital_step(result, data, root: Path, say):
+    """Write the digital scenario's metrics table: beside the paper's, never in it."""
+    digital = digital_batch(data)
+    path = write_metrics_csv(digital, _results(root) / "metrics_digital.csv")
+    sc = digital.rows[0].scenario
+    say(f"\nNot the paper's: scenario {sc.name!r} of scenarios.toml ({sc.description}; RK4 "
+        f"dt = {digital.dt:g} s)")
+    say(format_table(digital))
     return [path]
 
 
@@ -102,7 +171,7 @@ def _claims_step(result, data, root: Path, say):
     from ptsmc.analysis import digital  # registers the "Remark 3 at 1 kHz" row (issue 15)
     from ptsmc.analysis.claims import format_ledger, paper_ledger
 
-    ledger = paper_ledger(data.plant, data.controllers, data.scenarios, data.reference,
+    ledger = paper_ledger(data.plant, data.controllers, data.paper_scenarios, data.reference,
                           paper_lmi_status=_lmi_summary(data)["paper"]["problem_status"],
                           batch=result,
                           extras=digital.ledger_extras(data.plant, data.controllers["proposed"]))
@@ -113,7 +182,7 @@ def _claims_step(result, data, root: Path, say):
 
 
 #: steps run after the batch: ``step(result, data, root, say) -> list of written paths``
-STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step]
+STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step, _digital_step]
 
 #: the files each step writes, relative to the project root (checked before the run starts)
 STEP_OUTPUTS = {
@@ -121,6 +190,7 @@ STEP_OUTPUTS = {
     _lmi_step: ["data/results/lmi.json"],
     _claims_step: ["data/results/claims.txt"],
     figures_step: [f"figures/{f.filename}" for f in PAPER_FIGURES.values()],
+    _digital_step: ["data/results/metrics_digital.csv"],
 }
 
 def _progress_line(msg: str) -> None:
@@ -174,6 +244,7 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     else:
         root = Path(out)
     data = load_dataset() if data is None else data
+    _scenarios_run(data)  # a missing scenario table fails here, before any work
     say = (lambda *a: None) if quiet else print
     check_outputs([("--out", p) for p in output_paths(root)],
                   inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)

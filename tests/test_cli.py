@@ -244,3 +244,77 @@ def test_a_solver_error_is_one_line_exit_2(monkeypatch, capsys):
     monkeypatch.setattr(lmi_report, "lmi_summary", stall)
     assert main(["lmi"]) == 2
     assert_one_line_error(capsys.readouterr().err, "cvxopt stalled after 500 iterations")
+
+
+# ---- every scenario of the data folder, the digital one included (issue 15) ------------------
+
+
+def _data_with_extra_scenario(folder):
+    """A copy of the packaged data with one scenario more, ``[gusty]``, at the end."""
+    src = packaged_data_folder()
+    for name in ("plant.toml", "gains.toml"):
+        (folder / name).write_text((src / name).read_text())
+    (folder / "scenarios.toml").write_text(
+        (src / "scenarios.toml").read_text()
+        + '\n[gusty]\ndescription = "extra"\nmass_scale = 1.0\nlength_scale = 1.0\n'
+          'noise_amplitude = 0.0\ndisturbance_amplitude = 2.0\ndisturbance_frequency = 7.0\n')
+    return folder
+
+
+def test_simulate_subprocess_runs_the_digital_scenario(tmp_path):
+    out = tmp_path / "digital.csv"
+    p = run_module("simulate", "--controller", "proposed", "--scenario", "digital",
+                   "--duration", "0.02", "--dt", "2.5e-4", "--csv", str(out), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (81, 11)
+    tau = data[:, 9:]
+    assert np.all(tau[:4] == 0.0)                               # one-sample delay: 0 N m first
+    assert np.all(np.abs(tau) <= [13.0, 11.0])                   # the torque limits of [digital]
+    assert np.all(tau[4:8] == tau[4])                            # ZOH: held over 4 RK4 substeps
+    res = simulate_named(PAPER, "proposed", "digital", duration=0.02, dt=2.5e-4)
+    np.testing.assert_allclose(tau, res.tau[0], rtol=1e-8, atol=1e-9)
+
+
+def test_montecarlo_subprocess_runs_the_digital_scenario(tmp_path):
+    out = tmp_path / "mc.csv"
+    p = run_module("montecarlo", "--samples", "2", "--seed", "3", "--controllers", "proposed",
+                   "--scenario", "digital", "--quiet", "--csv", str(out), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    lines = out.read_text().splitlines()
+    assert len(lines) == 1 + 2
+    assert all(line.split(",")[1:3] == ["proposed", "digital"] for line in lines[1:])
+    head = lines[0].split(",")
+    peak = [float(lines[1].split(",")[head.index(f"peak_tau_{j}")]) for j in (1, 2)]
+    assert peak[0] <= 13.0 and peak[1] <= 11.0                   # the torque limits act
+
+
+@pytest.mark.parametrize("command", [
+    ["simulate", "--controller", "proposed", "--duration", "0.01"],
+    ["montecarlo", "--samples", "2", "--seed", "0", "--quiet"],
+], ids=["simulate", "montecarlo"])
+def test_unknown_scenario_lists_every_valid_name_subprocess(tmp_path, command):
+    out = tmp_path / "x.csv"
+    p = run_module(*command, "--scenario", "storm", "--csv", str(out), cwd=tmp_path)
+    assert p.returncode == 2 and p.stdout == ""
+    assert_one_line_error(p.stderr, "unknown scenario 'storm'; choose one of nominal, "
+                                    "uncertainty, noise, disturbance, digital")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [
+    ["simulate", "--controller", "ctc", "--duration", "0.01"],
+    ["montecarlo", "--samples", "1", "--seed", "0", "--controllers", "ctc", "--quiet"],
+], ids=["simulate", "montecarlo"])
+def test_scenario_option_takes_the_data_folders_scenarios(tmp_path, capsys, command):
+    data = _data_with_extra_scenario(tmp_path)
+    out = tmp_path / "x.csv"
+    assert main([*command, "--scenario", "gusty", "--data", str(data), "--csv", str(out)]) == 0
+    assert out.is_file()
+    capsys.readouterr()
+    assert main([*command, "--scenario", "storm", "--data", str(data), "--csv", str(out)]) == 2
+    assert_one_line_error(capsys.readouterr().err,
+                          "choose one of nominal, uncertainty, noise, disturbance, digital, gusty")
+    # the packaged data has no [gusty]
+    assert main([*command, "--scenario", "gusty", "--csv", str(tmp_path / "y.csv")]) == 2
+    assert_one_line_error(capsys.readouterr().err, "unknown scenario 'gusty'")

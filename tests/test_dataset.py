@@ -23,6 +23,7 @@ from ptsmc.cli.main import main
 from ptsmc.dataset import DATA_FILES, Dataset, load_dataset, packaged_data_folder
 from ptsmc.errors import DataError
 from ptsmc.reproduce import paper_batch
+from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.simulation.simulate import make_rows, simulate
 from ptsmc.teaching import exercises, explorer, plots
 
@@ -134,9 +135,67 @@ def test_a_data_folder_must_exist(tmp_path):
         load_dataset(tmp_path / "file")
 
 
+def _data_without(folder, table):
+    """A copy of the packaged data whose scenarios.toml lacks ``[table]`` (and its lines)."""
+    src = packaged_data_folder()
+    for f in ("plant.toml", "gains.toml"):
+        (folder / f).write_text((src / f).read_text())
+    out, skip = [], False
+    for line in (src / "scenarios.toml").read_text().splitlines():
+        s = line.strip()
+        if s.startswith("[") and s.endswith("]"):
+            skip = s == f"[{table}]"
+        if not skip:
+            out.append(line)
+    (folder / "scenarios.toml").write_text("\n".join(out) + "\n")
+    return folder
+
+
+def test_paper_scenarios_are_the_four_of_section_6(dataset):
+    """The packaged set holds notebook 08's digital scenario too; the paper's code sees four."""
+    assert list(dataset.scenarios) == [*SCENARIO_NAMES, "digital"]
+    assert list(dataset.paper_scenarios) == list(SCENARIO_NAMES)
+    assert all(dataset.paper_scenarios[n] is dataset.scenarios[n] for n in SCENARIO_NAMES)
+    assert dataset.paper_scenarios is not dataset.paper_scenarios  # a copy each call
+
+
+def test_a_missing_paper_scenario_is_named(tmp_path, capsys):
+    ds = load_dataset(_data_without(tmp_path, "uncertainty"))    # a folder may hold any scenarios
+    assert list(ds.scenarios) == ["nominal", "noise", "disturbance", "digital"]
+    match = (r"scenarios.toml: missing the paper's scenario table\(s\) \[uncertainty\] "
+             r"\(section 6 needs nominal, uncertainty, noise, disturbance\)")
+    with pytest.raises(DataError, match=match):
+        ds.paper_scenarios  # noqa: B018
+    with pytest.raises(DataError, match=match):
+        paper_batch(ds)
+    out = tmp_path / "out"
+    assert main(["reproduce", "--out", str(out), "--quiet", "--data", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("ptsmc: error: ") and "[uncertainty]" in err and "\n" not in err
+    assert not out.exists()                                      # refused before any work
+
+
+def test_reproduce_without_the_digital_scenario_is_refused_before_any_work(tmp_path, capsys):
+    from ptsmc.reproduce import digital_batch
+
+    data = _data_without(tmp_path, "digital")
+    ds = load_dataset(data)
+    assert list(ds.paper_scenarios) == list(SCENARIO_NAMES)     # the paper's part is complete
+    with pytest.raises(DataError, match=r"scenarios.toml: missing the scenario table \[digital\]"):
+        digital_batch(ds)
+    out = tmp_path / "out"
+    assert main(["reproduce", "--out", str(out), "--quiet", "--data", str(data)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("ptsmc: error: ") and "missing the scenario table [digital]" in err
+    assert not out.exists()
+
+
 def test_unknown_names_are_refused(ds):
-    with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of nominal"):
+    with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of nominal, "
+                                         "uncertainty, noise, disturbance, digital$"):
         ds.scenario("storm")
+    with pytest.raises(ValueError, match="unknown scenario 7; choose one of nominal"):
+        ds.scenario(7)
     with pytest.raises(ValueError, match="unknown controller 'lqr'; choose one of proposed"):
         ds.controller("lqr")
 

@@ -13,11 +13,13 @@ import math
 
 import numpy as np
 import pytest
+from helpers import data_file_with
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from ptsmc.analysis import digital as dg
 from ptsmc.control.controllers import ZeroController
+from ptsmc.dataset import packaged_data_folder
 from ptsmc.errors import InfeasibleError, InputError
 
 
@@ -533,34 +535,70 @@ def test_ledger_row(plant, controllers):
     assert row.verdict == "not checked"
 
 
-@needs_kernel
-def test_load_hardware_refuses_bad_tables(dataset, tmp_path):
+def _digital_table(key, value):
+    """scenarios.toml with one key of [digital] set (a TOML literal) or deleted (None)."""
+    return data_file_with("scenarios.toml", "digital", key, value)
+
+
+@pytest.mark.parametrize("key, value, match", [
+    ("mass_scale", None, r"\[digital\]: missing key\(s\) mass_scale \(every scenario states them"),
+    ("description", None, r"\[digital\]: missing key\(s\) description"),
+    # without its own control_period the table takes [defaults]' 0 (continuous): its delay and
+    # encoder then have no sampled controller
+    ("control_period", None, r"\[digital\]: control_delay = 1, encoder_counts = 65536, "
+                             r"velocity_estimate = 'difference' needs a sampled controller "
+                             r"\(control_period > 0\)"),
+    ("control_period", "0.0", r"\[digital\]: control_delay = 1, encoder_counts = 65536.* needs a "
+                              r"sampled controller"),
+    ("control_period", "3e-3x", r"scenarios.toml: invalid TOML"),
+    ("control_period", "2.0", r"\[digital\]: control_period = 2 s is outside the plausible range "
+                              r"\[0, 1\] s"),
+    ("control_delay", "2", r"\[digital\]: control_delay \[samples\] must be one of 0, 1, got 2"),
+    ("encoder_counts", "-1", r"\[digital\]: encoder_counts must be an integer >= 0 .*got -1"),
+    ("encoder_counts", "65536.0", r"\[digital\]: encoder_counts must be an integer >= 0"),
+    ("torque_limit", "[13.0]", r"\[digital\]: torque_limit must be a number or a pair"),
+    ("torque_limit", "[0.0, 11.0]", r"\[digital\]: torque_limit must be > 0 per joint"),
+    ("velocity_estimate", '"kalman"', r"\[digital\]: velocity_estimate must be one of true, "
+                                      r"difference, got 'kalman'"),
+    ("velocity_cutoff", "0.0", r"\[digital\]: velocity_cutoff must be a number > 0"),
+], ids=lambda x: str(x))
+def test_a_bad_digital_table_is_a_data_error_naming_it(tmp_path, key, value, match):
+    """The [digital] scenario is validated like every scenario of scenarios.toml."""
+    from ptsmc.dataset import load_scenarios
     from ptsmc.errors import DataError
 
-    base = dataset.scenarios["nominal"]
-    good = ('description = "x"\ncontrol_period = 1e-3\ncontrol_delay = 1\n'
-            'torque_limit = [13.0, 11.0]\nencoder_counts = 65536\nvelocity_estimate = "difference"\n'
-            'velocity_cutoff = inf\n')
-    f = tmp_path / "d.toml"
-    f.write_text("[digital]\n" + good)
-    assert dg.load_hardware(base, f).torque_limit == (13.0, 11.0)
-    for text, match in [("[other]\n" + good, "missing table"),
-                        ("[digital]\n" + good.replace("control_delay = 1\n", ""), "missing key"),
-                        ("[digital]\n" + good + "gain = 2\n", "unknown key"),
-                        ("[digital]\n" + good.replace("= 65536", "= -1"), "encoder_counts"),
-                        ("[digital]\n" + good.replace("[13.0, 11.0]", "[13.0]"), "torque_limit")]:
-        f.write_text(text)
-        with pytest.raises(DataError, match=match):
-            dg.load_hardware(base, f)
-    with pytest.raises(InputError, match="scenario"):
-        dg.load_hardware("nominal")
+    f = tmp_path / "scenarios.toml"
+    f.write_text(_digital_table(key, value))
+    with pytest.raises(DataError, match=match):
+        load_scenarios(f)
+
+
+def test_an_unknown_key_in_the_digital_table_is_refused(tmp_path):
+    from ptsmc.dataset import load_scenarios
+    from ptsmc.errors import DataError
+
+    f = tmp_path / "scenarios.toml"
+    f.write_text((packaged_data_folder() / "scenarios.toml").read_text() + "sample_rate = 1000\n")
+    with pytest.raises(DataError, match=r"\[digital\]: unknown key.*sample_rate"):
+        load_scenarios(f)
+
+
+def test_the_digital_scenario_is_the_nominal_task_on_hardware(dataset):
+    """[digital] differs from [nominal] in its hardware keys only (and its name, description)."""
+    nom, dig = dataset.scenarios["nominal"], dataset.scenarios["digital"]
+    hardware = {"control_period", "control_delay", "torque_limit", "encoder_counts",
+                "velocity_estimate", "velocity_cutoff"}
+    differ = {f.name for f in dataclasses.fields(nom) if getattr(nom, f.name) != getattr(dig, f.name)}
+    assert differ == {"name", "description"} | hardware - {"velocity_cutoff"}
+    assert "digital" not in dataset.paper_scenarios
 
 
 @needs_kernel
 def test_torque_limits_follow_their_stated_rule(dataset):
-    """[digital]'s torque limits: at least twice what the paper's task needs (eq. 67 on the
-    Table 2 arm, plus scenario 3's disturbance), and below the proposed law's h (so they act)."""
-    sc = dg.load_hardware(dataset.scenarios["nominal"])
+    """The torque limits of scenarios.toml [digital]: at least twice what the paper's task needs
+    (eq. 67 on the Table 2 arm, plus scenario 3's disturbance), below the proposed law's h (so
+    they act)."""
+    sc = dataset.scenarios["digital"]
     plant, ref = dataset.plant, sc.reference
     t = np.linspace(0.0, 2 * np.pi / ref.w, 4001)
     qd, dqd, ddqd = ref(t)

@@ -425,12 +425,12 @@ def test_ultimate_bound_holds_along_a_simulation(plant, controllers, scenarios, 
 
 
 @pytest.mark.parametrize("source", ["paper", "design"], ids=["paper-kp", "designed-kp"])
-def test_certified_gains_track_in_all_four_scenarios(source, scenarios, request):
+def test_certified_gains_track_in_all_four_scenarios(source, dataset, request):
     from ptsmc.simulation.simulate import make_rows, simulate
 
     kp = LAW.kp[0] if source == "paper" else request.getfixturevalue("design").kp
 
-    rows = make_rows([proposed_with(kp=(kp, kp))], scenarios, PAPER.plant)
+    rows = make_rows([proposed_with(kp=(kp, kp))], dataset.paper_scenarios, PAPER.plant)
     res = simulate(rows, duration=5.0, dt=1e-3, seed=0)
     late = res.t >= 1.0
     for i, row in enumerate(rows):

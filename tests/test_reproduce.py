@@ -67,3 +67,113 @@ def test_source_checkout_is_this_repository():
 
     root = rp.source_checkout()
     assert root == Path(__file__).resolve().parent.parent
+
+
+# ---- the digital scenario's table, and scenarios beyond the paper's (issue 15) ---------------
+
+#: two scenarios more for a copy of the data: one before the paper's tables, one after, each
+#: unlike any of them (sampled, another duration and transient, noise and a disturbance)
+EXTRA_FIRST = """[aaa_first]
+description = "an extra scenario placed before the paper's"
+mass_scale = 1.3
+length_scale = 0.9
+noise_amplitude = 0.05
+disturbance_amplitude = 9.0
+disturbance_frequency = 11.0
+duration = 2.0
+transient = 0.5
+control_period = 2e-3
+
+"""
+EXTRA_LAST = """
+[zzz_last]
+description = "an extra scenario placed after the paper's"
+mass_scale = 0.7
+length_scale = 1.2
+noise_amplitude = 0.0
+disturbance_amplitude = -3.0
+disturbance_frequency = 1.0
+q0 = [0.0, 0.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def extra_data(tmp_path_factory):
+    """A copy of the packaged data with the scenarios EXTRA_FIRST and EXTRA_LAST added."""
+    from ptsmc.dataset import packaged_data_folder
+
+    d = tmp_path_factory.mktemp("extra_scenarios")
+    src = packaged_data_folder()
+    for name in ("plant.toml", "gains.toml"):
+        (d / name).write_text((src / name).read_text())
+    text = (src / "scenarios.toml").read_text()
+    assert text.count("\n[nominal]\n") == 1
+    text = text.replace("\n[nominal]\n", "\n" + EXTRA_FIRST + "[nominal]\n")
+    (d / "scenarios.toml").write_text(text + EXTRA_LAST)
+    return d
+
+
+def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_data, tmp_path):
+    """Every file reproduce writes (metrics, LMI, ledger, figures, the digital table) is the
+    same, byte for byte, with two more scenarios in scenarios.toml."""
+    from ptsmc.cli.main import main
+    from ptsmc.dataset import load_dataset
+    from ptsmc.simulation.scenarios import SCENARIO_NAMES
+
+    ds = load_dataset(extra_data)
+    assert list(ds.scenarios) == ["aaa_first", *SCENARIO_NAMES, "digital", "zzz_last"]
+    assert list(ds.paper_scenarios) == list(SCENARIO_NAMES)
+    root, paths, _ = reproduced
+    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--data", str(extra_data)]) == 0
+    mine = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    assert mine == sorted(p.relative_to(root) for p in paths)
+    for rel in mine:
+        if rel.suffix == ".pdf":   # see _pdf_drawing
+            assert _pdf_drawing(tmp_path / rel) == _pdf_drawing(root / rel), rel
+        else:
+            assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
+
+
+def _pdf_drawing(path) -> list[bytes]:
+    """The PDF's decompressed streams with every decimal rounded to 6 places.
+
+    matplotlib's PDF of the same figure can differ between two runs in one process in the 10th
+    decimal of a marker position (measured: reproduce twice on the packaged data, 1.3539681914
+    against 1.3539681915 in fig07), so PDFs are compared as drawings; the PNGs byte for byte.
+    """
+    import re
+    import zlib
+
+    out = []
+    for m in re.finditer(rb"stream\r?\n(.*?)\r?\nendstream", path.read_bytes(), re.S):
+        try:
+            raw = zlib.decompress(m.group(1))
+        except zlib.error:
+            raw = m.group(1)
+        out.append(re.sub(rb"-?\d+\.\d+", lambda x: b"%.6f" % float(x.group()), raw))
+    return out
+
+
+def test_the_digital_table_is_written_apart_from_the_papers(reproduced, dataset):
+    from ptsmc.reproduce import DIGITAL_SUBSTEPS, digital_batch
+    from ptsmc.simulation.metrics import metrics_rows
+
+    root, paths, out = reproduced
+    results = root / "data" / "results"
+    assert results / "metrics_digital.csv" in paths
+    paper = (results / "metrics.csv").read_text().splitlines()
+    assert len(paper) == 1 + 16 * 2 and not any(",digital," in line for line in paper)
+    lines = (results / "metrics_digital.csv").read_text().splitlines()
+    assert lines[0] == paper[0] and len(lines) == 1 + 4 * 2
+    assert [line.split(",")[:3] for line in lines[1:]] == [
+        [c, "digital", str(j)] for c in COMPARED for j in (1, 2)]
+    # the table is digital_batch's: the four laws on [digital], RK4 at T_s / DIGITAL_SUBSTEPS
+    res = digital_batch(dataset)
+    assert res.dt == dataset.scenarios["digital"].control_period / DIGITAL_SUBSTEPS
+    head = lines[0].split(",")
+    for line, d in zip(lines[1:], metrics_rows(res), strict=True):
+        vals = dict(zip(head, line.split(","), strict=True))
+        assert float(vals["rms"]) == pytest.approx(d["rms"], rel=1e-5)
+        assert float(vals["peak_tau"]) <= dataset.scenarios["digital"].torque_limit[d["joint"] - 1]
+    # printed after the paper's outputs, under a heading that says it is not the paper's
+    assert out.index("Not the paper's: scenario 'digital'") > out.index("summary:")

@@ -14,8 +14,10 @@ from ptsmc.simulation.scenarios import NOISE_SIGNALS, SCENARIO_NAMES
 from ptsmc.simulation.simulate import Row, make_rows, simulate
 
 
-def test_the_four_scenarios(scenarios):
+def test_the_four_scenarios(dataset):
+    scenarios = dataset.paper_scenarios
     assert tuple(scenarios) == SCENARIO_NAMES
+    assert tuple(dataset.scenarios) == (*SCENARIO_NAMES, "digital")     # notebook 08's, not the paper's
     for s in scenarios.values():
         assert (s.duration, s.q0, s.dq0, s.transient) == (5.0, (0.3, 0.4), (0.0, 0.0), 1.0)
     u, n, d = scenarios["uncertainty"], scenarios["noise"], scenarios["disturbance"]
@@ -261,8 +263,8 @@ def test_load_scenarios_defaults_must_be_a_table(tmp_path):
 # ---- digital implementation keys (issue 15) -----------------------------------------------
 
 
-def test_the_paper_scenarios_are_continuous_with_ideal_sensors_and_actuators(scenarios):
-    for s in scenarios.values():
+def test_the_paper_scenarios_are_continuous_with_ideal_sensors_and_actuators(dataset):
+    for s in dataset.paper_scenarios.values():
         assert (s.control_period, s.control_delay, s.torque_limit, s.encoder_counts,
                 s.velocity_estimate, s.velocity_cutoff) == (0.0, 0, (math.inf, math.inf), 0,
                                                             "true", math.inf)

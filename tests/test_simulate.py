@@ -424,8 +424,8 @@ def test_ddq_nan_on_failed_rows_and_empty_without_records(plant, proposed_row):
     assert empty.ddq.shape == empty.dde.shape == (1, 0, 2)
 
 
-def test_make_rows_order(plant, controllers, scenarios):
-    rows = make_rows(controllers, scenarios, plant)
+def test_make_rows_order(plant, controllers, dataset):
+    rows = make_rows(controllers, dataset.paper_scenarios, plant)
     assert len(rows) == 5 * 4
     assert [r.label for r in rows[:5]] == ["proposed/nominal", "proposed/uncertainty",
                                           "proposed/noise", "proposed/disturbance", "ctc/nominal"]

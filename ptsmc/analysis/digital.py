@@ -48,7 +48,7 @@ from scipy.linalg import expm
 
 from ptsmc.analysis.claims import ClaimSpec, Comparison, register
 from ptsmc.control.controllers import Controller, ProposedController
-from ptsmc.errors import DataError, InfeasibleError, InputError
+from ptsmc.errors import InfeasibleError, InputError
 from ptsmc.model.plant import Plant
 from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.simulate import Row, simulate
@@ -71,8 +71,6 @@ __all__ = [
     "oscillation",
     "velocity_quantum",
     "sampled",
-    "HARDWARE_KEYS",
-    "load_hardware",
     "RateSweep",
     "rate_sweep",
     "limit_cycle_run",
@@ -869,61 +867,6 @@ def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Sce
                                    control_delay=delay, **changes)
     except TypeError as exc:
         raise InputError(f"unknown Scenario field in {sorted(changes)}: {exc}") from None
-
-
-#: the keys of a hardware table in ``data/digital.toml`` (Scenario fields of issue 15)
-HARDWARE_KEYS = ("description", "control_period", "control_delay", "torque_limit", "encoder_counts",
-                 "velocity_estimate", "velocity_cutoff")
-
-
-def load_hardware(scenario: Scenario, path=None, table: str = "digital") -> Scenario:
-    """``scenario`` on the hardware of a table of ``data/digital.toml`` (sampling, limits, encoder).
-
-    Every key of :data:`HARDWARE_KEYS` must be given (nothing is defaulted); the values are
-    validated by :class:`ptsmc.simulation.scenarios.Scenario`. The result is named after the
-    table.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The test condition to run on that hardware (e.g. ``dataset.scenarios["nominal"]``).
-    path : path-like, optional
-        Default: ``digital.toml`` of the packaged data folder.
-    table : str
-        The table to read.
-
-    Raises
-    ------
-    DataError
-        The file, the table or a key is missing or invalid (the message names them).
-
-    Returns
-    -------
-    Scenario
-        ``scenario`` with the table's hardware, named after the table.
-    """
-    from ptsmc.dataset import packaged_data_folder, read_toml
-
-    if not isinstance(scenario, Scenario):
-        raise InputError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-    path = packaged_data_folder() / "digital.toml" if path is None else path
-    doc = read_toml(path)
-    if table not in doc or not isinstance(doc[table], dict):
-        raise DataError(f"{path}: missing table [{table}]")
-    t = doc[table]
-    unknown = sorted(set(t) - set(HARDWARE_KEYS))
-    missing = [k for k in HARDWARE_KEYS if k not in t]
-    if unknown or missing:
-        raise DataError(f"{path} [{table}]: " + "; ".join(
-            ([f"unknown key(s) {', '.join(unknown)}"] if unknown else [])
-            + ([f"missing key(s) {', '.join(missing)} (nothing is defaulted)"] if missing else [])))
-    values = dict(t)
-    values["torque_limit"] = tuple(values["torque_limit"]) if isinstance(
-        values["torque_limit"], list) else values["torque_limit"]
-    try:
-        return dataclasses.replace(scenario, name=table, **values)
-    except (TypeError, ValueError) as exc:
-        raise DataError(f"{path} [{table}]: {exc}") from None
 
 
 @dataclass(frozen=True)

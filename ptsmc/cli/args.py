@@ -13,7 +13,7 @@ from pathlib import Path
 from ptsmc.errors import InputError
 
 __all__ = ["UsageError", "Parser", "check_output", "data_inputs", "parse_pair", "pair_type",
-           "add_data_option"]
+           "add_data_option", "add_scenario_option"]
 
 
 class UsageError(InputError):
@@ -169,3 +169,23 @@ def add_data_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", default=None, metavar="DIR",
                         help="folder with plant.toml, gains.toml, scenarios.toml (default: the "
                              "packaged Table 2 set)")
+
+
+def add_scenario_option(parser: argparse.ArgumentParser, **kwargs) -> None:
+    """Add ``--scenario NAME``: any scenario table of the data folder's ``scenarios.toml``.
+
+    The names depend on ``--data``, so they are checked when the data is loaded
+    (:meth:`ptsmc.dataset.Dataset.scenario`: an unknown name is one line listing the valid ones),
+    not by argparse's ``choices``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        A sub-command's parser.
+    **kwargs
+        Passed to ``add_argument`` (``required=True`` or ``default=...``).
+    """
+    parser.add_argument("--scenario", metavar="NAME", **kwargs,
+                        help="a scenario of the data folder's scenarios.toml (packaged: the "
+                             "paper's nominal, uncertainty, noise, disturbance, and digital, a "
+                             "1 kHz controller with delay, torque limits and encoders)")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ptsmc.cli.args import add_data_option, check_output, data_inputs
+from ptsmc.cli.args import add_data_option, add_scenario_option, check_output, data_inputs
 
 __all__ = ["register"]
 
@@ -41,7 +41,6 @@ def register(subparsers) -> None:
     """
     from ptsmc.analysis.montecarlo import DEFAULT_CHUNK
     from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES
-    from ptsmc.simulation.scenarios import SCENARIO_NAMES
 
     p = subparsers.add_parser(
         "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
@@ -54,8 +53,7 @@ def register(subparsers) -> None:
     p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
     p.add_argument("--controllers", default=",".join(COMPARED),
                    help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
-    p.add_argument("--scenario", default="nominal",
-                   help=f"a scenario of the data folder ({', '.join(SCENARIO_NAMES)})")
+    add_scenario_option(p, default="nominal")
     p.add_argument("--workers", type=int, default=None,
                    help="threads here (default: all cores), or worker processes with "
                         "--scheduler local")

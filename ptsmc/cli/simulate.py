@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import sys
 
-from ptsmc.cli.args import add_data_option, check_output, data_inputs, pair_type
+from ptsmc.cli.args import (
+    add_data_option,
+    add_scenario_option,
+    check_output,
+    data_inputs,
+    pair_type,
+)
 
 __all__ = ["register"]
 
@@ -46,8 +52,7 @@ def register(subparsers) -> None:
 
     s = subparsers.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
     s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)
-    s.add_argument("--scenario", required=True,
-                   help="a scenario of the data folder (nominal, uncertainty, noise, disturbance)")
+    add_scenario_option(s, required=True)
     s.add_argument("--duration", type=float, default=None, help="[s], default the scenario's")
     s.add_argument("--dt", type=float, default=None, help=f"RK4 step [s], default {DEFAULT_DT:g}")
     s.add_argument("--q0", type=pair_type("--q0"), default=None,

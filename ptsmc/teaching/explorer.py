@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 from ptsmc.analysis.montecarlo import compare_controllers
 from ptsmc.control.controllers import COMPARED, ProposedController
 from ptsmc.dataset import Dataset, check_dataset
+from ptsmc.errors import InputError
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNIT
 from ptsmc.simulation.simulate import DEFAULT_DT
 from ptsmc.teaching.plots import tracking_figure
@@ -115,7 +116,8 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
     data : Dataset
         From :func:`ptsmc.dataset.load_dataset`.
     scenario : str
-        The scenario shown first.
+        The scenario shown first, one of the paper's four (the dropdown offers
+        :attr:`~ptsmc.dataset.Dataset.paper_scenarios`).
     link : {1, 2}
         The link shown first.
 
@@ -127,7 +129,9 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
     import ipywidgets as w
     from IPython.display import display
 
-    check_dataset(data).scenario(scenario)  # refuses an unknown name
+    if not isinstance(scenario, str) or scenario not in check_dataset(data).paper_scenarios:
+        raise InputError(f"unknown scenario {scenario!r}; the explorer shows one of "
+                         f"{', '.join(data.paper_scenarios)}")
     if isinstance(link, bool) or link not in (1, 2):
         raise ValueError(f"link must be 1 or 2, got {link!r}")
     g = default_gains(data)
@@ -146,7 +150,7 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
         "phi": w.FloatLogSlider(value=g["phi"], base=10, min=lo, max=hi, step=step,
                                 description="phi [rad/s]", readout_format=".3g",
                                 continuous_update=False, style=style),
-        "scenario": w.Dropdown(options=list(data.scenarios), value=scenario,
+        "scenario": w.Dropdown(options=list(data.paper_scenarios), value=scenario,
                                description="scenario"),
         "link": w.Dropdown(options=[1, 2], value=int(link), description="link"),
     }
