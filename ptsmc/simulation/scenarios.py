@@ -4,7 +4,8 @@ The choices the paper leaves open (initial state, noise model) are kept in ``dat
 with the reasons (read by :func:`ptsmc.dataset.load_dataset`); this module validates them.
 
 Digital implementation (issue 15; ``data/scenarios.toml`` states every key in ``[defaults]``,
-the paper's continuous controller with perfect measurements; absent in code means the same):
+the paper's continuous controller with perfect measurements; absent in code means the same; its
+``[digital]`` scenario, not one of :data:`SCENARIO_NAMES`, states a real controller's hardware):
 
 ``control_period`` [s]
     0: continuous-time controller, evaluated at every RK4 stage (the paper). T_s > 0: a sampled-data
@@ -54,7 +55,8 @@ from ptsmc.validate import (
 __all__ = ["Scenario", "SCENARIO_NAMES", "SCENARIO_KEYS", "SCENARIO_REQUIRED", "NOISE_SIGNALS",
            "VELOCITY_ESTIMATES"]
 
-#: the scenarios of section 6, in the paper's order (a data folder must define them)
+#: the scenarios of section 6, in the paper's order (a data folder must define them): the only
+#: ones the paper's reproduction runs (:attr:`ptsmc.dataset.Dataset.paper_scenarios`)
 SCENARIO_NAMES = ("nominal", "uncertainty", "noise", "disturbance")
 NOISE_SIGNALS = ("q1", "q2", "dq1", "dq2")
 VELOCITY_ESTIMATES = ("true", "difference")
