@@ -81,6 +81,8 @@ def test_widget_defaults_are_the_gains_file():
     box = gain_explorer("noise", link=2)
     values = {c.description.split()[0]: c.value for c in box.kwargs_widgets}
     assert values == {**REMARK3, "scenario": "noise", "link": 2}
+    dropdown = next(c for c in box.kwargs_widgets if c.description == "scenario")
+    assert dropdown.options == ("nominal", "uncertainty", "noise", "disturbance")
     sliders = {c.description.split()[0]: c for c in box.kwargs_widgets}
     assert type(sliders["phi"]).__name__ == "FloatLogSlider"
     for name in ("kp", "h", "c"):
@@ -89,8 +91,13 @@ def test_widget_defaults_are_the_gains_file():
         assert not sliders[name].continuous_update
 
 
-@pytest.mark.parametrize("kw, match", [({"scenario": "storm"}, r"unknown scenario 'storm'"),
-                                       ({"link": 0}, r"link must be 1 or 2, got 0")])
+@pytest.mark.parametrize("kw, match", [
+    ({"scenario": "storm"}, r"unknown scenario 'storm'"),
+    # the dropdown offers the paper's four: notebook 08's [digital] is not one of them
+    ({"scenario": "digital"}, r"unknown scenario 'digital'; the explorer shows one of nominal, "
+                              r"uncertainty, noise, disturbance$"),
+    ({"scenario": ["noise"]}, r"unknown scenario \['noise'\]"),
+    ({"link": 0}, r"link must be 1 or 2, got 0")])
 def test_widget_bad_input(kw, match):
     with pytest.raises(ValueError, match=match):
         gain_explorer(**kw)

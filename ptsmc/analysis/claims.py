@@ -75,6 +75,7 @@ from numba import njit
 from ptsmc.analysis.lmi_paper import anew
 from ptsmc.control.controllers import COMPARED, CONTROLLER_LABELS
 from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.scenarios import SCENARIO_NAMES
 
 __all__ = [
     "Thresholds",
@@ -1140,7 +1141,9 @@ def ledger_runs(plant, controllers: Mapping, scenarios: Mapping, *, n_seeds: int
         Name -> Controller, with ``proposed``, ``ctc``, ``smc``, ``pdsmc`` (model-based ones keep
         their nominal model).
     scenarios : mapping
-        Name -> Scenario, with ``nominal``, ``uncertainty``, ``noise``, ``disturbance``.
+        Name -> Scenario, with ``nominal``, ``uncertainty``, ``noise``, ``disturbance``
+        (:data:`~ptsmc.simulation.scenarios.SCENARIO_NAMES`; any other is not run, e.g. the
+        whole ``Dataset.scenarios``, but pass ``Dataset.paper_scenarios``).
     n_seeds : int
         Noise realisations, >= 1 (the issue asks for >= 5): streams 0..n-1 of ``seed``.
     seed : int
@@ -1171,7 +1174,7 @@ def ledger_runs(plant, controllers: Mapping, scenarios: Mapping, *, n_seeds: int
         raise ValueError(f"refinements must be distinct integers >= 1, got {refinements!r}")
     refs = sorted(refs)
     missing = [c for c in COMPARED if c not in controllers]
-    missing += [s for s in ("nominal", "uncertainty", "noise", "disturbance") if s not in scenarios]
+    missing += [s for s in SCENARIO_NAMES if s not in scenarios]
     if missing:
         raise ValueError(f"ledger_runs needs {', '.join(missing)}")
     rows, labels = [], []

@@ -19,6 +19,7 @@ import numpy as np
 
 from ptsmc.control.controllers import ComputedTorqueController
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
+from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.teaching.exercises.controller_check import check_controller
 from ptsmc.teaching.exercises.feedback import Feedback, fmt
 
@@ -177,8 +178,7 @@ def law_metrics(torque: Callable, scenario: str = "uncertainty", *, data, **kwar
 
 
 def metrics_table_with(torque: Callable, label: str = "your law", *, data,
-                       scenarios: Sequence[str] = ("nominal", "uncertainty", "noise",
-                                                   "disturbance"),
+                       scenarios: Sequence[str] = SCENARIO_NAMES,
                        metrics: Sequence[str] = ("rms", "peak_tau", "chattering"),
                        seed: int = 0) -> str:
     """Tabulate section 6's comparison with one more row: ``torque`` (:func:`simulate_law`).
@@ -194,7 +194,8 @@ def metrics_table_with(torque: Callable, label: str = "your law", *, data,
     data : ptsmc.dataset.Dataset
         The arm, the compared laws with their gains, the scenarios.
     scenarios, metrics : sequence of str
-        The table's scenarios and metric columns.
+        The table's scenarios (default the paper's four, :data:`SCENARIO_NAMES`) and metric
+        columns.
     seed : int
         Noise seed.
 
