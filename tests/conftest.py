@@ -63,7 +63,7 @@ def controllers(dataset) -> dict:
 
 @pytest.fixture(scope="session")
 def scenarios(dataset) -> dict:
-    """The four scenarios of scenarios.toml."""
+    """Every scenario of scenarios.toml: the four of section 6 and [digital]."""
     return dict(dataset.scenarios)
 
 
