@@ -17,7 +17,8 @@ Control
     :data:`COMPARED` (the laws compared in section 6).
 Simulation
     :class:`Scenario`, :class:`Row`, :func:`make_rows`, :func:`simulate` (compiled batch RK4),
-    :class:`SimulationResult`, :data:`METRIC_NAMES`.
+    :class:`SimulationResult`, :data:`METRIC_NAMES`, :func:`precompile` (the kernels, ahead of
+    use, in parallel).
 Analysis
     :func:`paper_lmi` (eq. 64-65 as stated), :func:`certify_boundary_layer` and
     :func:`design_boundary_layer` (the corrected LMI), :func:`condition18_grid` (Theorem 1,
@@ -58,6 +59,7 @@ _API = {
     "Row": "ptsmc.simulation.simulate",
     "make_rows": "ptsmc.simulation.simulate",
     "simulate": "ptsmc.simulation.simulate",
+    "precompile": "ptsmc.simulation.simulate",
     "SimulationResult": "ptsmc.simulation.simulate",
     "METRIC_NAMES": "ptsmc.simulation.metrics",
     "paper_lmi": "ptsmc.analysis.lmi_paper",
