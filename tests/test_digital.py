@@ -359,31 +359,6 @@ def test_exercise8_graded_hides_the_value(dataset, ex8_hand):
 # ---- the nonlinear sampled-data simulator (kernel's simulate) --------------------------------
 
 
-def _sampled_simulation_available() -> bool:
-    """Whether simulate() runs sampled-data scenarios (issue 15's kernel part, branch kernel)."""
-    from ptsmc.dataset import load_dataset
-    from ptsmc.simulation.simulate import Row, simulate
-
-    ds = load_dataset()
-    try:
-        sc = dataclasses.replace(ds.scenarios["nominal"], control_period=1e-3)
-    except TypeError:  # Scenario has no sampled-data keys yet
-        return False
-    try:
-        simulate(Row(ds.plant, ds.controllers["proposed"], sc), duration=0.002, dt=5e-4,
-                 check_step=False)
-    except ValueError as exc:
-        if "not simulated yet" in str(exc):
-            return False
-        raise
-    return True
-
-
-#: the tests below need the sampled-data kernel; they run as soon as it is merged
-needs_kernel = pytest.mark.skipif(not _sampled_simulation_available(),
-                                  reason="simulate() does not run sampled-data scenarios yet")
-
-
 def _numpy_sampled(plant, law, scenario, duration, substeps):
     """An independent per-sample loop of the posted semantics: ZOH, delay, quantiser, difference,
     torque limit, RK4 substeps. Returns the sample times, true states and applied torques."""
@@ -428,7 +403,6 @@ def _numpy_sampled(plant, law, scenario, duration, substeps):
     return np.array(ts), np.array(xs), np.array(taus)
 
 
-@needs_kernel
 @pytest.mark.parametrize("changes", [
     {"control_delay": 0},
     {"control_delay": 1},
@@ -448,7 +422,6 @@ def test_simulator_matches_a_numpy_sampled_loop(plant, controllers, scenarios, c
     np.testing.assert_allclose(res.tau[0, ::4][:t.size], tau, rtol=0, atol=1e-7)
 
 
-@needs_kernel
 def test_sampled_loop_converges_to_the_continuous_one(plant, controllers, scenarios):
     """Far above the bandwidth the ZOH loop tends to the continuous loop, first order in T."""
     from ptsmc.simulation.simulate import Row, simulate
@@ -471,7 +444,6 @@ def _s_amplitude(plant, law, scenario, rate, delay, substeps=4, duration=1.5):
     return max(o["amplitude"] for o in osc["s"])
 
 
-@needs_kernel
 @pytest.mark.parametrize("delay", [0, 1])
 def test_linear_boundary_agrees_with_simulation(plant, controllers, scenarios, delay):
     """Tolerance 3 %: 3 % above the linear limit over the q2 the reference visits (qd2 in
@@ -488,7 +460,6 @@ def test_linear_boundary_agrees_with_simulation(plant, controllers, scenarios, d
     assert loud > law.phi / 2
 
 
-@needs_kernel
 def test_limit_cycle_matches_the_prediction(plant, controllers, scenarios):
     """1 kHz with the delay: the simulated limit cycle sits at f_s / 6 (the nearest whole number
     of samples per period to the predicted frequency) and its amplitude in s is within 25 % of
@@ -593,7 +564,6 @@ def test_the_digital_scenario_is_the_nominal_task_on_hardware(dataset):
     assert "digital" not in dataset.paper_scenarios
 
 
-@needs_kernel
 def test_torque_limits_follow_their_stated_rule(dataset):
     """The torque limits of scenarios.toml [digital]: at least twice what the paper's task needs
     (eq. 67 on the Table 2 arm, plus scenario 3's disturbance), below the proposed law's h (so

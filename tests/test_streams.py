@@ -19,11 +19,14 @@ def numpy_uniform(seed, i, low, high, shape, spawn_key=()):
     return np.random.Generator(np.random.PCG64(ss)).uniform(low, high, shape)
 
 
-@pytest.mark.parametrize("spawn_key", SPAWN_KEYS, ids=str)
+#: pcg64_states restates the seeding for one-word spawn keys only (longer ones take numpy's objects,
+#: covered by test_uniform_streams_equal_numpys_generator below)
+ONE_WORD_KEYS = [k for k in SPAWN_KEYS if max(k, default=0) <= 2**32 - 1]
+
+
+@pytest.mark.parametrize("spawn_key", ONE_WORD_KEYS, ids=str)
 @pytest.mark.parametrize("seed", SEEDS[:5])
 def test_seeded_states_are_numpys(seed, spawn_key):
-    if max(spawn_key, default=0) > 2**32 - 1:
-        pytest.skip("two-word spawn keys take numpy's objects")
     index = INDEX[:7]
     got = pcg64_states(seed, index, spawn_key)
     for (state, inc), i in zip(got, index, strict=True):
