@@ -640,6 +640,19 @@ def _batch_reference(rows) -> Reference:
     return refs.pop()
 
 
+def _nonempty_list(values, cls, name: str, expected: str) -> list:
+    """``values`` as a non-empty list of ``cls`` instances; the error names the bad item."""
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence | Iterable):
+        raise InputTypeError(f"{name} must be {expected}, got {type(values).__name__}")
+    items = list(values)
+    if not items:
+        raise InputError(f"{name} must contain at least one {cls.__name__}")
+    for i, v in enumerate(items):
+        if not isinstance(v, cls):
+            raise InputTypeError(f"{name}[{i}] must be a {cls.__name__}, got {type(v).__name__}")
+    return items
+
+
 def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
              q0=None, dq0=None, reference: Reference | None = None, record_every: int = 1,
              workers: int | None = None, on_failure: str = "raise",
@@ -673,17 +686,8 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     -------
     SimulationResult
     """
-    if isinstance(rows, Row):
-        rows = [rows]
-    if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | Iterable):
-        raise InputTypeError(f"rows must be a Row or a sequence of Row, got "
-                             f"{type(rows).__name__}")
-    rows = list(rows)
-    if not rows:
-        raise ValueError("rows must contain at least one Row")
-    for i, r in enumerate(rows):
-        if not isinstance(r, Row):
-            raise InputTypeError(f"rows[{i}] must be a Row, got {type(r).__name__}")
+    rows = _nonempty_list([rows] if isinstance(rows, Row) else rows, Row, "rows",
+                          "a Row or a sequence of Row")
     if duration is None:
         durs = {r.scenario.duration for r in rows}
         if len(durs) > 1:
@@ -869,15 +873,9 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
         A row exploded and ``on_failure="raise"``.
     """
     arms = check_arms(arms)
-    if isinstance(controllers, Controller) or not isinstance(controllers, Sequence | Iterable):
-        raise InputTypeError(f"controllers must be a sequence of Controller, got "
-                             f"{type(controllers).__name__}")
-    ctrls = list(controllers)
-    if not ctrls:
-        raise InputError("controllers must contain at least one Controller")
-    for i, c in enumerate(ctrls):
-        if not isinstance(c, Controller):
-            raise InputTypeError(f"controllers[{i}] must be a Controller, got {type(c).__name__}")
+    if isinstance(controllers, Controller):
+        raise InputTypeError("controllers must be a sequence of Controller, got Controller")
+    ctrls = _nonempty_list(controllers, Controller, "controllers", "a sequence of Controller")
     if not isinstance(scenario, Scenario):
         raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     n_arms, nc = arms.shape[0], len(ctrls)

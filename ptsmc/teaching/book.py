@@ -157,21 +157,22 @@ def _stage(src_dir: Path, book_dir: Path, readme: Path, claims: Path, stage: Pat
             raise ValueError(f"book sources: {str(book_dir / name)!r} not found")
     docs = []
     for nb in reading_order(src_dir):
-        (stage / nb.name).write_bytes(staged_notebook(nb))
+        write_bytes_atomic(stage / nb.name, staged_notebook(nb))
         docs.append(nb.stem)
-    (stage / "conf.py").write_text((book_dir / "conf.py").read_text())
+    write_text_atomic(stage / "conf.py", (book_dir / "conf.py").read_text())
     index = (book_dir / "index.md").read_text()
     if "{notebooks}" not in index:
         raise ValueError(f"{book_dir / 'index.md'}: no {{notebooks}} placeholder for the toctree")
-    (stage / "index.md").write_text(index.replace("{notebooks}", "\n".join(docs)))
+    write_text_atomic(stage / "index.md", index.replace("{notebooks}", "\n".join(docs)))
     if not readme.is_file():
         raise ValueError(f"README {str(readme)!r} not found")
-    (stage / "readme.md").write_text(readme.read_text())
+    write_text_atomic(stage / "readme.md", readme.read_text())
     if not claims.is_file():
         raise ValueError(f"claims ledger {str(claims)!r} not found; run python -m ptsmc reproduce")
     ledger = claims.read_text()
     fence = "`" * max(3, 1 + max((len(m) for m in re.findall(r"`+", ledger)), default=0))
-    (stage / "claims.md").write_text(
+    write_text_atomic(
+        stage / "claims.md",
         "# Claims ledger\n\nEach claim of the paper's sections 6-7 with the metric that tests it, "
         "the measured values, the criterion and the verdict, as written by "
         "`python -m ptsmc reproduce` to `data/results/claims.txt`.\n\n"
