@@ -57,8 +57,7 @@ def _instrument() -> None:
     sim._pack = _timed("lane tables", sim._pack)
     sim._noise_table = _timed("  of which noise", sim._noise_table)
     kernel.tables = _timed("kernel tables", kernel.tables)
-    compiled = sim._run_group
-    sim._run_group = lambda code, grav: _timed("kernel", compiled(code, grav))
+    kernel.run_group = _timed("kernel", kernel.run_group)
 
 
 def main(argv=None) -> int:

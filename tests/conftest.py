@@ -7,14 +7,12 @@ The suite runs in parallel (pytest-xdist, ``-n auto --dist loadfile`` in pyproje
 test module and each notebook runs on one worker, in order (nbval's cells share a kernel); the
 tests that read the session's one ``reproduce`` run (``reproduced``) all live in
 ``test_reproduce.py``, so that run happens once. Before the workers start, the controller compiles the
-batch kernel of every (law, gravity) pair into numba's disk cache, one pair per process
-(:func:`ptsmc.simulation.simulate.precompile`), so no two workers compile the same kernel; with a
-warm cache this only loads it (about a second).
+batch kernel into numba's disk cache (:func:`ptsmc.simulation.simulate.precompile`, the lane loops
+of each gravity flag in their own process), so no worker compiles it; with a warm cache this only
+loads it (about a second).
 """
 
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import pytest
@@ -24,6 +22,35 @@ from ptsmc.dataset import Dataset
 from ptsmc.model.plant import Plant
 from ptsmc.model.reference import Reference
 from ptsmc.simulation.simulate import Row
+
+#: seconds each long module or notebook takes (measured, 2 workers on the idle 2-core machine,
+#: 2026-12-15); the parallel run hands them out first, longest first, and the many short modules
+#: after them, so that neither worker is left with a long file at the end. Only the order of the
+#: files depends on these numbers (``--no-loadscope-reorder`` in pyproject.toml keeps it).
+_LONG_FILES = {
+    "notebooks/06_monte_carlo_robustness.ipynb": 24.5,
+    "tests/test_edition.py": 20.3,
+    "tests/test_reproduce.py": 19.2,
+    "notebooks/05_scenario_simulations.ipynb": 11.8,
+    "notebooks/08_digital_implementation.ipynb": 11.0,
+    "tests/test_dataset.py": 10.3,
+    "tests/test_distributed.py": 7.8,
+    "notebooks/03_schur_complement_lmi.ipynb": 7.1,
+    "tests/test_precompile.py": 6.7,
+    "notebooks/07_exercises.ipynb": 6.0,
+    "tests/test_plots.py": 5.1,
+    "tests/test_lmi.py": 4.9,
+    "tests/test_cli.py": 4.9,
+    "notebooks/01_independent_joint_modelling.ipynb": 4.8,
+    "notebooks/04_hurwitz_and_gamma_verification.ipynb": 4.8,
+    "tests/test_book.py": 4.6,
+    "notebooks/02_lyapunov_proof_checks.ipynb": 4.2,
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Put the long files first, longest first (see ``_LONG_FILES``); order within a file kept."""
+    items.sort(key=lambda item: -_LONG_FILES.get(item.nodeid.split("::", 1)[0], 0.0))
 
 
 def pytest_sessionstart(session):
@@ -35,12 +62,10 @@ def pytest_sessionstart(session):
         return
     from ptsmc.simulation.simulate import precompile
 
-    t0 = time.perf_counter()
-    precompile(processes=n)
+    seconds = precompile(processes=n)
     reporter = config.pluginmanager.get_plugin("terminalreporter")
     if reporter is not None:
-        reporter.write_line(f"ptsmc: batch kernels compiled or loaded in {time.perf_counter() - t0:.1f} s "
-                            f"({n} processes)")
+        reporter.write_line(f"ptsmc: batch kernel compiled or loaded in {seconds:.1f} s")
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,20 @@
-"""ptsmc.simulation.simulate.precompile: the kernels of chosen (law, gravity) pairs, ahead of use."""
+"""ptsmc.simulation.simulate.precompile and the kernel's cache discipline.
+
+numba writes a dispatcher's cache index without a lock, so two processes compiling different
+signatures of one dispatcher at once can pair an index entry with the other's code. ``precompile``
+compiles the lane loops of each gravity flag in their own process; the tests below check that the
+two groups share no dispatcher, that the kernel's cache lock really excludes a second process, and
+that ``precompile`` leaves a kernel that runs.
+"""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
 import pytest
 
 from ptsmc.errors import InputError
@@ -9,33 +22,103 @@ from ptsmc.simulation import kernel
 from ptsmc.simulation.simulate import precompile
 
 
-def _compiled_pairs() -> set[tuple[int, bool]]:
-    out = set()
-    for sig in kernel.run_group.overloads:
-        out.add((sig[0].literal_value, sig[1].literal_value))
+def _run(code: str, timeout: float = 120.0) -> str:
+    out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                         text=True, timeout=timeout)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_precompile_in_process_leaves_a_kernel_that_runs(proposed_row):
+    seconds = precompile(processes=1)
+    assert seconds >= 0.0
+    assert kernel.run_group.overloads, "precompile did not compile or load run_group"
+
+
+def test_precompile_in_two_processes_returns_its_time():
+    out = _run("""
+        from ptsmc.simulation import kernel
+        from ptsmc.simulation.simulate import precompile
+        s = precompile(processes=2)
+        print(s >= 0.0, bool(kernel.run_group.overloads))
+    """)
+    assert out.split() == ["True", "True"]
+
+
+_GROUP = """
+    from numba.core.registry import CPUDispatcher
+    from ptsmc.simulation import kernel
+    kernel.compile_leaves({grav})
+    print(" ".join(sorted(n for n, f in vars(kernel).items()
+                          if isinstance(f, CPUDispatcher) and f.overloads)))
+    print(sorted(s[0].literal_value for s in kernel._law_pass_{name}.overloads))
+"""
+
+
+@pytest.fixture(scope="module")
+def leaf_groups():
+    """Per gravity flag, in a fresh process: (dispatchers compiled, law codes of its law pass)."""
+    out = {}
+    for grav, name in ((False, "flat"), (True, "grav")):
+        names, codes = _run(_GROUP.format(grav=grav, name=name)).splitlines()
+        out[grav] = (set(names.split()), codes)
     return out
 
 
-def test_precompile_in_process_compiles_exactly_the_pairs_asked():
-    times = precompile(["zero", "pdsmc"], [False], processes=1)
-    assert set(times) == {("zero", False), ("pdsmc", False)}
-    assert all(t >= 0.0 for t in times.values())
-    assert {(4, False), (3, False)} <= _compiled_pairs()
+def test_the_two_leaf_groups_compile_disjoint_dispatchers(leaf_groups):
+    """The property that makes the two-process precompile safe: no dispatcher in both groups."""
+    flat, grav = leaf_groups[False][0], leaf_groups[True][0]
+    assert {"_law_pass_flat", "_stage_arm_flat"} <= flat
+    assert {"_law_pass_grav", "_stage_arm_grav"} <= grav
+    assert not flat & grav, f"dispatchers compiled by both groups: {sorted(flat & grav)}"
 
 
-def test_precompile_in_two_processes_returns_every_pair():
-    times = precompile("zero", [False, True], processes=2)
-    assert set(times) == {("zero", False), ("zero", True)}
+def test_each_group_compiles_the_law_pass_of_every_code(leaf_groups):
+    for grav in (False, True):
+        assert leaf_groups[grav][1] == str(sorted(kernel.CODES.values()))
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"controllers": ["pid"]}, "controllers must be names from proposed, ctc, smc, pdsmc, zero"),
-    ({"controllers": []}, "controllers must be names"),
-    ({"gravity": [0]}, "gravity must be a sequence of True/False"),
-    ({"gravity": []}, "gravity must be a sequence of True/False"),
-    ({"processes": 0}, "processes"),
-    ({"processes": 1.5}, "processes"),
-])
-def test_precompile_bad_input(kwargs, match):
-    with pytest.raises(InputError, match=match):
-        precompile(**kwargs)
+def test_cache_lock_makes_a_second_process_wait():
+    waiter = """
+        import sys, time
+        from ptsmc.simulation import kernel
+        print("ready", flush=True)
+        t0 = time.perf_counter()
+        with kernel.cache_lock():
+            print(time.perf_counter() - t0, flush=True)
+    """
+    with kernel.cache_lock():
+        proc = subprocess.Popen([sys.executable, "-c", textwrap.dedent(waiter)],
+                                stdout=subprocess.PIPE, text=True)
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(0.5)
+        assert proc.poll() is None, "the second process did not wait for the lock"
+    waited = float(proc.communicate(timeout=60)[0])
+    assert waited > 0.4
+
+
+def test_compile_leaves_rejects_a_non_bool():
+    with pytest.raises(TypeError, match="grav must be a bool"):
+        kernel.compile_leaves(1)
+
+
+def test_every_law_code_runs_its_own_law(plant, controllers, scenarios):
+    """The run-time dispatch (kernel._law_any) sends each code to its own law: the kernel's first
+    torque of every law equals the numpy law at the initial state."""
+    from ptsmc.simulation.simulate import Row, simulate
+
+    rows = [Row(plant, c, scenarios["nominal"]) for c in controllers.values()]
+    res = simulate(rows, duration=0.01)
+    taus = []
+    for i, c in enumerate(controllers.values()):
+        x0 = res.x[i, 0]
+        tau = c.torque(0.0, x0[:2], x0[2:], res.qd[0], res.dqd[0], res.ddqd[0])
+        np.testing.assert_allclose(res.tau[i, 0], tau, rtol=1e-12, atol=1e-12, err_msg=c.name)
+        taus.append(tuple(tau))
+    assert len(set(taus)) == len(taus), "two laws gave the same first torque: the check is void"
+
+
+@pytest.mark.parametrize("processes", [0, 1.5, "2", -1])
+def test_precompile_bad_input(processes):
+    with pytest.raises(InputError, match="processes"):
+        precompile(processes=processes)

@@ -20,13 +20,15 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 from numba import literally, njit, prange
 
 from ptsmc._io import write_text_atomic
-from ptsmc.control.controllers import control_from_trig
+from ptsmc.control.controllers import CODES, control_from_trig
 from ptsmc.errors import OutputError
 from ptsmc.model.elementwise import clip
 from ptsmc.model.plant import forward_dynamics_from_trig
@@ -44,7 +46,8 @@ from ptsmc.simulation.metrics import (
 )
 from ptsmc.simulation.vecmath import select, sincos
 
-__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group", "compile_pair"]
+__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group", "compile_kernel",
+           "compile_leaves", "LEAF_GROUPS", "cache_lock"]
 
 #: lanes per block: a multiple of the widest vector (8 doubles), small enough to stay in L1
 BLOCK = 32
@@ -153,6 +156,13 @@ def _accel(grav, p, q1, q2, w1, w2, u1, u2):
 # check (W against F). RK4 stage s evaluates the derivative at y = x + c_s D_{s-1}
 # (c = 0, dt/2, dt/2, dt) and accumulates S = D1 + 2 D2 + 2 D3 + D4 in that order: the very
 # arithmetic of the classic scalar form.
+#
+# A stage is two lane loops: the law at the measured stage state (_law_lanes, one loop per (law,
+# gravity) pair; the sampled controller's encoder and velocity estimate are _sample_measure) and
+# the arm (_arm_lanes, one per gravity flag). Both compute the stage state y from x and the
+# previous derivative with the same expression, so y is not stored. Only _law_lanes depends on the
+# law: what a law adds to the compiled kernel is that one loop; which law a block runs is chosen at
+# run time, once per pass, outside the lane loops (_law_any): one kernel serves every law.
 
 _L = BLOCK
 W_X = 0 * _L          # 4 slots: q1 q2 q1' q2'
@@ -174,43 +184,114 @@ W_TV = 37 * _L        # 2: torque total variation
 W_QP = 39 * _L        # 2: previous encoder positions
 W_VF = 41 * _L        # 2: filtered velocity estimate
 W_UP = 43 * _L        # 2: previous command (delay line)
-N_SLOTS = 45
+W_M = 45 * _L         # 4: the state the sampled controller is given (encoder, estimate, noise)
+W_U = 49 * _L         # 2: the law's torque (before the limit)
+N_SLOTS = 51
 
 
-@njit(cache=True, error_model="numpy")
-def _stage_law(code, grav, F, W, c, wgt, first, r):
-    """RK4 stage with the continuous law evaluated at the stage state (measured = y + noise).
+@_inline
+def _law_lanes(code, grav, F, W, c, first, given, r):
+    """Torque of law ``code`` into slots U, for every lane of the block.
 
-    ``code`` and ``grav`` are compile-time constants (``literally``): the law chain is pruned.
-    The saturated torque goes to the TK slots (used at the first stage: the torque at t_k).
+    The law is given the measured stage state y + noise, y = x + c D_prev (x itself at the
+    first stage), or with ``given`` the state in the M slots (the sampled controller's, written by
+    :func:`_sample_measure`).
     """
-    literally(code)
-    literally(grav)
     rr = (r[0], r[1], r[2], r[3], r[4], r[5])
     for i in range(BLOCK):
         y1 = select(first, W[W_X + i], W[W_X + i] + c * W[W_DP + i])
         y2 = select(first, W[W_X + _L + i], W[W_X + _L + i] + c * W[W_DP + _L + i])
         y3 = select(first, W[W_X + 2 * _L + i], W[W_X + 2 * _L + i] + c * W[W_DP + 2 * _L + i])
         y4 = select(first, W[W_X + 3 * _L + i], W[W_X + 3 * _L + i] + c * W[W_DP + 3 * _L + i])
-        m1 = y1 + W[W_NZ + i]
-        m2 = y2 + W[W_NZ + _L + i]
-        m3 = y3 + W[W_NZ + 2 * _L + i]
-        m4 = y4 + W[W_NZ + 3 * _L + i]
+        m1 = select(given, W[W_M + i], y1 + W[W_NZ + i])
+        m2 = select(given, W[W_M + _L + i], y2 + W[W_NZ + _L + i])
+        m3 = select(given, W[W_M + 2 * _L + i], y3 + W[W_NZ + 2 * _L + i])
+        m4 = select(given, W[W_M + 3 * _L + i], y4 + W[W_NZ + 3 * _L + i])
         g = (F[(F_GAIN) * _L + i], F[(F_GAIN + 1) * _L + i], F[(F_GAIN + 2) * _L + i],
              F[(F_GAIN + 3) * _L + i], F[(F_GAIN + 4) * _L + i], F[(F_GAIN + 5) * _L + i],
              F[(F_GAIN + 6) * _L + i], F[(F_GAIN + 7) * _L + i])
         n = (F[(F_NOM) * _L + i], F[(F_NOM + 1) * _L + i], F[(F_NOM + 2) * _L + i],
              F[(F_NOM + 3) * _L + i], F[(F_NOM + 4) * _L + i], F[(F_NOM + 5) * _L + i],
              F[(F_NOM + 6) * _L + i], F[(F_NOM + 7) * _L + i], F[(F_NOM + 8) * _L + i])
+        t1, t2 = _law(code, grav, g, n, m1, m2, m3, m4, rr)
+        W[W_U + i] = t1
+        W[W_U + _L + i] = t2
+
+
+# Two dispatchers, one per gravity flag, each specialising on the literal law code. numba keeps one
+# cache index per dispatcher and writes it without a lock, so two processes compiling different
+# signatures of ONE dispatcher at once can lose an entry or pair an entry with the other's code
+# (numba's IndexDataCacheFile.save); precompile therefore compiles each dispatcher in one process.
+
+@njit(cache=True, error_model="numpy")
+def _law_pass_flat(code, F, W, c, first, given, r):
+    """:func:`_law_lanes` of the literal ``code`` for the arm without gravity."""
+    literally(code)
+    _law_lanes(code, False, F, W, c, first, given, r)
+
+
+@njit(cache=True, error_model="numpy")
+def _law_pass_grav(code, F, W, c, first, given, r):
+    """:func:`_law_lanes` of the literal ``code`` for the arm (and nominal model) with gravity."""
+    literally(code)
+    _law_lanes(code, True, F, W, c, first, given, r)
+
+
+# the controller codes, as compile-time constants of _law_any (ptsmc.control.controllers.CODES)
+_PROPOSED, _CTC, _SMC, _PDSMC, _ZERO = (CODES[n] for n in
+                                        ("proposed", "ctc", "smc", "pdsmc", "zero"))
+assert sorted(CODES.values()) == sorted((_PROPOSED, _CTC, _SMC, _PDSMC, _ZERO)), \
+    "kernel._law_any dispatches every code of ptsmc.control.controllers.CODES"
+
+
+@_inline
+def _law_any(code, grav, F, W, c, first, given, r):
+    """Run the law pass of the run-time (``code``, ``grav``): one branch per pass, not per lane."""
+    if grav:
+        if code == _PROPOSED:
+            _law_pass_grav(_PROPOSED, F, W, c, first, given, r)
+        elif code == _CTC:
+            _law_pass_grav(_CTC, F, W, c, first, given, r)
+        elif code == _SMC:
+            _law_pass_grav(_SMC, F, W, c, first, given, r)
+        elif code == _PDSMC:
+            _law_pass_grav(_PDSMC, F, W, c, first, given, r)
+        else:
+            _law_pass_grav(_ZERO, F, W, c, first, given, r)
+    elif code == _PROPOSED:
+        _law_pass_flat(_PROPOSED, F, W, c, first, given, r)
+    elif code == _CTC:
+        _law_pass_flat(_CTC, F, W, c, first, given, r)
+    elif code == _SMC:
+        _law_pass_flat(_SMC, F, W, c, first, given, r)
+    elif code == _PDSMC:
+        _law_pass_flat(_PDSMC, F, W, c, first, given, r)
+    else:
+        _law_pass_flat(_ZERO, F, W, c, first, given, r)
+
+
+@_inline
+def _arm_lanes(grav, F, W, c, wgt, first, law):
+    """RK4 stage: the arm's derivative at y = x + c D_prev under torque + disturbance; S += wgt D.
+
+    ``law``: the torque is the law's (slots U, :func:`_law_lanes` at the same y) under the limit,
+    kept in the TK slots at the first stage (the torque at t_k); otherwise the held torque of the
+    TK slots (sampled-data controller).
+    """
+    keep = law & first
+    for i in range(BLOCK):
+        y1 = select(first, W[W_X + i], W[W_X + i] + c * W[W_DP + i])
+        y2 = select(first, W[W_X + _L + i], W[W_X + _L + i] + c * W[W_DP + _L + i])
+        y3 = select(first, W[W_X + 2 * _L + i], W[W_X + 2 * _L + i] + c * W[W_DP + 2 * _L + i])
+        y4 = select(first, W[W_X + 3 * _L + i], W[W_X + 3 * _L + i] + c * W[W_DP + 3 * _L + i])
         p = (F[i], F[_L + i], F[2 * _L + i], F[3 * _L + i], F[4 * _L + i], F[5 * _L + i],
              F[6 * _L + i], F[7 * _L + i], F[8 * _L + i])
-        t1, t2 = _law(code, grav, g, n, m1, m2, m3, m4, rr)
-        t1 = clip(t1, F[F_LIM * _L + i])
-        t2 = clip(t2, F[(F_LIM + 1) * _L + i])
+        t1 = select(law, clip(W[W_U + i], F[F_LIM * _L + i]), W[W_TK + i])
+        t2 = select(law, clip(W[W_U + _L + i], F[(F_LIM + 1) * _L + i]), W[W_TK + _L + i])
         d = W[W_DZ + i]
         a1, a2 = _accel(grav, p, y1, y2, y3, y4, t1 + d, t2 + d)
-        W[W_TK + i] = select(first, t1, W[W_TK + i])
-        W[W_TK + _L + i] = select(first, t2, W[W_TK + _L + i])
+        W[W_TK + i] = select(keep, t1, W[W_TK + i])
+        W[W_TK + _L + i] = select(keep, t2, W[W_TK + _L + i])
         W[W_DP + i] = y3
         W[W_DP + _L + i] = y4
         W[W_DP + 2 * _L + i] = a1
@@ -222,26 +303,24 @@ def _stage_law(code, grav, F, W, c, wgt, first, r):
 
 
 @njit(cache=True, error_model="numpy")
-def _stage_held(grav, F, W, c, wgt, first):
-    """RK4 stage with the held torque in the TK slots (sampled-data controller)."""
-    literally(grav)
-    for i in range(BLOCK):
-        y1 = select(first, W[W_X + i], W[W_X + i] + c * W[W_DP + i])
-        y2 = select(first, W[W_X + _L + i], W[W_X + _L + i] + c * W[W_DP + _L + i])
-        y3 = select(first, W[W_X + 2 * _L + i], W[W_X + 2 * _L + i] + c * W[W_DP + 2 * _L + i])
-        y4 = select(first, W[W_X + 3 * _L + i], W[W_X + 3 * _L + i] + c * W[W_DP + 3 * _L + i])
-        p = (F[i], F[_L + i], F[2 * _L + i], F[3 * _L + i], F[4 * _L + i], F[5 * _L + i],
-             F[6 * _L + i], F[7 * _L + i], F[8 * _L + i])
-        d = W[W_DZ + i]
-        a1, a2 = _accel(grav, p, y1, y2, y3, y4, W[W_TK + i] + d, W[W_TK + _L + i] + d)
-        W[W_DP + i] = y3
-        W[W_DP + _L + i] = y4
-        W[W_DP + 2 * _L + i] = a1
-        W[W_DP + 3 * _L + i] = a2
-        W[W_S + i] = select(first, y3, W[W_S + i] + wgt * y3)
-        W[W_S + _L + i] = select(first, y4, W[W_S + _L + i] + wgt * y4)
-        W[W_S + 2 * _L + i] = select(first, a1, W[W_S + 2 * _L + i] + wgt * a1)
-        W[W_S + 3 * _L + i] = select(first, a2, W[W_S + 3 * _L + i] + wgt * a2)
+def _stage_arm_flat(F, W, c, wgt, first, law):
+    """:func:`_arm_lanes` of the arm without gravity."""
+    _arm_lanes(False, F, W, c, wgt, first, law)
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_arm_grav(F, W, c, wgt, first, law):
+    """:func:`_arm_lanes` of the arm with gravity."""
+    _arm_lanes(True, F, W, c, wgt, first, law)
+
+
+@_inline
+def _stage_arm_any(grav, F, W, c, wgt, first, law):
+    """Run the arm pass of the run-time ``grav``."""
+    if grav:
+        _stage_arm_grav(F, W, c, wgt, first, law)
+    else:
+        _stage_arm_flat(F, W, c, wgt, first, law)
 
 
 @njit(cache=True, error_model="numpy")
@@ -306,15 +385,12 @@ def _metrics_pass(W, r, wt, tw, af):
 
 
 @njit(cache=True, error_model="numpy")
-def _sample(code, grav, F, W, r, Ts, first):
-    """Update the controller at a sample instant: encoder, velocity estimate, law, delay, limit.
+def _sample_measure(F, W, Ts, first):
+    """Measure for the sampled controller at a sample instant: encoder, velocity estimate, noise.
 
-    Slots QP: previous encoder positions, VF: filtered velocities, UP: previous command (delay
-    line), TK: the torque held until the next sample. See ptsmc.simulation.scenarios.
+    Slots QP: previous encoder positions, VF: filtered velocities; the given state goes to the M
+    slots. See ptsmc.simulation.scenarios.
     """
-    literally(code)
-    literally(grav)
-    rr = (r[0], r[1], r[2], r[3], r[4], r[5])
     for i in range(BLOCK):
         D = F[F_ENC * _L + i]
         q1 = W[W_X + i]
@@ -336,17 +412,18 @@ def _sample(code, grav, F, W, r, Ts, first):
         W[W_QP + _L + i] = m2
         W[W_VF + i] = f1
         W[W_VF + _L + i] = f2
-        y1 = m1 + W[W_NZ + i]
-        y2 = m2 + W[W_NZ + _L + i]
-        y3 = v1 + W[W_NZ + 2 * _L + i]
-        y4 = v2 + W[W_NZ + 3 * _L + i]
-        g = (F[(F_GAIN) * _L + i], F[(F_GAIN + 1) * _L + i], F[(F_GAIN + 2) * _L + i],
-             F[(F_GAIN + 3) * _L + i], F[(F_GAIN + 4) * _L + i], F[(F_GAIN + 5) * _L + i],
-             F[(F_GAIN + 6) * _L + i], F[(F_GAIN + 7) * _L + i])
-        n = (F[(F_NOM) * _L + i], F[(F_NOM + 1) * _L + i], F[(F_NOM + 2) * _L + i],
-             F[(F_NOM + 3) * _L + i], F[(F_NOM + 4) * _L + i], F[(F_NOM + 5) * _L + i],
-             F[(F_NOM + 6) * _L + i], F[(F_NOM + 7) * _L + i], F[(F_NOM + 8) * _L + i])
-        u1, u2 = _law(code, grav, g, n, y1, y2, y3, y4, rr)
+        W[W_M + i] = m1 + W[W_NZ + i]
+        W[W_M + _L + i] = m2 + W[W_NZ + _L + i]
+        W[W_M + 2 * _L + i] = v1 + W[W_NZ + 2 * _L + i]
+        W[W_M + 3 * _L + i] = v2 + W[W_NZ + 3 * _L + i]
+
+
+@njit(cache=True, error_model="numpy")
+def _sample_hold(F, W):
+    """Hold the sampled command: the delay line (slots UP), then the limit, into the TK slots."""
+    for i in range(BLOCK):
+        u1 = W[W_U + i]
+        u2 = W[W_U + _L + i]
         delay = F[F_DELAY * _L + i] != 0.0
         c1 = select(delay, W[W_UP + i], u1)
         c2 = select(delay, W[W_UP + _L + i], u2)
@@ -361,17 +438,16 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                XREC, TREC, MET, FAIL, max_state):
     """Integrate one block of lanes from t = 0 to n_steps dt; write its rows' outputs.
 
-    ``code`` and ``grav`` are compile-time constants (``numba.literally``): each (law, gravity)
-    pair compiles to its own lane loops, with no branch on the law inside them.
+    ``code`` (the law), ``grav`` and ``nsub`` are the block's, as run-time values: the law's own
+    lane loop is chosen once per pass (:func:`_law_any`).
     """
-    literally(code)
-    literally(grav)
     h2 = 0.5 * dt
-    # The stage flag as a run-time value: a literal argument (True, False) would make numba compile
+    # The stage flags as run-time values: a literal argument (True, False) would make numba compile
     # a separate copy of each lane loop per call site. The stage's disturbance goes to one fixed
     # slot (_load_dist) so that every access of a lane loop stays at a constant offset.
     yes = n_steps >= 0
     no = n_steps < 0
+    law = nsub == 0  # continuous: the law at every stage; sampled: the held torque
     W = np.zeros(N_SLOTS * _L)
     FK = np.full(BLOCK, -1, np.int64)
     for i in range(BLOCK):
@@ -407,15 +483,18 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                     for c in range(4):
                         XREC[row, rr, c] = W[W_X + c * _L + i]
         # ---- the torque at t_k and the first stage ----
-        if nsub == 0:
+        if law:
             _load_dist(W, IX, DT, k, 0)
-            _stage_law(code, grav, F, W, 0.0, 1.0, yes, rk[0])
+            _law_any(code, grav, F, W, 0.0, yes, no, rk[0])
+            _stage_arm_any(grav, F, W, 0.0, 1.0, yes, law)
         else:
             if k % nsub == 0:
-                _sample(code, grav, F, W, rk[0], Ts, k == 0)
+                _sample_measure(F, W, Ts, k == 0)
+                _law_any(code, grav, F, W, 0.0, yes, yes, rk[0])
+                _sample_hold(F, W)
             if k < n_steps:
                 _load_dist(W, IX, DT, k, 0)
-                _stage_held(grav, F, W, 0.0, 1.0, yes)
+                _stage_arm_any(grav, F, W, 0.0, 1.0, yes, law)
         if k == 0:  # chattering counts no jump into the first torque
             for i in range(BLOCK):
                 W[W_A + A_PREV_TAU + i] = W[W_TK + i]
@@ -431,18 +510,13 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
         if k == n_steps:
             break
         # ---- stages 2-4 (the noise sample and, sampled, the torque are held over the step) ----
-        if nsub == 0:
-            _load_dist(W, IX, DT, k, 1)
-            _stage_law(code, grav, F, W, h2, 2.0, no, rk[1])
-            _stage_law(code, grav, F, W, h2, 2.0, no, rk[1])
-            _load_dist(W, IX, DT, k, 2)
-            _stage_law(code, grav, F, W, dt, 1.0, no, rk[2])
-        else:
-            _load_dist(W, IX, DT, k, 1)
-            _stage_held(grav, F, W, h2, 2.0, no)
-            _stage_held(grav, F, W, h2, 2.0, no)
-            _load_dist(W, IX, DT, k, 2)
-            _stage_held(grav, F, W, dt, 1.0, no)
+        for st in range(3):
+            if st != 1:
+                _load_dist(W, IX, DT, k, 1 if st == 0 else 2)
+            c = dt if st == 2 else h2
+            if law:
+                _law_any(code, grav, F, W, c, no, no, rk[1 if st < 2 else 2])
+            _stage_arm_any(grav, F, W, c, 1.0 if st == 2 else 2.0, no, law)
         _combine(W, dt, FK, k + 1, max_state)
         alive = 0
         for i in range(BLOCK):
@@ -512,20 +586,19 @@ def tables(REF, DIST, dt, n_steps):
     return RT, DT
 
 
+
 @njit(cache=True, parallel=True, error_model="numpy")
-def run_group(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride,
+def run_group(blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride,
               XREC, TREC, MET, FAIL, max_state):
-    """Integrate the blocks ``blocks`` (all of law ``code`` and gravity flag ``grav``) in parallel.
+    """Integrate the blocks ``blocks``, each with its own law, sampling and gravity, in parallel.
 
     Parameters
     ----------
-    code, grav : int, bool
-        Controller code (``ptsmc.control.controllers.CODES``) and whether gravity is modelled:
-        compile-time constants, so only the combinations a batch uses are compiled.
     blocks : int64 (n,)
         Indices of the blocks to run.
     K : int64 (n_blocks, N_KFIELDS)
-        Per block: controller code, RK4 steps per controller sample (0: continuous), gravity flag.
+        Per block: controller code (``ptsmc.control.controllers.CODES``), RK4 steps per controller
+        sample (0: continuous), gravity flag.
     F : float64 (n_blocks, N_FIELDS * BLOCK)
         Lane table of parameters: field f of lane i at ``f * BLOCK + i`` (fields ``F_*``).
     IX : int64 (n_blocks, N_IFIELDS * BLOCK)
@@ -538,38 +611,93 @@ def run_group(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, tr
         Outputs by original row: records (N, T, 4) and (N, T, 2), metrics (N, 8, 2), first failed
         step (-1: none).
     """
-    literally(code)
-    literally(grav)
     for jb in prange(blocks.size):
         b = blocks[jb]
-        _run_block(code, grav, K[b, K_NSUB], F[b], IX[b], RT, DT, NOISE, hold, dt, n_steps,
-                   transient, stride, XREC, TREC, MET, FAIL, max_state)
+        _run_block(K[b, K_CODE], K[b, K_GRAV] != 0, K[b, K_NSUB], F[b], IX[b], RT, DT, NOISE, hold,
+                   dt, n_steps, transient, stride, XREC, TREC, MET, FAIL, max_state)
 
 
-def compile_pair(code: int, grav: bool) -> None:
-    """Compile :func:`run_group` for one (law, gravity) pair, or load it from numba's cache.
+#: the lane loops that depend on the law or on gravity, by dispatcher: the arm without gravity and
+#: its five laws, the same with gravity. :func:`ptsmc.simulation.simulate.precompile` compiles
+#: the two groups in two processes (never one dispatcher in two: see the note at _law_pass_flat);
+#: :func:`run_group` then loads them from numba's cache.
+LEAF_GROUPS = (False, True)
 
-    Runs one step of one padding block (no row, nothing written), so the call costs only the
-    compilation (several seconds the first time) or the cache load.
+
+def compile_leaves(grav: bool) -> None:
+    """Compile the lane loops of one gravity flag (or load them from numba's cache).
 
     Parameters
     ----------
-    code : int
-        Controller code (``ptsmc.control.controllers.CODES``).
     grav : bool
-        Whether the block models gravity.
+        The group of :data:`LEAF_GROUPS`: the arm without (False) or with (True) gravity, and the
+        five law passes for it (False also compiles the law-independent lane loops).
 
     Returns
     -------
     None
     """
+    if not isinstance(grav, bool):
+        raise TypeError(f"grav must be a bool, got {grav!r}")
+    F = np.zeros(N_FIELDS * BLOCK)
+    W = np.zeros(N_SLOTS * BLOCK)
+    law_pass, arm = (_law_pass_grav, _stage_arm_grav) if grav else (_law_pass_flat, _stage_arm_flat)
+    with np.errstate(all="ignore"):
+        for code in sorted(CODES.values()):
+            law_pass(code, F, W, 0.0, True, False, np.zeros(6))
+        arm(F, W, 0.0, 1.0, True, True)
+        if not grav:  # the law-independent loops too, to balance the two groups
+            IX = np.zeros(N_IFIELDS * BLOCK, np.int64)
+            _sample_measure(F, W, 1e-3, True)
+            _sample_hold(F, W)
+            _metrics_pass(W, np.zeros(6), 1e-3, 0.0, 1.0)
+            _combine(W, 1e-3, np.full(BLOCK, -1, np.int64), 1, 1e6)
+            _load_dist(W, IX, np.zeros((1, 1, 3)), 0, 0)
+
+
+@contextmanager
+def cache_lock():
+    """Hold an exclusive lock on the kernel's numba cache (another process waits for it).
+
+    A process that compiles the kernel holds it, so a second process waits and then loads the
+    cached kernel instead of compiling it too and racing numba's unlocked index writes. Without
+    ``fcntl`` (Windows) or a writable cache folder this does nothing.
+    """
+    try:
+        import fcntl
+        cache = Path(__file__).resolve().parent / "__pycache__"
+        cache.mkdir(exist_ok=True)
+        fd = os.open(cache / "kernel.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    except (ImportError, OSError):
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
+
+
+def compile_kernel() -> None:
+    """Compile :func:`run_group` (every law, both gravity flags), or load it from numba's cache.
+
+    Runs one step of one padding block (no row, nothing written), so the call costs only the
+    compilation (about twenty seconds on one core the first time) or the cache load (half a
+    second), under :func:`cache_lock`. Does nothing when this process has it already.
+
+    Returns
+    -------
+    None
+    """
+    if run_group.overloads:
+        return
     K = np.zeros((1, N_KFIELDS), np.int64)
     F = np.zeros((1, N_FIELDS * BLOCK))
     IX = np.zeros((1, N_IFIELDS * BLOCK), np.int64)
     IX[0, :BLOCK] = -1          # padding lanes: no original row
     IX[0, BLOCK:2 * BLOCK] = -1  # no noise
     RT, DT = tables(np.zeros(5), np.zeros((1, 2)), 1e-3, 1)
-    with np.errstate(all="ignore"):
-        run_group(code, grav, np.zeros(1, np.int64), K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0,
+    with cache_lock(), np.errstate(all="ignore"):
+        run_group(np.zeros(1, np.int64), K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0,
                   1e-3, 1, 0.0, 0, np.zeros((0, 1, 4)), np.zeros((0, 1, 2)),
                   np.zeros((0, N_METRICS, 2)), np.zeros(0, np.int64), 1e6)

@@ -33,7 +33,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from ptsmc.control.controllers import CODES, CONTROLLER_NAMES, Controller
+from ptsmc.control.controllers import Controller
 from ptsmc.control.linear import closed_loop_matrix
 from ptsmc.csvfile import float_g
 from ptsmc.csvfile import write_csv as write_csv_file
@@ -378,77 +378,48 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
 # --------------------------------------------------------------------------------------------
 
 
-def _run_group(code: int, grav: bool):
-    """Return the compiled ``kernel.run_group`` of this (law, gravity) pair, to call without dispatch.
+def precompile(processes: int | None = None) -> float:
+    """Compile the batch kernel into numba's cache (or load it from there).
 
-    ``run_group`` specialises on literal values (``numba.literally``); a plain call from Python
-    first tries the non-literal signature and retries, some 20 ms per call. Once a pair is
-    compiled, its entry point is called directly.
-    """
-    for sig, cres in list(_k.run_group.overloads.items()):
-        lit = [getattr(t, "literal_value", None) for t in sig[:2]]
-        if lit == [code, grav]:
-            return cres.entry_point
-    return _k.run_group
-
-
-def _compile_timed(code: int, grav: bool) -> float:
-    import time
-
-    t0 = time.perf_counter()
-    _k.compile_pair(code, grav)
-    return time.perf_counter() - t0
-
-
-def precompile(controllers: Sequence[str] = CONTROLLER_NAMES, gravity: Sequence[bool] = (False, True),
-               processes: int | None = None) -> dict[tuple[str, bool], float]:
-    """Compile the batch kernel of every (law, gravity) pair into numba's cache, in parallel.
-
-    The first :func:`simulate` of a law in a fresh environment compiles its kernel (about 6 s per
-    pair on one core); the result is cached on disk, so this needs doing once per installation.
-    ``precompile`` does it ahead, one pair per process, e.g. before a class or a parallel test run
-    (the test suite calls it before its workers start, so they only load the cache).
+    The first :func:`simulate` in a fresh environment compiles the kernel, every controller law and
+    both gravity flags: about twenty seconds on one core. The result is cached on disk, so this
+    needs doing once per installation; ``precompile`` does it ahead, e.g. before a class (the
+    test suite calls it before its workers start, so they only load the cache), with the lane loops
+    of the arm without and with gravity compiled in two processes (about 15 s in all on two cores).
 
     Parameters
     ----------
-    controllers : sequence of str
-        Names from ``CONTROLLER_NAMES`` (default: all five).
-    gravity : sequence of bool
-        Gravity flags to compile (default both: the horizontal and the vertical arm).
     processes : int, optional
-        Worker processes, >= 1 (default: the number of CPUs, at most the number of pairs). 1
-        compiles in this process.
+        1: compile in this process; 2 (the default on a machine with two or more CPUs): the
+        lane loops of one gravity flag in a second process. More than 2 runs as 2.
 
     Returns
     -------
-    dict
-        ``{(controller, gravity): seconds}``: compile (or cache-load) time of each pair.
+    float
+        Compile (or cache-load) time [s].
 
     Raises
     ------
     InputError
-        An unknown controller name, a gravity flag that is not a bool, or ``processes < 1``.
+        ``processes`` not an integer >= 1.
     """
-    names = [controllers] if isinstance(controllers, str) else list(controllers)
-    unknown = [n for n in names if n not in CODES]
-    if unknown or not names:
-        raise InputError(f"controllers must be names from {', '.join(CONTROLLER_NAMES)}, got "
-                         f"{unknown or names!r}")
-    flags = list(gravity)
-    if not flags or not all(isinstance(g, bool) for g in flags):
-        raise InputError(f"gravity must be a sequence of True/False, got {gravity!r}")
-    pairs = [(n, g) for n in dict.fromkeys(names) for g in dict.fromkeys(flags)]
-    n_proc = min(len(pairs), os.cpu_count() or 1) if processes is None else integer(processes,
-                                                                                  "processes", 1)
-    if n_proc == 1:
-        return {(n, g): _compile_timed(CODES[n], g) for n, g in pairs}
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    import time
 
-    # spawn: a fresh interpreter per worker (fork after numba's threads start is unsafe)
-    with ProcessPoolExecutor(n_proc, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {(n, g): pool.submit(_compile_timed, CODES[n], g) for n, g in pairs}
-        return {key: f.result() for key, f in futures.items()}
+    n_proc = min(2, os.cpu_count() or 1) if processes is None else integer(processes, "processes", 1)
+    t0 = time.perf_counter()
+    if n_proc >= 2 and not _k.run_group.overloads:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        with _k.cache_lock():
+            # spawn: a fresh interpreter (fork after numba's threads start is unsafe); each
+            # dispatcher is compiled in one process only (see kernel._law_pass_flat)
+            with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+                other = pool.submit(_k.compile_leaves, _k.LEAF_GROUPS[1])
+                _k.compile_leaves(_k.LEAF_GROUPS[0])
+                other.result()
+    _k.compile_kernel()
+    return time.perf_counter() - t0
 
 
 def _control_substeps(sc: Scenario, dt: float, label: str) -> int:
@@ -759,12 +730,11 @@ def _integrate(tables, n: int, dt: float, n_steps: int, transient: float, stride
     TREC = np.zeros((n, n_rec, 2))
     MET = np.zeros((n, N_METRICS, 2))
     FAIL = np.full(n, -1, np.int64)
+    _k.compile_kernel()  # once per process: compile, or wait for another process's and load it
     with _threads(workers):
         RT, DT = _k.tables(REF, DIST, dt, n_steps)
-        for code, grav in sorted({(int(c), bool(g)) for c, g in K[:, [_k.K_CODE, _k.K_GRAV]]}):
-            blocks = np.flatnonzero((K[:, _k.K_CODE] == code) & (K[:, _k.K_GRAV] == grav))
-            _run_group(code, grav)(code, grav, blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps,
-                                   transient, stride, XREC, TREC, MET, FAIL, MAX_STATE)
+        _k.run_group(np.arange(K.shape[0]), K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient,
+                     stride, XREC, TREC, MET, FAIL, MAX_STATE)
     return XREC, TREC, MET, FAIL
 
 
