@@ -6,10 +6,11 @@ Fixtures build on each other: ``dataset`` -> ``plant``, ``controllers`` (nominal
 The suite runs in parallel (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml): each
 test module and each notebook runs on one worker, in order (nbval's cells share a kernel); the
 tests that read the session's one ``reproduce`` run (``reproduced``) all live in
-``test_reproduce.py``, so that run happens once. Before the workers start, the controller compiles the
-batch kernel into numba's disk cache (:func:`ptsmc.simulation.simulate.precompile`, the lane loops
-of each gravity flag in their own process), so no worker compiles it; with a warm cache this only
-loads it (about a second).
+``test_reproduce.py``, so that run happens once. As the workers start, a background process compiles
+the batch kernel into numba's disk cache (as :func:`ptsmc.simulation.simulate.precompile` does, the
+lane loops of each gravity flag in their own process) holding the kernel's cache lock, so no worker
+compiles it: a worker's first simulation waits for the lock, then loads the cache (about half a
+second; with a warm cache the background process only loads it too).
 """
 
 from __future__ import annotations
@@ -48,24 +49,68 @@ _LONG_FILES = {
 }
 
 
+#: long files that run no simulation: handed out first, they keep both workers busy while the
+#: background process compiles the batch kernel (see pytest_sessionstart)
+_NO_KERNEL = ("notebooks/03_schur_complement_lmi.ipynb", "tests/test_book.py")
+
+
 def pytest_collection_modifyitems(config, items):
-    """Put the long files first, longest first (see ``_LONG_FILES``); order within a file kept."""
-    items.sort(key=lambda item: -_LONG_FILES.get(item.nodeid.split("::", 1)[0], 0.0))
+    """Order the files: ``_NO_KERNEL``, then the long ones longest first (``_LONG_FILES``), then
+    the rest; the order within a file is kept."""
+    def key(item):
+        path = item.nodeid.split("::", 1)[0]
+        return (path not in _NO_KERNEL, -_LONG_FILES.get(path, 0.0))
+
+    items.sort(key=key)
+
+
+_PRECOMPILE = """
+import time
+t0 = time.perf_counter()
+from ptsmc.simulation import kernel
+with kernel.cache_lock():
+    print("locked", flush=True)
+    kernel.compile_kernel({n}, locked=True)
+print(f"{{time.perf_counter() - t0:.1f}}", flush=True)
+"""
 
 
 def pytest_sessionstart(session):
-    """Precompile the batch kernels once for a parallel run (see the module docstring)."""
+    """Compile the batch kernel for a parallel run in a background process (module docstring).
+
+    The process takes the kernel's cache lock before this returns, so the workers start (and
+    collect, and run what needs no kernel) while it compiles; a worker's first simulation waits
+    for the lock and then loads the cached kernel.
+    """
+    import subprocess
+    import sys
+
     config = session.config
     n = getattr(config.option, "numprocesses", None)
     if hasattr(config, "workerinput") or not isinstance(n, int) or n < 2 \
             or config.option.collectonly:
         return
-    from ptsmc.simulation.simulate import precompile
+    proc = subprocess.Popen([sys.executable, "-c", _PRECOMPILE.format(n=n)],
+                            stdout=subprocess.PIPE, text=True)
+    proc.stdout.readline()  # "locked" (or "" if it failed: the workers then compile themselves)
+    config.stash[_PRECOMPILE_KEY] = proc
 
-    seconds = precompile(processes=n)
-    reporter = config.pluginmanager.get_plugin("terminalreporter")
-    if reporter is not None:
-        reporter.write_line(f"ptsmc: batch kernel compiled or loaded in {seconds:.1f} s")
+
+_PRECOMPILE_KEY = pytest.StashKey()
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """Report the background compile (see :func:`pytest_sessionstart`)."""
+    proc = config.stash.get(_PRECOMPILE_KEY, None)
+    if proc is None:
+        return
+    out = proc.communicate()[0].strip()
+    if proc.returncode == 0:
+        terminalreporter.write_line(f"ptsmc: batch kernel compiled or loaded in {out} s, "
+                                    "in the background while the workers started")
+    else:
+        terminalreporter.write_line(f"ptsmc: background kernel compile failed (status "
+                                    f"{proc.returncode}); the workers compiled it themselves")
 
 
 @pytest.fixture(scope="session")

@@ -35,42 +35,43 @@ def test_precompile_in_process_leaves_a_kernel_that_runs(proposed_row):
     assert kernel.run_group.overloads, "precompile did not compile or load run_group"
 
 
-def test_precompile_in_two_processes_returns_its_time():
-    out = _run("""
-        from ptsmc.simulation import kernel
-        from ptsmc.simulation.simulate import precompile
-        s = precompile(processes=2)
-        print(s >= 0.0, bool(kernel.run_group.overloads))
-    """)
-    assert out.split() == ["True", "True"]
-
-
-_GROUP = """
+_GROUPS = """
     from numba.core.registry import CPUDispatcher
     from ptsmc.simulation import kernel
-    kernel.compile_leaves({grav})
-    print(" ".join(sorted(n for n, f in vars(kernel).items()
-                          if isinstance(f, CPUDispatcher) and f.overloads)))
-    print(sorted(s[0].literal_value for s in kernel._law_pass_{name}.overloads))
+
+    def signatures():
+        return {n: len(f.overloads) for n, f in vars(kernel).items()
+                if isinstance(f, CPUDispatcher) and f.overloads}
+
+    kernel.compile_leaves(False)
+    flat = signatures()
+    kernel.compile_leaves(True)
+    grown = [n for n, k in signatures().items() if k > flat.get(n, 0)]
+    print(" ".join(sorted(flat)))
+    print(" ".join(sorted(grown)))
+    print(sorted(s[0].literal_value for s in kernel._law_pass_flat.overloads))
+    print(sorted(s[0].literal_value for s in kernel._law_pass_grav.overloads))
 """
 
 
 @pytest.fixture(scope="module")
 def leaf_groups():
-    """Per gravity flag, in a fresh process: (dispatchers compiled, law codes of its law pass)."""
-    out = {}
-    for grav, name in ((False, "flat"), (True, "grav")):
-        names, codes = _run(_GROUP.format(grav=grav, name=name)).splitlines()
-        out[grav] = (set(names.split()), codes)
-    return out
+    """In a fresh process, per gravity flag: (the dispatchers its group gave a new signature, the
+    law codes of its law pass); the gravity group runs second."""
+    flat, grav, codes_flat, codes_grav = _run(_GROUPS).splitlines()
+    return {False: (set(flat.split()), codes_flat), True: (set(grav.split()), codes_grav)}
 
 
 def test_the_two_leaf_groups_compile_disjoint_dispatchers(leaf_groups):
-    """The property that makes the two-process precompile safe: no dispatcher in both groups."""
+    """The property that makes the two-process precompile safe: no dispatcher in both groups.
+
+    Only a new signature of a shared dispatcher is unsafe (the same signature is the same cache
+    entry, written with the same code): the gravity group, run second in one process, must add
+    signatures to its own two dispatchers only."""
     flat, grav = leaf_groups[False][0], leaf_groups[True][0]
-    assert {"_law_pass_flat", "_stage_arm_flat"} <= flat
-    assert {"_law_pass_grav", "_stage_arm_grav"} <= grav
-    assert not flat & grav, f"dispatchers compiled by both groups: {sorted(flat & grav)}"
+    assert {"_law_pass_flat", "_stage_arm_flat", "_metrics_pass", "_combine"} <= flat
+    assert grav == {"_law_pass_grav", "_stage_arm_grav"}, sorted(grav)
+    assert not flat & grav
 
 
 def test_each_group_compiles_the_law_pass_of_every_code(leaf_groups):

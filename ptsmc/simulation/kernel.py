@@ -678,12 +678,21 @@ def cache_lock():
         os.close(fd)  # closing releases the lock
 
 
-def compile_kernel() -> None:
+def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     """Compile :func:`run_group` (every law, both gravity flags), or load it from numba's cache.
 
     Runs one step of one padding block (no row, nothing written), so the call costs only the
     compilation (about twenty seconds on one core the first time) or the cache load (half a
     second), under :func:`cache_lock`. Does nothing when this process has it already.
+
+    Parameters
+    ----------
+    processes : int
+        1: compile in this process; 2 or more: the lane loops of the arm with gravity (group
+        ``LEAF_GROUPS[1]``) in a second process meanwhile (each dispatcher in one process only).
+    locked : bool
+        The caller holds :func:`cache_lock` already (a second lock in one process would wait for
+        itself).
 
     Returns
     -------
@@ -691,13 +700,26 @@ def compile_kernel() -> None:
     """
     if run_group.overloads:
         return
+    if not locked:
+        with cache_lock():
+            compile_kernel(processes, locked=True)
+        return
+    if processes >= 2:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        # spawn: a fresh interpreter (fork after numba's threads start is unsafe)
+        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+            other = pool.submit(compile_leaves, LEAF_GROUPS[1])
+            compile_leaves(LEAF_GROUPS[0])
+            other.result()
     K = np.zeros((1, N_KFIELDS), np.int64)
     F = np.zeros((1, N_FIELDS * BLOCK))
     IX = np.zeros((1, N_IFIELDS * BLOCK), np.int64)
     IX[0, :BLOCK] = -1          # padding lanes: no original row
     IX[0, BLOCK:2 * BLOCK] = -1  # no noise
     RT, DT = tables(np.zeros(5), np.zeros((1, 2)), 1e-3, 1)
-    with cache_lock(), np.errstate(all="ignore"):
+    with np.errstate(all="ignore"):
         run_group(np.zeros(1, np.int64), K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0,
                   1e-3, 1, 0.0, 0, np.zeros((0, 1, 4)), np.zeros((0, 1, 2)),
                   np.zeros((0, N_METRICS, 2)), np.zeros(0, np.int64), 1e6)

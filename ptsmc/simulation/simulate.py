@@ -407,18 +407,7 @@ def precompile(processes: int | None = None) -> float:
 
     n_proc = min(2, os.cpu_count() or 1) if processes is None else integer(processes, "processes", 1)
     t0 = time.perf_counter()
-    if n_proc >= 2 and not _k.run_group.overloads:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        with _k.cache_lock():
-            # spawn: a fresh interpreter (fork after numba's threads start is unsafe); each
-            # dispatcher is compiled in one process only (see kernel._law_pass_flat)
-            with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-                other = pool.submit(_k.compile_leaves, _k.LEAF_GROUPS[1])
-                _k.compile_leaves(_k.LEAF_GROUPS[0])
-                other.result()
-    _k.compile_kernel()
+    _k.compile_kernel(n_proc)
     return time.perf_counter() - t0
 
 

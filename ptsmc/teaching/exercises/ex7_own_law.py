@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from ptsmc.control.controllers import ComputedTorqueController
+from ptsmc.model.plant import forward_dynamics_from_trig
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
 from ptsmc.simulation.scenarios import SCENARIO_NAMES
 from ptsmc.teaching.exercises.controller_check import check_controller
@@ -78,11 +79,9 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal, dt: float = 
     if abs(n_steps * dt - T) > 1e-9 * T:
         raise ValueError(f"duration {T:g} s is not a whole number of steps dt = {dt:g} s")
     n = len(scs)
-    plants = [sc.true_plant(nominal) for sc in scs]
-    groups: dict = {}
-    for i, p in enumerate(plants):
-        groups.setdefault(p, []).append(i)
-    groups = [(p, np.array(idx)) for p, idx in groups.items()]
+    # the real arms' parameters as columns, one entry per row: eq. (66) for the whole batch in one
+    # vectorised call per stage (Plant.forward_dynamics validates its input at every call)
+    arms = np.array([sc.true_plant(nominal).packed() for sc in scs]).T
     tk = np.arange(n_steps + 1) * dt
     # the noise sample held at each grid point, (K+1, N, 4): sample j acts from t >= j * hold
     nz_all = np.empty((n_steps + 1, n, 4))
@@ -100,12 +99,11 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal, dt: float = 
                          dtype=float)
         if tau.shape != (n, 2):
             raise ValueError(f"the law returned shape {tau.shape} for inputs of shape ({n}, 2)")
-        if len(groups) == 1:
-            return groups[0][0].forward_dynamics(q, dq, tau, dist[st][k]), tau
-        acc = np.empty((n, 2))
-        for p, idx in groups:
-            acc[idx] = p.forward_dynamics(q[idx], dq[idx], tau[idx], dist[st][k][idx])
-        return acc, tau
+        u = tau + dist[st][k]
+        q1, q2 = q[:, 0], q[:, 1]
+        acc = forward_dynamics_from_trig(*arms, np.sin(q2), np.cos(q2), np.cos(q1),
+                                         np.cos(q1 + q2), dq[:, 0], dq[:, 1], u[:, 0], u[:, 1])
+        return np.stack(acc, -1), tau
 
     x0 = np.array([[*sc.q0, *sc.dq0] for sc in scs], dtype=float)
     q, dq = x0[:, :2].copy(), x0[:, 2:].copy()
