@@ -48,6 +48,17 @@ def rows(n: int):
     return [Row(nominal.perturbed(1 + 0.1 * j / n, 1 + 0.1 * j / n), c, sc) for j in range(n)]
 
 
+def law_rows(n: int, law: str, scenario: str):
+    """``rows(n)`` with another law and scenario (the same scaled arms)."""
+    from ptsmc.dataset import load_dataset
+    from ptsmc.simulation.simulate import Row
+
+    ds = load_dataset()
+    c = ds.controllers[law]
+    sc = ds.scenarios[scenario]
+    return [Row(ds.plant.perturbed(1 + 0.1 * j / n, 1 + 0.1 * j / n), c, sc) for j in range(n)]
+
+
 def c_rate(binary: str, n: int) -> float:
     out = subprocess.run([binary, str(n)], capture_output=True, text=True, check=True,
                          env={**os.environ, "OMP_NUM_THREADS": "1"}).stdout
@@ -81,6 +92,8 @@ def main(argv=None) -> int:
     ap.add_argument("--rk4", default="/tmp/limit", help="limit_rk4.c binary (scalar C, one core)")
     ap.add_argument("--rows", type=int, nargs="+", default=[10_000, 50_000])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--laws", type=int, default=0, metavar="N",
+                    help="also table one worker per (law, scenario) on N rows (0: no table)")
     args = ap.parse_args(argv)
     print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; "
@@ -116,7 +129,27 @@ def main(argv=None) -> int:
         if "kernel2" in best:
             print(f"  two workers / one: kernel {best['kernel2'] / best['kernel1']:.2f}, "
                   f"montecarlo {best['mc2'] / best['mc1']:.2f}")
+    if args.laws:
+        law_table(args, args.laws)
     return 0
+
+
+def law_table(args, n: int) -> None:
+    """One worker, every compared law in every scenario of the data (best of ``--repeat``)."""
+    from ptsmc.control.controllers import COMPARED
+    from ptsmc.dataset import load_dataset
+
+    scenarios = list(load_dataset().scenarios)
+    simd = max(c_rate(args.simd, n) for _ in range(args.repeat))
+    print(f"\nOne worker, N = {n:,} (x limit_simd one thread, {simd:.3g}):")
+    print(f"  {'':<10}" + "".join(f"{s:>20}" for s in scenarios))
+    for law in COMPARED:
+        cells = []
+        for sc in scenarios:
+            rs = law_rows(n, law, sc)
+            rate = max(kernel_rate(rs, 1) for _ in range(args.repeat))
+            cells.append(f"{rate:9.3g} ({rate / simd:4.2f}x)")
+        print(f"  {law:<10}" + "".join(f"{c:>20}" for c in cells))
 
 
 if __name__ == "__main__":

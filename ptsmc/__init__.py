@@ -17,8 +17,8 @@ Control
     :data:`COMPARED` (the laws compared in section 6).
 Simulation
     :class:`Scenario`, :class:`Row`, :func:`make_rows`, :func:`simulate` (compiled batch RK4),
-    :class:`SimulationResult`, :data:`METRIC_NAMES`, :func:`precompile` (the kernels, ahead of
-    use, in parallel).
+    :class:`SimulationResult`, :data:`METRIC_NAMES`, :func:`precompile` (the kernel, ahead of
+    use, on two cores).
 Analysis
     :func:`paper_lmi` (eq. 64-65 as stated), :func:`certify_boundary_layer` and
     :func:`design_boundary_layer` (the corrected LMI), :func:`condition18_grid` (Theorem 1,

@@ -4,8 +4,9 @@ Fixed-step RK4 over a batch of closed loops, written the way a batch vectorises:
 into *blocks* of :data:`BLOCK` lanes that share the controller law, the sampling mode and whether
 gravity is modelled; inside a block the loop over lanes is the inner loop, over a structure of
 arrays (one row of a lane table per parameter), so LLVM compiles it to SIMD code (AVX2 / AVX-512)
-with no branch on the law. The sine and cosine are :func:`ptsmc.simulation.vecmath.sincos` (numba has
-no vector math library). Blocks are independent and run in parallel (``prange``).
+with no branch on the law (a block's law is picked at run time once per pass, outside the lane loops:
+one compiled kernel serves every law). The sine and cosine are :func:`ptsmc.simulation.vecmath.sincos`
+(numba has no vector math library). Blocks are independent and run in parallel (``prange``).
 
 Bit-identical results whatever the batch composition, the chunk size or the number of threads:
 every lane of every block runs the same instructions (a block is padded to :data:`BLOCK` lanes

@@ -6,11 +6,12 @@ One batch row is one closed loop, eq. (1) with a control law of :mod:`ptsmc.cont
 
 where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance (a sampled-data
 controller, torque limits and encoders as the scenario says: :mod:`ptsmc.simulation.scenarios`).
-The compiled kernel (:mod:`ptsmc.simulation.kernel`, numba, ``cache=True``: the first call of
-each law in a fresh environment compiles for several seconds, later runs load it from
-``ptsmc/simulation/__pycache__``) runs blocks of rows in SIMD lanes and the blocks in parallel
-(``workers`` threads). Each row's arithmetic depends on that row only, so results are
-bit-identical whatever the batch composition and the number of workers.
+The compiled kernel (:mod:`ptsmc.simulation.kernel`, numba, ``cache=True``: the first simulation
+in a fresh environment compiles it for every law, about 20 s on one core, or use
+:func:`precompile`; later runs load it from ``ptsmc/simulation/__pycache__``) runs blocks of rows
+in SIMD lanes and the blocks in parallel (``workers`` threads). Each row's arithmetic depends on
+that row only, so results are bit-identical whatever the batch composition and the number of
+workers.
 
 Metrics (see :mod:`ptsmc.metrics`) accumulate while the batch steps, so a run needs no trajectory
 memory when ``record_every=0``.
