@@ -100,7 +100,8 @@ _PRECOMPILE_KEY = pytest.StashKey()
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
-    """Report the background compile (see :func:`pytest_sessionstart`)."""
+    """Wait for the background compile and report it (see :func:`pytest_sessionstart`): a short
+    run on a fresh install still finishes the compile, which the next run then loads."""
     proc = config.stash.get(_PRECOMPILE_KEY, None)
     if proc is None:
         return

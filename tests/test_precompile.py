@@ -35,6 +35,20 @@ def test_precompile_in_process_leaves_a_kernel_that_runs(proposed_row):
     assert kernel.run_group.overloads, "precompile did not compile or load run_group"
 
 
+def test_a_cached_kernel_is_loaded_without_the_second_process():
+    precompile(processes=1)  # the kernel is in the cache from here on
+    out = _run("""
+        import concurrent.futures
+        def refuse(*args, **kwargs):
+            raise AssertionError("a process pool was started for a cached kernel")
+        concurrent.futures.ProcessPoolExecutor = refuse
+        from ptsmc.simulation import kernel
+        kernel.compile_kernel(2)
+        print(bool(kernel.run_group.overloads))
+    """)
+    assert out.strip() == "True"
+
+
 _GROUPS = """
     from numba.core.registry import CPUDispatcher
     from ptsmc.simulation import kernel

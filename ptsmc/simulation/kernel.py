@@ -690,7 +690,8 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     ----------
     processes : int
         1: compile in this process; 2 or more: the lane loops of the arm with gravity (group
-        ``LEAF_GROUPS[1]``) in a second process meanwhile (each dispatcher in one process only).
+        ``LEAF_GROUPS[1]``) in a second process meanwhile (each dispatcher in one process only),
+        unless the cache holds :func:`run_group` already (then it is only loaded).
     locked : bool
         The caller holds :func:`cache_lock` already (a second lock in one process would wait for
         itself).
@@ -705,7 +706,8 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
         with cache_lock():
             compile_kernel(processes, locked=True)
         return
-    if processes >= 2:
+    cache = Path(__file__).resolve().parent / "__pycache__"
+    if processes >= 2 and not any(cache.glob("kernel.run_group-*.nbi")):  # else: a cache load
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
