@@ -26,7 +26,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from numba import literally, njit, prange
+from numba import literally, njit, prange, typeof, types
 
 from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import CODES, control_from_trig
@@ -246,29 +246,27 @@ assert sorted(CODES.values()) == sorted((_PROPOSED, _CTC, _SMC, _PDSMC, _ZERO)),
 
 
 @_inline
+def _law_code(law_pass, code, F, W, c, first, given, r):
+    """Run ``law_pass`` (one of the two dispatchers) with the literal code equal to ``code``."""
+    if code == _PROPOSED:
+        law_pass(_PROPOSED, F, W, c, first, given, r)
+    elif code == _CTC:
+        law_pass(_CTC, F, W, c, first, given, r)
+    elif code == _SMC:
+        law_pass(_SMC, F, W, c, first, given, r)
+    elif code == _PDSMC:
+        law_pass(_PDSMC, F, W, c, first, given, r)
+    else:
+        law_pass(_ZERO, F, W, c, first, given, r)
+
+
+@_inline
 def _law_any(code, grav, F, W, c, first, given, r):
     """Run the law pass of the run-time (``code``, ``grav``): one branch per pass, not per lane."""
     if grav:
-        if code == _PROPOSED:
-            _law_pass_grav(_PROPOSED, F, W, c, first, given, r)
-        elif code == _CTC:
-            _law_pass_grav(_CTC, F, W, c, first, given, r)
-        elif code == _SMC:
-            _law_pass_grav(_SMC, F, W, c, first, given, r)
-        elif code == _PDSMC:
-            _law_pass_grav(_PDSMC, F, W, c, first, given, r)
-        else:
-            _law_pass_grav(_ZERO, F, W, c, first, given, r)
-    elif code == _PROPOSED:
-        _law_pass_flat(_PROPOSED, F, W, c, first, given, r)
-    elif code == _CTC:
-        _law_pass_flat(_CTC, F, W, c, first, given, r)
-    elif code == _SMC:
-        _law_pass_flat(_SMC, F, W, c, first, given, r)
-    elif code == _PDSMC:
-        _law_pass_flat(_PDSMC, F, W, c, first, given, r)
+        _law_code(_law_pass_grav, code, F, W, c, first, given, r)
     else:
-        _law_pass_flat(_ZERO, F, W, c, first, given, r)
+        _law_code(_law_pass_flat, code, F, W, c, first, given, r)
 
 
 @_inline
@@ -643,9 +641,13 @@ def compile_leaves(grav: bool) -> None:
     F = np.zeros(N_FIELDS * BLOCK)
     W = np.zeros(N_SLOTS * BLOCK)
     law_pass, arm = (_law_pass_grav, _stage_arm_grav) if grav else (_law_pass_flat, _stage_arm_flat)
+    r = np.zeros(6)
     with np.errstate(all="ignore"):
         for code in sorted(CODES.values()):
-            law_pass(code, F, W, 0.0, True, False, np.zeros(6))
+            # the literal signature itself: a call from Python would first try (and drop) an
+            # int64 one before numba.literally asks for the literal
+            law_pass.compile((types.literal(code), typeof(F), typeof(W), types.float64,
+                              types.boolean, types.boolean, typeof(r)))
         arm(F, W, 0.0, 1.0, True, True)
         if not grav:  # the law-independent loops too, to balance the two groups
             IX = np.zeros(N_IFIELDS * BLOCK, np.int64)
