@@ -49,9 +49,15 @@ _LONG_FILES = {
 }
 
 
-#: long files that run no simulation: handed out first, they keep both workers busy while the
-#: background process compiles the batch kernel (see pytest_sessionstart)
-_NO_KERNEL = ("notebooks/03_schur_complement_lmi.ipynb", "tests/test_book.py")
+#: the files that run no simulation (measured by logging the kernel's callers, 2026-12-15), longest
+#: first: handed out first, they keep both workers busy while the background process compiles the
+#: batch kernel (see pytest_sessionstart). A file missing here only runs later.
+_NO_KERNEL = ("notebooks/03_schur_complement_lmi.ipynb", "tests/test_book.py",
+              "tests/test_vecmath.py", "tests/test_architecture.py", "tests/test_plant.py",
+              "tests/test_sdp.py", "tests/test_plots_audit.py", "tests/test_strict_data.py",
+              "tests/test_docstrings.py", "tests/test_streams.py", "tests/test_api.py",
+              "tests/test_notebook_text.py", "tests/test_controllers.py", "tests/test_validate.py",
+              "tests/test_reference.py", "tests/test_packaging.py")
 
 
 def pytest_collection_modifyitems(config, items):
@@ -59,7 +65,9 @@ def pytest_collection_modifyitems(config, items):
     the rest; the order within a file is kept."""
     def key(item):
         path = item.nodeid.split("::", 1)[0]
-        return (path not in _NO_KERNEL, -_LONG_FILES.get(path, 0.0))
+        if path in _NO_KERNEL:
+            return (0, _NO_KERNEL.index(path))
+        return (1, -_LONG_FILES.get(path, 0.0))
 
     items.sort(key=key)
 
@@ -97,6 +105,18 @@ def pytest_sessionstart(session):
 
 
 _PRECOMPILE_KEY = pytest.StashKey()
+
+
+def pytest_configure(config):
+    """On a parallel run's workers: yield the CPU to the background compile (nice +5).
+
+    The compile is what the workers' first simulations wait for; the priority only counts against
+    other processes, so once it has finished the workers run as before (their notebook kernels and
+    subprocesses inherit it too)."""
+    import os
+
+    if hasattr(config, "workerinput") and hasattr(os, "nice"):
+        os.nice(5)
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
