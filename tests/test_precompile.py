@@ -113,7 +113,9 @@ def test_cache_lock_makes_a_second_process_wait():
 
 
 def test_compile_leaves_rejects_a_non_bool():
-    with pytest.raises(TypeError, match="grav must be a bool"):
+    from ptsmc.errors import InputTypeError
+
+    with pytest.raises(InputTypeError, match="grav must be a bool, got 1"):
         kernel.compile_leaves(1)
 
 

@@ -30,7 +30,7 @@ from numba import literally, njit, prange, typeof, types
 
 from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import CODES, control_from_trig
-from ptsmc.errors import OutputError
+from ptsmc.errors import InputTypeError, OutputError
 from ptsmc.model.elementwise import clip
 from ptsmc.model.plant import forward_dynamics_from_trig
 from ptsmc.model.reference import reference_terms
@@ -635,9 +635,14 @@ def compile_leaves(grav: bool) -> None:
     Returns
     -------
     None
+
+    Raises
+    ------
+    InputTypeError
+        ``grav`` is not a bool.
     """
     if not isinstance(grav, bool):
-        raise TypeError(f"grav must be a bool, got {grav!r}")
+        raise InputTypeError(f"grav must be a bool, got {grav!r}")
     F = np.zeros(N_FIELDS * BLOCK)
     W = np.zeros(N_SLOTS * BLOCK)
     law_pass, arm = (_law_pass_grav, _stage_arm_grav) if grav else (_law_pass_flat, _stage_arm_flat)
