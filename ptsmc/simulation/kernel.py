@@ -453,8 +453,10 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
         for c in range(4):
             W[W_X + c * _L + i] = F[(F_X0 + c) * _L + i]
     has_noise = False
+    has_dist = False  # disturbance table 0 is all zeros: the DZ slots stay 0.0 without loads
     for i in range(BLOCK):
         has_noise |= IX[I_NOISE * _L + i] >= 0
+        has_dist |= IX[I_DIST * _L + i] != 0
     Ts = nsub * dt
     j_prev = -1
     n_after = 0
@@ -483,7 +485,8 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                         XREC[row, rr, c] = W[W_X + c * _L + i]
         # ---- the torque at t_k and the first stage ----
         if law:
-            _load_dist(W, IX, DT, k, 0)
+            if has_dist:
+                _load_dist(W, IX, DT, k, 0)
             _law_any(code, grav, F, W, 0.0, yes, no, rk[0])
             _stage_arm_any(grav, F, W, 0.0, 1.0, yes, law)
         else:
@@ -491,8 +494,9 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
                 _sample_measure(F, W, Ts, k == 0)
                 _law_any(code, grav, F, W, 0.0, yes, yes, rk[0])
                 _sample_hold(F, W)
-            if k < n_steps:
+            if k < n_steps and has_dist:
                 _load_dist(W, IX, DT, k, 0)
+            if k < n_steps:
                 _stage_arm_any(grav, F, W, 0.0, 1.0, yes, law)
         if k == 0:  # chattering counts no jump into the first torque
             for i in range(BLOCK):
@@ -510,7 +514,7 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
             break
         # ---- stages 2-4 (the noise sample and, sampled, the torque are held over the step) ----
         for st in range(3):
-            if st != 1:
+            if st != 1 and has_dist:
                 _load_dist(W, IX, DT, k, 1 if st == 0 else 2)
             c = dt if st == 2 else h2
             if law:
