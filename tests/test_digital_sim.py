@@ -142,6 +142,31 @@ def test_mixed_batches_are_bit_identical_to_rows_run_alone(plant, controllers, s
         np.testing.assert_array_equal(alone.metrics[0], batch.metrics[i])
 
 
+def test_rows_of_different_sample_periods_share_a_block_and_match_their_rows_run_alone(
+        plant, controllers, scenarios):
+    """A block may mix sample periods (kernel K_NSUB = -1, each lane its own I_NSUB): each lane
+    then samples at its own steps, bit for bit as in a block of its period alone."""
+    from ptsmc.simulation import kernel
+    from ptsmc.simulation.simulate import _pack_rows
+
+    periods = (1, 2, 3, 5, 8)
+    rows = [Row(plant, controllers[n], _sc(scenarios, control_period=k * 1e-3, control_delay=d,
+                                           encoder_counts=4096, velocity_estimate="difference"))
+            for n in ("proposed", "ctc") for k in periods for d in (0, 1)]
+    K = _pack_rows(rows, 0, 0.3, 1e-3, None, None, rows[0].scenario.reference)[0]
+    assert K.shape[0] == 2 and list(K[:, kernel.K_NSUB]) == [-1, -1]  # one block per law
+    batch = simulate(rows, duration=0.3, workers=1)
+    for i in range(len(rows)):
+        alone = simulate(rows[i], duration=0.3)
+        np.testing.assert_array_equal(alone.x[0], batch.x[i])
+        np.testing.assert_array_equal(alone.tau[0], batch.tau[i])
+        np.testing.assert_array_equal(alone.metrics[0], batch.metrics[i])
+    # the periods really differ: the held torque changes at each row's own sample steps only
+    for i, row in enumerate(rows):
+        k = round(row.scenario.control_period / 1e-3)
+        steps = np.flatnonzero(np.diff(batch.tau[i, :, 0]) != 0.0) + 1
+        assert steps.size > 10 and np.all(steps % k == 0), (i, k)
+
 def test_control_period_must_be_a_multiple_of_the_step(plant, controllers, scenarios):
     row = Row(plant, controllers["proposed"], _sc(scenarios, control_period=1.5e-3))
     with pytest.raises(ValueError, match=r"control_period = 0.0015 s must be a whole multiple of "

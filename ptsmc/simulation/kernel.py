@@ -64,14 +64,17 @@ F_VDIFF = 33      # 1.0: velocity by backward difference of the encoder position
 F_VFILT = 34      # 1.0: differenced velocity low-pass filtered
 F_VGAIN = 35      # filter coefficient a
 F_DELAY = 36      # 1.0: one-sample computation delay
-N_FIELDS = 37
+F_TS = 37         # sample period T_s = nsub dt [s] (sampled controller)
+N_FIELDS = 38
 I_ROW = 0         # original row index (-1: padding lane)
 I_NOISE = 1       # noise realisation (-1: none)
 I_DIST = 2        # disturbance table (0: none, all zeros)
-N_IFIELDS = 3
+I_NSUB = 3        # RK4 steps per controller sample (0: continuous-time controller)
+N_IFIELDS = 4
 # ---- block table: K[block, field] -----------------------------------------------------------
 K_CODE = 0        # controller code (ptsmc.control.controllers.CODES)
-K_NSUB = 1        # RK4 steps per controller sample; 0: continuous-time controller
+K_NSUB = 1        # RK4 steps per controller sample, shared by the block's lanes; 0: continuous-time
+                  # controller; -1: sampled, the lanes' periods differ (I_NSUB)
 K_GRAV = 2        # 1: gravity in the real arm or in the nominal model
 N_KFIELDS = 3
 
@@ -187,7 +190,8 @@ W_VF = 41 * _L        # 2: filtered velocity estimate
 W_UP = 43 * _L        # 2: previous command (delay line)
 W_M = 45 * _L         # 4: the state the sampled controller is given (encoder, estimate, noise)
 W_U = 49 * _L         # 2: the law's torque (before the limit)
-N_SLOTS = 51
+W_DO = 51 * _L        # 1: 1.0 where the lane samples at this step (sampled controller)
+N_SLOTS = 52
 
 
 @_inline
@@ -384,13 +388,15 @@ def _metrics_pass(W, r, wt, tw, af):
 
 
 @njit(cache=True, error_model="numpy")
-def _sample_measure(F, W, Ts, first):
+def _sample_measure(F, W, first):
     """Measure for the sampled controller at a sample instant: encoder, velocity estimate, noise.
 
-    Slots QP: previous encoder positions, VF: filtered velocities; the given state goes to the M
-    slots. See ptsmc.simulation.scenarios.
+    Slots QP: previous encoder positions, VF: filtered velocities, updated where the lane samples
+    (slot DO); the given state goes to the M slots. See ptsmc.simulation.scenarios.
     """
     for i in range(BLOCK):
+        do = W[W_DO + i] != 0.0
+        Ts = F[F_TS * _L + i]
         D = F[F_ENC * _L + i]
         q1 = W[W_X + i]
         q2 = W[W_X + _L + i]
@@ -407,10 +413,10 @@ def _sample_measure(F, W, Ts, first):
         diff = F[F_VDIFF * _L + i] != 0.0
         v1 = select(diff, f1, W[W_X + 2 * _L + i])
         v2 = select(diff, f2, W[W_X + 3 * _L + i])
-        W[W_QP + i] = m1
-        W[W_QP + _L + i] = m2
-        W[W_VF + i] = f1
-        W[W_VF + _L + i] = f2
+        W[W_QP + i] = select(do, m1, W[W_QP + i])
+        W[W_QP + _L + i] = select(do, m2, W[W_QP + _L + i])
+        W[W_VF + i] = select(do, f1, W[W_VF + i])
+        W[W_VF + _L + i] = select(do, f2, W[W_VF + _L + i])
         W[W_M + i] = m1 + W[W_NZ + i]
         W[W_M + _L + i] = m2 + W[W_NZ + _L + i]
         W[W_M + 2 * _L + i] = v1 + W[W_NZ + 2 * _L + i]
@@ -419,17 +425,29 @@ def _sample_measure(F, W, Ts, first):
 
 @njit(cache=True, error_model="numpy")
 def _sample_hold(F, W):
-    """Hold the sampled command: the delay line (slots UP), then the limit, into the TK slots."""
+    """Hold the sampled command where the lane samples: delay line (UP), limit, into the TK slots."""
     for i in range(BLOCK):
+        do = W[W_DO + i] != 0.0
         u1 = W[W_U + i]
         u2 = W[W_U + _L + i]
         delay = F[F_DELAY * _L + i] != 0.0
         c1 = select(delay, W[W_UP + i], u1)
         c2 = select(delay, W[W_UP + _L + i], u2)
-        W[W_UP + i] = u1
-        W[W_UP + _L + i] = u2
-        W[W_TK + i] = clip(c1, F[F_LIM * _L + i])
-        W[W_TK + _L + i] = clip(c2, F[(F_LIM + 1) * _L + i])
+        W[W_UP + i] = select(do, u1, W[W_UP + i])
+        W[W_UP + _L + i] = select(do, u2, W[W_UP + _L + i])
+        W[W_TK + i] = select(do, clip(c1, F[F_LIM * _L + i]), W[W_TK + i])
+        W[W_TK + _L + i] = select(do, clip(c2, F[(F_LIM + 1) * _L + i]), W[W_TK + _L + i])
+
+
+@njit(cache=True, error_model="numpy")
+def _sample_due(W, IX, k):
+    """Mark the lanes that sample at step ``k`` (slot DO) in a block of differing sample periods."""
+    due = False
+    for i in range(BLOCK):
+        d = k % IX[I_NSUB * _L + i] == 0
+        W[W_DO + i] = 1.0 if d else 0.0
+        due |= d
+    return due
 
 
 @njit(cache=True, error_model="numpy")
@@ -438,7 +456,9 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
     """Integrate one block of lanes from t = 0 to n_steps dt; write its rows' outputs.
 
     ``code`` (the law), ``grav`` and ``nsub`` are the block's, as run-time values: the law's own
-    lane loop is chosen once per pass (:func:`_law_any`).
+    lane loop is chosen once per pass (:func:`_law_any`). ``nsub`` -1: a sampled block whose
+    lanes sample at different periods (each its own ``I_NSUB``): the sample pass then runs at every
+    step where some lane samples, and only those lanes take its result (slot DO).
     """
     h2 = 0.5 * dt
     # The stage flags as run-time values: a literal argument (True, False) would make numba compile
@@ -448,6 +468,7 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
     no = n_steps < 0
     law = nsub == 0  # continuous: the law at every stage; sampled: the held torque
     W = np.zeros(N_SLOTS * _L)
+    W[W_DO:W_DO + _L] = 1.0  # a block of one sample period: every lane samples when the block does
     FK = np.full(BLOCK, -1, np.int64)
     for i in range(BLOCK):
         for c in range(4):
@@ -457,7 +478,6 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
     for i in range(BLOCK):
         has_noise |= IX[I_NOISE * _L + i] >= 0
         has_dist |= IX[I_DIST * _L + i] != 0
-    Ts = nsub * dt
     j_prev = -1
     n_after = 0
     for k in range(n_steps + 1):
@@ -490,8 +510,8 @@ def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transi
             _law_any(code, grav, F, W, 0.0, yes, no, rk[0])
             _stage_arm_any(grav, F, W, 0.0, 1.0, yes, law)
         else:
-            if k % nsub == 0:
-                _sample_measure(F, W, Ts, k == 0)
+            if (k % nsub == 0) if nsub > 0 else _sample_due(W, IX, k):
+                _sample_measure(F, W, k == 0)
                 _law_any(code, grav, F, W, 0.0, yes, yes, rk[0])
                 _sample_hold(F, W)
             if k < n_steps and has_dist:
@@ -660,7 +680,8 @@ def compile_leaves(grav: bool) -> None:
         arm(F, W, 0.0, 1.0, True, True)
         if not grav:  # the law-independent loops too, to balance the two groups
             IX = np.zeros(N_IFIELDS * BLOCK, np.int64)
-            _sample_measure(F, W, 1e-3, True)
+            _sample_measure(F, W, True)
+            _sample_due(W, np.ones(N_IFIELDS * BLOCK, np.int64), 0)
             _sample_hold(F, W)
             _metrics_pass(W, np.zeros(6), 1e-3, 0.0, 1.0)
             _combine(W, 1e-3, np.full(BLOCK, -1, np.int64), 1, 1e6)

@@ -516,8 +516,10 @@ def _pack(plants, ctrls, ctrl_of, scens, scen_of, streams, seed, duration, dt, q
 
     Row ``i`` is the arm ``plants[i]`` (m1..p2, gravity) under ``ctrls[ctrl_of[i]]`` in
     ``scens[scen_of[i]]`` with noise stream ``streams[i]``; ``label(i)`` names it in messages.
-    Groups keep the order of first appearance and each group keeps the rows' order; a group's
-    last block is padded with copies of its last row (padding lanes write no output).
+    Groups keep the order of first appearance; a sampled group's rows of one sample period sit
+    side by side (stable order), so only a block at a period boundary mixes periods (kernel
+    ``K_NSUB = -1``: its lanes sample at their own steps). A group's last block is padded with
+    copies of its last row (padding lanes write no output).
     """
     n = plants.shape[0]
     B = _k.BLOCK
@@ -542,10 +544,12 @@ def _pack(plants, ctrls, ctrl_of, scens, scen_of, streams, seed, duration, dt, q
     rowI = np.empty((n, _k.N_IFIELDS), np.int64)
     rowI[:, _k.I_ROW] = np.arange(n)
     rowI[:, _k.I_DIST] = dist_of[scen_of]
+    rowI[:, _k.I_NSUB] = nsub[scen_of]
+    rowF[:, _k.F_TS] = nsub[scen_of] * dt
     NOISE, rowI[:, _k.I_NOISE], hold = _noise_table(scens, scen_of, streams, seed, duration)
     keys = np.empty((n, 3), np.int64)
     keys[:, 0] = codes[ctrl_of]
-    keys[:, 1] = nsub[scen_of]
+    keys[:, 1] = nsub[scen_of] > 0  # sampled: any periods in one block (I_NSUB per lane)
     keys[:, 2] = (rowF[:, _k.F_PLANT + 8] != 0.0) | (rowF[:, _k.F_NOM + 8] != 0.0)
     DIST = np.array(list(dist), float).reshape(-1, 2)
     # ---- group rows by block key (stable), pad each group to whole blocks ----
@@ -553,12 +557,20 @@ def _pack(plants, ctrls, ctrl_of, scens, scen_of, streams, seed, duration, dt, q
     order = np.argsort(first, kind="stable")      # groups in order of first appearance
     lanes, kblocks = [], []
     inverse = inverse.reshape(-1)
+    row_nsub = rowI[:, _k.I_NSUB]
     for gidx in order:
         members = np.flatnonzero(inverse == gidx)
+        # rows of one sample period side by side: their blocks gate the sample pass as a whole
+        members = members[np.argsort(row_nsub[members], kind="stable")]
         nb = -(-members.size // B)
         padded = np.concatenate([members, np.full(nb * B - members.size, members[-1])])
-        lanes.append(padded.reshape(nb, B))
-        kblocks += [uniq[gidx]] * nb
+        blocks = padded.reshape(nb, B)
+        lanes.append(blocks)
+        for blk in blocks:
+            key = uniq[gidx].copy()
+            periods = np.unique(row_nsub[blk])
+            key[1] = periods[0] if periods.size == 1 else -1
+            kblocks.append(key)
     lane_rows = np.concatenate(lanes)                         # (n_blocks, B) row of each lane
     F = np.ascontiguousarray(rowF[lane_rows].transpose(0, 2, 1))      # (n_blocks, field, lane)
     IX = np.ascontiguousarray(rowI[lane_rows].transpose(0, 2, 1))
