@@ -384,9 +384,9 @@ def precompile(processes: int | None = None) -> float:
 
     The first :func:`simulate` in a fresh environment compiles the kernel, every controller law and
     both gravity flags: about twenty seconds on one core. The result is cached on disk, so this
-    needs doing once per installation; ``precompile`` does it ahead, e.g. before a class (the
-    test suite calls it before its workers start, so they only load the cache), with the lane loops
-    of the arm without and with gravity compiled in two processes (about 15 s in all on two cores).
+    needs doing once per installation; ``precompile`` does it ahead, e.g. before a class, with the
+    lane loops of the arm without and with gravity compiled in two processes (about 13 s in all on
+    two cores; the test suite does the same in a background process as its workers start).
 
     Parameters
     ----------
@@ -566,18 +566,17 @@ def _pack(plants, ctrls, ctrl_of, scens, scen_of, streams, seed, duration, dt, q
         padded = np.concatenate([members, np.full(nb * B - members.size, members[-1])])
         blocks = padded.reshape(nb, B)
         lanes.append(blocks)
-        for blk in blocks:
-            key = uniq[gidx].copy()
-            periods = np.unique(row_nsub[blk])
-            key[1] = periods[0] if periods.size == 1 else -1
-            kblocks.append(key)
+        per = row_nsub[blocks]
+        key = np.repeat(uniq[gidx][None, :], nb, axis=0)
+        key[:, 1] = np.where((per == per[:, :1]).all(axis=1), per[:, 0], -1)  # -1: mixed periods
+        kblocks.append(key)
     lane_rows = np.concatenate(lanes)                         # (n_blocks, B) row of each lane
     F = np.ascontiguousarray(rowF[lane_rows].transpose(0, 2, 1))      # (n_blocks, field, lane)
     IX = np.ascontiguousarray(rowI[lane_rows].transpose(0, 2, 1))
     pad = np.zeros(lane_rows.shape, bool)                 # padding: repeats of the last row
     pad[:, 1:] = lane_rows[:, 1:] == lane_rows[:, :-1]
     IX[:, _k.I_ROW, :][pad] = -1
-    K = np.array(kblocks, np.int64).reshape(-1, _k.N_KFIELDS)
+    K = np.ascontiguousarray(np.concatenate(kblocks), np.int64)
     nb = K.shape[0]
     return (K, F.reshape(nb, -1), IX.reshape(nb, -1), reference.as_array(), DIST, NOISE, hold)
 
