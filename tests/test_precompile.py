@@ -83,14 +83,31 @@ def test_the_two_leaf_groups_compile_disjoint_dispatchers(leaf_groups):
     entry, written with the same code): the gravity group, run second in one process, must add
     signatures to its own two dispatchers only."""
     flat, grav = leaf_groups[False][0], leaf_groups[True][0]
-    assert {"_law_pass_flat", "_stage_arm_flat", "_metrics_pass", "_combine"} <= flat
-    assert grav == {"_law_pass_grav", "_stage_arm_grav"}, sorted(grav)
-    assert not flat & grav
+    assert {"_law_pass_flat", "_stage_arm_flat"} <= flat
+    assert {"_law_pass_grav", "_stage_arm_grav", "_metrics_pass", "_combine"} <= grav
+    assert not flat & grav, f"dispatchers given a signature by both groups: {sorted(flat & grav)}"
 
 
-def test_each_group_compiles_the_law_pass_of_every_code(leaf_groups):
-    for grav in (False, True):
-        assert leaf_groups[grav][1] == str(sorted(kernel.CODES.values()))
+def test_each_group_compiles_the_law_passes_its_blocks_run(leaf_groups):
+    """Without gravity every law; with gravity the model-based ones (the others run their pass
+    without gravity: see test_model_free_laws_ignore_the_gravity_of_the_model)."""
+    assert leaf_groups[False][1] == str(sorted(kernel.CODES.values()))
+    assert leaf_groups[True][1] == str(sorted(kernel.MODEL_BASED))
+
+
+def test_model_free_laws_ignore_the_gravity_of_the_model(rng):
+    """What lets a gravity block run a model-free law's pass without gravity: the law's torque does
+    not depend on the nominal gravity nor on cos q1, cos(q1 + q2); a model-based law's does."""
+    from ptsmc.control.controllers import CODES, control_from_trig
+
+    g = rng.uniform(1.0, 50.0, 8)
+    n = rng.uniform(0.1, 10.0, 9)
+    x = rng.uniform(-1.0, 1.0, (12, 16))  # s2 c2 c1 c12 w1 w2 e1 e2 de1 de2 ddqd1 ddqd2
+    for name, code in CODES.items():
+        flat = control_from_trig(code, g, n, None, *x[:2], 0.0 * x[2], 0.0 * x[3], *x[4:])
+        grav = control_from_trig(code, g, n, 9.81, *x)
+        same = all(np.array_equal(a, b) for a, b in zip(flat, grav, strict=True))
+        assert same == (code not in kernel.MODEL_BASED), name
 
 
 def test_cache_lock_makes_a_second_process_wait():

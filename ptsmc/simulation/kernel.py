@@ -249,28 +249,30 @@ assert sorted(CODES.values()) == sorted((_PROPOSED, _CTC, _SMC, _PDSMC, _ZERO)),
     "kernel._law_any dispatches every code of ptsmc.control.controllers.CODES"
 
 
-@_inline
-def _law_code(law_pass, code, F, W, c, first, given, r):
-    """Run ``law_pass`` (one of the two dispatchers) with the literal code equal to ``code``."""
-    if code == _PROPOSED:
-        law_pass(_PROPOSED, F, W, c, first, given, r)
-    elif code == _CTC:
-        law_pass(_CTC, F, W, c, first, given, r)
-    elif code == _SMC:
-        law_pass(_SMC, F, W, c, first, given, r)
-    elif code == _PDSMC:
-        law_pass(_PDSMC, F, W, c, first, given, r)
-    else:
-        law_pass(_ZERO, F, W, c, first, given, r)
+#: the laws whose torque depends on the gravity flag: the model-based ones, whose nominal model has
+#: G(q). The model-free laws (proposed, PD-SMC, zero) read neither the model nor its angles, so a
+#: block with gravity runs their pass without gravity (the same numbers; tested) and their gravity
+#: pass is never compiled.
+MODEL_BASED = (_CTC, _SMC)
 
 
 @_inline
 def _law_any(code, grav, F, W, c, first, given, r):
     """Run the law pass of the run-time (``code``, ``grav``): one branch per pass, not per lane."""
-    if grav:
-        _law_code(_law_pass_grav, code, F, W, c, first, given, r)
+    if grav and code == _CTC:
+        _law_pass_grav(_CTC, F, W, c, first, given, r)
+    elif grav and code == _SMC:
+        _law_pass_grav(_SMC, F, W, c, first, given, r)
+    elif code == _PROPOSED:
+        _law_pass_flat(_PROPOSED, F, W, c, first, given, r)
+    elif code == _CTC:
+        _law_pass_flat(_CTC, F, W, c, first, given, r)
+    elif code == _SMC:
+        _law_pass_flat(_SMC, F, W, c, first, given, r)
+    elif code == _PDSMC:
+        _law_pass_flat(_PDSMC, F, W, c, first, given, r)
     else:
-        _law_code(_law_pass_flat, code, F, W, c, first, given, r)
+        _law_pass_flat(_ZERO, F, W, c, first, given, r)
 
 
 @_inline
@@ -641,8 +643,8 @@ def run_group(blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, str
 
 
 #: the lane loops that depend on the law or on gravity, by dispatcher: the arm without gravity and
-#: its five laws, the same with gravity. :func:`ptsmc.simulation.simulate.precompile` compiles
-#: the two groups in two processes (never one dispatcher in two: see the note at _law_pass_flat);
+#: its five laws, the arm with gravity and its model-based laws. ``precompile`` compiles the two
+#: groups in two processes (never one dispatcher in two: see the note at _law_pass_flat);
 #: :func:`run_group` then loads them from numba's cache.
 LEAF_GROUPS = (False, True)
 
@@ -654,7 +656,8 @@ def compile_leaves(grav: bool) -> None:
     ----------
     grav : bool
         The group of :data:`LEAF_GROUPS`: the arm without (False) or with (True) gravity, and the
-        five law passes for it (False also compiles the law-independent lane loops).
+        law passes for it (False: all five laws; True: the :data:`MODEL_BASED` laws and the
+        law-independent lane loops).
 
     Returns
     -------
@@ -672,13 +675,13 @@ def compile_leaves(grav: bool) -> None:
     law_pass, arm = (_law_pass_grav, _stage_arm_grav) if grav else (_law_pass_flat, _stage_arm_flat)
     r = np.zeros(6)
     with np.errstate(all="ignore"):
-        for code in sorted(CODES.values()):
+        for code in (MODEL_BASED if grav else sorted(CODES.values())):
             # the literal signature itself: a call from Python would first try (and drop) an
             # int64 one before numba.literally asks for the literal
             law_pass.compile((types.literal(code), typeof(F), typeof(W), types.float64,
                               types.boolean, types.boolean, typeof(r)))
         arm(F, W, 0.0, 1.0, True, True)
-        if not grav:  # the law-independent loops too, to balance the two groups
+        if grav:  # the law-independent loops too, to balance the two groups
             IX = np.zeros(N_IFIELDS * BLOCK, np.int64)
             _sample_measure(F, W, True)
             _sample_due(W, np.ones(N_IFIELDS * BLOCK, np.int64), 0)
