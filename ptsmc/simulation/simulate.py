@@ -665,21 +665,12 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
         if len(durs) > 1:
             raise ValueError(f"rows have different durations {sorted(durs)}; pass duration=")
         duration = durs.pop()
-    duration = positive_float(duration, "duration")
-    dt = positive_float(dt, "dt")
-    if dt > duration:
-        raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
-    check_steps(duration, dt)
-    q0 = None if q0 is None else pair(q0, "q0")
-    dq0 = None if dq0 is None else pair(dq0, "dq0")
+    duration, dt, q0, dq0, seed, workers = _run_options(duration, dt, q0, dq0, seed, on_failure,
+                                                        workers)
     reference = _batch_reference(rows) if reference is None else reference
     if not isinstance(reference, Reference):
         raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     nonnegative_int(record_every, "record_every")
-    seed = nonnegative_int(seed, "seed")  # validated even without noise: nothing ignored silently
-    if on_failure not in ("raise", "nan"):
-        raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
-    workers = check_workers(workers)
     if check_step:
         limits = stable_step_limits(rows)
         bad = np.flatnonzero(dt > limits)
@@ -713,6 +704,25 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     return SimulationResult(rows=rows, t=t, x=XREC, tau=TREC, qd=qd.reshape(-1, 2),
                             dqd=dqd.reshape(-1, 2), ddqd=ddqd.reshape(-1, 2), metrics=MET, dt=dt,
                             transient=transient, failed=failed)
+
+
+def _run_options(duration, dt, q0, dq0, seed, on_failure, workers):
+    """Validate the run options :func:`simulate` and :func:`simulate_arms` share.
+
+    Returns ``(duration, dt, q0, dq0, seed, workers)`` normalised; the seed is validated even
+    without noise (nothing is ignored silently).
+    """
+    duration = positive_float(duration, "duration")
+    dt = positive_float(dt, "dt")
+    if dt > duration:
+        raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
+    check_steps(duration, dt)
+    q0 = None if q0 is None else pair(q0, "q0")
+    dq0 = None if dq0 is None else pair(dq0, "dq0")
+    seed = nonnegative_int(seed, "seed")
+    if on_failure not in ("raise", "nan"):
+        raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
+    return duration, dt, q0, dq0, seed, check_workers(workers)
 
 
 def _n_steps(duration: float, dt: float) -> int:
@@ -859,17 +869,8 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
             raise InputError(f"noise_streams must be integers >= 0 of shape ({n_arms},), got "
                              f"{s.dtype} of shape {s.shape}")
         streams = s.astype(np.int64)
-    duration = scenario.duration if duration is None else positive_float(duration, "duration")
-    dt = positive_float(dt, "dt")
-    if dt > duration:
-        raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
-    check_steps(duration, dt)
-    q0 = None if q0 is None else pair(q0, "q0")
-    dq0 = None if dq0 is None else pair(dq0, "dq0")
-    seed = nonnegative_int(seed, "seed")
-    if on_failure not in ("raise", "nan"):
-        raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
-    workers = check_workers(workers)
+    duration, dt, q0, dq0, seed, workers = _run_options(
+        scenario.duration if duration is None else duration, dt, q0, dq0, seed, on_failure, workers)
     n_steps = _n_steps(duration, dt)
     n = n_arms * nc
     ctrl_of = np.tile(np.arange(nc), n_arms)
