@@ -2,9 +2,10 @@
 grades a correct submission with full marks and a wrong one with the checker's messages; nothing
 of the solutions or the hidden tests survives; the CLI refuses bad input with exit status 2.
 
-One ``otter assign`` for the module and two ``otter run`` in parallel: about 30 s on an idle
-2-core machine (the grading tests are marked slow); the bad-input tests replace the otter
-subprocess and take milliseconds.
+One ``otter assign`` for the module, then one process that grades both submissions with otter
+run's own function (``otter.run.main``, what the ``otter run`` command calls), so otter's ~5 s
+import is paid once: about 20 s on an idle 2-core machine (the grading tests are marked slow);
+the bad-input tests replace the otter subprocess and take milliseconds.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ import json
 import re
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import nbformat
@@ -156,13 +156,26 @@ def _wrong_submission(solution: Path, target: Path) -> None:
     nbformat.write(nb, target)
 
 
-def _otter_run(zip_path: Path, submission: Path, out: Path) -> dict:
-    out.mkdir()
-    proc = subprocess.run([sys.executable, "-m", "otter", "run", "-a", str(zip_path), "-o",
-                           str(out), str(submission)], capture_output=True, text=True,
-                          cwd=submission.parent, timeout=600)
+#: ``otter run SUBMISSION -a ZIP -o OUT --no-logo`` for each (submission, out) pair, in one process
+_GRADE = """
+import sys
+from otter.run import main
+for submission, out in zip(sys.argv[2::2], sys.argv[3::2]):
+    main(submission, autograder=sys.argv[1], output_dir=out, no_logo=True)
+"""
+
+
+def _otter_run(zip_path: Path, submissions: dict[str, Path], work: Path) -> dict:
+    """Grade every submission with otter run in one subprocess; results.json of each, by key."""
+    outs = {key: work / f"{key}-out" for key in submissions}
+    args = []
+    for key, sub in submissions.items():
+        outs[key].mkdir()
+        args += [str(sub), str(outs[key])]
+    proc = subprocess.run([sys.executable, "-c", _GRADE, str(zip_path), *args],
+                          capture_output=True, text=True, cwd=work, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    return json.loads((out / "results.json").read_text())
+    return {key: json.loads((out / "results.json").read_text()) for key, out in outs.items()}
 
 
 @pytest.fixture(scope="module")
@@ -176,10 +189,7 @@ def graded(edition, tmp_path_factory):
     wrong.parent.mkdir()
     right.write_bytes((auto / SOLUTION_NB.name).read_bytes())
     _wrong_submission(auto / SOLUTION_NB.name, wrong)
-    with ThreadPoolExecutor(2) as pool:
-        r = pool.submit(_otter_run, zp, right, work / "right-out")
-        w = pool.submit(_otter_run, zp, wrong, work / "wrong-out")
-        return {"right": r.result(), "wrong": w.result()}
+    return _otter_run(zp, {"right": right, "wrong": wrong}, work)
 
 
 def _scores(results: dict) -> dict:
