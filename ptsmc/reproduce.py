@@ -22,9 +22,9 @@ from pathlib import Path
 from ptsmc._io import check_outputs, staged_outputs, write_text_atomic
 from ptsmc.control.controllers import COMPARED
 from ptsmc.dataset import DATA_FILES, Dataset, check_dataset, load_dataset
-from ptsmc.errors import DataError, OutputError, PtsmcError
+from ptsmc.errors import DataError, InputTypeError, OutputError, PtsmcError
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
-from ptsmc.simulation.simulate import DEFAULT_DT, make_rows, simulate
+from ptsmc.simulation.simulate import DEFAULT_DT, make_rows, precompile, simulate
 from ptsmc.teaching.plots import PAPER_FIGURES, figures_step
 
 __all__ = ["reproduce", "paper_batch", "digital_batch", "source_checkout", "STEPS",
@@ -198,13 +198,23 @@ def _progress_line(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def output_paths(root) -> list[Path]:
-    """Every file :func:`reproduce` writes under ``root`` (in the order it writes them)."""
-    return [Path(root) / rel for step in STEPS for rel in STEP_OUTPUTS.get(step, ())]
+def _steps(figures: bool) -> list:
+    if not isinstance(figures, bool):
+        raise InputTypeError(f"figures must be True or False, got {figures!r}")
+    return [step for step in STEPS if figures or step is not figures_step]
+
+
+def output_paths(root, figures: bool = True) -> list[Path]:
+    """Every file :func:`reproduce` writes under ``root``, in the order it writes them.
+
+    ``figures=False``: without the figures (``reproduce --no-figures``).
+    """
+    return [Path(root) / rel for step in _steps(figures) for rel in STEP_OUTPUTS.get(step, ())]
 
 
 def reproduce(out=None, quiet: bool = False, seed: int = 0,
-              data: Dataset | None = None) -> list[Path]:
+              data: Dataset | None = None, figures: bool = True,
+              processes: int | None = 1) -> list[Path]:
     """Run the section 6 batch and every step of :data:`STEPS`; write the outputs as one set.
 
     Every output location is checked first (:func:`ptsmc._io.check_outputs`: writable, not an
@@ -225,6 +235,15 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
         Noise seed.
     data : Dataset, optional
         Default the packaged data (:func:`ptsmc.dataset.load_dataset`).
+    figures : bool
+        False: skip :func:`~ptsmc.teaching.plots.figures_step` (the tables, LMI summary and ledger
+        only, in about a fifth of the time; ``reproduce --no-figures``). The figures already in
+        ``out/figures/`` are left as they are.
+    processes : int or None
+        Processes that compile the kernel when numba's cache does not hold it yet
+        (:func:`ptsmc.simulation.simulate.precompile`; None: 2 on a machine with two or more
+        CPUs). More than 1 starts a second interpreter, which re-imports a plain script's
+        ``__main__``: call it under ``if __name__ == "__main__":`` (the command line does).
 
     Returns
     -------
@@ -232,10 +251,15 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
 
     Raises
     ------
+    InputTypeError
+        ``figures`` not a bool.
+    InputError
+        ``processes`` not None or an integer >= 1 (from :func:`precompile`).
     OutputError
         No ``out`` outside a source checkout, an output location refused (before any work), or
         a file that cannot be written.
     """
+    steps = _steps(figures)
     if out is None:
         root = source_checkout()
         if root is None:
@@ -246,19 +270,23 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     data = load_dataset() if data is None else data
     _scenarios_run(data)  # a missing scenario table fails here, before any work
     say = (lambda *a: None) if quiet else print
-    check_outputs([("--out", p) for p in output_paths(root)],
+    check_outputs([("--out", p) for p in output_paths(root, figures)],
                   inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)
     tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
-    tell("reproduce: simulating the section 6 batch (a fresh environment first compiles the "
-         "kernel, about 8 s)")
+    if processes != 1:
+        tell("reproduce: loading the compiled kernel (a fresh environment compiles it first: about "
+             "13 s on two cores, 20 s on one)")
+        precompile(processes)
+    tell("reproduce: simulating the section 6 batch" + (
+        " (a fresh environment compiles the kernel first, about 20 s)" if processes == 1 else ""))
     t0 = time.perf_counter()
     result = paper_batch(data, seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
         f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
     try:
         with staged_outputs() as written:
-            for k, step in enumerate(STEPS):
-                tell(f"reproduce: step {k + 1}/{len(STEPS)}: {step.__name__.strip('_')}")
+            for k, step in enumerate(steps):
+                tell(f"reproduce: step {k + 1}/{len(steps)}: {step.__name__.strip('_')}")
                 step(result, data, root, say)
     except PtsmcError as exc:
         if not written:  # failed before any rename: say so, keep the error's type

@@ -244,14 +244,20 @@ def test_montecarlo_follows_the_data(folder, tmp_path):
 
 
 def test_reproduce_follows_the_data(folder, tmp_path):
-    status, out = run("reproduce", "--out", str(tmp_path), "--quiet", "--data", str(folder))
+    """The tables follow the data (--no-figures: the figures from a data folder are checked in
+    test_reproduce.py, and each figure function's data below)."""
+    status, out = run("reproduce", "--out", str(tmp_path), "--quiet", "--data", str(folder),
+                      "--no-figures")
     assert status == 0 and out == ""
     lmi = json.loads((tmp_path / "data" / "results" / "lmi.json").read_text())
     assert lmi["design"]["kp"] == [KP, KP]
     assert sorted({v[0][0] for v in lmi["design"]["M_vertices"]}) == [M1, M1 + 4.0]
     rows = (tmp_path / "data" / "results" / "metrics.csv").read_text().splitlines()
     assert len(rows) == 1 + 16 * 2
-    assert len(list((tmp_path / "figures").glob("fig0*.png"))) == 8
+    assert rows[1].startswith("proposed,nominal,1,")
+    assert sorted(p.name for p in (tmp_path / "data" / "results").iterdir()) == [
+        "claims.txt", "lmi.json", "metrics.csv", "metrics_digital.csv"]
+    assert not (tmp_path / "figures").exists()
     # no output lands in (or overwrites) the input folder
     assert sorted(p.name for p in folder.iterdir()) == sorted(DATA_FILES)
 

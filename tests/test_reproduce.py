@@ -92,6 +92,40 @@ def test_reproduce_writes_png_and_pdf_per_paper_figure(reproduced):
         assert head == b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else head.startswith(b"%PDF")
 
 
+def test_no_figures_writes_the_same_tables_and_leaves_the_figures(reproduced, tmp_path):
+    """``reproduce --no-figures``: every table byte for byte as the full run's; a figure already
+    in the folder is neither rewritten nor removed."""
+    from ptsmc.cli.main import main
+
+    root, paths, _ = reproduced
+    old = tmp_path / "figures" / "fig01_schematic.png"
+    old.parent.mkdir()
+    old.write_bytes(b"an earlier figure")
+    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--no-figures"]) == 0
+    tables = sorted(p.relative_to(root) for p in paths if p.parent.name == "results")
+    assert len(tables) == 4
+    assert sorted(p.relative_to(tmp_path) for p in (tmp_path / "data").rglob("*")
+                  if p.is_file()) == tables
+    for rel in tables:
+        assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
+    assert [p.name for p in old.parent.iterdir()] == [old.name]
+    assert old.read_bytes() == b"an earlier figure"
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"figures": 0}, "InputTypeError", "figures must be True or False, got 0"),
+    ({"figures": "no"}, "InputTypeError", "figures must be True or False, got 'no'"),
+    ({"processes": 0}, "InputError", "processes"),
+])
+def test_reproduce_refuses_bad_options_before_writing(kwargs, error, match, tmp_path):
+    from ptsmc import errors
+    from ptsmc.reproduce import reproduce
+
+    with pytest.raises(getattr(errors, error), match=match):
+        reproduce(out=tmp_path, quiet=True, **kwargs)
+    assert not any(p.is_file() for p in tmp_path.rglob("*"))
+
+
 # ---- the digital scenario's table, and scenarios beyond the paper's (issue 15) ---------------
 
 #: two scenarios more for a copy of the data: one before the paper's tables, one after, each

@@ -13,7 +13,8 @@ def _handler(args) -> int:
 
     if args.out is not None:
         check_output(args.out, "--out", folder=True)
-    reproduce(out=args.out, quiet=args.quiet, data=load_dataset(args.data))
+    reproduce(out=args.out, quiet=args.quiet, data=load_dataset(args.data),
+              figures=not args.no_figures, processes=None)
     return 0
 
 
@@ -31,5 +32,8 @@ def register(subparsers) -> None:
                    help="folder to write into (DIR/data/results, DIR/figures); default the "
                         "repository when run from a source checkout, required otherwise")
     r.add_argument("--quiet", action="store_true", help="print nothing")
+    r.add_argument("--no-figures", action="store_true",
+                   help="write the tables, the LMI summary and the ledger only (the figures take "
+                        "most of the time); figures already written are left as they are")
     add_data_option(r)
     r.set_defaults(func=_handler)
