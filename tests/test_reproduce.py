@@ -170,44 +170,100 @@ def extra_data(tmp_path_factory):
     return d
 
 
-def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_data, tmp_path):
-    """Every file reproduce writes (metrics, LMI, ledger, figures, the digital table) is the
-    same, byte for byte, with two more scenarios in scenarios.toml."""
+def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_data, tmp_path,
+                                                              dataset, paper_result):
+    """With two more scenarios in scenarios.toml: every table reproduce writes (metrics, LMI,
+    ledger, the digital table) is the same byte for byte, and every paper figure draws the same:
+    each artist's data, text, style and limits (:func:`_drawing`), which is all that ``savefig``
+    renders (the same drawing renders to the same bytes:
+    ``test_plots.py::test_save_figure_png_300_dpi_pdf_vector_and_reproducible``). Comparing the
+    drawings instead of a second 300-dpi rendering saves about 10 s of the suite."""
     from ptsmc.cli.main import main
     from ptsmc.dataset import load_dataset
+    from ptsmc.reproduce import paper_batch
     from ptsmc.simulation.scenarios import SCENARIO_NAMES
 
     ds = load_dataset(extra_data)
     assert list(ds.scenarios) == ["aaa_first", *SCENARIO_NAMES, "digital", "zzz_last"]
     assert list(ds.paper_scenarios) == list(SCENARIO_NAMES)
     root, paths, _ = reproduced
-    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--data", str(extra_data)]) == 0
+    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--data", str(extra_data),
+                 "--no-figures"]) == 0
     mine = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
-    assert mine == sorted(p.relative_to(root) for p in paths)
+    assert mine == sorted(p.relative_to(root) for p in paths if p.parent.name != "figures")
     for rel in mine:
-        if rel.suffix == ".pdf":   # see _pdf_drawing
-            assert _pdf_drawing(tmp_path / rel) == _pdf_drawing(root / rel), rel
-        else:
-            assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
+        assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
+    batch = paper_batch(ds, seed=0)  # what reproduce's figure step draws (plots.figures_step)
+    for n in plots.PAPER_FIGURES:
+        assert _drawing(plots.paper_figure(n, batch, data=ds)) == _drawing(
+            plots.paper_figure(n, paper_result, data=dataset)), f"Fig. {n}"
 
 
-def _pdf_drawing(path) -> list[bytes]:
-    """The PDF's decompressed streams with every decimal rounded to 6 places.
+def test_the_drawing_comparison_sees_a_change(paper_result, dataset):
+    """_drawing is not blind: another link, another noise seed, a moved label, a longer link
+    all change it."""
+    import dataclasses
 
-    matplotlib's PDF of the same figure can differ between two runs in one process in the 10th
-    decimal of a marker position (measured: reproduce twice on the packaged data, 1.3539681914
-    against 1.3539681915 in fig07), so PDFs are compared as drawings; the PNGs byte for byte.
-    """
-    import re
-    import zlib
+    from matplotlib.text import Text
+
+    fig2 = _drawing(plots.paper_figure(2, paper_result, data=dataset))
+    assert fig2 == _drawing(plots.paper_figure(2, paper_result, data=dataset))
+    assert fig2 != _drawing(plots.paper_figure(3, paper_result, data=dataset))
+    fig6 = _drawing(plots.paper_figure(6, data=dataset))
+    assert fig6 != _drawing(plots.paper_figure(6, data=dataset, seed=1))
+    fig1 = plots.paper_figure(1, data=dataset)
+    before = _drawing(fig1)
+    text = next(t for t in fig1.findobj(Text) if t.get_text())
+    text.set_position(np.add(text.get_position(), 1e-3))
+    assert _drawing(fig1) != before
+    bigger = dataclasses.replace(dataset.plant, L1=1.2 * dataset.plant.L1)
+    assert before != _drawing(plots.schematic_figure(bigger, dataset.reference))
+
+
+def _drawing(fig) -> list:
+    """What ``fig`` draws, artist by artist in drawing-tree order, without rendering: each
+    visible artist's type, data (line vertices, patch and collection paths, offsets, images),
+    text, colours, line and marker style, z-order, and each axes' position, limits and scales."""
+    from matplotlib.axes import Axes
+    from matplotlib.collections import Collection
+    from matplotlib.image import AxesImage
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from matplotlib.text import Text
+
+    def v(x):  # a comparable value: arrays as (shape, bytes), nested sequences as tuples
+        if isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and x and
+                                         isinstance(x[0], np.ndarray)):
+            a = np.asarray(x, dtype=float)
+            return a.shape, a.tobytes()
+        if isinstance(x, (list, tuple)):
+            return tuple(v(y) for y in x)
+        return x
 
     out = []
-    for m in re.finditer(rb"stream\r?\n(.*?)\r?\nendstream", path.read_bytes(), re.S):
-        try:
-            raw = zlib.decompress(m.group(1))
-        except zlib.error:
-            raw = m.group(1)
-        out.append(re.sub(rb"-?\d+\.\d+", lambda x: b"%.6f" % float(x.group()), raw))
+    for a in fig.findobj(lambda a: a.get_visible()):
+        item = [type(a).__name__, a.get_zorder(), a.get_alpha()]
+        if isinstance(a, Line2D):
+            item += [a.get_xydata(), a.get_color(), a.get_linestyle(), a.get_linewidth(),
+                     a.get_marker(), a.get_markersize(), a.get_markevery(),
+                     a.get_markerfacecolor(), a.get_drawstyle()]
+        elif isinstance(a, Text):
+            item += [a.get_text(), a.get_position(), a.get_fontsize(), a.get_color(),
+                     a.get_rotation(), a.get_ha(), a.get_va(), a.get_fontweight()]
+        elif isinstance(a, Patch):
+            item += [a.get_path().vertices, a.get_patch_transform().get_matrix(),
+                     a.get_facecolor(), a.get_edgecolor(), a.get_linewidth(), a.get_hatch(),
+                     a.get_linestyle()]
+        elif isinstance(a, Collection):
+            item += [[p.vertices for p in a.get_paths()], np.asarray(a.get_offsets()),
+                     a.get_facecolor(), a.get_edgecolor(), a.get_linewidth(), a.get_hatch()]
+        elif isinstance(a, AxesImage):
+            item += [np.asarray(a.get_array()), a.get_extent(), a.get_cmap().name]
+        elif isinstance(a, Axes):
+            item += [a.get_position(original=True).bounds, a.get_xlim(), a.get_ylim(),
+                     a.get_xscale(), a.get_yscale(), a.get_title(), a.get_xlabel(),
+                     a.get_ylabel()]
+        out.append([v(x) for x in item])
     return out
 
 
