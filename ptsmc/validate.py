@@ -205,6 +205,11 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     -------
     ndarray of float
     """
+    if type(x) is np.ndarray and x.dtype == np.float64 and (
+            x.shape == (2,) or (allow_batch and x.ndim == 2 and x.shape[1] == 2)):
+        if np.isfinite(x).all():  # the common case, checked as below without the conversions
+            return x
+        raise InputError(f"{name} must be finite, got {x.tolist()}")
     raw = np.asarray(x) if nesting_depth(x, 3) <= 2 else None
     if raw is None or raw.dtype.kind in "USVb":  # strings, bytes, records, bools: not numbers
         raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "

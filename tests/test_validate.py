@@ -128,6 +128,20 @@ def test_as_joint_array_shapes():
         validate.as_joint_array([1.0, np.inf], "q")
 
 
+def test_as_joint_array_float_arrays_take_the_same_checks():
+    """A float64 array of the right shape skips the conversions, not the checks."""
+    x = np.array([[0.1, 0.2], [0.3, 0.4]])
+    assert validate.as_joint_array(x, "q") is x
+    with pytest.raises(ValueError, match=r"^q must be finite, got \[\[0.1, nan\]\]$"):
+        validate.as_joint_array(np.array([[0.1, np.nan]]), "q")
+    with pytest.raises(ValueError, match=r"^q must be finite, got \[inf, 0.0\]$"):
+        validate.as_joint_array(np.array([np.inf, 0.0]), "q")
+    with pytest.raises(ValueError, match=r"q must have shape \(2,\), got \(1, 2\)"):
+        validate.as_joint_array(np.zeros((1, 2)), "q", allow_batch=False)
+    y = validate.as_joint_array(np.float32([1, 2]), "q")
+    assert y.dtype == np.float64 and y.tolist() == [1.0, 2.0]
+
+
 def test_read_toml_not_utf8_or_a_folder(tmp_path):
     p = tmp_path / "bin.toml"
     p.write_bytes(b"\xff\xfe\n")

@@ -326,6 +326,25 @@ PLANT_UNITS = ("kg", "kg", "m", "m", "N m s", "N m s", "N m", "N m")
 PLANT_TOML_FIELDS = PLANT_FIELDS + ("gravity",)
 
 
+def _vector(a, b) -> np.ndarray:
+    """Stack two broadcastable float arrays on a new last axis: shape (..., 2)."""
+    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)) + (2,))
+    out[..., 0] = a
+    out[..., 1] = b
+    return out
+
+
+def _matrix(a11, a12, a21, a22) -> np.ndarray:
+    """Assemble 2x2 matrices from broadcastable float entries: shape (..., 2, 2)."""
+    shape = np.broadcast_shapes(np.shape(a11), np.shape(a12), np.shape(a21), np.shape(a22))
+    out = np.empty(shape + (2, 2))
+    out[..., 0, 0] = a11
+    out[..., 0, 1] = a12
+    out[..., 1, 0] = a21
+    out[..., 1, 1] = a22
+    return out
+
+
 @dataclass(frozen=True)
 class InertiaBounds:
     """Bounds m_ij^- <= m_ij(q) <= m_ij^+ of Assumption 1, eq. (11), over a q2 range [kg m^2]."""
@@ -537,8 +556,7 @@ class Plant:
         if not np.all(np.isfinite(q2)):
             raise InputError(f"q2 must be finite, got {q2.tolist()}")
         m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q2)
-        m22 = np.broadcast_to(m22, np.shape(m11))
-        return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+        return _matrix(m11, m12, m12, m22)
 
     def coriolis(self, q, dq) -> np.ndarray:
         """Coriolis and centrifugal vector N(q, q'), eq. (66).
@@ -554,8 +572,7 @@ class Plant:
             [N m].
         """
         q, dq = self._pair(q, dq)
-        return np.stack(coriolis_terms(self.m2, self.L1, self.L2, q[..., 1],
-                                       dq[..., 0], dq[..., 1]), -1)
+        return _vector(*coriolis_terms(self.m2, self.L1, self.L2, q[..., 1], dq[..., 0], dq[..., 1]))
 
     def coriolis_matrix(self, q, dq) -> np.ndarray:
         """Matrix C(q, q') with N = C(q, q') q' and M' - 2C skew-symmetric (Christoffel form).
@@ -575,9 +592,7 @@ class Plant:
         q, dq = self._pair(q, dq)
         hs = self.m2 * self.L1 * self.L2 * np.sin(q[..., 1])
         w1, w2 = dq[..., 0], dq[..., 1]
-        row1 = np.stack([-hs * w2, -hs * (w1 + w2)], -1)
-        row2 = np.stack([hs * w1, 0.0 * hs], -1)
-        return np.stack([row1, row2], -2)
+        return _matrix(-hs * w2, -hs * (w1 + w2), hs * w1, 0.0 * hs)
 
     def mass_matrix_dot(self, q, dq) -> np.ndarray:
         """Time derivative M'(q, q') = dM/dq2 * q2' of eq. (66).
@@ -594,9 +609,7 @@ class Plant:
         """
         q, dq = self._pair(q, dq)
         g = -self.m2 * self.L1 * self.L2 * np.sin(q[..., 1]) * dq[..., 1]
-        row1 = np.stack([2.0 * g, g], -1)
-        row2 = np.stack([g, 0.0 * g], -1)
-        return np.stack([row1, row2], -2)
+        return _matrix(2.0 * g, g, g, 0.0 * g)
 
     def friction(self, dq) -> np.ndarray:
         """Friction torque F(q') = v q' + p sgn(q'), eq. (66).
@@ -612,8 +625,7 @@ class Plant:
             [N m].
         """
         dq = as_joint_array(dq, "dq")
-        return np.stack(friction_terms(self.v1, self.v2, self.p1, self.p2,
-                                       dq[..., 0], dq[..., 1]), -1)
+        return _vector(*friction_terms(self.v1, self.v2, self.p1, self.p2, dq[..., 0], dq[..., 1]))
 
     def gravity_torque(self, q) -> np.ndarray:
         """Gravity torque G(q) [N m] (zero on the horizontal plane of Table 2).
