@@ -25,27 +25,26 @@ from ptsmc.model.reference import Reference
 from ptsmc.simulation.simulate import Row
 
 #: seconds each long module or notebook takes (measured, 2 workers on the idle 2-core machine,
-#: 2026-12-15); the parallel run hands them out first, longest first, and the many short modules
-#: after them, so that neither worker is left with a long file at the end. Only the order of the
-#: files depends on these numbers (``--no-loadscope-reorder`` in pyproject.toml keeps it).
+#: 2026-12-15 13:10); the parallel run hands them out first, longest first, and the many short
+#: modules after them, so that neither worker is left with a long file at the end. Only the order
+#: of the files depends on these numbers (``--no-loadscope-reorder`` in pyproject.toml keeps it).
 _LONG_FILES = {
-    "notebooks/06_monte_carlo_robustness.ipynb": 24.5,
-    "tests/test_edition.py": 20.3,
-    "tests/test_reproduce.py": 19.2,
-    "notebooks/05_scenario_simulations.ipynb": 11.8,
-    "notebooks/08_digital_implementation.ipynb": 11.0,
-    "tests/test_dataset.py": 10.3,
-    "tests/test_distributed.py": 7.8,
-    "notebooks/03_schur_complement_lmi.ipynb": 7.1,
-    "tests/test_precompile.py": 6.7,
-    "notebooks/07_exercises.ipynb": 6.0,
-    "tests/test_plots.py": 5.1,
-    "tests/test_lmi.py": 4.9,
-    "tests/test_cli.py": 4.9,
-    "notebooks/01_independent_joint_modelling.ipynb": 4.8,
-    "notebooks/04_hurwitz_and_gamma_verification.ipynb": 4.8,
-    "tests/test_book.py": 4.6,
-    "notebooks/02_lyapunov_proof_checks.ipynb": 4.2,
+    "notebooks/06_monte_carlo_robustness.ipynb": 22.8,
+    "tests/test_edition.py": 20.8,
+    "tests/test_reproduce.py": 18.7,
+    "notebooks/05_scenario_simulations.ipynb": 10.8,
+    "tests/test_distributed.py": 8.5,
+    "notebooks/08_digital_implementation.ipynb": 6.8,
+    "notebooks/03_schur_complement_lmi.ipynb": 5.9,
+    "tests/test_book.py": 5.3,
+    "notebooks/04_hurwitz_and_gamma_verification.ipynb": 5.2,
+    "tests/test_cli.py": 5.2,
+    "tests/test_lmi.py": 5.1,
+    "notebooks/01_independent_joint_modelling.ipynb": 5.0,
+    "notebooks/07_exercises.ipynb": 4.9,
+    "notebooks/02_lyapunov_proof_checks.ipynb": 4.1,
+    "tests/test_plots.py": 3.9,
+    "tests/test_precompile.py": 3.2,
 }
 
 
