@@ -205,24 +205,22 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     -------
     ndarray of float
     """
-    if type(x) is np.ndarray and x.dtype == np.float64 and (
-            x.shape == (2,) or (allow_batch and x.ndim == 2 and x.shape[1] == 2)):
-        if np.isfinite(x).all():  # the common case, checked as below without the conversions
-            return x
-        raise InputError(f"{name} must be finite, got {x.tolist()}")
-    raw = np.asarray(x) if nesting_depth(x, 3) <= 2 else None
-    if raw is None or raw.dtype.kind in "USVb":  # strings, bytes, records, bools: not numbers
-        raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
-                         f"{'a deeper array' if raw is None else _KIND_WORDS[raw.dtype.kind]}")
-    try:
-        arr = raw.astype(float, copy=False)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        arr = x  # the common case: nothing to convert
+    else:
+        raw = np.asarray(x) if nesting_depth(x, 3) <= 2 else None
+        if raw is None or raw.dtype.kind in "USVb":  # strings, bytes, records, bools: not numbers
+            raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
+                             f"{'a deeper array' if raw is None else _KIND_WORDS[raw.dtype.kind]}")
+        try:
+            arr = raw.astype(float, copy=False)
+        except (TypeError, ValueError, OverflowError):
+            raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
     ok = arr.shape == (2,) or (allow_batch and arr.ndim == 2 and arr.shape[1] == 2)
     if not ok:
         want = "(2,) or (N, 2)" if allow_batch else "(2,)"
         raise InputError(f"{name} must have shape {want}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
     return arr
 
