@@ -327,7 +327,7 @@ PLANT_TOML_FIELDS = PLANT_FIELDS + ("gravity",)
 
 
 def _vector(a, b) -> np.ndarray:
-    """Stack two broadcastable float arrays on a new last axis: shape (..., 2)."""
+    """Stack two broadcastable float arrays on a new last axis: shape (..., 2) (Plant's vectors)."""
     out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)) + (2,))
     out[..., 0] = a
     out[..., 1] = b
@@ -641,8 +641,8 @@ class Plant:
             [N m].
         """
         q = as_joint_array(q, "q")
-        return np.stack(gravity_terms(self.m1, self.m2, self.L1, self.L2, self.gravity,
-                                      q[..., 0], q[..., 1]), -1)
+        return _vector(*gravity_terms(self.m1, self.m2, self.L1, self.L2, self.gravity,
+                                      q[..., 0], q[..., 1]))
 
     def forward_dynamics(self, q, dq, tau, disturbance=None) -> np.ndarray:
         """Joint accelerations q'' = M(q)^-1 (tau + d - N - F - G), eq. (1) with gravity.
@@ -672,9 +672,9 @@ class Plant:
                 raise InputError(f"disturbance must have shape {q.shape}, got {d.shape}")
             u = tau + d
         q1, q2 = q[..., 0], q[..., 1]
-        return np.stack(forward_dynamics_from_trig(
+        return _vector(*forward_dynamics_from_trig(
             *self.packed(), np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2),
-            dq[..., 0], dq[..., 1], u[..., 0], u[..., 1]), -1)
+            dq[..., 0], dq[..., 1], u[..., 0], u[..., 1]))
 
     def coupling_torque(self, q, dq, ddq) -> dict[str, np.ndarray]:
         r"""Independent joint decomposition, eq. (2)-(4): ``m_ii(q) q_i'' + d_i = tau_i``.
