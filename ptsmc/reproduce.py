@@ -273,12 +273,10 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     check_outputs([("--out", p) for p in output_paths(root, figures)],
                   inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)
     tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
-    if processes != 1:
-        tell("reproduce: loading the compiled kernel (a fresh environment compiles it first: about "
-             "13 s on two cores, 20 s on one)")
-        precompile(processes)
-    tell("reproduce: simulating the section 6 batch" + (
-        " (a fresh environment compiles the kernel first, about 20 s)" if processes == 1 else ""))
+    tell("reproduce: loading the compiled kernel (a fresh environment compiles it first: about "
+         "13 s on two cores, 20 s on one)")
+    precompile(processes)
+    tell("reproduce: simulating the section 6 batch")
     t0 = time.perf_counter()
     result = paper_batch(data, seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
