@@ -231,11 +231,9 @@ def _drawing(fig) -> list:
     from matplotlib.patches import Patch
     from matplotlib.text import Text
 
-    def v(x):  # a comparable value: arrays as (shape, bytes), nested sequences as tuples
-        if isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and x and
-                                         isinstance(x[0], np.ndarray)):
-            a = np.asarray(x, dtype=float)
-            return a.shape, a.tobytes()
+    def v(x):  # a comparable value: arrays as (shape, dtype, bytes), sequences as tuples
+        if isinstance(x, np.ndarray):
+            return x.shape, x.dtype.str, x.tobytes()
         if isinstance(x, (list, tuple)):
             return tuple(v(y) for y in x)
         return x
