@@ -168,7 +168,7 @@ def main(argv=None) -> int:
             continue
         thr[w] = batch_throughput(args.rows, w, args.repeat)
         print(f"batch simulator, N = {args.rows}, workers = {w}: {thr[w]:.3g} trajectory-steps/s"
-              f" (threading layer {numba.threading_layer()})")
+              f" ({w} thread(s) over the compiled blocks, which release the GIL)")
     sp = scipy_throughput()
     print(f"scipy solve_ivp RK45 rtol 1e-6 (3 trajectories): {sp:.3g} equivalent 1 ms steps/s "
           f"({sp * DT:.1f} simulated s per wall s)")

@@ -67,7 +67,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="N up to 1,000 only, one repeat")
     args = ap.parse_args(argv)
 
-    import numba
+    from ptsmc.validate import default_workers
 
     t0 = time.perf_counter()
     from ptsmc.simulation.simulate import simulate
@@ -76,7 +76,7 @@ def main(argv=None):
     simulate(rows_for(1), dt=DT, record_every=0)
     t_first = time.perf_counter() - t0
     print(f"ptsmc import {t_import:.2f} s; first simulate() call (compile or cache load + run) "
-          f"{t_first:.2f} s; numba threads {numba.get_num_threads()}")
+          f"{t_first:.2f} s; default worker threads {default_workers()}")
 
     results = []   # (label, trajectories, wall seconds)
     sizes = (1, 16, 1000) if args.quick else (1, 16, 1000, 10000)

@@ -13,8 +13,8 @@ Wraps the phases of :func:`ptsmc.analysis.montecarlo.monte_carlo` with ``time.pe
 * true arms: the scenario's scaling and gravity on the drawn parameters (``_true_arms``);
 * lane tables: ``simulate._pack`` (controller, scenario and plant fields, grouping into blocks),
   of which noise: the held feedback noise (``_noise_table``, noise scenario only);
-* kernel: the compiled ``run_group`` calls, and kernel tables (``kernel.tables``: the reference
-  and the disturbance on the RK4 stage times);
+* kernel: the ``run_blocks`` calls (the compiled blocks on their threads), and kernel tables
+  (``kernel.tables``: the reference and the disturbance on the RK4 stage times);
 * step check: RK4 stability at the corners of the parameter box (``_check_step``), once a run;
 * rest: validation, result arrays, ``MonteCarloResult.concat``.
 
@@ -57,7 +57,7 @@ def _instrument() -> None:
     sim._pack = _timed("lane tables", sim._pack)
     sim._noise_table = _timed("  of which noise", sim._noise_table)
     kernel.tables = _timed("kernel tables", kernel.tables)
-    kernel.run_group = _timed("kernel", kernel.run_group)
+    kernel.run_blocks = _timed("kernel", kernel.run_blocks)
 
 
 def main(argv=None) -> int:

@@ -354,8 +354,23 @@ def nonnegative_int(value: Any, name: str) -> int:
     return integer(value, name, 0)
 
 
+def default_workers() -> int:
+    """Return the default thread count of the batch simulator: the cores numba sees.
+
+    That is numba's ``NUMBA_NUM_THREADS`` (the machine's CPUs unless the environment variable of
+    that name says otherwise), also the largest count :func:`workers` accepts.
+
+    Returns
+    -------
+    int
+    """
+    import numba
+
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
 def workers(value: Any, name: str = "workers") -> int | None:
-    """Return a thread count in 1..(the cores numba sees), or None for numba's default.
+    """Return a thread count in 1..(the cores numba sees), or None for the default.
 
     Parameters
     ----------
@@ -370,9 +385,7 @@ def workers(value: Any, name: str = "workers") -> int | None:
     """
     if value is None:
         return None
-    import numba
-
-    top = numba.config.NUMBA_NUM_THREADS
+    top = default_workers()
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= top:
         raise InputError(f"{name} must be an integer in 1..{top} (the cores numba sees), "
                          f"got {value!r}")

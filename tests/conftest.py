@@ -205,12 +205,8 @@ def rng() -> np.random.Generator:
 
 @pytest.fixture(autouse=True)
 def _no_global_state_change():
-    """Fail a test that leaves numpy's error state or numba's thread count changed."""
-    import numba
-
+    """Fail a test that leaves numpy's error state changed."""
     err = np.geterr()
-    threads = numba.get_num_threads()
     yield
     assert np.geterr() == err, "test changed numpy's error state"
-    assert numba.get_num_threads() == threads, "test changed numba's thread count"
 

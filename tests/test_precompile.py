@@ -32,7 +32,7 @@ def _run(code: str, timeout: float = 120.0) -> str:
 def test_precompile_in_process_leaves_a_kernel_that_runs(proposed_row):
     seconds = precompile(processes=1)
     assert seconds >= 0.0
-    assert kernel.run_group.overloads, "precompile did not compile or load run_group"
+    assert kernel._run_block.overloads, "precompile did not compile or load _run_block"
 
 
 def test_a_cached_kernel_is_loaded_without_the_second_process():
@@ -44,7 +44,7 @@ def test_a_cached_kernel_is_loaded_without_the_second_process():
         concurrent.futures.ProcessPoolExecutor = refuse
         from ptsmc.simulation import kernel
         kernel.compile_kernel(2)
-        print(bool(kernel.run_group.overloads))
+        print(bool(kernel._run_block.overloads))
     """)
     assert out.strip() == "True"
 

@@ -213,6 +213,69 @@ def test_bit_identical_whatever_the_number_of_workers(batch_default):
     np.testing.assert_array_equal(one.x, batch_default.x)
 
 
+def test_the_compiled_block_releases_the_gil():
+    """What lets run_blocks' threads compute at once: _run_block is compiled with nogil."""
+    from ptsmc.simulation import kernel
+
+    assert kernel._run_block.targetoptions.get("nogil") is True
+
+
+def _run_fake_blocks(monkeypatch, ran, fail_at=None, exc=None, n=40, workers=2):
+    """run_blocks over ``n`` blocks with _run_block replaced by a recorder: block b (F[b, 0] = b)
+    is appended to ``ran`` as it starts; block ``fail_at`` raises ``exc``."""
+    import threading
+    import time
+
+    from ptsmc.simulation import kernel
+
+    lock = threading.Lock()
+
+    def fake(code, grav, nsub, F, IX, *rest):
+        b = int(F[0])
+        with lock:
+            ran.append(b)
+        if b == fail_at:
+            raise exc
+        time.sleep(0.002)
+
+    monkeypatch.setattr(kernel, "_run_block", fake)
+    K = np.zeros((n, kernel.N_KFIELDS), np.int64)
+    F = np.zeros((n, kernel.N_FIELDS * kernel.BLOCK))
+    F[:, 0] = np.arange(n)
+    IX = np.zeros((n, kernel.N_IFIELDS * kernel.BLOCK), np.int64)
+    kernel.run_blocks(K, F, IX, None, None, None, 1.0, 1e-3, 1, 0.0, 0, None, None, None, None,
+                      1e6, workers=workers)
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3, 100])
+def test_run_blocks_runs_each_block_once(monkeypatch, workers):
+    ran = []
+    _run_fake_blocks(monkeypatch, ran, workers=workers)
+    assert sorted(ran) == list(range(40))
+
+
+@pytest.mark.parametrize("exc", [ValueError("block 5 failed"), KeyboardInterrupt()],
+                         ids=["error", "interrupt"])
+def test_a_failing_block_stops_every_thread_and_is_raised(monkeypatch, exc):
+    """Whichever of the two threads runs block 5, its exception reaches the caller, and no thread
+    takes a new block after it: at most the other thread's current block runs on."""
+    ran = []
+    with pytest.raises(type(exc)) as info:
+        _run_fake_blocks(monkeypatch, ran, fail_at=5, exc=exc, n=400)
+    assert info.value is exc
+    assert 5 in ran and len(ran) <= 8, ran
+
+
+@pytest.mark.parametrize("workers", [0, -1, True, 1.5, "2"])
+def test_run_blocks_bad_workers(workers):
+    from ptsmc.errors import InputError
+    from ptsmc.simulation import kernel
+
+    with pytest.raises(InputError, match="workers must be an integer >= 1, got"):
+        kernel.run_blocks(np.zeros((1, 3), np.int64), None, None, None, None, None, 1.0, 1e-3, 1,
+                          0.0, 0, None, None, None, None, 1e6, workers=workers)
+
+
 def test_same_seed_same_result_other_seed_other_result(proposed_row, scenarios, plant, controllers):
     row = Row(plant, controllers["proposed"], scenarios["noise"])
     a, b, c = (simulate(row, seed=s, duration=1.0).x for s in (4, 4, 5))

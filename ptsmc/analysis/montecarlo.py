@@ -77,7 +77,15 @@ from ptsmc.simulation.simulate import (
     stable_step_limits,
 )
 from ptsmc.simulation.streams import uniform_streams
-from ptsmc.validate import check_keys, check_steps, finite_float, integer, pair, positive_float
+from ptsmc.validate import (
+    check_keys,
+    check_steps,
+    default_workers,
+    finite_float,
+    integer,
+    pair,
+    positive_float,
+)
 from ptsmc.validate import workers as _workers
 
 __all__ = [
@@ -632,13 +640,11 @@ def estimate_run(samples: int, n_controllers: int, duration: float, dt: float,
         A rough estimate (within a factor of a few): the throughput depends on the machine,
         the laws and the load; memory grows linearly with the rows.
     """
-    import numba
-
     samples = integer(samples, "samples", 1)
     n_controllers = integer(n_controllers, "n_controllers", 1)
     duration = positive_float(duration, "duration")
     dt = positive_float(dt, "dt")
-    w = numba.config.NUMBA_NUM_THREADS if workers is None else _workers(workers)
+    w = default_workers() if workers is None else _workers(workers)
     rows = samples * n_controllers
     held = rows if chunk is None else min(samples, integer(chunk, "chunk", 1)) * n_controllers
     steps = int(math.ceil(duration / dt - 1e-9))

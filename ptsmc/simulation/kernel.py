@@ -6,7 +6,8 @@ gravity is modelled; inside a block the loop over lanes is the inner loop, over 
 arrays (one row of a lane table per parameter), so LLVM compiles it to SIMD code (AVX2 / AVX-512)
 with no branch on the law (a block's law is picked at run time once per pass, outside the lane loops:
 one compiled kernel serves every law). The sine and cosine are :func:`ptsmc.simulation.vecmath.sincos`
-(numba has no vector math library). Blocks are independent and run in parallel (``prange``).
+(numba has no vector math library). Blocks are independent: :func:`run_blocks` runs them on
+threads, each block one call of the compiled :func:`_run_block`, which releases the GIL.
 
 Bit-identical results whatever the batch composition, the chunk size or the number of threads:
 every lane of every block runs the same instructions (a block is padded to :data:`BLOCK` lanes
@@ -20,17 +21,19 @@ metrics of :mod:`ptsmc.simulation.metrics` accumulate on the step grid as the la
 from __future__ import annotations
 
 import hashlib
+import itertools
 import math
 import os
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from numba import literally, njit, prange, typeof, types
+from numba import literally, njit, typeof, types
 
 from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import CODES, control_from_trig
-from ptsmc.errors import InputTypeError, OutputError
+from ptsmc.errors import InputError, InputTypeError, OutputError
 from ptsmc.model.elementwise import clip
 from ptsmc.model.plant import forward_dynamics_from_trig
 from ptsmc.model.reference import reference_terms
@@ -47,7 +50,7 @@ from ptsmc.simulation.metrics import (
 )
 from ptsmc.simulation.vecmath import select, sincos
 
-__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_group", "compile_kernel",
+__all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_blocks", "compile_kernel",
            "compile_leaves", "LEAF_GROUPS", "cache_lock"]
 
 #: lanes per block: a multiple of the widest vector (8 doubles), small enough to stay in L1
@@ -452,7 +455,7 @@ def _sample_due(W, IX, k):
     return due
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _run_block(code, grav, nsub, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride,
                XREC, TREC, MET, FAIL, max_state):
     """Integrate one block of lanes from t = 0 to n_steps dt; write its rows' outputs.
@@ -611,16 +614,20 @@ def tables(REF, DIST, dt, n_steps):
     return RT, DT
 
 
+def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XREC, TREC, MET,
+               FAIL, max_state, workers: int = 1) -> None:
+    """Integrate every block, each with its own law, sampling and gravity, on ``workers`` threads.
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def run_group(blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride,
-              XREC, TREC, MET, FAIL, max_state):
-    """Integrate the blocks ``blocks``, each with its own law, sampling and gravity, in parallel.
+    Each thread takes the next block that no thread has taken yet and runs :func:`_run_block` on it,
+    compiled with ``nogil``, so the threads compute at once (a block of 32 lanes x 5000 steps is
+    about 5 ms of work; the Python call around it about 20 us). A block writes only its own rows,
+    and its arithmetic does not depend on which thread ran it nor when: the results are
+    bit-identical whatever ``workers``. An exception in any thread (a KeyboardInterrupt reaches the
+    calling thread between two of its blocks) stops every thread after its current block and is
+    raised here.
 
     Parameters
     ----------
-    blocks : int64 (n,)
-        Indices of the blocks to run.
     K : int64 (n_blocks, N_KFIELDS)
         Per block: controller code (``ptsmc.control.controllers.CODES``), RK4 steps per controller
         sample (0: continuous), gravity flag.
@@ -632,20 +639,62 @@ def run_group(blocks, K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, str
         Tables of :func:`tables`.
     NOISE : float64 (n_noise, n_hold, 4)
         Held noise realisations, sample j acting on [j hold, (j + 1) hold).
+    hold, dt, n_steps, transient, stride, max_state
+        Noise hold [s], RK4 step [s], number of steps, metrics transient [s], record every
+        ``stride`` steps (0: none), state bound.
     XREC, TREC, MET, FAIL
         Outputs by original row: records (N, T, 4) and (N, T, 2), metrics (N, 8, 2), first failed
         step (-1: none).
+    workers : int
+        Threads, >= 1 (the calling thread is one of them).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputError
+        ``workers`` not an integer >= 1.
     """
-    for jb in prange(blocks.size):
-        b = blocks[jb]
-        _run_block(K[b, K_CODE], K[b, K_GRAV] != 0, K[b, K_NSUB], F[b], IX[b], RT, DT, NOISE, hold,
-                   dt, n_steps, transient, stride, XREC, TREC, MET, FAIL, max_state)
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        raise InputError(f"workers must be an integer >= 1, got {workers!r}")
+    n = K.shape[0]
+    taken = itertools.count()  # next() on it is atomic: no two threads get one block
+    failed = []
+
+    def work():
+        try:
+            while not failed:
+                b = next(taken)
+                if b >= n:
+                    return
+                _run_block(K[b, K_CODE], K[b, K_GRAV] != 0, K[b, K_NSUB], F[b], IX[b], RT, DT,
+                           NOISE, hold, dt, n_steps, transient, stride, XREC, TREC, MET, FAIL,
+                           max_state)
+        except BaseException as exc:  # every thread stops after its block; raised below
+            failed.append(exc)
+
+    helpers = [threading.Thread(target=work, name=f"ptsmc-blocks-{k}")
+               for k in range(1, min(int(workers), n))]
+    for t in helpers:
+        t.start()
+    work()
+    try:
+        for t in helpers:
+            t.join()
+    except BaseException as exc:  # interrupted while waiting: the helpers stop after their block
+        failed.append(exc)
+        for t in helpers:
+            t.join()
+    if failed:
+        raise failed[0]
 
 
 #: the lane loops that depend on the law or on gravity, by dispatcher: the arm without gravity and
 #: its five laws, the arm with gravity and its model-based laws. ``precompile`` compiles the two
 #: groups in two processes (never one dispatcher in two: see the note at _law_pass_flat);
-#: :func:`run_group` then loads them from numba's cache.
+#: :func:`_run_block` then loads them from numba's cache.
 LEAF_GROUPS = (False, True)
 
 
@@ -715,10 +764,10 @@ def cache_lock():
 
 
 def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
-    """Compile :func:`run_group` (every law, both gravity flags), or load it from numba's cache.
+    """Compile :func:`_run_block` (every law, both gravity flags), or load it from numba's cache.
 
     Runs one step of one padding block (no row, nothing written), so the call costs only the
-    compilation (about twenty seconds on one core the first time) or the cache load (half a
+    compilation (about 18 s on one core, 11 s on two, the first time) or the cache load (half a
     second), under :func:`cache_lock`. Does nothing when this process has it already.
 
     Parameters
@@ -726,7 +775,7 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     processes : int
         1: compile in this process; 2 or more: the lane loops of the arm with gravity (group
         ``LEAF_GROUPS[1]``) in a second process meanwhile (each dispatcher in one process only),
-        unless the cache holds :func:`run_group` already (then it is only loaded).
+        unless the cache holds :func:`_run_block` already (then it is only loaded).
     locked : bool
         The caller holds :func:`cache_lock` already (a second lock in one process would wait for
         itself).
@@ -735,14 +784,14 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     -------
     None
     """
-    if run_group.overloads:
+    if _run_block.overloads:
         return
     if not locked:
         with cache_lock():
             compile_kernel(processes, locked=True)
         return
     cache = Path(__file__).resolve().parent / "__pycache__"
-    if processes >= 2 and not any(cache.glob("kernel.run_group-*.nbi")):  # else: a cache load
+    if processes >= 2 and not any(cache.glob("kernel._run_block-*.nbi")):  # else: a cache load
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
@@ -758,6 +807,6 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     IX[0, BLOCK:2 * BLOCK] = -1  # no noise
     RT, DT = tables(np.zeros(5), np.zeros((1, 2)), 1e-3, 1)
     with np.errstate(all="ignore"):
-        run_group(np.zeros(1, np.int64), K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0,
-                  1e-3, 1, 0.0, 0, np.zeros((0, 1, 4)), np.zeros((0, 1, 2)),
-                  np.zeros((0, N_METRICS, 2)), np.zeros(0, np.int64), 1e6)
+        run_blocks(K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0, 1e-3, 1, 0.0, 0,
+                   np.zeros((0, 1, 4)), np.zeros((0, 1, 2)), np.zeros((0, N_METRICS, 2)),
+                   np.zeros(0, np.int64), 1e6)

@@ -7,9 +7,10 @@ One batch row is one closed loop, eq. (1) with a control law of :mod:`ptsmc.cont
 where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance (a sampled-data
 controller, torque limits and encoders as the scenario says: :mod:`ptsmc.simulation.scenarios`).
 The compiled kernel (:mod:`ptsmc.simulation.kernel`, numba, ``cache=True``: the first simulation
-in a fresh environment compiles it for every law, about 20 s on one core, or use
+in a fresh environment compiles it for every law, about 18 s on one core, or use
 :func:`precompile`; later runs load it from ``ptsmc/simulation/__pycache__``) runs blocks of rows
-in SIMD lanes and the blocks in parallel (``workers`` threads). Each row's arithmetic depends on
+in SIMD lanes and the blocks in parallel (``workers`` threads, the compiled block releasing the
+GIL). Each row's arithmetic depends on
 that row only, so results are bit-identical whatever the batch composition and the number of
 workers.
 
@@ -27,11 +28,9 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numba
 import numpy as np
 
 from ptsmc.control.controllers import Controller
@@ -45,7 +44,15 @@ from ptsmc.simulation import kernel as _k
 from ptsmc.simulation.metrics import METRIC_NAMES, N_METRICS
 from ptsmc.simulation.scenarios import Scenario
 from ptsmc.simulation.streams import uniform_streams
-from ptsmc.validate import MAX_STEPS, check_steps, integer, nonnegative_int, pair, positive_float
+from ptsmc.validate import (
+    MAX_STEPS,
+    check_steps,
+    default_workers,
+    integer,
+    nonnegative_int,
+    pair,
+    positive_float,
+)
 from ptsmc.validate import workers as check_workers
 
 __all__ = [
@@ -121,24 +128,6 @@ def make_rows(controllers, scenarios, nominal: Plant) -> list[Row]:
     cs = list(controllers.values()) if isinstance(controllers, dict) else list(controllers)
     ss = list(scenarios.values()) if isinstance(scenarios, dict) else list(scenarios)
     return [Row(sc.true_plant(nominal), c, sc) for c in cs for sc in ss]
-
-
-# --------------------------------------------------------------------------------------------
-# The compiled kernel
-# --------------------------------------------------------------------------------------------
-
-
-@contextmanager
-def _threads(workers):
-    if workers is None:
-        yield
-        return
-    old = numba.get_num_threads()
-    numba.set_num_threads(workers)
-    try:
-        yield
-    finally:
-        numba.set_num_threads(old)
 
 
 # --------------------------------------------------------------------------------------------
@@ -649,7 +638,8 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     record_every : int
         Record every k-th step (1: all; 0: nothing, metrics only).
     workers : int, optional
-        Threads for the row loop (default: numba's, i.e. all cores).
+        Threads for the blocks of rows (default :func:`ptsmc.validate.default_workers`: the cores
+        numba sees). Results do not depend on it.
     on_failure : {"raise", "nan"}
         What an exploding or non-finite row does: raise :class:`SimulationError` naming the time
         and the row, or leave NaN metrics and state for that row (``result.failed``).
@@ -742,10 +732,9 @@ def _integrate(tables, n: int, dt: float, n_steps: int, transient: float, stride
     MET = np.zeros((n, N_METRICS, 2))
     FAIL = np.full(n, -1, np.int64)
     _k.compile_kernel()  # once per process: compile, or wait for another process's and load it
-    with _threads(workers):
-        RT, DT = _k.tables(REF, DIST, dt, n_steps)
-        _k.run_group(np.arange(K.shape[0]), K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient,
-                     stride, XREC, TREC, MET, FAIL, MAX_STATE)
+    RT, DT = _k.tables(REF, DIST, dt, n_steps)
+    _k.run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XREC, TREC, MET,
+                  FAIL, MAX_STATE, workers=default_workers() if workers is None else workers)
     return XREC, TREC, MET, FAIL
 
 
