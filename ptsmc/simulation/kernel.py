@@ -230,15 +230,20 @@ def _law_lanes(code, grav, F, W, c, first, given, r):
 # cache index per dispatcher and writes it without a lock, so two processes compiling different
 # signatures of ONE dispatcher at once can lose an entry or pair an entry with the other's code
 # (numba's IndexDataCacheFile.save); precompile therefore compiles each dispatcher in one process.
+#
+# Every lane loop below is its own cached dispatcher, typed and compiled once, and ``forceinline``:
+# LLVM inlines its machine-level body at each call site in _run_block, so a pass costs no call
+# (numba passes each array argument as seven fields; called, not inlined, the passes made the
+# kernel 12-15 % slower, measured back to back). Inlining changes no arithmetic (no fast-math).
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _law_pass_flat(code, F, W, c, first, given, r):
     """:func:`_law_lanes` of the literal ``code`` for the arm without gravity."""
     literally(code)
     _law_lanes(code, False, F, W, c, first, given, r)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _law_pass_grav(code, F, W, c, first, given, r):
     """:func:`_law_lanes` of the literal ``code`` for the arm (and nominal model) with gravity."""
     literally(code)
@@ -310,13 +315,13 @@ def _arm_lanes(grav, F, W, c, wgt, first, law):
         W[W_S + 3 * _L + i] = select(first, a2, W[W_S + 3 * _L + i] + wgt * a2)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _stage_arm_flat(F, W, c, wgt, first, law):
     """:func:`_arm_lanes` of the arm without gravity."""
     _arm_lanes(False, F, W, c, wgt, first, law)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _stage_arm_grav(F, W, c, wgt, first, law):
     """:func:`_arm_lanes` of the arm with gravity."""
     _arm_lanes(True, F, W, c, wgt, first, law)
@@ -331,14 +336,14 @@ def _stage_arm_any(grav, F, W, c, wgt, first, law):
         _stage_arm_flat(F, W, c, wgt, first, law)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _load_dist(W, IX, DT, k, st):
     """Put every lane's disturbance at RK4 stage time ``st`` (0: t_k, 1: t_k + dt/2, 2: t_k + dt)."""
     for i in range(BLOCK):
         W[W_DZ + i] = DT[IX[I_DIST * _L + i], k, st]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _combine(W, dt, FK, k1, max_state):
     """x_{k+1} = x_k + dt/6 (D1 + 2 D2 + 2 D3 + D4); mark lanes whose state left the bound."""
     h6 = dt / 6.0
@@ -356,7 +361,7 @@ def _combine(W, dt, FK, k1, max_state):
         FK[i] = select(ok | (FK[i] >= 0), FK[i], k1)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _metrics_pass(W, r, wt, tw, af):
     """Accumulate every lane's metrics at the grid point t_k (see ptsmc.simulation.metrics).
 
@@ -392,7 +397,7 @@ def _metrics_pass(W, r, wt, tw, af):
         W[W_A + A_PREV_TAU + _L + i] = t2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _sample_measure(F, W, first):
     """Measure for the sampled controller at a sample instant: encoder, velocity estimate, noise.
 
@@ -428,7 +433,7 @@ def _sample_measure(F, W, first):
         W[W_M + 3 * _L + i] = v2 + W[W_NZ + 3 * _L + i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _sample_hold(F, W):
     """Hold the sampled command where the lane samples: delay line (UP), limit, into the TK slots."""
     for i in range(BLOCK):
@@ -444,7 +449,7 @@ def _sample_hold(F, W):
         W[W_TK + _L + i] = select(do, clip(c2, F[(F_LIM + 1) * _L + i]), W[W_TK + _L + i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _sample_due(W, IX, k):
     """Mark the lanes that sample at step ``k`` (slot DO) in a block of differing sample periods."""
     due = False
@@ -810,3 +815,4 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
         run_blocks(K, F, IX, RT, DT, np.zeros((1, 1, 4)), 1.0, 1e-3, 1, 0.0, 0,
                    np.zeros((0, 1, 4)), np.zeros((0, 1, 2)), np.zeros((0, N_METRICS, 2)),
                    np.zeros(0, np.int64), 1e6)
+
