@@ -274,7 +274,7 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
                   inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)
     tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
     tell("reproduce: loading the compiled kernel (a fresh environment compiles it first: about "
-         "13 s on two cores, 20 s on one)")
+         "11 s on two cores, 17 s on one)")
     precompile(processes)
     tell("reproduce: simulating the section 6 batch")
     t0 = time.perf_counter()

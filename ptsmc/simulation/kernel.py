@@ -772,7 +772,7 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     """Compile :func:`_run_block` (every law, both gravity flags), or load it from numba's cache.
 
     Runs one step of one padding block (no row, nothing written), so the call costs only the
-    compilation (about 18 s on one core, 11 s on two, the first time) or the cache load (half a
+    compilation (about 17 s on one core, 11 s on two, the first time) or the cache load (half a
     second), under :func:`cache_lock`. Does nothing when this process has it already.
 
     Parameters

@@ -7,7 +7,7 @@ One batch row is one closed loop, eq. (1) with a control law of :mod:`ptsmc.cont
 where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance (a sampled-data
 controller, torque limits and encoders as the scenario says: :mod:`ptsmc.simulation.scenarios`).
 The compiled kernel (:mod:`ptsmc.simulation.kernel`, numba, ``cache=True``: the first simulation
-in a fresh environment compiles it for every law, about 18 s on one core, or use
+in a fresh environment compiles it for every law, about 17 s on one core, or use
 :func:`precompile`; later runs load it from ``ptsmc/simulation/__pycache__``) runs blocks of rows
 in SIMD lanes and the blocks in parallel (``workers`` threads, the compiled block releasing the
 GIL). Each row's arithmetic depends on
@@ -372,9 +372,9 @@ def precompile(processes: int | None = None) -> float:
     """Compile the batch kernel into numba's cache (or load it from there).
 
     The first :func:`simulate` in a fresh environment compiles the kernel, every controller law and
-    both gravity flags: about twenty seconds on one core. The result is cached on disk, so this
+    both gravity flags: about 17 s on one core. The result is cached on disk, so this
     needs doing once per installation; ``precompile`` does it ahead, e.g. before a class, with the
-    lane loops of the arm without and with gravity compiled in two processes (about 13 s in all on
+    lane loops of the arm without and with gravity compiled in two processes (about 11 s in all on
     two cores; the test suite does the same in a background process as its workers start).
 
     Parameters
