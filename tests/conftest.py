@@ -25,26 +25,26 @@ from ptsmc.model.reference import Reference
 from ptsmc.simulation.simulate import Row
 
 #: seconds each long module or notebook takes (measured, 2 workers on the idle 2-core machine,
-#: 2026-12-15 13:10); the parallel run hands them out first, longest first, and the many short
+#: 2026-12-15 15:05); the parallel run hands them out first, longest first, and the many short
 #: modules after them, so that neither worker is left with a long file at the end. Only the order
 #: of the files depends on these numbers (``--no-loadscope-reorder`` in pyproject.toml keeps it).
 _LONG_FILES = {
-    "notebooks/06_monte_carlo_robustness.ipynb": 22.8,
-    "tests/test_edition.py": 20.8,
-    "tests/test_reproduce.py": 18.7,
-    "notebooks/05_scenario_simulations.ipynb": 10.8,
-    "tests/test_distributed.py": 8.5,
-    "notebooks/08_digital_implementation.ipynb": 6.8,
-    "notebooks/03_schur_complement_lmi.ipynb": 5.9,
-    "tests/test_book.py": 5.3,
-    "notebooks/04_hurwitz_and_gamma_verification.ipynb": 5.2,
-    "tests/test_cli.py": 5.2,
-    "tests/test_lmi.py": 5.1,
-    "notebooks/01_independent_joint_modelling.ipynb": 5.0,
-    "notebooks/07_exercises.ipynb": 4.9,
+    "notebooks/06_monte_carlo_robustness.ipynb": 22.6,
+    "tests/test_edition.py": 19.8,
+    "tests/test_reproduce.py": 17.5,
+    "notebooks/05_scenario_simulations.ipynb": 10.4,
+    "tests/test_distributed.py": 7.6,
+    "notebooks/08_digital_implementation.ipynb": 7.4,
+    "notebooks/03_schur_complement_lmi.ipynb": 6.6,
+    "tests/test_book.py": 5.8,
+    "tests/test_cli.py": 5.1,
+    "notebooks/04_hurwitz_and_gamma_verification.ipynb": 5.0,
+    "notebooks/01_independent_joint_modelling.ipynb": 4.8,
+    "tests/test_lmi.py": 4.8,
+    "notebooks/07_exercises.ipynb": 4.3,
     "notebooks/02_lyapunov_proof_checks.ipynb": 4.1,
-    "tests/test_plots.py": 3.9,
-    "tests/test_precompile.py": 3.2,
+    "tests/test_plots.py": 3.8,
+    "tests/test_precompile.py": 2.8,
 }
 
 

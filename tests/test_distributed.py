@@ -124,11 +124,11 @@ def test_unreachable_scheduler_is_one_line_before_any_work(tmp_path, capsys):
     out = tmp_path / "x.csv"
     t0 = time.monotonic()
     status = main(["montecarlo", "--samples", "5", "--seed", "0", "--quiet", "--csv", str(out),
-                   "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "1"])
+                   "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "0.25"])
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2
     assert len(err) == 1 and err[0].startswith(
-        "ptsmc: error: cannot reach the Dask scheduler at 'tcp://127.0.0.1:9' within 1 s"), err
+        "ptsmc: error: cannot reach the Dask scheduler at 'tcp://127.0.0.1:9' within 0.25 s"), err
     assert not out.exists() and time.monotonic() - t0 < 30
 
 
