@@ -3,8 +3,10 @@
 Usage::
 
     gcc -O3 -march=native -ffast-math -fopenmp -o /tmp/limit_simd ../shared/bench/limit_simd.c -lm
+    gcc -O3 -march=native -ffast-math -fopenmp -o /tmp/limit_simd_ctc benchmarks/limit_simd_ctc.c -lm
     gcc -O2 -march=native -o /tmp/limit ../shared/bench/limit_rk4.c -lm
     python benchmarks/bench_simd.py [--simd /tmp/limit_simd] [--rk4 /tmp/limit] [--rows 10000 50000]
+                                    [--laws 10000 [--simd-ctc /tmp/limit_simd_ctc]]
 
 Closed loop of the C references: proposed law, Table 2 plant with masses and lengths scaled
 1.0 .. 1.1 across the rows, 5 s, RK4 dt = 1 ms. For each N the C reference (one OpenMP thread)
@@ -17,6 +19,12 @@ change on the shared machine hits both; the printed ratios are ptsmc / C. Measur
   drawing N perturbed arms (spread 10 %), the step check, the lane tables, the kernel, the result
   table (its arms differ from the C reference's scaling; the per-row work is the same law).
   ``benchmarks/profile_montecarlo.py`` tables where its time goes.
+
+``--laws N`` tables one worker for every compared law in every scenario against ``limit_simd``
+(the proposed law in C). CTC and SMC evaluate the nominal model (eq. 66, a second sin/cos) at every
+stage on top of the arm's, work that C reference does not do; ``limit_simd_ctc`` (this folder, the
+same batch layout with the computed-torque law, its law at the measured state so that it cannot
+share the arm's sin/cos) is the C limit for the CTC rows, and the table's last line compares them.
 
 Run it on an idle machine: ``uptime`` is printed first.
 """
@@ -94,6 +102,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--laws", type=int, default=0, metavar="N",
                     help="also table one worker per (law, scenario) on N rows (0: no table)")
+    ap.add_argument("--simd-ctc", default="/tmp/limit_simd_ctc",
+                    help="limit_simd_ctc.c binary (the CTC rows' C limit, with --laws)")
     args = ap.parse_args(argv)
     print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; "
@@ -143,13 +153,21 @@ def law_table(args, n: int) -> None:
     simd = max(c_rate(args.simd, n) for _ in range(args.repeat))
     print(f"\nOne worker, N = {n:,} (x limit_simd one thread, {simd:.3g}):")
     print(f"  {'':<10}" + "".join(f"{s:>20}" for s in scenarios))
+    ctc = {}
     for law in COMPARED:
         cells = []
         for sc in scenarios:
             rs = law_rows(n, law, sc)
             rate = max(kernel_rate(rs, 1) for _ in range(args.repeat))
             cells.append(f"{rate:9.3g} ({rate / simd:4.2f}x)")
+            if law == "ctc":
+                ctc[sc] = rate
         print(f"  {law:<10}" + "".join(f"{c:>20}" for c in cells))
+    if os.path.exists(args.simd_ctc):
+        c_ctc = max(c_rate(args.simd_ctc, n) for _ in range(args.repeat))
+        print(f"\nCTC against limit_simd_ctc (the same law in C, one thread, {c_ctc:.3g}):")
+        print(f"  {'ctc':<10}" + "".join(f"{ctc[sc]:9.3g} ({ctc[sc] / c_ctc:4.2f}x)".rjust(20)
+                                         for sc in scenarios))
 
 
 if __name__ == "__main__":
