@@ -267,6 +267,39 @@ def test_a_failing_block_stops_every_thread_and_is_raised(monkeypatch, exc):
     assert 5 in ran and len(ran) <= 40, ran
 
 
+@pytest.mark.parametrize("where", ["main", "helper"])
+def test_an_exception_in_either_thread_reaches_the_caller(monkeypatch, where):
+    """The first block that the calling thread (or a helper thread) runs raises: run_blocks raises
+    that very exception after joining every thread."""
+    import threading
+
+    from ptsmc.simulation import kernel
+
+    exc = RuntimeError(f"failed in the {where} thread")
+    lock = threading.Lock()
+    ran = []
+
+    def fake(code, grav, nsub, F, IX, *rest):
+        on_main = threading.current_thread() is threading.main_thread()
+        with lock:
+            ran.append(int(F[0]))
+        if on_main == (where == "main"):
+            raise exc
+        threading.Event().wait(0.002)
+
+    monkeypatch.setattr(kernel, "_run_block", fake)
+    n = 200
+    K = np.zeros((n, kernel.N_KFIELDS), np.int64)
+    F = np.zeros((n, kernel.N_FIELDS * kernel.BLOCK))
+    F[:, 0] = np.arange(n)
+    with pytest.raises(RuntimeError) as info:
+        kernel.run_blocks(K, F, np.zeros((n, 4 * kernel.BLOCK), np.int64), None, None, None, 1.0,
+                          1e-3, 1, 0.0, 0, None, None, None, None, 1e6, workers=2)
+    assert info.value is exc and len(ran) < n
+    assert threading.active_count() == 1 or not any(
+        t.name.startswith("ptsmc-blocks") for t in threading.enumerate()), "a helper outlived it"
+
+
 @pytest.mark.parametrize("workers", [0, -1, True, 1.5, "2"])
 def test_run_blocks_bad_workers(workers):
     from ptsmc.errors import InputError
