@@ -180,6 +180,13 @@ def test_integer_validators():
         validate.workers(0, "--workers")
 
 
+def test_the_default_worker_count_is_the_largest_accepted():
+    top = validate.default_workers()
+    assert isinstance(top, int) and top >= 1 and validate.workers(top) == top
+    with pytest.raises(ValueError, match=rf"workers must be an integer in 1\.\.{top} .*got {top + 1}"):
+        validate.workers(top + 1)
+
+
 def test_matrix_validators():
     assert validate.square_matrix([[1, 2], [3, 4]], "A").shape == (2, 2)
     with pytest.raises(ValueError, match=r"A must be a non-empty square matrix, got shape \(2, 3\)"):

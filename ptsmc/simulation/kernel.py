@@ -625,7 +625,7 @@ def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XR
 
     Each thread takes the next block that no thread has taken yet and runs :func:`_run_block` on it,
     compiled with ``nogil``, so the threads compute at once (a block of 32 lanes x 5000 steps is
-    about 5 ms of work; the Python call around it about 20 us). A block writes only its own rows,
+    about 5 ms of work; the Python call around it about 3 us). A block writes only its own rows,
     and its arithmetic does not depend on which thread ran it nor when: the results are
     bit-identical whatever ``workers``. An exception in any thread (a KeyboardInterrupt reaches the
     calling thread between two of its blocks) stops every thread after its current block and is

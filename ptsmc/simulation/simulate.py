@@ -10,9 +10,8 @@ The compiled kernel (:mod:`ptsmc.simulation.kernel`, numba, ``cache=True``: the 
 in a fresh environment compiles it for every law, about 17 s on one core, or use
 :func:`precompile`; later runs load it from ``ptsmc/simulation/__pycache__``) runs blocks of rows
 in SIMD lanes and the blocks in parallel (``workers`` threads, the compiled block releasing the
-GIL). Each row's arithmetic depends on
-that row only, so results are bit-identical whatever the batch composition and the number of
-workers.
+GIL). Each row's arithmetic depends on that row only, so results are bit-identical whatever the
+batch composition and the number of workers.
 
 Metrics (see :mod:`ptsmc.metrics`) accumulate while the batch steps, so a run needs no trajectory
 memory when ``record_every=0``.
