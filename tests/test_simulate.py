@@ -220,13 +220,24 @@ def test_the_compiled_block_releases_the_gil():
     assert kernel._run_block.targetoptions.get("nogil") is True
 
 
-def _run_fake_blocks(monkeypatch, ran, fail_at=None, exc=None, n=40, workers=2):
-    """run_blocks over ``n`` blocks with _run_block replaced by a recorder: block b (F[b, 0] = b)
-    is appended to ``ran`` as it starts; block ``fail_at`` raises ``exc``."""
-    import threading
-    import time
-
+def _run_blocks_with(monkeypatch, fake, n, workers=2):
+    """kernel.run_blocks over ``n`` blocks with _run_block replaced by ``fake`` (block b has
+    F[b, 0] = b)."""
     from ptsmc.simulation import kernel
+
+    monkeypatch.setattr(kernel, "_run_block", fake)
+    K = np.zeros((n, kernel.N_KFIELDS), np.int64)
+    F = np.zeros((n, kernel.N_FIELDS * kernel.BLOCK))
+    F[:, 0] = np.arange(n)
+    IX = np.zeros((n, kernel.N_IFIELDS * kernel.BLOCK), np.int64)
+    kernel.run_blocks(K, F, IX, None, None, None, 1.0, 1e-3, 1, 0.0, 0, None, None, None, None,
+                      1e6, workers=workers)
+
+
+def _run_fake_blocks(monkeypatch, ran, fail_at=None, exc=None, n=40, workers=2):
+    """_run_blocks_with a recorder: block b is appended to ``ran`` as it starts, takes 2 ms, and
+    block ``fail_at`` raises ``exc``."""
+    import threading
 
     lock = threading.Lock()
 
@@ -236,15 +247,9 @@ def _run_fake_blocks(monkeypatch, ran, fail_at=None, exc=None, n=40, workers=2):
             ran.append(b)
         if b == fail_at:
             raise exc
-        time.sleep(0.002)
+        threading.Event().wait(0.002)
 
-    monkeypatch.setattr(kernel, "_run_block", fake)
-    K = np.zeros((n, kernel.N_KFIELDS), np.int64)
-    F = np.zeros((n, kernel.N_FIELDS * kernel.BLOCK))
-    F[:, 0] = np.arange(n)
-    IX = np.zeros((n, kernel.N_IFIELDS * kernel.BLOCK), np.int64)
-    kernel.run_blocks(K, F, IX, None, None, None, 1.0, 1e-3, 1, 0.0, 0, None, None, None, None,
-                      1e6, workers=workers)
+    _run_blocks_with(monkeypatch, fake, n, workers)
 
 
 @pytest.mark.parametrize("workers", [1, 2, 3, 100])
@@ -273,8 +278,6 @@ def test_an_exception_in_either_thread_reaches_the_caller(monkeypatch, where):
     that very exception after joining every thread."""
     import threading
 
-    from ptsmc.simulation import kernel
-
     exc = RuntimeError(f"failed in the {where} thread")
     lock = threading.Lock()
     ran = []
@@ -287,17 +290,11 @@ def test_an_exception_in_either_thread_reaches_the_caller(monkeypatch, where):
             raise exc
         threading.Event().wait(0.002)
 
-    monkeypatch.setattr(kernel, "_run_block", fake)
-    n = 200
-    K = np.zeros((n, kernel.N_KFIELDS), np.int64)
-    F = np.zeros((n, kernel.N_FIELDS * kernel.BLOCK))
-    F[:, 0] = np.arange(n)
     with pytest.raises(RuntimeError) as info:
-        kernel.run_blocks(K, F, np.zeros((n, 4 * kernel.BLOCK), np.int64), None, None, None, 1.0,
-                          1e-3, 1, 0.0, 0, None, None, None, None, 1e6, workers=2)
-    assert info.value is exc and len(ran) < n
-    assert threading.active_count() == 1 or not any(
-        t.name.startswith("ptsmc-blocks") for t in threading.enumerate()), "a helper outlived it"
+        _run_blocks_with(monkeypatch, fake, 200)
+    assert info.value is exc and len(ran) < 200
+    assert not any(t.name.startswith("ptsmc-blocks") for t in threading.enumerate()), \
+        "a helper thread outlived run_blocks"
 
 
 @pytest.mark.parametrize("workers", [0, -1, True, 1.5, "2"])
