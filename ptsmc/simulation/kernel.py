@@ -33,7 +33,7 @@ from numba import literally, njit, typeof, types
 
 from ptsmc._io import write_text_atomic
 from ptsmc.control.controllers import CODES, control_from_trig
-from ptsmc.errors import InputError, InputTypeError, OutputError
+from ptsmc.errors import InputTypeError, OutputError
 from ptsmc.model.elementwise import clip
 from ptsmc.model.plant import forward_dynamics_from_trig
 from ptsmc.model.reference import reference_terms
@@ -49,6 +49,7 @@ from ptsmc.simulation.metrics import (
     N_METRICS,
 )
 from ptsmc.simulation.vecmath import select, sincos
+from ptsmc.validate import integer
 
 __all__ = ["BLOCK", "N_FIELDS", "N_IFIELDS", "N_KFIELDS", "tables", "run_blocks", "compile_kernel",
            "compile_leaves", "LEAF_GROUPS", "cache_lock"]
@@ -662,8 +663,7 @@ def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XR
     InputError
         ``workers`` not an integer >= 1.
     """
-    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        raise InputError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = integer(workers, "workers", 1)
     n = K.shape[0]
     taken = itertools.count()  # next() on it is atomic: no two threads get one block
     failed = []
@@ -681,7 +681,7 @@ def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XR
             failed.append(exc)
 
     helpers = [threading.Thread(target=work, name=f"ptsmc-blocks-{k}")
-               for k in range(1, min(int(workers), n))]
+               for k in range(1, min(workers, n))]
     for t in helpers:
         t.start()
     work()
