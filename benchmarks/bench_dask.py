@@ -28,9 +28,9 @@ import time
 import tracemalloc
 from pathlib import Path
 
-from ptsmc.analysis import distributed as dist
-from ptsmc.analysis.montecarlo import monte_carlo_csv
-from ptsmc.dataset import load_dataset
+from ptsmc.analysis.robustness import distributed as dist
+from ptsmc.analysis.robustness.montecarlo import monte_carlo_csv
+from ptsmc.problem.dataset import load_dataset
 
 
 def timed(fn) -> float:

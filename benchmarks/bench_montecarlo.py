@@ -33,10 +33,11 @@ import time
 
 import numba
 
-from ptsmc.analysis.montecarlo import compare_controllers
-from ptsmc.control.controllers import COMPARED
-from ptsmc.dataset import load_dataset
-from ptsmc.simulation.simulate import Row, simulate, simulate_reference
+from ptsmc.analysis.robustness.sweep import compare_controllers
+from ptsmc.problem.controllers import COMPARED
+from ptsmc.problem.dataset import load_dataset
+from ptsmc.simulation.rows import Row
+from ptsmc.simulation.simulate import simulate, simulate_reference
 
 DATA = load_dataset()
 
@@ -87,7 +88,7 @@ def c_throughput(binary: str, n: int = 2000) -> float:
 _COMPILE_SNIPPET = textwrap.dedent("""
     import time
     t0 = time.perf_counter()
-    from ptsmc.dataset import load_dataset
+    from ptsmc.problem.dataset import load_dataset
     from ptsmc.simulation.simulate import Row, simulate
     ds = load_dataset()
     row = Row(ds.plant, ds.controllers["proposed"], ds.scenarios["nominal"])
@@ -114,8 +115,8 @@ def compile_times() -> tuple[float, float]:
 
 _MEMORY_SNIPPET = textwrap.dedent("""
     import resource, time, tracemalloc
-    from ptsmc.analysis.montecarlo import monte_carlo
-    from ptsmc.dataset import load_dataset
+    from ptsmc.analysis.robustness.montecarlo import monte_carlo
+    from ptsmc.problem.dataset import load_dataset
     ds = load_dataset()
     monte_carlo(2, seed=0, data=ds, controllers=["proposed"])   # kernel loaded, imports done
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

@@ -46,8 +46,8 @@ STEPS = round(DURATION / DT)
 
 
 def rows(n: int):
-    from ptsmc.dataset import load_dataset
-    from ptsmc.simulation.simulate import Row
+    from ptsmc.problem.dataset import load_dataset
+    from ptsmc.simulation.rows import Row
 
     ds = load_dataset()
     nominal = ds.plant
@@ -58,8 +58,8 @@ def rows(n: int):
 
 def law_rows(n: int, law: str, scenario: str):
     """``rows(n)`` with another law and scenario (the same scaled arms)."""
-    from ptsmc.dataset import load_dataset
-    from ptsmc.simulation.simulate import Row
+    from ptsmc.problem.dataset import load_dataset
+    from ptsmc.simulation.rows import Row
 
     ds = load_dataset()
     c = ds.controllers[law]
@@ -85,8 +85,8 @@ def kernel_rate(rs, workers: int) -> float:
 
 
 def montecarlo_rate(n: int, workers: int) -> float:
-    from ptsmc.analysis.montecarlo import monte_carlo
-    from ptsmc.dataset import load_dataset
+    from ptsmc.analysis.robustness.montecarlo import monte_carlo
+    from ptsmc.problem.dataset import load_dataset
 
     ds = load_dataset()
     t0 = time.perf_counter()
@@ -108,11 +108,11 @@ def main(argv=None) -> int:
     print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; "
           f"{STEPS} RK4 steps per trajectory")
-    from ptsmc.analysis.montecarlo import monte_carlo
+    from ptsmc.analysis.robustness.montecarlo import monte_carlo
     from ptsmc.simulation.simulate import simulate
 
     simulate(rows(2), record_every=0)                      # compile or load the kernel
-    from ptsmc.dataset import load_dataset
+    from ptsmc.problem.dataset import load_dataset
 
     monte_carlo(2, seed=0, data=load_dataset(), controllers=["proposed"], progress=False)
     rk4 = c_rate(args.rk4, 1000) if os.path.exists(args.rk4) else None
@@ -146,8 +146,8 @@ def main(argv=None) -> int:
 
 def law_table(args, n: int) -> None:
     """One worker, every compared law in every scenario of the data (best of ``--repeat``)."""
-    from ptsmc.control.controllers import COMPARED
-    from ptsmc.dataset import load_dataset
+    from ptsmc.problem.controllers import COMPARED
+    from ptsmc.problem.dataset import load_dataset
 
     scenarios = list(load_dataset().scenarios)
     simd = max(c_rate(args.simd, n) for _ in range(args.repeat))

@@ -31,8 +31,8 @@ STEPS = round(DURATION / DT)
 def rows_for(n):
     import dataclasses
 
-    from ptsmc.dataset import load_dataset
-    from ptsmc.simulation.simulate import Row
+    from ptsmc.problem.dataset import load_dataset
+    from ptsmc.simulation.rows import Row
 
     ds = load_dataset()
     sc = dataclasses.replace(ds.scenarios["nominal"], name="bench", duration=DURATION)
@@ -67,7 +67,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="N up to 1,000 only, one repeat")
     args = ap.parse_args(argv)
 
-    from ptsmc.validate import default_workers
+    from ptsmc._util.validate import default_workers
 
     t0 = time.perf_counter()
     from ptsmc.simulation.simulate import simulate

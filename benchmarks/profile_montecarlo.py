@@ -5,13 +5,13 @@ Usage::
     python benchmarks/profile_montecarlo.py [--samples 10000] [--controllers proposed,ctc,smc,pdsmc]
                                             [--scenario nominal] [--workers 1] [--repeat 2]
 
-Wraps the phases of :func:`ptsmc.analysis.montecarlo.monte_carlo` with ``time.perf_counter``
+Wraps the phases of :func:`ptsmc.analysis.robustness.montecarlo.monte_carlo` with ``time.perf_counter``
 (no cProfile: its per-call overhead would inflate the Python phases) and prints, for the best of
 ``--repeat`` runs, each phase's wall time and share of the run:
 
 * draw: the perturbed parameters (``draw_parameters``);
 * true arms: the scenario's scaling and gravity on the drawn parameters (``_true_arms``);
-* lane tables: ``simulate._pack`` (controller, scenario and plant fields, grouping into blocks),
+* lane tables: ``simulate.pack`` (controller, scenario and plant fields, grouping into blocks),
   of which noise: the held feedback noise (``_noise_table``, noise scenario only);
 * kernel: the ``run_blocks`` calls (the compiled blocks on their threads), and kernel tables
   (``kernel.tables``: the reference and the disturbance on the RK4 stage times);
@@ -31,10 +31,10 @@ import os
 import sys
 import time
 
-from ptsmc.analysis import montecarlo as mc
-from ptsmc.dataset import load_dataset
-from ptsmc.simulation import kernel
+from ptsmc.analysis.robustness import montecarlo as mc
+from ptsmc.problem.dataset import load_dataset
 from ptsmc.simulation import simulate as sim
+from ptsmc.simulation._engine import kernel, pack
 
 TIMES: collections.defaultdict = collections.defaultdict(float)
 
@@ -54,8 +54,8 @@ def _instrument() -> None:
     mc.draw_parameters = _timed("draw", mc.draw_parameters)
     mc._true_arms = _timed("true arms", mc._true_arms)
     mc._check_step = _timed("step check", mc._check_step)
-    sim._pack = _timed("lane tables", sim._pack)
-    sim._noise_table = _timed("  of which noise", sim._noise_table)
+    sim.pack = _timed("lane tables", sim.pack)
+    pack._noise_table = _timed("  of which noise", pack._noise_table)
     kernel.tables = _timed("kernel tables", kernel.tables)
     kernel.run_blocks = _timed("kernel", kernel.run_blocks)
 

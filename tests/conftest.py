@@ -19,10 +19,10 @@ import numpy as np
 import pytest
 from helpers import PAPER
 
-from ptsmc.dataset import Dataset
-from ptsmc.model.plant import Plant
-from ptsmc.model.reference import Reference
-from ptsmc.simulation.simulate import Row
+from ptsmc.problem.dataset import Dataset
+from ptsmc.problem.plant import Plant
+from ptsmc.problem.reference import Reference
+from ptsmc.simulation.rows import Row
 
 #: seconds each long module or notebook takes (measured, 2 workers on the idle 2-core machine,
 #: 2026-12-15 15:05); the parallel run hands them out first, longest first, and the many short
@@ -30,33 +30,45 @@ from ptsmc.simulation.simulate import Row
 #: of the files depends on these numbers (``--no-loadscope-reorder`` in pyproject.toml keeps it).
 _LONG_FILES = {
     "notebooks/06_monte_carlo_robustness.ipynb": 22.6,
-    "tests/test_edition.py": 19.8,
-    "tests/test_reproduce.py": 17.5,
-    "notebooks/05_scenario_simulations.ipynb": 10.4,
-    "tests/test_distributed.py": 7.6,
+    "tests/course/test_edition.py": 19.8,
+    "tests/audit/test_reproduce.py": 17.5,
+    "notebooks/02_scenario_simulations.ipynb": 10.4,
+    "tests/analysis/test_distributed.py": 7.6,
     "notebooks/08_digital_implementation.ipynb": 7.4,
-    "notebooks/03_schur_complement_lmi.ipynb": 6.6,
-    "tests/test_book.py": 5.8,
-    "tests/test_cli.py": 5.1,
-    "notebooks/04_hurwitz_and_gamma_verification.ipynb": 5.0,
+    "notebooks/04_schur_complement_lmi.ipynb": 6.6,
+    "tests/course/test_book.py": 5.8,
+    "tests/cli/test_cli.py": 5.1,
+    "notebooks/05_hurwitz_and_gamma_verification.ipynb": 5.0,
     "notebooks/01_independent_joint_modelling.ipynb": 4.8,
-    "tests/test_lmi.py": 4.8,
+    "tests/analysis/test_lmi.py": 4.8,
     "notebooks/07_exercises.ipynb": 4.3,
-    "notebooks/02_lyapunov_proof_checks.ipynb": 4.1,
-    "tests/test_plots.py": 3.8,
-    "tests/test_precompile.py": 2.8,
+    "notebooks/03_lyapunov_proof_checks.ipynb": 4.1,
+    "tests/figures/test_paper.py": 3.8,
+    "tests/simulation/test_precompile.py": 2.8,
 }
 
 
 #: the files that run no simulation (measured by logging the kernel's callers, 2026-12-15), longest
 #: first: handed out first, they keep both workers busy while the background process compiles the
 #: batch kernel (see pytest_sessionstart). A file missing here only runs later.
-_NO_KERNEL = ("notebooks/03_schur_complement_lmi.ipynb", "tests/test_book.py",
-              "tests/test_vecmath.py", "tests/test_architecture.py", "tests/test_plant.py",
-              "tests/test_sdp.py", "tests/test_plots_audit.py", "tests/test_strict_data.py",
-              "tests/test_docstrings.py", "tests/test_streams.py", "tests/test_api.py",
-              "tests/test_notebook_text.py", "tests/test_controllers.py", "tests/test_validate.py",
-              "tests/test_reference.py", "tests/test_packaging.py")
+_NO_KERNEL = (
+    "notebooks/04_schur_complement_lmi.ipynb",
+    "tests/course/test_book.py",
+    "tests/simulation/test_vecmath.py",
+    "tests/architecture/test_architecture.py",
+    "tests/problem/test_plant.py",
+    "tests/analysis/test_sdp.py",
+    "tests/figures/test_audit.py",
+    "tests/problem/test_strict_data.py",
+    "tests/architecture/test_docstrings.py",
+    "tests/simulation/test_streams.py",
+    "tests/architecture/test_api.py",
+    "tests/course/test_notebook_text.py",
+    "tests/problem/test_controllers.py",
+    "tests/_util/test_validate.py",
+    "tests/problem/test_reference.py",
+    "tests/architecture/test_packaging.py",
+)
 
 
 def pytest_collection_modifyitems(config, items):
@@ -74,8 +86,8 @@ def pytest_collection_modifyitems(config, items):
 _PRECOMPILE = """
 import time
 t0 = time.perf_counter()
-from ptsmc.simulation import kernel
-with kernel.cache_lock():
+from ptsmc.simulation._engine import cache, kernel
+with cache.cache_lock():
     print("locked", flush=True)
     kernel.compile_kernel({n}, locked=True)
 print(f"{{time.perf_counter() - t0:.1f}}", flush=True)
@@ -172,8 +184,8 @@ def proposed_row(plant, controllers, scenarios) -> Row:
 @pytest.fixture(scope="session")
 def paper_result(dataset):
     """The section 6 batch (4 compared controllers x 4 scenarios x 5 s, recorded), simulated once
-    for the whole session (``ptsmc.reproduce.paper_batch``)."""
-    from ptsmc.reproduce import paper_batch
+    for the whole session (``ptsmc.audit.reproduce.paper_batch``)."""
+    from ptsmc.audit.reproduce import paper_batch
 
     return paper_batch(dataset, seed=0)
 

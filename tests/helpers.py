@@ -8,18 +8,21 @@ states what it changes and nothing of the paper is typed here.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
-from ptsmc.control.controllers import (
+from ptsmc.problem.controllers import (
     ComputedTorqueController,
     PDSMCController,
     ProposedController,
     SlidingModeController,
 )
-from ptsmc.dataset import load_dataset, packaged_data_folder
-from ptsmc.model.plant import Plant
-from ptsmc.model.reference import Reference
-from ptsmc.simulation.scenarios import Scenario
+from ptsmc.problem.dataset import load_dataset, packaged_data_folder
+from ptsmc.problem.plant import Plant
+from ptsmc.problem.reference import Reference
+from ptsmc.problem.scenario import Scenario
 
+#: the repository's root folder (the checkout the tests run in)
+ROOT_DIR = Path(__file__).resolve().parent.parent
 #: the packaged data set (the paper's numbers)
 PAPER = load_dataset()
 

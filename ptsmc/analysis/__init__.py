@@ -1,1 +1,1 @@
-"""Layer 4, analysis: the LMIs and their audit, certificate checks, Theorem 1, claims, Monte Carlo."""
+"""The analyses: the LMIs, Theorem 1, sampled-data control, robustness studies."""

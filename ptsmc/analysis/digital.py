@@ -4,7 +4,7 @@ The paper simulates continuous-time controllers with exact velocities. A real co
 the joints every ``T`` seconds, computes the law, and holds the torque until the next sample
 (zero-order hold, ZOH); often the torque computed from the sample at ``t_k`` is only applied at
 ``t_{k+1}`` (a one-sample computation delay). This module asks, for each law's *linear region*
-(inside any boundary layer, :meth:`ptsmc.control.controllers.Controller.stiffness`), at which
+(inside any boundary layer, :meth:`ptsmc.problem.controllers.Controller.stiffness`), at which
 sample periods the sampled loop stays stable.
 
 The linearised arm (eq. 1 about a point of the trajectory with q2 frozen, velocities small, the
@@ -46,12 +46,13 @@ import control as ct
 import numpy as np
 from scipy.linalg import expm
 
-from ptsmc.analysis.claims import ClaimSpec, Comparison, register
-from ptsmc.control.controllers import Controller, ProposedController
+from ptsmc._util.validate import finite_vector, positive_float
 from ptsmc.errors import InfeasibleError, InputError
-from ptsmc.model.plant import Plant
-from ptsmc.simulation.scenarios import Scenario
-from ptsmc.simulation.simulate import Row, simulate
+from ptsmc.problem.controllers import Controller, ProposedController
+from ptsmc.problem.plant import Plant
+from ptsmc.problem.scenario import Scenario
+from ptsmc.simulation.rows import Row
+from ptsmc.simulation.simulate import simulate
 
 __all__ = [
     "Q2_GRID",
@@ -78,10 +79,6 @@ __all__ = [
     "worst_gain_margin",
     "compare_designs",
     "hardware_study",
-    "LEDGER_RATE",
-    "LEDGER_KEY",
-    "LEDGER_CLAIM",
-    "ledger_extras",
 ]
 
 #: M(q) depends on cos q2 only: q2 in [0, pi] covers the circle (5 degree steps) [rad]
@@ -109,16 +106,6 @@ def _controller(controller) -> Controller:
     return controller
 
 
-def _positive(value, name: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a positive number, got {value!r}") from None
-    if isinstance(value, bool) or not (math.isfinite(x) and x > 0):
-        raise InputError(f"{name} must be a positive finite number, got {value!r}")
-    return x
-
-
 def _delay(delay) -> int:
     if isinstance(delay, bool) or delay not in (0, 1):
         raise InputError(f"delay must be 0 or 1 (samples), got {delay!r}")
@@ -133,17 +120,6 @@ def _q2(q2) -> float:
     if isinstance(q2, bool) or not math.isfinite(x):
         raise InputError(f"q2 must be a finite angle [rad], got {q2!r}")
     return x
-
-
-def _grid(q2_grid) -> np.ndarray:
-    try:
-        g = np.asarray(q2_grid, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputError(f"q2_grid must be a sequence of angles [rad], got {q2_grid!r}") from None
-    if g.size == 0 or not np.all(np.isfinite(g)):
-        raise InputError(f"q2_grid must be a non-empty sequence of finite angles [rad], "
-                         f"got {g.tolist()}")
-    return g
 
 
 # --------------------------------------------------------------------------------------------
@@ -228,7 +204,7 @@ def discrete_closed_loop(plant: Plant, controller: Controller, q2: float, period
     -------
     ndarray, shape (4, 4) or (6, 6)
     """
-    period, delay = _positive(period, "period"), _delay(delay)
+    period, delay = positive_float(period, "period"), _delay(delay)
     K = feedback_gain(controller, q2)
     d = ct.c2d(linear_plant(plant, q2), period, "zoh")
     F, G = np.asarray(d.A), np.asarray(d.B)
@@ -261,7 +237,7 @@ def discrete_poles(plant: Plant, controller: Controller, q2: float, period: floa
     """
     Acl = discrete_closed_loop(plant, controller, q2, period, delay)
     n = Acl.shape[0]
-    sys = ct.ss(Acl, np.zeros((n, 1)), np.zeros((1, n)), np.zeros((1, 1)), _positive(period, "period"))
+    sys = ct.ss(Acl, np.zeros((n, 1)), np.zeros((1, n)), np.zeros((1, 1)), positive_float(period, "period"))
     return np.asarray(sys.poles())
 
 
@@ -314,7 +290,7 @@ def spectral_radii(plant: Plant, controller: Controller, periods, delay: int = 0
         Per period and angle.
     """
     plant, controller, delay = _plant(plant), _controller(controller), _delay(delay)
-    grid = _grid(q2_grid)
+    grid = finite_vector(q2_grid, "q2_grid", "angles [rad]")
     T = np.asarray(periods, dtype=float).reshape(-1)
     if T.size == 0 or not np.all(np.isfinite(T)) or np.any(T <= 0):
         raise InputError(f"periods must be positive finite sample periods [s], got {T.tolist()}")
@@ -474,7 +450,7 @@ def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
         The continuous linear loop is not asymptotically stable (e.g. the zero controller).
     """
     plant, controller, delay = _plant(plant), _controller(controller), _delay(delay)
-    grid = _grid(q2_grid)
+    grid = finite_vector(q2_grid, "q2_grid", "angles [rad]")
     fast = np.empty(grid.size)
     for i, q2 in enumerate(grid):
         lam = np.linalg.eigvals(_continuous_loop(plant, controller, q2))
@@ -586,7 +562,7 @@ def critical_gain_scale(plant: Plant, controller: Controller, q2: float, period:
         kappa (inf if no factor up to 1e9 destabilises the loop).
     """
     plant, controller = _plant(plant), _controller(controller)
-    q2, period, delay = _q2(q2), _positive(period, "period"), _delay(delay)
+    q2, period, delay = _q2(q2), positive_float(period, "period"), _delay(delay)
     grid = np.array([q2])
     keep = None
     if sliding_only:
@@ -650,11 +626,11 @@ def redesign_boundary_layer(plant: Plant, controller: ProposedController, period
     if not isinstance(controller, ProposedController):
         raise InputError(f"controller must be a ProposedController, got "
                          f"{type(controller).__name__}")
-    period, delay = _positive(period, "period"), _delay(delay)
-    gain_margin = _positive(gain_margin, "gain_margin")
+    period, delay = positive_float(period, "period"), _delay(delay)
+    gain_margin = positive_float(gain_margin, "gain_margin")
     if gain_margin < 1.0:
         raise InputError(f"gain_margin must be >= 1, got {gain_margin!r}")
-    grid = _grid(q2_grid)
+    grid = finite_vector(q2_grid, "q2_grid", "angles [rad]")
     F, G = _zoh(plant, grid, period)
 
     def complies(phi):
@@ -827,7 +803,7 @@ def velocity_quantum(counts: int, period: float) -> float:
     """
     if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts <= 0:
         raise InputError(f"counts must be a positive integer (counts per turn), got {counts!r}")
-    return 2.0 * math.pi / (int(counts) * _positive(period, "period"))
+    return 2.0 * math.pi / (int(counts) * positive_float(period, "period"))
 
 
 # --------------------------------------------------------------------------------------------
@@ -838,7 +814,7 @@ def velocity_quantum(counts: int, period: float) -> float:
 def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Scenario:
     """Copy ``scenario`` with the controller sampled every ``period`` [s] (ZOH, ``delay``).
 
-    Further fields of :class:`ptsmc.simulation.scenarios.Scenario` (``torque_limit``,
+    Further fields of :class:`ptsmc.problem.scenario.Scenario` (``torque_limit``,
     ``encoder_counts``, ``velocity_estimate``, ``velocity_cutoff``) can be set by keyword. The
     name says what changed, e.g. ``nominal@1000Hz+d1``.
 
@@ -860,7 +836,7 @@ def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Sce
     """
     if not isinstance(scenario, Scenario):
         raise InputError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-    period, delay = _positive(period, "period"), _delay(delay)
+    period, delay = positive_float(period, "period"), _delay(delay)
     name = f"{scenario.name}@{1.0 / period:.6g}Hz" + ("+d1" if delay else "")
     try:
         return dataclasses.replace(scenario, name=name, control_period=period,
@@ -938,7 +914,7 @@ def rate_sweep(plant: Plant, controller: Controller, scenario: Scenario, multipl
     RateSweep
         Metrics per period and of the continuous law.
     """
-    dt, delay = _positive(dt, "dt"), _delay(delay)
+    dt, delay = positive_float(dt, "dt"), _delay(delay)
     ks = []
     for k in multiples:
         if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
@@ -989,8 +965,8 @@ def simulated_limit(sweep: RateSweep, factor: float = 10.0,
     """
     if not isinstance(sweep, RateSweep):
         raise InputError(f"sweep must be a RateSweep, got {type(sweep).__name__}")
-    factor = _positive(factor, "factor")
-    peak_factor = _positive(peak_factor, "peak_factor")
+    factor = positive_float(factor, "factor")
+    peak_factor = positive_float(peak_factor, "peak_factor")
     order = np.argsort(sweep.rates)[::-1]
     chat = np.maximum(sweep.continuous["chattering"], 1e-12)
     peak = np.maximum(sweep.continuous["peak_tau"], 1e-12)
@@ -1042,11 +1018,11 @@ def limit_cycle_run(plant: Plant, controller: Controller, scenario: Scenario, pe
     seed : int
         Noise seed.
     """
-    period = _positive(period, "period")
+    period = positive_float(period, "period")
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
     dt = period / substeps
-    duration = max(1, round(_positive(duration, "duration") / period)) * period  # whole samples
+    duration = max(1, round(positive_float(duration, "duration") / period)) * period  # whole samples
     row = Row(plant, controller, sampled(scenario, period, delay))
     res = simulate(row, duration=duration, dt=dt, seed=seed, check_step=False)
     c = np.asarray(getattr(controller, "c", (5.0, 5.0)), float)
@@ -1085,7 +1061,7 @@ def worst_gain_margin(plant: Plant, controller: Controller, period: float, delay
         The gain margin (< 1: unstable at some angle).
     """
     return float(min(critical_gain_scale(plant, controller, q2, period, delay)
-                     for q2 in _grid(q2_grid)))
+                     for q2 in finite_vector(q2_grid, "q2_grid", "angles [rad]")))
 
 
 def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
@@ -1126,7 +1102,7 @@ def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
         Elbow angles [rad].
     """
     plant = _plant(plant)
-    period, delay = _positive(period, "period"), _delay(delay)
+    period, delay = positive_float(period, "period"), _delay(delay)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
     for name, law in laws.items():
@@ -1194,7 +1170,7 @@ def hardware_study(plant: Plant, laws: Mapping[str, Controller],
         for name, law in laws.items():
             rows.append(Row(sc.true_plant(plant), _controller(law), sc))
             keys.append((v, name))
-    res = simulate(rows, dt=_positive(dt, "dt"), duration=duration, seed=seed, record_every=0,
+    res = simulate(rows, dt=positive_float(dt, "dt"), duration=duration, seed=seed, record_every=0,
                    on_failure="nan", check_step=False)
     out = {}
     for i, key in enumerate(keys):
@@ -1208,60 +1184,9 @@ def hardware_study(plant: Plant, laws: Mapping[str, Controller],
 # The claims ledger's row
 # --------------------------------------------------------------------------------------------
 
-#: the sample rate of "a usual controller" in the ledger's claim [Hz]
-LEDGER_RATE = 1000.0
-#: the key of the ledger's ingredient (``paper_ledger(..., extras=ledger_extras(...))``)
-LEDGER_KEY = "digital_1khz"
 
 
-def ledger_extras(plant: Plant, controller: ProposedController, rate: float = LEDGER_RATE,
-                  q2_grid: Sequence[float] = Q2_GRID) -> dict[str, dict]:
-    """Compute the ingredient of the ledger row "the gains of Remark 3 can be implemented at 1 kHz".
-
-    The sampled linear loop of the proposed law inside its boundary layer (eq. 8 as the PD
-    ``(kp + h c/phi) e + (h/phi) e'``) with ZOH at ``rate``, worst over ``q2_grid``, without and
-    with a one-sample computation delay.
-
-    Returns
-    -------
-    dict
-        ``{LEDGER_KEY: {"rate", "radius": (no delay, delay), "lowest_rate": (no delay, delay)}}``
-        for ``paper_ledger(..., extras=...)``.
-
-    Parameters
-    ----------
-    plant : Plant
-        The arm as it really is.
-    controller : Controller
-        Its linear region is :meth:`Controller.stiffness`.
-    rate : float
-        Sample rate [Hz] of the claim.
-    q2_grid : sequence of float
-        Elbow angles [rad].
-    """
-    if not isinstance(controller, ProposedController):
-        raise InputError(f"controller must be a ProposedController, got "
-                         f"{type(controller).__name__}")
-    rate = _positive(rate, "rate")
-    grid = _grid(q2_grid)
-    radius = tuple(float(spectral_radii(plant, controller, [1.0 / rate], d, grid).max())
-                   for d in (0, 1))
-    lowest = tuple(largest_stable_period(plant, controller, d, grid).rate for d in (0, 1))
-    return {LEDGER_KEY: {"rate": rate, "radius": radius, "lowest_rate": lowest}}
 
 
-def _ledger_evaluate(ev, th):
-    d = ev.need(LEDGER_KEY)
-    return [Comparison(f"spectral radius at {d['rate']:g} Hz, no delay", d["radius"][0], "<", 1.0),
-            Comparison(f"spectral radius at {d['rate']:g} Hz, one-sample delay", d["radius"][1],
-                       "<", 1.0)]
 
 
-LEDGER_CLAIM = register(ClaimSpec(
-    key="remark3_1khz", section="Remark 3",
-    claim="The gains of Remark 3 can be implemented at 1 kHz (a sampled controller with "
-          "zero-order hold; usually one sample of computation delay).",
-    metric="spectral radius of the ZOH-sampled boundary-layer loop, worst over q2 in [0, pi] [-]",
-    criterion=lambda th: "radius < 1 at 1 kHz without delay and with a one-sample delay "
-                         "(ptsmc.analysis.digital, notebook 08)",
-    evaluate=_ledger_evaluate, scope="design"))

@@ -48,9 +48,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ptsmc.model.plant import InertiaBounds, Plant
-from ptsmc.model.reference import Reference
-from ptsmc.validate import integer, pair, positive_float
+from ptsmc._util.validate import integer, pair, positive_float
+from ptsmc.problem.plant import InertiaBounds, Plant
+from ptsmc.problem.reference import Reference
 
 __all__ = [
     "Condition18Result",
@@ -532,7 +532,7 @@ def condition18_runs(result, controller: str = "proposed",
     Parameters
     ----------
     result : SimulationResult
-        A batch with recorded trajectories, e.g. :func:`ptsmc.reproduce.paper_batch`.
+        A batch with recorded trajectories, e.g. :func:`ptsmc.audit.reproduce.paper_batch`.
     controller : str
         Controller name; its law must have ``kp``, ``h``, ``c`` (eq. 8).
     bounds : InertiaBounds, optional

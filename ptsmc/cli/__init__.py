@@ -1,5 +1,1 @@
-"""Layer 7, the command line: ``python -m ptsmc ...``."""
-
-from ptsmc.cli.main import main
-
-__all__ = ["main"]
+"""The command line: ``python -m ptsmc ...``, one module per command."""

@@ -47,7 +47,7 @@ def check_output(path: str, option: str, *, folder: bool = False, stdout: bool =
                  inputs=(), make_folders: bool = False) -> Path | None:
     """Refuse, before any work, an output path that cannot or must not be written.
 
-    A front of :func:`ptsmc._io.check_outputs` for one output.
+    A front of :func:`ptsmc._util.atomic.check_outputs` for one output.
 
     Parameters
     ----------
@@ -74,9 +74,9 @@ def check_output(path: str, option: str, *, folder: bool = False, stdout: bool =
     OutputError
         Empty name, a folder for a file (or a file for a folder), a device, read-only, missing
         or dangling folders, link loops, or a path resolving to an input file or into the
-        ptsmc package (see :func:`ptsmc._io.check_outputs`).
+        ptsmc package (see :func:`ptsmc._util.atomic.check_outputs`).
     """
-    from ptsmc._io import check_outputs
+    from ptsmc._util.atomic import check_outputs
 
     inputs = list(inputs) or data_inputs()
     if folder:
@@ -99,7 +99,7 @@ def data_inputs(folder=None) -> list[Path]:
     -------
     list of pathlib.Path
     """
-    from ptsmc.dataset import DATA_FILES, packaged_data_folder
+    from ptsmc.problem.dataset import DATA_FILES, packaged_data_folder
 
     folder = packaged_data_folder() if folder is None else Path(folder)
     return [folder / n for n in DATA_FILES]
@@ -175,7 +175,7 @@ def add_scenario_option(parser: argparse.ArgumentParser, **kwargs) -> None:
     """Add ``--scenario NAME``: any scenario table of the data folder's ``scenarios.toml``.
 
     The names depend on ``--data``, so they are checked when the data is loaded
-    (:meth:`ptsmc.dataset.Dataset.scenario`: an unknown name is one line listing the valid ones),
+    (:meth:`ptsmc.problem.dataset.Dataset.scenario`: an unknown name is one line listing the valid ones),
     not by argparse's ``choices``.
 
     Parameters

@@ -11,9 +11,9 @@ __all__ = ["register"]
 
 
 def _handler(args) -> int:
-    from ptsmc.analysis.lmi_report import format_summary, lmi_summary
-    from ptsmc.control.controllers import ProposedController
-    from ptsmc.dataset import load_dataset
+    from ptsmc.audit.lmi_report import format_summary, lmi_summary
+    from ptsmc.problem.controllers import ProposedController
+    from ptsmc.problem.dataset import load_dataset
 
     data = load_dataset(args.data)
     law = data.controller("proposed")

@@ -1,4 +1,4 @@
-"""Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo,student-edition,book}``.
+"""Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo}`` (and installed plugins).
 
 Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML, an output
 path that cannot be written) prints one line ``ptsmc: error: ...`` and exits with status 2,
@@ -9,7 +9,10 @@ stdout goes away (``python -m ptsmc lmi | head -1``) the command stops quietly w
 Each sub-command is one module of :data:`COMMANDS` with ``register(subparsers)``, adding its
 parser with ``set_defaults(func=handler)``; a handler takes the parsed ``argparse.Namespace`` and
 returns an exit status. Shared parsing lives in :mod:`ptsmc.cli.args`; no command module imports
-this dispatcher.
+this dispatcher. Other installed distributions add commands through the ``ptsmc.commands``
+entry-point group (:data:`PLUGIN_GROUP`): each entry names a ``register(subparsers)`` function.
+The course (``ptsmc-course``: ``student-edition``, ``book``) is one; the library names none of
+them.
 """
 
 from __future__ import annotations
@@ -19,39 +22,68 @@ import os
 import signal
 import sys
 
-from ptsmc.cli import book, edition, lmi, montecarlo, reproduce, simulate
+from ptsmc.cli import lmi, montecarlo, reproduce, simulate
 from ptsmc.cli.args import Parser
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS", "PLUGIN_GROUP", "plugin_commands"]
 
-#: the sub-command modules, in the order of ``--help``
-COMMANDS = (simulate, reproduce, lmi, montecarlo, edition, book)
+#: the library's sub-command modules, in the order of ``--help``
+COMMANDS = (simulate, reproduce, lmi, montecarlo)
+#: the entry-point group through which installed distributions add sub-commands
+PLUGIN_GROUP = "ptsmc.commands"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the ``python -m ptsmc`` parser with every sub-command of :data:`COMMANDS`.
+def plugin_commands() -> list:
+    """Return the ``register(subparsers)`` functions of the :data:`PLUGIN_GROUP` entry points.
+
+    Returns
+    -------
+    list of callable
+        In the entry points' name order; empty when no distribution declares one.
+    """
+    from importlib.metadata import entry_points
+
+    return [ep.load() for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)]
+
+
+def build_parser(commands=None, prog: str = "python -m ptsmc") -> argparse.ArgumentParser:
+    """Return the command-line parser.
+
+    Parameters
+    ----------
+    commands : sequence of callable, optional
+        ``register(subparsers)`` functions; default those of :data:`COMMANDS` and then
+        :func:`plugin_commands`.
+    prog : str
+        The program name shown in usage lines.
 
     Returns
     -------
     argparse.ArgumentParser
     """
-    p = Parser(prog="python -m ptsmc",
+    p = Parser(prog=prog,
                description="Reproduce and audit Mary & Kara (2016): P + sliding-mode control of a "
                            "2-link arm. Bad input is one line 'ptsmc: error: ...' and exit status "
-                           "2. See 'python -m ptsmc COMMAND --help'.")
+                           f"2. See '{prog} COMMAND --help'.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for module in COMMANDS:
-        module.register(sub)
+    if commands is None:
+        commands = [m.register for m in COMMANDS] + plugin_commands()
+    for register in commands:
+        register(sub)
     return p
 
 
-def main(argv=None) -> int:
+def main(argv=None, *, commands=None, prog: str = "python -m ptsmc") -> int:
     """Run one command; return its exit status.
 
     Parameters
     ----------
     argv : list of str, optional
         The arguments (default ``sys.argv[1:]``).
+    commands : sequence of callable, optional
+        As for :func:`build_parser`.
+    prog : str
+        As for :func:`build_parser`.
 
     Returns
     -------
@@ -60,11 +92,11 @@ def main(argv=None) -> int:
         :class:`ptsmc.errors.PtsmcError`, printed as one line); 130 interrupted (Ctrl-C); 141
         stdout closed; 143 terminated (SIGTERM, temporary files removed).
     """
-    from ptsmc._io import raise_on_sigterm
+    from ptsmc._util.atomic import raise_on_sigterm
 
     try:
         with raise_on_sigterm():  # SIGTERM unwinds like Ctrl-C: no temporary file is left
-            return _run(argv)
+            return _run(argv, commands, prog)
     except KeyboardInterrupt:
         print("ptsmc: interrupted", file=sys.stderr)
         return 130
@@ -74,11 +106,11 @@ def main(argv=None) -> int:
         raise
 
 
-def _run(argv) -> int:
+def _run(argv, commands, prog) -> int:
     from ptsmc.errors import PtsmcError
 
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(commands, prog).parse_args(argv)
         status = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return status

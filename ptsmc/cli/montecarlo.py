@@ -10,8 +10,8 @@ __all__ = ["register"]
 
 
 def _handler(args) -> int:
-    from ptsmc.analysis.montecarlo import monte_carlo_csv
-    from ptsmc.dataset import load_dataset
+    from ptsmc.analysis.robustness.montecarlo import monte_carlo_csv
+    from ptsmc.problem.dataset import load_dataset
 
     check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))  # before the run
     to_stdout = args.csv == "-"
@@ -39,8 +39,8 @@ def register(subparsers) -> None:
     subparsers : argparse._SubParsersAction
         From ``ArgumentParser.add_subparsers``.
     """
-    from ptsmc.analysis.montecarlo import DEFAULT_CHUNK
-    from ptsmc.control.controllers import COMPARED, CONTROLLER_NAMES
+    from ptsmc.analysis.robustness.montecarlo import DEFAULT_CHUNK
+    from ptsmc.problem.controllers import COMPARED, CONTROLLER_NAMES
 
     p = subparsers.add_parser(
         "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
@@ -68,7 +68,7 @@ def register(subparsers) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--allow-large", action="store_true",
                    help="run even if the run is estimated beyond 1 h here "
-                        "(ptsmc.analysis.montecarlo.MAX_RUN_SECONDS)")
+                        "(ptsmc.analysis.robustness.montecarlo.MAX_RUN_SECONDS)")
     p.add_argument("--csv", required=True, help="output file, or - for standard output")
     add_data_option(p)
     p.set_defaults(func=_handler)

@@ -8,8 +8,8 @@ __all__ = ["register"]
 
 
 def _handler(args) -> int:
-    from ptsmc.dataset import load_dataset
-    from ptsmc.reproduce import reproduce
+    from ptsmc.audit.reproduce import reproduce
+    from ptsmc.problem.dataset import load_dataset
 
     if args.out is not None:
         check_output(args.out, "--out", folder=True)

@@ -16,9 +16,10 @@ __all__ = ["register"]
 
 
 def _handler(args) -> int:
-    from ptsmc.dataset import check_plausible_overrides, load_dataset
-    from ptsmc.simulation.simulate import DEFAULT_DT, simulate_named, write_csv
-    from ptsmc.validate import check_steps
+    from ptsmc._util.validate import check_steps
+    from ptsmc.problem.dataset import check_plausible_overrides, load_dataset
+    from ptsmc.simulation.simulate import simulate_named, write_csv
+    from ptsmc.simulation.steps import DEFAULT_DT
 
     check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))
     data = load_dataset(args.data)
@@ -47,8 +48,8 @@ def register(subparsers) -> None:
     subparsers : argparse._SubParsersAction
         From ``ArgumentParser.add_subparsers``.
     """
-    from ptsmc.control.controllers import CONTROLLER_NAMES
-    from ptsmc.simulation.simulate import DEFAULT_DT
+    from ptsmc.problem.controllers import CONTROLLER_NAMES
+    from ptsmc.simulation.steps import DEFAULT_DT
 
     s = subparsers.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
     s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)

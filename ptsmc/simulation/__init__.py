@@ -1,1 +1,1 @@
-"""Layer 3, simulation: scenarios of section 6, the batch RK4 simulator, metrics, python-control interop."""
+"""The simulation: rows, the batch RK4 front end, results, metrics, step limits (engine private)."""

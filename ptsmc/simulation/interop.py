@@ -19,7 +19,7 @@ insert a summing block between the plant's outputs and the controller's inputs.
 Examples
 --------
 >>> import control as ct
->>> from ptsmc.dataset import load_dataset
+>>> from ptsmc.problem.dataset import load_dataset
 >>> ds = load_dataset()
 >>> sys = closed_loop(ds.controllers["proposed"], ds.plant, reference=ds.reference)
 >>> resp = ct.input_output_response(sys, [0.0, 1.0], 0, [0.3, 0.4, 0.0, 0.0])  # doctest: +SKIP
@@ -30,9 +30,9 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from ptsmc.control.controllers import Controller
-from ptsmc.model.plant import Plant
-from ptsmc.model.reference import Reference
+from ptsmc.problem.controllers import Controller
+from ptsmc.problem.plant import Plant
+from ptsmc.problem.reference import Reference
 
 __all__ = [
     "STATE_NAMES",

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ptsmc.csvfile import float_g, write_csv
+from ptsmc._util.csvfile import float_g, write_csv
 
 __all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_UNIT", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
            "M_IAE", "M_ISE", "M_ITAE", "M_RMS", "M_PEAK_E", "M_PEAK_TAU", "M_ENERGY",

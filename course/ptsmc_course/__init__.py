@@ -1,0 +1,1 @@
+"""The course beside ptsmc: exercises and their checkers, the student edition, the book, the explorer."""

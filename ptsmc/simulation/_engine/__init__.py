@@ -1,0 +1,1 @@
+"""The compiled batch engine behind :mod:`ptsmc.simulation.simulate`; nothing else imports it."""

@@ -1,1 +1,0 @@
-"""Layer 5, teaching: figures, exercises and their checkers, the student edition, the gain explorer."""

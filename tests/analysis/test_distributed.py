@@ -1,0 +1,187 @@
+"""ptsmc.analysis.robustness.distributed: Monte Carlo and gain sweeps on a Dask LocalCluster.
+
+One 2-process LocalCluster is shared by the identity tests; the killed-worker test has its own.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from ptsmc.analysis.robustness import distributed as dist
+from ptsmc.analysis.robustness.montecarlo import monte_carlo, monte_carlo_csv, write_csv
+from ptsmc.analysis.robustness.sweep import gain_sweep
+from ptsmc.cli.main import main
+from ptsmc.problem.dataset import load_dataset
+
+distributed = pytest.importorskip("distributed")
+
+DUR = 0.3  # [s] short runs: the file identity does not depend on the length
+DATA = load_dataset()
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0")
+    cl = distributed.Client(cluster)
+    yield cl
+    cl.close()
+    cluster.close()
+
+
+def _reference(tmp_path, name, samples, seed, scenario="noise", controllers="proposed,ctc,smc,pdsmc"):
+    ref = monte_carlo(samples, seed=seed, data=DATA, scenario=scenario, controllers=controllers,
+                      duration=DUR, progress=False)
+    return write_csv(ref, tmp_path / name).read_bytes()
+
+
+@pytest.mark.parametrize("seed, chunk", [(0, 3), (7, 5), (2016, None)],
+                         ids=["seed0-chunk3", "seed7-chunk5", "seed2016-planned"])
+def test_dask_file_is_byte_identical(client, tmp_path, seed, chunk):
+    want = _reference(tmp_path, "ref.csv", 13, seed)
+    out = tmp_path / "dask.csv"
+    summary = monte_carlo_csv(out, 13, seed=seed, data=DATA, scenario="noise", duration=DUR, chunk=chunk,
+                              client=client, progress=False)
+    assert out.read_bytes() == want
+    assert summary.rows == {c: 13 for c in ("proposed", "ctc", "smc", "pdsmc")}
+
+
+def test_local_stream_equals_in_memory_writer(tmp_path):
+    want = _reference(tmp_path, "ref.csv", 11, 5, scenario="disturbance")
+    out = tmp_path / "stream.csv"
+    monte_carlo_csv(out, 11, seed=5, data=DATA, scenario="disturbance", duration=DUR, chunk=4,
+                    progress=False)
+    assert out.read_bytes() == want
+
+
+def test_gain_sweep_on_dask_equals_one_batch(client):
+    kw = dict(kp_values=[0.0, 5.0, 20.0], h_values=[30.0, 55.0], phi_values=[0.05, 0.2], data=DATA,
+              scenario="noise", duration=DUR, seed=3)
+    here = gain_sweep(**kw)
+    there = gain_sweep(**kw, client=client, chunk=5)
+    assert np.array_equal(here.metrics, there.metrics, equal_nan=True)
+    assert np.array_equal(here.failed, there.failed) and here.dt == there.dt
+
+
+def test_ordered_results_bounds_the_window(client):
+    """At most ``window`` chunks are in flight: results come back in order, none held early."""
+    ranges = dist.plan_chunks(20, 1, 2)
+    seen = []
+    out = list(dist.ordered_results(client, _identity, ranges, window=3,
+                                    on_done=lambda a, b: seen.append(a)))
+    assert out == [(a, b) for a, b in ranges]
+    assert sorted(seen) == [a for a, _ in ranges]
+
+
+def _identity(a, b):
+    return (a, b)
+
+
+def test_killed_worker_costs_only_a_retry(tmp_path):
+    want = _reference(tmp_path, "ref.csv", 120, 9, controllers="proposed,ctc")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0")
+    cl = distributed.Client(cluster)
+    try:
+        pids = cl.run(os.getpid)
+        out = tmp_path / "killed.csv"
+        errors = []
+
+        def run():
+            try:
+                monte_carlo_csv(out, 120, seed=9, data=DATA, scenario="noise", controllers="proposed,ctc",
+                                duration=DUR, chunk=6, client=cl, progress=False)
+            except Exception as exc:  # reported below
+                errors.append(exc)
+
+        th = threading.Thread(target=run)
+        th.start()
+        victim = None
+        deadline = time.monotonic() + 60
+        while victim is None and time.monotonic() < deadline and th.is_alive():
+            busy = [w for w, tasks in cl.processing().items() if tasks]
+            if busy:
+                victim = busy[0]
+            else:
+                time.sleep(0.005)
+        assert victim is not None, "no chunk was ever seen running"
+        os.kill(pids[victim], signal.SIGKILL)  # a worker dies with a chunk in hand
+        th.join(120)
+        assert not th.is_alive() and not errors, errors
+        assert out.read_bytes() == want
+        assert victim not in cl.scheduler_info(n_workers=-1)["workers"]
+    finally:
+        cl.close()
+        cluster.close()
+
+
+def test_unreachable_scheduler_is_one_line_before_any_work(tmp_path, capsys):
+    out = tmp_path / "x.csv"
+    t0 = time.monotonic()
+    status = main(["montecarlo", "--samples", "5", "--seed", "0", "--quiet", "--csv", str(out),
+                   "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "0.25"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert len(err) == 1 and err[0].startswith(
+        "ptsmc: error: cannot reach the Dask scheduler at 'tcp://127.0.0.1:9' within 0.25 s"), err
+    assert not out.exists() and time.monotonic() - t0 < 30
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--scheduler", ""], "scheduler must be 'local' or a scheduler address"),
+    (["--scheduler", "local", "--connect-timeout", "0"], "timeout must be a finite number"),
+    (["--scheduler", "local", "--workers", "0"], "workers must be an integer in 1.."),
+], ids=["empty", "timeout", "workers"])
+def test_bad_scheduler_options(tmp_path, capsys, args, fragment):
+    assert main(["montecarlo", "--samples", "2", "--seed", "0", "--quiet",
+                 "--csv", str(tmp_path / "x.csv"), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and fragment in err[0], err
+
+
+def test_plan_chunks():
+    assert dist.plan_chunks(10, 4, 3) == [(0, 3), (3, 6), (6, 9), (9, 10)]
+    r = dist.plan_chunks(10**7, 8)
+    assert r[0] == (0, dist.MAX_CHUNK) and r[-1][1] == 10**7  # large runs: capped chunks
+    assert dist.plan_chunks(50, 2) == [(0, 50)]  # small runs: one chunk (MIN_CHUNK)
+    sizes = {b - a for a, b in dist.plan_chunks(40_000, 2)}
+    assert sizes == {5000}  # CHUNKS_PER_WORKER chunks per worker
+    with pytest.raises(ValueError, match="samples must be an integer >= 1, got 0"):
+        dist.plan_chunks(0, 1)
+    with pytest.raises(ValueError, match="chunk must be an integer >= 1"):
+        dist.plan_chunks(5, 1, 1.5)
+
+
+def test_no_dask_without_a_scheduler(tmp_path):
+    code = (
+        "import sys\n"
+        "from ptsmc.analysis.robustness.montecarlo import monte_carlo_csv\n"
+        "from ptsmc.analysis.robustness.sweep import gain_sweep\n"
+        "from ptsmc.problem.dataset import load_dataset\n"
+        "d = load_dataset()\n"
+        f"monte_carlo_csv({str(tmp_path / 'a.csv')!r}, 2, data=d, duration=0.05, progress=False)\n"
+        "gain_sweep([5.0], [55.0], data=d, duration=0.05)\n"
+        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed'))\n"
+        "assert not bad, bad\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+def test_robustness_map_on_dask_equals_one_batch(client):
+    from ptsmc.analysis.robustness.map import robustness_map
+
+    law = DATA.controllers["proposed"]
+    sc = DATA.scenarios["noise"]
+    kw = dict(kp_values=[0.0, 5.0, 10.0], h_values=[40.0, 55.0], phi=law.phi, c=law.c,
+              streams=2, seed=4)
+    here = robustness_map(DATA.plant, sc, **kw)
+    there = robustness_map(DATA.plant, sc, **kw, client=client, chunk=5)
+    assert np.array_equal(here.metrics, there.metrics, equal_nan=True)
+    assert np.array_equal(here.failed, there.failed) and here.dt == there.dt

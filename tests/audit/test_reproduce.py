@@ -1,0 +1,291 @@
+"""ptsmc.audit.reproduce: the section 6 batch and every artefact the one command writes."""
+
+import json
+
+import numpy as np
+import pytest
+from helpers import ROOT_DIR
+
+from ptsmc.analysis.lmi.verify import check_certificate
+from ptsmc.figures import paper as plots
+from ptsmc.figures import style
+from ptsmc.problem.controllers import COMPARED
+
+
+@pytest.fixture(scope="module")
+def written(reproduced):
+    root, paths, _ = reproduced
+    return root, paths
+
+
+def test_paper_batch_is_four_by_four(paper_result):
+    labels = [r.label for r in paper_result.rows]
+    assert len(labels) == 16 == len(set(labels))
+    assert {r.controller.name for r in paper_result.rows} == set(COMPARED)
+
+
+def test_every_artefact_is_written(written):
+    root, paths = written
+    names = {p.name for p in paths}
+    assert {"metrics.csv", "lmi.json", "claims.txt"} <= names
+    assert sum(n.startswith("fig0") and n.endswith(".png") for n in names) == 8
+    assert all(p.is_file() and p.stat().st_size > 0 for p in paths)
+    assert all(root in p.parents for p in paths)
+
+
+def test_lmi_summary_is_a_rechecked_certificate(written):
+    root, _ = written
+    out = json.loads((root / "data" / "results" / "lmi.json").read_text())
+    assert out["paper"]["status"] == "infeasible" and out["paper"]["beta"] is None
+    d = out["design"]
+    assert d["channel"] == "acceleration"
+    # re-check the stored certificate (channel B = [0; I]) independently of the solver
+    chk = check_certificate(np.array(d["A"]), np.array(d["P"]), d["gamma"], B=np.array(d["B"]))
+    assert chk.ok and d["lmi_max_eig"] < 0 and d["hurwitz"] is True
+
+
+def test_claims_ledger_checks_the_lmi_and_condition_18(written):
+    root, _ = written
+    text = (root / "data" / "results" / "claims.txt").read_text()
+    assert "kp_from_lmi: REFUTED" in text and "h_satisfies_18: REFUTED" in text
+    assert "h_reaches: REFUTED" in text and "(holds in " in text
+    assert "not checked" not in text.split("summary:")[0]
+    assert text.rstrip().splitlines()[-1].startswith("summary:")
+
+
+def test_reproduce_outside_a_checkout_needs_out(monkeypatch):
+    """An installed ptsmc has no repository to write into: reproduce asks for --out."""
+    from ptsmc.audit import reproduce as rp
+    from ptsmc.errors import OutputError
+
+    monkeypatch.setattr(rp, "source_checkout", lambda: None)
+    with pytest.raises(OutputError, match=r"give the folder .* \(reproduce --out DIR\)"):
+        rp.reproduce(quiet=True)
+
+
+def test_source_checkout_is_this_repository():
+
+    from ptsmc.audit import reproduce as rp
+
+    root = rp.source_checkout()
+    assert root == ROOT_DIR
+
+
+def test_reproduce_writes_the_metrics_table(reproduced):
+    root, _, out = reproduced
+    assert "simulated 16 closed loops x 5 s" in out
+    path = root / "data" / "results" / "metrics.csv"
+    assert path.is_file() and f"wrote {path}" in out
+    lines = path.read_text().splitlines()
+    assert lines[0].startswith("controller,scenario,joint,iae,ise,itae,rms")
+    assert len(lines) == 1 + 16 * 2
+
+
+def test_reproduce_writes_png_and_pdf_per_paper_figure(reproduced):
+    root, written, _ = reproduced        # the session's one reproduce run
+    paths = [p for p in written if p.parent == root / "figures"]
+    names = sorted(p.name for p in paths)
+    assert names == sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values()
+                           for ext in style.FIGURE_FORMATS)
+    assert len(names) == 16 and "fig02_uncertainty_link1.pdf" in names
+    for p in paths:
+        head = p.read_bytes()[:8]
+        assert head == b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else head.startswith(b"%PDF")
+
+
+def test_no_figures_writes_the_same_tables_and_leaves_the_figures(reproduced, tmp_path):
+    """``reproduce --no-figures``: every table byte for byte as the full run's; a figure already
+    in the folder is neither rewritten nor removed."""
+    from ptsmc.cli.main import main
+
+    root, paths, _ = reproduced
+    old = tmp_path / "figures" / "fig01_schematic.png"
+    old.parent.mkdir()
+    old.write_bytes(b"an earlier figure")
+    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--no-figures"]) == 0
+    tables = sorted(p.relative_to(root) for p in paths if p.parent.name == "results")
+    assert len(tables) == 4
+    assert sorted(p.relative_to(tmp_path) for p in (tmp_path / "data").rglob("*")
+                  if p.is_file()) == tables
+    for rel in tables:
+        assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
+    assert [p.name for p in old.parent.iterdir()] == [old.name]
+    assert old.read_bytes() == b"an earlier figure"
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"figures": 0}, "InputTypeError", "figures must be True or False, got 0"),
+    ({"figures": "no"}, "InputTypeError", "figures must be True or False, got 'no'"),
+    ({"processes": 0}, "InputError", "processes"),
+])
+def test_reproduce_refuses_bad_options_before_writing(kwargs, error, match, tmp_path):
+    from ptsmc import errors
+    from ptsmc.audit.reproduce import reproduce
+
+    with pytest.raises(getattr(errors, error), match=match):
+        reproduce(out=tmp_path, quiet=True, **kwargs)
+    assert not any(p.is_file() for p in tmp_path.rglob("*"))
+
+
+# ---- the digital scenario's table, and scenarios beyond the paper's (issue 15) ---------------
+
+#: two scenarios more for a copy of the data: one before the paper's tables, one after, each
+#: unlike any of them (sampled, another duration and transient, noise and a disturbance)
+EXTRA_FIRST = """[aaa_first]
+description = "an extra scenario placed before the paper's"
+mass_scale = 1.3
+length_scale = 0.9
+noise_amplitude = 0.05
+disturbance_amplitude = 9.0
+disturbance_frequency = 11.0
+duration = 2.0
+transient = 0.5
+control_period = 2e-3
+
+"""
+EXTRA_LAST = """
+[zzz_last]
+description = "an extra scenario placed after the paper's"
+mass_scale = 0.7
+length_scale = 1.2
+noise_amplitude = 0.0
+disturbance_amplitude = -3.0
+disturbance_frequency = 1.0
+q0 = [0.0, 0.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def extra_data(tmp_path_factory):
+    """A copy of the packaged data with the scenarios EXTRA_FIRST and EXTRA_LAST added."""
+    from ptsmc.problem.dataset import packaged_data_folder
+
+    d = tmp_path_factory.mktemp("extra_scenarios")
+    src = packaged_data_folder()
+    for name in ("plant.toml", "gains.toml"):
+        (d / name).write_text((src / name).read_text())
+    text = (src / "scenarios.toml").read_text()
+    assert text.count("\n[nominal]\n") == 1
+    text = text.replace("\n[nominal]\n", "\n" + EXTRA_FIRST + "[nominal]\n")
+    (d / "scenarios.toml").write_text(text + EXTRA_LAST)
+    return d
+
+
+def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_data, tmp_path,
+                                                              dataset, paper_result):
+    """With two more scenarios in scenarios.toml: every table reproduce writes (metrics, LMI,
+    ledger, the digital table) is the same byte for byte, and every paper figure draws the same:
+    each artist's data, text, style and limits (:func:`_drawing`), which is all that ``savefig``
+    renders (the same drawing renders to the same bytes:
+    ``test_plots.py::test_save_figure_png_300_dpi_pdf_vector_and_reproducible``). Comparing the
+    drawings instead of a second 300-dpi rendering saves about 10 s of the suite."""
+    from ptsmc.audit.reproduce import paper_batch
+    from ptsmc.cli.main import main
+    from ptsmc.problem.dataset import load_dataset
+    from ptsmc.problem.scenario import SCENARIO_NAMES
+
+    ds = load_dataset(extra_data)
+    assert list(ds.scenarios) == ["aaa_first", *SCENARIO_NAMES, "digital", "zzz_last"]
+    assert list(ds.paper_scenarios) == list(SCENARIO_NAMES)
+    root, paths, _ = reproduced
+    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--data", str(extra_data),
+                 "--no-figures"]) == 0
+    mine = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    assert mine == sorted(p.relative_to(root) for p in paths if p.parent.name != "figures")
+    for rel in mine:
+        assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
+    batch = paper_batch(ds, seed=0)  # what reproduce's figure step draws (plots.figures_step)
+    for n in plots.PAPER_FIGURES:
+        assert _drawing(plots.paper_figure(n, batch, data=ds)) == _drawing(
+            plots.paper_figure(n, paper_result, data=dataset)), f"Fig. {n}"
+
+
+def test_the_drawing_comparison_sees_a_change(paper_result, dataset):
+    """_drawing is not blind: another link, another noise seed, a moved label, a longer link
+    all change it."""
+    import dataclasses
+
+    from matplotlib.text import Text
+
+    fig2 = _drawing(plots.paper_figure(2, paper_result, data=dataset))
+    assert fig2 == _drawing(plots.paper_figure(2, paper_result, data=dataset))
+    assert fig2 != _drawing(plots.paper_figure(3, paper_result, data=dataset))
+    fig6 = _drawing(plots.paper_figure(6, data=dataset))
+    assert fig6 != _drawing(plots.paper_figure(6, data=dataset, seed=1))
+    fig1 = plots.paper_figure(1, data=dataset)
+    before = _drawing(fig1)
+    text = next(t for t in fig1.findobj(Text) if t.get_text())
+    text.set_position(np.add(text.get_position(), 1e-3))
+    assert _drawing(fig1) != before
+    bigger = dataclasses.replace(dataset.plant, L1=1.2 * dataset.plant.L1)
+    assert before != _drawing(plots.schematic_figure(bigger, dataset.reference))
+
+
+def _drawing(fig) -> list:
+    """What ``fig`` draws, artist by artist in drawing-tree order, without rendering: each
+    visible artist's type, data (line vertices, patch and collection paths, offsets, images),
+    text, colours, line and marker style, z-order, and each axes' position, limits and scales."""
+    from matplotlib.axes import Axes
+    from matplotlib.collections import Collection
+    from matplotlib.image import AxesImage
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from matplotlib.text import Text
+
+    def v(x):  # a comparable value: arrays as (shape, dtype, bytes), sequences as tuples
+        if isinstance(x, np.ndarray):
+            return x.shape, x.dtype.str, x.tobytes()
+        if isinstance(x, (list, tuple)):
+            return tuple(v(y) for y in x)
+        return x
+
+    out = []
+    for a in fig.findobj(lambda a: a.get_visible()):
+        item = [type(a).__name__, a.get_zorder(), a.get_alpha()]
+        if isinstance(a, Line2D):
+            item += [a.get_xydata(), a.get_color(), a.get_linestyle(), a.get_linewidth(),
+                     a.get_marker(), a.get_markersize(), a.get_markevery(),
+                     a.get_markerfacecolor(), a.get_drawstyle()]
+        elif isinstance(a, Text):
+            item += [a.get_text(), a.get_position(), a.get_fontsize(), a.get_color(),
+                     a.get_rotation(), a.get_ha(), a.get_va(), a.get_fontweight()]
+        elif isinstance(a, Patch):
+            item += [a.get_path().vertices, a.get_patch_transform().get_matrix(),
+                     a.get_facecolor(), a.get_edgecolor(), a.get_linewidth(), a.get_hatch(),
+                     a.get_linestyle()]
+        elif isinstance(a, Collection):
+            item += [[p.vertices for p in a.get_paths()], np.asarray(a.get_offsets()),
+                     a.get_facecolor(), a.get_edgecolor(), a.get_linewidth(), a.get_hatch()]
+        elif isinstance(a, AxesImage):
+            item += [np.asarray(a.get_array()), a.get_extent(), a.get_cmap().name]
+        elif isinstance(a, Axes):
+            item += [a.get_position(original=True).bounds, a.get_xlim(), a.get_ylim(),
+                     a.get_xscale(), a.get_yscale(), a.get_title(), a.get_xlabel(),
+                     a.get_ylabel()]
+        out.append([v(x) for x in item])
+    return out
+
+
+def test_the_digital_table_is_written_apart_from_the_papers(reproduced, dataset):
+    from ptsmc.audit.reproduce import DIGITAL_SUBSTEPS, digital_batch
+    from ptsmc.simulation.metrics import metrics_rows
+
+    root, paths, out = reproduced
+    results = root / "data" / "results"
+    assert results / "metrics_digital.csv" in paths
+    paper = (results / "metrics.csv").read_text().splitlines()
+    assert len(paper) == 1 + 16 * 2 and not any(",digital," in line for line in paper)
+    lines = (results / "metrics_digital.csv").read_text().splitlines()
+    assert lines[0] == paper[0] and len(lines) == 1 + 4 * 2
+    assert [line.split(",")[:3] for line in lines[1:]] == [
+        [c, "digital", str(j)] for c in COMPARED for j in (1, 2)]
+    # the table is digital_batch's: the four laws on [digital], RK4 at T_s / DIGITAL_SUBSTEPS
+    res = digital_batch(dataset)
+    assert res.dt == dataset.scenarios["digital"].control_period / DIGITAL_SUBSTEPS
+    head = lines[0].split(",")
+    for line, d in zip(lines[1:], metrics_rows(res), strict=True):
+        vals = dict(zip(head, line.split(","), strict=True))
+        assert float(vals["rms"]) == pytest.approx(d["rms"], rel=1e-5)
+        assert float(vals["peak_tau"]) <= dataset.scenarios["digital"].torque_limit[d["joint"] - 1]
+    # printed after the paper's outputs, under a heading that says it is not the paper's
+    assert out.index("Not the paper's: scenario 'digital'") > out.index("summary:")

@@ -1,0 +1,429 @@
+"""ptsmc.exercises: every checker accepts the right answer and names the mistake in wrong ones."""
+
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+from ptsmc_course import exercises as ex
+from ptsmc_course.exercises import ExerciseError
+
+from ptsmc.problem.controllers import ProposedController
+from ptsmc.problem.dataset import load_dataset
+
+DS = load_dataset()  # the packaged Table 2 data set
+LAW = DS.controller("proposed")  # Remark 3
+
+# --------------------------------------------------------------------------------------------
+# Exercise 1
+# --------------------------------------------------------------------------------------------
+
+
+def _M_of(arm=ex.EX1_ARM, cos_factor=2.0):
+    def M_of(q2):
+        cq = math.cos(q2)
+        m11 = (arm.m1 + arm.m2) * arm.L1**2 + arm.m2 * arm.L2**2 + cos_factor * arm.m2 * arm.L1 \
+            * arm.L2 * cq
+        m12 = arm.m2 * arm.L2**2 + arm.m2 * arm.L1 * arm.L2 * cq
+        return np.array([[m11, m12], [m12, arm.m2 * arm.L2**2]])
+    return M_of
+
+
+# hand computation: M11 = 2.48 + 0.96 cos q2, M12 = 0.32 + 0.48 cos q2, M22 = 0.32, cos in [-1/2, 1]
+EX1_RIGHT = {"m11": (2.0, 3.44), "m12": (0.08, 0.8), "m22": (0.32, 0.32)}
+
+
+def test_exercise1_accepts_the_hand_computed_bounds(capsys):
+    assert ex.check_inertia_bounds(_M_of(), EX1_RIGHT) is None
+    assert capsys.readouterr().out == "Exercise 1: correct\n"
+
+
+def test_exercise1_bounds_agree_with_the_plant():
+    b = ex.EX1_ARM.inertia_bounds(ex.EX1_Q2_RANGE)
+    for key, (lo, hi) in EX1_RIGHT.items():
+        assert getattr(b, key) == pytest.approx((lo, hi), abs=1e-12)
+
+
+@pytest.mark.parametrize("M_of, bounds, match", [
+    (None, EX1_RIGHT, r"Exercise 1: M_of is None -- fill in the cell above"),
+    (_M_of(), None, r"M_bounds is None -- fill in the cell above"),
+    (_M_of(cos_factor=1.0), EX1_RIGHT, r"M11 at q2 = 0 should be 3.44, got 2.96 .* check the cos"),
+    (_M_of(arm=DS.plant), EX1_RIGHT,
+     r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
+    (lambda q2: np.ones(3), EX1_RIGHT, r"M_of\(pi/2\) should have shape \(2, 2\), got shape \(3,\)"),
+    (lambda q2: 1 / 0, EX1_RIGHT, r"calling M_of raised ZeroDivisionError"),
+    (lambda q2: np.array([[1.0, 2.0], [0.0, 1.0]]), EX1_RIGHT, r"should be symmetric"),
+    (_M_of(), {"m11": (2.0, 3.44)}, r"keys 'm11', 'm12', 'm22', got \['m11'\]"),
+    (_M_of(), {**EX1_RIGHT, "m11": (1.52, 3.44)},
+     r"lower bound of M11, M_bounds\['m11'\]\[0\], should be 2, got 1.52 .* over all q2"),
+    (_M_of(), {**EX1_RIGHT, "m12": (0.8, 0.08)}, r"\(lower, upper\), got lower 0.8 > upper"),
+    (_M_of(), {**EX1_RIGHT, "m22": (0.32, 0.4)}, r"upper bound of M22, .* should be 0.32, got 0.4"),
+], ids=["M_of-none", "bounds-none", "cos-term", "table2-arm", "shape", "raises", "asymmetric",
+        "keys", "full-range", "swapped", "m22"])
+def test_exercise1_rejects(M_of, bounds, match):
+    with pytest.raises(ExerciseError, match=match):
+        ex.check_inertia_bounds(M_of, bounds)
+
+
+def test_exercise_error_is_an_assertion_error():
+    assert issubclass(ExerciseError, AssertionError)
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 2 and check_controller
+# --------------------------------------------------------------------------------------------
+
+
+def proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi):
+    e, de = np.asarray(qd) - q, np.asarray(dqd) - dq
+    s = de + np.asarray(c) * e
+    return np.asarray(kp) * e + np.asarray(h) * np.clip(s / phi, -1.0, 1.0)
+
+
+def test_exercise2_accepts_the_law(capsys):
+    ex.check_proposed_law(proposed_right, data=DS)
+    assert capsys.readouterr().out == "Exercise 2: correct\n"
+
+
+def _wrong(kind):
+    def f(t, q, dq, qd, dqd, ddqd, kp, h, c, phi):
+        e, de = np.asarray(qd) - q, np.asarray(dqd) - dq
+        kp, h, c = (np.asarray(x) for x in (kp, h, c))
+        if kind == "sign":
+            return -proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi)
+        if kind == "sgn":
+            return kp * e + h * np.sign(de + c * e)
+        if kind == "no_kp":
+            return h * np.clip((de + c * e) / phi, -1, 1)
+        if kind == "swap":
+            return kp * e + h * np.clip((e + c * de) / phi, -1, 1)
+        if kind == "hardcoded":
+            return proposed_right(t, q, dq, qd, dqd, ddqd, **ex.proposed_gains(DS))
+        if kind == "single_only":
+            return proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi).ravel()[:2]
+        if kind == "row_mix":
+            out = proposed_right(t, q, dq, qd, dqd, ddqd, kp, h, c, phi)
+            return out if out.ndim == 1 else out[::-1]
+        raise AssertionError(kind)
+    return f
+
+
+@pytest.mark.parametrize("kind, match", [
+    ("sign", r"the sign is flipped: the paper's error is e = qd - q"),
+    ("sgn", r"use sat\(s / phi\), not sign\(s\)"),
+    ("no_kp", r"the proportional term kp_i e_i is missing"),
+    ("swap", r"s = e' \+ c e"),
+    ("hardcoded", r"proposed_torque with kp = \(3.0, 8.0\).* should be"),
+    ("single_only", r"should return shape \(200, 2\), got shape \(2,\) -- keep the batch axis first"),
+    ("row_mix", r"single state\) at q = .* should be|differs from .* on one state"),
+], ids=lambda x: x if x.isidentifier() else "")
+def test_exercise2_rejects(kind, match):
+    with pytest.raises(ExerciseError, match="Exercise 2: .*" + match):
+        ex.check_proposed_law(_wrong(kind), data=DS)
+
+
+def test_exercise2_rejects_none_and_non_callables():
+    with pytest.raises(ExerciseError, match="proposed_torque is None -- fill in the cell above"):
+        ex.check_proposed_law(None, data=DS)
+    with pytest.raises(ExerciseError, match="calling proposed_torque.* raised TypeError"):
+        ex.check_proposed_law(lambda t, q: q, data=DS)
+
+
+def test_random_states_cover_both_sides_of_the_boundary_layer():
+    rng = np.random.Generator(np.random.PCG64(0))
+    q, dq, qd, dqd, _ = ex.random_states(rng, 200)
+    s = np.abs((dqd - dq) + 5.0 * (qd - q))
+    inside = s < 0.05
+    assert 0.1 < inside.mean() < 0.9
+
+
+def test_check_controller_with_a_controller_and_a_callable(capsys):
+    law = ProposedController(kp=(1.0, 2.0), h=(55.0, 55.0), c=(5.0, 5.0), phi=0.2)
+
+    def fn(t, q, dq, qd, dqd, ddqd):
+        return proposed_right(t, q, dq, qd, dqd, ddqd, (1.0, 2.0), (55.0, 55.0), (5.0, 5.0), 0.2)
+
+    ex.check_controller(fn, law, n_checks=50, seed=3)
+    ex.check_controller(fn, law.torque, n_checks=50, seed=3)
+    assert capsys.readouterr().out == ""          # silent: it is a building block
+    with pytest.raises(ExerciseError, match=r"Exercise 7: tau from law"):
+        ex.check_controller(fn, LAW, name="law", exercise=7)
+
+
+def test_check_controller_rejects_bad_arguments():
+    with pytest.raises(ValueError, match="n_checks must be an integer >= 2, got 1"):
+        ex.check_controller(lambda *a: a[1], LAW, n_checks=1)
+    with pytest.raises(ExerciseError, match="controller should be a function, got int"):
+        ex.check_controller(3, LAW)
+
+
+def test_check_controller_is_reproducible_and_seeded():
+    calls = []
+
+    def spy(t, q, dq, qd, dqd, ddqd):
+        calls.append(np.array(q, copy=True))
+        return LAW.torque(t, q, dq, qd, dqd, ddqd)
+
+    ex.check_controller(spy, LAW, n_checks=10, seed=5)
+    first = calls[0]
+    calls.clear()
+    ex.check_controller(spy, LAW, n_checks=10, seed=5)
+    np.testing.assert_array_equal(calls[0], first)
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 3
+# --------------------------------------------------------------------------------------------
+
+
+def A_new_right(kp):
+    Z = np.zeros((2, 2))
+    return np.block([[Z, np.eye(2)], [-np.diag(kp), Z]])
+
+
+def _poles(fn=A_new_right):
+    return [ct.ss(fn(kp), np.zeros((4, 1)), np.zeros((1, 4)), 0).poles() for kp in ex.EX3_KP_GRID]
+
+
+def test_exercise3_accepts(capsys):
+    ex.check_not_hurwitz(A_new_right, _poles(), False)
+    assert capsys.readouterr().out == "Exercise 3: correct\n"
+
+
+def test_exercise3_poles_are_on_the_imaginary_axis():
+    for kp, p in zip(ex.EX3_KP_GRID, _poles(), strict=True):
+        assert np.max(np.abs(p.real)) < 1e-9
+        np.testing.assert_allclose(np.sort(np.abs(p.imag)),
+                                   np.sort(np.sqrt(np.repeat(kp, 2))), rtol=1e-9)
+
+
+@pytest.mark.parametrize("A_new, poles, hurwitz, match", [
+    (lambda kp: -A_new_right(kp), _poles(), False, r"the sign is flipped"),
+    (lambda kp: A_new_right(kp).T, _poles(), False, r"that is the transpose"),
+    (A_new_right, _poles()[:2], False, r"A_new_poles should have 4 entries"),
+    (A_new_right, [np.zeros(4)] * 4, False, r"A_new_poles for kp = \(0.5, 0.5\) should be \+-j sqrt"),
+    (A_new_right, [np.linalg.eigvals(A_new_right(kp)) - 0.1 for kp in ex.EX3_KP_GRID], False,
+     r"should be \+-j sqrt\(kp_i\)"),
+    (A_new_right, _poles(), True, r"any_hurwitz should be False: det\(sI - A_new\)"),
+    (A_new_right, _poles(), "no", r"any_hurwitz should be True or False, got 'no'"),
+    (A_new_right, None, False, r"A_new_poles is None -- fill in the cell above"),
+    (A_new_right, _poles(), None, r"any_hurwitz is None"),
+], ids=["sign", "transpose", "count", "zeros", "shifted", "hurwitz", "not-bool", "poles-none",
+        "flag-none"])
+def test_exercise3_rejects(A_new, poles, hurwitz, match):
+    with pytest.raises(ExerciseError, match="Exercise 3: .*" + match):
+        ex.check_not_hurwitz(A_new, poles, hurwitz)
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 4
+# --------------------------------------------------------------------------------------------
+
+A4 = ex.EX4_A
+P_RIGHT = ct.lyap(A4.T, np.eye(2))          # minimal-trace P: A^T P + P A = -I exactly
+
+
+def _gamma(P):
+    Q = -(A4.T @ P + P @ A4)
+    return np.linalg.eigvalsh(Q).min() / (2 * np.linalg.eigvalsh(P).max())
+
+
+def test_exercise4_accepts_the_picos_solution(capsys):
+    import picos as pc
+
+    A = pc.Constant("A", A4)
+    P = pc.SymmetricVariable("P", 2)
+    prob = pc.Problem()
+    prob.set_objective("min", pc.trace(P))
+    prob.add_constraint(A.T * P + P * A << -pc.Constant(np.eye(2)))
+    prob.add_constraint(P >> ex.EX4_EPS * pc.Constant(np.eye(2)))
+    status = prob.solve(solver="cvxopt", primals=None).claimedStatus
+    assert status == "optimal"
+    Pv = np.array(P.value)
+    np.testing.assert_allclose(Pv, P_RIGHT, atol=1e-5)        # the LMI optimum is the Lyapunov P
+    ex.check_lyapunov_lmi(Pv, status, _gamma(Pv))
+    assert capsys.readouterr().out == "Exercise 4: correct\n"
+
+
+P_WRONG = ct.lyap(A4, np.eye(2))             # solves A P + P A^T = -I: not a certificate for A
+
+
+@pytest.mark.parametrize("P, status, gamma, match", [
+    (P_RIGHT, "infeasible", 0.1, r"lmi_status should be 'optimal'.* got 'infeasible'"),
+    (P_RIGHT, None, 0.1, r"lmi_status is None -- fill in the cell above"),
+    (None, "optimal", 0.1, r"P_lyap is None"),
+    (np.eye(3), "optimal", 0.1, r"P_lyap should have shape \(2, 2\), got shape \(3, 3\)"),
+    (np.array([[3.0, 1.0], [0.0, 1.5]]), "optimal", 0.1, r"P_lyap should be symmetric"),
+    (-P_RIGHT, "optimal", 0.1, r"P_lyap should be positive definite"),
+    (P_WRONG, "optimal", 0.1, r"A\^T P \+ P A should be negative definite.* lyap\(A.T, Q\)"),
+    (P_RIGHT, "optimal", None, r"gamma_bound is None"),
+    (P_RIGHT, "optimal", 0.5, r"gamma_bound should be lambda_min\(Q\) / \(2 lambda_max\(P\)\)"),
+    (P_RIGHT, "optimal", 1 / (2 * np.linalg.eigvalsh(P_RIGHT).min()), r"not the smallest"),
+], ids=["status", "status-none", "P-none", "shape", "asym", "negdef", "transposed", "gamma-none",
+        "gamma", "gamma-min"])
+def test_exercise4_rejects(P, status, gamma, match):
+    with pytest.raises(ExerciseError, match="Exercise 4: .*" + match):
+        ex.check_lyapunov_lmi(P, status, gamma)
+
+
+def test_exercise4_matrix_is_hurwitz_and_the_wrong_P_is_positive_definite():
+    assert np.all(np.linalg.eigvals(A4).real < 0)
+    assert np.all(np.linalg.eigvalsh(P_WRONG) > 0)   # so the checker's message is the certificate
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 5
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def traj():
+    return ex.exercise5_trajectory(DS)
+
+
+def _h_min_by_loop(traj):
+    """Condition (18) evaluated sample by sample with scalars (independent of the vector code)."""
+    m_up, m_lo, m12 = (14.0, 1.0), (10.0, 1.0), 2.0   # Table 2 over all q2 (SPEC)
+    L = m2 = 1.0
+    out = [0.0, 0.0]
+    for k in range(traj.t.size):
+        q2 = traj.q[k, 1]
+        w1, w2 = traj.dq[k]
+        n = (-m2 * L * L * (2 * w1 * w2 + w2 * w2) * math.sin(q2), m2 * L * L * w1 * w1 * math.sin(q2))
+        f = (0.1 * w1 + 0.1 * np.sign(w1), 0.1 * w2 + 0.1 * np.sign(w2))
+        for i in range(2):
+            j = 1 - i
+            rhs = m_up[i] * (5.0 * abs(traj.de[k, i]) + abs(traj.ddqd[k, i])
+                             + (abs(n[i]) + abs(f[i]) + m12 * abs(traj.ddq[k, j])) / m_lo[i])
+            out[i] = max(out[i], rhs - 5.0 * abs(traj.e[k, i]))
+    return np.array(out)
+
+
+def test_exercise5_accepts_and_matches_a_scalar_loop(traj, capsys):
+    h = _h_min_by_loop(traj)
+    np.testing.assert_allclose(h, [245.14, 31.30], atol=0.01)
+    ex.check_smallest_h(h, False, data=DS)  # h = 55 < 245: (18) fails in the reaching phase
+    assert capsys.readouterr().out == "Exercise 5: correct\n"
+
+
+def test_exercise5_trajectory_is_read_only_and_consistent(traj):
+    assert traj.q.shape == traj.ddq.shape == (501, 2)
+    with pytest.raises(ValueError):
+        traj.q[0, 0] = 1.0
+    np.testing.assert_allclose(traj.e, traj.qd - traj.q)
+
+
+@pytest.mark.parametrize("variant, match", [
+    ("no_kp", r"you did not subtract kp_i \|e_i\|"),
+    ("own_ddq", r"other joint's acceleration"),
+    ("no_inverse", r"divided by m_ii\^-"),
+    ("lower_outside", r"multiplied by the upper bound m_ii\^\+"),
+])
+def test_exercise5_rejects_typical_mistakes(traj, variant, match):
+    h = ex.h_min_condition18(traj, DS.plant, (5.0, 5.0), (5.0, 5.0), variant)
+    with pytest.raises(ExerciseError, match=r"Exercise 5: h_min\[\d\] \(joint \d\) \[N m\] should be .*"
+                                            + match):
+        ex.check_smallest_h(h, True, data=DS)
+
+
+def test_exercise5_rejects_wrong_flag_and_shapes(traj):
+    h = _h_min_by_loop(traj)
+    with pytest.raises(ExerciseError, match=r"h_paper_enough should be False: the paper's h"):
+        ex.check_smallest_h(h, True, data=DS)
+    with pytest.raises(ExerciseError, match=r"h_min should have shape \(2,\), got shape \(\)"):
+        ex.check_smallest_h(36.0, True, data=DS)
+    with pytest.raises(ExerciseError, match=r"h_min\[0\] \(joint 1\) \[N m\] should be 245.14"):
+        ex.check_smallest_h(h * [1.01, 1.0], True, data=DS)
+    with pytest.raises(ExerciseError, match=r"h_paper_enough should be True or False"):
+        ex.check_smallest_h(h, "yes", data=DS)
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 6
+# --------------------------------------------------------------------------------------------
+
+
+def test_exercise6_bounds_leave_a_feasible_band():
+    phis = np.round(np.arange(0.3, 1.01, 0.05), 2)
+    rms, chat = ex.boundary_layer_metrics(phis, data=DS)
+    ok = (rms <= ex.EX6_RMS_MAX) & (chat <= ex.EX6_CHATTERING_MAX)
+    band = phis[ok]
+    assert band.size >= 5                                   # nonempty, and not a knife edge
+    assert np.all(np.diff(np.flatnonzero(ok)) == 1)         # one interval
+    assert band.min() <= 0.5 and band.max() >= 0.75
+    assert np.all(np.diff(chat) < 0)                        # chattering falls with phi
+    assert np.all(np.diff(rms) > 0)                         # RMS error grows with phi
+
+
+def test_exercise6_accepts_a_feasible_phi(capsys):
+    rms, chat = ex.boundary_layer_metrics([0.6], data=DS)
+    ex.check_boundary_layer(0.6, rms[0], chat[0], data=DS)
+    assert capsys.readouterr().out == "Exercise 6: correct\n"
+
+
+@pytest.mark.parametrize("phi, match", [
+    (0.05, r"chattering index is 7\d{3} N m/s, above the bound 1000 .*larger phi"),
+    (0.005, r"chattering index is .* above the bound 1000"),          # stiff: smaller RK4 step
+    (1.0, r"RMS error is 0.00328\d rad, above the bound 0.0025 rad .*smaller phi"),
+    (None, r"phi_choice is None -- fill in the cell above"),
+    (-0.1, r"phi_choice should be a finite number > 0"),
+    ("wide", r"phi_choice should be a number"),
+])
+def test_exercise6_rejects_phi(phi, match):
+    with pytest.raises(ExerciseError, match="Exercise 6: .*" + match):
+        ex.check_boundary_layer(phi, 1.6e-3, 700.0, data=DS)
+
+
+def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
+    rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6], data=DS))
+    with pytest.raises(ExerciseError, match=r"rms_choice, the max over both joints"):
+        ex.check_boundary_layer(0.6, rms * 1.05, chat, data=DS)
+    with pytest.raises(ExerciseError, match=r"chat_choice, the max over both joints .* should be 738.7"):
+        ex.check_boundary_layer(0.6, rms, chat / 2, data=DS)
+    with pytest.raises(ExerciseError, match=r"chat_choice is None"):
+        ex.check_boundary_layer(0.6, rms, None, data=DS)
+
+
+# --------------------------------------------------------------------------------------------
+# Bad arguments of the checkers (instructor-facing) and of the student's phi
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: ex.check_controller(LAW.torque, LAW, seed=-1),
+     "seed must be an integer >= 0, got -1"),
+    (lambda: ex.check_controller(LAW.torque, LAW, seed=1.5),
+     "seed must be an integer >= 0, got 1.5"),
+    (lambda: ex.check_controller(LAW.torque, LAW, rtol=-1.0),
+     "rtol must be a finite number >= 0, got -1.0"),
+    (lambda: ex.check_controller(LAW.torque, LAW,
+                                 atol=math.nan), "atol must be a finite number >= 0, got nan"),
+    (lambda: ex.check_controller(LAW.torque, 3),
+     r"reference must be a Controller or a callable .*got int"),
+    (lambda: ex.boundary_layer_metrics(["a"], data=DS), r"phis must be a number or a 1-D sequence of "
+                                               r"numbers > 0 \[rad/s\], got \['a'\]"),
+    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]], data=DS), r"phis must be .* got shape \(1, 2\)"),
+    (lambda: ex.check_inertia_bounds(_M_of(), {}, arm=3), "arm must be a Plant, got int"),
+    (lambda: ex.check_inertia_bounds(_M_of(), {}, q2_range=(1.0,)),
+     r"q2_range must be a pair \(low, high\)"),
+    (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, eps=-1.0),
+     "eps must be a finite number > 0, got -1.0"),
+    (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, A=np.ones(3)),
+     r"A must be a finite square matrix, got shape \(3,\)"),
+    (lambda: ex.check_smallest_h([1.0, 1.0], True, traj=3, data=DS), "traj must be a Trajectory"),
+], ids=["seed-neg", "seed-float", "rtol", "atol", "reference", "phis-str", "phis-2d", "arm",
+        "q2-range", "eps", "A-shape", "traj"])
+def test_checker_arguments_are_validated(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_boundary_layer_rejects_bool_and_unsimulable_phi():
+    with pytest.raises(ExerciseError, match="Exercise 6: phi_choice should be a number "
+                                            r"\[rad/s\], got True"):
+        ex.check_boundary_layer(True, 1.0, 1.0, data=DS)
+    with pytest.raises(ExerciseError, match="Exercise 6: phi_choice = 1e-300 cannot be simulated "
+                                            r"\(.*RK4 steps.*\) -- a layer this thin is sgn-like"):
+        ex.check_boundary_layer(1e-300, 1.0, 1.0, data=DS)
