@@ -44,11 +44,11 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
-from scipy.linalg import expm
 
 from ptsmc._util.validate import finite_vector, positive_float
 from ptsmc.errors import InfeasibleError, InputError
 from ptsmc.problem.controllers import Controller, ProposedController
+from ptsmc.problem.linear import Q2_GRID, linear_loop, linearised_arm, zoh
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
 from ptsmc.simulation.rows import Row
@@ -81,8 +81,6 @@ __all__ = [
     "hardware_study",
 ]
 
-#: M(q) depends on cos q2 only: q2 in [0, pi] covers the circle (5 degree steps) [rad]
-Q2_GRID = np.linspace(0.0, math.pi, 37)
 #: relative accuracy of the bisections on the sample period and on phi
 _RTOL = 1e-5
 #: the period scan starts at 0.01 / |fastest continuous pole| and grows by this factor
@@ -132,8 +130,9 @@ def linear_plant(plant: Plant, q2: float) -> ct.StateSpace:
 
     State ``x = (q1, q2, q1', q2')`` (deviations [rad, rad/s]), input ``tau`` [N m], output ``x``:
     ``A = [[0, I], [0, -M^-1 V]]``, ``B = [0; M^-1]`` with M(q2) of eq. (66) and the viscous
-    friction ``V = diag(v1, v2)`` of the plant. N(q, q') (quadratic in the velocities) and the
-    Coulomb friction (not differentiable at rest) are left out.
+    friction ``V = diag(v1, v2)`` of the plant (:func:`ptsmc.problem.linear.linearised_arm`).
+    N(q, q') (quadratic in the velocities) and the Coulomb friction (not differentiable at rest)
+    are left out.
 
     Parameters
     ----------
@@ -147,12 +146,7 @@ def linear_plant(plant: Plant, q2: float) -> ct.StateSpace:
     control.StateSpace
         Continuous-time, 4 states, 2 inputs, 4 outputs.
     """
-    plant, q2 = _plant(plant), _q2(q2)
-    Minv = np.linalg.inv(plant.mass_matrix(np.array([0.0, q2])))
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, 2:] = -Minv @ np.diag([plant.v1, plant.v2])
-    B = np.vstack([np.zeros((2, 2)), Minv])
+    A, B = linearised_arm(_plant(plant), _q2(q2))
     return ct.ss(A, B, np.eye(4), np.zeros((4, 2)))
 
 
@@ -184,7 +178,8 @@ def discrete_closed_loop(plant: Plant, controller: Controller, q2: float, period
                          delay: int = 0) -> np.ndarray:
     """Build the sampled closed loop's state matrix: ZOH discretisation and the law's linear region.
 
-    ``F, G`` from ``control.c2d(linear_plant(plant, q2), period, "zoh")``; with ``delay = 0``
+    ``F, G`` from :func:`ptsmc.problem.linear.zoh` of :func:`linear_plant` (the matrices of
+    ``control.c2d(linear_plant(plant, q2), period, "zoh")``); with ``delay = 0``
     the loop is ``F - G K`` (4 x 4); with ``delay = 1`` (the torque computed from the sample at
     t_k is applied on [t_{k+1}, t_{k+2})) it is ``[[F, G], [-K, 0]]`` (6 x 6) in the state
     ``[x_k; u_{k-1}]``.
@@ -206,8 +201,7 @@ def discrete_closed_loop(plant: Plant, controller: Controller, q2: float, period
     """
     period, delay = positive_float(period, "period"), _delay(delay)
     K = feedback_gain(controller, q2)
-    d = ct.c2d(linear_plant(plant, q2), period, "zoh")
-    F, G = np.asarray(d.A), np.asarray(d.B)
+    F, G = zoh(*linearised_arm(_plant(plant), _q2(q2)), period)
     if delay == 0:
         return F - G @ K
     return np.block([[F, G], [-K, np.zeros((2, 2))]])
@@ -271,7 +265,7 @@ def spectral_radii(plant: Plant, controller: Controller, periods, delay: int = 0
                    q2_grid: Sequence[float] = Q2_GRID) -> np.ndarray:
     """Spectral radius of the sampled loop for every period and angle, shape (P, Q).
 
-    The same loop as :func:`discrete_closed_loop`, batched (closed-form ZOH, see below).
+    The same loop as :func:`discrete_closed_loop`, batched over the angles.
 
     Parameters
     ----------
@@ -295,64 +289,12 @@ def spectral_radii(plant: Plant, controller: Controller, periods, delay: int = 0
     if T.size == 0 or not np.all(np.isfinite(T)) or np.any(T <= 0):
         raise InputError(f"periods must be positive finite sample periods [s], got {T.tolist()}")
     K = _gains(controller, grid)
-    return np.stack([_radius(_loop(*_zoh(plant, grid, t), K, delay)) for t in T])
+    arm = linearised_arm(plant, grid)
+    return np.stack([_radius(_loop(*zoh(*arm, t), K, delay)) for t in T])
 
 
-def _continuous_loop(plant: Plant, controller: Controller, q2: float) -> np.ndarray:
-    sys = linear_plant(plant, q2)
-    return np.asarray(sys.A) - np.asarray(sys.B) @ feedback_gain(controller, q2)
-
-
-# Batched internals (every angle of a grid at once). The ZOH of A = [[0, I], [0, -D]],
-# D = M^-1 V, B = [0; M^-1] has the closed form (phi-functions of -D T, D diagonalised:
-# D = M^-1 V is similar to the symmetric V^1/2 M^-1 V^1/2, so its eigenvalues are real >= 0)
-#     F = [[I, T phi1], [0, e^{-D T}]],   G = [[T^2 phi2 M^-1], [T phi1 M^-1]]
-# with phi1(x) = (e^x - 1) / x, phi2(x) = (e^x - 1 - x) / x^2. It equals the exponential of the
-# augmented matrix [[A, B], [0, 0]] T that c2d computes (checked in tests/test_digital.py) and is
-# about 30 times faster than scipy's expm on this 6 x 6 matrix.
-
-
-def _phi12(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    xz = np.where(x == 0.0, 1.0, x)
-    phi1 = np.where(x == 0.0, 1.0, np.expm1(xz) / xz)
-    small = np.abs(x) < 1e-2
-    xs = np.where(small, 1.0, x)
-    series = 0.5 + x * (1 / 6 + x * (1 / 24 + x * (1 / 120 + x / 720)))
-    phi2 = np.where(small, series, (np.expm1(xs) - xs) / (xs * xs))
-    return phi1, phi2
-
-
-def _zoh(plant: Plant, grid: np.ndarray, period) -> tuple[np.ndarray, np.ndarray]:
-    """Return F (n, 4, 4), G (n, 4, 2) of the linearised arm at every angle of ``grid``.
-
-    ``period`` is a scalar or one per angle [s].
-    """
-    n = grid.size
-    T = np.broadcast_to(np.asarray(period, float), (n,))
-    Minv = np.linalg.inv(plant.mass_matrix(np.stack([np.zeros_like(grid), grid], -1)))
-    D = Minv @ np.diag([plant.v1, plant.v2])
-    lam, S = np.linalg.eig(D)
-    if np.iscomplexobj(lam) or np.any(np.linalg.cond(S) > 1e8):
-        aug = np.zeros((n, 6, 6))  # not expected for V >= 0; the general route
-        aug[:, :2, 2:4] = np.eye(2)
-        aug[:, 2:4, 2:4] = -D
-        aug[:, 2:4, 4:] = Minv
-        E = expm(aug * T[:, None, None])
-        return E[:, :4, :4], E[:, :4, 4:]
-    Sinv = np.linalg.inv(S)
-    x = -lam * T[:, None]
-    p1, p2 = _phi12(x)
-
-    def fn(values):  # S diag(values) S^-1
-        return (S * values[:, None, :]) @ Sinv
-
-    P1, P2 = fn(p1), fn(p2)
-    F = np.zeros((n, 4, 4))
-    F[:, :2, :2] = np.eye(2)
-    F[:, :2, 2:] = T[:, None, None] * P1
-    F[:, 2:, 2:] = fn(np.exp(x))
-    G = np.concatenate([(T * T)[:, None, None] * P2 @ Minv, T[:, None, None] * P1 @ Minv], 1)
-    return F, G
+# Batched internals (every angle of a grid at once): the ZOH of the linearised arm is
+# ptsmc.problem.linear.zoh of ptsmc.problem.linear.linearised_arm, batched over the angles.
 
 
 def _gains(controller: Controller, grid: np.ndarray, scale=1.0, keep=None) -> np.ndarray:
@@ -453,7 +395,7 @@ def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
     grid = finite_vector(q2_grid, "q2_grid", "angles [rad]")
     fast = np.empty(grid.size)
     for i, q2 in enumerate(grid):
-        lam = np.linalg.eigvals(_continuous_loop(plant, controller, q2))
+        lam = np.linalg.eigvals(linear_loop(plant, controller, q2))
         if np.max(lam.real) >= 0.0:
             raise InfeasibleError(
                 f"{controller.name}: the continuous linear loop at q2 = {q2:.4g} rad is not "
@@ -461,9 +403,10 @@ def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
                 "1/s); no sample period makes the sampled loop stable")
         fast[i] = np.max(np.abs(lam))
     K = _gains(controller, grid)
+    arm = linearised_arm(plant, grid)
 
     def rho(T):
-        return _radius(_loop(*_zoh(plant, grid, T), K, delay))
+        return _radius(_loop(*zoh(*arm, T), K, delay))
 
     T = 0.1 / fast
     r = rho(T)
@@ -569,7 +512,7 @@ def critical_gain_scale(plant: Plant, controller: Controller, q2: float, period:
         if not isinstance(controller, ProposedController):
             raise InputError("sliding_only needs a ProposedController")
         keep = _sliding_keep(controller, 1)
-    F, G = _zoh(plant, grid, period)
+    F, G = zoh(*linearised_arm(plant, grid), period)
 
     def unstable(k):
         return bool(_radius(_loop(F, G, _gains(controller, grid, k, keep), delay))[0] >= 1.0)
@@ -631,7 +574,7 @@ def redesign_boundary_layer(plant: Plant, controller: ProposedController, period
     if gain_margin < 1.0:
         raise InputError(f"gain_margin must be >= 1, got {gain_margin!r}")
     grid = finite_vector(q2_grid, "q2_grid", "angles [rad]")
-    F, G = _zoh(plant, grid, period)
+    F, G = zoh(*linearised_arm(plant, grid), period)
 
     def complies(phi):
         c = dataclasses.replace(controller, phi=phi)
@@ -719,7 +662,7 @@ def limit_cycle_prediction(plant: Plant, controller: ProposedController, q2: flo
     kappa = critical_gain_scale(plant, controller, q2, period, delay, sliding_only=True)
     grid = np.array([_q2(q2)])
     K = _gains(controller, grid, min(kappa, 1.0), _sliding_keep(controller, 1))
-    z = np.linalg.eigvals(_loop(*_zoh(plant, grid, period), K, delay))[0]
+    z = np.linalg.eigvals(_loop(*zoh(*linearised_arm(plant, grid), period), K, delay))[0]
     zc = z[np.argmax(np.abs(z))]
     freq = abs(math.atan2(zc.imag, zc.real)) / (2.0 * math.pi * period)
     if kappa >= 1.0:
@@ -1133,7 +1076,7 @@ def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
         for kind in ("continuous", "sampled"):
             for sname in scenarios:
                 i = index[(d["name"], kind, sname)]
-                d[kind][sname] = {m: float(np.max(res.metric(m)[i]))
+                d[kind][sname] = {m: float(res.worse_joint(m)[i])
                                   for m in ("rms", "peak_tau", "chattering")}
     return out
 
@@ -1174,7 +1117,7 @@ def hardware_study(plant: Plant, laws: Mapping[str, Controller],
                    on_failure="nan", check_step=False)
     out = {}
     for i, key in enumerate(keys):
-        d = {m: float(np.max(res.metric(m)[i])) for m in ("rms", "peak_tau", "chattering")}
+        d = {m: float(res.worse_joint(m)[i]) for m in ("rms", "peak_tau", "chattering")}
         d["failed"] = bool(res.failed[i])
         out[key] = d
     return out

@@ -54,7 +54,7 @@ from ptsmc.simulation._engine.streams import uniform_streams
 from ptsmc.simulation.metrics import N_METRICS
 from ptsmc.simulation.result import SimulationResult
 from ptsmc.simulation.rows import Row
-from ptsmc.simulation.steps import DEFAULT_DT, stable_step_limits
+from ptsmc.simulation.steps import DEFAULT_DT, MAX_STATE, stable_step_limits
 
 __all__ = [
     "precompile",
@@ -71,8 +71,6 @@ __all__ = [
     "uniform_streams",
 ]
 
-#: a state component beyond this magnitude counts as an explosion [rad, rad/s]
-MAX_STATE = 1e6
 
 
 

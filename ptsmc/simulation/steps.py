@@ -18,21 +18,20 @@ import numpy as np
 from ptsmc._util.validate import (
     MAX_STEPS,
 )
-from ptsmc.problem.linear import closed_loop_matrix
+from ptsmc.problem.linear import Q2_GRID, linear_loop
 from ptsmc.simulation.rows import Row
 
 __all__ = [
     "DEFAULT_DT",
+    "MAX_STATE",
     "stable_step_limit",
     "stable_step_limits",
     "auto_step",
 ]
 
 DEFAULT_DT = 1e-3
-
-
-#: M(q) depends on cos q2 only, so q2 in [0, pi] covers the whole circle (10 degree steps)
-_RK4_GRID_Q2 = np.linspace(0.0, math.pi, 19)
+#: a state component beyond this magnitude counts as an explosion [rad, rad/s]: the row failed
+MAX_STATE = 1e6
 
 
 def _rk4_stable(z) -> np.ndarray:
@@ -45,8 +44,9 @@ def stable_step_limit(row: Row) -> float:
     """Largest RK4 step [s] for which the row's linearised closed loop is stable.
 
     The linear part of each law (``Controller.stiffness``: inside any boundary layer) gives
-    ``e'' = -M(q)^-1 (Kp_eff e + (Kd_eff + V) e')``; its eigenvalues over q2 in [0, pi] (M depends
-    on cos q2 only), scaled by dt, must lie in the RK4 stability region
+    ``e'' = -M(q)^-1 (Kp_eff e + (Kd_eff + V) e')`` (:func:`ptsmc.problem.linear.linear_loop`);
+    its eigenvalues over :data:`ptsmc.problem.linear.Q2_GRID` (q2 in [0, pi]: M depends on cos q2
+    only), scaled by dt, must lie in the RK4 stability region
     ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1``. The limit is found by bisection (relative accuracy
     1e-4). It bounds the stiffness, not the accuracy. See :func:`stable_step_limits` for a batch.
 
@@ -80,11 +80,9 @@ def stable_step_limits(rows: Sequence[Row]) -> np.ndarray:
     index = np.empty(len(rows), np.int64)
     for i, r in enumerate(rows):
         index[i] = keys.setdefault((r.plant, r.controller), len(keys))
-    q2 = _RK4_GRID_Q2
-    A = np.zeros((len(keys), q2.size, 4, 4))
+    A = np.zeros((len(keys), Q2_GRID.size, 4, 4))
     for k, (plant, ctrl) in enumerate(keys):
-        kp, kd = ctrl.stiffness(q2)
-        A[k] = closed_loop_matrix(plant.mass_matrix_q2(q2), kp, kd + np.diag([plant.v1, plant.v2]))
+        A[k] = linear_loop(plant, ctrl, Q2_GRID)
     lam = np.linalg.eigvals(A).reshape(len(keys), -1)
     lam = np.where(np.abs(lam) > 1e-12, lam, 0.0)
     big = np.abs(lam).max(axis=1)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ptsmc.problem.linear import closed_loop_matrix
 from ptsmc_course.exercises.feedback import Feedback, close, fmt
 
 __all__ = ["EX3_KP_GRID", "a_new", "check_not_hurwitz"]
@@ -24,10 +25,7 @@ def a_new(kp) -> np.ndarray:
     -------
     ndarray, shape (4, 4)
     """
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, :2] = -np.diag(np.asarray(kp, float))
-    return A
+    return closed_loop_matrix(np.eye(2), np.asarray(kp, float), np.zeros(2))
 
 
 def _same_multiset(got: np.ndarray, want: np.ndarray, tol: float) -> bool:

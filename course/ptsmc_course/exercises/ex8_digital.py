@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from ptsmc.problem.linear import Q2_GRID
 from ptsmc_course.exercises import ExerciseError
 
 __all__ = ["EX8_GAINS", "EX8_Q2_RANGE", "EX8_RTOL", "exercise8_controller", "exercise8_answer",
@@ -32,7 +33,8 @@ EX8_Q2_RANGE = (0.0, math.pi)
 EX8_RTOL = 1e-2
 #: tolerance on the worst elbow angle [rad]
 _Q2_TOL = math.radians(5.0)
-_GRID = np.linspace(*EX8_Q2_RANGE, 37)
+#: the package's elbow grid over EX8_Q2_RANGE (5 degree steps)
+_GRID = Q2_GRID
 
 
 def exercise8_controller():

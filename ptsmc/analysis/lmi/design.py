@@ -87,7 +87,7 @@ def boundary_layer_matrices(kp, h, c, phi) -> tuple[np.ndarray, np.ndarray, np.n
     """
     kt, kd = boundary_layer_gains(kp, h, c, phi)
     Kt, Kd = np.diag(kt), np.diag(kd)
-    Abar = np.block([[np.zeros((2, 2)), np.eye(2)], [-Kt, -Kd]])
+    Abar = closed_loop_matrix(np.eye(2), Kt, Kd)      # [[0, I], [-Kt, -Kd]]
     return Abar, Kt, Kd
 
 

@@ -470,8 +470,7 @@ def paper_lmi(kp_structure: bool = True, kp=None, eps: float = 1e-6,
     if kp_structure and kp is None:
         raise InputError("paper_lmi(kp_structure=True) needs kp (the diagonal of Kp)")
     k = gain_pair(kp, "kp") if kp_structure else None  # kp >= 0, as gains.toml allows
-    A_I = pc.Constant("A_I", np.block([[np.zeros((n, n)), np.eye(n)],
-                                       [np.zeros((n, n)), np.zeros((n, n))]]))
+    A_I = pc.Constant("A_I", closed_loop_matrix(np.eye(n), np.zeros(n), np.zeros(n)))
     C = pc.Constant("C", np.eye(2 * n))
     I2n = pc.Constant("I", np.eye(2 * n))
     P = pc.SymmetricVariable("P", 2 * n)
