@@ -15,7 +15,7 @@ from ptsmc.analysis.robustness.montecarlo import PARAM_NAMES, PARAM_UNITS, Monte
 from ptsmc.analysis.robustness.sweep import GainSweep
 from ptsmc.figures.style import CONTROLLER_COLORS
 from ptsmc.problem.controllers import CONTROLLER_LABELS
-from ptsmc.simulation.metrics import METRIC_LABELS, metric_axis_label
+from ptsmc.simulation.metrics import METRIC_LABELS, metric_axis_label, select_joint
 
 __all__ = ["distribution_figure", "sensitivity", "sensitivity_figure", "sweep_heatmaps",
            "phi_tradeoff_figure", "robustness_map_figure"]
@@ -25,8 +25,7 @@ def _label(metric: str) -> str:
 
 
 def _joint_values(result: MonteCarloResult, metric: str, controller: str, joint):
-    m = result.metric(metric, controller)
-    v = m.max(axis=1) if joint is None else m[:, joint - 1]
+    v = select_joint(result.metric(metric, controller), joint)
     return v[np.isfinite(v)]
 
 
@@ -100,8 +99,7 @@ def sensitivity(result: MonteCarloResult, metric: str = "rms", controller: str =
     dict of str to float
         ``{parameter: rho}`` in :data:`PARAM_NAMES` order (NaN if the metric is constant).
     """
-    m = result.metric(metric, controller)
-    y = m.max(axis=1) if joint is None else m[:, joint - 1]
+    y = select_joint(result.metric(metric, controller), joint)
     ok = np.isfinite(y)
     ry = _ranks(y[ok])
     out = {}
@@ -144,8 +142,7 @@ def sensitivity_figure(result: MonteCarloResult, metric: str = "rms", controller
     params = sorted(PARAM_NAMES, key=lambda p: -abs(rho[p]))[:4] if params is None else params
     fig = Figure(figsize=(3.2 * len(params), 3.2), layout="constrained")
     axs = fig.subplots(1, len(params), squeeze=False, sharey=True)[0]
-    m = result.metric(metric, controller)
-    y = m.max(axis=1) if joint is None else m[:, joint - 1]
+    y = select_joint(result.metric(metric, controller), joint)
     worst = result.worst(metric, controller, joint, n=n_worst)
     sel = np.flatnonzero(result.select(controller))
     ring = np.isin(sel, worst)
@@ -194,8 +191,7 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
     fig = Figure(figsize=(4.4 * len(metrics), 3.8), layout="constrained")
     axs = fig.subplots(1, len(metrics), squeeze=False)[0]
     for ax, m in zip(axs, metrics, strict=True):
-        v = sweep.metric(m)[phi_index]
-        v = v.max(axis=-1) if joint is None else v[..., joint - 1]
+        v = select_joint(sweep.metric(m)[phi_index], joint)
         pos = v[np.isfinite(v) & (v > 0)]
         norm = LogNorm(pos.min(), pos.max()) if pos.size and pos.max() > pos.min() else None
         im = ax.pcolormesh(np.arange(sweep.h.size + 1) - 0.5, np.arange(sweep.kp.size + 1) - 0.5,
@@ -251,8 +247,8 @@ def phi_tradeoff_figure(sweeps: dict[str, GainSweep], kp_index: int = 0, h_index
     styles = (("#0072B2", "-", "o"), ("#D55E00", "--", "s"), ("#009E73", ":", "^"))
     for k, (name, sw) in enumerate(sweeps.items()):
         col, ls, mk = styles[k % len(styles)]
-        xv = sw.metric(x).max(axis=-1)[:, kp_index, h_index]
-        yv = sw.metric(y).max(axis=-1)[:, kp_index, h_index]
+        xv = sw.worse_joint(x)[:, kp_index, h_index]
+        yv = sw.worse_joint(y)[:, kp_index, h_index]
         st = {"color": col, "linestyle": ls, "marker": mk, "markerfacecolor": "white",
               "label": f"scenario '{name}'"}
         ax_x.plot(sw.phi, xv, **st)

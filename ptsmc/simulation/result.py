@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.errors import InputError
+from ptsmc.simulation.metrics import MetricTable
 
 __all__ = [
     "SimulationResult",
@@ -14,8 +15,11 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(MetricTable):
     """Trajectories and metrics of a batch run (batch axis first).
+
+    ``metric(name, joint=None)`` and ``worse_joint(name)`` read the metrics
+    (:class:`~ptsmc.simulation.metrics.MetricTable`), shape (N, 2) and (N,).
 
     Attributes
     ----------
@@ -32,6 +36,10 @@ class SimulationResult:
         Per row, metric (order ``METRIC_NAMES``) and joint; accumulated on every step.
     dt : float
         Integration step [s].
+    transient : float
+        Start of the window of the "after the transient" metrics [s].
+    failed : ndarray of bool, shape (N,)
+        Rows whose state left the simulator's bounds (NaN metrics, NaN state from then on).
     """
 
     rows: list
@@ -90,23 +98,6 @@ class SimulationResult:
         """Error acceleration e'' = qd'' - q'' [rad/s^2], shape (N, T, 2); see :attr:`ddq`."""
         return self.ddqd[None] - self.ddq
 
-    def metric(self, name: str) -> np.ndarray:
-        """Return one metric for every row.
-
-        Parameters
-        ----------
-        name : str
-            One of :data:`~ptsmc.simulation.metrics.METRIC_NAMES`.
-
-        Returns
-        -------
-        ndarray, shape (N, 2)
-            Joint 1, joint 2 (unit :data:`~ptsmc.simulation.metrics.METRIC_UNITS`).
-        """
-        if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
-        return self.metrics[:, METRIC_NAMES.index(name), :]
-
     def index(self, controller: str, scenario: str) -> int:
         """Return the row index of a (controller, scenario) pair.
 
@@ -118,8 +109,13 @@ class SimulationResult:
         Returns
         -------
         int
+
+        Raises
+        ------
+        InputError
+            No row has that controller and scenario.
         """
         for i, r in enumerate(self.rows):
             if r.controller.name == controller and r.scenario.name == scenario:
                 return i
-        raise ValueError(f"no row {controller}/{scenario} in this result")
+        raise InputError(f"no row {controller}/{scenario} in this result")

@@ -192,7 +192,7 @@ def test_robustness_map_bad_input(plant, scenarios, kw, match):
 def test_robustness_map_accessors_reject_bad_names(small_map):
     with pytest.raises(InputError, match="unknown metric 'rmse'"):
         small_map.metric("rmse")
-    with pytest.raises(InputError, match="joint must be 1, 2 or None, got 3"):
+    with pytest.raises(InputError, match="joint must be 1 or 2, got 3"):
         small_map.metric("rms", joint=3)
 
 

@@ -22,7 +22,7 @@ from ptsmc.errors import InputError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
-from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.metrics import MetricTable, select_joint
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate
 from ptsmc.simulation.steps import auto_step
@@ -34,7 +34,7 @@ MAX_ROWS = 200_000
 
 
 @dataclass(frozen=True)
-class RobustnessMap:
+class RobustnessMap(MetricTable):
     """Metrics of the proposed law over a (kp, h) grid for several noise streams.
 
     Attributes
@@ -90,14 +90,7 @@ class RobustnessMap:
         InputError
             Unknown metric name or joint.
         """
-        if name not in METRIC_NAMES:
-            raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
-        m = self.metrics[..., METRIC_NAMES.index(name), :]
-        if joint is None:
-            return m.max(axis=-1)
-        if isinstance(joint, bool) or joint not in (1, 2):
-            raise InputError(f"joint must be 1, 2 or None, got {joint!r}")
-        return m[..., int(joint) - 1]
+        return select_joint(super().metric(name), joint)
 
     def worst(self, name: str, joint: int | None = None) -> np.ndarray:
         """Return the metric's worst value over the streams (every metric: larger is worse).

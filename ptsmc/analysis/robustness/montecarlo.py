@@ -66,7 +66,6 @@ from ptsmc._util.validate import (
     integer,
     positive_float,
 )
-from ptsmc._util.validate import joint as check_joint
 from ptsmc._util.validate import workers as _workers
 from ptsmc.analysis.robustness.arguments import controller_names, scenario_of
 from ptsmc.errors import InputTypeError
@@ -76,7 +75,7 @@ from ptsmc.problem.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.problem.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
-from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.metrics import METRIC_NAMES, MetricTable, select_joint
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import BLOCK, simulate_arms, uniform_streams
 from ptsmc.simulation.steps import DEFAULT_DT, stable_step_limits
@@ -193,7 +192,7 @@ def _true_arms(scenario: Scenario, nominal: Plant, params: np.ndarray) -> np.nda
 
 
 @dataclass(frozen=True)
-class MonteCarloResult:
+class MonteCarloResult(MetricTable):
     """Metrics of a Monte Carlo run: one row per (sample, controller), sample-major.
 
     Attributes
@@ -209,7 +208,9 @@ class MonteCarloResult:
     params : ndarray, shape (R, 8)
         The drawn plant parameters (:data:`PARAM_NAMES`, before the scenario's own scaling).
     metrics : ndarray, shape (R, 8, 2)
-        Metric (order :data:`ptsmc.metrics.METRIC_NAMES`) per joint; NaN for failed rows.
+        Metric (order :data:`ptsmc.simulation.metrics.METRIC_NAMES`) per joint; NaN for failed
+        rows (read by ``metric`` and ``worse_joint``,
+        :class:`~ptsmc.simulation.metrics.MetricTable`).
     failed : ndarray of bool, shape (R,)
         Rows whose state exploded (left as NaN metrics).
     dt, duration : float
@@ -271,15 +272,36 @@ class MonteCarloResult:
         Returns
         -------
         ndarray, shape (R, 2), (S, 2), (R,) or (S,)
+
+        Raises
+        ------
+        InputError
+            Unknown metric, controller or joint.
         """
-        if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
-        m = self.metrics[:, METRIC_NAMES.index(name), :]
-        if controller is not None:
-            m = m[self.select(controller)]
-        if joint is not None:
-            m = m[:, check_joint(joint) - 1]
-        return m
+        m = super().metric(name, joint)
+        return m if controller is None else m[self.select(controller)]
+
+    def worse_joint(self, name: str, controller: str | None = None) -> np.ndarray:
+        """Return one metric of the worse of the two joints, of every row or one controller's.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`METRIC_NAMES`.
+        controller : str, optional
+            Only this controller's rows.
+
+        Returns
+        -------
+        ndarray, shape (R,) or (S,)
+
+        Raises
+        ------
+        InputError
+            Unknown metric or controller.
+        """
+        v = super().worse_joint(name)
+        return v if controller is None else v[self.select(controller)]
 
     def param(self, name: str, controller: str | None = None) -> np.ndarray:
         """Return one drawn parameter (m1 .. p2) of every row, or of one controller's rows.
@@ -324,8 +346,7 @@ class MonteCarloResult:
             Indices into the result's rows, worst first.
         """
         idx = np.flatnonzero(self.select(controller))
-        m = self.metric(metric)[idx]
-        score = m.max(axis=1) if joint is None else m[:, check_joint(joint) - 1]
+        score = select_joint(self.metric(metric)[idx], joint)
         score = np.where(np.isnan(score), np.inf, score)
         order = np.argsort(-score, kind="stable")
         return idx[order[:integer(n, "n", 1)]]
@@ -417,7 +438,7 @@ class MonteCarloResult:
             sel = self.select(c)
             cells = []
             for m in metrics:
-                v = self.metric(m, c).max(axis=1)
+                v = self.worse_joint(m, c)
                 v = v[np.isfinite(v)]
                 p50, p95 = (np.percentile(v, [50, 95]) if v.size else (math.nan, math.nan))
                 cells.append(f"{p50:>14.3g} {p95:>14.3g}")
@@ -773,7 +794,7 @@ class StreamSummary:
             self.rows[c] = self.rows.get(c, 0) + int(sel.sum())
             self.failed[c] = self.failed.get(c, 0) + int(part.failed[sel].sum())
             for m in self.metrics:
-                v = part.metric(m, c).max(axis=1)
+                v = part.worse_joint(m, c)
                 v = v[np.isfinite(v)]
                 self.total[c, m] = self.total.get((c, m), 0.0) + float(v.sum())
                 self.count[c, m] = self.count.get((c, m), 0) + int(v.size)

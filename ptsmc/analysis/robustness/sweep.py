@@ -20,13 +20,12 @@ from ptsmc._util.validate import (
     pair,
     positive_float,
 )
-from ptsmc._util.validate import joint as check_joint
 from ptsmc._util.validate import workers as _workers
 from ptsmc.analysis.robustness.arguments import controller_names, scenario_of
 from ptsmc.problem.controllers import COMPARED, ProposedController
 from ptsmc.problem.dataset import Dataset, check_dataset
 from ptsmc.problem.scenario import Scenario
-from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.metrics import MetricTable
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate
 from ptsmc.simulation.steps import DEFAULT_DT, auto_step, stable_step_limits
@@ -39,8 +38,12 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class GainSweep:
+class GainSweep(MetricTable):
     """Metrics of the proposed law over a (phi, kp, h) grid, both joints sharing each gain.
+
+    ``metric(name, joint=None)`` (shape (F, K, H, 2), or (F, K, H) for one joint) and
+    ``worse_joint(name)`` (F, K, H) read the metrics
+    (:class:`~ptsmc.simulation.metrics.MetricTable`).
 
     Attributes
     ----------
@@ -68,27 +71,6 @@ class GainSweep:
     dt: float
     metrics: np.ndarray
     failed: np.ndarray
-
-    def metric(self, name: str, joint: int | None = None) -> np.ndarray:
-        """Return one metric over the grid.
-
-        Parameters
-        ----------
-        name : str
-            One of :data:`METRIC_NAMES`.
-        joint : {1, 2}, optional
-            Only this joint.
-
-        Returns
-        -------
-        ndarray, shape (F, K, H, 2) or (F, K, H)
-        """
-        if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
-        m = self.metrics[..., METRIC_NAMES.index(name), :]
-        if joint is None:
-            return m
-        return m[..., check_joint(joint) - 1]
 
 
 def _values(v, name) -> np.ndarray:
