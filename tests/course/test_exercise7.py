@@ -1,4 +1,5 @@
-"""Exercise 7: the numpy RK4 loop equals the compiled kernel; check_ctc accepts CTC, names slips."""
+"""Exercise 7: the student's law on the package's numpy RK4 equals the compiled kernel's run;
+check_ctc accepts CTC and names typical slips."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 from ptsmc_course import exercises as ex
 from ptsmc_course.exercises import ExerciseError
 
+from ptsmc.errors import InputError
 from ptsmc.problem.controllers import ComputedTorqueController
 from ptsmc.problem.dataset import load_dataset
 from ptsmc.simulation.rows import make_rows
@@ -58,13 +60,27 @@ def test_simulate_law_marks_a_diverging_row_nan():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"dt": 0.0}, r"dt must be a finite number > 0"),
-    ({"duration": 1.0005}, r"not a whole number of steps"),
+    ({"dt": 0.0}, r"dt must be > 0, got 0\.0"),
+    ({"duration": 1.0005}, r"duration \(1\.0005 s\) must be a whole number of steps"),
+    ({"seed": -1}, r"seed"),
 ])
 def test_simulate_law_rejects_bad_options(kwargs, match):
     sc = DS.scenarios["nominal"]
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         ex.simulate_law(ctc_law(), [sc], nominal=DS.plant, **kwargs)
+
+
+def test_simulate_law_rejects_a_law_of_the_wrong_shape_and_no_scenario():
+    sc = DS.scenarios["nominal"]
+
+    def scalar_law(t, q, dq, qd, dqd, ddqd):
+        return 0.0
+
+    with pytest.raises(InputError, match=r"scalar_law: the law returned shape \(\) for inputs "
+                                         r"of shape \(1, 2\)"):
+        ex.simulate_law(scalar_law, [sc], nominal=DS.plant, duration=0.01)
+    with pytest.raises(InputError, match="scenarios must hold at least one Scenario"):
+        ex.simulate_law(ctc_law(), [], nominal=DS.plant)
 
 
 def test_check_ctc_accepts_a_textbook_ctc(capsys):

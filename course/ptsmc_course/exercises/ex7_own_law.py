@@ -6,21 +6,23 @@ nominal Table 2 model, with gains of their choice. :func:`check_ctc` verifies th
 :class:`~ptsmc.problem.controllers.ComputedTorqueController` with the same gains on random
 states, then checks the gains and the design goal (:func:`goal_metrics`, that class in the
 compiled kernel). :func:`metrics_table_with` simulates the student's own function
-(:func:`simulate_law`, a numpy RK4 loop with the compiled kernel's conventions) and prints the
-paper's comparison table with the student's row added.
+(:func:`simulate_law`, the package's numpy RK4 for Python laws with the compiled kernel's
+conventions) and prints the paper's comparison table with the student's row added.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ptsmc.errors import InputError
 from ptsmc.problem.controllers import ComputedTorqueController
-from ptsmc.problem.plant import forward_dynamics_from_trig
 from ptsmc.problem.scenario import SCENARIO_NAMES
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
+from ptsmc.simulation.pylaw import PythonLaw, simulate_python
+from ptsmc.simulation.rows import Row
+from ptsmc.simulation.steps import DEFAULT_DT
 from ptsmc_course.exercises.controller_check import check_controller
 from ptsmc_course.exercises.feedback import Feedback, fmt
 
@@ -28,21 +30,19 @@ __all__ = ["EX7_DT", "simulate_law", "law_metrics", "metrics_table_with", "ctc_v
            "goal_metrics", "check_ctc"]
 
 #: RK4 step of :func:`simulate_law` [s], the package's default
-EX7_DT = 1e-3
+EX7_DT = DEFAULT_DT
 #: RK4 is stable for real eigenvalues with |lambda dt| < 2.785; keep a margin
 _RK4_REAL_LIMIT = 2.5
-_MAX_STATE = 1e6
 
 
 def simulate_law(torque: Callable, scenarios: Sequence, *, nominal, dt: float = EX7_DT,
                  seed: int = 0, duration: float | None = None) -> np.ndarray:
     """Simulate a controller function on each scenario; metrics as the compiled kernel's.
 
-    A plain numpy RK4 loop, one batch over the scenarios (the function is called with arrays of
-    shape (N, 2)), with the conventions of :func:`ptsmc.simulation.simulate.simulate`: the
-    measured state is the true state plus the scenario's held noise sample, the noise sample
-    and the torque law are evaluated at each RK4 stage, the disturbance d(t) enters the plant,
-    and the metrics of :mod:`ptsmc.simulation.metrics` are accumulated on the step grid.
+    The package's simulator for Python laws, :func:`ptsmc.simulation.pylaw.simulate_python`:
+    one batch over the scenarios (the function is called with arrays of shape (N, 2)), with the
+    conventions of :func:`ptsmc.simulation.simulate.simulate` (the same RK4, noise, disturbance
+    and metrics of :mod:`ptsmc.simulation.metrics`).
 
     Parameters
     ----------
@@ -64,94 +64,15 @@ def simulate_law(torque: Callable, scenarios: Sequence, *, nominal, dt: float = 
     -------
     ndarray, shape (N, 8, 2)
         Metrics in the order of ``METRIC_NAMES`` per row and joint; NaN where the state left
-        |x| < 1e6 (the row diverged).
+        the simulator's bounds (the row diverged).
     """
+    law = PythonLaw(torque, name=getattr(torque, "__name__", None) or "the law")
     scs = list(scenarios)
     if not scs:
-        raise ValueError("scenarios must hold at least one Scenario")
-    reference = scs[0].reference
-    if any(sc.reference != reference for sc in scs):
-        raise ValueError("the scenarios must share one reference (eq. 67)")
-    if not (isinstance(dt, float | int) and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a finite number > 0 [s], got {dt!r}")
-    T = scs[0].duration if duration is None else float(duration)
-    n_steps = int(round(T / dt))
-    if abs(n_steps * dt - T) > 1e-9 * T:
-        raise ValueError(f"duration {T:g} s is not a whole number of steps dt = {dt:g} s")
-    n = len(scs)
-    # the real arms' parameters as columns, one entry per row: eq. (66) for the whole batch in one
-    # vectorised call per stage (Plant.forward_dynamics validates its input at every call)
-    arms = np.array([sc.true_plant(nominal).packed() for sc in scs]).T
-    tk = np.arange(n_steps + 1) * dt
-    # the noise sample held at each grid point, (K+1, N, 4): sample j acts from t >= j * hold
-    nz_all = np.empty((n_steps + 1, n, 4))
-    for i, sc in enumerate(scs):
-        nz_all[:, i] = sc.noise(seed, 0, T)[(tk / sc.noise_hold + 1e-9).astype(int)]
-    stage_t = (tk, tk + 0.5 * dt, tk + dt)
-    dist = [np.stack([sc.disturbance(ts) for sc in scs], 1) for ts in stage_t]  # (K+1, N, 2)
-    refs = [tuple(np.repeat(r[:, None, :], n, axis=1) for r in reference(ts))
-            for ts in stage_t]  # per stage (qd, dqd, ddqd), each (K+1, N, 2)
-    transient = np.array([sc.transient for sc in scs])
-
-    def f(st, k, q, dq, nz):
-        qd, dqd, ddqd = (r[k] for r in refs[st])
-        tau = np.asarray(torque(stage_t[st][k], q + nz[:, :2], dq + nz[:, 2:], qd, dqd, ddqd),
-                         dtype=float)
-        if tau.shape != (n, 2):
-            raise ValueError(f"the law returned shape {tau.shape} for inputs of shape ({n}, 2)")
-        u = tau + dist[st][k]
-        q1, q2 = q[:, 0], q[:, 1]
-        acc = forward_dynamics_from_trig(*arms, np.sin(q2), np.cos(q2), np.cos(q1),
-                                         np.cos(q1 + q2), dq[:, 0], dq[:, 1], u[:, 0], u[:, 1])
-        return np.stack(acc, -1), tau
-
-    x0 = np.array([[*sc.q0, *sc.dq0] for sc in scs], dtype=float)
-    q, dq = x0[:, :2].copy(), x0[:, 2:].copy()
-    acc = np.zeros((n, 8, 2))
-    n_after = np.zeros(n)
-    prev = np.zeros((n, 2))
-    alive = np.ones(n, bool)
-    for k in range(n_steps + 1):
-        t = tk[k]
-        nz = nz_all[k]
-        a, tau = f(0, k, q, dq, nz)
-        e = refs[0][0][k] - q
-        ae = np.abs(e)
-        wt = 0.5 * dt if k in (0, n_steps) else dt
-        acc[:, 0] += wt * ae
-        acc[:, 1] += wt * e * e
-        acc[:, 2] += wt * t * ae
-        after = t >= transient - 1e-12
-        n_after += after
-        acc[after, 3] += e[after] ** 2
-        acc[after, 4] = np.maximum(acc[after, 4], ae[after])
-        acc[:, 5] = np.maximum(acc[:, 5], np.abs(tau))
-        acc[:, 6] += wt * tau * tau
-        if k > 0:
-            acc[:, 7] += np.abs(tau - prev)
-        prev = tau
-        if k == n_steps:
-            break
-        h2 = 0.5 * dt
-        b, _ = f(1, k, q + h2 * dq, dq + h2 * a, nz)
-        y = dq + h2 * a
-        c, _ = f(1, k, q + h2 * y, dq + h2 * b, nz)
-        z = dq + h2 * b
-        u = dq + dt * c
-        d, _ = f(2, k, q + dt * z, u, nz)
-        q = q + dt / 6.0 * (dq + 2.0 * y + 2.0 * z + u)
-        dq = dq + dt / 6.0 * (a + 2.0 * b + 2.0 * c + d)
-        ok = np.all(np.abs(q) < _MAX_STATE, axis=1) & np.all(np.abs(dq) < _MAX_STATE, axis=1)
-        if not np.all(ok):
-            alive &= ok
-            q[~ok], dq[~ok] = 0.0, 0.0  # frozen; their metrics become NaN below
-    out = acc.copy()
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out[:, 3] = np.sqrt(acc[:, 3] / n_after[:, None])
-    out[:, 7] = acc[:, 7] / (n_steps * dt)
-    out[n_after == 0, 3:5] = np.nan
-    out[~alive] = np.nan
-    return out
+        raise InputError("scenarios must hold at least one Scenario")
+    rows = [Row(sc.true_plant(nominal), law, sc) for sc in scs]
+    return simulate_python(rows, dt=dt, seed=seed, duration=duration, record_every=0,
+                           on_failure="nan").metrics
 
 
 def law_metrics(torque: Callable, scenario: str = "uncertainty", *, data, **kwargs) -> dict:
