@@ -42,6 +42,8 @@ __all__ = [
     "CONTROLLER_NAMES",
     "CONTROLLER_LABELS",
     "COMPARED",
+    "MODEL_BASED",
+    "MODEL_BASED_CODES",
     "boundary_layer_gains",
     "gain_keys",
     "make_controller",
@@ -53,6 +55,11 @@ CONTROLLER_NAMES = ("proposed", "ctc", "smc", "pdsmc", "zero")
 COMPARED = ("proposed", "ctc", "smc", "pdsmc")
 #: integer codes used by the compiled simulator
 CODES = {name: i for i, name in enumerate(CONTROLLER_NAMES)}
+#: the model-based laws: they carry a nominal model (a :class:`Plant`) and evaluate eq. (66),
+#: with its angles, through it; the others read neither a model nor the measured angles' sines
+MODEL_BASED = ("ctc", "smc")
+#: the codes (:data:`CODES`) of :data:`MODEL_BASED`
+MODEL_BASED_CODES = tuple(CODES[name] for name in MODEL_BASED)
 N_GAINS = 8
 
 
@@ -198,7 +205,7 @@ def control_terms(code, g, nom, q1, q2, w1, w2, qd1, qd2, dqd1, dqd2, ddqd1, ddq
     """
     e1, e2 = qd1 - q1, qd2 - q2
     de1, de2 = dqd1 - w1, dqd2 - w2
-    if code in (1, 2):
+    if code in MODEL_BASED_CODES:
         s2, c2, c1, c12 = np.sin(q2), np.cos(q2), np.cos(q1), np.cos(q1 + q2)
     else:
         s2 = c2 = c1 = c12 = 0.0
@@ -577,7 +584,7 @@ def make_controller(name: str, model: Plant | None = None, **gains) -> Controlle
     check_keys(gains, gain_keys(name), f"gains of {name!r}")
     if model is not None and not isinstance(model, Plant):
         raise InputError(f"model must be a Plant or None, got {type(model).__name__}")
-    if name in ("ctc", "smc"):
+    if name in MODEL_BASED:
         if model is None:
             raise InputError(f"controller {name!r} is model based: give its nominal model (a Plant)")
         gains["model"] = model

@@ -581,9 +581,15 @@ class Plant:
         return _vector(*coriolis_terms(self.m2, self.L1, self.L2, q[..., 1], dq[..., 0], dq[..., 1]))
 
     def coriolis_matrix(self, q, dq) -> np.ndarray:
-        """Matrix C(q, q') with N = C(q, q') q' and M' - 2C skew-symmetric (Christoffel form).
+        r"""Matrix C(q, q') of the Christoffel symbols of M(q), eq. (66): N = C q', M' - 2C skew.
 
-        ``C = m2 L1 L2 sin(q2) [[-q2', -(q1' + q2')], [q1', 0]]``.
+        .. math::  C_{ij} = \sum_k c_{ijk}\,\dot q_k, \qquad
+                   c_{ijk} = \tfrac12 \left(\frac{\partial M_{ij}}{\partial q_k}
+                   + \frac{\partial M_{ik}}{\partial q_j}
+                   - \frac{\partial M_{jk}}{\partial q_i}\right),
+
+        from the one statement of M (:func:`inertia_from_cos`; M depends on q2 only). For the
+        point-mass arm ``C = m2 L1 L2 sin(q2) [[-q2', -(q1' + q2')], [q1', 0]]``.
 
         Parameters
         ----------
@@ -596,12 +602,13 @@ class Plant:
             [kg m^2 / s].
         """
         q, dq = self._pair(q, dq)
-        hs = self.m2 * self.L1 * self.L2 * np.sin(q[..., 1])
+        d11, d12, d22 = self._inertia_gradient(q[..., 1])
         w1, w2 = dq[..., 0], dq[..., 1]
-        return _matrix(-hs * w2, -hs * (w1 + w2), hs * w1, 0.0 * hs)
+        p = d11 * w1 + d12 * w2          # (dM/dq2 q')_1; its second entry enters C only via M'
+        return _matrix(0.5 * d11 * w2, 0.5 * (d12 * w2 + p), 0.5 * (d12 * w2 - p), 0.5 * d22 * w2)
 
     def mass_matrix_dot(self, q, dq) -> np.ndarray:
-        """Time derivative M'(q, q') = dM/dq2 * q2' of eq. (66).
+        """Time derivative M'(q, q') = dM/dq2 * q2' of eq. (66) (M depends on q2 only).
 
         Parameters
         ----------
@@ -614,8 +621,16 @@ class Plant:
             [kg m^2 / s].
         """
         q, dq = self._pair(q, dq)
-        g = -self.m2 * self.L1 * self.L2 * np.sin(q[..., 1]) * dq[..., 1]
-        return _matrix(2.0 * g, g, g, 0.0 * g)
+        d11, d12, d22 = self._inertia_gradient(q[..., 1])
+        w2 = dq[..., 1]
+        return _matrix(d11 * w2, d12 * w2, d12 * w2, d22 * w2)
+
+    def _inertia_gradient(self, q2):
+        """Entries of dM/dq2 of eq. (66): M is affine in cos q2, so -sin q2 times its slope."""
+        one = inertia_from_cos(self.m1, self.m2, self.L1, self.L2, 1.0)
+        zero = inertia_from_cos(self.m1, self.m2, self.L1, self.L2, 0.0)
+        s2 = np.sin(q2)
+        return tuple(-s2 * (a - b) for a, b in zip(one, zero, strict=True))
 
     def friction(self, dq) -> np.ndarray:
         """Friction torque F(q') = v q' + p sgn(q'), eq. (66).
@@ -745,7 +760,8 @@ class Plant:
     def potential_energy(self, q) -> np.ndarray:
         """Potential energy V = (m1 + m2) g L1 sin q1 + m2 g L2 sin(q1 + q2) (0 at q1 = q1 + q2 = 0).
 
-        Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`).
+        Zero on the horizontal plane (``gravity = 0``); G(q) = dV/dq (:meth:`gravity_torque`),
+        and V is built from the one statement of G (:func:`gravity_from_cos`).
 
         Parameters
         ----------
@@ -758,9 +774,10 @@ class Plant:
             [J].
         """
         q = as_joint_array(q, "q")
-        g = self.gravity
-        return ((self.m1 + self.m2) * g * self.L1 * np.sin(q[..., 0])
-                + self.m2 * g * self.L2 * np.sin(q[..., 0] + q[..., 1]))
+        # G(q) of gravity_from_cos is a cos q1 + b cos(q1 + q2), b cos(q1 + q2): the gradient of
+        # V = a sin q1 + b sin(q1 + q2), which is G1 with every cosine replaced by its sine
+        return gravity_from_cos(self.m1, self.m2, self.L1, self.L2, self.gravity,
+                                np.sin(q[..., 0]), np.sin(q[..., 0] + q[..., 1]))[0]
 
     def energy(self, q, dq) -> np.ndarray:
         """Total mechanical energy T + V: conserved when frictionless with tau = d = 0.

@@ -30,7 +30,7 @@ from numba import literally, njit, typeof, types
 
 from ptsmc._util.validate import integer
 from ptsmc.errors import InputTypeError
-from ptsmc.problem.controllers import CODES, control_from_trig
+from ptsmc.problem.controllers import CODES, MODEL_BASED_CODES, control_from_trig
 from ptsmc.problem.elementwise import clip
 from ptsmc.problem.plant import forward_dynamics_from_trig
 from ptsmc.problem.reference import reference_terms
@@ -228,11 +228,14 @@ assert sorted(CODES.values()) == sorted((_PROPOSED, _CTC, _SMC, _PDSMC, _ZERO)),
     "kernel._law_any dispatches every code of ptsmc.problem.controllers.CODES"
 
 
-#: the laws whose torque depends on the gravity flag: the model-based ones, whose nominal model has
-#: G(q). The model-free laws (proposed, PD-SMC, zero) read neither the model nor its angles, so a
-#: block with gravity runs their pass without gravity (the same numbers; tested) and their gravity
-#: pass is never compiled.
-MODEL_BASED = (_CTC, _SMC)
+#: the laws whose torque depends on the gravity flag: the model-based ones
+#: (:data:`ptsmc.problem.controllers.MODEL_BASED_CODES`), whose nominal model has G(q). The
+#: model-free laws (proposed, PD-SMC, zero) read neither the model nor its angles, so a block with
+#: gravity runs their pass without gravity (the same numbers; tested) and their gravity pass is
+#: never compiled.
+MODEL_BASED = MODEL_BASED_CODES
+assert sorted(MODEL_BASED) == sorted((_CTC, _SMC)), \
+    "kernel._law_any runs the gravity pass of exactly the model-based laws"
 
 
 @_inline
