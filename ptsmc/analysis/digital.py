@@ -82,7 +82,7 @@ __all__ = [
 ]
 
 #: relative accuracy of the bisections on the sample period and on phi
-_RTOL = 1e-5
+_SEARCH_RTOL = 1e-5
 #: the period scan starts at 0.01 / |fastest continuous pole| and grows by this factor
 _SCAN_RATIO = 1.25
 
@@ -427,7 +427,7 @@ def largest_stable_period(plant: Plant, controller: Controller, delay: int = 0,
         runaway = live & ~bad & (lo > 1e3 / fast)
         unbounded |= runaway
         hi = np.where(runaway, lo, hi)  # stable up to 1000 / |fastest pole|: no limit found
-    while np.any(hi - lo > _RTOL * hi):
+    while np.any(hi - lo > _SEARCH_RTOL * hi):
         mid = 0.5 * (lo + hi)
         bad = rho(mid) >= 1.0
         hi = np.where(bad, mid, hi)
@@ -525,7 +525,7 @@ def critical_gain_scale(plant: Plant, controller: Controller, q2: float, period:
         lo, hi = hi, 2.0 * hi
         if hi > 1e9:
             return math.inf
-    while hi - lo > _RTOL * hi:
+    while hi - lo > _SEARCH_RTOL * hi:
         mid = 0.5 * (lo + hi)
         if unstable(mid):
             hi = mid
@@ -588,7 +588,7 @@ def redesign_boundary_layer(plant: Plant, controller: ProposedController, period
         if hi > 1e6 * controller.phi:
             raise InfeasibleError(f"no boundary layer up to phi = {hi:.3g} rad/s makes the law "
                                   f"stable at T = {period:g} s with delay {delay}")
-    while hi - lo > _RTOL * hi:
+    while hi - lo > _SEARCH_RTOL * hi:
         mid = 0.5 * (lo + hi)
         if complies(mid):
             hi = mid
@@ -670,7 +670,7 @@ def limit_cycle_prediction(plant: Plant, controller: ProposedController, q2: flo
     lo, hi = 1.0, 2.0
     while saturation_describing_function(hi) > kappa:
         lo, hi = hi, 2.0 * hi
-    while hi - lo > _RTOL * hi:
+    while hi - lo > _SEARCH_RTOL * hi:
         mid = 0.5 * (lo + hi)
         if saturation_describing_function(mid) > kappa:
             lo = mid

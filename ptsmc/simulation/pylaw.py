@@ -264,10 +264,14 @@ def simulate_python(rows, *, duration: float | None = None, dt: float = DEFAULT_
         """Return (D, tau): the state derivative at stage ``st`` of step ``k`` and the applied torque."""
         qd, dqd, ddqd = (np.broadcast_to(a[k], (n, 2)) for a in refs[st])
         m = y + nz
+        lost = ~np.isfinite(m).all(axis=1)  # a row diverging within the step: its torque is NaN
+        if lost.any():
+            m = np.where(lost[:, None], 0.0, m)
         tau = np.empty((n, 2))
         for ctrl, idx in groups:
             tau[idx] = ctrl.torque(stage_t[st][k], m[idx, :2], m[idx, 2:], qd[idx], dqd[idx],
                                    ddqd[idx])
+        tau[lost] = np.nan
         tau = clip(tau, limit)
         u = tau + dist[st][k][:, None]
         q1, q2, w1, w2 = y.T

@@ -2,13 +2,24 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 from helpers import PAPER, ctc_with, data_file_with, pdsmc_with, plant_with, proposed_with, smc_with
 
-from ptsmc.problem.controllers import CONTROLLER_NAMES, ZeroController, make_controller, sat
+from ptsmc.errors import InputError
+from ptsmc.problem.controllers import (
+    CODES,
+    CONTROLLER_NAMES,
+    MODEL_BASED,
+    MODEL_BASED_CODES,
+    ZeroController,
+    gain_keys,
+    make_controller,
+    sat,
+)
 from ptsmc.problem.dataset import load_controllers, load_gain_reasons
 
 # A point where M, N, F are easy by hand: q2 = pi/2, so M = [[12, 1], [1, 1]] (Table 2),
@@ -100,6 +111,24 @@ def test_model_based_laws_keep_their_nominal_model(plant, controllers, scenarios
     # and the torque uses the model it was given, not anything else
     perturbed = ctc_with(model=true)
     assert not np.allclose(torque(perturbed), torque(controllers["ctc"]))
+
+
+@pytest.mark.parametrize("name", CONTROLLER_NAMES)
+def test_model_based_laws_are_those_whose_torque_reads_the_model(plant, controllers, name, rng):
+    """MODEL_BASED (and its codes) name exactly the laws that need a model, whose torque moves
+    with it and with the measured angles themselves (not only with the errors)."""
+    args = [rng.uniform(-1, 1, (4, 2)) for _ in range(5)]
+    shifted = [args[0] + 0.7, args[1], args[2] + 0.7, *args[3:]]   # q and qd moved: same e
+    law = controllers[name]
+    moves = not np.allclose(law.torque(0.0, *shifted), law.torque(0.0, *args), atol=1e-9)
+    assert moves == (name in MODEL_BASED)
+    if name in MODEL_BASED:
+        other = dataclasses.replace(law, model=plant.perturbed(1.3, 0.9))
+        assert not np.allclose(other.torque(0.0, *args), law.torque(0.0, *args))
+        with pytest.raises(InputError, match=f"controller {name!r} is model based"):
+            make_controller(name, **{k: getattr(law, k) for k in gain_keys(name)})
+    assert (law.packed()[0] in MODEL_BASED_CODES) == (name in MODEL_BASED)
+    assert MODEL_BASED_CODES == tuple(CODES[n] for n in MODEL_BASED)
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)

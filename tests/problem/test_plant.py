@@ -65,6 +65,19 @@ def test_mass_matrix_dot_is_the_time_derivative(plant, q2, w1, w2):
 # ---- hand-computed values ---------------------------------------------------------------
 
 
+@settings(max_examples=50, deadline=None)
+@given(p=plants, q2=angle, w1=speed, w2=speed)
+def test_coriolis_matrix_and_mdot_by_hand(p, q2, w1, w2):
+    """The Christoffel C and M' of the point-mass arm, written out: hs = m2 L1 L2 sin q2."""
+    hs = p.m2 * p.L1 * p.L2 * math.sin(q2)
+    q, dq = [0.2, q2], [w1, w2]
+    scale = 1e-12 * (abs(hs) + p.m2 * p.L1 * p.L2) * (abs(w1) + abs(w2) + 1.0)
+    np.testing.assert_allclose(p.coriolis_matrix(q, dq),
+                               [[-hs * w2, -hs * (w1 + w2)], [hs * w1, 0.0]], rtol=1e-12, atol=scale)
+    np.testing.assert_allclose(p.mass_matrix_dot(q, dq),
+                               [[-2 * hs * w2, -hs * w2], [-hs * w2, 0.0]], rtol=1e-12, atol=scale)
+
+
 def test_mass_matrix_by_hand(plant):
     # Table 2 at q2 = pi/2 (cos = 0): M11 = (10+1)*1 + 1*1 + 0 = 12, M12 = 1 + 0 = 1, M22 = 1
     np.testing.assert_allclose(plant.mass_matrix([0.7, math.pi / 2]), [[12, 1], [1, 1]], atol=1e-15)
