@@ -44,11 +44,13 @@ a least pair. Evaluating (18) with the accelerations of a simulation run with th
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ptsmc._util.validate import integer, pair, positive_float
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.plant import InertiaBounds, Plant
 from ptsmc.problem.reference import Reference
 
@@ -60,11 +62,14 @@ __all__ = [
     "condition18_grid",
     "condition18_runs",
     "coupling_radius",
+    "coupling_crossing",
+    "equal_gain_coefficients",
     "least_reaching_gain",
     "ReachingLP",
     "reaching_lp",
     "sliding_derivative",
     "reaching_check",
+    "reaching_time",
 ]
 
 
@@ -76,15 +81,15 @@ def _arrays(names_values, allow_same=True):
         try:
             arr = np.asarray(val, dtype=float)
         except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a numeric array of shape (T, 2) or (N, T, 2)") from None
+            raise InputError(f"{name} must be a numeric array of shape (T, 2) or (N, T, 2)") from None
         if arr.ndim not in (1, 2, 3) or arr.shape[-1] != 2:
-            raise ValueError(f"{name} must have shape (2,), (T, 2) or (N, T, 2), got {arr.shape}")
+            raise InputError(f"{name} must have shape (2,), (T, 2) or (N, T, 2), got {arr.shape}")
         if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name} must be finite")
+            raise InputError(f"{name} must be finite")
         if shape is None:
             shape = arr.shape
         elif arr.shape != shape:
-            raise ValueError(f"{name} must have shape {shape} like {names_values[0][0]}, "
+            raise InputError(f"{name} must have shape {shape} like {names_values[0][0]}, "
                              f"got {arr.shape}")
         out.append(arr.reshape(-1, 2))
     return shape, out
@@ -92,12 +97,12 @@ def _arrays(names_values, allow_same=True):
 
 def _bounds(plant: Plant, bounds: InertiaBounds | None) -> InertiaBounds:
     if not isinstance(plant, Plant):
-        raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
+        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     b = plant.inertia_bounds() if bounds is None else bounds
     if not isinstance(b, InertiaBounds):
-        raise ValueError(f"bounds must be an InertiaBounds, got {type(b).__name__}")
+        raise InputTypeError(f"bounds must be an InertiaBounds, got {type(b).__name__}")
     if b.m11[0] <= 0 or b.m22[0] <= 0:
-        raise ValueError(f"bounds must have m11^-, m22^- > 0, got {b.m11[0]}, {b.m22[0]}")
+        raise InputError(f"bounds must have m11^-, m22^- > 0, got {b.m11[0]}, {b.m22[0]}")
     return b
 
 
@@ -231,9 +236,9 @@ def _grid_states(ref: Reference, e_max: float, de_max: float, q2_points: int, dq
 
 def _grid_args(plant, reference, e_max, de_max, q2_points, dq_points):
     if not isinstance(plant, Plant):
-        raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
+        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if not isinstance(reference, Reference):
-        raise ValueError(f"reference must be a Reference, got {type(reference).__name__}")
+        raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     e_max = positive_float(e_max, "e_max")
     de_max = positive_float(de_max, "de_max")
     for name, v in (("q2_points", q2_points), ("dq_points", dq_points)):
@@ -241,8 +246,8 @@ def _grid_args(plant, reference, e_max, de_max, q2_points, dq_points):
     return e_max, de_max
 
 
-def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
-                     de_max: float = 0.5, ddq_max=None, q2_points: int = 25,
+def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: float,
+                     de_max: float, ddq_max=None, q2_points: int = 25,
                      dq_points: int = 9, bounds: InertiaBounds | None = None,
                      eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> Condition18Result:
     """Eq. (18) over a grid of states within the workspace and reference bounds.
@@ -264,7 +269,8 @@ def condition18_grid(plant: Plant, *, h, kp, c, reference: Reference, e_max: flo
     reference : Reference
         Eq. (67): the q2 range and the bounds of qd', qd''.
     e_max, de_max : float
-        Error box [rad], [rad/s], > 0.
+        Error box [rad], [rad/s], > 0 (no default: a choice the paper leaves open; the ledger's
+        is ``[error_box]`` of ``data/thresholds.toml``).
     ddq_max : pair of float, optional
         Given bound of |q''| [rad/s^2] instead of the self-consistent one.
     q2_points, dq_points : int
@@ -360,7 +366,7 @@ def coupling_radius(plant: Plant, q2, *, bounds: InertiaBounds | None = None) ->
     b = _bounds(plant, bounds)
     q2 = np.atleast_1d(np.asarray(q2, dtype=float))
     if q2.ndim != 1 or not np.all(np.isfinite(q2)):
-        raise ValueError(f"q2 must be a finite 1-D array [rad], got shape {q2.shape}")
+        raise InputError(f"q2 must be a finite 1-D array [rad], got shape {q2.shape}")
     qq = np.stack([np.zeros_like(q2), q2], -1)
     M = plant.mass_matrix(qq)
     W = np.abs(np.linalg.inv(M))
@@ -378,6 +384,73 @@ def coupling_radius(plant: Plant, q2, *, bounds: InertiaBounds | None = None) ->
         closed = np.where(root > m12, m12 / np.maximum(root - m12, 1e-300), np.inf)
     return {"q2": q2, "exact": np.max(np.abs(np.linalg.eigvals(B_ex)), axis=-1),
             "paper": np.max(np.abs(np.linalg.eigvals(B_pa)), axis=-1), "closed_form": closed}
+
+
+def coupling_crossing(plant: Plant, q2_range=(0.0, math.pi)) -> float:
+    r"""Elbow angle where the exact-inertia chain of (18) regains finiteness: rho = 1 (a root).
+
+    With the state's own inertia the chain's radius is ``|m12| / (sqrt(m11 m22) - |m12|)``
+    (:func:`coupling_radius`), so ``rho = 1`` where ``f(q2) = sqrt(m11 m22) - 2 |m12| = 0``;
+    ``rho > 1`` (no finite h) where ``f < 0``. The root is bracketed on ``q2_range`` and found
+    with scipy's ``brentq`` (to 1e-12 rad), not read off a grid.
+
+    Parameters
+    ----------
+    plant : Plant
+    q2_range : pair of float
+        Bracket [rad]; ``f`` must change sign on it (Table 2: f(0) < 0 < f(pi)).
+
+    Returns
+    -------
+    float
+        The crossing [rad].
+
+    Raises
+    ------
+    InputError
+        ``f`` has the same sign at both ends of ``q2_range`` (no crossing to find there).
+    """
+    from scipy.optimize import brentq
+
+    _bounds(plant, None)
+    lo, hi = pair(q2_range, "q2_range")
+
+    def f(q2):
+        M = plant.mass_matrix(np.array([0.0, q2]))
+        return float(np.sqrt(M[0, 0] * M[1, 1]) - 2.0 * abs(M[0, 1]))
+
+    if f(lo) * f(hi) > 0:
+        raise InputError(f"q2_range must bracket rho = 1 (sqrt(m11 m22) - 2 |m12| changing sign), "
+                         f"got {f(lo):.3g} at {lo:g} rad and {f(hi):.3g} at {hi:g} rad")
+    return float(brentq(f, lo, hi, xtol=1e-12))
+
+
+def equal_gain_coefficients(plant: Plant, q2) -> np.ndarray:
+    r"""Coefficient of h in each joint's margin of :func:`reaching_lp` when ``h1 = h2 = h``.
+
+    Joint i's margin is ``W_ii h_i - |W_ij| h_j - a_i`` (W = M^-1, ``a_i >= 0``); with equal gains
+    it is ``(W_ii - |W_ij|) h - a_i``. For the 2-link arm ``W11 - |W12| = (m22 - |m12|) / det M``
+    and ``W22 - |W21| = (m11 - |m12|) / det M``: joint 1's coefficient is negative wherever
+    ``|m12| > m22``, and then no equal gain, however large, meets the condition there, for any
+    error box.
+
+    Parameters
+    ----------
+    plant : Plant
+    q2 : array_like, shape (S,)
+        Elbow angles [rad].
+
+    Returns
+    -------
+    ndarray, shape (S, 2)
+        ``(W11 - |W12|, W22 - |W21|)`` [1/(kg m^2)].
+    """
+    _bounds(plant, None)
+    q2 = np.atleast_1d(np.asarray(q2, dtype=float))
+    if q2.ndim != 1 or not np.all(np.isfinite(q2)):
+        raise InputError(f"q2 must be a finite 1-D array [rad], got shape {q2.shape}")
+    W = np.linalg.inv(plant.mass_matrix(np.stack([np.zeros_like(q2), q2], -1)))
+    return np.stack([W[:, 0, 0] - np.abs(W[:, 0, 1]), W[:, 1, 1] - np.abs(W[:, 1, 0])], -1)
 
 
 def least_reaching_gain(M, a) -> np.ndarray:
@@ -407,11 +480,11 @@ def least_reaching_gain(M, a) -> np.ndarray:
     M = np.asarray(M, dtype=float)
     a = np.asarray(a, dtype=float)
     if M.ndim != 3 or M.shape[1:] != (2, 2) or a.shape != (M.shape[0], 2):
-        raise ValueError(f"M must have shape (S, 2, 2) and a shape (S, 2), got {M.shape}, {a.shape}")
+        raise InputError(f"M must have shape (S, 2, 2) and a shape (S, 2), got {M.shape}, {a.shape}")
     if not (np.all(np.isfinite(M)) and np.all(np.isfinite(a))):
-        raise ValueError("M and a must be finite")
+        raise InputError("M and a must be finite")
     if np.any(np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2))) <= 0):
-        raise ValueError("M must be positive definite at every state")
+        raise InputError("M must be positive definite at every state")
     W = np.linalg.inv(M)
     rows = np.empty((M.shape[0], 2, 2))                   # -(W_ii h_i - |W_ij| h_j) <= -a_i
     rows[:, 0] = np.stack([-W[:, 0, 0], np.abs(W[:, 0, 1])], -1)
@@ -450,8 +523,8 @@ class ReachingLP:
     detail: dict = field(default_factory=dict, repr=False)
 
 
-def reaching_lp(plant: Plant, *, h, kp, c, reference: Reference, e_max: float = 0.05,
-                de_max: float = 0.5, q2_points: int = 25, dq_points: int = 9,
+def reaching_lp(plant: Plant, *, h, kp, c, reference: Reference, e_max: float,
+                de_max: float, q2_points: int = 25, dq_points: int = 9,
                 eta=(0.0, 0.0), d_max=(0.0, 0.0)) -> ReachingLP:
     r"""Check a sharper sufficient reaching condition than eq. (18), keeping the signed ``M^-1``.
 
@@ -545,11 +618,11 @@ def condition18_runs(result, controller: str = "proposed",
 
     Raises
     ------
-    ValueError
+    InputError
         No recorded trajectories, no noise-free row of ``controller``, or a law without kp, h, c.
     """
     if result.x.shape[1] == 0:
-        raise ValueError("result has no recorded trajectories; simulate with record_every >= 1")
+        raise InputError("result has no recorded trajectories; simulate with record_every >= 1")
     out = {}
     ddq = result.ddq
     for i, row in enumerate(result.rows):
@@ -558,14 +631,14 @@ def condition18_runs(result, controller: str = "proposed",
         law = row.controller
         missing = [k for k in ("kp", "h", "c") if not hasattr(law, k)]
         if missing:
-            raise ValueError(f"controller {controller!r} has no {', '.join(missing)}: "
+            raise InputError(f"controller {controller!r} has no {', '.join(missing)}: "
                              "condition (18) is for the law of eq. (8)")
         d = row.scenario.disturbance_amplitude
         out[row.scenario.name] = condition18_trajectory(
             result.q[i], result.dq[i], ddq[i], result.qd, result.dqd, result.ddqd, h=law.h,
             kp=law.kp, c=law.c, plant=row.plant, bounds=bounds, d_max=(abs(d), abs(d)))
     if not out:
-        raise ValueError(f"result has no noise-free row of controller {controller!r}")
+        raise InputError(f"result has no noise-free row of controller {controller!r}")
     return out
 
 
@@ -640,3 +713,30 @@ def reaching_check(e, de, dde, c, phi: float) -> ReachingCheck:
     frac = np.array([(vd[out[:, i], i] < 0).mean() if n_out[i] else np.nan for i in range(2)])
     ok = bool(np.all(vd[out] < 0))
     return ReachingCheck(n_out, mx, frac, ok)
+
+
+def reaching_time(t, s, phi: float) -> np.ndarray:
+    """Per joint, the first time [s] at which ``|s_i| <= phi`` (``t[0]`` if it starts inside).
+
+    The end of the reaching phase of Theorem 1 with the boundary layer of Remark 3.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Time [s].
+    s : array_like, shape (T, 2)
+        Sliding variable s = e' + c e (eq. 7) [rad/s].
+    phi : float
+        Boundary-layer width [rad/s], > 0.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        ``inf`` for a joint that never enters the layer.
+    """
+    phi = positive_float(phi, "phi")
+    t = np.asarray(t, float)
+    s = np.asarray(s, float).reshape(t.size, -1)
+    inside = np.abs(s) <= phi
+    return np.array([t[np.argmax(inside[:, j])] if inside[:, j].any() else np.inf
+                     for j in range(s.shape[1])])

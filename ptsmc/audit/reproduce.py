@@ -4,9 +4,15 @@ Runs the four compared controllers x the four scenarios of section 6 (``Dataset.
 as one batch, prints the metrics table and writes it to ``OUT/data/results/metrics.csv``; the
 steps in ``STEPS`` add the LMI summary (``lmi.json``), the claims ledger (``claims.txt``), the
 paper's figures (``OUT/figures/``) and, apart from the paper's outputs, the four controllers on
-the ``digital`` scenario of ``scenarios.toml`` (issue 15: ``metrics_digital.csv``). Only the
-paper's four scenarios enter the paper's table, ledger and figures: a scenario added to
-``scenarios.toml`` changes none of them.
+the ``digital`` scenario of ``scenarios.toml`` (``metrics_digital.csv``). Only the paper's four
+scenarios enter the paper's table, ledger and figures: a scenario added to ``scenarios.toml``
+changes none of them (the ledger's extension finding on a sampled controller reads the
+``digital`` scenario's control period and delay, nothing else).
+
+Which outputs rerun byte for byte: ``metrics.csv``, ``metrics_digital.csv`` and ``claims.txt``
+(deterministic simulations, seeded noise, numbers printed at fixed precision) and ``lmi.json``
+(:func:`ptsmc.audit.lmi_report.lmi_record`: each number at a stated precision at which the SDP
+solver's output is the same on every machine; the solver's matrices are not stored).
 ``OUT`` defaults to the repository when ptsmc runs from a source checkout
 (:func:`source_checkout`); an installed ptsmc needs an explicit folder.
 """
@@ -34,7 +40,8 @@ __all__ = ["reproduce", "paper_batch", "digital_batch", "source_checkout", "STEP
 
 #: the scenario of ``scenarios.toml`` whose table reproduce writes beside the paper's
 DIGITAL_SCENARIO = "digital"
-#: RK4 steps per controller sample in that table (notebook 08's step: 0.25 ms at 1 kHz)
+#: RK4 steps per controller sample in that table: dt = control_period / 4, the step of notebook
+#: 08's sampled runs (``ptsmc.analysis.digital.limit_cycle_run``)
 DIGITAL_SUBSTEPS = 4
 
 
@@ -97,7 +104,7 @@ def _scenarios_run(data: Dataset) -> list:
 
 
 def digital_batch(data: Dataset, seed: int = 0, scenario: str = DIGITAL_SCENARIO):
-    """Simulate the 4 compared controllers on the ``digital`` scenario (issue 15), metrics only.
+    """Simulate the 4 compared controllers on the ``digital`` scenario, metrics only.
 
     Not a result of the paper: the paper's controllers are continuous-time. The RK4 step is the
     scenario's control period / :data:`DIGITAL_SUBSTEPS` (the plant integrated finely between
@@ -161,9 +168,9 @@ def _lmi_summary(data: Dataset) -> dict:
 
 
 def _lmi_step(result, data, root: Path, say):
-    from ptsmc.audit.lmi_report import format_summary
+    from ptsmc.audit.lmi_report import format_summary, lmi_record
 
-    out = _lmi_summary(data)
+    out = lmi_record(_lmi_summary(data))
     path = write_text_atomic(_results(root) / "lmi.json", json.dumps(out, indent=1) + "\n")
     say(format_summary(out))
     return [path]
@@ -171,14 +178,16 @@ def _lmi_step(result, data, root: Path, say):
 
 def _claims_step(result, data, root: Path, say):
     from ptsmc.audit.claims import paper_ledger
-    from ptsmc.audit.ledger import format_ledger
+    from ptsmc.audit.ledger import Thresholds, format_ledger
 
+    lmi = _lmi_summary(data)
     ledger = paper_ledger(data.plant, data.controllers, data.paper_scenarios, data.reference,
-                          paper_lmi_status=_lmi_summary(data)["paper"]["problem_status"],
-                          batch=result)
+                          paper_lmi_status=lmi["paper"]["problem_status"], lmi=lmi, batch=result,
+                          digital=_scenario_of(data, DIGITAL_SCENARIO),
+                          thresholds=Thresholds.from_data(data.folder))
     text = format_ledger(ledger)
     path = write_text_atomic(_results(root) / "claims.txt", text + "\n")
-    say(text.splitlines()[-1])
+    say("\n".join(line for line in text.splitlines() if line.startswith("summary of ")))
     return [path]
 
 
@@ -270,6 +279,9 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
         root = Path(out)
     data = load_dataset() if data is None else data
     _scenarios_run(data)  # a missing scenario table fails here, before any work
+    from ptsmc.audit.ledger import Thresholds
+
+    Thresholds.from_data(data.folder)  # and so does a bad thresholds.toml
     say = (lambda *a: None) if quiet else print
     check_outputs([("--out", p) for p in output_paths(root, figures)],
                   inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)

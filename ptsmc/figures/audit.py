@@ -1,7 +1,8 @@
 r"""Figures of the audit (notebooks 03 and 02).
 
 The sliding variable against its boundary layer, the phase portrait, where condition (18)'s chain
-loses finiteness, the chattering indices against the step, and the model-free experiment.
+loses finiteness, the least reaching pair against the error box, the metrics against the RK4
+step, and the model-free experiment.
 
 Every function returns a :class:`matplotlib.figure.Figure` (no pyplot state); lines differ by
 style and marker as well as colour, so the figures read in greyscale.
@@ -14,46 +15,23 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from ptsmc.analysis.theorem1 import reaching_time
 from ptsmc.figures.style import SCREEN_DPI
 
 __all__ = [
-    "reaching_end",
     "sliding_band_figure",
     "phase_portrait_figure",
     "coupling_radius_figure",
     "reaching_region_figure",
     "chattering_step_figure",
+    "step_study_figure",
+    "least_pair_figure",
     "model_free_figure",
 ]
 
 _STYLES = ("-", "--", "-.", ":")
 _MARKERS = ("o", "s", "^", "D")
 _GREYS = ("0.0", "0.35", "0.55", "0.7")
-
-
-def reaching_end(t, s, phi: float) -> np.ndarray:
-    """Per joint, the first time [s] at which ``|s_i| <= phi`` (``t[0]`` if it starts inside).
-
-    Parameters
-    ----------
-    t : array_like, shape (T,)
-    s : array_like, shape (T, 2)
-        Sliding variable s = e' + c e (eq. 7) [rad/s].
-    phi : float
-        Boundary-layer width [rad/s], > 0.
-
-    Returns
-    -------
-    ndarray, shape (2,)
-        ``inf`` for a joint that never enters the layer.
-    """
-    t = np.asarray(t, float)
-    s = np.asarray(s, float).reshape(t.size, -1)
-    if not phi > 0:
-        raise ValueError(f"phi must be > 0, got {phi!r}")
-    inside = np.abs(s) <= phi
-    return np.array([t[np.argmax(inside[:, j])] if inside[:, j].any() else np.inf
-                     for j in range(s.shape[1])])
 
 
 def sliding_band_figure(t, s, phi: float, *, t_max: float | None = None,
@@ -86,7 +64,7 @@ def sliding_band_figure(t, s, phi: float, *, t_max: float | None = None,
     """
     t = np.asarray(t, float)
     s = np.asarray(s, float).reshape(t.size, -1)
-    t_end = reaching_end(t, s, phi)
+    t_end = reaching_time(t, s, phi)
     fig = Figure(figsize=(7.0, 4.8), dpi=SCREEN_DPI, layout="constrained")
     axs = fig.subplots(s.shape[1], 1, sharex=True, squeeze=False)[:, 0]
     for j, ax in enumerate(axs):
@@ -148,7 +126,7 @@ def phase_portrait_figure(e, de, c, phi: float, *, t=None,
     c = np.broadcast_to(np.asarray(c, float), (2,))
     t = np.arange(e.shape[0], dtype=float) if t is None else np.asarray(t, float)
     s = de + c * e
-    t_end = reaching_end(t, s, phi)
+    t_end = reaching_time(t, s, phi)
     fig = Figure(figsize=(7.6, 3.9), dpi=SCREEN_DPI, layout="constrained")
     axs = fig.subplots(1, 2)
     for j, ax in enumerate(axs):
@@ -313,6 +291,87 @@ def chattering_step_figure(steps, old: Mapping, new: Mapping, *, bandwidth: floa
     fig.legend(*axs[0].get_legend_handles_labels(), fontsize="small", loc="outside lower center",
                ncol=len(old))
     fig.suptitle(title or "Chattering index against the step")
+    return fig
+
+
+def step_study_figure(steps, panels: Mapping, *, ylabel: str, title: str | None = None) -> Figure:
+    r"""Metrics against the RK4 step, one panel per quantity, one line per controller (log-log).
+
+    Parameters
+    ----------
+    steps : array_like, shape (S,)
+        RK4 steps [s] (drawn from the largest, left, to the smallest, right).
+    panels : mapping
+        Panel title -> (controller label -> array (S,)) of positive values.
+    ylabel : str
+        The y-axis label of the first panel (every panel shares it).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    steps = np.asarray(steps, float)
+    fig = Figure(figsize=(3.8 * len(panels) + 0.4, 3.9), dpi=SCREEN_DPI, layout="constrained")
+    axs = np.atleast_1d(fig.subplots(1, len(panels)))
+    for ax, (name, data) in zip(axs, panels.items(), strict=True):
+        for k, (lab, v) in enumerate(data.items()):
+            ax.loglog(steps * 1e3, np.asarray(v, float), linestyle=_STYLES[k % 4],
+                      marker=_MARKERS[k % 4], color=_GREYS[k % 4], label=lab,
+                      markersize=9 if k else 5, markerfacecolor=_GREYS[k % 4] if k == 0 else "white",
+                      zorder=10 - k)
+        ax.set_xlabel("RK4 step dt [ms]")
+        ax.set_title(name, fontsize="medium")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_xticks(steps * 1e3, [f"{x * 1e3:g}" for x in steps])
+        ax.minorticks_off()
+        ax.invert_xaxis()
+    axs[0].set_ylabel(ylabel)
+    fig.legend(*axs[0].get_legend_handles_labels(), fontsize="small", loc="outside lower center",
+               ncol=len(next(iter(panels.values()))))
+    fig.suptitle(title or "Metrics against the step")
+    return fig
+
+
+def least_pair_figure(scales, pairs, *, box, h_paper, title: str | None = None) -> Figure:
+    r"""Plot the least pair of the sharper reaching condition against the size of the error box.
+
+    Parameters
+    ----------
+    scales : array_like, shape (K,)
+        Factors applied to the error box ``box`` (x axis, log).
+    pairs : array_like, shape (K, 2)
+        Least (h1, h2) [N m] of :func:`ptsmc.analysis.theorem1.reaching_lp` at each box.
+    box : pair of float
+        The reference box (e_max [rad], e'_max [rad/s]) at scale 1 (marked).
+    h_paper : pair of float
+        The paper's gain [N m] (dotted lines).
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    scales = np.asarray(scales, float)
+    pairs = np.asarray(pairs, float)
+    fig = Figure(figsize=(6.4, 4.0), dpi=SCREEN_DPI, layout="constrained")
+    ax = fig.subplots()
+    for j, (ls, mk) in enumerate((("-", "o"), ("--", "s"))):
+        ax.loglog(scales, pairs[:, j], linestyle=ls, marker=mk, color=_GREYS[j],
+                  markerfacecolor="white" if j else _GREYS[j], label=f"least $h_{j + 1}$")
+        ax.axhline(h_paper[j], color="0.5", linestyle=":", linewidth=1.0)
+    ax.text(scales[0], h_paper[0] * 1.08, f"paper's h = {h_paper[0]:g} N m", fontsize="small",
+            color="0.3")
+    ax.axvline(1.0, color="0.5", linewidth=0.8)
+    ax.text(1.05, ax.get_ylim()[0] * 1.3,
+            f"ledger's box\ne_max = {box[0]:g} rad\ne'_max = {box[1]:g} rad/s", fontsize="small")
+    ax.set_xlabel("error box, as a multiple of the ledger's (e_max, e'_max)")
+    ax.set_ylabel("least gain of the reaching condition [N m]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small", loc="upper left")
+    ax.set_title(title or "The least reaching pair grows with the error box", fontsize="medium")
     return fig
 
 

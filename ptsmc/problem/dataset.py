@@ -12,6 +12,10 @@ Every number of the paper (Table 2, eq. (67), Remark 3) and every choice the pap
     ``[reference]`` (eq. 67: o1, o2, a1, a2, w), ``[defaults]`` shared by the scenarios, and one
     table per scenario: the four of section 6 (nominal, uncertainty, noise, disturbance:
     :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``, issue 15).
+``thresholds.toml``
+    The claims ledger's interpretive numbers (the thresholds that stand in for the paper's words,
+    the error box of the design claims), each ``{value, unit, reason}``: read by
+    :func:`load_thresholds` for :mod:`ptsmc.audit.ledger`, which names the keys.
 
 :func:`load_dataset` reads a folder holding the three files (default: the set shipped inside the
 package as ``ptsmc.data``, the paper's) into a :class:`Dataset`. Data are loaded at the edges of
@@ -50,14 +54,18 @@ __all__ = [
     "load_controllers",
     "load_scenarios",
     "load_gain_reasons",
+    "load_thresholds",
+    "THRESHOLDS_FILE",
     "check_dataset",
     "scenario_data_keys",
     "check_plausible_overrides",
     "SCENARIO_OWN_KEYS",
 ]
 
+#: the file of the claims ledger's interpretive numbers (:func:`load_thresholds`)
+THRESHOLDS_FILE = "thresholds.toml"
 #: the files a data folder must hold
-DATA_FILES = ("plant.toml", "gains.toml", "scenarios.toml")
+DATA_FILES = ("plant.toml", "gains.toml", "scenarios.toml", THRESHOLDS_FILE)
 
 
 def packaged_data_folder() -> Path:
@@ -381,6 +389,60 @@ def load_scenarios(path: str | Path, reference: Reference | None = None) -> dict
     return out
 
 
+def load_thresholds(path: str | Path, schema: Mapping[str, Any]) -> dict[str, dict[str, tuple]]:
+    """Read a thresholds file strictly: every table and key of ``schema``, with their reasons.
+
+    Each entry is ``{value = <number>, unit = "<text>", reason = "<why>"}``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A file like the packaged ``thresholds.toml``.
+    schema : mapping of str to iterable of str
+        Table name -> the keys it must hold (the caller's names: :mod:`ptsmc.audit.ledger`).
+
+    Returns
+    -------
+    dict
+        Table -> key -> ``(value, unit, reason)`` with ``value`` a finite float.
+
+    Raises
+    ------
+    DataError
+        Missing file, an unknown or missing table or key, an entry that is not exactly
+        ``value``, ``unit``, ``reason``, a value that is not a finite number, a unit that is not
+        a string, or an empty reason (the message names the file, table and key).
+    """
+    from ptsmc._util.validate import finite_float
+
+    doc = read_toml(path)
+    try:
+        check_keys(doc, schema, str(path))
+    except ValueError as exc:
+        raise _data_error(str(path), exc) from None
+    out: dict[str, dict[str, tuple]] = {}
+    for name, keys in schema.items():
+        tab = _complete_table(doc, name, tuple(keys), path)
+        out[name] = {}
+        for key, entry in tab.items():
+            where = f"{path} [{name}] {key}"
+            try:
+                entry = dict(table(entry, where))
+                check_keys(entry, ("value", "unit", "reason"), where)
+                check_complete(entry, ("value", "unit", "reason"), where)
+                value = finite_float(entry["value"], f"{where}: value")
+            except ValueError as exc:
+                raise _data_error(where, exc) from None
+            unit, reason = entry["unit"], entry["reason"]
+            if not isinstance(unit, str):
+                raise DataError(f"{where}: unit must be a string, got {unit!r}")
+            if not isinstance(reason, str) or not reason.strip():
+                raise DataError(f"{where}: reason must be a non-empty string (say why this "
+                                f"number), got {reason!r}")
+            out[name][key] = (value, unit, reason)
+    return out
+
+
 #: the keys every scenario table of ``scenarios.toml`` states itself (not in ``[defaults]``):
 #: they are what tells the scenarios apart, so leaving one out must be an error, not a default
 SCENARIO_OWN_KEYS = ("description", "mass_scale", "length_scale", "noise_amplitude",
@@ -535,10 +597,13 @@ def check_dataset(data, name: str = "data") -> Dataset:
 def load_dataset(folder: str | Path | None = None) -> Dataset:
     """Read ``plant.toml``, ``gains.toml`` and ``scenarios.toml`` from a folder.
 
+    The folder must also hold ``thresholds.toml`` (:data:`DATA_FILES`); the claims ledger reads
+    it (:func:`load_thresholds`).
+
     Parameters
     ----------
     folder : str or pathlib.Path, optional
-        A folder holding the three files (:data:`DATA_FILES`); default the set shipped with the
+        A folder holding the files of :data:`DATA_FILES`; default the set shipped with the
         package (:func:`packaged_data_folder`: the paper's Table 2, eq. (67), Remark 3).
 
     Returns

@@ -465,8 +465,9 @@ def test_linear_boundary_agrees_with_simulation(plant, controllers, scenarios, d
 
 def test_limit_cycle_matches_the_prediction(plant, controllers, scenarios):
     """1 kHz with the delay: the simulated limit cycle sits at f_s / 6 (the nearest whole number
-    of samples per period to the predicted frequency) and its amplitude in s is within 25 % of
-    the describing function's."""
+    of samples per period to the predicted frequency) and its amplitude in s is within 15 % of
+    the describing function's (the agreement measured: the simulated amplitude lies 14 % below
+    the prediction; the describing function keeps only the fundamental of a bang-bang torque)."""
     law = controllers["proposed"]
     _, osc = dg.limit_cycle_run(plant, law, scenarios["nominal"], 1e-3, 1, duration=2.0)
     pred = dg.limit_cycle_prediction(plant, law, 0.3, 1e-3, 1)
@@ -474,7 +475,8 @@ def test_limit_cycle_matches_the_prediction(plant, controllers, scenarios):
     assert osc["s"][j]["frequency"] == pytest.approx(1000 / 6, rel=0.01)
     assert osc["s"][j]["frequency_crossings"] == pytest.approx(1000 / 6, rel=0.01)
     assert pred["frequency"] == pytest.approx(1000 / 6, rel=0.03)
-    assert osc["s"][j]["amplitude"] == pytest.approx(pred["s_amplitude"], rel=0.25)
+    assert osc["s"][j]["amplitude"] == pytest.approx(pred["s_amplitude"], rel=0.15)
+    assert osc["s"][j]["amplitude"] < pred["s_amplitude"]
     assert osc["tau"][j]["amplitude"] == pytest.approx(law.h[j], rel=0.05)  # bang-bang at +-h
 
 
@@ -488,26 +490,41 @@ def _empty_run():
                             np.zeros(0, bool)))
 
 
-def test_ledger_row(plant, controllers):
-    """Registered in the ledger; refuted for Remark 3 (the delay), supported for a wide layer."""
+def test_ledger_row(plant, controllers, scenarios):
+    """The extension finding on the [digital] controller: refuted for Remark 3 (the delay),
+    supported for a wide layer; its rate and delay are the scenario's, nowhere else."""
     from ptsmc.audit.claims import paper_registry
     from ptsmc.audit.ledger import build_ledger, format_ledger
 
     assert paper_registry()["remark3_1khz"] is claims_digital.LEDGER_CLAIM
+    assert claims_digital.LEDGER_CLAIM.kind == "extension"
     reg = {"remark3_1khz": claims_digital.LEDGER_CLAIM}
-    law = controllers["proposed"]
-    ex = claims_digital.ledger_extras(plant, law)
+    law, sc = controllers["proposed"], scenarios["digital"]
+    ex = claims_digital.ledger_extras(plant, law, sc)
     d = ex[claims_digital.LEDGER_KEY]
+    assert d["rate"] == 1.0 / sc.control_period and d["delay"] == sc.control_delay
     assert d["radius"][0] < 1.0 < d["radius"][1]
-    assert d["lowest_rate"][0] < 1000.0 < d["lowest_rate"][1]
+    assert d["lowest_rate"][0] < d["rate"] < d["lowest_rate"][1]
+    # the radius without delay is the slow sliding pole e^(-c T), present at any rate (hand);
+    # the fast pole of the sampled PD is about 1 - T kd / m_min (frictionless ZOH, first order)
+    assert d["radius"][0] == pytest.approx(d["slow_pole"], rel=1e-12)
+    assert d["slow_pole"] == pytest.approx(math.exp(-law.c[0] * sc.control_period), rel=1e-4)
+    m_min = _min_inertia(plant, 0.0)
+    assert d["fast_pole"] == pytest.approx(abs(1 - sc.control_period * law.h[0] / law.phi / m_min),
+                                           rel=0.05)
     [row] = build_ledger([_empty_run()], registry=reg, extras=ex)
-    assert row.verdict == "refuted"
-    assert "one-sample delay" in format_ledger([row])
+    assert row.verdict == "refuted" and row.kind == "extension"
+    text = " ".join(format_ledger([row]).split())
+    assert "1-sample delay" in text and "about e^(-c T) = 0.995" in text
+    assert "summary of the extension" in text
     wide = dataclasses.replace(law, phi=0.2)
-    [row] = build_ledger([_empty_run()], registry=reg, extras=claims_digital.ledger_extras(plant, wide))
+    [row] = build_ledger([_empty_run()], registry=reg,
+                         extras=claims_digital.ledger_extras(plant, wide, sc))
     assert row.verdict == "supported"
     [row] = build_ledger([_empty_run()], registry=reg)
     assert row.verdict == "not checked"
+    with pytest.raises(InputError, match="scenario 'nominal' must be sampled"):
+        claims_digital.ledger_extras(plant, law, scenarios["nominal"])
 
 
 def _digital_table(key, value):

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import PAPER, proposed_with
+from helpers import PAPER
 
 from ptsmc.analysis.lmi import design as lmi_design
 from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.lmi import verify
 from ptsmc.analysis.lmi.verify import check_certificate, is_hurwitz
+from ptsmc.errors import InputError
 from ptsmc.problem.plant import InertiaBounds
 
 LAW = PAPER.controllers["proposed"]
@@ -44,17 +45,17 @@ def test_free_x_relaxation_is_not_a_p_controller():
 @pytest.mark.parametrize("eps, match", [(0.0, "eps must be > 0"), (-1.0, "eps must be > 0"),
                                         (float("nan"), "eps must be finite")])
 def test_paper_lmi_bad_eps(eps, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         lmi_paper.paper_lmi(eps=eps)
 
 
 def test_paper_lmi_bad_solver():
-    with pytest.raises(ValueError, match="solver must be one of"):
+    with pytest.raises(InputError, match="solver must be one of"):
         lmi_paper.paper_lmi(solver="matlab")
 
 
 def test_paper_lmi_bad_kp():
-    with pytest.raises(ValueError, match=r"kp\[1\] must be >= 0, got -1.0"):
+    with pytest.raises(InputError, match=r"kp\[1\] must be >= 0, got -1.0"):
         lmi_paper.paper_lmi(kp=(5.0, -1.0))
 
 
@@ -133,20 +134,67 @@ def test_forged_dual_certificates_fail():
     damped = A.copy()
     damped[2:, 2:] = -np.eye(2)
     assert not lmi_paper.check_infeasibility_certificate(damped, d).valid
-    with pytest.raises(ValueError, match="A is Hurwitz"):
+    with pytest.raises(InputError, match="A is Hurwitz"):
         lmi_paper.infeasibility_certificate(damped)
 
 
-def test_paper_status_is_infeasible_with_the_solver_word_kept():
-    out = lmi_paper.paper_lmi(kp=(5.0, 5.0)).to_dict()
-    assert out["status"] == "infeasible" and out["problem_status"] == "infeasible"
-    assert out["solver_claimed_status"] == "unknown"     # what cvxopt 1.3.3 claims here
-    proof = out["infeasibility_proof"]
-    assert proof["dual"]["valid"] and proof["trace_A"] == 0.0
-    assert proof["eq49_on_eigenvector"] == pytest.approx(2.0)   # gamma^2 |P v|^2 + |v|^2, P = I
-    # cvxopt's own Farkas ray, checked by the same numpy code
-    sd = proof["solver_dual"]
-    assert sd["valid"] and sd["residual"] < 1e-6 and sd["Z_min_eig"] > -1e-9
+def _farkas_check(A, Z, W, u, tol):
+    """The theorem of alternatives for F(P, beta) = F0 + F_P(P) + beta F_b < 0, P > 0, beta > 0,
+    written here from its definition (notebook 04, section 3, step 4), numpy only."""
+    A, Z, W = (np.asarray(x, float) for x in (A, Z, W))
+    n = A.shape[0]
+    ok = np.linalg.eigvalsh(Z).min() >= -tol and np.linalg.eigvalsh(W).min() >= -tol and u >= -tol
+    for i in range(n):
+        for j in range(i, n):
+            E = np.zeros((n, n))
+            E[i, j] = E[j, i] = 1.0
+            FP = np.block([[E @ A + A.T @ E, E], [E, np.zeros((n, n))]])
+            ok &= abs(np.sum(Z * FP) - np.sum(W * E)) <= tol
+    ok &= abs(-np.trace(Z[n:, n:]) - u) <= tol          # <Z, F_b>, F_b = diag(0, -I)
+    return bool(ok and np.trace(Z[:n, :n]) > tol)        # <Z, F0>, F0 = diag(I, 0)
+
+
+def test_the_json_farkas_certificate_rechecks_from_the_json_alone(rng):
+    import json
+
+    from ptsmc.audit.lmi_report import lmi_summary
+
+    out = json.loads(json.dumps(lmi_summary(LAW, PAPER.plant)))      # what --json prints
+    p = out["paper"]
+    assert p["status"] == "infeasible" and p["problem_status"] == "infeasible"
+    cert = p["infeasibility_proof"]["certificate"]
+    A, Z, W = (np.asarray(cert[k], float) for k in ("A", "Z", "W"))
+    u = float(cert["u"])
+    # the LMI's data: A is A_new = [[0, I], [-Kp, 0]] of the law's kp
+    np.testing.assert_array_equal(A, np.block([[np.zeros((2, 2)), np.eye(2)],
+                                               [-np.diag(LAW.kp), np.zeros((2, 2))]]))
+    assert _farkas_check(A, Z, W, u, 1e-12)
+    # what it proves: <Z, F(P, beta)> = <Z, F0> + <W, P> + u beta > 0 for every P > 0, beta > 0,
+    # so no F(P, beta) is negative definite (Z >= 0, Z != 0)
+    for _ in range(20):
+        R = rng.normal(size=(4, 4))
+        P = R @ R.T + 1e-3 * np.eye(4)
+        beta = rng.uniform(1e-6, 10.0)
+        F = np.block([[P @ A + A.T @ P + np.eye(4), P], [P, -beta * np.eye(4)]])
+        assert np.sum(Z * F) == pytest.approx(np.trace(Z[:4, :4]) + np.sum(W * P) + u * beta)
+        assert np.sum(Z * F) > 0 and np.linalg.eigvalsh(F).max() > 0
+    # cvxopt's own Farkas ray, rechecked by the same hand-written code at the solver's accuracy
+    res = lmi_paper.paper_lmi(kp=LAW.kp)
+    d = res.solver_dual
+    assert _farkas_check(A, d.Z, d.W, d.u, 1e-6)
+    assert p["infeasibility_proof"]["solver_dual"]["valid"] is True
+
+
+def test_the_closed_form_certificate_by_hand():
+    # kp = (5, 7): the smaller gain's eigenvector v = (e1, j sqrt(5) e1) / sqrt(6):
+    # Re(v v*) = diag(1, 0, 5, 0) / 6, W = 0 (Re lambda = 0), u = 0
+    d = lmi_paper.diagonal_kp_certificate((5.0, 7.0))
+    want = np.zeros((8, 8))
+    want[0, 0], want[2, 2] = 1 / 6, 5 / 6
+    np.testing.assert_allclose(d.Z, want, rtol=1e-15)
+    assert np.all(d.W == 0) and d.u == 0 and d.eigenvalue == pytest.approx(1j * np.sqrt(5))
+    assert _farkas_check(lmi_paper.anew((5.0, 7.0)), d.Z, d.W, d.u, 1e-12)
+    assert not _farkas_check(lmi_paper.anew((7.0, 5.0)), d.Z, d.W, d.u, 1e-9)   # other joint
 
 
 def test_solver_dual_is_refused_when_it_is_wrong():
@@ -211,7 +259,7 @@ def test_inertia_vertices_table2(plant):
 
 def test_inertia_vertices_reject_singular_box():
     b = InertiaBounds(m11=(1.0, 2.0), m12=(0.0, 2.0), m22=(1.0, 1.0), q2_range=(0.0, 1.0))
-    with pytest.raises(ValueError, match="not positive definite"):
+    with pytest.raises(InputError, match="not positive definite"):
         lmi_design.inertia_vertices(b)
 
 
@@ -325,65 +373,79 @@ def test_perturbed_plant_box_is_also_certified(plant):
 def test_certify_bad_input(kw, match, plant):
     args = {"kp": LAW.kp, "h": LAW.h, "c": LAW.c, "phi": LAW.phi,
             "bounds": plant.inertia_bounds()} | kw
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         lmi_design.certify_boundary_layer(**args)
 
 
 def test_channel_ceiling_refuses_unequal_gains(plant):
-    with pytest.raises(ValueError, match="equal gains on both joints"):
+    with pytest.raises(InputError, match="equal gains on both joints"):
         lmi_design.channel_ceiling((LAW.kp[0], LAW.kp[0] + 1), LAW.h, LAW.c, LAW.phi,
                                    plant.inertia_bounds())
 
 
 @pytest.fixture(scope="module")
 def design(plant):
-    """The least-gain design over a small kp grid (given out of order), Remark 3 h, c, phi."""
+    """The design over a small kp grid (given out of order), keeping the paper's kp."""
     return lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
-                                            kp_grid=(50.0, 0.0, 5.0))
+                                            kp_grid=(50.0, 0.0), keep=LAW.kp[0])
 
 
 def test_design_gamma_is_flat_in_kp(design):
-    # acceleration channel: gamma is set by h/phi and the largest inertia; the numpy ceiling moves
-    # by < 1e-4 between kp = 0 and 50, and the SDP optimum sits just below it at every kp
-    assert np.all(np.isfinite(design.gamma_opt))
-    assert np.ptp(design.gamma_ceiling) < 1e-4 * design.gamma_ceiling.max()
+    # acceleration channel: gamma is set by h/phi and the largest inertia. An independent H-inf
+    # (a frequency sweep written here) at the heaviest vertex moves by < 1e-4 between kp = 0,
+    # 5 and 50, and the SDP optimum sits just below the ceiling at every kp
+    M = np.array([[14.0, 2.0], [2.0, 1.0]])
+    sweep = []
+    for k in design.kp_grid:
+        kt = k + LAW.h[0] * LAW.c[0] / LAW.phi
+        Mi = np.linalg.inv(M)
+        sweep.append(1 / _sweep_hinf(np.block([[np.zeros((2, 2)), np.eye(2)],
+                                               [-kt * Mi, -KD * Mi]]), B_ACC))
+    assert np.ptp(sweep) < 1e-4 * max(sweep)
+    np.testing.assert_allclose(design.gamma_ceiling, sweep, rtol=1e-6)
     assert np.all(design.gamma_opt <= design.gamma_ceiling * (1 + 1e-6))
     assert np.all(design.gamma_opt >= 0.97 * design.gamma_ceiling)
-    assert np.ptp(design.gamma_opt) < 1e-3 * design.gamma_opt.max()
 
 
-def test_design_prefers_least_gain_among_equal_certificates(design, plant, rng):
-    assert design.equal.all() and design.gamma_rtol == 0.01
-    assert design.kp == 0.0 and np.all(design.certificate.kp == 0.0)
-    # the kp = 0 certificate, re-checked with own code (stiffness h c / phi only)
+def test_the_lmi_does_not_determine_kp_so_the_design_keeps_the_paper_s(design, plant, rng):
+    assert sorted(design.kp_grid) == [0.0, LAW.kp[0], 50.0]        # keep added to the grid
+    assert design.equal.all() and design.kept and design.kp == LAW.kp[0]
+    # the kept certificate, re-checked with own code (stiffness kp + h c / phi)
     cert = design.certificate
     for M in _box_samples(plant.inertia_bounds(), rng, 30):
-        Mi = np.linalg.inv(M)
-        A = np.block([[np.zeros((2, 2)), np.eye(2)], [-LAW.h[0] * LAW.c[0] / LAW.phi * Mi, -KD * Mi]])
+        A = _loop(M)
         S = np.block([[cert.P @ A + A.T @ cert.P + np.eye(4), cert.gamma * cert.P @ B_ACC],
                       [cert.gamma * B_ACC.T @ cert.P, -np.eye(2)]])
         assert np.linalg.eigvalsh(S).max() < 0
 
 
-def test_design_without_tolerance_is_the_argmax_full_channel(plant):
-    # contrast channel B = I, where gamma rises with kp by 3.5e-4 (well above solver accuracy)
+def test_a_certificate_that_prefers_a_kp_is_followed(plant):
+    # contrast channel B = I, where gamma rises with kp: by hand at s = 0 the ceiling is below
+    # c'/sqrt(1 + c'^2), c' = c + kp phi / h, which grows with kp; with no tolerance the design
+    # leaves keep = 0 for the grid's largest gamma
     d = lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
-                                         kp_grid=(0.0, 50.0), gamma_rtol=0.0, channel="full")
-    assert d.equal.tolist() == [False, True] and d.kp == 50.0
+                                         kp_grid=(0.0, 50.0), gamma_rtol=0.0, channel="full",
+                                         keep=0.0)
+    assert d.gamma_opt[1] > d.gamma_opt[0]
+    assert d.equal.tolist() == [False, True] and d.kp == 50.0 and not d.kept
 
 
 @pytest.mark.parametrize("rtol, match", [(1.0, "gamma_rtol must be < 1"),
                                          (-0.1, "gamma_rtol must be >= 0"),
                                          (float("nan"), "gamma_rtol must be finite")])
 def test_design_bad_tolerance(rtol, match, plant):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
-                                         kp_grid=(5.0,), gamma_rtol=rtol)
+                                         kp_grid=(5.0,), gamma_rtol=rtol, keep=5.0)
 
 
 def test_design_bad_grid(plant):
-    with pytest.raises(ValueError, match="kp_grid must be a non-empty sequence"):
-        lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(), kp_grid=())
+    with pytest.raises(InputError, match="kp_grid must be a non-empty sequence"):
+        lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(), kp_grid=(),
+                                         keep=5.0)
+    with pytest.raises(InputError, match="keep must be >= 0"):
+        lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
+                                         kp_grid=(1.0,), keep=-1.0)
 
 
 def test_json_summary_shape():
@@ -391,7 +453,7 @@ def test_json_summary_shape():
     out = lmi_summary(LAW, PAPER.plant)
     assert set(out) == {"paper", "paper_free_X", "design"}
     assert out["paper"]["status"] == "infeasible" and out["paper"]["beta"] is None
-    assert out["paper"]["infeasibility_proof"]["dual"]["valid"] is True
+    assert out["paper"]["infeasibility_proof"]["certificate"]["check"]["valid"] is True
     d = out["design"]
     assert d["channel"] == "acceleration" and np.array(d["B"]).tolist() == B_ACC.tolist()
     assert np.array(d["A"]).shape == (4, 4) and np.array(d["P"]).shape == (4, 4)
@@ -408,39 +470,49 @@ def test_json_summary_shape():
     assert g < d["ceiling"] == min(d["vertex_ceilings"])
 
 
-def test_ultimate_bound_holds_along_a_simulation(plant, controllers, scenarios, certificate):
+def test_the_measured_perturbation_is_the_physics(plant, controllers, scenarios, certificate):
+    """g of the certificate along a real run equals M^-1 (M qd'' + N + F - d) inside the layer,
+    eq. (1) written out here for Table 2 (not the package's plant functions), and it does not
+    vanish at x = 0."""
     from ptsmc.simulation.rows import make_rows
     from ptsmc.simulation.simulate import simulate
 
-    rows = make_rows([controllers["proposed"]], [scenarios["nominal"], scenarios["disturbance"]],
-                     plant)
-    res = simulate(rows, duration=1.5, dt=1e-3, seed=0)
-    for i in range(len(rows)):
-        u = verify.ultimate_bound(res, i, certificate, t_late=1.0)
-        assert u.in_box and u.g_outside < 1e-9         # the kinematic rows are exact: channel [0; I]
-        assert np.all(u.x_norm <= u.bound * (1 + 1e-6))   # the comparison lemma, sample by sample
-        late = u.t >= 1.0
-        assert u.x_norm[late].max() <= u.steady
-        assert u.s_bound > certificate.phi                # the bound leaves the boundary layer
+    res = simulate(make_rows([controllers["proposed"]], [scenarios["disturbance"]], plant),
+                   duration=1.0, dt=1e-3, seed=0)
+    u = verify.ultimate_bound(res, 0, certificate, t_late=0.5)
+    q1, q2 = res.q[0].T
+    w1, w2 = res.dq[0].T
+    m1, m2, l1, l2, v, pc = 10.0, 1.0, 1.0, 1.0, 0.1, 0.1            # Table 2
+    a = m2 * l1 * l2
+    M = np.empty((res.t.size, 2, 2))
+    M[:, 0, 0] = (m1 + m2) * l1**2 + m2 * l2**2 + 2 * a * np.cos(q2)
+    M[:, 0, 1] = M[:, 1, 0] = m2 * l2**2 + a * np.cos(q2)
+    M[:, 1, 1] = m2 * l2**2
+    N = np.stack([-a * (2 * w1 * w2 + w2**2) * np.sin(q2), a * w1**2 * np.sin(q2)], -1)
+    F = v * res.dq[0] + pc * np.sign(res.dq[0])
+    d = 5.0 * np.sin(3.0 * res.t)[:, None] * np.ones(2)               # scenario 3
+    w = np.einsum("tij,tj->ti", M, res.ddqd) + N + F - d
+    g = np.linalg.solve(M, w[..., None])[..., 0]
+    # inside the layer (|s_i| <= phi, both joints) the law is the PD of A(M) and g is exactly
+    # M^-1 w; outside it the saturation is part of g (the reaching phase, the first 14 ms)
+    s_ = res.de[0] + np.asarray(LAW.c) * res.e[0]
+    inside = np.all(np.abs(s_) <= LAW.phi, axis=1)
+    assert inside.mean() > 0.98 and not inside[0]
+    np.testing.assert_allclose(u.g_norm[inside], np.linalg.norm(g[inside], axis=1), rtol=1e-6,
+                               atol=1e-9)
+    assert u.g_outside < 1e-9                        # the kinematic rows are exact: B = [0; I]
+    late = res.t >= 0.5
+    assert np.linalg.norm(g[late], axis=1).min() > 0.1     # g ~ M^-1 (M qd'' - d): not 0 at x = 0
+    # the ultimate bound of the docstring, by hand from P, gamma and the late |g| (all inside)
+    assert inside[late].all()
+    P = certificate.P
+    lam = np.linalg.eigvalsh(P)
+    want = np.linalg.norm(g[late], axis=1).max() / certificate.gamma * np.sqrt(lam.max() / lam.min())
+    assert u.steady == pytest.approx(want, rel=1e-6)
+    assert u.in_box
     other = simulate(make_rows([controllers["proposed"]], [scenarios["nominal"]],
                                plant.perturbed(1.5, 1.0)), duration=0.2, dt=1e-3, seed=0)
     assert not verify.ultimate_bound(other, 0, certificate).in_box     # heavier arm: outside
-
-
-@pytest.mark.parametrize("source", ["paper", "design"], ids=["paper-kp", "designed-kp"])
-def test_certified_gains_track_in_all_four_scenarios(source, dataset, request):
-    from ptsmc.simulation.rows import make_rows
-    from ptsmc.simulation.simulate import simulate
-
-    kp = LAW.kp[0] if source == "paper" else request.getfixturevalue("design").kp
-
-    rows = make_rows([proposed_with(kp=(kp, kp))], dataset.paper_scenarios, PAPER.plant)
-    res = simulate(rows, duration=5.0, dt=1e-3, seed=0)
-    late = res.t >= 1.0
-    for i, row in enumerate(rows):
-        peak = np.abs(res.e[i][late]).max()
-        bound = 1e-2 if row.scenario.name == "noise" else 2e-3     # [rad], after the 1 s transient
-        assert peak < bound, f"{row.scenario.name}: max |e| = {peak:.3g} rad >= {bound} rad"
 
 
 def test_standard_lmi_at_interior_points_agrees(certificate, plant, rng):

@@ -9,7 +9,7 @@ import pytest
 
 from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.lmi import sdp
-from ptsmc.errors import SolverError
+from ptsmc.errors import InputError, SolverError
 
 
 def _free_x_problem(eps: float) -> pc.Problem:
@@ -76,7 +76,7 @@ def test_converging_problem_is_unaffected():
     ({"stall": "ignore"}, "stall must be 'raise' or 'status', got 'ignore'"),
 ])
 def test_budget_arguments_are_validated(kw, msg):
-    with pytest.raises(ValueError, match=msg.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(InputError, match=msg.replace("(", r"\(").replace(")", r"\)")):
         sdp.solve(pc.Problem(), "cvxopt", **kw)
 
 

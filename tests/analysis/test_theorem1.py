@@ -6,10 +6,16 @@ import numpy as np
 import pytest
 
 from ptsmc.analysis import theorem1 as th
+from ptsmc.audit.ledger import Thresholds
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.plant import InertiaBounds
 from ptsmc.problem.reference import Reference
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate
+
+#: the ledger's error box (data/thresholds.toml [error_box]): no default in theorem1
+_TH = Thresholds.from_data()
+BOX = {"e_max": _TH.e_max, "de_max": _TH.de_max}
 
 STATE = dict(q=[[0.0, 0.0]], dq=[[1.0, 0.0]], ddq=[[0.5, -1.0]], ddqd=[[0.1, 0.0]],
              e=[[0.01, -0.02]], de=[[0.2, 0.3]])
@@ -35,13 +41,13 @@ def test_condition18_batched_equals_looped(plant, rng):
 
 def test_condition18_bad_input(plant):
     bad = dict(STATE, e=[[0.0, 0.0, 0.0]])
-    with pytest.raises(ValueError, match=r"e must have shape \(2,\), \(T, 2\)"):
+    with pytest.raises(InputError, match=r"e must have shape \(2,\), \(T, 2\)"):
         th.condition18_rhs(**bad, plant=plant, kp=(5, 5), c=(5, 5))
-    with pytest.raises(ValueError, match="ddq must be finite"):
+    with pytest.raises(InputError, match="ddq must be finite"):
         th.condition18_rhs(**dict(STATE, ddq=[[np.nan, 0.0]]), plant=plant, kp=(5, 5), c=(5, 5))
-    with pytest.raises(ValueError, match=r"c\[0\] must be > 0"):
+    with pytest.raises(InputError, match=r"c\[0\] must be > 0"):
         th.condition18_rhs(**STATE, plant=plant, kp=(5, 5), c=(0.0, 5.0))
-    with pytest.raises(ValueError, match="plant must be a Plant"):
+    with pytest.raises(InputTypeError, match="plant must be a Plant"):
         th.condition18_rhs(**STATE, plant="arm", kp=(5, 5), c=(5, 5))
 
 
@@ -94,31 +100,32 @@ def test_reaching_check_hand_computed():
 
 def test_grid_given_ddq_matches_brute_force(plant, reference):
     res = th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference,
-                              ddq_max=(1.0, 1.0), q2_points=5, dq_points=3)
+                              ddq_max=(1.0, 1.0), q2_points=5, dq_points=3, **BOX)
     rb = reference.bounds()
-    q2 = np.linspace(0.2 - 0.05, 0.4 + 0.05, 5)
-    w1 = np.linspace(-(0.1 + 0.5), 0.1 + 0.5, 3)
-    w2 = np.linspace(-(0.1 + 0.5), 0.1 + 0.5, 3)
+    e, de = BOX["e_max"], BOX["de_max"]
+    q2 = np.linspace(0.2 - e, 0.4 + e, 5)               # qd2 = 0.3 + 0.1 cos t: [0.2, 0.4]
+    w1 = np.linspace(-(0.1 + de), 0.1 + de, 3)          # |qd_i'| <= 0.1
+    w2 = np.linspace(-(0.1 + de), 0.1 + de, 3)
     best = np.full(2, -np.inf)
     for a in q2:
         for b in w1:
             for c in w2:
                 r = th.condition18_rhs([0, a], [b, c], [1.0, 1.0], rb["ddqd"], [0.0, 0.0],
-                                       [0.5, 0.5], plant=plant, kp=(5, 5), c=(5, 5))
+                                       [de, de], plant=plant, kp=(5, 5), c=(5, 5))
                 best = np.maximum(best, r)
     np.testing.assert_allclose(res.h_required, best, rtol=1e-12)
     assert np.all(res.satisfied)
 
 
 def test_grid_self_consistent_table2_has_no_finite_h(plant, reference):
-    res = th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference)
+    res = th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, **BOX)
     assert np.all(np.isinf(res.h_required)) and not res.satisfied.any()
     assert res.detail["max_spectral_radius_B"] > 1.0
 
 
 def test_grid_without_coupling_is_finite(plant, reference):
     b = InertiaBounds((10.0, 14.0), (0.0, 0.0), (1.0, 1.0), (-np.pi, np.pi))
-    kw = dict(h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, bounds=b)
+    kw = dict(h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, bounds=b, **BOX)
     res = th.condition18_grid(plant, **kw)
     direct = th.condition18_grid(plant, **kw, ddq_max=(0.0, 0.0))
     np.testing.assert_allclose(res.h_required, direct.h_required, rtol=1e-6)
@@ -126,10 +133,14 @@ def test_grid_without_coupling_is_finite(plant, reference):
 
 
 def test_grid_bad_input(plant, reference):
-    with pytest.raises(ValueError, match="q2_points must be an integer >= 2"):
-        th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, q2_points=1)
-    with pytest.raises(ValueError, match="e_max must be > 0"):
-        th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, e_max=0.0)
+    with pytest.raises(InputError, match="q2_points must be an integer >= 2"):
+        th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference,
+                            q2_points=1, **BOX)
+    with pytest.raises(InputError, match="e_max must be > 0"):
+        th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference,
+                            e_max=0.0, de_max=BOX["de_max"])
+    with pytest.raises(TypeError, match="e_max"):      # no default: a choice the data states
+        th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference)
 
 
 @pytest.fixture(scope="module")
@@ -153,9 +164,9 @@ def test_condition18_runs_matches_trajectory_calls(batch):
 
 
 def test_condition18_runs_bad_input(batch):
-    with pytest.raises(ValueError, match="no noise-free row of controller 'nobody'"):
+    with pytest.raises(InputError, match="no noise-free row of controller 'nobody'"):
         th.condition18_runs(batch, controller="nobody")
-    with pytest.raises(ValueError, match="controller 'ctc' has no h, c"):
+    with pytest.raises(InputError, match="controller 'ctc' has no h, c"):
         th.condition18_runs(batch, controller="ctc")
 
 
@@ -210,19 +221,19 @@ def test_least_reaching_gain_equals_fixed_point_iteration(rng):
 
 
 def test_reaching_lp_table2(plant, reference):
-    res = th.reaching_lp(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference)
+    res = th.reaching_lp(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, **BOX)
     assert np.all(np.isfinite(res.h_least)) and res.h_least[1] < res.h_least[0] < 55
     # equal gains fail on joint 1 wherever m12 > m22: W11 h - |W12| h = (m22 - m12) h / det < 0
     assert not res.satisfied and res.margin[0] < 0 < res.margin[1]
     # the least pair passes (up to the LP's tolerance), and a gain just below it does not
     up = th.reaching_lp(plant, h=res.h_least * (1 + 1e-6) + 1e-9, kp=(5, 5), c=(5, 5),
-                        reference=reference)
+                        reference=reference, **BOX)
     down = th.reaching_lp(plant, h=res.h_least * (1 - 1e-3), kp=(5, 5), c=(5, 5),
-                          reference=reference)
+                          reference=reference, **BOX)
     assert up.satisfied and not down.satisfied
     # a disturbance bound raises the least pair
     dist = th.reaching_lp(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference,
-                          d_max=(5.0, 5.0))
+                          d_max=(5.0, 5.0), **BOX)
     assert np.all(dist.h_least > res.h_least)
 
 
@@ -243,11 +254,77 @@ def test_reaching_lp_hand_computed():
 
 
 def test_reaching_lp_bad_input(plant, reference):
-    with pytest.raises(ValueError, match="reference must be a Reference"):
-        th.reaching_lp(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=None)
-    with pytest.raises(ValueError, match="plant must be a Plant"):
-        th.reaching_lp("arm", h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference)
-    with pytest.raises(ValueError, match="M must be positive definite"):
+    with pytest.raises(InputTypeError, match="reference must be a Reference"):
+        th.reaching_lp(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=None, **BOX)
+    with pytest.raises(InputTypeError, match="plant must be a Plant"):
+        th.reaching_lp("arm", h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference, **BOX)
+    with pytest.raises(InputError, match="M must be positive definite"):
         th.least_reaching_gain([[[1.0, 2.0], [2.0, 1.0]]], [[1.0, 1.0]])
-    with pytest.raises(ValueError, match="M must have shape"):
+    with pytest.raises(InputError, match="M must have shape"):
         th.least_reaching_gain([[1.0, 2.0], [2.0, 1.0]], [[1.0, 1.0]])
+
+
+# ---- the three readings of (18), named as the ledger names them --------------------------------
+
+
+def test_condition18_with_the_runs_peak_accelerations(batch, plant, reference):
+    """(18) with the runs' peak |q''| at every grid state: joint 1 needs more than h = 55.
+
+    Independent of condition18_grid's vectorised code: the brute-force maximum of
+    condition18_rhs (the printed right-hand side) over the same grid states."""
+    rows = [batch.index("proposed", s) for s in ("nominal", "uncertainty", "disturbance")]
+    peak = np.max([np.abs(batch.ddq[i]).max(axis=0) for i in rows], axis=0)
+    g = th.condition18_grid(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference,
+                            ddq_max=peak, d_max=(5.0, 5.0), q2_points=7, dq_points=3, **BOX)
+    rb = reference.bounds()
+    e, de = BOX["e_max"], BOX["de_max"]
+    best = np.full(2, -np.inf)
+    for a in np.linspace(0.2 - e, 0.4 + e, 7):
+        for b in np.linspace(-(0.1 + de), 0.1 + de, 3):
+            for c in np.linspace(-(0.1 + de), 0.1 + de, 3):
+                best = np.maximum(best, th.condition18_rhs(
+                    [0, a], [b, c], peak, rb["ddqd"], [0.0, 0.0], [de, de], plant=plant,
+                    kp=(5, 5), c=(5, 5), d_max=(5.0, 5.0)))
+    np.testing.assert_allclose(g.h_required, best, rtol=1e-12)
+    assert g.h_required[0] > 55 > g.h_required[1]       # fails joint 1 only
+    along = th.condition18_runs(batch)                    # the pointwise reading: passes
+    assert all(r.satisfied.all() for r in along.values())
+
+
+# ---- where the exact-inertia chain regains finiteness; equal gains; the reaching time ----------
+
+
+def test_coupling_crossing_by_hand(plant):
+    # Table 2: m11 = 12 + 2 cos q2, m12 = 1 + cos q2, m22 = 1. rho = 1 where
+    # sqrt(m11 m22) = 2 m12, i.e. 12 + 2c = 4 (1 + c)^2: 4 c^2 + 6 c - 8 = 0,
+    # c = (-6 + sqrt(36 + 128)) / 8 (the root in [-1, 1])
+    c = (-6 + np.sqrt(164.0)) / 8
+    q2 = th.coupling_crossing(plant)
+    assert q2 == pytest.approx(np.arccos(c), abs=1e-10)
+    r = th.coupling_radius(plant, [q2 - 1e-6, q2, q2 + 1e-6])["exact"]
+    assert r[0] > 1 > r[2] and r[1] == pytest.approx(1.0, abs=1e-8)
+    # a 1-degree grid reads the last angle with rho >= 1 a degree early
+    grid = th.coupling_radius(plant, np.linspace(0, np.pi, 181))
+    assert grid["q2"][grid["exact"] >= 1].max() < q2 - 0.01
+    with pytest.raises(InputError, match="q2_range must bracket rho = 1"):
+        th.coupling_crossing(plant, q2_range=(1.0, 2.0))
+
+
+def test_equal_gain_coefficients_by_hand(plant):
+    # q2 = 0: M = [[14, 2], [2, 1]], det 10, W = [[0.1, -0.2], [-0.2, 1.4]]:
+    # joint 1: 0.1 - 0.2 = (m22 - m12) / det = -0.1; joint 2: 1.4 - 0.2 = (m11 - m12) / det = 1.2
+    # q2 = pi/2: m12 = 1 = m22: joint 1's coefficient is 0
+    k = th.equal_gain_coefficients(plant, [0.0, np.pi / 2, 2.0])
+    np.testing.assert_allclose(k[0], [-0.1, 1.2], rtol=1e-12)
+    assert abs(k[1, 0]) < 1e-12 and k[2, 0] > 0            # cos q2 < 0: m12 < m22
+    with pytest.raises(InputError, match="q2 must be a finite 1-D array"):
+        th.equal_gain_coefficients(plant, [[0.0]])
+
+
+def test_reaching_time_hand_computed():
+    t = np.array([0.0, 0.1, 0.2, 0.3])
+    s = np.array([[0.3, 0.0], [0.1, 0.2], [0.04, 0.01], [0.0, 0.0]])
+    np.testing.assert_array_equal(th.reaching_time(t, s, 0.05), [0.2, 0.0])   # link 2 inside
+    assert np.isinf(th.reaching_time(t, np.full((4, 2), 1.0), 0.05)).all()
+    with pytest.raises(InputError, match="phi must be > 0"):
+        th.reaching_time(t, s, 0.0)

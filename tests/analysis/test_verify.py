@@ -11,6 +11,7 @@ from helpers import PAPER
 from ptsmc.analysis.lmi import design as lmi_design
 from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.lmi import verify
+from ptsmc.errors import InputError
 from ptsmc.simulation.result import SimulationResult
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate
@@ -51,12 +52,12 @@ def test_lyapunov_residual_small(rng):
 
 
 def test_lyapunov_refuses_non_hurwitz():
-    with pytest.raises(ValueError, match="A is not Hurwitz"):
+    with pytest.raises(InputError, match="A is not Hurwitz"):
         verify.lyapunov_P(np.array([[0.0, 1.0], [-4.0, 0.0]]))
 
 
 def test_lyapunov_refuses_indefinite_q():
-    with pytest.raises(ValueError, match="Q must be positive definite"):
+    with pytest.raises(InputError, match="Q must be positive definite"):
         verify.lyapunov_P(A_STABLE, np.diag([1.0, -1.0]))
 
 
@@ -66,7 +67,7 @@ def test_gamma_bound_hand_computed():
 
 
 def test_gamma_bound_rejects_indefinite_p():
-    with pytest.raises(ValueError, match="P must be positive definite"):
+    with pytest.raises(InputError, match="P must be positive definite"):
         verify.gamma_bound(np.diag([1.0, -4.0]), np.eye(2))
 
 
@@ -81,7 +82,7 @@ def test_gamma_ceiling_is_exact_for_a_scaled_identity(a):
 
 def test_gamma_ceiling_of_a_non_hurwitz_matrix_is_zero():
     assert verify.gamma_ceiling(lmi_paper.anew((5.0, 5.0))) == 0.0
-    with pytest.raises(ValueError, match="A must be a non-empty square matrix"):
+    with pytest.raises(InputError, match="A must be a non-empty square matrix"):
         verify.gamma_ceiling(np.ones((2, 3)))
 
 
@@ -108,7 +109,7 @@ def test_check_certificate_rejects_non_definite_p():
     (np.eye(2), np.eye(2), float("nan"), "gamma must be finite"),
 ], ids=["non-square", "non-symmetric", "wrong-size", "nan", "gamma0", "gamma-nan"])
 def test_check_certificate_bad_input(A, P, gamma, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         verify.check_certificate(A, P, gamma)
 
 
@@ -123,7 +124,7 @@ def test_schur_complement_demo_agrees(rng):
 
 
 def test_schur_complement_demo_bad_k():
-    with pytest.raises(ValueError, match="k must be an integer with 0 < k < 4"):
+    with pytest.raises(InputError, match="k must be an integer with 0 < k < 4"):
         verify.schur_complement_demo(np.eye(4), 4)
 
 
@@ -187,15 +188,15 @@ def test_perturbation_ratio_bad_input(linear_case, controllers):
     row, t, q, dq, ddq, _ = linear_case
     res = _hand_built_result(row, t, q, dq, ddq)
     law = controllers["proposed"]
-    with pytest.raises(ValueError, match=r"row must be an integer in 0..0, got 1"):
+    with pytest.raises(InputError, match=r"row must be an integer in 0..0, got 1"):
         verify.perturbation_ratio(res, 1, law)
-    with pytest.raises(ValueError, match=r"row must be an integer in 0..0, got True"):
+    with pytest.raises(InputError, match=r"row must be an integer in 0..0, got True"):
         verify.perturbation_ratio(res, True, law)
-    with pytest.raises(ValueError, match="certificate must have attributes kp, h, c, phi; "
+    with pytest.raises(InputError, match="certificate must have attributes kp, h, c, phi; "
                                          "ComputedTorqueController lacks h, c, phi"):
         verify.perturbation_ratio(res, 0, controllers["ctc"])
     empty = simulate(row, record_every=0)
-    with pytest.raises(ValueError, match="result has no recorded trajectories"):
+    with pytest.raises(InputError, match="result has no recorded trajectories"):
         verify.perturbation_ratio(empty, 0, law)
 
 
@@ -221,11 +222,11 @@ def test_hinf_norm_peak_at_dc_for_an_overdamped_mode():
 
 
 def test_hinf_norm_refuses_bad_input():
-    with pytest.raises(ValueError, match="A is not Hurwitz"):
+    with pytest.raises(InputError, match="A is not Hurwitz"):
         verify.hinf_norm(lmi_paper.anew((5.0, 5.0)))
-    with pytest.raises(ValueError, match=r"B must have shape \(2, m\)"):
+    with pytest.raises(InputError, match=r"B must have shape \(2, m\)"):
         verify.hinf_norm(-np.eye(2), np.ones((3, 1)))
-    with pytest.raises(ValueError, match=r"W must have shape \(p, 2\)"):
+    with pytest.raises(InputError, match=r"W must have shape \(p, 2\)"):
         verify.hinf_norm(-np.eye(2), None, np.ones((1, 3)))
 
 
@@ -242,5 +243,26 @@ def test_schur_block_with_a_channel_by_hand():
 def test_ultimate_bound_bad_input(linear_case, controllers):
     row, t, q, dq, ddq, _ = linear_case
     res = _hand_built_result(row, t, q, dq, ddq)
-    with pytest.raises(ValueError, match="certificate must have attribute P"):
+    with pytest.raises(InputError, match="certificate must have attribute P"):
         verify.ultimate_bound(res, 0, controllers["proposed"])
+
+
+def test_ultimate_bound_integrates_the_comparison_lemma_by_hand(linear_case, controllers):
+    # |g| = 5 at every sample (g = (0, 0, 3, -4) added to the linear loop), P = I, W = I,
+    # gamma = 2: V' = -V + 25/4 has V(t) = e^-t V(0) + 25/4 (1 - e^-t) exactly (alpha = 1,
+    # beta = 1/4), |x| <= sqrt(V), and the ultimate bound is 5 / gamma = 2.5
+    from types import SimpleNamespace as NS
+
+    row, t, q, dq, ddq, x = linear_case
+    res = _hand_built_result(row, t, q, dq, ddq - np.array([3.0, -4.0]))
+    law = controllers["proposed"]
+    Ms = row.plant.mass_matrix(q)
+    cert = NS(kp=law.kp, h=law.h, c=law.c, phi=law.phi, P=np.eye(4), gamma=2.0,
+              B=np.vstack([np.zeros((2, 2)), np.eye(2)]), W=np.eye(4),
+              M_vertices=np.stack([Ms.min(axis=0), Ms.max(axis=0)]))
+    u = verify.ultimate_bound(res, 0, cert, t_late=1.0)
+    np.testing.assert_allclose(u.g_norm, 5.0, rtol=1e-9)
+    V = np.exp(-t) * (x[0] @ x[0]) + 25.0 / 4.0 * (1.0 - np.exp(-t))
+    np.testing.assert_allclose(u.bound, np.sqrt(V), rtol=1e-9)
+    assert u.steady == pytest.approx(2.5, rel=1e-9) and u.decay_rate == pytest.approx(1.0)
+    assert u.s_bound == pytest.approx(np.sqrt(1 + max(law.c) ** 2) * 2.5) and u.in_box

@@ -1,12 +1,12 @@
 """ptsmc.audit.reproduce: the section 6 batch and every artefact the one command writes."""
 
+import copy
 import json
 
 import numpy as np
 import pytest
 from helpers import ROOT_DIR
 
-from ptsmc.analysis.lmi.verify import check_certificate
 from ptsmc.figures import paper as plots
 from ptsmc.figures import style
 from ptsmc.problem.controllers import COMPARED
@@ -33,24 +33,60 @@ def test_every_artefact_is_written(written):
     assert all(root in p.parents for p in paths)
 
 
-def test_lmi_summary_is_a_rechecked_certificate(written):
+def test_the_stored_lmi_record_rechecks_from_the_file_alone(written):
+    """lmi.json: the Farkas certificate re-checked with numpy from the file's own numbers, the
+    free-X K said for what it is, and the solver's matrices not stored (not reproducible)."""
     root, _ = written
     out = json.loads((root / "data" / "results" / "lmi.json").read_text())
-    assert out["paper"]["status"] == "infeasible" and out["paper"]["beta"] is None
+    assert set(out) == {"precision", "paper", "paper_free_X", "design"}
+    p = out["paper"]
+    assert p["status"] == "infeasible" and p["beta"] is None
+    c = p["infeasibility_proof"]["certificate"]
+    A, Z, W, u = np.array(c["A"]), np.array(c["Z"]), np.array(c["W"]), c["u"]
+    n = A.shape[0]
+    assert "F_P(E) = [[E A + A^T E, E], [E, 0_n]]" in c["form"]
+    assert np.linalg.eigvalsh(Z).min() >= 0 and np.linalg.eigvalsh(W).min() >= 0 and u >= 0
+    for i in range(n):
+        for j in range(i, n):
+            E = np.zeros((n, n))
+            E[i, j] = E[j, i] = 1.0
+            FP = np.block([[E @ A + A.T @ E, E], [E, np.zeros((n, n))]])
+            assert abs(np.sum(Z * FP) - np.sum(W * E)) < 1e-12
+    assert abs(np.trace(Z[n:, n:]) + u) < 1e-12 and np.trace(Z[:n, :n]) > 0.5
+    f = out["paper_free_X"]
+    assert f["proportional"] is False and "K" not in f and len(f["K_diagonal"]) == 4
+    assert f["K_offdiagonal_over_diagonal_below"] <= 1e-4 and min(f["K_diagonal"]) > 1e4
     d = out["design"]
-    assert d["channel"] == "acceleration"
-    # re-check the stored certificate (channel B = [0; I]) independently of the solver
-    chk = check_certificate(np.array(d["A"]), np.array(d["P"]), d["gamma"], B=np.array(d["B"]))
-    assert chk.ok and d["lmi_max_eig"] < 0 and d["hurwitz"] is True
+    assert d["channel"] == "acceleration" and "P" not in d and "G" not in d
+    assert d["gamma"] < d["gamma_opt"] < d["ceiling"] and d["lmi_max_eig"] < 0
+    assert d["hurwitz"] is True and "not stored" in out["precision"]
 
 
-def test_claims_ledger_checks_the_lmi_and_condition_18(written):
-    root, _ = written
-    text = (root / "data" / "results" / "claims.txt").read_text()
-    assert "kp_from_lmi: REFUTED" in text and "h_satisfies_18: REFUTED" in text
-    assert "h_reaches: REFUTED" in text and "(holds in " in text
-    assert "not checked" not in text.split("summary:")[0]
-    assert text.rstrip().splitlines()[-1].startswith("summary:")
+def test_the_stored_precision_absorbs_the_solver_noise(dataset):
+    """Perturb every solver number by 1e-8 relative (the size of the difference between two
+    machines' cvxopt runs): the stored record does not change."""
+    from ptsmc.audit.lmi_report import lmi_record
+    from ptsmc.audit.reproduce import _lmi_summary
+
+    full = copy.deepcopy(_lmi_summary(dataset))      # the cached object stays as it is
+    rng = np.random.default_rng(7)
+
+    solver = {"beta", "gamma", "gamma_opt", "K", "P", "G", "lmi_max_eig", "lmi_margin",
+              "finsler_max_eig", "Z_min_eig", "W_min_eig", "residual", "objective"}
+
+    def noisy(x, key="", inside=False):
+        inside = inside or key in solver
+        if isinstance(x, dict):
+            return {k: noisy(v, k, inside and key != "certificate") for k, v in x.items()}
+        if isinstance(x, list):
+            return [noisy(v, key, inside) for v in x]
+        if inside and isinstance(x, float):
+            return x * (1 + 1e-8 * rng.uniform(-1, 1))
+        return x
+
+    full["paper"]["infeasibility_proof"]["solver_dual"] = noisy(
+        full["paper"]["infeasibility_proof"]["solver_dual"], "residual")
+    assert json.dumps(lmi_record(noisy(full))) == json.dumps(lmi_record(full))
 
 
 def test_reproduce_outside_a_checkout_needs_out(monkeypatch):
@@ -127,7 +163,7 @@ def test_reproduce_refuses_bad_options_before_writing(kwargs, error, match, tmp_
     assert not any(p.is_file() for p in tmp_path.rglob("*"))
 
 
-# ---- the digital scenario's table, and scenarios beyond the paper's (issue 15) ---------------
+# ---- the digital scenario's table, and scenarios beyond the paper's -------------------------
 
 #: two scenarios more for a copy of the data: one before the paper's tables, one after, each
 #: unlike any of them (sampled, another duration and transient, noise and a disturbance)
@@ -162,7 +198,7 @@ def extra_data(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("extra_scenarios")
     src = packaged_data_folder()
-    for name in ("plant.toml", "gains.toml"):
+    for name in ("plant.toml", "gains.toml", "thresholds.toml"):
         (d / name).write_text((src / name).read_text())
     text = (src / "scenarios.toml").read_text()
     assert text.count("\n[nominal]\n") == 1
@@ -288,4 +324,4 @@ def test_the_digital_table_is_written_apart_from_the_papers(reproduced, dataset)
         assert float(vals["rms"]) == pytest.approx(d["rms"], rel=1e-5)
         assert float(vals["peak_tau"]) <= dataset.scenarios["digital"].torque_limit[d["joint"] - 1]
     # printed after the paper's outputs, under a heading that says it is not the paper's
-    assert out.index("Not the paper's: scenario 'digital'") > out.index("summary:")
+    assert out.index("Not the paper's: scenario 'digital'") > out.index("summary of the paper's")

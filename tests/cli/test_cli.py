@@ -148,7 +148,7 @@ def test_missing_arguments_exit_2(capsys):
 def test_bad_toml_in_data_one_line_exit_2(tmp_path, monkeypatch, capsys, name, text, fragments):
     data = tmp_path / "data"
     data.mkdir()
-    for f in ("plant.toml", "gains.toml", "scenarios.toml"):
+    for f in ("plant.toml", "gains.toml", "scenarios.toml", "thresholds.toml"):
         (data / f).write_text((packaged_data_folder() / f).read_text())
     (data / name).write_text(text, errors="surrogateescape")
     assert main(BASE + ["--data", str(data), "--csv", str(tmp_path / "x.csv")]) == 2
@@ -173,7 +173,7 @@ def test_simulate_uses_the_data_folder_plant_toml(tmp_path):
     """simulate --data DIR reads DIR/plant.toml."""
     data = tmp_path / "data"
     data.mkdir()
-    for f in ("gains.toml", "scenarios.toml"):
+    for f in ("gains.toml", "scenarios.toml", "thresholds.toml"):
         (data / f).write_text((packaged_data_folder() / f).read_text())
     (data / "plant.toml").write_text(data_file_with("plant.toml", "plant", "m1", "20.0"))
     out = tmp_path / "z.csv"
@@ -243,7 +243,7 @@ def test_a_solver_error_is_one_line_exit_2(monkeypatch, capsys):
 def _data_with_extra_scenario(folder):
     """A copy of the packaged data with one scenario more, ``[gusty]``, at the end."""
     src = packaged_data_folder()
-    for name in ("plant.toml", "gains.toml"):
+    for name in ("plant.toml", "gains.toml", "thresholds.toml"):
         (folder / name).write_text((src / name).read_text())
     (folder / "scenarios.toml").write_text(
         (src / "scenarios.toml").read_text()

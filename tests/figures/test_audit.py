@@ -1,21 +1,11 @@
-"""Tests of ptsmc.figures.audit: figures build from real data, reaching_end by hand."""
+"""Tests of ptsmc.figures.audit: the figures build from real data and draw what they are given."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from ptsmc.analysis import theorem1
 from ptsmc.figures import audit as pa
-
-
-def test_reaching_end_hand_computed():
-    t = np.array([0.0, 0.1, 0.2, 0.3])
-    s = np.array([[0.3, 0.0], [0.1, 0.2], [0.04, 0.01], [0.0, 0.0]])
-    np.testing.assert_array_equal(pa.reaching_end(t, s, 0.05), [0.2, 0.0])   # link 2 starts inside
-    assert np.isinf(pa.reaching_end(t, np.full((4, 2), 1.0), 0.05)).all()
-    with pytest.raises(ValueError, match="phi must be > 0"):
-        pa.reaching_end(t, s, 0.0)
 
 
 def test_figures_build(plant, reference):
@@ -30,10 +20,18 @@ def test_figures_build(plant, reference):
     rad = theorem1.coupling_radius(plant, np.linspace(0, np.pi, 13))
     assert len(pa.coupling_radius_figure(rad, q2_band=(0.15, 0.45)).axes) == 1
     lp = theorem1.reaching_lp(plant, h=(55, 55), kp=(5, 5), c=(5, 5), reference=reference,
-                              q2_points=3, dq_points=3)
+                              q2_points=3, dq_points=3, e_max=0.05, de_max=0.5)
     assert len(pa.reaching_region_figure(lp.detail["constraints"], lp.h_least, lp.h, n=11).axes) == 1
     fig = pa.chattering_step_figure([1e-3, 5e-4], {"a": [1.0, 2.0]}, {"a": [1.0, 1.1]}, bandwidth=50)
     assert len(fig.axes) == 2
+    fig = pa.step_study_figure([1e-3, 1e-4], {"x": {"a": [1.0, 2.0], "b": [3.0, 3.0]},
+                                              "y": {"a": [1.0, 1.0], "b": [2.0, 2.0]}},
+                               ylabel="index")
+    assert len(fig.axes) == 2 and fig.axes[0].get_xscale() == "log"
+    assert [ln.get_ydata().tolist() for ln in fig.axes[0].lines] == [[1.0, 2.0], [3.0, 3.0]]
+    fig = pa.least_pair_figure([0.5, 1.0, 2.0], [[20, 4], [40, 8], [80, 16]], box=(0.05, 0.5),
+                               h_paper=(55, 55))
+    assert fig.axes[0].lines[0].get_ydata().tolist() == [20, 40, 80]
     fig = pa.model_free_figure(["x", "y"], {"p": np.array([[1e-4, 2e-4], [np.inf, 1e-4]])},
                                limit=1e-3)
     assert len(fig.axes) == 2

@@ -84,6 +84,7 @@ def folder(tmp_path_factory):
                                         "[7.0, 7.0]"))
     (d / "scenarios.toml").write_text(_edit((src / "scenarios.toml").read_text(), "reference",
                                             "a1", "0.2"))
+    (d / "thresholds.toml").write_text((src / "thresholds.toml").read_text())
     return d
 
 
@@ -144,7 +145,7 @@ def test_a_data_folder_must_exist(tmp_path):
 def _data_without(folder, table):
     """A copy of the packaged data whose scenarios.toml lacks ``[table]`` (and its lines)."""
     src = packaged_data_folder()
-    for f in ("plant.toml", "gains.toml"):
+    for f in ("plant.toml", "gains.toml", "thresholds.toml"):
         (folder / f).write_text((src / f).read_text())
     out, skip = [], False
     for line in (src / "scenarios.toml").read_text().splitlines():

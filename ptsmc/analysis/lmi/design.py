@@ -161,7 +161,7 @@ def channel_ceiling(kp, h, c, phi, bounds: InertiaBounds, weight=(1.0, 1.0)) -> 
 
     Raises
     ------
-    ValueError
+    InputError
         Unequal joint gains, or invalid gains, bounds or weight.
     """
     _, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
@@ -197,7 +197,7 @@ def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
 
     Raises
     ------
-    ValueError
+    InputError
         ``bounds`` is not an InertiaBounds, or a vertex is not positive definite (then the box
         contains singular inertias and no certificate can cover it).
     """
@@ -483,7 +483,7 @@ def certify_boundary_layer(kp, h, c, phi: float, bounds: InertiaBounds, *,
     ------
     LMIInfeasible
         Stage 1 or 2 has no solution, stage 2 is not "optimal", or the independent check fails.
-    ValueError
+    InputError
         Invalid gains, channel, weight, eps, backoff, solver or bounds.
     """
     Abar, B, W, Ms, As, ceilings = _setup(kp, h, c, phi, bounds, channel, weight)
@@ -548,7 +548,7 @@ class BoundaryLayerDesign:
     Attributes
     ----------
     kp_grid : ndarray, shape (K,)
-        The grid, in the order given [N m/rad].
+        The grid (with ``keep`` added if it was not on it), in the order given [N m/rad].
     gamma_opt : ndarray, shape (K,)
         Stage-1 gamma for each kp (nan where infeasible).
     gamma_ceiling : ndarray, shape (K,)
@@ -558,8 +558,11 @@ class BoundaryLayerDesign:
         Certificates with ``gamma_opt >= (1 - gamma_rtol) max(gamma_opt)`` count as equal.
     equal : ndarray of bool, shape (K,)
         Which kp of the grid have a certificate equal to the best in that sense.
+    keep : float
+        The kp to keep unless the certificate prefers another (the gains' own kp).
     certificate : BoundaryLayerCertificate
-        Verified certificate at the chosen kp, the smallest kp among the ``equal`` ones.
+        Verified certificate at the chosen kp: ``keep`` when it is among the ``equal`` ones (the
+        LMI cannot tell it from the best), else the kp of the largest gamma.
     """
 
     kp_grid: np.ndarray
@@ -567,6 +570,7 @@ class BoundaryLayerDesign:
     gamma_ceiling: np.ndarray
     gamma_rtol: float
     equal: np.ndarray
+    keep: float
     certificate: BoundaryLayerCertificate
 
     @property
@@ -574,31 +578,35 @@ class BoundaryLayerDesign:
         """The chosen kp (both joints) [N m/rad]."""
         return float(self.certificate.kp[0])
 
+    @property
+    def kept(self) -> bool:
+        """The chosen kp is ``keep``: the certificate gives no reason for another."""
+        return self.kp == self.keep
+
 
 def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
                           kp_grid: Sequence[float] = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0), *,
-                          channel: str = "acceleration", weight=(1.0, 1.0), eps: float = 1e-6,
-                          backoff: float = 0.05, solver: str = "cvxopt",
+                          keep: float, channel: str = "acceleration", weight=(1.0, 1.0),
+                          eps: float = 1e-6, backoff: float = 0.05, solver: str = "cvxopt",
                           gamma_rtol: float = 0.01) -> BoundaryLayerDesign:
-    r"""Choose kp for eq. (8) with the polytopic boundary-layer LMI: least gain among equal gammas.
+    r"""Ask the polytopic boundary-layer LMI which kp of eq. (8) it prefers; keep ``keep`` if none.
 
     For each kp of ``kp_grid`` (kp1 = kp2) stage 1 of :func:`certify_boundary_layer` gives
     gamma_opt(kp), the largest perturbation gain the LMI certifies over the inertia box.
 
     Design rule
     -----------
-    Among the kp whose certificate is as good as the best one within ``gamma_rtol``,
+    The certificates within ``gamma_rtol`` of the best one,
 
     .. math::  \gamma_{opt}(k_p) \ge (1 - \mathrm{gamma\_rtol})\,\max_{grid}\gamma_{opt},
 
-    take the *smallest* kp, and certify it. Why a tolerance: differences far below 1 % in gamma
-    are not a robustness difference anyone can use (gamma bounds an unknown perturbation gain, and
-    the certified gamma already gives away the back-off). Why the least gain: a larger kp buys
-    nothing the certificate can see, but costs torque (kp |e| outside the layer) and passes more
-    measurement noise. In the acceleration channel gamma is set by the damping ``h/phi`` and the
-    largest inertia (module docstring, step 6): kp moves it in the fifth digit, so on any grid
-    of moderate kp every point is equal and the rule returns the grid's smallest kp, i.e. the
-    certificate gives no reason for a larger kp; it does *not* say that this kp beats the paper's.
+    count as equal: differences far below 1 % in gamma are not a robustness difference anyone can
+    use (gamma bounds an unknown perturbation gain, and the certified gamma already gives away the
+    back-off). If ``keep`` (the gains' own kp, the paper's 5) is among them, the LMI gives no
+    reason to change it and it is kept; otherwise the kp of the largest gamma is taken. In the
+    acceleration channel gamma is set by the damping ``h/phi`` and the largest inertia (module
+    docstring, step 6) and moves in the fifth digit with kp, so the LMI does **not** determine kp:
+    every kp of a moderate grid is an equal certificate, and the design keeps ``keep``.
 
     Parameters
     ----------
@@ -610,11 +618,12 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
         Assumption 1 box.
     kp_grid : sequence of float
         Candidate kp values, finite, >= 0.
+    keep : float
+        The kp kept unless the certificate prefers another (>= 0; the paper's 5).
     channel, weight, eps, backoff, solver
         As in :func:`certify_boundary_layer`.
     gamma_rtol : float
-        Relative tolerance of "equal certificate", ``0 <= gamma_rtol < 1`` (0: plain argmax, ties
-        to the smaller kp).
+        Relative tolerance of "equal certificate", ``0 <= gamma_rtol < 1`` (0: plain argmax).
 
     Returns
     -------
@@ -624,8 +633,9 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
     ------
     LMIInfeasible
         No kp of the grid is feasible, or the chosen one fails :func:`certify_boundary_layer`.
-    ValueError
-        Empty or invalid grid, gamma_rtol outside [0, 1), or invalid h, c, phi, eps, solver.
+    InputError
+        Empty or invalid grid or keep, gamma_rtol outside [0, 1), or invalid h, c, phi, eps,
+        solver.
     """
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
@@ -633,6 +643,9 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
         raise InputError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
         raise InputError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
+    keep = nonnegative_float(keep, "keep")
+    if keep not in grid:
+        grid = np.append(grid, keep)
     gamma_rtol = nonnegative_float(gamma_rtol, "gamma_rtol")
     if gamma_rtol >= 1.0:
         raise InputError(f"gamma_rtol must be < 1, got {gamma_rtol}")
@@ -651,7 +664,7 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
         raise LMIInfeasible("no kp of kp_grid gives a feasible boundary-layer LMI")
     with np.errstate(invalid="ignore"):
         equal = gam >= (1.0 - gamma_rtol) * np.nanmax(gam)
-    chosen = float(grid[equal].min())
+    chosen = keep if equal[int(np.flatnonzero(grid == keep)[0])] else float(grid[np.nanargmax(gam)])
     cert = certify_boundary_layer((chosen, chosen), h, c, phi, bounds, channel=channel,
                                   weight=weight, eps=eps, backoff=backoff, solver=solver)
-    return BoundaryLayerDesign(grid, gam, ceil, gamma_rtol, equal, cert)
+    return BoundaryLayerDesign(grid, gam, ceil, gamma_rtol, equal, keep, cert)

@@ -67,8 +67,11 @@ __all__ = [
     "PaperLMIResult",
     "anew",
     "anew_eigenvalues",
+    "CERTIFICATE_FORM",
     "check_infeasibility_certificate",
+    "diagonal_kp_certificate",
     "eq49_on_eigenvectors",
+    "infeasibility_proof",
     "infeasibility_certificate",
     "paper_lmi",
     "paper_lmi_free_X",
@@ -231,7 +234,7 @@ def infeasibility_certificate(A) -> DualCertificate:
 
     Raises
     ------
-    ValueError
+    InputError
         ``A`` is Hurwitz (then eq. 49 may be feasible and no such certificate exists), or not a
         finite square matrix.
     """
@@ -288,27 +291,76 @@ def check_infeasibility_certificate(A, cert: DualCertificate, tol: float = 1e-9)
     return DualCheck(zmin, wmin, float(cert.u), res, obj, valid)
 
 
+def diagonal_kp_certificate(kp) -> DualCertificate:
+    r"""Build the Farkas certificate of :func:`infeasibility_certificate` for a diagonal Kp, by hand.
+
+    For ``A_new = [[0, I], [-Kp, 0]]`` with diagonal ``Kp`` pick the joint i with the smallest
+    ``kp_i``; ``v = (e_i, j sqrt(kp_i) e_i) / sqrt(1 + kp_i)`` is a unit eigenvector for
+    ``lambda = j sqrt(kp_i)`` (Re lambda = 0), so ``Z = Re(z z^*)``, ``z = (v, 0)``, is diagonal
+    with ``1 / (1 + kp_i)`` at position i and ``kp_i / (1 + kp_i)`` at position n + i,
+    ``W = 0`` and ``u = 0``. Written without an eigenvalue solver, its numbers are the same on
+    every machine (the eigenvectors of a repeated eigenvalue are not).
+
+    Parameters
+    ----------
+    kp : float or pair of float
+        Diagonal of Kp [N m/rad], >= 0.
+
+    Returns
+    -------
+    DualCertificate
+        ``eigenvalue`` is ``j sqrt(kp_i)``.
+    """
+    k = gain_pair(kp, "kp")
+    n = 2 * N_JOINTS
+    i = int(np.argmin(k))
+    Z = np.zeros((2 * n, 2 * n))
+    Z[i, i] = 1.0 / (1.0 + k[i])
+    Z[N_JOINTS + i, N_JOINTS + i] = k[i] / (1.0 + k[i])
+    return DualCertificate(Z, np.zeros((n, n)), 0.0, complex(0.0, math.sqrt(k[i])))
+
+
+#: how the LMI of a :class:`DualCertificate` is formed, for a reader who re-checks it by hand
+CERTIFICATE_FORM = (
+    "F(P, beta) = F0 + F_P(P) + beta F_b < 0, P > 0, beta > 0 with F0 = diag(I_n, 0_n), "
+    "F_P(E) = [[E A + A^T E, E], [E, 0_n]], F_b = diag(0_n, -I_n), n = 4, "
+    "A = A_new = [[0, I], [-Kp, 0]]. Z (2n x 2n), W (n x n), u prove infeasibility if Z >= 0, "
+    "W >= 0, u >= 0, <Z, F_P(E)> = <W, E> for every symmetric E (the basis E_ij = E_ji = 1), "
+    "<Z, F_b> = u and <Z, F0> > 0 (<X, Y> = trace(X^T Y))")
+
+
 def infeasibility_proof(kp) -> dict:
     """Solver-independent proof that the structured problem (64) is infeasible for diagonal ``kp``.
+
+    Parameters
+    ----------
+    kp : float or pair of float
+        Diagonal of Kp [N m/rad], >= 0.
 
     Returns
     -------
     dict
-        ``eigenvalues`` of ``A_new`` ([re, im] pairs), ``max_real_part``, ``eq49_on_eigenvector``
-        (``v^* L v`` with L of eq. 49 for P = I, gamma = 1: positive for every P), ``trace_A``
-        (0), and ``dual`` (the :class:`DualCheck` fields of the Farkas certificate).
+        ``argument`` (the eigenvector argument, in words), ``eigenvalues`` of ``A_new`` in
+        closed form (``[0, +-sqrt(kp_i)]`` pairs), ``trace_A`` (0), ``eq49_on_eigenvector``
+        (``v^* L v`` with L of eq. 49 for P = I, gamma = 1: positive for every P), and
+        ``certificate``: the Farkas certificate itself (``A``, ``Z``, ``W``, ``u``,
+        :func:`diagonal_kp_certificate`), how its LMI is formed (``form``), and its numpy check
+        (``check``: the :class:`DualCheck` fields).
     """
-    A = anew(kp)
-    ev = anew_eigenvalues(kp)
-    d = infeasibility_certificate(A)
-    chk = check_infeasibility_certificate(A, d)
+    k = gain_pair(kp, "kp")
+    A = anew(k)
+    cert = diagonal_kp_certificate(k)
+    chk = check_infeasibility_certificate(A, cert)
+    ev = sorted((0.0, s * math.sqrt(x)) for x in k for s in (-1.0, 1.0))
     return {"argument": "A_new has eigenvalues on the imaginary axis (trace A_new = 0): for "
                         "A v = j w v, v*(PA + A^T P + gamma^2 PP + I) v = gamma^2 |Pv|^2 + |v|^2 > 0",
-            "eigenvalues": [[float(z.real), float(z.imag)] for z in ev],
-            "max_real_part": float(np.max(ev.real)), "trace_A": float(np.trace(A)),
-            "eq49_on_eigenvector": float(eq49_on_eigenvectors(np.eye(4), kp, 1.0)[:, 0].min()),
-            "dual": {"Z_min_eig": chk.Z_min_eig, "W_min_eig": chk.W_min_eig, "u": chk.u,
-                     "residual": chk.residual, "objective": chk.objective, "valid": chk.valid}}
+            "eigenvalues": [list(z) for z in ev], "trace_A": float(np.trace(A)),
+            "eq49_on_eigenvector": float(eq49_on_eigenvectors(np.eye(4), k, 1.0)[:, 0].min()),
+            "certificate": {"form": CERTIFICATE_FORM, "A": A.tolist(), "Z": cert.Z.tolist(),
+                            "W": cert.W.tolist(), "u": cert.u,
+                            "check": {"Z_min_eig": chk.Z_min_eig, "W_min_eig": chk.W_min_eig,
+                                      "residual": chk.residual, "objective": chk.objective,
+                                      "valid": chk.valid, "tol": 1e-9}}}
 
 
 # --------------------------------------------------------------------------------------------
@@ -411,7 +463,8 @@ class PaperLMIResult:
                 out["infeasibility_proof"]["solver_dual"] = {
                     "Z_min_eig": chk.Z_min_eig, "W_min_eig": chk.W_min_eig, "u": chk.u,
                     "residual": chk.residual, "objective": chk.objective, "valid": chk.valid,
-                    "note": "cvxopt's Farkas ray, normalised to <Z, F0> = 1, checked in numpy (tol 1e-6)"}
+                    "tol": 1e-6,
+                    "note": "cvxopt's Farkas ray, normalised to <Z, F0> = 1, checked in numpy"}
         return out
 
 
@@ -459,7 +512,7 @@ def paper_lmi(kp_structure: bool = True, kp=None, eps: float = 1e-6,
 
     Raises
     ------
-    ValueError
+    InputError
         ``eps <= 0``, ``kp`` negative, unknown solver.
     SolverError
         The solver ran out of its iteration or time budget (:func:`ptsmc.analysis.lmi.sdp.solve`).

@@ -10,7 +10,7 @@ import numpy as np
 import picos as pc
 
 from ptsmc._util.validate import integer, pair, positive_float
-from ptsmc.errors import LMIInfeasible, SolverError
+from ptsmc.errors import InputError, InputTypeError, LMIInfeasible, SolverError
 
 __all__ = ["LMIInfeasible", "SolverError", "N_JOINTS", "check_solver", "check_eps", "solve",
            "variable_value", "gain_pair", "MAX_ITERATIONS", "TIME_LIMIT"]
@@ -39,14 +39,14 @@ def check_solver(solver) -> str:
 
     Raises
     ------
-    ValueError
+    InputError
         Unknown solver (the message lists the available ones).
     """
     if not isinstance(solver, str):
-        raise ValueError(f"solver must be a string, got {solver!r}")
+        raise InputTypeError(f"solver must be a string, got {solver!r}")
     avail = pc.available_solvers()
     if solver not in avail:
-        raise ValueError(f"solver must be one of {', '.join(sorted(avail))}, got {solver!r}")
+        raise InputError(f"solver must be one of {', '.join(sorted(avail))}, got {solver!r}")
     return solver
 
 
@@ -142,14 +142,14 @@ def solve(problem: pc.Problem, solver: str, *, max_iterations: int | None = None
     SolverError
         The wall-time budget ran out, or (``stall="raise"``) the iteration budget did, without
         a solution; the message says which and how much was allowed.
-    ValueError
+    InputError
         Invalid ``max_iterations``, ``time_limit`` or ``stall``.
     """
     max_iterations = integer(MAX_ITERATIONS if max_iterations is None else max_iterations,
                              "max_iterations", 1, 100_000)
     time_limit = positive_float(TIME_LIMIT if time_limit is None else time_limit, "time_limit")
     if stall not in ("raise", "status"):
-        raise ValueError(f"stall must be 'raise' or 'status', got {stall!r}")
+        raise InputError(f"stall must be 'raise' or 'status', got {stall!r}")
     try:
         with _deadline(time_limit):
             sol = problem.solve(solver=solver, primals=None, verbosity=0,

@@ -117,7 +117,7 @@ def hurwitz_check(A) -> HurwitzCheck:
 
     Raises
     ------
-    ValueError
+    InputError
         ``A`` is not a finite square matrix.
     """
     A = square_matrix(A, "A")
@@ -163,7 +163,7 @@ def lyapunov_P(A, Q=None) -> np.ndarray:
 
     Raises
     ------
-    ValueError
+    InputError
         ``A`` is not square/finite or not Hurwitz; ``Q`` is not symmetric positive definite of
         ``A``'s size.
     """
@@ -218,7 +218,7 @@ def gamma_bound(P, Q) -> float:
 
     Raises
     ------
-    ValueError
+    InputError
         Not symmetric, not positive definite, NaN, or mismatched sizes.
     """
     P = symmetric_matrix(P, "P")
@@ -318,7 +318,7 @@ def hinf_norm(A, B=None, W=None, rtol: float = 1e-9, max_iter: int = 60) -> Hinf
 
     Raises
     ------
-    ValueError
+    InputError
         ``A`` not Hurwitz, bad shapes, non-finite input, or no convergence in ``max_iter``.
     """
     A = square_matrix(A, "A")
@@ -494,7 +494,7 @@ def check_certificate(A, P, gamma, tol: float = 0.0, B=None, W=None) -> Certific
 
     Raises
     ------
-    ValueError
+    InputError
         Non-square, non-symmetric or non-finite input, mismatched sizes, gamma <= 0.
     """
     S = schur_block(A, P, gamma, B, W)
@@ -555,7 +555,7 @@ def schur_complement_demo(S, k: int) -> SchurDemo:
 
     Raises
     ------
-    ValueError
+    InputError
         ``S`` not symmetric/finite/square, or ``k`` out of range.
     """
     S = symmetric_matrix(S, "S")
@@ -637,7 +637,7 @@ def perturbation_ratio(result, row: int, certificate) -> np.ndarray:
 
     Raises
     ------
-    ValueError
+    InputError
         No recorded trajectories, ``row`` out of range, or ``certificate`` lacks a gain.
     """
     x, g, _ = _perturbation(result, row, certificate)
@@ -719,7 +719,7 @@ def ultimate_bound(result, row: int, certificate, t_late: float = 1.0) -> Ultima
 
     Raises
     ------
-    ValueError
+    InputError
         No trajectories, bad row, a certificate without the needed attributes, or a failed row.
     """
     from ptsmc._util.validate import nonnegative_float
