@@ -328,8 +328,9 @@ def step_study_figure(steps, panels: Mapping, *, ylabel: str, title: str | None 
         ax.minorticks_off()
         ax.invert_xaxis()
     axs[0].set_ylabel(ylabel)
+    n_lines = len(next(iter(panels.values())))
     fig.legend(*axs[0].get_legend_handles_labels(), fontsize="small", loc="outside lower center",
-               ncol=len(next(iter(panels.values()))))
+               ncol=n_lines if len(panels) > 1 else min(n_lines, 3))
     fig.suptitle(title or "Metrics against the step")
     return fig
 
@@ -363,14 +364,14 @@ def least_pair_figure(scales, pairs, *, box, h_paper, title: str | None = None) 
                   markerfacecolor="white" if j else _GREYS[j], label=f"least $h_{j + 1}$")
         ax.axhline(h_paper[j], color="0.5", linestyle=":", linewidth=1.0)
     ax.text(scales[0], h_paper[0] * 1.08, f"paper's h = {h_paper[0]:g} N m", fontsize="small",
-            color="0.3")
+            color="0.3", va="bottom")
     ax.axvline(1.0, color="0.5", linewidth=0.8)
     ax.text(1.05, ax.get_ylim()[0] * 1.3,
             f"ledger's box\ne_max = {box[0]:g} rad\ne'_max = {box[1]:g} rad/s", fontsize="small")
     ax.set_xlabel("error box, as a multiple of the ledger's (e_max, e'_max)")
     ax.set_ylabel("least gain of the reaching condition [N m]")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small", loc="upper left")
+    ax.legend(fontsize="small", loc="center left")
     ax.set_title(title or "The least reaching pair grows with the error box", fontsize="medium")
     return fig
 

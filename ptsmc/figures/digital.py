@@ -18,7 +18,7 @@ from ptsmc.figures.style import CONTROLLER_COLORS
 from ptsmc.problem.controllers import CONTROLLER_LABELS, Controller
 from ptsmc.problem.plant import Plant
 
-__all__ = ["CONTROLLER_MARKERS", "DELAY_STYLES", "z_plane_figure", "radius_figure",
+__all__ = ["CONTROLLER_MARKERS", "DELAY_STYLES", "data_rate", "z_plane_figure", "radius_figure",
            "rate_sweep_figure", "limit_cycle_figure"]
 
 #: one marker per controller (greyscale-readable beside the colours)
@@ -28,8 +28,24 @@ DELAY_STYLES = {0: "-", 1: "--"}
 _DELAY_NAMES = {0: "no delay", 1: "one-sample delay"}
 
 
+def data_rate() -> float:
+    """Return the sample rate [Hz] of the packaged ``[digital]`` scenario, 1 / control_period.
+
+    Returns
+    -------
+    float
+    """
+    from ptsmc.problem.dataset import load_dataset
+
+    return 1.0 / load_dataset().scenario("digital").control_period
+
+
+def _rate(mark_rate):
+    return data_rate() if mark_rate is None else float(mark_rate)
+
+
 def z_plane_figure(plant: Plant, controller: Controller, q2: float,
-                   rates: Sequence[float], mark_rate: float = 1000.0) -> Figure:
+                   rates: Sequence[float], mark_rate: float | None = None) -> Figure:
     """Poles of the sampled linear loop in the z-plane as the rate drops, without and with delay.
 
     One panel per delay; the unit circle (the stability boundary); each pole's shade is its
@@ -46,8 +62,9 @@ def z_plane_figure(plant: Plant, controller: Controller, q2: float,
         Elbow angle [rad].
     rates : sequence of float
         Sample rates [Hz].
-    mark_rate : float
-        The rate [Hz] whose poles (or line) are marked.
+    mark_rate : float, optional
+        The rate [Hz] whose poles (or line) are marked; default the packaged ``[digital]``
+        scenario's (:func:`data_rate`), the one source of the controller's rate.
 
     Returns
     -------
@@ -65,9 +82,9 @@ def z_plane_figure(plant: Plant, controller: Controller, q2: float,
             z = discrete_poles(plant, controller, q2, 1.0 / f, delay)
             sc = ax.scatter(z.real, z.imag, c=np.full(z.size, np.log10(f)), s=18,
                             edgecolors="black", linewidths=0.3, **norm)
-        z = discrete_poles(plant, controller, q2, 1.0 / mark_rate, delay)
+        z = discrete_poles(plant, controller, q2, 1.0 / _rate(mark_rate), delay)
         ax.scatter(z.real, z.imag, marker="*", s=170, facecolors="none", edgecolors="black",
-                   linewidths=1.1, label=f"poles at {mark_rate:g} Hz")
+                   linewidths=1.1, label=f"poles at {_rate(mark_rate):g} Hz")
         ax.set_aspect("equal")
         ax.set_xlim(-1.7, 1.3)
         ax.set_ylim(-1.5, 1.5)
@@ -87,7 +104,7 @@ def z_plane_figure(plant: Plant, controller: Controller, q2: float,
 
 
 def radius_figure(plant: Plant, controllers: Mapping[str, Controller], rates: Sequence[float],
-                  limits: Sequence[StabilityLimit] = (), mark_rate: float = 1000.0,
+                  limits: Sequence[StabilityLimit] = (), mark_rate: float | None = None,
                   q2_grid: Sequence[float] = Q2_GRID) -> Figure:
     """Spectral radius of each law's sampled linear loop, worst over q2, against the sample rate.
 
@@ -104,8 +121,9 @@ def radius_figure(plant: Plant, controllers: Mapping[str, Controller], rates: Se
         Sample rates [Hz].
     limits : sequence of StabilityLimit
         From :func:`ptsmc.analysis.digital.stability_limits`, marked on the figure.
-    mark_rate : float
-        The rate [Hz] whose poles (or line) are marked.
+    mark_rate : float, optional
+        The rate [Hz] whose poles (or line) are marked; default the packaged ``[digital]``
+        scenario's (:func:`data_rate`), the one source of the controller's rate.
     q2_grid : sequence of float
         Elbow angles [rad].
 
@@ -127,6 +145,7 @@ def radius_figure(plant: Plant, controllers: Mapping[str, Controller], rates: Se
             ax.plot(lim.rate, 1.0, marker=CONTROLLER_MARKERS.get(lim.controller),
                     color="black", markersize=7, markerfacecolor="white", zorder=5)
     ax.axhline(1.0, color="black", lw=1.0)
+    mark_rate = _rate(mark_rate)
     ax.axvline(mark_rate, color="0.5", lw=0.8, ls=":")
     ax.text(mark_rate * 1.03, 0.86, f"{mark_rate:g} Hz", fontsize=8, color="0.3")
     ax.set_xscale("log")
