@@ -503,6 +503,8 @@ def test_ledger_row(plant, controllers, scenarios):
     ex = claims_digital.ledger_extras(plant, law, sc)
     d = ex[claims_digital.LEDGER_KEY]
     assert d["rate"] == 1.0 / sc.control_period and d["delay"] == sc.control_delay
+    from ptsmc.figures.digital import data_rate
+    assert data_rate() == d["rate"]                 # notebook 08's marked rate: the same source
     assert d["radius"][0] < 1.0 < d["radius"][1]
     assert d["lowest_rate"][0] < d["rate"] < d["lowest_rate"][1]
     # the radius without delay is the slow sliding pole e^(-c T), present at any rate (hand);
