@@ -26,3 +26,15 @@ def test_only_the_data_files_ship_with_ptsmc_data():
     assert cfg["package-data"] == {"ptsmc.data": ["*.toml"]}
     assert cfg["include-package-data"] is False     # data/results/ (generated) stays out
     assert (ROOT / "data" / "__init__.py").is_file()
+
+
+def test_both_distributions_carry_the_bsd_3_clause_license():
+    library = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    course = tomllib.loads((ROOT / "course" / "pyproject.toml").read_text())
+    assert library["project"]["license"] == course["project"]["license"] == "BSD-3-Clause"
+    assert library["project"]["license-files"] == ["LICENSE"]
+    text = (ROOT / "LICENSE").read_text()
+    assert text.startswith("BSD 3-Clause License") and "the ptsmc contributors" in text
+    # an SPDX expression in project.license needs setuptools 77 (PEP 639)
+    for meta in (library, course):
+        assert meta["build-system"]["requires"] == ["setuptools>=77"]
