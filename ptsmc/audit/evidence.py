@@ -181,7 +181,7 @@ def ledger_runs(plant, controllers: Mapping, scenarios: Mapping, *, n_seeds: int
         (:data:`~ptsmc.problem.scenario.SCENARIO_NAMES`; any other is not run, e.g. the
         whole ``Dataset.scenarios``, but pass ``Dataset.paper_scenarios``).
     n_seeds : int
-        Noise realisations, >= 1 (the issue asks for >= 5): streams 0..n-1 of ``seed``.
+        Noise realisations, >= 1: streams 0..n-1 of ``seed``.
     seed : int
         Seed of the noise generator.
     dt : float

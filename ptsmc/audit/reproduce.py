@@ -4,7 +4,7 @@ Runs the four compared controllers x the four scenarios of section 6 (``Dataset.
 as one batch, prints the metrics table and writes it to ``OUT/data/results/metrics.csv``; the
 steps in ``STEPS`` add the LMI summary (``lmi.json``), the claims ledger (``claims.txt``), the
 paper's figures (``OUT/figures/``) and, apart from the paper's outputs, the four controllers on
-the ``digital`` scenario of ``scenarios.toml`` (issue 15: ``metrics_digital.csv``). Only the
+the ``digital`` scenario of ``scenarios.toml`` (``metrics_digital.csv``). Only the
 paper's four scenarios enter the paper's table, ledger and figures: a scenario added to
 ``scenarios.toml`` changes none of them.
 ``OUT`` defaults to the repository when ptsmc runs from a source checkout
@@ -97,7 +97,7 @@ def _scenarios_run(data: Dataset) -> list:
 
 
 def digital_batch(data: Dataset, seed: int = 0, scenario: str = DIGITAL_SCENARIO):
-    """Simulate the 4 compared controllers on the ``digital`` scenario (issue 15), metrics only.
+    """Simulate the 4 compared controllers on the ``digital`` scenario, metrics only.
 
     Not a result of the paper: the paper's controllers are continuous-time. The RK4 step is the
     scenario's control period / :data:`DIGITAL_SUBSTEPS` (the plant integrated finely between

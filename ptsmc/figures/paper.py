@@ -35,7 +35,7 @@ Figs. 2-5, 7, 8 (:func:`tracking_figure`) show (a) the position against the desi
 zoom of the first half second, where the controllers differ; (b) the tracking error of every
 controller on one symmetric-log axis (errors span decades across controllers); (c) one small
 torque panel per controller, each on its own scale, so PD-SMC's +-10 N m switching or the
-proposed law's +-55 N m band no longer hide the others. The paper plots 0-2.5 s or 0-5 s; here
+proposed law's +-55 N m band do not hide the others. The paper plots 0-2.5 s or 0-5 s; here
 every tracking figure spans the simulated 0-5 s (``data/scenarios.toml``). Fig. 6
 (:func:`noise_figure`) shows the project's noise model (uniform on [-A, A], A = 15e-3, held
 10 ms) as a short time zoom, its histogram, its autocorrelation and its spectrum, each against

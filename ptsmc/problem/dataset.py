@@ -11,7 +11,7 @@ Every number of the paper (Table 2, eq. (67), Remark 3) and every choice the pap
 ``scenarios.toml``
     ``[reference]`` (eq. 67: o1, o2, a1, a2, w), ``[defaults]`` shared by the scenarios, and one
     table per scenario: the four of section 6 (nominal, uncertainty, noise, disturbance:
-    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``, issue 15).
+    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``).
 
 :func:`load_dataset` reads a folder holding the three files (default: the set shipped inside the
 package as ``ptsmc.data``, the paper's) into a :class:`Dataset`. Data are loaded at the edges of

@@ -3,7 +3,7 @@ r"""Test scenarios of section 6: nominal, model uncertainty, feedback noise, ext
 The choices the paper leaves open (initial state, noise model) are kept in ``data/scenarios.toml``
 with the reasons (read by :func:`ptsmc.problem.dataset.load_dataset`); this module validates them.
 
-Digital implementation (issue 15; ``data/scenarios.toml`` states every key in ``[defaults]``,
+Digital implementation (``data/scenarios.toml`` states every key in ``[defaults]``,
 the paper's continuous controller with perfect measurements; absent in code means the same; its
 ``[digital]`` scenario, not one of :data:`SCENARIO_NAMES`, states a real controller's hardware):
 

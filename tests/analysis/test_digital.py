@@ -1,4 +1,4 @@
-"""The sampled-data analysis (issue 15): ZOH discretisation, delay, stability limits, redesign.
+"""The sampled-data analysis: ZOH discretisation, delay, stability limits, redesign.
 
 Expected values come from outside the code under test: the check numbers of SPEC (computed by an
 earlier independent session), the discretisation by hand (the exponential of the augmented

@@ -181,12 +181,12 @@ def test_summary_is_a_table(small_run):
     assert text.splitlines()[0].startswith("controller") and len(text.splitlines()) == 2 + 4
 
 
-# ---- the array path equals the Row path (issue 13) -----------------------------------------
+# ---- the array path equals the Row path ----------------------------------------------------
 
 
 def row_path(data, seed, start, stop, controllers, scenario, *, spread=0.1, dt=DEFAULT_DT,
              gravity=None):
-    """Samples start..stop-1 as run_chunk built them before issue 13: a Plant and a Row per
+    """Samples start..stop-1 built the plain way, independently of run_chunk: a Plant and a Row per
     (sample, controller), numpy's generator objects, then :func:`simulate`."""
     g = data.plant.gravity if gravity is None else gravity
     params = numpy_draws(seed, start, stop, spread, data.plant)
@@ -475,7 +475,7 @@ def test_cli_checks_the_csv_path_before_running(tmp_path, capsys):
 
 
 # --------------------------------------------------------------------------------------------
-# Run-size estimates and bounds; read_csv of bad files (issue 12)
+# Run-size estimates and bounds; read_csv of bad files
 # --------------------------------------------------------------------------------------------
 
 

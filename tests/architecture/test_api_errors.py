@@ -1,4 +1,4 @@
-"""The Python API's bad-argument paths: wrong types and shapes name the argument (issue 12)."""
+"""The Python API's bad-argument paths: wrong types and shapes name the argument."""
 
 from __future__ import annotations
 

@@ -127,7 +127,7 @@ def test_reproduce_refuses_bad_options_before_writing(kwargs, error, match, tmp_
     assert not any(p.is_file() for p in tmp_path.rglob("*"))
 
 
-# ---- the digital scenario's table, and scenarios beyond the paper's (issue 15) ---------------
+# ---- the digital scenario's table, and scenarios beyond the paper's ---------------------------
 
 #: two scenarios more for a copy of the data: one before the paper's tables, one after, each
 #: unlike any of them (sampled, another duration and transient, noise and a disturbance)

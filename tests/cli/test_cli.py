@@ -237,7 +237,7 @@ def test_a_solver_error_is_one_line_exit_2(monkeypatch, capsys):
     assert_one_line_error(capsys.readouterr().err, "cvxopt stalled after 500 iterations")
 
 
-# ---- every scenario of the data folder, the digital one included (issue 15) ------------------
+# ---- every scenario of the data folder, the digital one included ------------------------------
 
 
 def _data_with_extra_scenario(folder):

@@ -261,7 +261,7 @@ def test_load_scenarios_defaults_must_be_a_table(tmp_path):
         load_scenarios(p, PAPER.reference)
 
 
-# ---- digital implementation keys (issue 15) -----------------------------------------------
+# ---- digital implementation keys ----------------------------------------------------------
 
 
 def test_the_paper_scenarios_are_continuous_with_ideal_sensors_and_actuators(dataset):

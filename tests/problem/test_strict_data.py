@@ -1,4 +1,4 @@
-"""Strict data files (issue 12): every scenario key required, a string is not a number, huge
+"""Strict data files: every scenario key required, a string is not a number, huge
 integers and deep nesting give one-line errors naming file and key, plausibility bounds with
 reasons (data/bounds.toml)."""
 
@@ -58,7 +58,7 @@ def test_scenario_keys_are_the_scenario_fields():
                                            ("disturbance", "disturbance_frequency"),
                                            ("nominal", "description")])
 def test_a_scenario_key_left_out_is_an_error(folder, capsys, scenario, key):
-    # before issue 12, removing noise_amplitude silently made the noise scenario noise-free
+    # a scenario without noise_amplitude must not pass for a noise-free one
     _fails(folder, capsys, "scenarios.toml", data_file_with("scenarios.toml", scenario, key, None),
            f"scenarios.toml [{scenario}]: missing key(s) {key} (every scenario states them; "
            f"nothing is defaulted)")
