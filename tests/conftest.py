@@ -24,31 +24,30 @@ from ptsmc.problem.plant import Plant
 from ptsmc.problem.reference import Reference
 from ptsmc.simulation.rows import Row
 
-#: seconds each long module or notebook takes (measured, 2 workers on the idle 2-core machine,
-#: 2026-12-15 15:05); the parallel run hands them out first, longest first, and the many short
-#: modules after them, so that neither worker is left with a long file at the end. Only the order
-#: of the files depends on these numbers (``--no-loadscope-reorder`` in pyproject.toml keeps it).
-_LONG_FILES = {
-    "notebooks/06_monte_carlo_robustness.ipynb": 22.6,
-    "tests/course/test_edition.py": 19.8,
-    "tests/audit/test_reproduce.py": 17.5,
-    "notebooks/02_scenario_simulations.ipynb": 10.4,
-    "tests/analysis/test_distributed.py": 7.6,
-    "notebooks/08_digital_implementation.ipynb": 7.4,
-    "notebooks/04_schur_complement_lmi.ipynb": 6.6,
-    "tests/course/test_book.py": 5.8,
-    "tests/cli/test_cli.py": 5.1,
-    "notebooks/05_hurwitz_and_gamma_verification.ipynb": 5.0,
-    "notebooks/01_independent_joint_modelling.ipynb": 4.8,
-    "tests/analysis/test_lmi.py": 4.8,
-    "notebooks/07_exercises.ipynb": 4.3,
-    "notebooks/03_lyapunov_proof_checks.ipynb": 4.1,
-    "tests/figures/test_paper.py": 3.8,
-    "tests/simulation/test_precompile.py": 2.8,
-}
+#: the long modules and notebooks, longest first: the parallel run hands them out first, in this
+#: order, and the many short modules after them, so that neither worker is left with a long file
+#: at the end (``--no-loadscope-reorder`` in pyproject.toml keeps the order).
+_LONG_FILES = (
+    "notebooks/06_monte_carlo_robustness.ipynb",
+    "tests/course/test_edition.py",
+    "tests/audit/test_reproduce.py",
+    "notebooks/02_scenario_simulations.ipynb",
+    "tests/analysis/test_distributed.py",
+    "notebooks/08_digital_implementation.ipynb",
+    "notebooks/04_schur_complement_lmi.ipynb",
+    "tests/course/test_book.py",
+    "tests/cli/test_cli.py",
+    "notebooks/05_hurwitz_and_gamma_verification.ipynb",
+    "notebooks/01_independent_joint_modelling.ipynb",
+    "tests/analysis/test_lmi.py",
+    "notebooks/07_exercises.ipynb",
+    "notebooks/03_lyapunov_proof_checks.ipynb",
+    "tests/figures/test_paper.py",
+    "tests/simulation/test_precompile.py",
+)
 
 
-#: the files that run no simulation (measured by logging the kernel's callers, 2026-12-15), longest
+#: the files that run no simulation (found by logging the kernel's callers), longest
 #: first: handed out first, they keep both workers busy while the background process compiles the
 #: batch kernel (see pytest_sessionstart). A file missing here only runs later.
 _NO_KERNEL = (
@@ -78,7 +77,9 @@ def pytest_collection_modifyitems(config, items):
         path = item.nodeid.split("::", 1)[0]
         if path in _NO_KERNEL:
             return (0, _NO_KERNEL.index(path))
-        return (1, -_LONG_FILES.get(path, 0.0))
+        if path in _LONG_FILES:
+            return (1, _LONG_FILES.index(path))
+        return (2, 0)
 
     items.sort(key=key)
 
