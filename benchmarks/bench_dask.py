@@ -16,17 +16,21 @@ stream). With ``--memory`` it also streams 10^6 samples x 1 controller x 50 ms t
 LocalCluster and prints the client's peak traced memory and maximum resident set size: the
 client holds a bounded window of chunks, not the run.
 
-Wall-clock numbers depend on what else runs on the machine: run it on an idle one.
+Wall-clock numbers depend on what else runs on the machine: run it on an idle one. The table goes
+to the ``bench_dask.py`` section of ``benchmarks/RESULTS.md`` (``--no-write``: printed only).
 """
 
 from __future__ import annotations
 
 import argparse
 import resource
+import sys
 import tempfile
 import time
 import tracemalloc
 from pathlib import Path
+
+from results import Section, add_write_option
 
 from ptsmc.analysis.robustness import distributed as dist
 from ptsmc.analysis.robustness.montecarlo import monte_carlo_csv
@@ -44,7 +48,10 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=2000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--memory", action="store_true", help="also the 10^6-sample client memory")
+    add_write_option(ap)
     a = ap.parse_args()
+    sec = Section("bench_dask.py", "Monte Carlo on a Dask LocalCluster against the threaded run",
+                  sys.argv[1:])
     import distributed
 
     n, w = a.samples, a.workers
@@ -75,6 +82,15 @@ def main() -> None:
         print(f"  LocalCluster, {k_small:4d} chunks of {small:3d}  : {t_small:7.2f} s  "
               f"{steps / t_small:9.3g} trajectory-steps/s  ({t_local / t_small:.2f}x single process)")
         print(f"  overhead per chunk: {per_chunk * 1e3:.1f} ms")
+        body = [[f"single process, {w} kernel threads", f"{t_local:.2f}", f"{steps / t_local:.3g}", "1.00x"],
+                [f"LocalCluster, {w} workers, {k_plan} planned chunks", f"{t_plan:.2f}",
+                 f"{steps / t_plan:.3g}", f"{t_local / t_plan:.2f}x"],
+                [f"LocalCluster, {w} workers, {k_small} chunks of {small}", f"{t_small:.2f}",
+                 f"{steps / t_small:.3g}", f"{t_local / t_small:.2f}x"]]
+        sec.table(["run", "wall [s]", "trajectory-steps/s", "x single process"], body,
+                  caption=f"{n:,} samples x 4 controllers x 5 s (noise scenario); the files are "
+                          f"{'byte-identical' if same else 'NOT identical'}; overhead per chunk "
+                          f"{per_chunk * 1e3:.1f} ms.")
         if a.memory:
             m = 10**6
             tracemalloc.start()
@@ -87,9 +103,12 @@ def main() -> None:
             print(f"  10^6 samples x 1 controller x 50 ms streamed in {t:.1f} s: client peak "
                   f"traced memory {peak / 2**20:.1f} MiB, max RSS {rss:.0f} MiB, "
                   f"file {out.stat().st_size / 2**20:.0f} MiB")
+            sec.text(f"10^6 samples x 1 controller x 50 ms streamed through the LocalCluster in {t:.1f} s: "
+                     f"client peak traced memory {peak / 2**20:.1f} MiB, max RSS {rss:.0f} MiB.")
     finally:
         client.close()
         cluster.close()
+    sec.write(a.write)
 
 
 if __name__ == "__main__":

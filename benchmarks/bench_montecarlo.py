@@ -17,7 +17,8 @@ the rows, as the C reference does), 5 s at dt = 1 ms:
 * the time to re-simulate the four compared controllers x 5 s (the gain-slider function);
 * with ``--memory``, the peak memory of ``monte_carlo`` at 10,000 samples x 1 controller.
 
-Wall-clock numbers depend on what else runs on the machine: run it on an idle one.
+Wall-clock numbers depend on what else runs on the machine: run it on an idle one. The table goes
+to the ``bench_montecarlo.py`` section of ``benchmarks/RESULTS.md`` (``--no-write``: printed only).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import textwrap
 import time
 
 import numba
+from results import Section, add_write_option
 
 from ptsmc.analysis.robustness.sweep import compare_controllers
 from ptsmc.problem.controllers import COMPARED
@@ -155,7 +157,11 @@ def main(argv=None) -> int:
     ap.add_argument("--rows", type=int, default=10_000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--memory", action="store_true", help="also measure monte_carlo's peak memory")
+    add_write_option(ap)
     args = ap.parse_args(argv)
+    sec = Section("bench_montecarlo.py", "the batch simulator against scalar compiled C and scipy",
+                  argv if argv is not None else sys.argv[1:])
+    body = []
 
     steps = round(DURATION / DT)
     print(f"closed loop: proposed law, Table 2 plant scaled 1.0..1.1, {DURATION:g} s, RK4 dt = {DT:g} s"
@@ -163,6 +169,8 @@ def main(argv=None) -> int:
           f"{numba.config.NUMBA_NUM_THREADS} threads available")
     fresh, cached = compile_times()
     print(f"kernel compile, fresh cache : {fresh:6.2f} s   (load from cache: {cached:.2f} s)")
+    body += [["kernel compile, fresh numba cache", f"{fresh:.2f} s"],
+             ["kernel load from the cache", f"{cached:.2f} s"]]
     thr = {}
     for w in (1, 2):
         if w > numba.config.NUMBA_NUM_THREADS:
@@ -170,28 +178,45 @@ def main(argv=None) -> int:
         thr[w] = batch_throughput(args.rows, w, args.repeat)
         print(f"batch simulator, N = {args.rows}, workers = {w}: {thr[w]:.3g} trajectory-steps/s"
               f" ({w} thread(s) over the compiled blocks, which release the GIL)")
+        body.append([f"batch simulator, N = {args.rows:,}, {w} worker(s)",
+                     f"{thr[w]:.3g} trajectory-steps/s"])
     sp = scipy_throughput()
     print(f"scipy solve_ivp RK45 rtol 1e-6 (3 trajectories): {sp:.3g} equivalent 1 ms steps/s "
           f"({sp * DT:.1f} simulated s per wall s)")
+    body.append(["scipy solve_ivp RK45 rtol 1e-6 (3 trajectories)",
+                 f"{sp:.3g} equivalent 1 ms steps/s ({sp * DT:.1f} simulated s per s)"])
     ref = None
     if args.limit:
         ref = c_throughput(args.limit)
         print(f"compiled C reference ({args.limit} 2000, one core): {ref:.3g} trajectory-steps/s")
+        body.append(["limit_rk4.c (scalar C, one core, 2,000 rows)", f"{ref:.3g} trajectory-steps/s"])
     print("ratios:")
     for w, v in thr.items():
         line = f"  batch workers={w} / solve_ivp = {v / sp:8.0f}x"
         if ref:
             line += f"   batch workers={w} / C one core = {v / ref:.2f}x"
         print(line)
+        body.append([f"batch, {w} worker(s) / solve_ivp", f"{v / sp:.0f}x"])
+        if ref:
+            body.append([f"batch, {w} worker(s) / C one core", f"{v / ref:.2f}x"])
     if ref:
         print(f"  solve_ivp / C one core = {sp / ref:.2e}")
+    resim = resimulate_time()
     print(f"re-simulate {len(COMPARED)} controllers x {DURATION:g} s (noise scenario, recorded every "
-          f"5 ms): {resimulate_time() * 1e3:.1f} ms")
+          f"5 ms): {resim * 1e3:.1f} ms")
+    body.append([f"re-simulate {len(COMPARED)} controllers x {DURATION:g} s (noise, compare_controllers)",
+                 f"{resim * 1e3:.1f} ms"])
     if args.memory:
         for sc in ("nominal", "noise"):
             peak, rss0, rss1, el, nf = memory(10_000, sc)
             print(f"monte_carlo 10,000 samples x 1 controller x 5 s, {sc}: tracemalloc peak "
                   f"{peak:.1f} MiB, max RSS {rss0:.0f} -> {rss1:.0f} MiB, {el:.2f} s, {nf} failed")
+            body.append([f"monte_carlo 10,000 samples x 1 controller x 5 s, {sc}: memory",
+                         f"tracemalloc peak {peak:.1f} MiB, max RSS {rss0:.0f} -> {rss1:.0f} MiB"])
+    sec.text(f"The proposed law on the Table 2 arm scaled 1.0..1.1 across the rows, {DURATION:g} s at "
+             f"RK4 dt = {DT:g} s; best of {args.repeat}.")
+    sec.table(["measurement", "result"], body)
+    sec.write(args.write)
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Issue 13: ptsmc's batch kernel and the Monte Carlo command against the SIMD C limit, in one run.
+"""ptsmc's batch kernel and the Monte Carlo command against the SIMD C limit, in one run.
 
 Usage::
 
@@ -26,7 +26,8 @@ stage on top of the arm's, work that C reference does not do; ``limit_simd_ctc``
 same batch layout with the computed-torque law, its law at the measured state so that it cannot
 share the arm's sin/cos) is the C limit for the CTC rows, and the table's last line compares them.
 
-Run it on an idle machine: ``uptime`` is printed first.
+Run it on an idle machine: ``uptime`` is printed first. The tables go to the ``bench_simd.py``
+section of ``benchmarks/RESULTS.md`` (``--no-write``: printed only).
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import sys
 import time
 
 import numba
+from results import Section, add_write_option
 
 DURATION = 5.0
 DT = 1e-3
@@ -104,7 +106,10 @@ def main(argv=None) -> int:
                     help="also table one worker per (law, scenario) on N rows (0: no table)")
     ap.add_argument("--simd-ctc", default="/tmp/limit_simd_ctc",
                     help="limit_simd_ctc.c binary (the CTC rows' C limit, with --laws)")
+    add_write_option(ap)
     args = ap.parse_args(argv)
+    sec = Section("bench_simd.py", "the batch kernel and monte_carlo against the SIMD C limit",
+                  argv if argv is not None else sys.argv[1:])
     print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads; "
           f"{STEPS} RK4 steps per trajectory")
@@ -118,6 +123,11 @@ def main(argv=None) -> int:
     rk4 = c_rate(args.rk4, 1000) if os.path.exists(args.rk4) else None
     if rk4:
         print(f"limit_rk4 (scalar C, one core, 1000 rows): {rk4:.3g} trajectory-steps/s")
+    sec.text(f"Closed loop of `limit_simd.c`: proposed law, Table 2 arm scaled 1.0..1.1 across rows, "
+             f"RK4 dt = {DT * 1e3:g} ms, {DURATION:g} s; best of {args.repeat} repeats, the C reference "
+             f"(one OpenMP thread) and ptsmc back to back; ratios are ptsmc / C. The C reference "
+             f"accumulates no metrics; ptsmc accumulates all eight.")
+    table = {}
     for n in args.rows:
         rs = rows(n)
         best: dict[str, float] = {}
@@ -136,15 +146,26 @@ def main(argv=None) -> int:
             if key in best:
                 extra = f"   x limit_rk4 {best[key] / rk4:6.1f}" if rk4 else ""
                 print(f"  {label:<22} {best[key]:9.3g}   x limit_simd {best[key] / simd:5.2f}{extra}")
+                table.setdefault(label, {})[n] = f"{best[key]:.3g} ({best[key] / simd:.2f}x)"
+        table.setdefault("limit_simd.c (gcc -O3 -march=native -ffast-math, 1 OpenMP thread)", {})[n] = \
+            f"{simd:.3g}"
         if "kernel2" in best:
             print(f"  two workers / one: kernel {best['kernel2'] / best['kernel1']:.2f}, "
                   f"montecarlo {best['mc2'] / best['mc1']:.2f}")
+    head = ["trajectory-steps/s (x limit_simd)", *(f"N = {n:,}" for n in args.rows)]
+    body = [[label, *(cells.get(n, "") for n in args.rows)] for label, cells in
+            sorted(table.items(), key=lambda kv: not kv[0].startswith("limit"))]
+    if rk4:
+        body.append(["limit_rk4.c (scalar C, gcc -O2, one core, 1,000 rows)", f"{rk4:.3g}",
+                     *[""] * (len(args.rows) - 1)])
+    sec.table(head, body)
     if args.laws:
-        law_table(args, args.laws)
+        law_table(args, args.laws, sec)
+    sec.write(args.write)
     return 0
 
 
-def law_table(args, n: int) -> None:
+def law_table(args, n: int, sec: Section) -> None:
     """One worker, every compared law in every scenario of the data (best of ``--repeat``)."""
     from ptsmc.problem.controllers import COMPARED
     from ptsmc.problem.dataset import load_dataset
@@ -154,6 +175,7 @@ def law_table(args, n: int) -> None:
     print(f"\nOne worker, N = {n:,} (x limit_simd one thread, {simd:.3g}):")
     print(f"  {'':<10}" + "".join(f"{s:>20}" for s in scenarios))
     ctc = {}
+    body = []
     for law in COMPARED:
         cells = []
         for sc in scenarios:
@@ -163,11 +185,17 @@ def law_table(args, n: int) -> None:
             if law == "ctc":
                 ctc[sc] = rate
         print(f"  {law:<10}" + "".join(f"{c:>20}" for c in cells))
+        body.append([law, *cells])
     if os.path.exists(args.simd_ctc):
         c_ctc = max(c_rate(args.simd_ctc, n) for _ in range(args.repeat))
         print(f"\nCTC against limit_simd_ctc (the same law in C, one thread, {c_ctc:.3g}):")
         print(f"  {'ctc':<10}" + "".join(f"{ctc[sc]:9.3g} ({ctc[sc] / c_ctc:4.2f}x)".rjust(20)
                                          for sc in scenarios))
+        body.append([f"ctc x limit_simd_ctc ({c_ctc:.3g})",
+                     *(f"{ctc[sc] / c_ctc:.2f}x" for sc in scenarios)])
+    sec.table(["law", *scenarios], body,
+              caption=f"Every compared law in every scenario of the data, one worker, N = {n:,}, best of "
+                      f"{args.repeat} (x limit_simd at {simd:.3g} trajectory-steps/s).")
 
 
 if __name__ == "__main__":

@@ -12,15 +12,19 @@ is timed separately. "no step check" passes ``check_step=False``: it times the c
 alone, without the per-row RK4 stability check (an eigenvalue scan per distinct plant) that
 ``simulate`` runs in Python first.
 
-Run:  python benchmarks/bench_simulate.py [--quick]
+Run:  python benchmarks/bench_simulate.py [--quick] [--no-write]
+
+The table goes to the ``bench_simulate.py`` section of ``benchmarks/RESULTS.md``.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 import numpy as np
+from results import Section, add_write_option
 from scipy.integrate import solve_ivp
 
 DT = 1e-3
@@ -65,7 +69,10 @@ def numpy_rhs(row):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="N up to 1,000 only, one repeat")
+    add_write_option(ap)
     args = ap.parse_args(argv)
+    sec = Section("bench_simulate.py", "the batch simulator beside scipy solve_ivp and python-control",
+                  argv if argv is not None else sys.argv[1:])
 
     from ptsmc._util.validate import default_workers
 
@@ -75,8 +82,9 @@ def main(argv=None):
     t0 = time.perf_counter()
     simulate(rows_for(1), dt=DT, record_every=0)
     t_first = time.perf_counter() - t0
-    print(f"ptsmc import {t_import:.2f} s; first simulate() call (compile or cache load + run) "
-          f"{t_first:.2f} s; default worker threads {default_workers()}")
+    first = (f"ptsmc import {t_import:.2f} s; first simulate() call (compile or cache load + run) "
+             f"{t_first:.2f} s; default worker threads {default_workers()}")
+    print(first)
 
     results = []   # (label, trajectories, wall seconds)
     sizes = (1, 16, 1000) if args.quick else (1, 16, 1000, 10000)
@@ -101,9 +109,9 @@ def main(argv=None):
 
     from ptsmc.simulation.interop import closed_loop
 
-    sys = closed_loop(row.controller, row.plant, reference=row.scenario.reference)
+    loop = closed_loop(row.controller, row.plant, reference=row.scenario.reference)
     T = np.linspace(0.0, DURATION, 501)
-    wall = best_of(lambda: ct.input_output_response(sys, T, 0, x0, solve_ivp_method="RK45",
+    wall = best_of(lambda: ct.input_output_response(loop, T, 0, x0, solve_ivp_method="RK45",
                                                     solve_ivp_kwargs={"rtol": 1e-6}), 1)
     results.append(("python-control input_output_response, N = 1", 1, wall))
 
@@ -112,10 +120,18 @@ def main(argv=None):
     head = f"{'method':<52} {'wall [s]':>9} {'traj-steps/s':>13} {'sim-s/s':>10} {'x solve_ivp':>12}"
     print(head)
     print("-" * len(head))
+    body = []
     for lab, n, w in results:
         sim_rate = n * DURATION / w
         print(f"{lab:<52} {w:>9.4f} {n * STEPS / w:>13.3g} {sim_rate:>10.4g} {sim_rate / ivp_rate:>12.4g}")
-    print("\nAims (issue 2): 16-row batch over 5 s well under 1 s; at N = 10,000 >= 1,000x solve_ivp.")
+        body.append([lab, f"{w:.4f}", f"{n * STEPS / w:.3g}", f"{sim_rate:.4g}",
+                     f"{sim_rate / ivp_rate:.4g}"])
+    sec.text(f"The proposed law on the Table 2 arm scaled 1.0..1.1 across the rows, {DURATION:g} s at "
+             f"dt = {DT:g} s ({STEPS} RK4 steps per trajectory); adaptive solvers counted in simulated "
+             f"time / {DT:g} s. {first}.")
+    sec.table(["method", "wall [s]", "trajectory-steps/s", "simulated s per s", "x solve_ivp"], body)
+    sec.text("Aims: a 16-row batch over 5 s well under 1 s; at N = 10,000 at least 1,000x solve_ivp.")
+    sec.write(args.write)
 
 
 if __name__ == "__main__":

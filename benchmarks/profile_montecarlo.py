@@ -1,4 +1,4 @@
-"""Where a one-worker ``monte_carlo`` spends its time: a phase table (issue 13).
+"""Where a one-worker ``monte_carlo`` spends its time: a phase table.
 
 Usage::
 
@@ -19,7 +19,8 @@ Wraps the phases of :func:`ptsmc.analysis.robustness.montecarlo.monte_carlo` wit
 * rest: validation, result arrays, ``MonteCarloResult.concat``.
 
 "serial" is everything but the kernel: the part a second worker thread does not speed up.
-The machine's load average is printed first; run it on an idle machine.
+The machine's load average is printed first; run it on an idle machine. The table goes to the
+``profile_montecarlo.py`` section of ``benchmarks/RESULTS.md`` (``--no-write``: printed only).
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ import functools
 import os
 import sys
 import time
+
+from results import Section, add_write_option
 
 from ptsmc.analysis.robustness import montecarlo as mc
 from ptsmc.problem.dataset import load_dataset
@@ -67,7 +70,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default="nominal")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=2)
+    add_write_option(ap)
     args = ap.parse_args(argv)
+    sec = Section("profile_montecarlo.py", "where a monte_carlo run spends its time",
+                  argv if argv is not None else sys.argv[1:])
     print("load average:", " ".join(f"{x:.2f}" for x in os.getloadavg()))
     ds = load_dataset()
     run = functools.partial(mc.monte_carlo, data=ds, controllers=args.controllers,
@@ -87,16 +93,22 @@ def main(argv=None) -> int:
     best["rest"] = total - named
     rows = len(res)
     steps = rows * round(res.duration / res.dt)
-    print(f"monte_carlo({args.samples:,}, controllers={args.controllers}, "
-          f"scenario={args.scenario}, workers={args.workers}): {rows:,} rows, {total:.3f} s, "
-          f"{steps / total:.3g} trajectory-steps/s (kernel alone {steps / best['kernel']:.3g})")
+    summary = (f"monte_carlo({args.samples:,}, controllers={args.controllers}, "
+               f"scenario={args.scenario}, workers={args.workers}): {rows:,} rows, {total:.3f} s, "
+               f"{steps / total:.3g} trajectory-steps/s (kernel alone {steps / best['kernel']:.3g})")
+    print(summary)
+    body = []
     order = ("kernel", "kernel tables", "draw", "true arms", "lane tables", "  of which noise",
              "step check", "rest")
     for name in order:
         v = best.get(name, 0.0)
         print(f"  {name:<18} {v:8.3f} s {100 * v / total:6.1f} %")
+        body.append([name.strip(), f"{v:.3f}", f"{100 * v / total:.1f}"])
     serial = total - best["kernel"]
     print(f"  {'serial':<18} {serial:8.3f} s {100 * serial / total:6.1f} %")
+    body.append(["serial (all but the kernel)", f"{serial:.3f}", f"{100 * serial / total:.1f}"])
+    sec.table(["phase", "wall [s]", "share [%]"], body, caption=f"Best of {args.repeat}: {summary}.")
+    sec.write(args.write)
     return 0
 
 
