@@ -21,7 +21,7 @@ condition (18), used here as printed:
 with ``qd_j'' - e_j'' = q_j''``. Eq. (17) writes ``n_i^+`` where the extraction of (18) shows
 ``eta``. Here ``n_i^+`` is always included and ``eta_i >= 0`` is an optional extra reaching
 margin (default 0). Bounds used: ``m_ii^+-`` and ``|m_ij|^+`` from
-:meth:`ptsmc.plant.Plant.inertia_bounds` (all q2 by default). Along a trajectory ``n_i^+`` and
+:meth:`ptsmc.problem.plant.Plant.inertia_bounds` (all q2 by default). Along a trajectory ``n_i^+`` and
 ``f_i^+`` are the state's own ``|n_i(q, q')|`` and ``|f_i(q')|``. ``g = 0`` (horizontal plane).
 ``d_max`` adds an external torque bound (scenario 3: 5 N m).
 
@@ -524,7 +524,7 @@ def condition18_runs(result, controller: str = "proposed",
 
     For each row of ``controller`` whose scenario has no measurement noise (Theorem 1 assumes
     exact measurements), :func:`condition18_trajectory` with the row's true plant, the row's gains
-    ``kp, h, c``, its measured ``q''`` (:attr:`ptsmc.simulate.SimulationResult.ddq`) and
+    ``kp, h, c``, its measured ``q''`` (:attr:`ptsmc.simulation.result.SimulationResult.ddq`) and
     ``d_max`` = the scenario's disturbance amplitude. Every sample counts (also inside the layer
     and the reaching phase). Circular as a proof (the accelerations were produced by the tested
     h): an a-posteriori illustration only.

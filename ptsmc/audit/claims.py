@@ -383,7 +383,7 @@ def paper_ledger(plant, controllers: Mapping, scenarios: Mapping, reference, *,
         Solver status of the paper's LMI (60)-(61) (``ptsmc lmi``), for ``kp_from_lmi``.
     batch : SimulationResult, optional
         The section 6 batch with trajectories: its noise-free runs give the a-posteriori reading
-        of (18) (:func:`ptsmc.theorem1.condition18_runs`), shown beside ``h_satisfies_18``.
+        of (18) (:func:`ptsmc.analysis.theorem1.condition18_runs`), shown beside ``h_satisfies_18``.
     thresholds, registry : as in :func:`build_ledger`
     extras : mapping, optional
         More ingredients for registered claims (merged over the design ones,

@@ -74,6 +74,7 @@ def _ledger_evaluate(ev, th):
                        "<", 1.0)]
 
 
+#: the ledger row of the gains of Remark 3 on a 1 kHz controller
 LEDGER_CLAIM = ClaimSpec(
     key="remark3_1khz", section="Remark 3",
     claim="The gains of Remark 3 can be implemented at 1 kHz (a sampled controller with "

@@ -263,7 +263,7 @@ def design_evidence(plant, law, reference, *, paper_lmi_status: str | None = Non
     reference : Reference
     paper_lmi_status : str, optional
     batch : SimulationResult, optional
-        For the a-posteriori reading of (18) (:func:`ptsmc.theorem1.condition18_runs`).
+        For the a-posteriori reading of (18) (:func:`ptsmc.analysis.theorem1.condition18_runs`).
 
     Returns
     -------

@@ -28,7 +28,7 @@ model free             the same gains, untuned, keep the RMS error below ``negli
 
 The chattering index
 --------------------
-The sampled torque's total variation per second (``chattering`` of :mod:`ptsmc.metrics`) grows
+The sampled torque's total variation per second (``chattering`` of :mod:`ptsmc.simulation.metrics`) grows
 like 1/dt for a law that switches at every step (PD-SMC's sgn: about 4.6e3 N m/s at 1 ms,
 1.8e4 at 0.25 ms, nominal), so it measures the integrator, not the arm. The ledger uses
 ``chattering_bw`` (:func:`filtered_variation`): the total variation per second of the torque seen
@@ -40,7 +40,7 @@ ledger flags it (``Claim.old_index_verdict``).
 Runs and the aggregation rule
 -----------------------------
 :func:`ledger_runs` simulates the section 6 batch for ``n_seeds`` noise realisations (seed s,
-streams 0..n-1) at the steps dt, dt/2, dt/4, in one :func:`ptsmc.simulate.simulate` call per step.
+streams 0..n-1) at the steps dt, dt/2, dt/4, in one :func:`ptsmc.simulation.simulate.simulate` call per step.
 In one run a claim *holds* when **every** comparison it makes holds (the paper states all of
 them): a claim that holds in 1 of 6 comparisons does not hold. Across the runs:
 
@@ -91,6 +91,7 @@ __all__ = [
     "check_verdicts",
 ]
 
+#: the verdicts a claim can get
 VERDICTS = ("supported", "refuted", "depends on seed", "depends on step",
             "depends on seed and step", "not checked")
 _OPS = {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal}
@@ -451,8 +452,8 @@ def build_ledger(runs: Sequence[Evidence], *, registry: Mapping,
         key -> ClaimSpec (:func:`ptsmc.audit.claims.paper_registry` for the paper's claims).
     extras : mapping, optional
         Ingredients for design claims: ``kp``, ``paper_lmi_status``, ``condition18``
-        (:class:`ptsmc.theorem1.Condition18Result` of the grid), ``condition18_runs`` (dict of
-        a-posteriori results), ``reaching`` (:class:`ptsmc.theorem1.ReachingLP`), or a key
+        (:class:`ptsmc.analysis.theorem1.Condition18Result` of the grid), ``condition18_runs`` (dict of
+        a-posteriori results), ``reaching`` (:class:`ptsmc.analysis.theorem1.ReachingLP`), or a key
         another module's claim reads.
 
     Returns
@@ -629,7 +630,7 @@ class RunView:
     labels : tuple of (str, str)
         (controller name, scenario or arm name) per row.
     metrics : dict
-        Metric name -> array (N, 2): the simulator's :data:`ptsmc.metrics.METRIC_NAMES` and
+        Metric name -> array (N, 2): the simulator's :data:`ptsmc.simulation.metrics.METRIC_NAMES` and
         ``chattering_bw``.
     t : ndarray, shape (T,)
     e : ndarray, shape (N, T, 2)
@@ -675,7 +676,7 @@ class RunView:
         Parameters
         ----------
         name : str
-            A metric of :data:`ptsmc.metrics.METRIC_NAMES` or ``chattering_bw``.
+            A metric of :data:`ptsmc.simulation.metrics.METRIC_NAMES` or ``chattering_bw``.
         controller, case : str
 
         Returns

@@ -37,7 +37,7 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
     Returns
     -------
     dict
-        ``paper``, ``paper_free_X`` and ``design`` (:meth:`to_dict` of the results).
+        ``paper``, ``paper_free_X`` and ``design`` (the ``to_dict()`` of each result).
         ``paper["status"]`` is "infeasible" when the solver's problem status is (cvxopt's claimed
         word is ``paper["solver_claimed_status"]``); ``paper["infeasibility_proof"]`` is the
         solver-independent proof (eigenvector argument, a numpy-checked dual certificate, and

@@ -183,14 +183,14 @@ def phase_portrait_figure(e, de, c, phi: float, *, t=None,
 
 
 def coupling_radius_figure(radius: Mapping, *, q2_band=None, title: str | None = None) -> Figure:
-    r"""Spectral radius of (18)'s h-to-h gain against q2 (:func:`ptsmc.theorem1.coupling_radius`).
+    r"""Spectral radius of (18)'s h-to-h gain against q2 (:func:`ptsmc.analysis.theorem1.coupling_radius`).
 
     Above 1 no finite h satisfies the a-priori chain.
 
     Parameters
     ----------
     radius : mapping
-        :func:`ptsmc.theorem1.coupling_radius`: ``q2``, ``paper``, ``exact``.
+        :func:`ptsmc.analysis.theorem1.coupling_radius`: ``q2``, ``paper``, ``exact``.
     q2_band : pair of float, optional
         (low, high) [rad], shaded: the range the reference visits.
     title : str, optional
@@ -226,10 +226,11 @@ def reaching_region_figure(constraints: Mapping, h_least, h_paper, *, h_max: flo
     Parameters
     ----------
     constraints : mapping
-        :func:`ptsmc.theorem1.reaching_constraints`: ``diag`` (S, 2) = W_ii, ``off`` (S, 2) =
-        |W_ij| and ``a`` (S, 2); the condition is ``W_ii h_i - |W_ij| h_j > a_i`` at every state.
+        ``detail["constraints"]`` of :func:`ptsmc.analysis.theorem1.reaching_lp`: ``diag`` (S, 2) =
+        W_ii, ``off`` (S, 2) = |W_ij| and ``a`` (S, 2); the condition is
+        ``W_ii h_i - |W_ij| h_j > a_i`` at every state.
     h_least, h_paper : pair of float
-        The least pair (:func:`ptsmc.theorem1.reaching_lp`) and the paper's gain [N m].
+        The least pair (:func:`ptsmc.analysis.theorem1.reaching_lp`) and the paper's gain [N m].
     h_max : float
         Axis range [N m].
     n : int

@@ -1,8 +1,8 @@
 """Figures of the Monte Carlo study (notebook 06): distributions, sensitivities, gain sweeps.
 
-Same conventions as :mod:`ptsmc.plots`: each function builds and returns a
+Same conventions as :mod:`ptsmc.figures.paper`: each function builds and returns a
 :class:`matplotlib.figure.Figure` directly (no ``pyplot`` state, headless), one colour per
-controller (:data:`ptsmc.plots.CONTROLLER_COLORS`), every axis labelled with quantity and unit.
+controller (:data:`ptsmc.figures.style.CONTROLLER_COLORS`), every axis labelled with quantity and unit.
 """
 
 from __future__ import annotations
@@ -98,7 +98,8 @@ def sensitivity(result: MonteCarloResult, metric: str = "rms", controller: str =
     Returns
     -------
     dict of str to float
-        ``{parameter: rho}`` in :data:`PARAM_NAMES` order (NaN if the metric is constant).
+        ``{parameter: rho}`` in :data:`PARAM_NAMES <ptsmc.problem.plant.PLANT_FIELDS>` order (NaN if
+        the metric is constant).
     """
     m = result.metric(metric, controller)
     y = m.max(axis=1) if joint is None else m[:, joint - 1]

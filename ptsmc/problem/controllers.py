@@ -48,6 +48,7 @@ __all__ = [
     "sat",
 ]
 
+#: every controller name that gains.toml and the command line accept
 CONTROLLER_NAMES = ("proposed", "ctc", "smc", "pdsmc", "zero")
 #: the controllers compared in section 6, in the paper's order
 COMPARED = ("proposed", "ctc", "smc", "pdsmc")

@@ -437,7 +437,7 @@ class Dataset:
         """The four scenarios of section 6, in the paper's order (:data:`SCENARIO_NAMES`).
 
         What the paper's reproduction (metrics table, figures, claims ledger, notebook 02) runs:
-        a scenario added to ``scenarios.toml`` is in :attr:`scenarios` but never here, so it
+        a scenario added to ``scenarios.toml`` is in ``scenarios`` but never here, so it
         cannot change a paper number.
 
         Returns
@@ -463,7 +463,7 @@ class Dataset:
         Parameters
         ----------
         name : str
-            A key of :attr:`scenarios`.
+            A key of ``scenarios``.
 
         Returns
         -------
@@ -486,7 +486,7 @@ class Dataset:
         Parameters
         ----------
         name : str
-            A key of :attr:`controllers`.
+            A key of ``controllers``.
 
         Returns
         -------

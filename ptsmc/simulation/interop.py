@@ -11,8 +11,8 @@ signal                                         meaning
 ``qd1, qd2, dqd1, dqd2, ddqd1, ddqd2``          reference of eq. (67) and its derivatives
 =============================================  ==========================================
 
-The systems wrap the package's numpy API (:meth:`ptsmc.plant.Plant.forward_dynamics`,
-:meth:`ptsmc.controllers.Controller.torque`, :class:`ptsmc.reference.Reference`): there is no
+The systems wrap the package's numpy API (:meth:`ptsmc.problem.plant.Plant.forward_dynamics`,
+:meth:`ptsmc.problem.controllers.Controller.torque`, :class:`ptsmc.problem.reference.Reference`): there is no
 second copy of the equations. Measurement noise is not modelled here; to corrupt the feedback,
 insert a summing block between the plant's outputs and the controller's inputs.
 
@@ -87,7 +87,7 @@ def plant_system(plant: Plant, *, disturbance: bool = False, name: str = "plant"
 
 
 def controller_system(controller: Controller, *, name: str | None = None) -> ct.NonlinearIOSystem:
-    """Return a control law of :mod:`ptsmc.controllers` as a static python-control system.
+    """Return a control law of :mod:`ptsmc.problem.controllers` as a static python-control system.
 
     Parameters
     ----------

@@ -12,7 +12,7 @@ rms            sqrt(mean of e_k^2 over t_k >= transient)               rad
 peak_e         max |e_k| over t_k >= transient                         rad
 peak_tau       max |tau_k| over all t_k                                N m
 energy         integral tau^2 dt (control energy)                      N^2 m^2 s
-chattering     sum_k |tau_{k+1} - tau_k| / duration (total variation)   N m / s
+chattering     sum_k |tau_{k+1} - tau_k| / duration                     N m / s
 =============  =====================================================  ============
 
 The chattering index is the total variation of the sampled torque per second: a smooth torque
@@ -29,7 +29,9 @@ __all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_UNIT", "METRIC_LABELS", "metr
            "M_IAE", "M_ISE", "M_ITAE", "M_RMS", "M_PEAK_E", "M_PEAK_TAU", "M_ENERGY",
            "M_CHATTERING", "metrics_rows", "write_metrics_csv", "format_table"]
 
+#: the eight metrics, in the order of the simulator's metric arrays and of the CSV columns
 METRIC_NAMES = ("iae", "ise", "itae", "rms", "peak_e", "peak_tau", "energy", "chattering")
+#: the unit of each metric of :data:`METRIC_NAMES`, in its order
 METRIC_UNITS = ("rad s", "rad^2 s", "rad s^2", "rad", "rad", "N m", "N^2 m^2 s", "N m/s")
 #: axis and table names of the metrics (matplotlib mathtext allowed)
 METRIC_LABELS = {"iae": "IAE", "ise": "ISE", "itae": "ITAE", "rms": "RMS error after the transient",

@@ -568,6 +568,7 @@ def simulate_named(data, controller: str, scenario: str, *, duration: float | No
                     dq0=dq0, seed=seed)
 
 
+#: the columns of a trajectory CSV (:func:`write_csv`)
 CSV_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "qd1", "qd2", "e1", "e2", "tau1", "tau2")
 
 

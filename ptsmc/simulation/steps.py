@@ -28,6 +28,7 @@ __all__ = [
     "auto_step",
 ]
 
+#: the RK4 step [s] of every run that does not name one
 DEFAULT_DT = 1e-3
 
 

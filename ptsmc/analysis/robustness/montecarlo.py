@@ -109,6 +109,7 @@ EST_STEPS_PER_SECOND = 4e6
 EST_BYTES_PER_ROW = 1500
 #: largest run :func:`monte_carlo` starts without ``allow_large=True`` (``--allow-large``)
 MAX_RUN_SECONDS = 3600.0
+#: largest result :func:`monte_carlo` holds in memory without ``allow_large=True``
 MAX_RUN_BYTES = 4 * 1024**3
 #: spawn key of the parameter generator (the noise generator has none): keeps them independent
 _PARAM_SPAWN_KEY = (1,)
@@ -154,7 +155,8 @@ def draw_parameters(seed: int, start: int, stop: int, spread: float, nominal: Pl
     Returns
     -------
     ndarray, shape (stop - start, 8)
-        Columns :data:`PARAM_NAMES` (m1, m2, L1, L2, v1, v2, p1, p2) in :data:`PARAM_UNITS`.
+        Columns :data:`PARAM_NAMES <ptsmc.problem.plant.PLANT_FIELDS>` (m1, m2, L1, L2, v1, v2, p1,
+        p2) in :data:`PARAM_UNITS <ptsmc.problem.plant.PLANT_UNITS>`.
         Row ``i - start`` depends on ``(seed, i)`` only.
     """
     seed = integer(seed, "seed", 0)
@@ -207,9 +209,10 @@ class MonteCarloResult:
         Sample index of each row (R = samples x len(controllers)).
     controller : ndarray of str, shape (R,)
     params : ndarray, shape (R, 8)
-        The drawn plant parameters (:data:`PARAM_NAMES`, before the scenario's own scaling).
+        The drawn plant parameters (:data:`PARAM_NAMES <ptsmc.problem.plant.PLANT_FIELDS>`, before
+        the scenario's own scaling).
     metrics : ndarray, shape (R, 8, 2)
-        Metric (order :data:`ptsmc.metrics.METRIC_NAMES`) per joint; NaN for failed rows.
+        Metric (order :data:`ptsmc.simulation.metrics.METRIC_NAMES`) per joint; NaN for failed rows.
     failed : ndarray of bool, shape (R,)
         Rows whose state exploded (left as NaN metrics).
     dt, duration : float
@@ -287,14 +290,14 @@ class MonteCarloResult:
         Parameters
         ----------
         name : str
-            One of :data:`PARAM_NAMES`.
+            One of :data:`PARAM_NAMES <ptsmc.problem.plant.PLANT_FIELDS>`.
         controller : str, optional
             Only this controller's rows.
 
         Returns
         -------
         ndarray, shape (R,) or (S,)
-            In :data:`PARAM_UNITS`.
+            In :data:`PARAM_UNITS <ptsmc.problem.plant.PLANT_UNITS>`.
         """
         if name not in PARAM_NAMES:
             raise ValueError(f"unknown parameter {name!r}; choose one of {', '.join(PARAM_NAMES)}")

@@ -7,7 +7,7 @@ arrays (one row of a lane table per parameter), so LLVM compiles it to SIMD code
 with no branch on the law (a block's law is picked at run time once per pass, outside the lane loops:
 one compiled kernel serves every law). The sine and cosine are :func:`ptsmc.simulation._engine.vecmath.sincos`
 (numba has no vector math library). Blocks are independent: :func:`run_blocks` runs them on
-threads, each block one call of the compiled :func:`_run_block`, which releases the GIL.
+threads, each block one call of the compiled ``_run_block``, which releases the GIL.
 
 Bit-identical results whatever the batch composition, the chunk size or the number of threads:
 every lane of every block runs the same instructions (a block is padded to :data:`BLOCK` lanes
@@ -594,7 +594,7 @@ def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XR
                FAIL, max_state, workers: int = 1) -> None:
     """Integrate every block, each with its own law, sampling and gravity, on ``workers`` threads.
 
-    Each thread takes the next block that no thread has taken yet and runs :func:`_run_block` on it,
+    Each thread takes the next block that no thread has taken yet and runs ``_run_block`` on it,
     compiled with ``nogil``, so the threads compute at once (a block of 32 lanes x 5000 steps is
     about 5 ms of work; the Python call around it about 3 us). A block writes only its own rows,
     and its arithmetic does not depend on which thread ran it nor when: the results are
@@ -669,7 +669,7 @@ def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XR
 #: the lane loops that depend on the law or on gravity, by dispatcher: the arm without gravity and
 #: its five laws, the arm with gravity and its model-based laws. ``precompile`` compiles the two
 #: groups in two processes (never one dispatcher in two: see the note at _law_pass_flat);
-#: :func:`_run_block` then loads them from numba's cache.
+#: ``_run_block`` then loads them from numba's cache.
 LEAF_GROUPS = (False, True)
 
 
@@ -718,7 +718,7 @@ def compile_leaves(grav: bool) -> None:
 
 
 def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
-    """Compile :func:`_run_block` (every law, both gravity flags), or load it from numba's cache.
+    """Compile ``_run_block`` (every law, both gravity flags), or load it from numba's cache.
 
     Runs one step of one padding block (no row, nothing written), so the call costs only the
     compilation (about 17 s on one core, 11 s on two, the first time) or the cache load (half a
@@ -730,7 +730,7 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     processes : int
         1: compile in this process; 2 or more: the lane loops of the arm with gravity (group
         ``LEAF_GROUPS[1]``) in a second process meanwhile (each dispatcher in one process only),
-        unless the cache holds :func:`_run_block` already (then it is only loaded).
+        unless the cache holds ``_run_block`` already (then it is only loaded).
     locked : bool
         The caller holds :func:`cache_lock` already (a second lock in one process would wait for
         itself).
