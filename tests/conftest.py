@@ -53,6 +53,7 @@ _LONG_FILES = (
 _NO_KERNEL = (
     "notebooks/04_schur_complement_lmi.ipynb",
     "tests/course/test_book.py",
+    "tests/course/test_book_api.py",
     "tests/simulation/test_vecmath.py",
     "tests/architecture/test_architecture.py",
     "tests/problem/test_plant.py",

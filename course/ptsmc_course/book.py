@@ -3,19 +3,24 @@ r"""The static HTML book of the notebooks, built offline from their stored outpu
 ``python -m ptsmc book --out DIR`` (see :mod:`ptsmc_course.cli`).
 
 The build stages a Sphinx source folder in a scratch directory: ``book/conf.py`` and
-``book/index.md`` of the repository (the toctree filled with the notebooks in reading order),
-the notebooks (copies: otter-grader's raw markup cells dropped and the CDN stylesheet of
-matplotlib's animation player unlinked, nothing else changed), ``README.md`` as a page and the
-claims ledger ``data/results/claims.txt`` as a page. Sphinx with myst-nb renders the stored
-outputs (``nb_execution_mode = "off"``: nothing is executed), MathJax 3 comes from the
-``sphinx-mathjax-offline`` package, and no step fetches anything: the result is checked for
-references to other hosts (:func:`external_references`) before it is copied into ``DIR``
-through :mod:`ptsmc._util.atomic` (every output checked against the inputs first, all files renamed into
-place together).
+``book/index.md`` of the repository (the toctrees filled with the notebooks in reading order and
+the repository pages), the book's own pages (``book/api.md``, the API reference, with the
+autosummary templates of ``book/_templates``), the notebooks (copies: otter-grader's raw markup
+cells dropped and the CDN stylesheet of matplotlib's animation player unlinked, nothing else
+changed), ``README.md`` and the repository pages of :data:`PAGES` (links rewritten for the book by
+:func:`relink`), and the claims ledger ``data/results/claims.txt`` as a page. Sphinx with
+myst-nb renders the stored outputs (``nb_execution_mode = "off"``: nothing is executed), runs
+with ``-W`` (any warning, a stale cross-reference of the API reference among them, fails the
+build), MathJax 3 comes from the ``sphinx-mathjax-offline`` package, and no step fetches
+anything: the result is checked for references to other hosts (:func:`external_references`)
+before it is copied into ``DIR`` through :mod:`ptsmc._util.atomic` (every output checked against
+the inputs first, all files renamed into place together).
 """
 
 from __future__ import annotations
 
+import contextlib
+import posixpath
 import re
 import subprocess
 import sys
@@ -24,8 +29,8 @@ from pathlib import Path
 
 from ptsmc._util.atomic import check_outputs, staged_outputs, write_bytes_atomic, write_text_atomic
 
-__all__ = ["reading_order", "staged_notebook", "external_references",
-           "build_book"]
+__all__ = ["reading_order", "staged_notebook", "external_references", "repository_pages",
+           "relink", "PAGES", "build_book"]
 
 _OTTER_MARKUP = re.compile(r"^\s*#\s*(ASSIGNMENT\s+CONFIG|(BEGIN|END)\s+(QUESTION|SOLUTION|TESTS))",
                            re.IGNORECASE)
@@ -146,22 +151,110 @@ def staged_notebook(path: str | Path) -> bytes:
     return nbformat.writes(nb).encode()
 
 
-def _stage(src_dir: Path, book_dir: Path, readme: Path, claims: Path, stage: Path) -> list[str]:
+#: the repository pages of the book (glob patterns relative to the repository, in book order)
+PAGES = ("course/README.md", "docs/*.md", "benchmarks/README.md", "benchmarks/RESULTS.md",
+         "CHANGELOG.md")
+
+def repository_pages(root: str | Path) -> list[Path]:
+    """Return the repository's markdown pages that the book shows beside the README, in order.
+
+    The course guide, the ``docs/`` pages (sorted by name), the benchmarks' README and results,
+    and the changelog: those of :data:`PAGES` that exist under ``root``.
+
+    Parameters
+    ----------
+    root : str or Path
+        The repository (the README's folder).
+
+    Returns
+    -------
+    list of Path
+        Paths relative to ``root``.
+    """
+    root = Path(root)
+    found = []
+    for pattern in PAGES:
+        found += sorted(p.relative_to(root) for p in root.glob(pattern) if p.is_file())
+    return found
+
+
+_LINK = re.compile(r"\[([^\]]*)\]\(([^)\s]+)\)")
+
+
+def relink(text: str, page: str, staged: dict[str, str]) -> str:
+    """Rewrite a page's relative markdown links for the book's layout.
+
+    Parameters
+    ----------
+    text : str
+        The page, as written in the repository.
+    page : str
+        Its path relative to the repository (``docs/cli.md``).
+    staged : dict of str to str
+        Repository path -> path in the book's sources, for every page and notebook the book shows.
+
+    Returns
+    -------
+    str
+        A link to a file the book shows points at its page; a link to any other file of the
+        repository becomes its text alone (the book does not carry that file); web links and
+        anchors within the page are kept as they are.
+    """
+    here = posixpath.dirname(page)
+    there = posixpath.dirname(staged[page])
+
+    def repl(m: re.Match) -> str:
+        label, target = m.group(1), m.group(2)
+        if re.match(r"[a-z][a-z0-9+.-]*:|#", target, re.IGNORECASE):
+            return m.group(0)
+        path, _, anchor = target.partition("#")
+        key = posixpath.normpath(posixpath.join(here, path))
+        if key not in staged:
+            return label
+        new = posixpath.relpath(staged[key], there or ".")
+        return f"[{label}]({new}{'#' + anchor if anchor else ''})"
+
+    return _LINK.sub(repl, text)
+
+
+def _stage(src_dir: Path, book_dir: Path, readme: Path, claims: Path, stage: Path,
+           api: bool = True) -> list[str]:
     for name in ("conf.py", "index.md"):
         if not (book_dir / name).is_file():
             raise ValueError(f"book sources: {str(book_dir / name)!r} not found")
     docs = []
-    for nb in reading_order(src_dir):
+    notebooks = reading_order(src_dir)
+    for nb in notebooks:
         write_bytes_atomic(stage / nb.name, staged_notebook(nb))
         docs.append(nb.stem)
     write_text_atomic(stage / "conf.py", (book_dir / "conf.py").read_text())
+    # the API reference (book/api.md) and its autosummary templates (book/_templates/)
+    own = []
+    if api and (book_dir / "api.md").is_file():
+        for f in [book_dir / "api.md", *sorted((book_dir / "_templates").rglob("*"))]:
+            if f.is_file():
+                (stage / f.relative_to(book_dir)).parent.mkdir(parents=True, exist_ok=True)
+                write_bytes_atomic(stage / f.relative_to(book_dir), f.read_bytes())
+        own = ["api"]
+    if not readme.is_file():
+        raise ValueError(f"README {str(readme)!r} not found")
+    root = readme.resolve().parent
+    pages = repository_pages(root)
+    staged = {p.as_posix(): p.as_posix() for p in pages}
+    staged["README.md"] = "readme.md"
+    for nb in notebooks:
+        with contextlib.suppress(ValueError):
+            staged[nb.resolve().relative_to(root).as_posix()] = nb.name
+    for p in pages:
+        (stage / p).parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(stage / p, relink((root / p).read_text(), p.as_posix(), staged))
     index = (book_dir / "index.md").read_text()
     if "{notebooks}" not in index:
         raise ValueError(f"{book_dir / 'index.md'}: no {{notebooks}} placeholder for the toctree")
-    write_text_atomic(stage / "index.md", index.replace("{notebooks}", "\n".join(docs)))
-    if not readme.is_file():
-        raise ValueError(f"README {str(readme)!r} not found")
-    write_text_atomic(stage / "readme.md", readme.read_text())
+    index = index.replace("{notebooks}", "\n".join(docs))
+    listed = [p.with_suffix("").as_posix() for p in pages] + own
+    write_text_atomic(stage / "index.md", index.replace("{pages}", "\n".join(listed)))
+    write_text_atomic(stage / "readme.md", relink(readme.read_text(), "README.md", staged))
     if not claims.is_file():
         raise ValueError(f"claims ledger {str(claims)!r} not found; run python -m ptsmc reproduce")
     ledger = claims.read_text()
@@ -177,7 +270,7 @@ def _stage(src_dir: Path, book_dir: Path, readme: Path, claims: Path, stage: Pat
 
 def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Path = "book",
                readme: str | Path = "README.md",
-               claims: str | Path = "data/results/claims.txt") -> Path:
+               claims: str | Path = "data/results/claims.txt", api: bool = True) -> Path:
     """Build the static HTML book into ``out``; return the path of its ``index.html``.
 
     Parameters
@@ -189,7 +282,11 @@ def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Pa
     book : str or Path
         The book sources: ``conf.py`` and ``index.md`` (with a ``{notebooks}`` placeholder).
     readme, claims : str or Path
-        The README and the claims ledger, each rendered as a page.
+        The README and the claims ledger, each rendered as a page; the repository pages of
+        :data:`PAGES` are found beside the README.
+    api : bool
+        Include the API reference (``book/api.md``: autosummary pages of every ptsmc module,
+        built nitpicky). ``False`` builds the rest alone, faster.
 
     Returns
     -------
@@ -220,21 +317,27 @@ def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Pa
     with tempfile.TemporaryDirectory(prefix="ptsmc-book-") as tmp:
         stage, html, doctrees = Path(tmp) / "src", Path(tmp) / "html", Path(tmp) / "doctrees"
         stage.mkdir()
-        _stage(src_dir, book_dir, readme, claims, stage)
-        cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-d", str(doctrees),
-               str(stage), str(html)]
+        _stage(src_dir, book_dir, readme, claims, stage, api=api)
+        # -W: any warning fails the build, a stale cross-reference of the API reference among them
+        # (conf.py sets nitpicky); --keep-going reports them all
+        cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-W", "--keep-going", "-d",
+               str(doctrees), str(stage), str(html)]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             lines = [ln for ln in (proc.stderr or proc.stdout).splitlines() if ln.strip()]
-            raise ValueError(f"the Sphinx build failed: {lines[-1] if lines else 'no message'}")
+            problems = [ln for ln in lines if "WARNING" in ln or "ERROR" in ln]
+            shown = problems[0] if problems else lines[-1] if lines else "no message"
+            more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+            raise ValueError(f"the Sphinx build failed: {shown}{more}")
         ext = external_references(html)
         if ext:
             raise ValueError(f"the built book references {len(ext)} outside address(es), e.g. "
                              f"{ext[0]}; it would not work offline")
         files = [f for f in sorted(html.rglob("*")) if f.is_file() and f.name != ".buildinfo"]
         outputs = [(out / f.relative_to(html), f) for f in files]
+        root = readme.resolve().parent
         inputs = [*reading_order(src_dir), readme, claims, book_dir / "conf.py",
-                  book_dir / "index.md"]
+                  book_dir / "index.md", *(root / p for p in repository_pages(root))]
         check_outputs([("--out", t) for t, _ in outputs], inputs=inputs, make_folders=True)
         for target, _ in outputs:
             target.parent.mkdir(parents=True, exist_ok=True)

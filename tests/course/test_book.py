@@ -30,8 +30,10 @@ def _outputs(nb_path: Path, mime: str) -> list:
 @pytest.fixture(scope="module")
 def book(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("book")
+    # api=False: the API reference (nitpicky) is built by CI's book step; test_book_api.py checks
+    # its rules on a small project
     index = build_book(out, src=ROOT / "notebooks", book=ROOT / "course" / "book",
-                       readme=ROOT / "README.md", claims=ROOT / "data/results/claims.txt")
+                       readme=ROOT / "README.md", claims=ROOT / "data/results/claims.txt", api=False)
     assert index == out / "index.html"
     return out
 
