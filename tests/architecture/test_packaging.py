@@ -38,3 +38,15 @@ def test_both_distributions_carry_the_bsd_3_clause_license():
     # an SPDX expression in project.license needs setuptools 77 (PEP 639)
     for meta in (library, course):
         assert meta["build-system"]["requires"] == ["setuptools>=77"]
+
+
+def test_the_library_commands_import_no_course_notebook_or_book_tool(tmp_path):
+    """simulate, lmi, montecarlo and reproduce run without Jupyter, Sphinx, otter, Dask or sympy
+    (all installed here, so an import of any of them would show)."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, str(ROOT / ".ci" / "check_base_install.py"), str(tmp_path)],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "data" / "results" / "metrics.csv").read_text().startswith("controller,")
