@@ -155,6 +155,7 @@ def staged_notebook(path: str | Path) -> bytes:
 PAGES = ("course/README.md", "docs/*.md", "benchmarks/README.md", "benchmarks/RESULTS.md",
          "CHANGELOG.md")
 
+
 def repository_pages(root: str | Path) -> list[Path]:
     """Return the repository's markdown pages that the book shows beside the README, in order.
 
