@@ -185,7 +185,7 @@ def law_table(args, n: int, sec: Section) -> None:
             if law == "ctc":
                 ctc[sc] = rate
         print(f"  {law:<10}" + "".join(f"{c:>20}" for c in cells))
-        body.append([law, *cells])
+        body.append([law, *(c.strip() for c in cells)])
     if os.path.exists(args.simd_ctc):
         c_ctc = max(c_rate(args.simd_ctc, n) for _ in range(args.repeat))
         print(f"\nCTC against limit_simd_ctc (the same law in C, one thread, {c_ctc:.3g}):")
