@@ -8,7 +8,7 @@ of :mod:`ptsmc.problem.controllers`:
 where ``n`` is the held feedback noise of the scenario and ``d`` its disturbance (a sampled-data
 controller, torque limits and encoders as the scenario says: :mod:`ptsmc.problem.scenario`).
 The compiled engine (:mod:`ptsmc.simulation._engine`, numba, cached on disk: the first simulation
-in a fresh environment compiles it for every law, about 17 s on one core, or use
+in a fresh environment compiles it for every law, once per environment, or use
 :func:`precompile`; later runs load it from ``ptsmc/simulation/_engine/__pycache__``) runs blocks
 of rows in SIMD lanes and the blocks in parallel (``workers`` threads, the compiled block
 releasing the GIL). Each row's arithmetic depends on that row only, so results are bit-identical
@@ -109,10 +109,10 @@ def precompile(processes: int | None = None) -> float:
     """Compile the batch kernel into numba's cache (or load it from there).
 
     The first :func:`simulate` in a fresh environment compiles the kernel, every controller law and
-    both gravity flags: about 17 s on one core. The result is cached on disk, so this
-    needs doing once per installation; ``precompile`` does it ahead, e.g. before a class, with the
-    lane loops of the arm without and with gravity compiled in two processes (about 11 s in all on
-    two cores; the test suite does the same in a background process as its workers start).
+    both gravity flags. The result is cached on disk, so this needs doing once per installation;
+    ``precompile`` does it ahead, e.g. before a class, with the lane loops of the arm without and
+    with gravity compiled in two processes (the test suite does the same in a background process
+    as its workers start).
 
     Parameters
     ----------

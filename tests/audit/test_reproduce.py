@@ -178,7 +178,7 @@ def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_
     each artist's data, text, style and limits (:func:`_drawing`), which is all that ``savefig``
     renders (the same drawing renders to the same bytes:
     ``test_plots.py::test_save_figure_png_300_dpi_pdf_vector_and_reproducible``). Comparing the
-    drawings instead of a second 300-dpi rendering saves about 10 s of the suite."""
+    drawings is much cheaper than a second 300-dpi rendering."""
     from ptsmc.audit.reproduce import paper_batch
     from ptsmc.cli.main import main
     from ptsmc.problem.dataset import load_dataset

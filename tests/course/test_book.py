@@ -1,8 +1,8 @@
 """ptsmc_course.book: the static book has a page per notebook with all its figures, the README
 and the claims ledger, in reading order, and nothing that loads from another host.
 
-The build (``book`` fixture) takes about 15 s on 2 cores; the browser check of the same pages is
-``book/browser_check.py`` (headless Chromium, about 10 s, run by CI).
+The build (``book`` fixture) is one of the suite's long files; the browser check of the same
+pages is ``course/book/browser_check.py`` (headless Chromium, run by CI).
 """
 
 from __future__ import annotations

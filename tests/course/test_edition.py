@@ -3,9 +3,9 @@ grades a correct submission with full marks and a wrong one with the checker's m
 of the solutions or the hidden tests survives; the CLI refuses bad input with exit status 2.
 
 One ``otter assign`` for the module, then one process that grades both submissions with otter
-run's own function (``otter.run.main``, what the ``otter run`` command calls), so otter's ~5 s
-import is paid once: about 20 s on an idle 2-core machine (the grading tests are marked slow);
-the bad-input tests replace the otter subprocess and take milliseconds.
+run's own function (``otter.run.main``, what the ``otter run`` command calls), so otter's slow
+import is paid once (the grading tests are marked slow); the bad-input tests replace the otter
+subprocess.
 """
 
 from __future__ import annotations

@@ -595,8 +595,8 @@ def run_blocks(K, F, IX, RT, DT, NOISE, hold, dt, n_steps, transient, stride, XR
     """Integrate every block, each with its own law, sampling and gravity, on ``workers`` threads.
 
     Each thread takes the next block that no thread has taken yet and runs ``_run_block`` on it,
-    compiled with ``nogil``, so the threads compute at once (a block of 32 lanes x 5000 steps is
-    about 5 ms of work; the Python call around it about 3 us). A block writes only its own rows,
+    compiled with ``nogil``, so the threads compute at once (the Python call around a block is
+    small against the block's own work). A block writes only its own rows,
     and its arithmetic does not depend on which thread ran it nor when: the results are
     bit-identical whatever ``workers``. An exception in any thread (a KeyboardInterrupt reaches the
     calling thread between two of its blocks) stops every thread after its current block and is
@@ -721,9 +721,8 @@ def compile_kernel(processes: int = 1, *, locked: bool = False) -> None:
     """Compile ``_run_block`` (every law, both gravity flags), or load it from numba's cache.
 
     Runs one step of one padding block (no row, nothing written), so the call costs only the
-    compilation (about 17 s on one core, 11 s on two, the first time) or the cache load (half a
-    second), under :func:`cache_lock`, after :func:`drop_stale_kernel_cache`. Does nothing when
-    this process has it already.
+    compilation (the first time) or the cache load, under :func:`cache_lock`, after
+    :func:`drop_stale_kernel_cache`. Does nothing when this process has it already.
 
     Parameters
     ----------

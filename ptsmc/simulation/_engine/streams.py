@@ -3,7 +3,7 @@ r"""Many numpy random streams at once: ``Generator(PCG64(SeedSequence([seed, i],
 A Monte Carlo chunk draws one stream per sample (its plant parameters,
 :mod:`ptsmc.analysis.robustness.montecarlo`)
 and one per noise realisation (:meth:`ptsmc.problem.scenario.Scenario.noise`). Building
-``SeedSequence``, ``PCG64`` and ``Generator`` objects costs about 10 us per stream, as much as
+``SeedSequence``, ``PCG64`` and ``Generator`` objects per stream costs about as much as
 simulating a quarter of a closed loop; this module computes the same streams, bit for bit,
 vectorised over the stream index:
 
