@@ -116,6 +116,7 @@ def _ledger_note(ev, th):
             f"saturated law settles into a limit cycle (notebook 08)")
 
 
+#: the ledger row of the gains of Remark 3 on a 1 kHz controller
 LEDGER_CLAIM = ClaimSpec(
     key="remark3_1khz", section="extension: Remark 3 on a sampled controller",
     claim="The gains of Remark 3 can run on the controller of the [digital] scenario (ZOH at "

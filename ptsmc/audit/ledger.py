@@ -97,6 +97,7 @@ __all__ = [
     "check_verdicts",
 ]
 
+#: the verdicts a claim can get
 VERDICTS = ("supported", "refuted", "not established", "depends on seed", "depends on step",
             "depends on seed and step", "not checked")
 #: ``"paper"``: a claim the paper makes (quoted); ``"extension"``: a finding it does not claim

@@ -11,7 +11,7 @@ Every number of the paper (Table 2, eq. (67), Remark 3) and every choice the pap
 ``scenarios.toml``
     ``[reference]`` (eq. 67: o1, o2, a1, a2, w), ``[defaults]`` shared by the scenarios, and one
     table per scenario: the four of section 6 (nominal, uncertainty, noise, disturbance:
-    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``, issue 15).
+    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``).
 ``thresholds.toml``
     The claims ledger's interpretive numbers (the thresholds that stand in for the paper's words,
     the error box of the design claims), each ``{value, unit, reason}``: read by
@@ -499,7 +499,7 @@ class Dataset:
         """The four scenarios of section 6, in the paper's order (:data:`SCENARIO_NAMES`).
 
         What the paper's reproduction (metrics table, figures, claims ledger, notebook 02) runs:
-        a scenario added to ``scenarios.toml`` is in :attr:`scenarios` but never here, so it
+        a scenario added to ``scenarios.toml`` is in ``scenarios`` but never here, so it
         cannot change a paper number.
 
         Returns
@@ -525,7 +525,7 @@ class Dataset:
         Parameters
         ----------
         name : str
-            A key of :attr:`scenarios`.
+            A key of ``scenarios``.
 
         Returns
         -------
@@ -548,7 +548,7 @@ class Dataset:
         Parameters
         ----------
         name : str
-            A key of :attr:`controllers`.
+            A key of ``controllers``.
 
         Returns
         -------

@@ -29,6 +29,7 @@ __all__ = [
     "auto_step",
 ]
 
+#: the RK4 step [s] of every run that does not name one
 DEFAULT_DT = 1e-3
 #: a state component beyond this magnitude counts as an explosion [rad, rad/s]: the row failed
 MAX_STATE = 1e6
