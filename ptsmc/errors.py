@@ -1,9 +1,11 @@
 """The exceptions ptsmc raises, in one place.
 
-Every error ptsmc raises on purpose is a :class:`PtsmcError`. The subclasses also derive from the
-built-in exception a caller would expect (``ValueError`` for bad input, ``RuntimeError`` for a
-failed computation), so ``except ValueError`` keeps working. The command line prints any of them
-as one line ``ptsmc: error: ...`` and exits with status 2.
+Every error ptsmc raises on purpose is a :class:`PtsmcError` (``tests/architecture/
+test_api_errors.py`` scans the modules for a bare ``raise ValueError`` and its kin). The subclasses also
+derive from the built-in exception a caller would expect (``ValueError`` for bad input,
+``TypeError`` too for a wrong type, ``RuntimeError`` for a failed computation), so
+``except ValueError`` keeps working. The command line prints any of them as one line
+``ptsmc: error: ...`` and exits with status 2.
 """
 
 from __future__ import annotations
@@ -38,9 +40,11 @@ class InputTypeError(InputError, TypeError):
 
 
 class DataError(InputError):
-    """A data file (``plant.toml``, ``gains.toml``, ``scenarios.toml``) is missing or invalid.
+    """A data file is missing or invalid, or a value is outside its plausibility bound.
 
-    The message starts with the file and names the table and key.
+    The data files: ``plant.toml``, ``gains.toml``, ``scenarios.toml``, and ``bounds.toml``,
+    ``montecarlo.toml``. The message starts with the file (or the option or function whose value
+    is out of bounds) and names the table and key.
     """
 
 

@@ -2,7 +2,10 @@
 
 This module sits at the bottom of the package (it imports only :mod:`ptsmc.errors` and numpy), so
 each check is defined once and every layer uses the same words for the same mistake. Every
-function raises :class:`ptsmc.errors.InputError` (a ``ValueError``) naming the value it rejects.
+function raises :class:`ptsmc.errors.InputError` (a ``ValueError``) naming the value it rejects:
+:class:`ptsmc.errors.InputTypeError` (also a ``TypeError``) for a value of the wrong type (a string,
+a bool or ``None`` where a number belongs), plain :class:`~ptsmc.errors.InputError` for a value of
+the right type out of its range.
 """
 
 from __future__ import annotations
@@ -54,15 +57,16 @@ def finite_float(value: Any, name: str) -> float:
 
     Raises
     ------
+    InputTypeError
+        Not a number (a string, a bool or None is not one).
     InputError
-        Not a number (a string or a bool is not one), NaN / infinite, or an
-        integer too large for a float.
+        NaN / infinite, or an integer too large for a float.
     """
     if isinstance(value, bool):
-        raise InputError(f"{name} must be a number, got {value!r}")
+        raise InputTypeError(f"{name} must be a number, got {value!r}")
     if isinstance(value, str | bytes | bytearray):  # m1 = "10" in a TOML file is a mistake
-        raise InputError(f"{name} must be a number, got the string {_short(value)} (write the number "
-                         f"without quotes)")
+        raise InputTypeError(f"{name} must be a number, got the string {_short(value)} (write the "
+                             f"number without quotes)")
     try:
         out = float(value)
     except OverflowError:
@@ -71,7 +75,7 @@ def finite_float(value: Any, name: str) -> float:
         raise InputError(f"{name} must be a number a float can hold (|x| < 1.8e308), got {got}") \
             from None
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {_short(value)}") from None
+        raise InputTypeError(f"{name} must be a number, got {_short(value)}") from None
     if not math.isfinite(out):
         raise InputError(f"{name} must be finite, got {out}")
     return out
@@ -206,10 +210,14 @@ def joint(value: Any, name: str = "joint") -> int:
 
     Raises
     ------
+    InputTypeError
+        Not an integer (a bool is not one).
     InputError
-        Anything but the integer 1 or 2.
+        An integer other than 1 or 2.
     """
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value not in (1, 2):
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise InputTypeError(f"{name} must be 1 or 2, got {value!r}")
+    if value not in (1, 2):
         raise InputError(f"{name} must be 1 or 2, got {value!r}")
     return int(value)
 
@@ -235,8 +243,8 @@ def pair(value: Any, name: str, *, positive: bool = False, nonnegative: bool = F
         raise InputError(f"{name} must be a scalar or a pair (2 values), got an array nested "
                          f"{depth}{'+' if depth >= 64 else ''} deep")
     if isinstance(value, str | bytes):
-        raise InputError(f"{name} must be a number or a pair of numbers, got the string "
-                         f"{_short(value)}")
+        raise InputTypeError(f"{name} must be a number or a pair of numbers, got the string "
+                             f"{_short(value)}")
     arr = np.asarray(value, dtype=object)
     if arr.ndim == 0:
         items = [value, value]
@@ -269,12 +277,13 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     else:
         raw = np.asarray(x) if nesting_depth(x, 3) <= 2 else None
         if raw is None or raw.dtype.kind in "USVb":  # strings, bytes, records, bools: not numbers
-            raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
+            raise InputTypeError(f"{name} must be a numeric array of shape (2,) or (N, 2), got "
                              f"{'a deeper array' if raw is None else _KIND_WORDS[raw.dtype.kind]}")
         try:
             arr = raw.astype(float, copy=False)
         except (TypeError, ValueError, OverflowError):
-            raise InputError(f"{name} must be a numeric array of shape (2,) or (N, 2)") from None
+            raise InputTypeError(f"{name} must be a numeric array of shape (2,) or (N, 2)") \
+                from None
     ok = arr.shape == (2,) or (allow_batch and arr.ndim == 2 and arr.shape[1] == 2)
     if not ok:
         want = "(2,) or (N, 2)" if allow_batch else "(2,)"
@@ -303,7 +312,7 @@ def square_matrix(A: Any, name: str, n: int | None = None) -> np.ndarray:
     try:
         arr = np.asarray(A, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a real numeric matrix") from None
+        raise InputTypeError(f"{name} must be a real numeric matrix") from None
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
         raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
     if n is not None and arr.shape[0] != n:
@@ -380,9 +389,16 @@ def integer(value: Any, name: str, minimum: int | None = None,
     Returns
     -------
     int
+
+    Raises
+    ------
+    InputTypeError
+        Not an integer (a bool or a float such as ``1.0`` is not one).
+    InputError
+        Outside ``minimum .. maximum``.
     """
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) \
-            or (minimum is not None and value < minimum) \
+    wrong_type = isinstance(value, bool) or not isinstance(value, int | np.integer)
+    if wrong_type or (minimum is not None and value < minimum) \
             or (maximum is not None and value > maximum):
         if minimum is not None and maximum is not None:
             bound = f" in {minimum}..{maximum}"
@@ -392,7 +408,8 @@ def integer(value: Any, name: str, minimum: int | None = None,
             bound = f" <= {maximum}"
         else:
             bound = ""
-        raise InputError(f"{name} must be an integer{bound}, got {value!r}")
+        raise (InputTypeError if wrong_type else InputError)(
+            f"{name} must be an integer{bound}, got {_short(value)}")
     return int(value)
 
 
@@ -448,9 +465,11 @@ def workers(value: Any, name: str = "workers") -> int | None:
     if value is None:
         return None
     top = default_workers()
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= top:
-        raise InputError(f"{name} must be an integer in 1..{top} (the CPUs this process may use), "
-                         f"got {value!r}")
+    wrong_type = isinstance(value, bool) or not isinstance(value, int | np.integer)
+    if wrong_type or not 1 <= value <= top:
+        raise (InputTypeError if wrong_type else InputError)(
+            f"{name} must be an integer in 1..{top} (the CPUs this process may use), got "
+            f"{_short(value)}")
     return int(value)
 
 

@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from ptsmc._util.validate import positive_float
 from ptsmc.figures.style import SCREEN_DPI
 
 __all__ = [
@@ -49,8 +50,7 @@ def reaching_end(t, s, phi: float) -> np.ndarray:
     """
     t = np.asarray(t, float)
     s = np.asarray(s, float).reshape(t.size, -1)
-    if not phi > 0:
-        raise ValueError(f"phi must be > 0, got {phi!r}")
+    phi = positive_float(phi, "phi")
     inside = np.abs(s) <= phi
     return np.array([t[np.argmax(inside[:, j])] if inside[:, j].any() else np.inf
                      for j in range(s.shape[1])])

@@ -708,7 +708,7 @@ class Plant:
 
         Raises
         ------
-        ValueError
+        InputError
             An argument is not finite or not of shape (2,) or (N, 2), or the shapes differ.
         """
         q, dq = self._pair(q, dq)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from ptsmc.errors import InputTypeError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.reference import Reference
@@ -71,7 +72,7 @@ def plant_system(plant: Plant, *, disturbance: bool = False, name: str = "plant"
         Inputs ``tau1, tau2`` (+ ``d1, d2``), states and outputs ``q1, q2, dq1, dq2``.
     """
     if not isinstance(plant, Plant):
-        raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
+        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     inputs = TORQUE_NAMES + (DISTURBANCE_NAMES if disturbance else ())
 
     def update(t, x, u, params):
@@ -103,7 +104,7 @@ def controller_system(controller: Controller, *, name: str | None = None) -> ct.
         ddqd2`` (reference), outputs ``tau1, tau2`` = ``controller.torque(t, q, dq, qd, dqd, ddqd)``.
     """
     if not isinstance(controller, Controller):
-        raise ValueError(f"controller must be a Controller, got {type(controller).__name__}")
+        raise InputTypeError(f"controller must be a Controller, got {type(controller).__name__}")
 
     def output(t, x, u, params):
         u = np.asarray(u, dtype=float)
@@ -131,7 +132,7 @@ def reference_system(reference: Reference, *,
     control.NonlinearIOSystem
     """
     if not isinstance(reference, Reference):
-        raise ValueError(f"reference must be a Reference, got {type(reference).__name__}")
+        raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
 
     def output(t, x, u, params):
         return np.concatenate(reference(t))

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ptsmc.errors import InputError
 from ptsmc.simulation.metrics import METRIC_NAMES
 
 __all__ = [
@@ -104,7 +105,7 @@ class SimulationResult:
             Joint 1, joint 2 (unit :data:`~ptsmc.simulation.metrics.METRIC_UNITS`).
         """
         if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+            raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         return self.metrics[:, METRIC_NAMES.index(name), :]
 
     def index(self, controller: str, scenario: str) -> int:
@@ -122,4 +123,4 @@ class SimulationResult:
         for i, r in enumerate(self.rows):
             if r.controller.name == controller and r.scenario.name == scenario:
                 return i
-        raise ValueError(f"no row {controller}/{scenario} in this result")
+        raise InputError(f"no row {controller}/{scenario} in this result")

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from ptsmc.errors import InputError
+from ptsmc._util.validate import nonnegative_int
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
@@ -20,8 +22,16 @@ class Row:
     """One closed loop of a batch: the real plant, the controller and the scenario.
 
     ``plant`` is the arm as it really is (already perturbed for scenario 1); the controller keeps
-    its own nominal model. ``noise_stream`` selects the noise realisation: rows with equal
-    ``(seed, noise_stream)`` see identical noise (fair comparison of controllers).
+    its own nominal model. ``noise_stream`` (an integer >= 0) selects the noise realisation: rows
+    with equal ``(seed, noise_stream)`` see identical noise (fair comparison of controllers).
+
+    Raises
+    ------
+    InputTypeError
+        ``plant``, ``controller`` or ``scenario`` of the wrong type, ``noise_stream`` not an
+        integer.
+    InputError
+        ``noise_stream`` < 0.
     """
 
     plant: Plant
@@ -31,11 +41,13 @@ class Row:
 
     def __post_init__(self):
         if not isinstance(self.plant, Plant):
-            raise ValueError(f"plant must be a Plant, got {type(self.plant).__name__}")
+            raise InputTypeError(f"plant must be a Plant, got {type(self.plant).__name__}")
         if not isinstance(self.controller, Controller):
-            raise ValueError(f"controller must be a Controller, got {type(self.controller).__name__}")
+            raise InputTypeError(f"controller must be a Controller, got "
+                                 f"{type(self.controller).__name__}")
         if not isinstance(self.scenario, Scenario):
-            raise ValueError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
+            raise InputTypeError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
+        object.__setattr__(self, "noise_stream", nonnegative_int(self.noise_stream, "noise_stream"))
 
     @property
     def label(self) -> str:
@@ -60,9 +72,35 @@ def make_rows(controllers, scenarios, nominal: Plant) -> list[Row]:
     -------
     list of Row
         Controller-major order.
+
+    Raises
+    ------
+    InputTypeError
+        ``nominal`` not a Plant; ``controllers`` or ``scenarios`` not a sequence (or dict) of
+        Controller / Scenario objects (a name such as ``"proposed"`` is not one: look it up with
+        :meth:`ptsmc.problem.dataset.Dataset.controller`); the message names the item.
+    InputError
+        ``controllers`` or ``scenarios`` empty.
     """
     if not isinstance(nominal, Plant):
-        raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
-    cs = list(controllers.values()) if isinstance(controllers, dict) else list(controllers)
-    ss = list(scenarios.values()) if isinstance(scenarios, dict) else list(scenarios)
+        raise InputTypeError(f"nominal must be a Plant, got {type(nominal).__name__}")
+    cs = _objects(controllers, Controller, "controllers")
+    ss = _objects(scenarios, Scenario, "scenarios")
     return [Row(sc.true_plant(nominal), c, sc) for c in cs for sc in ss]
+
+
+def _objects(values, cls, name: str) -> list:
+    """``values`` (a sequence, or a dict's values) as a non-empty list of ``cls`` instances."""
+    if isinstance(values, Mapping):
+        values = list(values.values())
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise InputTypeError(f"{name} must be a sequence (or dict) of {cls.__name__}, got "
+                             f"{type(values).__name__} {values!r}"[:200])
+    items = list(values)
+    if not items:
+        raise InputError(f"{name} must hold at least one {cls.__name__}")
+    for i, v in enumerate(items):
+        if not isinstance(v, cls):
+            raise InputTypeError(f"{name}[{i}] must be a {cls.__name__}, got "
+                                 f"{type(v).__name__} {v!r}"[:200])
+    return items

@@ -18,6 +18,7 @@ import numpy as np
 from ptsmc._util.validate import (
     MAX_STEPS,
 )
+from ptsmc.errors import InputError
 from ptsmc.problem.linear import closed_loop_matrix
 from ptsmc.simulation.rows import Row
 
@@ -137,7 +138,7 @@ def auto_step(rows: Sequence[Row], duration: float, margin: float = 0.8) -> floa
     k = 0 if DEFAULT_DT <= lim else math.ceil(math.log2(DEFAULT_DT / (margin * lim)))
     dt = DEFAULT_DT / 2**k
     if duration / dt > MAX_STEPS:
-        raise ValueError(f"the stiffest row ({rows[int(np.argmin(limits))].label}) "
+        raise InputError(f"the stiffest row ({rows[int(np.argmin(limits))].label}) "
                          f"needs dt < {lim:.3g} s: more than {MAX_STEPS:,} RK4 steps over "
                          f"{duration:g} s; lower h or raise phi")
     return dt

@@ -23,6 +23,7 @@ from ptsmc._util.validate import (
 from ptsmc._util.validate import joint as check_joint
 from ptsmc._util.validate import workers as _workers
 from ptsmc.analysis.robustness.arguments import controller_names, scenario_of
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import COMPARED, ProposedController
 from ptsmc.problem.dataset import Dataset, check_dataset
 from ptsmc.problem.scenario import Scenario
@@ -84,7 +85,7 @@ class GainSweep:
         ndarray, shape (F, K, H, 2) or (F, K, H)
         """
         if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+            raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         m = self.metrics[..., METRIC_NAMES.index(name), :]
         if joint is None:
             return m
@@ -95,12 +96,12 @@ def _values(v, name) -> np.ndarray:
     try:
         a = np.atleast_1d(np.asarray(v, dtype=float))
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers, got {v!r}") \
+        raise InputTypeError(f"{name} must be a non-empty 1-D sequence of numbers, got {v!r}") \
             from None
     if a.ndim != 1 or a.size == 0:
-        raise ValueError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
+        raise InputError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
     if not np.all(np.isfinite(a)) or np.any(a < 0):
-        raise ValueError(f"{name} must be finite and >= 0, got {a.tolist()}")
+        raise InputError(f"{name} must be finite and >= 0, got {a.tolist()}")
     return a
 
 
@@ -149,7 +150,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
 
     Raises
     ------
-    ValueError
+    InputTypeError, InputError
         Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
         (the message names the row).
     """
@@ -158,7 +159,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
     h = _values(h_values, "h_values")
     phi = _values((law.phi,) if phi_values is None else phi_values, "phi_values")
     if np.any(phi <= 0):
-        raise ValueError(f"phi_values must be > 0, got {phi.tolist()}")
+        raise InputError(f"phi_values must be > 0, got {phi.tolist()}")
     c = pair(law.c if c is None else c, "c", positive=True)
     sc = scenario_of(scenario, data)
     plant = sc.true_plant(data.plant)
@@ -181,7 +182,7 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
             limits = stable_step_limits(rows)
             bad = np.flatnonzero(dt > limits)
             if bad.size:
-                raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
+                raise InputError(f"dt = {dt:g} s is above the RK4 stability limit "
                                  f"{limits[bad[0]]:.3g} s of grid point {int(bad[0])} "
                                  f"({rows[int(bad[0])].label})")
         from ptsmc.analysis.robustness import distributed as dist
@@ -232,7 +233,7 @@ def compare_controllers(scenario: str | Scenario = "nominal", *, data: Dataset,
     table = dict(data.controllers)
     if proposed is not None:
         if not isinstance(proposed, Mapping):
-            raise ValueError(f"proposed must be a dict of gains (keys kp, h, c, phi), got "
+            raise InputTypeError(f"proposed must be a dict of gains (keys kp, h, c, phi), got "
                              f"{type(proposed).__name__}")
         check_keys(proposed, ("kp", "h", "c", "phi"), "proposed")
         table["proposed"] = ProposedController(**{**_gains(table["proposed"]), **proposed})
