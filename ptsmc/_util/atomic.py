@@ -3,8 +3,8 @@
 Every file ptsmc writes goes through :func:`atomic_write` (or :func:`write_text_atomic`,
 :func:`write_bytes_atomic`). The content goes to a temporary file in the target's own folder; it
 is flushed and fsynced, then moved over the target with :func:`os.replace`, which is atomic on
-POSIX. An interrupt (SIGINT, or SIGTERM once :func:`raise_on_sigterm` is installed, as the
-command line does), a write error or a full disk at any moment therefore leaves either the
+POSIX. An interrupt (SIGINT, or SIGTERM and SIGHUP once :func:`raise_on_signals` is installed, as
+the command line does), a write error or a full disk at any moment therefore leaves either the
 previous file or the complete new one, never a torn file; the temporary file is removed and the
 error names the target (``FILE: no space left on device``). Two processes writing one path each
 rename a complete file, so the result is one of the two complete outputs, never a mix.
@@ -16,8 +16,10 @@ does not write data) leaves the old set plus complete new files, and the error l
 
 :func:`check_outputs` is what every command calls before any work: it refuses output paths that
 cannot be written (missing or dangling folders, symlink loops, read-only targets, a folder where
-a file is expected) or must not be (an input file, a file of the installed ptsmc package, or the
-same file as another output of the command), following symlinks.
+a file is expected) or must not be (an input file, a file of the installed ptsmc package or of its
+data package ``ptsmc.data``, or the same file as another output of the command), following
+symlinks. :func:`check_target` is the same check for the one file a public Python writer is asked
+to write (``ptsmc.simulation.simulate.write_csv`` and the others call it first).
 
 A test hook makes interrupts deterministic: with ``PTSMC_FAULT_PAUSE=STAGE`` (or
 ``STAGE@GLOB`` to match only target names fitting the shell pattern ``GLOB``) in the environment,
@@ -33,6 +35,7 @@ import contextlib
 import contextvars
 import errno
 import fnmatch
+import importlib.resources
 import os
 import signal
 import stat
@@ -42,7 +45,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO
 
-from ptsmc.errors import InputTypeError, OutputError
+from ptsmc.errors import InputError, InputTypeError, OutputError
 
 __all__ = [
     "atomic_write",
@@ -50,10 +53,14 @@ __all__ = [
     "write_bytes_atomic",
     "staged_outputs",
     "check_outputs",
+    "check_target",
     "check_output_file",
     "check_output_folder",
     "package_folder",
-    "raise_on_sigterm",
+    "data_package_folder",
+    "data_package_files",
+    "raise_on_signals",
+    "EXIT_SIGNALS",
     "FAULT_ENV",
     "STDOUT",
 ]
@@ -163,7 +170,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", *, newline: str | Non
         ``path`` untouched.
     """
     if mode not in ("w", "wb"):
-        raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
+        raise InputError(f"mode must be 'w' or 'wb', got {mode!r}")
     if not isinstance(path, str | os.PathLike) or not str(path):
         raise InputTypeError(f"path must be a non-empty str or path-like, got {path!r}")
     shown = Path(path)
@@ -272,7 +279,7 @@ def staged_outputs() -> Iterator[list[Path]]:
         An interrupt during the renames prints the same two lists to stderr and propagates.
     """
     if _STAGE.get() is not None:
-        raise RuntimeError("staged_outputs blocks cannot be nested")
+        raise InputError("staged_outputs blocks cannot be nested")
     staged: list = []
     written: list[Path] = []
     token = _STAGE.set(staged)
@@ -321,6 +328,37 @@ def package_folder() -> Path:
     pathlib.Path
     """
     return Path(os.path.realpath(Path(__file__).parent.parent))   # ptsmc/_util/atomic.py -> ptsmc
+
+
+def data_package_folder() -> Path:
+    """Return the folder of the data package ``ptsmc.data`` (the packaged data files).
+
+    In an installed wheel it lies inside :func:`package_folder`; in a source checkout it is the
+    repository's ``data/``, beside the package.
+
+    Returns
+    -------
+    pathlib.Path
+        Its real path.
+    """
+    return Path(os.path.realpath(str(importlib.resources.files("ptsmc.data"))))
+
+
+def data_package_files() -> list[Path]:
+    """Return every file directly in :func:`data_package_folder`: inputs of every command.
+
+    The data TOMLs, ``bounds.toml`` and the package's ``__init__.py``; not the ``results/``
+    folder below it, where ``reproduce`` writes in a source checkout.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    folder = data_package_folder()
+    try:
+        return sorted(p for p in folder.iterdir() if not p.is_dir())
+    except OSError:
+        return []
 
 
 def _stat(p: Path):
@@ -507,7 +545,10 @@ def check_outputs(files: Mapping[str, object] | Iterable[tuple[str, object]] = (
     folders : mapping or iterable of (name, path)
         Output folders (may be missing: the command creates them).
     inputs : iterable of path
-        Files the command reads (data TOMLs, notebooks): no output may be one of them.
+        Files the command reads (data TOMLs, notebooks): no output may be one of them. A path
+        that does not exist is still refused as an output (an optional input such as a data
+        folder's ``bounds.toml``: writing it would change what the next command reads). The
+        files of the data package (:func:`data_package_files`) are always inputs.
     stdout : iterable of str
         Options that accept ``"-"`` for standard output.
     make_folders : bool
@@ -522,6 +563,8 @@ def check_outputs(files: Mapping[str, object] | Iterable[tuple[str, object]] = (
         The first refused output (see :func:`check_output_file`), or an output that resolves
         (through symbolic links and hard links) to an input file, into the installed ptsmc
         package, or to the same file as another output. The message names the option and path.
+    InputTypeError
+        ``inputs`` holds something that is not a path.
     """
     files = list(files.items() if isinstance(files, Mapping) else files)
     folders = list(folders.items() if isinstance(folders, Mapping) else folders)
@@ -539,9 +582,12 @@ def check_outputs(files: Mapping[str, object] | Iterable[tuple[str, object]] = (
     pkg = package_folder()
     allowed = [Path(os.path.realpath(a)) for a in allow_in_package]
     ins = {}
-    for i in inputs:
-        if i is not None and os.path.exists(i):
-            ins.setdefault(_identity(Path(i)), Path(i))
+    for i in [*inputs, *data_package_files()]:
+        if i is None:
+            continue
+        if not isinstance(i, str | os.PathLike):
+            raise InputTypeError(f"inputs must be paths, got {type(i).__name__} {i!r}")
+        ins.setdefault(_identity(Path(i)), Path(i))
     seen: dict[tuple, tuple[str, Path]] = {}
     for option, p in checked + [(o, Path(f)) for o, f in folders if f is not None]:
         real = Path(os.path.realpath(p))
@@ -561,29 +607,68 @@ def check_outputs(files: Mapping[str, object] | Iterable[tuple[str, object]] = (
         seen[ident] = (option, p)
 
 
+def check_target(path, name: str = "path", *, inputs: Iterable[object] = (),
+                 make_folders: bool = True) -> None:
+    """Check the one file a public Python writer is asked to write, as the command line does.
+
+    :func:`check_outputs` for one file (whose missing folders the writer creates): refused are an
+    empty name or a NUL byte, a folder, a device or pipe, a read-only file, a dangling link or a
+    link loop, a folder that is a file or not writable, and a path resolving (through symbolic
+    and hard links) into the installed ptsmc package, to a file of the data package
+    ``ptsmc.data`` or to one of ``inputs``. An open text file (anything with ``write``) is not
+    checked.
+
+    Parameters
+    ----------
+    path : str, path-like or text file
+        The target.
+    name : str
+        The argument that named it, for the message.
+    inputs : iterable of path
+        Further files the writer's caller read (a data folder's files).
+    make_folders : bool
+        The writer creates missing folders (default); False: the folder must exist.
+
+    Raises
+    ------
+    OutputError
+        The target is refused (the message names ``name``, the path and why).
+    """
+    if hasattr(path, "write"):
+        return
+    check_outputs([(name, path)], inputs=inputs, make_folders=make_folders)
+
+
 class _Terminated(SystemExit):
-    """SIGTERM, raised as an exception so that ``finally`` blocks (temporary files) run."""
+    """SIGTERM or SIGHUP, raised as an exception so that ``finally`` blocks (temporary files) run."""
+
+
+#: the signals :func:`raise_on_signals` turns into ``SystemExit(128 + signal)``: a kill (SIGTERM)
+#: and a closed terminal (SIGHUP)
+EXIT_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
 @contextlib.contextmanager
-def raise_on_sigterm() -> Iterator[None]:
-    """Inside the block, SIGTERM raises ``SystemExit(143)`` in the main thread.
+def raise_on_signals() -> Iterator[None]:
+    """Inside the block, SIGTERM and SIGHUP raise ``SystemExit(128 + signal)`` in the main thread.
 
-    So cleanup runs (temporary files are removed) and the exit status is 143, as for a killed
-    process. The command line wraps every command in it; the previous handler is restored at
-    the end. Off the main thread it does nothing. Without it SIGTERM kills the process at once:
-    the target files are still old or complete (the rename is atomic), but a temporary
-    ``.NAME.*.tmp`` file may be left beside them.
+    So cleanup runs (temporary files are removed) and the exit status is 143 (SIGTERM) or 129
+    (SIGHUP: the terminal was closed), as for a killed process. The command line wraps every
+    command in it; the previous handlers are restored at the end. Off the main thread it does
+    nothing. Without it these signals kill the process at once: the target files are still old
+    or complete (the rename is atomic), but a temporary ``.NAME.*.tmp`` file may be left beside
+    them.
     """
     def handler(signum, frame):
         raise _Terminated(128 + signum)
 
     try:
-        old = signal.signal(signal.SIGTERM, handler)
+        old = {s: signal.signal(s, handler) for s in EXIT_SIGNALS}
     except ValueError:  # not the main thread
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        for s, h in old.items():
+            signal.signal(s, h)

@@ -2,7 +2,8 @@ r"""The one CSV writer: a header line and rows, ``\n`` line ends, written atomic
 
 Trajectories (``simulate --csv``), the metrics table (``reproduce``) and the Monte Carlo samples
 (``montecarlo --csv``) are all written by :func:`write_csv`, so quoting, line endings, folder
-creation and atomicity are the same for every CSV file ptsmc writes.
+creation, atomicity and the target checks (:func:`ptsmc._util.atomic.check_target`: not an input,
+not in the package, no link loop, folder or device) are the same for every CSV file ptsmc writes.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import os
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
-from ptsmc._util.atomic import atomic_write
+from ptsmc._util.atomic import atomic_write, check_target
 from ptsmc._util.validate import integer
 from ptsmc.errors import InputError
 
@@ -53,7 +54,8 @@ def float_g(digits: int) -> Callable[[float], str]:
 
 
 def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Sequence],
-              float_format: Callable[[float], str] = float_repr) -> Path:
+              float_format: Callable[[float], str] = float_repr, *,
+              inputs: Iterable[os.PathLike | str] = ()) -> Path:
     """Write a CSV file: one header line, then one line per row; parent folders are created.
 
     Parameters
@@ -68,6 +70,9 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
         through ``float_format``, other values through ``str``.
     float_format : callable, optional
         ``float -> str``; default :func:`float_repr` (exact).
+    inputs : iterable of path, optional
+        Files the caller read, which ``path`` must not be (the files of the data package are
+        always refused, see :func:`ptsmc._util.atomic.check_target`).
 
     Returns
     -------
@@ -79,12 +84,14 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
     InputError
         A row's length differs from the header's.
     OutputError
-        The file cannot be written.
+        The file cannot or must not be written (:func:`ptsmc._util.atomic.check_target`), checked
+        before the first row is read.
     """
     header = [str(h) for h in header]
     if hasattr(path, "write"):  # an open text file: ``--csv -`` writes to sys.stdout
         _write_rows(path, getattr(path, "name", "<stream>"), header, rows, float_format)
         return path
+    check_target(path, "path", inputs=inputs)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path, "w", newline="") as fh:

@@ -23,7 +23,7 @@ from ptsmc._util.atomic import check_outputs, staged_outputs, write_text_atomic
 from ptsmc.errors import DataError, InputTypeError, OutputError, PtsmcError
 from ptsmc.figures.paper import PAPER_FIGURES, figures_step
 from ptsmc.problem.controllers import COMPARED
-from ptsmc.problem.dataset import DATA_FILES, Dataset, check_dataset, load_dataset
+from ptsmc.problem.dataset import Dataset, check_dataset, data_folder_inputs, load_dataset
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
 from ptsmc.simulation.rows import make_rows
 from ptsmc.simulation.simulate import precompile, simulate
@@ -272,7 +272,7 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     _scenarios_run(data)  # a missing scenario table fails here, before any work
     say = (lambda *a: None) if quiet else print
     check_outputs([("--out", p) for p in output_paths(root, figures)],
-                  inputs=[Path(data.folder) / n for n in DATA_FILES], make_folders=True)
+                  inputs=data_folder_inputs(data.folder), make_folders=True)
     tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
     tell("reproduce: loading the compiled kernel (a fresh environment compiles it first: about "
          "11 s on two cores, 17 s on one)")

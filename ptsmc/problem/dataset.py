@@ -1,7 +1,8 @@
 """The paper's numbers, read from data files: plant, reference, gains and scenarios.
 
-Every number of the paper (Table 2, eq. (67), Remark 3) and every choice the paper leaves open
-(comparison gains, initial state, noise model) lives in three TOML files, never in code:
+Every number of the paper (Table 2, eq. (67), Remark 3, section 6) and every choice the paper
+leaves open (comparison gains, initial state, noise model, the Monte Carlo spread) lives in TOML
+files, never in code. A data folder holds three (:data:`DATA_FILES`):
 
 ``plant.toml``
     ``[plant]``: m1, m2, L1, L2, v1, v2, p1, p2 (Table 2).
@@ -11,45 +12,66 @@ Every number of the paper (Table 2, eq. (67), Remark 3) and every choice the pap
 ``scenarios.toml``
     ``[reference]`` (eq. 67: o1, o2, a1, a2, w), ``[defaults]`` shared by the scenarios, and one
     table per scenario: the four of section 6 (nominal, uncertainty, noise, disturbance:
-    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``, issue 15).
+    :attr:`Dataset.paper_scenarios`) and any others (the packaged set adds ``digital``).
 
-:func:`load_dataset` reads a folder holding the three files (default: the set shipped inside the
-package as ``ptsmc.data``, the paper's) into a :class:`Dataset`. Data are loaded at the edges of
-the program (command line, notebooks, :mod:`ptsmc.audit.reproduce`); computations take the objects.
+and may hold two more (:data:`OPTIONAL_FILES`); where a folder has none, the packaged one applies:
+
+``bounds.toml``
+    The plausibility bound of every numeric key of the three files, each with its reason
+    (:mod:`ptsmc.problem.plausibility`). Complete or refused: a bound left out would switch its
+    check off, so a folder's file states every bound (copy the packaged one and widen what you
+    need, saying why).
+``montecarlo.toml``
+    ``[montecarlo]``: the default ``spread`` of the Monte Carlo study and its ``reason``.
+
+:func:`load_dataset` reads a folder (default: the set shipped inside the package as
+``ptsmc.data``, the paper's) into a :class:`Dataset`. Data are loaded at the edges of the program
+(command line, notebooks, :mod:`ptsmc.audit.reproduce`); computations take the objects.
 :func:`read_toml` is the one strict TOML reader: a malformed file, an unknown or missing key fails
-the same way everywhere, as :class:`ptsmc.errors.DataError` naming the file, table and key.
+the same way everywhere, as :class:`ptsmc.errors.DataError` naming the file, table and key. Every
+file is read afresh by each load (the parsed bounds are cached by content, so an edited file is
+seen at once).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import os
+import stat
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ptsmc._util.validate import check_complete, check_keys, table
-from ptsmc.errors import DataError
+from ptsmc._util.atomic import data_package_files, data_package_folder
+from ptsmc._util.validate import check_complete, check_keys, finite_float, table
+from ptsmc.errors import DataError, InputError, InputTypeError
 from ptsmc.problem.controllers import CONTROLLER_NAMES, Controller, gain_keys, make_controller
-from ptsmc.problem.plant import Plant
+from ptsmc.problem.plant import PLANT_TOML_FIELDS, Plant
 from ptsmc.problem.plausibility import BOUNDS_FILE, check_plausible, parse_bounds
 from ptsmc.problem.reference import REFERENCE_FIELDS, Reference
-from ptsmc.problem.scenario import SCENARIO_KEYS, SCENARIO_NAMES, Scenario
+from ptsmc.problem.scenario import SCENARIO_KEYS, SCENARIO_NAMES, SCENARIO_TEXT_KEYS, Scenario
 
 __all__ = [
     "DATA_FILES",
+    "OPTIONAL_FILES",
+    "MONTECARLO_FILE",
     "Dataset",
+    "MonteCarloSettings",
     "load_dataset",
     "packaged_data_folder",
+    "data_folder_inputs",
     "read_toml",
     "load_plant",
     "load_reference",
     "load_controllers",
     "load_scenarios",
     "load_gain_reasons",
+    "load_bounds",
+    "load_montecarlo",
+    "bounds_keys",
     "check_dataset",
     "scenario_data_keys",
     "check_plausible_overrides",
@@ -58,6 +80,10 @@ __all__ = [
 
 #: the files a data folder must hold
 DATA_FILES = ("plant.toml", "gains.toml", "scenarios.toml")
+#: the Monte Carlo study's choices (``[montecarlo]``: spread, reason)
+MONTECARLO_FILE = "montecarlo.toml"
+#: the files a data folder may hold; where it has none, the packaged one applies
+OPTIONAL_FILES = (BOUNDS_FILE, MONTECARLO_FILE)
 
 
 def packaged_data_folder() -> Path:
@@ -69,15 +95,92 @@ def packaged_data_folder() -> Path:
         A real folder: in a source checkout the repository's ``data/``, in an installed wheel
         ``site-packages/ptsmc/data``.
     """
-    return Path(str(resources.files("ptsmc.data")))
+    return data_package_folder()
 
 
-def read_toml(path: str | Path) -> dict[str, Any]:
+def data_folder_inputs(folder: str | os.PathLike | None = None) -> list[Path]:
+    """Return the input files of a data folder: no output may be one of them.
+
+    The files the loaders read there, present or not (:data:`DATA_FILES` and
+    :data:`OPTIONAL_FILES`: writing a missing ``bounds.toml`` would change what the next command
+    reads). The packaged data folder is a package (``ptsmc.data``): every file directly in it is
+    an input (:func:`ptsmc._util.atomic.data_package_files`, its ``__init__.py`` too), not its
+    ``results/`` folder, where ``reproduce`` writes in a source checkout.
+
+    Parameters
+    ----------
+    folder : str or path-like, optional
+        A data folder (``--data DIR``); default the packaged one.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Sorted by name.
+    """
+    folder = packaged_data_folder() if folder is None else Path(folder)
+    paths = {folder / n for n in (*DATA_FILES, *OPTIONAL_FILES)}
+    if os.path.realpath(folder) == os.path.realpath(packaged_data_folder()):
+        paths |= set(data_package_files())
+    return sorted(paths)
+
+
+def _path(path: Any, name: str = "path") -> Path:
+    """``path`` as a Path; InputTypeError / InputError for a non-path, an empty name or NUL."""
+    if not isinstance(path, str | os.PathLike):
+        raise InputTypeError(f"{name} must be a file or folder name (str or path-like), got "
+                             f"{type(path).__name__} {path!r}"[:200])
+    text = os.fsdecode(os.fspath(path))
+    if not text.strip():
+        raise InputError(f"{name} must name a file or folder, got {text!r}")
+    if "\0" in text:
+        raise InputError(f"{name} {text!r} contains a NUL byte")
+    return Path(text)
+
+
+def _read_bytes(path: Path) -> bytes:
+    """Return the bytes of a regular file; DataError naming the file for anything else."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        if os.path.islink(path):
+            raise DataError(f"{path}: dangling symbolic link (to {os.readlink(path)!r})") from None
+        raise DataError(f"{path}: file not found") from None
+    except OSError as exc:  # a link loop, a file where a folder is expected, ...
+        raise DataError(f"{path}: {(exc.strerror or str(exc)).lower()}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise DataError(f"{path}: is a folder, not a TOML file")
+    if not stat.S_ISREG(st.st_mode):  # a FIFO would block the read; a device is no data file
+        raise DataError(f"{path}: not a regular file (a device, pipe or socket)")
+    try:
+        return path.read_bytes()
+    except PermissionError:
+        raise DataError(f"{path}: not readable (permission denied)") from None
+    except OSError as exc:
+        raise DataError(f"{path}: {(exc.strerror or str(exc)).lower()}") from None
+
+
+def _parse_toml(raw: bytes, path: Path) -> dict[str, Any]:
+    """Parse the bytes of a TOML file; DataError naming the file."""
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DataError(f"{path}: invalid TOML (not UTF-8: {exc.reason} at byte {exc.start})") \
+            from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DataError(f"{path}: invalid TOML ({exc})") from None
+    except RecursionError:  # tomllib recurses once per nesting level of an array
+        raise DataError(f"{path}: {_deepest(text)}: arrays nested too deeply (a data value is a "
+                        f"number, a string or a flat list)") from None
+
+
+def read_toml(path: str | os.PathLike) -> dict[str, Any]:
     """Read a TOML file strictly.
 
     Parameters
     ----------
-    path : str or pathlib.Path
+    path : str or path-like
         The file.
 
     Returns
@@ -87,36 +190,20 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 
     Raises
     ------
+    InputTypeError
+        ``path`` is not a str or path-like.
     DataError
-        The file is missing, a folder, not UTF-8 or not valid TOML (the message names the file).
+        The file is missing, a dangling link, a folder, not a regular file (a FIFO is not read),
+        not readable, not UTF-8 or not valid TOML (the message names the file).
     """
-    path = Path(path)
-    try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise DataError(f"{path}: file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise DataError(f"{path}: invalid TOML ({exc})") from None
-    except UnicodeDecodeError as exc:
-        raise DataError(f"{path}: invalid TOML (not UTF-8: {exc.reason} at byte {exc.start})") \
-            from None
-    except IsADirectoryError:
-        raise DataError(f"{path}: is a folder, not a TOML file") from None
-    except PermissionError:
-        raise DataError(f"{path}: not readable (permission denied)") from None
-    except RecursionError:  # tomllib recurses once per nesting level of an array
-        raise DataError(f"{path}: {_deepest(path)}: arrays nested too deeply (a data value is a "
-                        f"number, a string or a flat list)") from None
+    path = _path(path)
+    return _parse_toml(_read_bytes(path), path)
 
 
-def _deepest(path: Path) -> str:
-    """``line N, key K`` of the most deeply nested array in a TOML file (for a message)."""
+def _deepest(text: str) -> str:
+    """``line N, key K`` of the most deeply nested array in a TOML text (for a message)."""
     best, where = -1, "somewhere"
-    try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    except OSError:
-        return where
+    lines = text.splitlines()
     for n, line in enumerate(lines, 1):
         depth = run = 0
         for ch in line:
@@ -133,20 +220,96 @@ def _data_error(where: str, exc: Exception) -> DataError:
     return DataError(msg if msg.startswith(where) else f"{where}: {msg}")
 
 
-@functools.cache
-def _bounds_file(path: Path) -> dict:
-    return parse_bounds(read_toml(path), str(path))
+def _optional_file(folder: Path, name: str) -> Path:
+    """``folder/name`` if the folder has an entry of that name, else the packaged file.
+
+    An entry that is not a readable regular file (a folder, a FIFO, a dangling link) is not
+    skipped: reading it names the problem.
+    """
+    own = folder / name
+    return own if os.path.lexists(own) else packaged_data_folder() / name
+
+
+def bounds_keys() -> dict[str, tuple[str, ...]]:
+    """Return every key ``bounds.toml`` must bound, by section: each numeric key of the data files.
+
+    Returns
+    -------
+    dict of str to tuple of str
+        ``"plant"`` (Table 2 and gravity), ``"gains.<controller>"`` for each controller with
+        gains, ``"scenarios"`` (every numeric key of a scenario table) and ``"reference"``
+        (eq. 67).
+    """
+    out = {"plant": tuple(PLANT_TOML_FIELDS)}
+    out.update({f"gains.{n}": tuple(gain_keys(n)) for n in CONTROLLER_NAMES if gain_keys(n)})
+    out["scenarios"] = tuple(k for k in SCENARIO_KEYS if k not in SCENARIO_TEXT_KEYS)
+    out["reference"] = tuple(REFERENCE_FIELDS)
+    return out
+
+
+def _check_bounds_complete(bounds: Mapping[str, Mapping], path: str) -> None:
+    """Every key of :func:`bounds_keys` bounded, no other (a missing bound would be no check)."""
+    want = bounds_keys()
+    extra = sorted(s for s in bounds if s not in want and bounds[s])
+    if extra:
+        raise DataError(f"{path}: unknown table(s) {', '.join(f'[{s}]' for s in extra)}; the data "
+                        f"files have no such keys (tables: {', '.join(want)})")
+    for section, keys in want.items():
+        if section not in bounds:
+            raise DataError(f"{path}: missing table [{section}] (every bound is stated: one left "
+                            f"out would switch its check off)")
+        have = bounds[section]
+        missing = [k for k in keys if k not in have]
+        if missing:
+            raise DataError(f"{path} [{section}]: missing bound(s) {', '.join(missing)} (every "
+                            f"bound is stated: one left out would switch its check off; to go "
+                            f"beyond a bound, widen it and say why)")
+        unknown = sorted(set(have) - set(keys))
+        if unknown:
+            raise DataError(f"{path} [{section}]: unknown key(s) {', '.join(unknown)}: no data file "
+                            f"has them (bounded keys: {', '.join(keys)})")
+
+
+@functools.lru_cache(maxsize=32)
+def _parsed_bounds(raw: bytes, path: str) -> dict:
+    """Parse and check the bounds of a file's content (the cache key is the content itself)."""
+    bounds = parse_bounds(_parse_toml(raw, Path(path)), path)
+    _check_bounds_complete(bounds, path)
+    return bounds
+
+
+def load_bounds(path: str | os.PathLike) -> dict[str, dict]:
+    """Read a ``bounds.toml`` strictly: every bound of :func:`bounds_keys`, each with its reason.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A file like the packaged ``bounds.toml``.
+
+    Returns
+    -------
+    dict
+        ``{section: {key: Bound}}`` (:func:`ptsmc.problem.plausibility.parse_bounds`).
+
+    Raises
+    ------
+    DataError
+        The file is missing, not a regular file or malformed; a table or a bound is missing, a
+        key is unknown (no data file has it), a bound lacks min, max, unit or reason, has
+        min > max or an empty reason.
+    """
+    path = _path(path)
+    return _parsed_bounds(_read_bytes(path), str(path))
 
 
 def _bounds(data_file: str | Path, section: str) -> tuple[dict, str]:
     """Return the plausibility bounds of ``section`` for a data file, and the bounds file's path.
 
-    From ``bounds.toml`` beside the data file when the folder has one, else the packaged
-    ``bounds.toml`` (bounds only ever refuse a value; they never change one).
+    From ``bounds.toml`` beside the data file when the folder has one (it must then be complete),
+    else the packaged ``bounds.toml`` (bounds only ever refuse a value; they never change one).
     """
-    own = Path(data_file).parent / BOUNDS_FILE
-    path = own if own.is_file() else packaged_data_folder() / BOUNDS_FILE
-    return _bounds_file(path.resolve()).get(section, {}), str(path)
+    path = _optional_file(Path(data_file).parent, BOUNDS_FILE)
+    return load_bounds(path).get(section, {}), str(path)
 
 
 def _plausible(values: Mapping, data_file, section: str, where: str) -> None:
@@ -154,16 +317,16 @@ def _plausible(values: Mapping, data_file, section: str, where: str) -> None:
     check_plausible(values, bounds, where, source)
 
 
-def check_plausible_overrides(values: Mapping[str, Any], data: Dataset, section: str = "scenarios",
-                              where: str = "command line") -> None:
+def check_plausible_overrides(values: Mapping[str, Any], data: Dataset | None = None,
+                              section: str = "scenarios", where: str = "command line") -> None:
     """Check values that override the data (``simulate --q0 ...``) against the same bounds.
 
     Parameters
     ----------
     values : mapping
         Key (as in the data file) to value; None values are skipped.
-    data : Dataset
-        Its folder's ``bounds.toml`` (or the packaged one) applies.
+    data : Dataset, optional
+        Its folder's ``bounds.toml`` (or the packaged one) applies; default the packaged bounds.
     section : str
         ``"scenarios"``, ``"plant"``, ``"reference"`` or ``"gains.<controller>"``.
     where : str
@@ -174,8 +337,9 @@ def check_plausible_overrides(values: Mapping[str, Any], data: Dataset, section:
     DataError
         A value outside its plausibility bound (the message gives the bound and its reason).
     """
+    folder = packaged_data_folder() if data is None else Path(check_dataset(data).folder)
     given = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items() if v is not None}
-    _plausible(given, Path(data.folder) / "scenarios.toml", section, where)
+    _plausible(given, folder / "scenarios.toml", section, where)
 
 
 def _complete_table(doc: Mapping, name: str, keys, path) -> dict:
@@ -274,11 +438,14 @@ def load_controllers(path: str | Path, model: Plant) -> dict[str, Controller]:
 
     Raises
     ------
+    InputTypeError
+        ``model`` is not a Plant.
     DataError
-        Missing or unknown table or key, a reason that is not a string, a gain out of range.
+        Missing or unknown table or key, a reason that is not a non-empty string, a gain out of
+        range.
     """
     if not isinstance(model, Plant):
-        raise DataError(f"model must be a Plant, got {type(model).__name__}")
+        raise InputTypeError(f"model must be a Plant, got {type(model).__name__}")
     doc = read_toml(path)
     try:
         check_keys(doc, CONTROLLER_NAMES, str(path))
@@ -289,8 +456,7 @@ def load_controllers(path: str | Path, model: Plant) -> dict[str, Controller]:
         where = f"{path} [{name}]"
         tab = _complete_table(doc, name, gain_keys(name) + ("reason",), path)
         reason = tab.pop("reason")
-        if not isinstance(reason, str):
-            raise DataError(f"{where}: reason must be a string, got {reason!r}")
+        _reason(reason, where)
         try:
             out[name] = make_controller(name, model=model, **tab)
         except (TypeError, ValueError) as exc:
@@ -315,8 +481,67 @@ def load_gain_reasons(path: str | Path) -> dict[str, str]:
     out = {}
     for name in CONTROLLER_NAMES:
         tab = _complete_table(doc, name, gain_keys(name) + ("reason",), path)
-        out[name] = str(tab["reason"])
+        out[name] = _reason(tab["reason"], f"{path} [{name}]")
     return out
+
+
+def _reason(value: Any, where: str) -> str:
+    """Return a ``reason`` key: a string that says something (``reason = ""`` is refused)."""
+    if not isinstance(value, str):
+        raise DataError(f"{where}: reason must be a string, got {value!r}")
+    if not value.strip():
+        raise DataError(f"{where}: reason must say why (got an empty string)")
+    return value.strip()
+
+
+@dataclass(frozen=True)
+class MonteCarloSettings:
+    """The Monte Carlo study's choices (``montecarlo.toml [montecarlo]``).
+
+    Attributes
+    ----------
+    spread : float
+        Default relative half-width of the parameter box, 0 <= spread < 1
+        (:func:`ptsmc.analysis.robustness.montecarlo.monte_carlo`).
+    reason : str
+        Why.
+    """
+
+    spread: float
+    reason: str
+
+
+def load_montecarlo(path: str | os.PathLike) -> MonteCarloSettings:
+    """Read the ``[montecarlo]`` table of a ``montecarlo.toml``: ``spread`` and its ``reason``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A file like the packaged ``montecarlo.toml``.
+
+    Returns
+    -------
+    MonteCarloSettings
+
+    Raises
+    ------
+    DataError
+        Missing file, table or key, an unknown key, a spread outside [0, 1) or an empty reason.
+    """
+    doc = read_toml(path)
+    try:
+        check_keys(doc, ["montecarlo"], str(path))
+    except ValueError as exc:
+        raise _data_error(str(path), exc) from None
+    where = f"{path} [montecarlo]"
+    tab = _complete_table(doc, "montecarlo", ("spread", "reason"), path)
+    try:
+        spread = finite_float(tab["spread"], "spread")
+    except ValueError as exc:
+        raise _data_error(where, exc) from None
+    if not 0.0 <= spread < 1.0:
+        raise DataError(f"{where}: spread must be in [0, 1) (a relative half-width), got {spread}")
+    return MonteCarloSettings(spread=spread, reason=_reason(tab["reason"], where))
 
 
 def load_scenarios(path: str | Path, reference: Reference | None = None) -> dict[str, Scenario]:
@@ -421,6 +646,9 @@ class Dataset:
         computations use :attr:`paper_scenarios`, never all of these.
     gain_reasons : Mapping of str to str
         Why each controller's gains were chosen.
+    montecarlo : MonteCarloSettings
+        The Monte Carlo study's default spread and its reason (the folder's
+        ``montecarlo.toml``, or the packaged one).
     folder : pathlib.Path
         The folder the files were read from.
     """
@@ -430,6 +658,7 @@ class Dataset:
     controllers: Mapping[str, Controller]
     scenarios: Mapping[str, Scenario]
     gain_reasons: Mapping[str, str]
+    montecarlo: MonteCarloSettings
     folder: Path
 
     @property
@@ -474,8 +703,6 @@ class Dataset:
         InputError
             Unknown name (the message lists the known ones).
         """
-        from ptsmc.errors import InputError
-
         if not isinstance(name, str) or name not in self.scenarios:
             raise InputError(f"unknown scenario {name!r}; choose one of {', '.join(self.scenarios)}")
         return self.scenarios[name]
@@ -497,8 +724,6 @@ class Dataset:
         InputError
             Unknown name (the message lists the known ones).
         """
-        from ptsmc.errors import InputError
-
         if not isinstance(name, str) or name not in self.controllers:
             raise InputError(f"unknown controller {name!r}; choose one of "
                              f"{', '.join(self.controllers)}")
@@ -521,25 +746,25 @@ def check_dataset(data, name: str = "data") -> Dataset:
 
     Raises
     ------
-    InputError
+    InputTypeError
         Not a Dataset (the message says where to get one).
     """
-    from ptsmc.errors import InputError
-
     if not isinstance(data, Dataset):
-        raise InputError(f"{name} must be a Dataset (ptsmc.problem.dataset.load_dataset()), got "
+        raise InputTypeError(f"{name} must be a Dataset (ptsmc.problem.dataset.load_dataset()), got "
                          f"{type(data).__name__}")
     return data
 
 
-def load_dataset(folder: str | Path | None = None) -> Dataset:
-    """Read ``plant.toml``, ``gains.toml`` and ``scenarios.toml`` from a folder.
+def load_dataset(folder: str | os.PathLike | None = None) -> Dataset:
+    """Read ``plant.toml``, ``gains.toml``, ``scenarios.toml`` (and the optional files) from a folder.
 
     Parameters
     ----------
-    folder : str or pathlib.Path, optional
-        A folder holding the three files (:data:`DATA_FILES`); default the set shipped with the
-        package (:func:`packaged_data_folder`: the paper's Table 2, eq. (67), Remark 3).
+    folder : str or path-like, optional
+        A folder holding the three files (:data:`DATA_FILES`) and optionally ``bounds.toml``
+        and ``montecarlo.toml`` (:data:`OPTIONAL_FILES`; the packaged ones apply where it has
+        none); default the set shipped with the package (:func:`packaged_data_folder`: the
+        paper's Table 2, eq. (67), Remark 3).
 
     Returns
     -------
@@ -547,16 +772,20 @@ def load_dataset(folder: str | Path | None = None) -> Dataset:
 
     Raises
     ------
+    InputTypeError
+        ``folder`` is not a str or path-like.
     DataError
-        The folder does not exist or lacks a file, or a file is invalid (see the loaders).
+        The folder does not exist or lacks a file, or a file is invalid (see the loaders; an
+        optional file that is present must be complete and valid).
     """
-    folder = packaged_data_folder() if folder is None else Path(folder)
+    folder = packaged_data_folder() if folder is None else _path(folder, "folder")
     if not folder.is_dir():
         raise DataError(f"data folder {str(folder)!r} does not exist or is not a folder")
-    missing = [f for f in DATA_FILES if not (folder / f).is_file()]
+    missing = [f for f in DATA_FILES if not os.path.lexists(folder / f)]
     if missing:
         raise DataError(f"data folder {str(folder)!r} lacks {', '.join(missing)} "
                         f"(a data folder holds {', '.join(DATA_FILES)})")
+    load_bounds(_optional_file(folder, BOUNDS_FILE))  # a broken bounds.toml is named first
     plant = load_plant(folder / "plant.toml")
     reference = load_reference(folder / "scenarios.toml")
     return Dataset(
@@ -565,5 +794,6 @@ def load_dataset(folder: str | Path | None = None) -> Dataset:
         controllers=load_controllers(folder / "gains.toml", model=plant),
         scenarios=load_scenarios(folder / "scenarios.toml", reference),
         gain_reasons=load_gain_reasons(folder / "gains.toml"),
+        montecarlo=load_montecarlo(_optional_file(folder, MONTECARLO_FILE)),
         folder=folder,
     )

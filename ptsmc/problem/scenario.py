@@ -52,8 +52,8 @@ from ptsmc.errors import InputError
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.reference import Reference
 
-__all__ = ["Scenario", "SCENARIO_NAMES", "SCENARIO_KEYS", "SCENARIO_REQUIRED", "NOISE_SIGNALS",
-           "VELOCITY_ESTIMATES"]
+__all__ = ["Scenario", "SCENARIO_NAMES", "SCENARIO_KEYS", "SCENARIO_TEXT_KEYS", "SCENARIO_REQUIRED",
+           "NOISE_SIGNALS", "VELOCITY_ESTIMATES"]
 
 #: the scenarios of section 6, in the paper's order (a data folder must define them): the only
 #: ones the paper's reproduction runs (:attr:`ptsmc.problem.dataset.Dataset.paper_scenarios`)
@@ -67,6 +67,8 @@ SCENARIO_KEYS = ("description", "mass_scale", "length_scale", "noise_amplitude",
          "noise_signals", "disturbance_amplitude", "disturbance_frequency", "duration", "q0",
          "dq0", "transient", "control_period", "control_delay", "torque_limit",
          "encoder_counts", "velocity_estimate", "velocity_cutoff")
+#: the keys of :data:`SCENARIO_KEYS` whose values are not numbers (no plausibility bound)
+SCENARIO_TEXT_KEYS = ("description", "noise_signals", "velocity_estimate")
 
 
 @dataclass(frozen=True)

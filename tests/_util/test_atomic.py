@@ -155,9 +155,9 @@ import sys, types
 pkg = types.ModuleType("ptsmc")  # import ptsmc._util.atomic alone: no numpy, a fast start
 pkg.__path__ = [sys.argv[2]]
 sys.modules["ptsmc"] = pkg
-from ptsmc._util.atomic import atomic_write, raise_on_sigterm
+from ptsmc._util.atomic import atomic_write, raise_on_signals
 text = sys.stdin.read()
-with raise_on_sigterm(), atomic_write(sys.argv[1]) as fh:  # as the command line does
+with raise_on_signals(), atomic_write(sys.argv[1]) as fh:  # as the command line does
     for k in range(0, len(text), 4096):
         fh.write(text[k:k + 4096])
 print("finished", flush=True)
@@ -183,9 +183,10 @@ def _wait_paused(proc: subprocess.Popen, stage: str) -> None:
 
 
 # stage, signal, what the target must hold afterwards
-CASES = [("open", signal.SIGINT, OLD), ("mid", signal.SIGTERM, OLD),
+CASES = [("open", signal.SIGINT, OLD), ("mid", signal.SIGTERM, OLD), ("mid", signal.SIGHUP, OLD),
          ("mid", signal.SIGKILL, OLD), ("written", signal.SIGINT, OLD),
-         ("replace", signal.SIGTERM, OLD), ("done", signal.SIGINT, NEW)]
+         ("written", signal.SIGHUP, OLD), ("replace", signal.SIGTERM, OLD),
+         ("done", signal.SIGINT, NEW)]
 
 
 def test_signal_at_each_stage_leaves_old_or_complete_file(tmp_path):
@@ -211,7 +212,12 @@ def test_signal_at_each_stage_leaves_old_or_complete_file(tmp_path):
         proc.stderr.close()
 
 
-def test_sigterm_during_a_command_exits_143_and_leaves_no_temp(tmp_path):
+@pytest.mark.parametrize("sig, status, line", [
+    (signal.SIGTERM, 143, "ptsmc: terminated\n"),
+    (signal.SIGHUP, 129, "ptsmc: hung up\n"),   # the terminal was closed
+], ids=["SIGTERM", "SIGHUP"])
+def test_a_signal_during_a_command_exits_128_plus_it_and_leaves_no_temp(tmp_path, sig, status,
+                                                                         line):
     out = tmp_path / "run.csv"
     out.write_text(OLD)
     env = {**os.environ, FAULT_ENV: "mid@run.csv"}
@@ -219,10 +225,11 @@ def test_sigterm_during_a_command_exits_143_and_leaves_no_temp(tmp_path):
                              "--scenario", "nominal", "--duration", "0.5", "--csv", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     _wait_paused(proc, "mid")
-    proc.send_signal(signal.SIGTERM)
+    assert len(_leftovers(tmp_path)) == 1   # mid-write: the temporary file is there
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143
-    assert err == "ptsmc: terminated\n"
+    assert proc.returncode == status
+    assert err == line
     assert out.read_text() == OLD and _leftovers(tmp_path) == []
 
 
@@ -588,3 +595,129 @@ def test_atomic_write_never_replaces_a_device_or_a_read_only_file(tmp_path):
     with pytest.raises(OutputError, match=r"ro\.txt: read-only"):
         write_text_atomic(ro, NEW)
     assert ro.read_text() == OLD and _leftovers(tmp_path) == []
+
+
+# --------------------------------------------------------------------------------------------
+# Every file of a data folder and of the data package is an input
+# --------------------------------------------------------------------------------------------
+
+
+def _data_copy(folder: Path) -> Path:
+    from ptsmc.problem.dataset import DATA_FILES, packaged_data_folder
+
+    folder.mkdir()
+    for f in DATA_FILES:
+        (folder / f).write_text((packaged_data_folder() / f).read_text())
+    return folder
+
+
+@pytest.mark.parametrize("name", ["bounds.toml", "__init__.py", "montecarlo.toml", "plant.toml"])
+def test_no_output_may_be_a_file_of_the_data_package(tmp_path, capsys, name):
+    """In a source checkout the data package (data/) lies outside ptsmc/: each of its files is
+    still an input, directly, through a symbolic link, or as the folder of a command's data."""
+    from ptsmc.cli.main import main
+    from ptsmc.problem.dataset import packaged_data_folder
+
+    target = packaged_data_folder() / name
+    before = target.read_bytes()
+    (tmp_path / "link.csv").symlink_to(target)
+    for out in (target, tmp_path / "link.csv"):
+        for extra in ([], ["--data", str(packaged_data_folder())]):
+            assert main(SIM + extra + ["--csv", str(out)]) == 2
+            _one_line(capsys.readouterr().err, f"is the input file {str(target)!r}")
+        with pytest.raises(OutputError, match="is the input file"):
+            check_outputs({"--csv": out})             # whatever inputs a caller names
+    assert target.read_bytes() == before
+
+
+def test_data_package_files_are_the_files_of_ptsmc_data():
+    from ptsmc.problem.dataset import packaged_data_folder
+
+    files = _io.data_package_files()
+    assert _io.data_package_folder() == Path(os.path.realpath(packaged_data_folder()))
+    names = [p.name for p in files]
+    assert {"__init__.py", "bounds.toml", "gains.toml", "montecarlo.toml", "plant.toml",
+            "scenarios.toml"} <= set(names)
+    assert "results" not in names        # reproduce writes there in a source checkout
+
+
+@pytest.mark.parametrize("name", ["bounds.toml", "montecarlo.toml", "plant.toml"])
+def test_a_data_folders_input_names_are_refused_present_or_not(tmp_path, capsys, name):
+    """``--data D --csv D/bounds.toml`` would turn the next command's bounds into a CSV (the
+    optional files too, though D has none: the next load would read it)."""
+    from ptsmc.cli.main import main
+
+    data = _data_copy(tmp_path / "mydata")
+    existed = (data / name).exists()
+    assert main(SIM + ["--data", str(data), "--csv", str(data / name)]) == 2
+    _one_line(capsys.readouterr().err, f"is the input file {str(data / name)!r}")
+    assert (data / name).exists() == existed
+    (tmp_path / "link.csv").symlink_to(data / name)   # a link to it, dangling or not
+    assert main(SIM + ["--data", str(data), "--csv", str(tmp_path / "link.csv")]) == 2
+    assert ("is the input file" if existed else "is a dangling symbolic link") in \
+        capsys.readouterr().err
+    # another file of the folder is the user's own: writing it twice is fine
+    for _ in range(2):
+        assert main(SIM + ["--data", str(data), "--csv", str(data / "run.csv")]) == 0
+    capsys.readouterr()
+
+
+def test_reproduce_refuses_a_result_linked_to_the_data_folders_bounds(tmp_path, capsys):
+    from ptsmc.cli.main import main
+    from ptsmc.problem.dataset import packaged_data_folder
+
+    data = _data_copy(tmp_path / "mydata")
+    (data / "bounds.toml").write_text((packaged_data_folder() / "bounds.toml").read_text())
+    before = (data / "bounds.toml").read_text()
+    out = tmp_path / "out"
+    (out / "data" / "results").mkdir(parents=True)
+    (out / "data" / "results" / "metrics.csv").symlink_to(data / "bounds.toml")
+    assert main(["reproduce", "--data", str(data), "--out", str(out), "--no-figures"]) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""                                      # refused before any work
+    _one_line(cap.err, f"is the input file {str(data / 'bounds.toml')!r}")
+    assert (data / "bounds.toml").read_text() == before
+
+
+def test_check_outputs_refuses_a_missing_input_path_and_names_bad_inputs(tmp_path):
+    missing = tmp_path / "bounds.toml"
+    with pytest.raises(OutputError, match="is the input file"):
+        check_outputs({"--csv": missing}, inputs=[missing])
+    assert not missing.exists()
+    from ptsmc.errors import InputTypeError
+
+    with pytest.raises(InputTypeError, match="inputs must be paths, got int 3"):
+        check_outputs({"--csv": tmp_path / "x.csv"}, inputs=[3])
+
+
+def test_check_target_is_the_command_line_check_for_a_python_writer(tmp_path):
+    import io
+
+    from ptsmc._util.atomic import check_target
+    from ptsmc.problem.dataset import packaged_data_folder
+
+    check_target(io.StringIO())                               # an open text file: nothing to check
+    check_target(tmp_path / "new" / "x.csv")                  # missing folders: the writer makes them
+    with pytest.raises(OutputError, match="folder .* does not exist"):
+        check_target(tmp_path / "new" / "x.png", make_folders=False)
+    cases = [(packaged_data_folder() / "gains.toml", "path .* is the input file"),
+             (_io.package_folder() / "x.csv", "path .* is inside the installed ptsmc package"),
+             (tmp_path, "is a folder; give a file name"),
+             ("/dev/null", "is not a regular file"),
+             ("", "path must name a file, got ''"),
+             ("a\0b.csv", "contains a NUL byte"),
+             (tmp_path / "mine.toml", "is the input file")]
+    for path, match in cases:
+        with pytest.raises(OutputError, match=match):
+            check_target(path, inputs=[tmp_path / "mine.toml"])
+
+
+def test_raise_on_signals_restores_the_previous_handlers():
+    before = {s: signal.getsignal(s) for s in _io.EXIT_SIGNALS}
+    with _io.raise_on_signals():
+        assert all(signal.getsignal(s) is not before[s] for s in _io.EXIT_SIGNALS)
+        with pytest.raises(SystemExit) as info:
+            os.kill(os.getpid(), signal.SIGHUP)
+            signal.sigtimedwait([], 0)  # let the handler run here
+        assert info.value.code == 129
+    assert {s: signal.getsignal(s) for s in _io.EXIT_SIGNALS} == before

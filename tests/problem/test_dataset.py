@@ -25,7 +25,7 @@ from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.robustness import montecarlo, sweep
 from ptsmc.audit.reproduce import paper_batch
 from ptsmc.cli.main import main
-from ptsmc.errors import DataError
+from ptsmc.errors import DataError, InputError, InputTypeError
 from ptsmc.figures import arm
 from ptsmc.figures import paper as plots
 from ptsmc.problem.dataset import DATA_FILES, Dataset, load_dataset, packaged_data_folder
@@ -395,3 +395,50 @@ def test_malformed_files_are_data_errors(tmp_path, name, text, match):
     (tmp_path / name).write_text(text, errors="surrogateescape")
     with pytest.raises(DataError, match=match):
         load_dataset(tmp_path)
+
+
+# ---- the folder argument and the input files of a folder ------------------------------------
+
+
+@pytest.mark.parametrize("folder, exc, match", [
+    (123, InputTypeError, r"folder must be a file or folder name \(str or path-like\), got int"),
+    (["data"], InputTypeError, "folder must be a file or folder name"),
+    ("", InputError, "folder must name a file or folder, got ''"),
+    ("da\0ta", InputError, "folder 'da\\\\x00ta' contains a NUL byte"),
+], ids=["int", "list", "empty", "nul"])
+def test_load_dataset_names_a_bad_folder_argument(folder, exc, match):
+    with pytest.raises(exc, match=match):
+        load_dataset(folder)
+
+
+def test_read_toml_names_a_bad_path_argument():
+    from ptsmc.problem.dataset import read_toml
+
+    with pytest.raises(InputTypeError, match="path must be a file or folder name"):
+        read_toml(None)
+
+
+def test_a_data_file_that_is_a_fifo_is_refused_not_read(tmp_path):
+    import os
+
+    for f in DATA_FILES:
+        (tmp_path / f).write_text((packaged_data_folder() / f).read_text())
+    (tmp_path / "gains.toml").unlink()
+    os.mkfifo(tmp_path / "gains.toml")   # opening it for reading would block for good
+    with pytest.raises(DataError, match=r"gains.toml: not a regular file \(a device, pipe"):
+        load_dataset(tmp_path)
+
+
+def test_the_input_files_of_a_data_folder(tmp_path):
+    from ptsmc._util.atomic import data_package_files
+    from ptsmc.problem.dataset import OPTIONAL_FILES, data_folder_inputs
+
+    (tmp_path / "notes.txt").write_text("mine")
+    names = [p.name for p in data_folder_inputs(tmp_path)]
+    # what the loaders read there, present or not; the folder's other files are the user's
+    assert names == sorted({*DATA_FILES, *OPTIONAL_FILES}) == [
+        "bounds.toml", "gains.toml", "montecarlo.toml", "plant.toml", "scenarios.toml"]
+    packaged = data_folder_inputs()
+    assert set(data_package_files()) <= set(packaged)
+    assert packaged_data_folder() / "__init__.py" in packaged   # the package's own file
+    assert not any(p.is_dir() for p in packaged)                 # results/ stays writable

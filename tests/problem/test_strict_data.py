@@ -1,6 +1,6 @@
-"""Strict data files (issue 12): every scenario key required, a string is not a number, huge
-integers and deep nesting give one-line errors naming file and key, plausibility bounds with
-reasons (data/bounds.toml)."""
+"""Strict data files: every scenario key required, a string is not a number, huge integers and
+deep nesting give one-line errors naming file and key, plausibility bounds with reasons
+(data/bounds.toml), complete or refused wherever the bounds file lies, read afresh on each load."""
 
 from __future__ import annotations
 
@@ -58,7 +58,7 @@ def test_scenario_keys_are_the_scenario_fields():
                                            ("disturbance", "disturbance_frequency"),
                                            ("nominal", "description")])
 def test_a_scenario_key_left_out_is_an_error(folder, capsys, scenario, key):
-    # before issue 12, removing noise_amplitude silently made the noise scenario noise-free
+    # a left-out noise_amplitude must not make the noise scenario silently noise-free
     _fails(folder, capsys, "scenarios.toml", data_file_with("scenarios.toml", scenario, key, None),
            f"scenarios.toml [{scenario}]: missing key(s) {key} (every scenario states them; "
            f"nothing is defaulted)")
@@ -178,3 +178,161 @@ def test_command_line_overrides_meet_the_same_bounds(capsys):
                           "[-10, 10] rad (more than a turn and a half") and err.count("\n") == 1
     assert main(SIM[:-2] + ["--dq0", "0,500", "--csv", "-"]) == 2
     assert "ptsmc: error: --dq0: dq0[1] = 500 rad/s is outside" in capsys.readouterr().err
+
+
+# ---- bounds.toml: complete or refused, wherever it lies -------------------------------------
+
+def _packaged_bounds() -> str:
+    return (packaged_data_folder() / BOUNDS_FILE).read_text()
+
+
+def _without_line(text: str, start: str) -> str:
+    lines = text.splitlines(keepends=True)
+    kept = [line for line in lines if not line.startswith(start)]
+    assert len(kept) == len(lines) - 1, start
+    return "".join(kept)
+
+
+def _without_table(text: str, table: str) -> str:
+    out, skip = [], False
+    for line in text.splitlines(keepends=True):
+        if line.startswith("["):
+            skip = line.strip() == f"[{table}]"
+        if not skip:
+            out.append(line)
+    return "".join(out)
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda t: "", "bounds.toml: missing table [plant] (every bound is stated"),
+    (lambda t: "# nothing but a comment\n", "bounds.toml: missing table [plant]"),
+    (lambda t: _without_line(t, "m1 = "), "bounds.toml [plant]: missing bound(s) m1 (every bound "
+                                          "is stated: one left out would switch its check off"),
+    (lambda t: _without_line(t, "q0 = "), "bounds.toml [scenarios]: missing bound(s) q0"),
+    (lambda t: _without_line(t, "kv = "), "bounds.toml [gains.ctc]: missing bound(s) kv"),
+    (lambda t: _without_table(t, "reference"), "bounds.toml: missing table [reference]"),
+    (lambda t: _without_table(t, "gains.pdsmc"), "bounds.toml: missing table [gains.pdsmc]"),
+    (lambda t: t.replace('m1 = {min = 1e-3, max = 1e3, unit = "kg", reason = "a manipulator '
+                         'link weighs between a gram (micro-manipulators) and a tonne (the '
+                         'heaviest industrial arms)"}', "m1 = {}"),
+     "bounds.toml [plant] m1: missing min, max, unit, reason"),
+    (lambda t: t.replace('reason = "a manipulator link weighs between a gram (micro-manipulators)'
+                         ' and a tonne (the heaviest industrial arms)"', 'reason = ""', 1),
+     "bounds.toml [plant] m1: reason must say why"),
+    (lambda t: t + '\n[gains.lqr]\nq = {min = 0, max = 1, unit = "", reason = "no such law"}\n',
+     "bounds.toml: unknown table(s) [gains.lqr]"),
+    (lambda t: t.replace("[reference]\n", '[reference]\nbandwidth = {min = 0, max = 1, unit = "Hz",'
+                                          ' reason = "no data file has it"}\n'),
+     "bounds.toml [reference]: unknown key(s) bandwidth: no data file has them"),
+], ids=["empty", "comment-only", "missing-m1", "missing-q0", "missing-ctc-kv", "missing-reference",
+        "missing-pdsmc", "empty-entry", "empty-reason", "unknown-law", "unknown-key"])
+def test_a_folders_bounds_toml_is_complete_or_refused(folder, capsys, make, fragment):
+    """A bound left out of a folder's bounds.toml would switch its check off: refused."""
+    msg = _fails(folder, capsys, BOUNDS_FILE, make(_packaged_bounds()), fragment)
+    assert msg.startswith(str(folder / BOUNDS_FILE)), msg
+
+
+def test_an_empty_bounds_toml_no_longer_lets_m1_1e300_through(folder, capsys):
+    (folder / "plant.toml").write_text(data_file_with("plant.toml", "plant", "m1", "1e300"))
+    _fails(folder, capsys, BOUNDS_FILE, "", "bounds.toml: missing table [plant]")
+    (folder / BOUNDS_FILE).unlink()  # without one, the packaged bounds apply
+    with pytest.raises(DataError, match=r"m1 = 1e\+300 kg is outside the plausible range"):
+        load_dataset(folder)
+
+
+def test_a_missing_q0_bound_does_not_let_q0_1000_through(folder, capsys):
+    (folder / BOUNDS_FILE).write_text(_without_line(_packaged_bounds(), "q0 = "))
+    assert main(SIM + ["--q0", "1000,0", "--data", str(folder), "--csv", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "[scenarios]: missing bound(s) q0" in err, err
+
+
+def _fifo(path):
+    import os
+
+    os.mkfifo(path)
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda p: p.mkdir(), "bounds.toml: is a folder, not a TOML file"),
+    (lambda p: p.symlink_to(p.parent / "nowhere.toml"), "bounds.toml: dangling symbolic link"),
+    (lambda p: p.symlink_to(p), "bounds.toml: "),                        # a link loop
+    (_fifo, "bounds.toml: not a regular file (a device, pipe or socket)"),  # never read: no hang
+], ids=["folder", "dangling-link", "link-loop", "fifo"])
+def test_a_bounds_toml_that_is_not_a_file_is_refused_not_ignored(folder, capsys, make, fragment):
+    (folder / "plant.toml").write_text(data_file_with("plant.toml", "plant", "m1", "1e300"))
+    make(folder / BOUNDS_FILE)
+    with pytest.raises(DataError) as info:
+        load_dataset(folder)
+    assert str(info.value).startswith(str(folder / BOUNDS_FILE)) and fragment in str(info.value)
+    assert main(SIM + ["--data", str(folder), "--csv", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+
+
+def test_an_edited_bounds_toml_is_read_again_in_the_same_process(folder):
+    """The parsed bounds are cached by content, not by path: an edit is seen at once."""
+    wide = _packaged_bounds().replace('m1 = {min = 1e-3, max = 1e3, unit = "kg"',
+                                      'm1 = {min = 1e-3, max = 1e6, unit = "kg"')
+    (folder / "plant.toml").write_text(data_file_with("plant.toml", "plant", "m1", "2e4"))
+    (folder / BOUNDS_FILE).write_text(wide)
+    assert load_dataset(folder).plant.m1 == 2e4
+    (folder / BOUNDS_FILE).write_text(_packaged_bounds())     # narrowed again
+    with pytest.raises(DataError, match=r"m1 = 20000 kg is outside the plausible range"):
+        load_dataset(folder)
+    (folder / BOUNDS_FILE).write_text(wide)
+    assert load_dataset(folder).plant.m1 == 2e4
+
+
+def test_the_packaged_bounds_bound_exactly_the_numeric_data_keys():
+    from ptsmc.problem.dataset import bounds_keys, load_bounds
+
+    bounds = load_bounds(packaged_data_folder() / BOUNDS_FILE)
+    want = bounds_keys()
+    assert {s: set(b) for s, b in bounds.items() if b} == {s: set(k) for s, k in want.items()}
+    assert "actuator_bandwidth" not in bounds["scenarios"]    # no data file has that key
+
+
+@pytest.mark.parametrize("name, table, value, fragment", [
+    ("gains.toml", "proposed", '""', "gains.toml [proposed]: reason must say why (got an empty "
+                                     "string)"),
+    ("gains.toml", "zero", '"   "', "gains.toml [zero]: reason must say why"),
+    ("gains.toml", "ctc", "3", "gains.toml [ctc]: reason must be a string, got 3"),
+], ids=["empty", "blank", "number"])
+def test_a_gains_reason_must_say_why(folder, capsys, name, table, value, fragment):
+    _fails(folder, capsys, name, data_file_with(name, table, "reason", value), fragment)
+
+
+# ---- montecarlo.toml: the study's spread, with its reason -----------------------------------
+
+@pytest.mark.parametrize("text, fragment", [
+    ("", "montecarlo.toml: missing table [montecarlo]"),
+    ("[montecarlo]\nspread = 0.2\n", "montecarlo.toml [montecarlo]: missing key(s) reason"),
+    ("[montecarlo]\nreason = 'x'\n", "montecarlo.toml [montecarlo]: missing key(s) spread"),
+    ("[montecarlo]\nspread = 1.0\nreason = 'x'\n",
+     "montecarlo.toml [montecarlo]: spread must be in [0, 1) (a relative half-width), got 1.0"),
+    ("[montecarlo]\nspread = '0.1'\nreason = 'x'\n",
+     "montecarlo.toml [montecarlo]: spread must be a number, got the string '0.1'"),
+    ("[montecarlo]\nspread = 0.1\nreason = ''\n", "montecarlo.toml [montecarlo]: reason must say "
+                                                  "why"),
+    ("[montecarlo]\nspread = 0.1\nreason = 'x'\nseed = 3\n",
+     "montecarlo.toml [montecarlo]: unknown key(s) seed"),
+    ("[mc]\n", "montecarlo.toml: unknown key(s) mc"),
+], ids=["empty", "no-reason", "no-spread", "spread-1", "string", "empty-reason", "unknown-key",
+        "unknown-table"])
+def test_a_folders_montecarlo_toml_is_strict(folder, capsys, text, fragment):
+    _fails(folder, capsys, "montecarlo.toml", text, fragment)
+
+
+def test_the_spread_default_comes_from_the_data(folder):
+    from ptsmc.problem.dataset import MONTECARLO_FILE, load_montecarlo
+
+    packaged = load_montecarlo(packaged_data_folder() / MONTECARLO_FILE)
+    assert load_dataset().montecarlo == packaged
+    assert load_dataset(folder).montecarlo == packaged      # a folder without one: the packaged
+    (folder / MONTECARLO_FILE).write_text("[montecarlo]\nspread = 0.25\nreason = 'a wider box'\n")
+    assert load_dataset(folder).montecarlo.spread == 0.25
+    # the packaged choice is the paper's scenario 1 perturbation (+10 % of masses and lengths)
+    unc = load_dataset().scenario("uncertainty")
+    assert packaged.spread == pytest.approx(unc.mass_scale - 1) == pytest.approx(
+        unc.length_scale - 1)
