@@ -1,4 +1,10 @@
-"""Shared command-line parsing: the one-line parser, number pairs, output paths, ``--data``.
+"""Shared command-line parsing: the one-line parser, numbers, number pairs, output paths, ``--data``.
+
+Numbers on the command line are plain decimals: ASCII digits, an optional sign, point and
+exponent (``10``, ``-0.5``, ``1e-3``; ``inf`` and ``nan`` are read so that the option's check
+can name them). Python's ``float()`` and ``int()`` also take ``1_0`` (as 10), surrounding
+blanks and other scripts' digits; :func:`decimal` and :func:`whole` refuse them. An option given
+twice is refused instead of the last one silently winning.
 
 A leaf module of :mod:`ptsmc.cli`: the command modules import it, it imports none of them (nor
 the dispatcher :mod:`ptsmc.cli.main`).
@@ -13,11 +19,84 @@ from pathlib import Path
 from ptsmc.errors import InputError
 
 __all__ = ["UsageError", "Parser", "check_output", "data_inputs", "parse_pair", "pair_type",
-           "add_data_option", "add_scenario_option"]
+           "decimal", "whole", "add_data_option", "add_scenario_option"]
 
 
 class UsageError(InputError):
     """Bad command-line input; printed as one line, exit status 2."""
+
+
+#: a plain decimal number (ASCII digits; ``inf``/``nan`` are read and left to the option's check)
+_DECIMAL = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)",
+                      re.IGNORECASE)
+#: a plain whole number
+_WHOLE = re.compile(r"[+-]?[0-9]+")
+
+
+def decimal(text: str) -> float:
+    """Read a plain decimal number (the ``type=`` of every float option).
+
+    Parameters
+    ----------
+    text : str
+        The option's value: ``10``, ``-0.5``, ``1e-3``, ``inf``, ``nan``.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        Anything else (``1_0``, ``" 1"``, ``0x10``, ``١٠``); argparse names the option.
+    """
+    if not isinstance(text, str) or not _DECIMAL.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a plain decimal number (digits with an "
+                                         f"optional sign, point and exponent: 10, 0.5, 1e-3)")
+    return float(text)
+
+
+def whole(text: str) -> int:
+    """Read a plain whole number (the ``type=`` of every integer option).
+
+    Parameters
+    ----------
+    text : str
+        The option's value: ``1000``, ``-3``.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        Anything else (``1_000``, ``1e3``, ``1.5``, ``" 5"``); argparse names the option.
+    """
+    if not isinstance(text, str) or not _WHOLE.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number (digits with an "
+                                         f"optional sign: 1000)")
+    return int(text)
+
+
+class _Once:
+    """Mix-in of the store actions: an option given a second time is a usage error."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        seen = namespace.__dict__.setdefault("_options_given", set())
+        if self.dest in seen:
+            parser.error(f"argument {'/'.join(self.option_strings)}: given more than once; "
+                         f"give it once")
+        seen.add(self.dest)
+        super().__call__(parser, namespace, values, option_string)
+
+
+class _StoreOnce(_Once, argparse._StoreAction):
+    pass
+
+
+class _StoreTrueOnce(_Once, argparse._StoreTrueAction):
+    pass
 
 
 class Parser(argparse.ArgumentParser):
@@ -25,12 +104,32 @@ class Parser(argparse.ArgumentParser):
 
     argparse takes "-0.1,0.2", "-1e-3" or "-inf" for an option; no option of ptsmc starts with
     "-" and a digit, ".digit", "inf" or "nan", so such an argument is a value (``--q0 -0.1,0.2``),
-    parsed and checked by its option's type.
+    parsed and checked by its option's type. Every option taking a value, and every flag, may be
+    given once: ``--controller ctc --controller proposed`` is refused.
     """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(r"^-(?:\.?\d|inf|nan)", re.IGNORECASE)
+        self.register("action", None, _StoreOnce)
+        self.register("action", "store", _StoreOnce)
+        self.register("action", "store_true", _StoreTrueOnce)
+
+    def parse_known_args(self, args=None, namespace=None):
+        """Parse as argparse does; the record of the options given is not part of the result.
+
+        Parameters
+        ----------
+        args : list of str, optional
+        namespace : argparse.Namespace, optional
+
+        Returns
+        -------
+        (argparse.Namespace, list of str)
+        """
+        ns, rest = super().parse_known_args(args, namespace)
+        ns.__dict__.pop("_options_given", None)
+        return ns, rest
 
     def error(self, message):
         """Raise :class:`UsageError` with argparse's message (instead of printing the usage).
@@ -88,7 +187,7 @@ def check_output(path: str, option: str, *, folder: bool = False, stdout: bool =
 
 
 def data_inputs(folder=None) -> list[Path]:
-    """Return the data files a command reads from ``folder`` (no output may be one of them).
+    """Return the files of a data folder: inputs of a command, no output may be one of them.
 
     Parameters
     ----------
@@ -98,11 +197,13 @@ def data_inputs(folder=None) -> list[Path]:
     Returns
     -------
     list of pathlib.Path
+        :func:`ptsmc.problem.dataset.data_folder_inputs`: the files the loaders read there,
+        present or not (``bounds.toml``, ``montecarlo.toml`` too); for the packaged folder
+        every file in it.
     """
-    from ptsmc.problem.dataset import DATA_FILES, packaged_data_folder
+    from ptsmc.problem.dataset import data_folder_inputs
 
-    folder = packaged_data_folder() if folder is None else Path(folder)
-    return [folder / n for n in DATA_FILES]
+    return data_folder_inputs(folder)
 
 
 def parse_pair(text: str, name: str) -> tuple[float, float]:
@@ -122,15 +223,13 @@ def parse_pair(text: str, name: str) -> tuple[float, float]:
     Raises
     ------
     UsageError
-        Not two finite numbers separated by a comma.
+        Not two finite plain decimal numbers (:func:`decimal`) separated by a comma.
     """
     parts = text.split(",")
-    if len(parts) != 2:
-        raise UsageError(f"{name} must be two numbers separated by a comma, got {text!r}")
-    try:
-        vals = tuple(float(p) for p in parts)
-    except ValueError:
-        raise UsageError(f"{name} must be two numbers separated by a comma, got {text!r}") from None
+    if len(parts) != 2 or not all(_DECIMAL.fullmatch(p) for p in parts):
+        raise UsageError(f"{name} must be two plain decimal numbers separated by a comma, got "
+                         f"{text!r}")
+    vals = tuple(float(p) for p in parts)
     if not all(v == v and abs(v) != float("inf") for v in vals):
         raise UsageError(f"{name} must be finite, got {text!r}")
     return vals

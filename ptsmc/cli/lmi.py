@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ptsmc.cli.args import add_data_option, parse_pair
+from ptsmc.cli.args import add_data_option, decimal, parse_pair
 
 __all__ = ["register"]
 
@@ -47,11 +47,11 @@ def register(subparsers) -> None:
                                           "folder (gains.toml [proposed]), the inertia box to its "
                                           "plant (plant.toml); --kp, --h, --c, --phi override.")
     s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--eps", type=float, default=1e-6, help="strictness margin (> 0)")
+    s.add_argument("--eps", type=decimal, default=1e-6, help="strictness margin (> 0)")
     s.add_argument("--solver", default="cvxopt", help="picos solver (default cvxopt)")
     s.add_argument("--kp", default=None, help="KP1,KP2 (default: the data's)")
     s.add_argument("--h", default=None, help="H1,H2 (default: the data's)")
     s.add_argument("--c", default=None, help="C1,C2 (default: the data's)")
-    s.add_argument("--phi", type=float, default=None, help="boundary layer (default: the data's)")
+    s.add_argument("--phi", type=decimal, default=None, help="boundary layer (default: the data's)")
     add_data_option(s)
     s.set_defaults(func=_handler)

@@ -1,10 +1,11 @@
 """Command line: ``python -m ptsmc {simulate,reproduce,lmi,montecarlo}`` (and installed plugins).
 
 Every error a user can cause (unknown names, malformed numbers, a bad step, bad TOML, an output
-path that cannot be written) prints one line ``ptsmc: error: ...`` and exits with status 2,
-without a traceback. Output paths are checked before any simulation runs. When the reader of
-stdout goes away (``python -m ptsmc lmi | head -1``) the command stops quietly with status 141
-(128 + SIGPIPE, as a shell tool would).
+path that cannot be written, a repeated option) prints one line ``ptsmc: error: ...`` and exits
+with status 2, without a traceback. Output paths are checked before any simulation runs. When the
+reader of stdout goes away (``python -m ptsmc lmi | head -1``) the command stops quietly with
+status 141 (128 + SIGPIPE, as a shell tool would). Ctrl-C exits with 130, SIGTERM with 143 and
+SIGHUP (a closed terminal) with 129, each with one line on stderr and no temporary file left.
 
 Each sub-command is one module of :data:`COMMANDS` with ``register(subparsers)``, adding its
 parser with ``set_defaults(func=handler)``; a handler takes the parsed ``argparse.Namespace`` and
@@ -89,21 +90,31 @@ def main(argv=None, *, commands=None, prog: str = "python -m ptsmc") -> int:
     -------
     int
         0 ok; 2 a usage, input, data, output or computation error (any
-        :class:`ptsmc.errors.PtsmcError`, printed as one line); 130 interrupted (Ctrl-C); 141
-        stdout closed; 143 terminated (SIGTERM, temporary files removed).
+        :class:`ptsmc.errors.PtsmcError`, printed as one line); 129 hung up (SIGHUP: the
+        terminal was closed); 130 interrupted (Ctrl-C); 141 stdout closed; 143 terminated
+        (SIGTERM). After a signal no temporary file is left.
     """
-    from ptsmc._util.atomic import raise_on_sigterm
+    from ptsmc._util.atomic import raise_on_signals
 
     try:
-        with raise_on_sigterm():  # SIGTERM unwinds like Ctrl-C: no temporary file is left
+        with raise_on_signals():  # SIGTERM and SIGHUP unwind like Ctrl-C: no temporary file left
             return _run(argv, commands, prog)
     except KeyboardInterrupt:
-        print("ptsmc: interrupted", file=sys.stderr)
+        _say("ptsmc: interrupted")
         return 130
     except SystemExit as exc:
-        if exc.code == 128 + signal.SIGTERM:
-            print("ptsmc: terminated", file=sys.stderr)
+        word = {128 + signal.SIGTERM: "terminated", 128 + signal.SIGHUP: "hung up"}.get(exc.code)
+        if word:
+            _say(f"ptsmc: {word}")
         raise
+
+
+def _say(line: str) -> None:
+    """Print one line on stderr; quietly nothing if stderr is gone (a closed terminal)."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 def _run(argv, commands, prog) -> int:

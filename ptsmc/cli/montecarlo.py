@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import sys
 
-from ptsmc.cli.args import add_data_option, add_scenario_option, check_output, data_inputs
+from ptsmc.cli.args import (
+    UsageError,
+    add_data_option,
+    add_scenario_option,
+    check_output,
+    data_inputs,
+    decimal,
+    whole,
+)
 
 __all__ = ["register"]
 
@@ -13,6 +21,9 @@ def _handler(args) -> int:
     from ptsmc.analysis.robustness.montecarlo import monte_carlo_csv
     from ptsmc.problem.dataset import load_dataset
 
+    if args.connect_timeout is not None and args.scheduler is None:
+        raise UsageError("--connect-timeout needs --scheduler (it bounds the connection to a Dask "
+                         "scheduler; a run here connects to nothing)")
     check_output(args.csv, "--csv", stdout=True, inputs=data_inputs(args.data))  # before the run
     to_stdout = args.csv == "-"
     summary = monte_carlo_csv(sys.stdout if to_stdout else args.csv, args.samples, seed=args.seed,
@@ -39,6 +50,7 @@ def register(subparsers) -> None:
     subparsers : argparse._SubParsersAction
         From ``ArgumentParser.add_subparsers``.
     """
+    from ptsmc.analysis.robustness.distributed import CONNECT_TIMEOUT
     from ptsmc.analysis.robustness.montecarlo import DEFAULT_CHUNK
     from ptsmc.problem.controllers import COMPARED, CONTROLLER_NAMES
 
@@ -48,23 +60,26 @@ def register(subparsers) -> None:
                     "of the data's plant (Table 2); every controller runs on it; one CSV line per "
                     "(sample, controller). Same seed, byte-identical file, whatever --workers, "
                     "--chunk or --scheduler.")
-    p.add_argument("--samples", type=int, required=True, help="number of perturbed arms (>= 1)")
-    p.add_argument("--seed", type=int, required=True, help="seed (>= 0)")
-    p.add_argument("--spread", type=float, default=0.1, help="relative half-width, in [0, 1)")
+    p.add_argument("--samples", type=whole, required=True, help="number of perturbed arms (>= 1)")
+    p.add_argument("--seed", type=whole, required=True, help="seed (>= 0)")
+    p.add_argument("--spread", type=decimal, default=None,
+                   help="relative half-width, in [0, 1) (default: the data folder's "
+                        "montecarlo.toml, the paper's 10 %%)")
     p.add_argument("--controllers", default=",".join(COMPARED),
                    help=f"comma-separated names from {','.join(CONTROLLER_NAMES)}")
     add_scenario_option(p, default="nominal")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--workers", type=whole, default=None,
                    help="threads here (default: all cores), or worker processes with "
                         "--scheduler local")
-    p.add_argument("--chunk", type=int, default=None,
+    p.add_argument("--chunk", type=whole, default=None,
                    help=f"samples per chunk (default {DEFAULT_CHUNK} here; planned from "
                         f"--samples and the workers on Dask)")
     p.add_argument("--scheduler", default=None,
                    help="run the chunks on Dask: 'local' (a LocalCluster here) or a scheduler "
                         "address such as tcp://host:8786; same file, byte for byte")
-    p.add_argument("--connect-timeout", type=float, default=10.0,
-                   help="seconds to wait for the Dask scheduler (default 10)")
+    p.add_argument("--connect-timeout", type=decimal, default=None,
+                   help=f"seconds the whole connection to the Dask scheduler may take, handshake "
+                        f"included (with --scheduler; default {CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--allow-large", action="store_true",
                    help="run even if the run is estimated beyond 1 h here "

@@ -9,7 +9,9 @@ from ptsmc.cli.args import (
     add_scenario_option,
     check_output,
     data_inputs,
+    decimal,
     pair_type,
+    whole,
 )
 
 __all__ = ["register"]
@@ -54,13 +56,13 @@ def register(subparsers) -> None:
     s = subparsers.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
     s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)
     add_scenario_option(s, required=True)
-    s.add_argument("--duration", type=float, default=None, help="[s], default the scenario's")
-    s.add_argument("--dt", type=float, default=None, help=f"RK4 step [s], default {DEFAULT_DT:g}")
+    s.add_argument("--duration", type=decimal, default=None, help="[s], default the scenario's")
+    s.add_argument("--dt", type=decimal, default=None, help=f"RK4 step [s], default {DEFAULT_DT:g}")
     s.add_argument("--q0", type=pair_type("--q0"), default=None,
                    help="initial angles Q1,Q2 [rad], default the scenario's")
     s.add_argument("--dq0", type=pair_type("--dq0"), default=None,
                    help="initial velocities W1,W2 [rad/s], default the scenario's")
-    s.add_argument("--seed", type=int, default=0, help="noise seed (scenario noise)")
+    s.add_argument("--seed", type=whole, default=0, help="noise seed (scenario noise)")
     s.add_argument("--csv", required=True, help="output file, or - for standard output")
     add_data_option(s)
     s.set_defaults(func=_handler)

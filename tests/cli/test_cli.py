@@ -60,8 +60,12 @@ def test_simulate_subprocess_writes_the_csv(tmp_path):
     (["simulate", "--controller", "lqr", "--scenario", "nominal", "--csv", "x.csv"],
      ["--controller", "invalid choice", "'lqr'"]),
     (["simulate", "--controller", "ctc", "--scenario", "nominal", "--dt", "0.01abc", "--csv", "x.csv"],
-     ["--dt", "invalid float value"]),
-], ids=["unknown-controller", "malformed-dt"])
+     ["argument --dt: '0.01abc' is not a plain decimal number"]),
+    (["simulate", "--controller", "ctc", "--scenario", "nominal", "--duration", "1_0", "--csv",
+      "x.csv"], ["argument --duration: '1_0' is not a plain decimal number"]),
+    (["simulate", "--controller", "ctc", "--controller", "proposed", "--scenario", "nominal",
+      "--csv", "x.csv"], ["argument --controller: given more than once"]),
+], ids=["unknown-controller", "malformed-dt", "underscore-duration", "repeated-controller"])
 def test_subprocess_errors_are_one_line_exit_2(tmp_path, args, fragments):
     p = run_module(*args, cwd=tmp_path)
     assert p.returncode == 2
@@ -87,19 +91,25 @@ def test_simulate_in_process(tmp_path, capsys):
 BASE = ["simulate", "--controller", "proposed", "--scenario", "nominal"]
 
 
+def test_unknown_scenario_one_line_exit_2(tmp_path, capsys):
+    assert main(["simulate", "--controller", "proposed", "--scenario", "storm", "--csv",
+                 str(tmp_path / "x.csv")]) == 2
+    assert_one_line_error(capsys.readouterr().err,
+                          "unknown scenario 'storm'; choose one of nominal, uncertainty")
+
+
 @pytest.mark.parametrize("extra, fragments", [
-    (["--scenario", "storm"], ["unknown scenario 'storm'; choose one of nominal, uncertainty"]),
-    (["--q0", "0.1"], ["--q0 must be two numbers separated by a comma, got '0.1'"]),
-    (["--q0", "a,b"], ["--q0 must be two numbers"]),
+    (["--q0", "0.1"], ["--q0 must be two plain decimal numbers separated by a comma, got '0.1'"]),
+    (["--q0", "a,b"], ["--q0 must be two plain decimal numbers"]),
     (["--dq0", "1,nan"], ["--dq0 must be finite"]),
-    (["--duration", "x"], ["--duration", "invalid float value"]),
+    (["--duration", "x"], ["argument --duration: 'x' is not a plain decimal number"]),
     (["--duration", "-1"], ["duration must be > 0, got -1.0"]),
     (["--duration", "inf"], ["duration must be finite"]),
     (["--dt", "0"], ["dt must be > 0, got 0.0"]),
     (["--dt", "-0.001"], ["dt must be > 0"]),
     (["--dt", "0.002"], ["dt = 0.002 s is above the RK4 stability limit 0.00178 s"]),
     (["--dt", "0.0003"], ["must be a whole number of steps"]),
-    (["--seed", "1.5"], ["--seed", "invalid int value"]),
+    (["--seed", "1.5"], ["argument --seed: '1.5' is not a whole number"]),
     (["--seed", "-3"], ["seed must be an integer >= 0, got -3"]),
     (["--frobnicate"], ["unrecognized arguments: --frobnicate"]),
     (["--duration", "1e9"], ["--duration / --dt = 1e+09 / 0.001 = 1e+12 RK4 steps; at most "
@@ -163,8 +173,13 @@ def test_unwritable_output_exit_2(tmp_path, capsys):
 
 def test_parse_pair():
     assert parse_pair("1,-2.5e-1", "--x") == (1.0, -0.25)
-    with pytest.raises(UsageError, match="--x must be two numbers separated by a comma, got '1,2,3'"):
+    with pytest.raises(UsageError, match="--x must be two plain decimal numbers separated by a "
+                                         "comma, got '1,2,3'"):
         parse_pair("1,2,3", "--x")
+    for text in ("1_0,2", " 1,2", "1,2 ", "0x1,2", "\u0661,2", "1,,2"):
+        with pytest.raises(UsageError, match=f"--x must be two plain decimal numbers .*got {text!r}"):
+            parse_pair(text, "--x")
+    assert parse_pair("+1.,-.5e+1", "--x") == (1.0, -5.0)
     with pytest.raises(UsageError, match="--x must be finite, got 'inf,0'"):
         parse_pair("inf,0", "--x")
 
@@ -309,3 +324,78 @@ def test_scenario_option_takes_the_data_folders_scenarios(tmp_path, capsys, comm
     # the packaged data has no [gusty]
     assert main([*command, "--scenario", "gusty", "--csv", str(tmp_path / "y.csv")]) == 2
     assert_one_line_error(capsys.readouterr().err, "unknown scenario 'gusty'")
+
+
+# ---- numbers are plain decimals, each option is given once -----------------------------------
+
+SIM_SHORT = ["simulate", "--controller", "zero", "--scenario", "nominal", "--duration", "0.01"]
+MC_SHORT = ["montecarlo", "--samples", "1", "--seed", "0", "--controllers", "zero", "--quiet"]
+
+
+@pytest.mark.parametrize("command, option, text", [
+    (SIM_SHORT, "--dt", "1_0e-4"),                # float() reads 1_0e-4 as 1e-3
+    (SIM_SHORT, "--dt", " 0.001"),                # float() strips blanks
+    (SIM_SHORT, "--dt", "0.001\n"),
+    (SIM_SHORT, "--dt", "\u0661e-3"),              # float() reads Arabic-Indic digits
+    (SIM_SHORT, "--seed", "1_0"),                 # int() reads 1_0 as 10
+    (SIM_SHORT, "--seed", "1e3"),
+    (SIM_SHORT, "--seed", "\u0663"),
+    (MC_SHORT, "--samples", "1_000"),
+    (MC_SHORT, "--spread", "0.1_0"),
+    (MC_SHORT, "--chunk", " 5"),
+    (MC_SHORT, "--workers", "0x1"),
+    (["lmi"], "--eps", "1_0e-7"),
+    (["lmi"], "--phi", "0.0_5"),
+], ids=lambda v: repr(v) if isinstance(v, str) else None)
+def test_numbers_are_plain_decimals(tmp_path, capsys, command, option, text):
+    args = [*command, option, text] + ([] if command == ["lmi"] else
+                                       ["--csv", str(tmp_path / "x.csv")])
+    assert main(args) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    kind = "whole number" if option in ("--seed", "--samples", "--chunk", "--workers") \
+        else "plain decimal number"
+    assert_one_line_error(cap.err, f"argument {option}: {text!r} is not a {kind}")
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_plain_decimals_in_every_form_are_read(tmp_path):
+    out = tmp_path / "x.csv"
+    assert main(["simulate", "--controller", "zero", "--scenario", "nominal", "--duration",
+                 "1E-2", "--dt", ".5e-3", "--seed", "+0", "--q0", "+0.25,-.5", "--dq0", "1.,0",
+                 "--csv", str(out)]) == 0
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (21, 11)                         # 0.01 s at 0.5 ms, both ends
+    np.testing.assert_allclose(data[0, 1:5], [0.25, -0.5, 1.0, 0.0])
+
+
+@pytest.mark.parametrize("args, option", [
+    (["simulate", "--controller", "ctc", "--controller", "proposed", "--scenario", "nominal"],
+     "--controller"),
+    (["simulate", "--controller", "ctc", "--scenario", "nominal", "--scenario", "noise"],
+     "--scenario"),
+    (["simulate", "--controller", "ctc", "--scenario", "nominal", "--dt", "1e-3", "--dt",
+      "5e-4"], "--dt"),
+    (["simulate", "--controller", "ctc", "--scenario", "nominal", "--csv", "a.csv"], "--csv"),
+    (["montecarlo", "--samples", "1", "--samples", "2", "--seed", "0"], "--samples"),
+    (["montecarlo", "--samples", "1", "--seed", "0", "--quiet", "--quiet"], "--quiet"),
+    (["reproduce", "--no-figures", "--no-figures", "--out", "o"], "--no-figures"),
+    (["lmi", "--json", "--json"], "--json"),
+    (["lmi", "--data", "a", "--data", "b"], "--data"),
+], ids=lambda v: v if isinstance(v, str) else None)
+def test_an_option_given_twice_is_refused(tmp_path, capsys, monkeypatch, args, option):
+    monkeypatch.chdir(tmp_path)
+    full = args + (["--csv", "x.csv"] if args[0] in ("simulate", "montecarlo") else [])
+    assert main(full) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    assert_one_line_error(cap.err, f"argument {option}: given more than once")
+    assert sorted(p.name for p in tmp_path.iterdir()) == []       # nothing run, nothing written
+
+
+def test_the_record_of_options_given_is_not_part_of_the_arguments():
+    from ptsmc.cli.main import build_parser
+
+    ns = build_parser().parse_args(["simulate", "--controller", "ctc", "--scenario", "nominal",
+                                    "--csv", "-"])
+    assert not any(k.startswith("_") for k in vars(ns))
