@@ -24,6 +24,7 @@ trajectory memory when ``record_every=0``. The step is checked against
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Iterable, Sequence
@@ -44,6 +45,7 @@ from ptsmc._util.validate import (
 from ptsmc._util.validate import workers as check_workers
 from ptsmc.errors import InputError, InputTypeError, SimulationError
 from ptsmc.problem.controllers import Controller
+from ptsmc.problem.dataset import check_dataset, check_plausible_overrides
 from ptsmc.problem.plant import PLANT_TOML_FIELDS, inertia_terms
 from ptsmc.problem.reference import Reference
 from ptsmc.problem.scenario import Scenario
@@ -67,12 +69,24 @@ __all__ = [
     "write_csv",
     "CSV_COLUMNS",
     "MAX_STATE",
+    "MAX_BATCH_BYTES",
+    "estimate_batch_bytes",
     "BLOCK",
     "uniform_streams",
 ]
 
 #: a state component beyond this magnitude counts as an explosion [rad, rad/s]
 MAX_STATE = 1e6
+#: largest batch memory :func:`simulate` and :func:`simulate_arms` start without
+#: ``allow_large=True`` [bytes] (estimated up front by :func:`estimate_batch_bytes`)
+MAX_BATCH_BYTES = 4 * 1024**3
+#: bytes per row besides the records: lane tables and metrics (about 1.1 kB peak, measured with
+#: tracemalloc while packing the rows)
+_ROW_BYTES = 1200
+#: bytes per recorded sample of a row: the state (4 floats) and the torque (2 floats)
+_RECORD_BYTES = 6 * 8
+#: bytes per held noise sample of a noisy row (4 floats)
+_NOISE_BYTES = 4 * 8
 
 
 
@@ -172,10 +186,56 @@ def _nonempty_list(values, cls, name: str, expected: str) -> list:
     return items
 
 
+def estimate_batch_bytes(n_rows: int, n_steps: int, record_every: int = 0, noise_rows: int = 0,
+                         noise_samples: int = 0) -> int:
+    """Estimate the peak memory of a batch before it is packed: lane tables, records, noise.
+
+    Parameters
+    ----------
+    n_rows : int
+        Rows of the batch, >= 1.
+    n_steps : int
+        RK4 steps per row, >= 1.
+    record_every : int
+        Record every k-th step (0: no records), as for :func:`simulate`.
+    noise_rows, noise_samples : int
+        Rows with feedback noise, and held noise samples per such row.
+
+    Returns
+    -------
+    int
+        Bytes: ``n_rows`` x (1.2 kB + records x 48 B) + ``noise_rows`` x ``noise_samples`` x
+        32 B. The rows themselves (the caller's objects) are not counted.
+    """
+    n_rows = integer(n_rows, "n_rows", 1)
+    n_steps = integer(n_steps, "n_steps", 1)
+    record_every = nonnegative_int(record_every, "record_every")
+    n_rec = n_steps // record_every + 1 if record_every else 0
+    return (n_rows * (_ROW_BYTES + n_rec * _RECORD_BYTES)
+            + nonnegative_int(noise_rows, "noise_rows") * nonnegative_int(noise_samples,
+                                                                          "noise_samples")
+            * _NOISE_BYTES)
+
+
+def _check_batch_size(n_rows: int, n_steps: int, record_every: int, noise_rows: int,
+                      noise_samples: int, allow_large) -> None:
+    """Refuse a batch estimated beyond :data:`MAX_BATCH_BYTES` unless ``allow_large``."""
+    if not isinstance(allow_large, bool):
+        raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
+    est = estimate_batch_bytes(n_rows, n_steps, record_every, noise_rows, noise_samples)
+    if est > MAX_BATCH_BYTES and not allow_large:
+        what = (f"{n_steps // record_every + 1:,} recorded samples each" if record_every
+                else "metrics only")
+        raise InputError(f"batch too large: {n_rows:,} rows x {n_steps:,} RK4 steps ({what}) need "
+                         f"about {est / 2**30:.3g} GiB, more than the {MAX_BATCH_BYTES / 2**30:g} GiB "
+                         f"allowed (record_every=0 keeps metrics only; fewer rows, or "
+                         f"allow_large=True to run it anyway)")
+
+
 def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
              q0=None, dq0=None, reference: Reference | None = None, record_every: int = 1,
              workers: int | None = None, on_failure: str = "raise",
-             check_step: bool = True) -> SimulationResult:
+             check_step: bool = True, allow_large: bool = False) -> SimulationResult:
     """Simulate a batch of closed loops with fixed-step RK4 (eq. 1 with eq. 8 or a comparison law).
 
     Parameters
@@ -189,7 +249,9 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     seed : int
         Seed of the noise generator (scenario 2); same seed, bit-identical result.
     q0, dq0 : pair of float, optional
-        Initial angles [rad] / velocities [rad/s] for every row; default each scenario's.
+        Initial angles [rad] / velocities [rad/s] for every row; default each scenario's. Checked
+        against the packaged plausibility bounds (``bounds.toml``: |q0| <= 10 rad, |dq0| <= 100
+        rad/s), as ``simulate --q0`` is.
     reference : Reference, optional
         Desired trajectory; default the rows' scenarios' (``Scenario.reference``, which must
         then agree).
@@ -201,17 +263,36 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     on_failure : {"raise", "nan"}
         What an exploding or non-finite row does: raise :class:`SimulationError` naming the time
         and the row, or leave NaN metrics and state for that row (``result.failed``).
+    check_step : bool
+        Refuse a ``dt`` above a row's RK4 stability limit (True or False, nothing else).
+    allow_large : bool
+        Run a batch estimated beyond :data:`MAX_BATCH_BYTES` (4 GiB, :func:`estimate_batch_bytes`)
+        anyway; otherwise it is refused before any memory is allocated.
 
     Returns
     -------
     SimulationResult
+
+    Raises
+    ------
+    InputTypeError
+        An argument of the wrong type (``rows``, ``reference``, ``check_step``, a number given as
+        a string, ...).
+    InputError
+        A value out of range (the message names the argument): rows of different durations or
+        transients without ``duration=``, a duration that is not a whole number of steps, ``dt``
+        above the stability limit, too many steps, a batch too large.
+    DataError
+        ``q0`` or ``dq0`` outside the plausibility bounds.
+    SimulationError
+        A row exploded and ``on_failure="raise"``.
     """
     rows = _nonempty_list([rows] if isinstance(rows, Row) else rows, Row, "rows",
                           "a Row or a sequence of Row")
     if duration is None:
         durs = {r.scenario.duration for r in rows}
         if len(durs) > 1:
-            raise ValueError(f"rows have different durations {sorted(durs)}; pass duration=")
+            raise InputError(f"rows have different durations {sorted(durs)}; pass duration=")
         duration = durs.pop()
     duration, dt, q0, dq0, seed, workers = _run_options(duration, dt, q0, dq0, seed, on_failure,
                                                         workers)
@@ -219,17 +300,23 @@ def simulate(rows, *, duration: float | None = None, dt: float = DEFAULT_DT, see
     if not isinstance(reference, Reference):
         raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     nonnegative_int(record_every, "record_every")
+    if not isinstance(check_step, bool):
+        raise InputTypeError(f"check_step must be True or False, got {check_step!r}")
+    n_steps = _n_steps(duration, dt)
+    noisy = [r.scenario for r in rows if r.scenario.noise_amplitude > 0]
+    _check_batch_size(len(rows), n_steps, record_every, len(noisy),
+                      max((int(duration / s.noise_hold) + 2 for s in noisy), default=0),
+                      allow_large)
     if check_step:
         limits = stable_step_limits(rows)
         bad = np.flatnonzero(dt > limits)
         if bad.size:
             i = int(bad[0])
-            raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit "
+            raise InputError(f"dt = {dt:g} s is above the RK4 stability limit "
                              f"{limits[i]:.3g} s of row {i} ({rows[i].label})")
-    n_steps = _n_steps(duration, dt)
     transients = {r.scenario.transient for r in rows}
     if len(transients) > 1:
-        raise ValueError(f"rows have different metric transients {sorted(transients)} s; "
+        raise InputError(f"rows have different metric transients {sorted(transients)} s; "
                          "simulate them in separate batches")
     transient = transients.pop()
     tables = pack_rows(rows, seed, duration, dt, q0, dq0, reference)
@@ -263,13 +350,14 @@ def _run_options(duration, dt, q0, dq0, seed, on_failure, workers):
     duration = positive_float(duration, "duration")
     dt = positive_float(dt, "dt")
     if dt > duration:
-        raise ValueError(f"dt must be <= duration ({duration} s), got {dt}")
+        raise InputError(f"dt must be <= duration ({duration} s), got {dt}")
     check_steps(duration, dt)
     q0 = None if q0 is None else pair(q0, "q0")
     dq0 = None if dq0 is None else pair(dq0, "dq0")
+    check_plausible_overrides({"q0": q0, "dq0": dq0}, where="simulate()")  # the packaged bounds
     seed = nonnegative_int(seed, "seed")
-    if on_failure not in ("raise", "nan"):
-        raise ValueError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
+    if not isinstance(on_failure, str) or on_failure not in ("raise", "nan"):
+        raise InputError(f"on_failure must be 'raise' or 'nan', got {on_failure!r}")
     return duration, dt, q0, dq0, seed, check_workers(workers)
 
 
@@ -277,7 +365,7 @@ def _n_steps(duration: float, dt: float) -> int:
     """RK4 steps over ``duration``, which must be a whole number of steps ``dt``."""
     n_steps = int(round(duration / dt))
     if abs(n_steps * dt - duration) > 1e-9 * duration:
-        raise ValueError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
+        raise InputError(f"duration ({duration} s) must be a whole number of steps dt = {dt} s")
     return n_steps
 
 
@@ -355,7 +443,7 @@ def check_arms(arms, name: str = "arms") -> np.ndarray:
 def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
                   duration: float | None = None, dt: float = DEFAULT_DT, seed: int = 0,
                   q0=None, dq0=None, workers: int | None = None,
-                  on_failure: str = "raise") -> tuple[np.ndarray, np.ndarray]:
+                  on_failure: str = "raise", allow_large: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Simulate every arm under every controller in one scenario, metrics only (no Row objects).
 
     The array form of :func:`simulate` with ``record_every=0`` for a product batch: row
@@ -383,8 +471,11 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
     noise_streams : array_like of int, shape (A,), optional
         Noise stream of each arm's rows, >= 0 (default 0 for every arm).
     duration, dt, seed, q0, dq0, workers
-        As for :func:`simulate` (``duration`` default the scenario's).
+        As for :func:`simulate` (``duration`` default the scenario's; ``q0``, ``dq0`` checked
+        against the packaged plausibility bounds).
     on_failure : {"raise", "nan"}
+        As for :func:`simulate`.
+    allow_large : bool
         As for :func:`simulate`.
 
     Returns
@@ -397,6 +488,8 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
     ------
     InputTypeError, InputError
         Bad arms, controllers, scenario or noise streams; other arguments as :func:`simulate`.
+    DataError
+        ``q0`` or ``dq0`` outside the plausibility bounds.
     SimulationError
         A row exploded and ``on_failure="raise"``.
     """
@@ -420,6 +513,8 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
         scenario.duration if duration is None else duration, dt, q0, dq0, seed, on_failure, workers)
     n_steps = _n_steps(duration, dt)
     n = n_arms * nc
+    _check_batch_size(n, n_steps, 0, n if scenario.noise_amplitude > 0 else 0,
+                      int(duration / scenario.noise_hold) + 2, allow_large)
     ctrl_of = np.tile(np.arange(nc), n_arms)
 
     def label(i):
@@ -483,7 +578,7 @@ def simulate_reference(row: Row, *, duration: float | None = None, seed: int = 0
     from scipy.optimize import OptimizeResult
 
     if not isinstance(row, Row):
-        raise ValueError(f"row must be a Row, got {type(row).__name__}")
+        raise InputTypeError(f"row must be a Row, got {type(row).__name__}")
     sc = row.scenario
     duration = sc.duration if duration is None else positive_float(duration, "duration")
     reference = sc.reference if reference is None else reference
@@ -560,12 +655,28 @@ def simulate_named(data, controller: str, scenario: str, *, duration: float | No
     -------
     SimulationResult
         One row: ``scenario.true_plant(data.plant)`` under the controller.
+
+    Raises
+    ------
+    InputTypeError
+        ``data`` is not a Dataset; other arguments as :func:`simulate`.
+    InputError
+        Unknown controller or scenario (the message lists the valid names).
+    DataError
+        ``q0`` or ``dq0`` outside the plausibility bounds of ``data``'s folder (its
+        ``bounds.toml``, or the packaged one), as ``simulate --data DIR --q0`` checks them.
     """
+    data = check_dataset(data)
     ctrl = data.controller(controller)
     sc = data.scenario(scenario)
+    q0 = None if q0 is None else pair(q0, "q0")
+    dq0 = None if dq0 is None else pair(dq0, "dq0")
+    check_plausible_overrides({"q0": q0, "dq0": dq0}, data, where="simulate_named()")
+    if q0 is not None or dq0 is not None:  # the start becomes the scenario's: checked just above
+        sc = dataclasses.replace(sc, q0=sc.q0 if q0 is None else q0,
+                                 dq0=sc.dq0 if dq0 is None else dq0)
     row = Row(sc.true_plant(data.plant), ctrl, sc)
-    return simulate([row], duration=duration, dt=DEFAULT_DT if dt is None else dt, q0=q0,
-                    dq0=dq0, seed=seed)
+    return simulate([row], duration=duration, dt=DEFAULT_DT if dt is None else dt, seed=seed)
 
 
 CSV_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "qd1", "qd2", "e1", "e2", "tau1", "tau2")
@@ -596,6 +707,13 @@ def write_csv(path, result: SimulationResult, row: int = 0) -> Path:
         ``result`` is not a SimulationResult, ``path`` not a file name or text file.
     InputError
         ``row`` out of range, or no recorded trajectory (``record_every=0``).
+    OutputError
+        ``path`` is refused as the command line refuses ``--csv`` (checked before writing,
+        :func:`ptsmc._util.atomic.check_target`): an empty name or NUL byte, a folder, a device
+        or pipe, a read-only file, a dangling link or a link loop, a file of the installed ptsmc
+        package or of its data package ``ptsmc.data`` (through symbolic or hard links). A
+        result does not know which ``--data`` folder it came from: writing into your own data
+        folder is not refused here.
     """
     if not isinstance(result, SimulationResult):
         raise InputTypeError(f"result must be a SimulationResult, got {type(result).__name__}")

@@ -22,7 +22,7 @@ import pytest
 from helpers import PAPER, ctc_with, scenario_with
 
 from ptsmc.audit.reproduce import paper_batch
-from ptsmc.errors import SimulationError
+from ptsmc.errors import DataError, InputError, InputTypeError, OutputError, SimulationError
 from ptsmc.problem.controllers import ZeroController
 from ptsmc.simulation.rows import Row, make_rows
 from ptsmc.simulation.simulate import (
@@ -171,7 +171,7 @@ def test_stable_step_limit_matches_the_linearisation(proposed_row, plant):
 
 
 def test_a_step_above_the_limit_is_refused(proposed_row):
-    with pytest.raises(ValueError, match=r"dt = 0.002 s is above the RK4 stability limit 0.00178 s "
+    with pytest.raises(InputError, match=r"dt = 0.002 s is above the RK4 stability limit 0.00178 s "
                                          r"of row 0 \(proposed/nominal\)"):
         simulate(proposed_row, dt=2e-3)
 
@@ -414,26 +414,26 @@ def test_on_failure_nan_marks_the_row(plant, proposed_row, record_every):
     ({"seed": "7"}, "seed must be an integer >= 0, got '7'"),
 ], ids=lambda x: str(x))
 def test_simulate_rejects_bad_arguments(proposed_row, kw, msg):
-    with pytest.raises(ValueError, match=msg):
+    with pytest.raises(InputError, match=msg):
         simulate(proposed_row, **kw)
 
 
 def test_simulate_rejects_bad_rows(proposed_row, plant, controllers, scenarios):
-    with pytest.raises(ValueError, match="rows must contain at least one Row"):
+    with pytest.raises(InputError, match="rows must contain at least one Row"):
         simulate([])
-    with pytest.raises(ValueError, match=r"rows\[1\] must be a Row, got str"):
+    with pytest.raises(InputError, match=r"rows\[1\] must be a Row, got str"):
         simulate([proposed_row, "row"])
     short = scenario_with("short", duration=1.0, transient=0.5)
-    with pytest.raises(ValueError, match=r"rows have different durations \[1.0, 5.0\]; pass duration="):
+    with pytest.raises(InputError, match=r"rows have different durations \[1.0, 5.0\]; pass duration="):
         simulate([proposed_row, Row(plant, controllers["proposed"], short)])
     quick = scenario_with("quick-transient", transient=0.5)
-    with pytest.raises(ValueError, match=r"rows have different metric transients \[0.5, 1.0\] s"):
+    with pytest.raises(InputError, match=r"rows have different metric transients \[0.5, 1.0\] s"):
         simulate([proposed_row, Row(plant, controllers["proposed"], quick)])
     slow = scenario_with("slow-noise", noise_amplitude=0.01, noise_hold=0.02)
-    with pytest.raises(ValueError, match=r"rows of one batch must share noise_hold, got \[0.01, 0.02\]"):
+    with pytest.raises(InputError, match=r"rows of one batch must share noise_hold, got \[0.01, 0.02\]"):
         simulate([Row(plant, controllers["proposed"], scenarios["noise"]),
                   Row(plant, controllers["proposed"], slow)])
-    with pytest.raises(ValueError, match="row must be a Row, got int"):
+    with pytest.raises(InputError, match="row must be a Row, got int"):
         simulate_reference(3)
 
 
@@ -494,7 +494,7 @@ def test_simulate_arms_names_the_exploding_row(plant, controllers, scenarios):
         "scenario", "streams-shape", "streams-negative", "streams-float", "on-failure", "steps"])
 def test_simulate_arms_rejects_bad_input(controllers, scenarios, arms, kw, msg):
     args = {"controllers": [controllers["zero"]], "scenario": scenarios["nominal"], **kw}
-    with pytest.raises(ValueError, match=msg):
+    with pytest.raises(InputError, match=msg):
         simulate_arms(arms, args.pop("controllers"), args.pop("scenario"), **args)
 
 
@@ -505,7 +505,7 @@ def test_simulate_arms_rejects_bad_input(controllers, scenarios, arms, kw, msg):
 ], ids=["plant", "controller", "scenario"])
 def test_row_validates(plant, scenarios, kw, msg):
     args = {"plant": plant, "controller": PROPOSED, "scenario": scenarios["nominal"], **kw}
-    with pytest.raises(ValueError, match=msg):
+    with pytest.raises(InputError, match=msg):
         Row(**args)
 
 
@@ -513,9 +513,9 @@ def test_result_accessors(batch_default):
     assert batch_default.index("smc", "noise") == 10
     assert batch_default.rows[10].label == "smc/noise"
     np.testing.assert_array_equal(batch_default.metric("rms"), batch_default.metrics[:, 3, :])
-    with pytest.raises(ValueError, match="unknown metric 'mse'; choose one of iae, ise"):
+    with pytest.raises(InputError, match="unknown metric 'mse'; choose one of iae, ise"):
         batch_default.metric("mse")
-    with pytest.raises(ValueError, match="no row lqr/nominal in this result"):
+    with pytest.raises(InputError, match="no row lqr/nominal in this result"):
         batch_default.index("lqr", "nominal")
 
 
@@ -588,11 +588,139 @@ def test_make_rows_order(plant, controllers, dataset):
 def test_simulate_named_and_csv(tmp_path, batch_default):
     res = simulate_named(PAPER, "smc", "disturbance")
     np.testing.assert_array_equal(res.x[0], batch_default.x[batch_default.index("smc", "disturbance")])
-    with pytest.raises(ValueError, match="unknown controller 'pid'"):
+    with pytest.raises(InputError, match="unknown controller 'pid'"):
         simulate_named(PAPER, "pid", "nominal")
-    with pytest.raises(ValueError, match="unknown scenario 'storm'"):
+    with pytest.raises(InputError, match="unknown scenario 'storm'"):
         simulate_named(PAPER, "ctc", "storm")
     path = write_csv(tmp_path / "out" / "r.csv", res)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     assert open(path).readline().strip() == ",".join(CSV_COLUMNS)
     np.testing.assert_allclose(data[:, 1:5], res.x[0], rtol=1e-9, atol=1e-12)
+
+
+# ---- every bad argument is a ptsmc.errors type naming it ------------------------------------
+
+
+@pytest.mark.parametrize("kw, exc, match", [
+    ({"on_failure": "bogus"}, InputError, "on_failure must be 'raise' or 'nan', got 'bogus'"),
+    ({"on_failure": None}, InputError, "on_failure must be 'raise' or 'nan', got None"),
+    ({"check_step": "no"}, InputTypeError, "check_step must be True or False, got 'no'"),
+    ({"check_step": 0}, InputTypeError, "check_step must be True or False, got 0"),
+    ({"dt": "0.001"}, InputTypeError, "dt must be a number, got the string '0.001'"),
+    ({"duration": True}, InputTypeError, "duration must be a number, got True"),
+    ({"duration": 0.2005}, InputError, r"duration \(0.2005 s\) must be a whole number of steps"),
+    ({"seed": 1.0}, InputTypeError, "seed must be an integer >= 0, got 1.0"),
+    ({"allow_large": "yes"}, InputTypeError, "allow_large must be True or False, got 'yes'"),
+], ids=["on_failure", "on_failure-None", "check_step-str", "check_step-int", "dt-str",
+        "duration-bool", "duration-steps", "seed-float", "allow_large"])
+def test_simulate_names_the_bad_argument_with_its_error_type(proposed_row, kw, exc, match):
+    with pytest.raises(exc, match=match):
+        simulate(proposed_row, **kw)
+
+
+def test_rows_of_different_durations_name_duration(proposed_row, plant, controllers):
+    short = scenario_with("short", duration=2.0, transient=0.5)
+    with pytest.raises(InputError, match=r"rows have different durations \[2.0, 5.0\]; pass "
+                                         r"duration="):
+        simulate([proposed_row, Row(plant, controllers["proposed"], short)])
+
+
+@pytest.mark.parametrize("call", [
+    lambda row, kw: simulate(row, duration=0.01, **kw),
+    lambda row, kw: simulate_arms(row.plant.packed()[None], [row.controller], row.scenario,
+                                  duration=0.01, **kw),
+    lambda row, kw: simulate_named(PAPER, "zero", "nominal", duration=0.01, **kw),
+], ids=["simulate", "simulate_arms", "simulate_named"])
+@pytest.mark.parametrize("kw, match", [
+    ({"q0": (40.0, 0.0)}, r"q0\[0\] = 40 rad is outside the plausible range \[-10, 10\] rad"),
+    ({"q0": 11.0}, r"q0\[0\] = 11 rad is outside the plausible range"),
+    ({"dq0": (0.0, -500.0)}, r"dq0\[1\] = -500 rad/s is outside the plausible range"),
+], ids=["q0-40", "q0-scalar", "dq0"])
+def test_python_overrides_meet_the_bounds_of_the_command_line(proposed_row, call, kw, match):
+    """From Python as from ``simulate --q0 40,0``: 40 rad is refused, naming the bound."""
+    with pytest.raises(DataError, match=match):
+        call(proposed_row, kw)
+
+
+def test_simulate_named_uses_the_bounds_of_its_data_folder(tmp_path):
+    from ptsmc.problem.dataset import DATA_FILES, load_dataset, packaged_data_folder
+
+    src = packaged_data_folder()
+    for f in DATA_FILES:
+        (tmp_path / f).write_text((src / f).read_text())
+    (tmp_path / "bounds.toml").write_text((src / "bounds.toml").read_text().replace(
+        'q0 = {min = -10.0, max = 10.0, unit = "rad", reason = "',
+        'q0 = {min = -20.0, max = 20.0, unit = "rad", reason = "widened to start far away; '))
+    wide = load_dataset(tmp_path)
+    res = simulate_named(wide, "zero", "nominal", duration=0.01, q0=(15.0, 0.0))
+    assert res.q[0, 0].tolist() == [15.0, 0.0]
+    with pytest.raises(DataError, match=r"q0\[0\] = 25 rad is outside the plausible range "
+                                        r"\[-20, 20\] rad \(widened"):
+        simulate_named(wide, "zero", "nominal", duration=0.01, q0=(25.0, 0.0))
+    with pytest.raises(DataError, match=r"\[-10, 10\]"):   # the packaged bounds: refused
+        simulate_named(PAPER, "zero", "nominal", duration=0.01, q0=(15.0, 0.0))
+
+
+def test_simulate_named_start_override_is_the_override_of_simulate(proposed_row):
+    a = simulate_named(PAPER, "proposed", "noise", duration=0.2, q0=(0.2, 0.5), dq0=(0.1, 0.0),
+                       seed=4)
+    row = Row(PAPER.plant, PROPOSED, PAPER.scenario("noise"))
+    b = simulate(row, duration=0.2, q0=(0.2, 0.5), dq0=(0.1, 0.0), seed=4)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.metrics, b.metrics, equal_nan=True)
+
+
+def test_simulate_named_wants_a_dataset():
+    with pytest.raises(InputTypeError, match="data must be a Dataset"):
+        simulate_named(None, "zero", "nominal")
+
+
+# ---- the memory of a batch, estimated before anything is allocated -----------------------
+
+
+def test_estimate_batch_bytes_by_hand():
+    from ptsmc.simulation.simulate import estimate_batch_bytes
+
+    # 10 rows x (1200 B + 5001 records x 48 B) + 4 noisy rows x 502 held samples x 32 B
+    assert estimate_batch_bytes(10, 5000, 1, 4, 502) == 10 * (1200 + 5001 * 48) + 4 * 502 * 32
+    assert estimate_batch_bytes(10, 5000, 0) == 10 * 1200                  # metrics only
+    assert estimate_batch_bytes(3, 5000, 1000) == 3 * (1200 + 6 * 48)     # every 1000th step
+    with pytest.raises(InputError, match="n_rows must be an integer >= 1, got 0"):
+        estimate_batch_bytes(0, 10)
+
+
+def test_a_batch_too_large_is_refused_before_it_starts(proposed_row):
+    from ptsmc.simulation.simulate import MAX_BATCH_BYTES, estimate_batch_bytes
+
+    rows = [proposed_row] * 20_000      # 20,000 x 5001 recorded samples: about 4.5 GiB
+    assert estimate_batch_bytes(len(rows), 5000, 1) > MAX_BATCH_BYTES
+    with pytest.raises(InputError, match=r"batch too large: 20,000 rows x 5,000 RK4 steps \(5,001 "
+                                         r"recorded samples each\) need about 4.49 GiB, more "
+                                         r"than the 4 GiB allowed \(record_every=0 keeps metrics"):
+        simulate(rows)
+    huge = np.tile(proposed_row.plant.packed(), (4_000_000, 1))   # metrics only: 4.5 GiB too
+    with pytest.raises(InputError, match=r"batch too large: 4,000,000 rows .*\(metrics only\)"):
+        simulate_arms(huge, [proposed_row.controller], proposed_row.scenario)
+
+
+# ---- write_csv checks its target as simulate --csv does -----------------------------------
+
+
+def test_write_csv_refuses_the_package_and_its_data(tmp_path):
+    from ptsmc._util.atomic import package_folder
+    from ptsmc.problem.dataset import packaged_data_folder
+
+    res = simulate_named(PAPER, "zero", "nominal", duration=0.01)
+    data = packaged_data_folder()
+    (tmp_path / "link.csv").symlink_to(data / "plant.toml")
+    for target, match in [(data / "plant.toml", "is the input file"),
+                          (data / "bounds.toml", "is the input file"),
+                          (data / "__init__.py", "is the input file"),
+                          (tmp_path / "link.csv", "is the input file"),
+                          (package_folder() / "out.csv", "inside the installed ptsmc package"),
+                          ("a\0b.csv", "contains a NUL byte"),
+                          (tmp_path, "is a folder; give a file name")]:
+        before = {p: p.read_bytes() for p in data.iterdir() if p.is_file()}
+        with pytest.raises(OutputError, match=f"path .*{match}"):
+            write_csv(target, res)
+        assert {p: p.read_bytes() for p in data.iterdir() if p.is_file()} == before
+    assert write_csv(tmp_path / "new" / "ok.csv", res).is_file()   # folders are still created
