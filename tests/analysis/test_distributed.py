@@ -1,10 +1,16 @@
 """ptsmc.analysis.robustness.distributed: Monte Carlo and gain sweeps on a Dask LocalCluster.
 
 One 2-process LocalCluster is shared by the identity tests; the killed-worker test has its own.
+Whatever answers at a scheduler address that is not a Dask scheduler (a silent listener, an HTTP
+server, a proxy's reply, a peer that closes) is one line before any work, within the connect
+timeout: the tests start those listeners themselves, on 127.0.0.1 only, and stop them at the end.
 """
 
+import contextlib
+import http.server
 import os
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -129,7 +135,7 @@ def test_unreachable_scheduler_is_one_line_before_any_work(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2
     assert len(err) == 1 and err[0].startswith(
-        "ptsmc: error: cannot reach the Dask scheduler at 'tcp://127.0.0.1:9' within 0.25 s"), err
+        "ptsmc: error: cannot reach a Dask scheduler at 'tcp://127.0.0.1:9' within 0.25 s"), err
     assert not out.exists() and time.monotonic() - t0 < 30
 
 
@@ -185,3 +191,141 @@ def test_robustness_map_on_dask_equals_one_batch(client):
     there = robustness_map(DATA.plant, sc, **kw, client=client, chunk=5)
     assert np.array_equal(here.metrics, there.metrics, equal_nan=True)
     assert np.array_equal(here.failed, there.failed) and here.dt == there.dt
+
+
+# ---- whatever answers at the address: bounded, one line, naming it -------------------------
+
+
+@contextlib.contextmanager
+def _listener(kind: str):
+    """Yield the address of a listener on 127.0.0.1 that is not a Dask scheduler.
+
+    ``silent`` accepts and never replies; ``proxy`` replies an HTTP 400 at once (as a proxy in
+    the way does); ``close`` accepts and closes; ``http`` is Python's HTTP server. One thread,
+    stopped (and every socket closed) when the block ends.
+    """
+    if kind == "http":
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", 0),
+                                                 http.server.BaseHTTPRequestHandler)
+        th = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05},
+                              daemon=True)
+        th.start()
+        try:
+            yield f"tcp://127.0.0.1:{server.server_address[1]}"
+        finally:
+            server.shutdown()
+            server.server_close()
+            th.join(10)
+        return
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    sock.listen(16)
+    sock.settimeout(0.05)
+    stop, held = threading.Event(), []
+
+    def serve():
+        while not stop.is_set() and len(held) < 64:   # bounded: a few connections per test
+            try:
+                conn, _ = sock.accept()
+            except OSError:
+                continue
+            if kind == "proxy":
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n")
+            if kind == "close":
+                conn.close()
+            else:
+                held.append(conn)
+
+    th = threading.Thread(target=serve, daemon=True)
+    th.start()
+    try:
+        yield f"tcp://127.0.0.1:{sock.getsockname()[1]}"
+    finally:
+        stop.set()
+        th.join(10)
+        for conn in held:
+            conn.close()
+        sock.close()
+
+
+KINDS = ["silent", "http", "proxy", "close"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_listener_that_is_no_dask_scheduler_is_one_line_within_the_timeout(tmp_path, kind):
+    """Before: a silent listener or an HTTP server hung the command for good (Dask bounds the TCP
+    connect, not its handshake), and a proxy's reply ended in 'out of memory (Unable to allocate
+    3.07 EiB)'. The subprocess is bounded by its own timeout."""
+    out = tmp_path / "x.csv"
+    with _listener(kind) as address:
+        proc = subprocess.run([sys.executable, "-m", "ptsmc", "montecarlo", "--samples", "4",
+                               "--seed", "0", "--quiet", "--scheduler", address,
+                               "--connect-timeout", "2", "--csv", str(out)],
+                              capture_output=True, text=True, timeout=90)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ""
+    err = proc.stderr.splitlines()
+    assert len(err) == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert err[0].startswith("ptsmc: error: "), err
+    assert f"{address!r}" in err[0] and "Dask scheduler" in err[0], err
+    assert "out of memory" not in err[0]
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == []
+
+
+@pytest.mark.parametrize("kind, match", [
+    ("silent", r"cannot reach a Dask scheduler at '.*' within 1 s \(no Dask handshake"),
+    ("http", r"cannot reach a Dask scheduler at '.*' within 1 s \(no Dask handshake"),
+    ("proxy", r"answered, but not as a Dask scheduler \(its reply announced an impossible "
+              r"message size"),
+    ("close", r"cannot reach a Dask scheduler at '.*' within 1 s"),
+], ids=KINDS)
+def test_connect_refuses_what_is_not_a_dask_scheduler(kind, match):
+    with _listener(kind) as address, pytest.raises(dist.SchedulerError, match=match) as info:
+        with dist.connect(address, timeout=1.0):
+            pass
+    assert address in str(info.value)
+
+
+def test_a_real_scheduler_address_still_connects(client, tmp_path):
+    """The bounded start changes nothing for a Dask scheduler: the same file, byte for byte."""
+    want = _reference(tmp_path, "ref.csv", 5, 3)
+    out = tmp_path / "addr.csv"
+    monte_carlo_csv(out, 5, seed=3, data=DATA, scenario="noise", duration=DUR,
+                    scheduler=client.scheduler.address, connect_timeout=20.0, progress=False)
+    assert out.read_bytes() == want
+
+
+def test_ctrl_c_during_a_local_cluster_run_is_one_line_and_exit_130(tmp_path):
+    """Ctrl-C in a terminal reaches the whole process group. The run is paused right after its
+    first chunk arrived, the CSV's temporary file open and other chunks running on the workers
+    (the PTSMC_FAULT_PAUSE hook), then the group gets SIGINT: exit 130, one line, no warning or
+    traceback from the workers, no file left, no process of the group left."""
+    from ptsmc._util.atomic import FAULT_ENV
+
+    out = tmp_path / "mc.csv"
+    env = {**os.environ, FAULT_ENV: "open@mc.csv"}
+    proc = subprocess.Popen([sys.executable, "-m", "ptsmc", "montecarlo", "--samples", "2000",
+                             "--seed", "0", "--controllers", "proposed", "--scheduler", "local",
+                             "--workers", "2", "--quiet", "--csv", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            start_new_session=True)
+    try:
+        first = proc.stderr.readline()
+        assert first.startswith("ptsmc-fault: paused at open "), first
+        os.killpg(proc.pid, signal.SIGINT)      # what a terminal's Ctrl-C does
+        rest = proc.communicate(timeout=120)[1]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(30)
+    assert proc.returncode == 130, rest
+    assert rest == "ptsmc: interrupted\n", rest
+    assert [p.name for p in tmp_path.iterdir()] == []
+    for _ in range(200):                          # the workers go down with the cluster
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        pytest.fail("worker processes outlived the interrupted run")

@@ -1,4 +1,5 @@
-"""ptsmc.montecarlo: reproducible parameter draws, chunk/worker invariance, sweeps, CLI errors."""
+"""ptsmc.montecarlo: reproducible parameter draws, chunk/worker invariance, sweeps, CLI errors,
+the spread from the data, the CSV target checks."""
 
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from ptsmc.analysis.robustness.montecarlo import (
     write_csv,
 )
 from ptsmc.cli.main import main
+from ptsmc.errors import InputError, InputTypeError, OutputError
 from ptsmc.problem.controllers import COMPARED
 from ptsmc.problem.dataset import DATA_FILES, load_dataset, packaged_data_folder
 from ptsmc.problem.plant import Plant
@@ -298,7 +300,7 @@ def test_gain_sweep_picks_a_stable_step_for_stiff_points():
     g = gain_sweep([5.0], [55.0], [0.01], duration=DUR)
     assert g.dt < 1e-3 and not g.failed.any()
     assert g.dt == auto_step([Row(PAPER.plant, proposed_with(phi=0.01), SCENARIOS["nominal"])], DUR)
-    with pytest.raises(ValueError, match="stability limit"):
+    with pytest.raises(InputError, match="stability limit"):
         gain_sweep([5.0], [55.0], [0.01], dt=1e-3, duration=DUR)
 
 
@@ -311,7 +313,7 @@ def test_auto_step_halves_the_default_until_stable():
         k = math.log2(DEFAULT_DT / dt)
         assert k == int(k) and k >= 1                       # the 1 ms grid stays on the grid
         assert dt <= 0.8 * stable_step_limits(rows).min() < 2 * dt / 0.8 * 1.0001
-    with pytest.raises(ValueError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
+    with pytest.raises(InputError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
                                          r"more than 10,000,000 RK4 steps"):
         auto_step([Row(PAPER.plant, proposed_with(h=1e6, phi=1e-6), nom)], 5.0)
 
@@ -324,7 +326,7 @@ def test_auto_step_halves_the_default_until_stable():
 ], ids=["empty-kp", "negative-h", "zero-phi", "scenario"])
 def test_gain_sweep_bad_input(kw, match):
     args = {"kp_values": [5.0], "h_values": [55.0], "phi_values": [0.05], **kw}
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         gain_sweep(**args)
 
 
@@ -353,12 +355,12 @@ def test_compare_controllers_overrides_only_the_given_gains():
         "scenario", "workers0", "chunk0", "seed-neg"])
 def test_bad_input(kw, match):
     args = {"samples": 2, "seed": 0, "duration": DUR, "progress": False, **kw}
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         monte_carlo(**args)
 
 
 def test_spread_too_wide_for_the_step():
-    with pytest.raises(ValueError, match="stability limit .* lower dt or spread"):
+    with pytest.raises(InputError, match="stability limit .* lower dt or spread"):
         monte_carlo(2, seed=0, spread=0.95, controllers=["proposed"], duration=DUR)
 
 
@@ -383,8 +385,12 @@ def test_cli_writes_identical_files(tmp_path, capsys):
     (["--samples", "2", "--controllers", "proposed,foo"], "unknown controller(s) 'foo'"),
     (["--samples", "2", "--workers", "0"], "workers must be an integer in 1.."),
     (["--samples", "2", "--scenario", "storm"], "unknown scenario 'storm'"),
-    (["--samples", "many"], "argument --samples: invalid int value"),
-], ids=["samples", "spread", "controllers", "workers", "scenario", "not-int"])
+    (["--samples", "many"], "argument --samples: 'many' is not a whole number"),
+    (["--samples", "1_000"], "argument --samples: '1_000' is not a whole number"),
+    (["--samples", "2", "--connect-timeout", "3"], "--connect-timeout needs --scheduler"),
+    (["--samples", "2", "--seed", "2"], "argument --seed: given more than once"),
+], ids=["samples", "spread", "controllers", "workers", "scenario", "not-int", "underscore",
+        "timeout-alone", "seed-twice"])
 def test_cli_one_line_errors(tmp_path, capsys, args, fragment):
     assert main(["montecarlo", "--seed", "1", "--csv", str(tmp_path / "x.csv"), *args]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -413,7 +419,7 @@ def test_cli_module_exit_status(tmp_path):
 def test_bad_input_types(kw, match):
     args = {"samples": 1, "seed": 0, "duration": DUR, "progress": False,
             "controllers": ["zero"], **kw}
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         monte_carlo(**args)
 
 
@@ -425,14 +431,14 @@ def zero_chunks():
 
 def test_concat_rejects_bad_parts(zero_chunks):
     first, overlapping, gapped = zero_chunks
-    with pytest.raises(ValueError, match="parts must be a sequence of MonteCarloResult, got int"):
+    with pytest.raises(InputError, match="parts must be a sequence of MonteCarloResult, got int"):
         MonteCarloResult.concat(3)
-    with pytest.raises(ValueError, match="parts must all be MonteCarloResult, got int"):
+    with pytest.raises(InputError, match="parts must all be MonteCarloResult, got int"):
         MonteCarloResult.concat([first, 3])
-    with pytest.raises(ValueError, match=r"a part starting at sample 1 follows one ending at "
+    with pytest.raises(InputError, match=r"a part starting at sample 1 follows one ending at "
                                          r"sample 1 \(overlap\)"):
         MonteCarloResult.concat([first, overlapping])
-    with pytest.raises(ValueError, match=r"starting at sample 3 follows one ending at sample 1 "
+    with pytest.raises(InputError, match=r"starting at sample 3 follows one ending at sample 1 "
                                          r"\(gap\)"):
         MonteCarloResult.concat([gapped, first])
     joined = MonteCarloResult.concat([gapped, run_chunk(0, 2, 3, controllers="zero",
@@ -443,13 +449,13 @@ def test_concat_rejects_bad_parts(zero_chunks):
 def test_result_accessors_reject_bad_arguments(zero_chunks, tmp_path):
     res = zero_chunks[0]
     for joint in (1.0, True, 3):
-        with pytest.raises(ValueError, match=f"joint must be 1 or 2, got {joint!r}"):
+        with pytest.raises(InputError, match=f"joint must be 1 or 2, got {joint!r}"):
             res.metric("rms", joint=joint)
-    with pytest.raises(ValueError, match="joint must be 1 or 2, got 0"):
+    with pytest.raises(InputError, match="joint must be 1 or 2, got 0"):
         res.worst(controller="zero", joint=0)
-    with pytest.raises(TypeError, match="result must be a MonteCarloResult, got int"):
+    with pytest.raises(InputTypeError, match="result must be a MonteCarloResult, got int"):
         write_csv(3, tmp_path / "x.csv")
-    with pytest.raises(ValueError, match="nominal must be a Plant, got int"):
+    with pytest.raises(InputError, match="nominal must be a Plant, got int"):
         draw_parameters(0, 0, 2, nominal=3)
 
 
@@ -464,7 +470,7 @@ def test_result_accessors_reject_bad_arguments(zero_chunks, tmp_path):
     (lambda: compare_controllers(proposed=3), r"proposed must be a dict of gains .*got int"),
 ], ids=["sweep-str", "sweep-dt", "sweep-stiff", "compare-key", "compare-type"])
 def test_sweep_and_compare_bad_input(call, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         call()
 
 
@@ -489,7 +495,7 @@ def test_estimate_run_by_hand():
     assert not est.too_large
     big = mc.estimate_run(10**12, 4, 5.0, 1e-3, workers=1)
     assert big.too_large
-    with pytest.raises(ValueError, match=r"run too large: 4,000,000,000,000 closed loops x 5,000 "
+    with pytest.raises(InputError, match=r"run too large: 4,000,000,000,000 closed loops x 5,000 "
                                          r"RK4 steps: estimated .* days on 1 worker\(s\) and .* TiB "
                                          r"of memory; the limit is 1 h and 4 GiB \(pass x to run it anyway"):
         mc.check_run_size(big, flag="x")
@@ -508,9 +514,9 @@ def test_huge_run_refused_before_it_starts(capsys):
     assert err.startswith("ptsmc: error: run too large: 4,000,000,000,000 closed loops")
     assert err.rstrip().endswith("(pass allow_large=True, --allow-large on the command line, to "
                                  "run it anyway, or lower the samples)")
-    with pytest.raises(ValueError, match="run too large"):
+    with pytest.raises(InputError, match="run too large"):
         monte_carlo(10**12, seed=1)
-    with pytest.raises(TypeError, match="allow_large must be True or False, got 1"):
+    with pytest.raises(InputTypeError, match="allow_large must be True or False, got 1"):
         monte_carlo(1, seed=1, allow_large=1)
     assert time.perf_counter() - t0 < 10
 
@@ -554,5 +560,80 @@ def test_read_csv_names_the_bad_line(tmp_path):
         read_csv(p)
     with pytest.raises(DataError, match="no such file or directory"):
         read_csv(tmp_path / "missing.csv")
-    with pytest.raises(TypeError, match="path must be a file name, got None"):
+    with pytest.raises(InputTypeError, match="path must be a file name, got None"):
         read_csv(None)
+
+
+# ---- the default spread is the data's ----------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def wide_box(tmp_path_factory):
+    """A copy of the packaged data whose montecarlo.toml chooses spread = 0.2."""
+    folder = tmp_path_factory.mktemp("wide_box")
+    for f in DATA_FILES:
+        (folder / f).write_text((packaged_data_folder() / f).read_text())
+    (folder / "montecarlo.toml").write_text(
+        "[montecarlo]\nspread = 0.2\nreason = \"a box twice as wide as the paper's 10 %\"\n")
+    return folder
+
+
+def test_the_default_spread_is_the_datas(wide_box):
+    assert mc.monte_carlo(2, data=PAPER, controllers="zero", duration=DUR,
+                          progress=False).spread == PAPER.montecarlo.spread
+    ds = load_dataset(wide_box)
+    res = mc.monte_carlo(3, seed=5, data=ds, controllers="zero", duration=DUR, progress=False)
+    assert res.spread == 0.2
+    np.testing.assert_array_equal(res.params, mc.draw_parameters(5, 0, 3, 0.2, ds.plant))
+    chunk = mc.run_chunk(5, 0, 3, data=ds, controllers="zero", duration=DUR)
+    assert chunk == res
+    # an explicit spread still wins
+    assert mc.monte_carlo(2, spread=0.05, data=ds, controllers="zero", duration=DUR,
+                          progress=False).spread == 0.05
+
+
+def test_cli_spread_default_follows_the_data_folder(wide_box, tmp_path):
+    out = tmp_path / "mc.csv"
+    assert main(["montecarlo", "--samples", "40", "--seed", "2", "--controllers", "zero",
+                 "--quiet", "--data", str(wide_box), "--csv", str(out)]) == 0
+    cols = read_csv(out)
+    rel = cols["m1"] / PAPER.plant.m1 - 1
+    assert np.abs(rel).max() <= 0.2 and np.abs(rel).max() > 0.1    # the 0.2 box, not 0.1
+
+
+# ---- monte_carlo_csv checks its target (and its arguments) before any work ----------------
+
+
+def test_monte_carlo_csv_refuses_the_data_before_any_work(wide_box, monkeypatch):
+    def no_work(*a, **k):
+        raise AssertionError("simulated before the target was checked")
+
+    monkeypatch.setattr(mc, "run_chunk", no_work)
+    ds = load_dataset(wide_box)
+    for target in (packaged_data_folder() / "plant.toml", wide_box / "montecarlo.toml",
+                   wide_box / "bounds.toml", packaged_data_folder() / "__init__.py"):
+        existed = target.exists()
+        before = target.read_bytes() if existed else None
+        with pytest.raises(OutputError, match="path .* is the input file"):
+            mc.monte_carlo_csv(target, 2, data=ds, controllers="zero", duration=DUR)
+        assert target.exists() == existed and (not existed or target.read_bytes() == before)
+
+
+def test_write_csv_refuses_the_packaged_data(zero_chunks):
+    target = packaged_data_folder() / "plant.toml"
+    before = target.read_bytes()
+    with pytest.raises(OutputError, match="is the input file"):
+        write_csv(zero_chunks[0], target)
+    assert target.read_bytes() == before
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"connect_timeout": 3.0}, "connect_timeout needs scheduler="),
+    ({"scheduler": "tcp://127.0.0.1:9", "workers": 2}, "workers has no effect on a remote Dask "
+                                                       "scheduler"),
+], ids=["timeout-without-scheduler", "workers-remote"])
+def test_monte_carlo_csv_refuses_an_option_that_would_be_ignored(tmp_path, kw, match):
+    with pytest.raises(InputError, match=match):
+        mc.monte_carlo_csv(tmp_path / "x.csv", 2, data=PAPER, controllers="zero", duration=DUR,
+                           **kw)
+    assert not (tmp_path / "x.csv").exists()

@@ -1,13 +1,16 @@
-"""The Python API's bad-argument paths: wrong types and shapes name the argument (issue 12)."""
+"""The Python API's bad-argument paths: every error ptsmc raises on purpose is a ptsmc.errors type
+(``InputError`` also a ValueError, ``InputTypeError`` also a TypeError) and names the argument."""
 
 from __future__ import annotations
 
+import ast
 import io
+from pathlib import Path
 
 import pytest
-from helpers import PAPER
+from helpers import PAPER, ROOT_DIR
 
-from ptsmc.errors import InputError, InputTypeError
+from ptsmc.errors import DataError, InputError, InputTypeError, PtsmcError
 from ptsmc.simulation.simulate import simulate, simulate_named, write_csv
 
 
@@ -53,3 +56,112 @@ def test_write_csv_other_arguments(tmp_path, short):
     write_csv(buf, short)  # an open text file works, e.g. sys.stdout
     assert buf.getvalue().splitlines()[0] == "t,q1,q2,dq1,dq2,qd1,qd2,e1,e2,tau1,tau2"
     assert len(buf.getvalue().splitlines()) == 12
+
+
+# ---- the source: no bare built-in exception raised on purpose -----------------------------
+
+#: built-in exceptions a module must not raise itself (a ptsmc.errors subclass says what it is)
+BARE = {"ValueError", "TypeError", "RuntimeError", "KeyError", "IndexError", "AssertionError",
+        "ArithmeticError", "ZeroDivisionError", "OSError", "LookupError", "Exception"}
+#: modules whose raises another change converts (theirs to make ptsmc.errors types)
+NOT_YET = ("ptsmc/audit/", "ptsmc/analysis/theorem1.py", "ptsmc/analysis/lmi/")
+#: ``raise AttributeError`` in a module ``__getattr__`` is Python's protocol, not an error of ours
+PROTOCOL = {("ptsmc/__init__.py", "AttributeError")}
+
+
+def _bare_raises(path: Path) -> list[str]:
+    rel = path.relative_to(ROOT_DIR).as_posix()
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Raise) and node.exc is not None:
+            exc = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
+            name = exc.id if isinstance(exc, ast.Name) else None
+            if name in BARE | {"AttributeError"} and (rel, name) not in PROTOCOL:
+                out.append(f"{rel}:{node.lineno}: raise {name}")
+    return out
+
+
+def test_no_module_raises_a_bare_builtin_error():
+    files = sorted(p for p in (ROOT_DIR / "ptsmc").rglob("*.py")
+                   if not p.relative_to(ROOT_DIR).as_posix().startswith(NOT_YET))
+    assert len(files) > 40
+    found = [line for p in files for line in _bare_raises(p)]
+    assert found == [], "raise a ptsmc.errors type instead:\n" + "\n".join(found)
+
+
+# ---- each public edge the hostile probes hit ----------------------------------------------
+
+
+def _row():
+    from ptsmc.simulation.rows import Row
+
+    return Row(PAPER.plant, PAPER.controller("proposed"), PAPER.scenario("nominal"))
+
+
+def _cases():
+    from ptsmc.analysis.robustness.montecarlo import MonteCarloResult, monte_carlo
+    from ptsmc.figures.audit import reaching_end
+    from ptsmc.problem.dataset import load_dataset, read_toml
+    from ptsmc.problem.plant import Plant
+    from ptsmc.simulation.interop import plant_system
+    from ptsmc.simulation.rows import Row, make_rows
+
+    ctrl, sc = PAPER.controller("proposed"), PAPER.scenario("nominal")
+    return [
+        ("Row-plant-None", lambda: Row(None, ctrl, sc), InputTypeError, "plant must be a Plant"),
+        ("Row-stream", lambda: Row(PAPER.plant, ctrl, sc, noise_stream="1"), InputTypeError,
+         "noise_stream must be an integer"),
+        ("make_rows-names", lambda: make_rows(["proposed"], [sc], PAPER.plant), InputTypeError,
+         r"controllers\[0\] must be a Controller, got str 'proposed'"),
+        ("make_rows-scenario-names", lambda: make_rows([ctrl], ["nominal"], PAPER.plant),
+         InputTypeError, r"scenarios\[0\] must be a Scenario, got str 'nominal'"),
+        ("make_rows-None", lambda: make_rows([ctrl], [sc], None), InputTypeError,
+         "nominal must be a Plant, got NoneType"),
+        ("make_rows-str", lambda: make_rows("proposed", [sc], PAPER.plant), InputTypeError,
+         "controllers must be a sequence"),
+        ("make_rows-empty", lambda: make_rows([], [sc], PAPER.plant), InputError,
+         "controllers must hold at least one Controller"),
+        ("simulate-on_failure", lambda: simulate(_row(), on_failure="bogus"), InputError,
+         "on_failure"),
+        ("simulate-dt-str", lambda: simulate(_row(), dt="0.001"), InputTypeError, "dt must be a "
+                                                                                 "number"),
+        ("simulate-duration-bool", lambda: simulate(_row(), duration=True), InputTypeError,
+         "duration must be a number, got True"),
+        ("write_csv-NUL", lambda: write_csv("a\0b.csv", simulate_named(PAPER, "zero", "nominal",
+                                                                       duration=0.01)),
+         InputError, "path 'a\\\\x00b.csv' contains a NUL byte"),
+        ("load_dataset-int", lambda: load_dataset(123), InputTypeError, "folder must be a file or "
+                                                                        "folder name"),
+        ("read_toml-None", lambda: read_toml(None), InputTypeError, "path must be a file"),
+        ("Plant-str", lambda: Plant("10", 1, 1, 1, 0.1, 0.1, 0.1, 0.1, gravity=0.0),
+         InputTypeError, "m1 must be a number, got the string '10'"),
+        ("monte_carlo-bogus", lambda: monte_carlo(2, controllers=["bogus"], data=PAPER),
+         InputError, "unknown controller"),
+        ("monte_carlo-data-None", lambda: monte_carlo(2, data=None), InputTypeError,
+         "data must be a Dataset"),
+        ("monte_carlo-spread", lambda: monte_carlo(2, spread=1.5, data=PAPER), InputError,
+         r"spread must be in \[0, 1\), got 1.5"),
+        ("monte_carlo-progress", lambda: monte_carlo(2, data=PAPER, progress="yes"),
+         InputTypeError, "progress must be True, False or None"),
+        ("concat-str", lambda: MonteCarloResult.concat("ab"), InputTypeError,
+         "parts must be a sequence of MonteCarloResult"),
+        ("concat-empty", lambda: MonteCarloResult.concat([]), InputError,
+         "parts must contain at least one"),
+        ("interop-plant", lambda: plant_system("arm"), InputTypeError, "plant must be a Plant"),
+        ("reaching_end-phi", lambda: reaching_end([0.0], [[0.0, 0.0]], "x"), InputTypeError,
+         "phi must be a number"),
+        ("simulate_named-q0", lambda: simulate_named(PAPER, "zero", "nominal", q0=(40, 0)),
+         DataError, r"q0\[0\] = 40 rad is outside the plausible range"),
+    ]
+
+
+@pytest.mark.parametrize("case", _cases(), ids=lambda c: c[0])
+def test_each_public_edge_raises_a_ptsmc_error_naming_the_argument(case):
+    _, call, exc, match = case
+    with pytest.raises(exc, match=match) as info:
+        call()
+    assert isinstance(info.value, PtsmcError)
+    # the built-in family stays catchable: InputError is a ValueError, InputTypeError a TypeError
+    assert isinstance(info.value, ValueError)
+    if exc is InputTypeError:
+        assert isinstance(info.value, TypeError)

@@ -7,7 +7,9 @@ ships no cluster code: :mod:`dask.distributed` schedules the chunks, retries the
 worker that dies, and this module only
 
 * plans the chunks from the sample count and the number of workers (:func:`plan_chunks`),
-* connects to the scheduler and refuses an unreachable one before any work (:func:`connect`),
+* connects to the scheduler within one time bound, the Dask handshake included, and refuses
+  before any work an address where nothing answers, or where something that is not a Dask
+  scheduler answers (:func:`connect`),
 * keeps a bounded window of chunks in flight and yields their results in order
   (:func:`ordered_results`), so the client holds at most ``window`` chunk results, never the
   whole run.
@@ -24,8 +26,11 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import logging
 import math
 import os
+import signal
+import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
@@ -126,8 +131,22 @@ def connect(scheduler: str, n_workers: int | None = None,
     InputError
         ``scheduler`` is not a non-empty string, or ``n_workers`` is not an integer >= 1.
     SchedulerError
-        The scheduler cannot be reached within ``timeout`` seconds, or has no workers
-        (raised before any work is submitted).
+        Raised before any work is submitted, within about ``timeout`` seconds whatever listens
+        at the address: nothing answers (no listener, or a listener that never replies), what
+        answers is not a Dask scheduler (an HTTP server or proxy, a Dask worker), or the
+        scheduler has no workers. The message names the address.
+
+    Notes
+    -----
+    The whole connection is bounded: Dask's ``Client(timeout=)`` bounds the TCP connect but not
+    its handshake (``distributed.comm.core.connect`` reads the peer's reply without a time
+    limit; a silent listener keeps it waiting for good, an HTTP reply is read as a frame length
+    of exabytes). Here the client's start is run with ``distributed.utils.sync``'s
+    ``callback_timeout``, which cancels the start, handshake included, at the deadline.
+
+    A local cluster's worker processes are started with SIGINT blocked, so that Ctrl-C in a
+    terminal (sent to the whole process group) reaches this process alone, which stops the
+    cluster; its workers log errors only (``silence_logs``), not the warnings of cancelled tasks.
     """
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise InputError(f"scheduler must be 'local' or a scheduler address such as "
@@ -137,37 +156,99 @@ def connect(scheduler: str, n_workers: int | None = None,
     if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not timeout > 0 \
             or not math.isfinite(timeout):
         raise InputError(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
-    from distributed import Client, LocalCluster  # only here: no Dask without a scheduler
-
+    deadline = time.monotonic() + timeout
     cluster = None
     try:
         if scheduler == LOCAL:
-            cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1,
-                                   threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")
-            client = Client(cluster, timeout=timeout)
+            cluster = _local_cluster(n_workers or os.cpu_count() or 1)
+            client = _bounded_client(cluster, scheduler, timeout)
         else:
-            try:
-                client = Client(scheduler, timeout=timeout)
-            except (OSError, TimeoutError, ValueError) as exc:
-                msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-                raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} "
-                                     f"within {timeout:g} s ({msg})") from None
+            client = _bounded_client(scheduler, scheduler, timeout)
         try:
-            if not client.scheduler_info(n_workers=-1).get("workers"):
-                client.wait_for_workers(1, timeout=timeout)
-        except (OSError, TimeoutError) as exc:
-            client.close()
-            raise SchedulerError(f"the Dask scheduler at {scheduler!r} has no workers "
-                                 f"({type(exc).__name__}); start some with "
-                                 f"`dask worker {scheduler} --nthreads 1`") from None
-        try:
+            _wait_for_a_worker(client, scheduler, max(0.1, deadline - time.monotonic()))
             yield client
         finally:
             client.close()
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def _local_cluster(n_workers: int):
+    """Start a LocalCluster of single-threaded worker processes that ignore a terminal's Ctrl-C.
+
+    Threads and processes inherit the signal mask of the thread that creates them: with SIGINT
+    blocked while the cluster starts, its loop thread, and every worker process that thread
+    spawns, keep it blocked. A SIGINT arriving meanwhile stays pending and is delivered to this
+    thread when it is unblocked, as ``KeyboardInterrupt``. multiprocessing's resource tracker,
+    started by the first process spawned, unblocks SIGINT in the thread that starts it; it is
+    started here first, so that the loop thread's mask stays as set.
+    """
+    from multiprocessing import resource_tracker
+
+    from distributed import LocalCluster  # only here: no Dask without a scheduler
+
+    mask = hasattr(signal, "pthread_sigmask")
+    if mask:
+        resource_tracker.ensure_running()
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", silence_logs=logging.ERROR)
+    finally:
+        if mask:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _bounded_client(address, scheduler: str, timeout: float):
+    """``distributed.Client(address)`` whose whole start, handshake included, takes <= ``timeout``.
+
+    Anything but a Dask scheduler answering in time is a :class:`SchedulerError` naming
+    ``scheduler``.
+    """
+    from distributed import Client  # only here: no Dask without a scheduler
+
+    class _Client(Client):
+        def start(self, **kwargs):  # Client.__init__ calls it; sync() bounds the whole start
+            try:
+                super().start(callback_timeout=timeout, **kwargs)
+            except BaseException:
+                with contextlib.suppress(Exception):
+                    self.close(timeout=1)
+                raise
+
+    try:
+        return _Client(address, timeout=timeout, set_as_default=False)
+    except TimeoutError:  # asyncio's and distributed's timeouts are TimeoutError
+        raise SchedulerError(f"cannot reach a Dask scheduler at {scheduler!r} within {timeout:g} s "
+                             f"(no Dask handshake: nothing listens there, or a server that is not "
+                             f"a Dask scheduler)") from None
+    except OSError as exc:  # refused, unreachable, closed by the peer
+        raise SchedulerError(f"cannot reach a Dask scheduler at {scheduler!r} within {timeout:g} s "
+                             f"({_first_line(exc)})") from None
+    except MemoryError as exc:  # a non-Dask reply read as a frame length (exabytes)
+        raise SchedulerError(f"{scheduler!r} answered, but not as a Dask scheduler (its reply "
+                             f"announced an impossible message size: {_first_line(exc)})") \
+            from None
+    except Exception as exc:  # an answer that is not Dask's: an HTTP reply, a proxy, a worker
+        raise SchedulerError(f"{scheduler!r} answered, but not as a Dask scheduler (the handshake "
+                             f"failed: {type(exc).__name__}: {_first_line(exc)})") from None
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0][:200] if text else type(exc).__name__
+
+
+def _wait_for_a_worker(client, scheduler: str, timeout: float) -> None:
+    """Return when the cluster has a worker; SchedulerError after ``timeout`` seconds."""
+    try:
+        if not client.scheduler_info(n_workers=-1).get("workers"):
+            client.wait_for_workers(1, timeout=timeout)
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerError(f"the Dask scheduler at {scheduler!r} has no workers "
+                             f"({type(exc).__name__}); start some with "
+                             f"`dask worker {scheduler} --nthreads 1`") from None
 
 
 def n_workers_of(client) -> int:
@@ -227,7 +308,7 @@ def ordered_results(client, fn: Callable, ranges: Sequence[tuple[int, int]], *,
     ready: collections.OrderedDict[int, Any] = collections.OrderedDict()
     nxt_submit = 0
     nxt_yield = 0
-    pending = as_completed()
+    pending = as_completed(loop=client.loop)  # this client's, not a process-wide default
 
     def submit_more():
         nonlocal nxt_submit
@@ -261,7 +342,8 @@ def ordered_results(client, fn: Callable, ranges: Sequence[tuple[int, int]], *,
             submit_more()
     finally:
         for fut in futures.values():
-            fut.cancel()
+            with contextlib.suppress(Exception):  # the client may be gone already
+                fut.cancel()
 
 
 def map_ordered(fn: Callable, ranges: Sequence[tuple[int, int]], *, scheduler: str | None = None,

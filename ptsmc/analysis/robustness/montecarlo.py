@@ -7,8 +7,10 @@ arm: its parameters m1, m2, L1, L2, v1, v2, p1, p2 are drawn independently and u
 .. math::  \theta_k = \bar\theta_k\,(1 + u_k), \qquad u_k \sim \mathcal U(-\mathrm{spread}, \mathrm{spread}),
 
 and every chosen controller runs on it (the model-based ones, CTC and SMC, keep the *nominal*
-Table 2 model, as in scenario 1). The scenario's own scaling (``mass_scale``, ``length_scale``)
-applies on top of the draw; for ``nominal`` it is 1.
+Table 2 model, as in scenario 1). The default spread is the data's (``montecarlo.toml``, the
+paper's 10 %, with its reason: :class:`ptsmc.problem.dataset.MonteCarloSettings`). The
+scenario's own scaling (``mass_scale``, ``length_scale``) applies on top of the draw; for
+``nominal`` it is 1.
 
 Reproducibility
 ---------------
@@ -69,16 +71,16 @@ from ptsmc._util.validate import (
 from ptsmc._util.validate import joint as check_joint
 from ptsmc._util.validate import workers as _workers
 from ptsmc.analysis.robustness.arguments import controller_names, scenario_of
-from ptsmc.errors import InputTypeError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import COMPARED
-from ptsmc.problem.dataset import Dataset
+from ptsmc.problem.dataset import Dataset, check_dataset, data_folder_inputs
 from ptsmc.problem.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.problem.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
 from ptsmc.simulation.metrics import METRIC_NAMES
 from ptsmc.simulation.rows import Row
-from ptsmc.simulation.simulate import BLOCK, simulate_arms, uniform_streams
+from ptsmc.simulation.simulate import BLOCK, MAX_BATCH_BYTES, simulate_arms, uniform_streams
 from ptsmc.simulation.steps import DEFAULT_DT, stable_step_limits
 
 __all__ = [
@@ -109,7 +111,7 @@ EST_STEPS_PER_SECOND = 4e6
 EST_BYTES_PER_ROW = 1500
 #: largest run :func:`monte_carlo` starts without ``allow_large=True`` (``--allow-large``)
 MAX_RUN_SECONDS = 3600.0
-MAX_RUN_BYTES = 4 * 1024**3
+MAX_RUN_BYTES = MAX_BATCH_BYTES
 #: spawn key of the parameter generator (the noise generator has none): keeps them independent
 _PARAM_SPAWN_KEY = (1,)
 
@@ -119,16 +121,19 @@ _PARAM_SPAWN_KEY = (1,)
 # --------------------------------------------------------------------------------------------
 
 
-def _spread(value) -> float:
+def _spread(value, data: Dataset | None = None) -> float:
+    """Return a relative half-width in [0, 1); None: the data's (``montecarlo.toml``)."""
+    if value is None and data is not None:
+        return check_dataset(data).montecarlo.spread
     s = finite_float(value, "spread")
     if not 0.0 <= s < 1.0:
-        raise ValueError(f"spread must be in [0, 1), got {s}")
+        raise InputError(f"spread must be in [0, 1), got {s}")
     return s
 
 
 def _plant(nominal, name: str = "nominal") -> Plant:
     if not isinstance(nominal, Plant):
-        raise ValueError(f"{name} must be a Plant, got {type(nominal).__name__}")
+        raise InputTypeError(f"{name} must be a Plant, got {type(nominal).__name__}")
     return nominal
 
 
@@ -251,8 +256,8 @@ class MonteCarloResult:
         -------
         ndarray of bool, shape (R,)
         """
-        if controller not in self.controllers:
-            raise ValueError(f"controller {controller!r} not in this result; "
+        if not isinstance(controller, str) or controller not in self.controllers:
+            raise InputError(f"controller {controller!r} not in this result; "
                              f"choose from {', '.join(self.controllers)}")
         return self.controller == controller
 
@@ -273,7 +278,7 @@ class MonteCarloResult:
         ndarray, shape (R, 2), (S, 2), (R,) or (S,)
         """
         if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
+            raise InputError(f"unknown metric {name!r}; choose one of {', '.join(METRIC_NAMES)}")
         m = self.metrics[:, METRIC_NAMES.index(name), :]
         if controller is not None:
             m = m[self.select(controller)]
@@ -297,7 +302,7 @@ class MonteCarloResult:
             In :data:`PARAM_UNITS`.
         """
         if name not in PARAM_NAMES:
-            raise ValueError(f"unknown parameter {name!r}; choose one of {', '.join(PARAM_NAMES)}")
+            raise InputError(f"unknown parameter {name!r}; choose one of {', '.join(PARAM_NAMES)}")
         v = self.params[:, PARAM_NAMES.index(name)]
         return v if controller is None else v[self.select(controller)]
 
@@ -364,31 +369,33 @@ class MonteCarloResult:
 
         Raises
         ------
-        ValueError
-            ``parts`` is empty or holds something else than MonteCarloResult, the parts come
-            from different runs, or their sample ranges overlap or leave a gap.
+        InputTypeError
+            ``parts`` is not a sequence of MonteCarloResult.
+        InputError
+            ``parts`` is empty, the parts come from different runs, or their sample ranges
+            overlap or leave a gap.
         """
-        if isinstance(parts, MonteCarloResult) or not isinstance(parts, Iterable):
-            raise ValueError(f"parts must be a sequence of MonteCarloResult, got "
-                             f"{type(parts).__name__}")
+        if isinstance(parts, MonteCarloResult | str) or not isinstance(parts, Iterable):
+            raise InputTypeError(f"parts must be a sequence of MonteCarloResult, got "
+                                 f"{type(parts).__name__}")
         parts = list(parts)
         bad = [type(p).__name__ for p in parts if not isinstance(p, MonteCarloResult)]
         if bad:
-            raise ValueError(f"parts must all be MonteCarloResult, got {', '.join(bad)}")
+            raise InputTypeError(f"parts must all be MonteCarloResult, got {', '.join(bad)}")
         parts = sorted((p for p in parts if len(p)), key=lambda r: int(r.sample[0]))
         if not parts:
-            raise ValueError("parts must contain at least one non-empty MonteCarloResult")
+            raise InputError("parts must contain at least one non-empty MonteCarloResult")
         for prev, nxt in itertools.pairwise(parts):
             end, start = int(prev.sample[-1]), int(nxt.sample[0])
             if start != end + 1:
-                raise ValueError(f"parts must cover consecutive sample ranges: a part starting "
+                raise InputError(f"parts must cover consecutive sample ranges: a part starting "
                                  f"at sample {start} follows one ending at sample {end} "
                                  f"({'overlap' if start <= end else 'gap'})")
         a = parts[0]
         for b in parts[1:]:
             if (b.seed, b.spread, b.scenario, b.controllers, b.dt, b.duration) != \
                     (a.seed, a.spread, a.scenario, a.controllers, a.dt, a.duration):
-                raise ValueError("parts come from different runs (seed, spread, scenario, "
+                raise InputError("parts come from different runs (seed, spread, scenario, "
                                  "controllers, dt or duration differ)")
         cat = np.concatenate
         return cls(seed=a.seed, spread=a.spread, scenario=a.scenario, controllers=a.controllers,
@@ -459,13 +466,14 @@ def _check_step(centre: Plant, spread: float, ctrls, scenario: Scenario, dt: flo
     limits = stable_step_limits(rows)
     for r, lim in zip(rows, limits, strict=True):
         if dt > lim:
-            raise ValueError(f"dt = {dt:g} s is above the RK4 stability limit {lim:.3g} s of "
+            raise InputError(f"dt = {dt:g} s is above the RK4 stability limit {lim:.3g} s of "
                              f"{r.controller.name} at a corner of spread {spread:g}; lower dt or spread")
 
 
 def _setup(seed, spread, controllers, scenario, workers, dt, duration, data):
+    data = check_dataset(data)
     seed = integer(seed, "seed", 0)
-    spread = _spread(spread)
+    spread = _spread(spread, data)
     names = controller_names(controllers)
     sc = scenario_of(scenario, data)
     workers = _workers(workers)
@@ -475,7 +483,7 @@ def _setup(seed, spread, controllers, scenario, workers, dt, duration, data):
     return seed, spread, names, sc, workers, dt, duration
 
 
-def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float = 0.1,
+def run_chunk(seed: int, start: int, stop: int, *, data: Dataset, spread: float | None = None,
               controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
               workers: int | None = None, dt: float = DEFAULT_DT, duration: float | None = None,
               check_step: bool = True) -> MonteCarloResult:
@@ -634,13 +642,13 @@ def check_run_size(estimate: RunEstimate, allow_large: bool = False,
 
 def _progress_enabled(progress) -> bool:
     if progress is not None and not isinstance(progress, bool | np.bool_):
-        raise ValueError(f"progress must be True, False or None, got {progress!r}")
+        raise InputTypeError(f"progress must be True, False or None, got {progress!r}")
     if progress is None:
         return sys.stderr.isatty()
     return bool(progress) and sys.stderr.isatty()
 
 
-def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Dataset,
+def monte_carlo(samples: int, seed: int = 0, spread: float | None = None, *, data: Dataset,
                 controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
                 workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
                 dt: float = DEFAULT_DT, duration: float | None = None,
@@ -655,9 +663,10 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Datas
         Nominal plant, gains and scenarios (:func:`ptsmc.problem.dataset.load_dataset`).
     seed : int
         Seed, >= 0: sample i depends on (seed, i) only (see the module docstring).
-    spread : float
+    spread : float, optional
         Each of m1, m2, L1, L2, v1, v2, p1, p2 is drawn uniformly within +-spread (relative) of
-        ``data.plant``; 0 <= spread < 1.
+        ``data.plant``; 0 <= spread < 1. Default the data's (``data.montecarlo.spread``, from
+        ``montecarlo.toml``: the paper's 10 %).
     controllers : sequence of str or comma-separated str
         Names from ``CONTROLLER_NAMES``; gains from ``data``. Default the four compared.
     scenario : str or Scenario
@@ -681,7 +690,9 @@ def monte_carlo(samples: int, seed: int = 0, spread: float = 0.1, *, data: Datas
 
     Raises
     ------
-    ValueError
+    InputTypeError
+        An argument of the wrong type (``data`` not a Dataset, a number given as a string, ...).
+    InputError
         samples <= 0, spread outside [0, 1), unknown controllers or scenario, workers <= 0,
         chunk <= 0, dt above the RK4 stability limit of a corner of the parameter box, or a run
         estimated beyond the size bounds without ``allow_large``.
@@ -800,13 +811,15 @@ class StreamSummary:
         return "\n".join(lines)
 
 
-def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, data: Dataset,
+def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float | None = None, *,
+                    data: Dataset,
                     controllers: Sequence[str] | str = COMPARED,
                     scenario: str | Scenario = "nominal", workers: int | None = None,
                     chunk: int | None = None, progress: bool | None = None,
                     dt: float = DEFAULT_DT, duration: float | None = None,
                     scheduler: str | None = None, client=None,
-                    connect_timeout: float = 10.0, allow_large: bool = False) -> StreamSummary:
+                    connect_timeout: float | None = None,
+                    allow_large: bool = False) -> StreamSummary:
     """:func:`monte_carlo` streamed to a CSV file chunk by chunk, here or on a Dask cluster.
 
     The file is the one :func:`write_csv` writes for ``monte_carlo(samples, seed, ...)``, byte for
@@ -819,12 +832,16 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
     Parameters
     ----------
     path : str or path-like or text file
-        Output CSV file (or an open text file such as ``sys.stdout``, written as it goes).
+        Output CSV file (or an open text file such as ``sys.stdout``, written as it goes). A
+        file is checked before any work as the command line checks ``--csv``
+        (:func:`ptsmc._util.atomic.check_target`): never a file of ``data``'s folder, of the
+        data package or of the installed package, a folder, a device or a link loop.
     samples, seed, spread, data, controllers, scenario, dt, duration
         As for :func:`monte_carlo`.
     workers : int, optional
         Here: the compiled kernel's threads. With ``scheduler="local"``: the number of worker
-        processes. Ignored for a remote scheduler.
+        processes. Refused with a remote scheduler or ``client`` (whose workers are whatever
+        joined it).
     chunk : int, optional
         Samples per chunk. Default: ``DEFAULT_CHUNK`` here; on Dask, planned from ``samples``
         and the cluster's workers (:func:`ptsmc.analysis.robustness.distributed.plan_chunks`).
@@ -835,8 +852,10 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
         of a Dask scheduler (``tcp://host:8786``). Dask is imported only in the last two cases.
     client : distributed.Client, optional
         An already connected Dask client (instead of ``scheduler``).
-    connect_timeout : float
-        Seconds to wait for the scheduler before giving up (before any work).
+    connect_timeout : float, optional
+        Seconds the whole connection to ``scheduler`` may take, handshake included (default
+        :data:`ptsmc.analysis.robustness.distributed.CONNECT_TIMEOUT`, 10 s); refused without
+        ``scheduler``.
     allow_large : bool
         Run here (or on ``scheduler="local"``) even if :func:`estimate_run` exceeds
         :data:`MAX_RUN_SECONDS`; otherwise such a run is refused before it starts. The memory
@@ -849,16 +868,32 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
 
     Raises
     ------
-    ValueError
-        As :func:`monte_carlo`.
+    InputTypeError, InputError
+        As :func:`monte_carlo`; ``connect_timeout`` without ``scheduler``, ``workers`` with a
+        remote scheduler or a client.
+    OutputError
+        ``path`` refused (before any work).
     ptsmc.analysis.robustness.distributed.SchedulerError
-        The scheduler cannot be reached (before any work), or a chunk failed on the cluster.
+        The scheduler cannot be reached or is not a Dask scheduler (before any work), or a chunk
+        failed on the cluster.
     """
+    from ptsmc._util.atomic import check_target
+
     samples = integer(samples, "samples", 1)
     if chunk is not None:
         chunk = integer(chunk, "chunk", 1)
     seed, spread, names, sc, workers, dt, duration = _setup(seed, spread, controllers, scenario,
                                                             workers, dt, duration, data)
+    from ptsmc.analysis.robustness import distributed as dist
+
+    if connect_timeout is not None and scheduler is None:
+        raise InputError("connect_timeout needs scheduler= (it bounds the connection to a Dask "
+                         "scheduler; a run here or on a given client connects to nothing)")
+    if workers is not None and (client is not None or scheduler not in (None, dist.LOCAL)):
+        raise InputError("workers has no effect on a remote Dask scheduler or a given client (its "
+                         "workers are whatever joined it); leave it out")
+    inputs = data_folder_inputs(data.folder)
+    check_target(path, "path", inputs=inputs)  # before any work
     _check_step(data.plant, spread, [data.controllers[n] for n in names], sc, dt)
     if not isinstance(allow_large, bool):
         raise InputTypeError(f"allow_large must be True or False, got {allow_large!r}")
@@ -875,11 +910,11 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
                            duration=duration)
     from tqdm.auto import tqdm
 
-    from ptsmc.analysis.robustness import distributed as dist
-
     with contextlib.ExitStack() as stack:
         if not local and client is None:
-            client = stack.enter_context(dist.connect(scheduler, workers, connect_timeout))
+            client = stack.enter_context(dist.connect(
+                scheduler, workers, dist.CONNECT_TIMEOUT if connect_timeout is None
+                else connect_timeout))
         if local:
             ranges = dist.plan_chunks(samples, 1, chunk or DEFAULT_CHUNK)
         else:
@@ -889,6 +924,7 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
                                        desc=f"monte carlo ({sc.name})", file=sys.stderr))
         parts = dist.map_ordered(fn, ranges, client=client, key="ptsmc-mc",
                                  on_done=lambda a, b: bar.update(b - a))
+        stack.callback(parts.close)  # chunks in flight cancelled before the client closes
         first = next(parts)
         header = list(first.columns())
 
@@ -899,7 +935,7 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float = 0.1, *, d
                 yield from zip(*[cols[n].tolist() for n in header], strict=True)
 
         write_csv_file(path if hasattr(path, "write") else Path(path), header, lines(),
-                       float_repr)
+                       float_repr, inputs=inputs)
     return summary
 
 
@@ -913,7 +949,7 @@ def read_csv(path) -> dict[str, np.ndarray]:
 
     Raises
     ------
-    TypeError
+    InputTypeError
         ``path`` is not a file name.
     DataError
         The file is missing, not readable, empty, lacks the header, has a line of another
