@@ -11,9 +11,10 @@ import io
 from pathlib import Path
 
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
-from ptsmc._util.atomic import write_bytes_atomic
-from ptsmc.errors import InputError
+from ptsmc._util.atomic import check_target, write_bytes_atomic
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import CONTROLLER_LABELS
 
 __all__ = [
@@ -28,6 +29,8 @@ __all__ = [
     "DESIRED_STYLE",
     "FIGURE_FORMATS",
     "controller_style",
+    "freeze_layout",
+    "LAYOUT_GRID",
     "save_figure",
 ]
 
@@ -96,10 +99,43 @@ def controller_style(name: str, n_points: int | None = None, slot: int = 0) -> d
     return out
 
 
+#: the figure-fraction grid the solved layout is rounded to before rendering (see save_figure)
+LAYOUT_GRID = 1e-9
+
+
+def freeze_layout(fig: Figure) -> None:
+    """Solve ``fig``'s layout once and fix every axes' position, rounded to :data:`LAYOUT_GRID`.
+
+    The constrained-layout solver (kiwisolver) can return positions that differ in the last bit
+    from one solve to the next; a PNG does not show it, but a PDF or SVG writes the coordinates
+    to ten digits. Rounded to 1e-9 of the figure (1e-8 inch on a 10-inch figure) the positions
+    are the same on every solve, so every format renders the same drawing byte for byte. The
+    figure's layout engine is switched off afterwards: a change made to the figure later is not
+    laid out again.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure (its layout is solved here if it has a layout engine).
+    """
+    engine = fig.get_layout_engine()
+    if engine is not None and not isinstance(engine, PlaceHolderLayoutEngine):
+        fig.draw_without_rendering()
+        fig.set_layout_engine("none")  # None, or a placeholder that lays out nothing
+    for ax in fig.get_axes():
+        if ax.get_axes_locator() is None:  # located axes (insets) follow their parent
+            box = [round(v / LAYOUT_GRID) * LAYOUT_GRID
+                   for v in ax.get_position(original=False).bounds]
+            ax.set_position(box, which="both")
+
+
 def save_figure(fig: Figure, path, dpi: int = FILE_DPI) -> Path:
     """Render ``fig`` to bytes in the format of ``path``'s suffix and write it atomically.
 
-    PDF and SVG files carry no creation date, so reruns write identical bytes.
+    PDF and SVG files carry no creation date and the layout is fixed first
+    (:func:`freeze_layout`), so reruns write identical bytes. The target is checked as the
+    command line checks its outputs (:func:`ptsmc._util.atomic.check_target`: not an input, not
+    in the package, no folder, device or link loop).
 
     Parameters
     ----------
@@ -120,14 +156,19 @@ def save_figure(fig: Figure, path, dpi: int = FILE_DPI) -> Path:
     InputError
         An unsupported suffix.
     OutputError
-        The file cannot be written (from :func:`ptsmc._util.atomic.write_bytes_atomic`).
+        The target is refused, its folder is missing, or the file cannot be written (from
+        :func:`ptsmc._util.atomic.write_bytes_atomic`).
     """
+    if not isinstance(fig, Figure):
+        raise InputTypeError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
+    check_target(path, "path", make_folders=False)
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     meta = {"png": {"Software": None}, "pdf": {"CreationDate": None, "Producer": None},
             "svg": {"Date": None}}
     if fmt not in meta:
         raise InputError(f"{path}: figure format must be .png, .pdf or .svg, got {path.suffix!r}")
+    freeze_layout(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=dpi, metadata=meta[fmt])
     return write_bytes_atomic(path, buf.getvalue())
