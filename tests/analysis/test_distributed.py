@@ -9,6 +9,7 @@ timeout: the tests start those listeners themselves, on 127.0.0.1 only, and stop
 import contextlib
 import http.server
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -280,10 +281,24 @@ def test_a_listener_that_is_no_dask_scheduler_is_one_line_within_the_timeout(tmp
     ("close", r"cannot reach a Dask scheduler at '.*' within 1 s"),
 ], ids=KINDS)
 def test_connect_refuses_what_is_not_a_dask_scheduler(kind, match):
-    with _listener(kind) as address, pytest.raises(dist.SchedulerError, match=match) as info:
-        with dist.connect(address, timeout=1.0):
-            pass
-    assert address in str(info.value)
+    """In a thread this test waits for at most 60 s: a connect that hangs fails, not the suite."""
+    outcome = []
+
+    def attempt(address):
+        try:
+            with dist.connect(address, timeout=1.0):
+                outcome.append(None)
+        except BaseException as exc:  # reported below
+            outcome.append(exc)
+
+    with _listener(kind) as address:
+        th = threading.Thread(target=attempt, args=(address,), daemon=True)
+        th.start()
+        th.join(60)
+        assert not th.is_alive(), f"connect({address!r}, timeout=1.0) still waiting after 60 s"
+    (exc,) = outcome
+    assert isinstance(exc, dist.SchedulerError), repr(exc)
+    assert re.search(match, str(exc)) and address in str(exc), str(exc)
 
 
 def test_a_real_scheduler_address_still_connects(client, tmp_path):
