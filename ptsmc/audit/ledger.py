@@ -179,8 +179,9 @@ class Thresholds:
         Parameters
         ----------
         folder : str or pathlib.Path, optional
-            A data folder (as for :func:`ptsmc.problem.dataset.load_dataset`); default the
-            packaged one.
+            A data folder (as for :func:`ptsmc.problem.dataset.load_dataset`): its own
+            ``thresholds.toml`` or, where it has none, the packaged one; default the packaged
+            folder.
 
         Returns
         -------
@@ -192,9 +193,9 @@ class Thresholds:
             Missing file, table or key, an unknown one, a malformed entry, an empty reason, or a
             value out of its range (the message names the file, table and key).
         """
-        from ptsmc.problem.dataset import THRESHOLDS_FILE, load_thresholds, packaged_data_folder
+        from ptsmc.problem.dataset import THRESHOLDS_FILE, data_file, load_thresholds
 
-        path = Path(packaged_data_folder() if folder is None else folder) / THRESHOLDS_FILE
+        path = data_file(folder, THRESHOLDS_FILE)
         doc = load_thresholds(path, THRESHOLD_SCHEMA)
         values, reasons, where = {}, {}, {}
         for tab, keys in THRESHOLD_SCHEMA.items():
