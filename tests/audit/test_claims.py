@@ -14,7 +14,7 @@ from ptsmc.audit import ledger as claims
 from ptsmc.audit.claims import EXTENSION_CLAIMS, PAPER_CLAIMS, paper_registry
 from ptsmc.audit.ledger import Comparison, Evidence, RunView, Thresholds
 from ptsmc.errors import DataError, InputError, InputTypeError
-from ptsmc.problem.dataset import DATA_FILES, packaged_data_folder
+from ptsmc.problem.dataset import DATA_FILES, OPTIONAL_FILES, packaged_data_folder
 from ptsmc.simulation.metrics import METRIC_NAMES
 
 CTRLS = ("proposed", "ctc", "smc", "pdsmc")
@@ -330,13 +330,27 @@ def test_thresholds_come_from_the_data_file():
         for k in keys:
             assert getattr(TH, k) == doc[tab][k]["value"] and TH.reasons[k] == doc[tab][k]["reason"]
             assert len(TH.reasons[k]) > 40
-    assert "thresholds.toml" in DATA_FILES
+    assert "thresholds.toml" in OPTIONAL_FILES and "thresholds.toml" not in DATA_FILES
+
+
+def test_a_data_folder_without_thresholds_uses_the_packaged_ones(tmp_path):
+    assert Thresholds.from_data(tmp_path) == Thresholds.from_data()
+    own = Thresholds.from_data(_write(tmp_path, _replace("similar", _similar_line(1.25))))
+    assert own.similar == 1.25 and Thresholds.from_data().similar != 1.25
 
 
 def _write(tmp_path, edit):
     src = (packaged_data_folder() / "thresholds.toml").read_text().splitlines()
     (tmp_path / "thresholds.toml").write_text("\n".join(edit(src)) + "\n")
     return tmp_path
+
+
+def _similar_line(value):
+    """The packaged ``similar = {...}`` line with another value (reason and unit kept)."""
+    line = next(ln for ln in (packaged_data_folder() / "thresholds.toml").read_text().splitlines()
+                if ln.startswith("similar = "))
+    head, rest = line.split("value = ", 1)
+    return f"{head}value = {value}, " + rest.split(",", 1)[1].lstrip()
 
 
 def _replace(key, new):

@@ -253,6 +253,7 @@ def test_montecarlo_follows_the_data(folder, tmp_path):
 def test_reproduce_follows_the_data(folder, tmp_path):
     """The tables follow the data (--no-figures: the figures from a data folder are checked in
     test_reproduce.py, and each figure function's data below)."""
+    inputs = sorted(p.name for p in folder.iterdir())
     status, out = run("reproduce", "--out", str(tmp_path), "--quiet", "--data", str(folder),
                       "--no-figures")
     assert status == 0 and out == ""
@@ -266,7 +267,8 @@ def test_reproduce_follows_the_data(folder, tmp_path):
         "claims.txt", "lmi.json", "metrics.csv", "metrics_digital.csv"]
     assert not (tmp_path / "figures").exists()
     # no output lands in (or overwrites) the input folder
-    assert sorted(p.name for p in folder.iterdir()) == sorted(DATA_FILES)
+    assert sorted(p.name for p in folder.iterdir()) == inputs
+    assert set(DATA_FILES) <= set(inputs)
 
 
 # ---- every function a notebook calls follows the dataset it is given ------------------------
@@ -438,7 +440,8 @@ def test_the_input_files_of_a_data_folder(tmp_path):
     names = [p.name for p in data_folder_inputs(tmp_path)]
     # what the loaders read there, present or not; the folder's other files are the user's
     assert names == sorted({*DATA_FILES, *OPTIONAL_FILES}) == [
-        "bounds.toml", "gains.toml", "montecarlo.toml", "plant.toml", "scenarios.toml"]
+        "bounds.toml", "gains.toml", "montecarlo.toml", "plant.toml", "scenarios.toml",
+        "thresholds.toml"]
     packaged = data_folder_inputs()
     assert set(data_package_files()) <= set(packaged)
     assert packaged_data_folder() / "__init__.py" in packaged   # the package's own file
