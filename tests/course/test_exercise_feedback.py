@@ -9,11 +9,17 @@ import pytest
 from ptsmc_course import exercises as ex
 from ptsmc_course.exercises import ExerciseError, Feedback
 
+from ptsmc.errors import InputError
 from ptsmc.problem.dataset import load_dataset
 
 DS = load_dataset()
 
 EX1_RIGHT = {"m11": (2.0, 3.44), "m12": (0.08, 0.8), "m22": (0.32, 0.32)}
+
+
+def _typed(value):
+    """An answer function that returns ``value`` whatever it is asked."""
+    return lambda *args: value
 
 
 def _M_of(q2, arm=ex.EX1_ARM):
@@ -51,13 +57,17 @@ def test_fail_full_and_graded_messages():
 
 @pytest.mark.parametrize("bad", [0, -1, 1.5, True, "1"])
 def test_feedback_refuses_a_bad_number(bad):
-    with pytest.raises(ValueError, match="number must be an integer >= 1"):
+    with pytest.raises(InputError, match="number must be an integer >= 1"):
         Feedback(bad)
 
 
 def test_feedback_refuses_a_bad_graded_flag():
-    with pytest.raises(ValueError, match="graded must be True or False"):
+    with pytest.raises(InputError, match="graded must be True or False"):
         Feedback(1, graded="yes")
+
+
+def _not_written(*args):
+    raise NotImplementedError("write it")
 
 
 def test_stubs_ellipsis_and_not_implemented():
@@ -67,9 +77,15 @@ def test_stubs_ellipsis_and_not_implemented():
     with pytest.raises(ExerciseError, match=r"^Exercise 1: M_of is not written yet: it raises "
                                             r"NotImplementedError \(Exercise 1: write M"):
         ex.check_inertia_bounds(M_of, ...)
-    with pytest.raises(ExerciseError, match=r"^Exercise 1: M_bounds is still \.\.\. -- fill in "
-                                            r"the cell above \(expected a dict"):
+    with pytest.raises(ExerciseError, match=r"^Exercise 1: M_bounds_of is still \.\.\. -- fill "
+                                            r"in the cell above \(expected a function"):
         ex.check_inertia_bounds(_M_of, ...)
+    with pytest.raises(ExerciseError, match=r"^Exercise 4: lyapunov_lmi is not written yet"):
+        ex.check_lyapunov_lmi(_not_written)
+    with pytest.raises(ExerciseError, match=r"^Exercise 5: smallest_h is not written yet"):
+        ex.check_smallest_h(_not_written, ..., data=DS)
+    with pytest.raises(ExerciseError, match=r"^Exercise 8: lowest_rate is not written yet"):
+        ex.check_lowest_rate(_not_written, ..., ..., ..., data=DS)
     with pytest.raises(ExerciseError, match=r"A_new_poles is still \.\.\. .*one per kp"):
         ex.check_not_hurwitz(ex.a_new, ..., ...)
     with pytest.raises(ExerciseError, match=r"ctc_kp is still \.\.\. .*a pair \(kp1, kp2\)"):
@@ -81,14 +97,15 @@ def test_a_function_stub_with_ellipsis_body_names_the_expected_shape():
         ...
 
     with pytest.raises(ExerciseError, match=r"M_of\(pi/2\) is None .*expected a 2x2 array"):
-        ex.check_inertia_bounds(M_of, EX1_RIGHT)
+        ex.check_inertia_bounds(M_of, _typed(EX1_RIGHT))
 
 
 @pytest.mark.parametrize("check, args, value", [
-    (ex.check_inertia_bounds, (_M_of, {**EX1_RIGHT, "m11": (1.52, 3.44)}), "should be 2, got"),
+    (ex.check_inertia_bounds, (_M_of, _typed({**EX1_RIGHT, "m11": (1.52, 3.44)})),
+     "should be 2, got"),
     (ex.check_not_hurwitz, (ex.a_new, [np.zeros(4)] * 4, False), "0.707107j"),
-    (lambda *a, **k: ex.check_smallest_h(*a, data=DS, **k), (np.array([200.0, 31.30]), False),
-     "should be 245.1"),
+    (lambda *a, **k: ex.check_smallest_h(*a, data=DS, **k),
+     (_typed(np.array([200.0, 31.30])), False), "should be 245.1"),
 ], ids=["ex1", "ex3", "ex5"])
 def test_graded_mode_gives_the_hint_not_the_expected_value(check, args, value):
     with pytest.raises(ExerciseError) as full:

@@ -10,6 +10,7 @@ import pytest
 from ptsmc_course import exercises as ex
 from ptsmc_course.exercises import ExerciseError
 
+from ptsmc.errors import InputError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.dataset import load_dataset
 
@@ -35,36 +36,83 @@ def _M_of(arm=ex.EX1_ARM, cos_factor=2.0):
 EX1_RIGHT = {"m11": (2.0, 3.44), "m12": (0.08, 0.8), "m22": (0.32, 0.32)}
 
 
+def _bounds_of(arm=ex.EX1_ARM, interior=True, full=False):
+    """M_bounds_of by hand: cos q2 is extreme at the ends or at a multiple of pi inside."""
+    def M_bounds_of(lo, hi):
+        qs = [lo, hi] + ([0.0, math.pi, -math.pi] if interior else [])
+        cs = [math.cos(q) for q in qs if lo <= q <= hi]
+        cmin, cmax = (-1.0, 1.0) if full else (min(cs), max(cs))
+        a, b = arm.m2 * arm.L1 * arm.L2, (arm.m1 + arm.m2) * arm.L1**2 + arm.m2 * arm.L2**2
+        m22 = arm.m2 * arm.L2**2
+        return {"m11": (b + 2 * a * cmin, b + 2 * a * cmax),
+                "m12": (m22 + a * cmin, m22 + a * cmax), "m22": (m22, m22)}
+    return M_bounds_of
+
+
 def test_exercise1_accepts_the_hand_computed_bounds(capsys):
-    assert ex.check_inertia_bounds(_M_of(), EX1_RIGHT) is None
-    assert capsys.readouterr().out == "Exercise 1: correct\n"
+    assert ex.check_inertia_bounds(_M_of(), _bounds_of()) is None
+    assert ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_points=50,
+                                   extra_ranges=ex.EX1_HIDDEN_RANGES) is None
+    assert capsys.readouterr().out == "Exercise 1: correct\n" * 2
 
 
 def test_exercise1_bounds_agree_with_the_plant():
     b = ex.EX1_ARM.inertia_bounds(ex.EX1_Q2_RANGE)
     for key, (lo, hi) in EX1_RIGHT.items():
         assert getattr(b, key) == pytest.approx((lo, hi), abs=1e-12)
+    got = _bounds_of()(*ex.EX1_Q2_RANGE)
+    for key, pair in EX1_RIGHT.items():
+        assert got[key] == pytest.approx(pair, abs=1e-12)
 
 
-@pytest.mark.parametrize("M_of, bounds, match", [
-    (None, EX1_RIGHT, r"Exercise 1: M_of is None -- fill in the cell above"),
-    (_M_of(), None, r"M_bounds is None -- fill in the cell above"),
-    (_M_of(cos_factor=1.0), EX1_RIGHT, r"M11 at q2 = 0 should be 3.44, got 2.96 .* check the cos"),
-    (_M_of(arm=DS.plant), EX1_RIGHT,
+def test_exercise1_hidden_ranges_are_new_and_catch_the_endpoint_slip():
+    assert tuple(ex.EX1_Q2_RANGE) not in ex.EX1_HIDDEN_RANGES
+    # the notebook's range holds q2 = 0: an answer from the ends only fails there already, and
+    # one of the hidden ranges holds 0 too, so that slip cannot pass the hidden test
+    assert any(lo < 0 < hi for lo, hi in ex.EX1_HIDDEN_RANGES)
+    assert any(not (lo < 0 < hi) for lo, hi in ex.EX1_HIDDEN_RANGES)
+
+
+def _const(value):
+    """An answer function that returns ``value`` whatever it is asked (typed-in numbers)."""
+    return lambda *args: value
+
+
+@pytest.mark.parametrize("M_of, bounds_of, match", [
+    (None, _bounds_of(), r"Exercise 1: M_of is None -- fill in the cell above"),
+    (_M_of(), None, r"M_bounds_of is None -- fill in the cell above"),
+    (_M_of(cos_factor=1.0), _bounds_of(),
+     r"M11 at q2 = 0 should be 3.44, got 2.96 .* check the cos"),
+    (_M_of(arm=DS.plant), _bounds_of(),
      r"M11 at q2 = pi/2 should be 2.48, got 12 .* constant part"),
-    (lambda q2: np.ones(3), EX1_RIGHT, r"M_of\(pi/2\) should have shape \(2, 2\), got shape \(3,\)"),
-    (lambda q2: 1 / 0, EX1_RIGHT, r"calling M_of raised ZeroDivisionError"),
-    (lambda q2: np.array([[1.0, 2.0], [0.0, 1.0]]), EX1_RIGHT, r"should be symmetric"),
-    (_M_of(), {"m11": (2.0, 3.44)}, r"keys 'm11', 'm12', 'm22', got \['m11'\]"),
-    (_M_of(), {**EX1_RIGHT, "m11": (1.52, 3.44)},
-     r"lower bound of M11, M_bounds\['m11'\]\[0\], should be 2, got 1.52 .* over all q2"),
-    (_M_of(), {**EX1_RIGHT, "m12": (0.8, 0.08)}, r"\(lower, upper\), got lower 0.8 > upper"),
-    (_M_of(), {**EX1_RIGHT, "m22": (0.32, 0.4)}, r"upper bound of M22, .* should be 0.32, got 0.4"),
+    (lambda q2: np.ones(3), _bounds_of(),
+     r"M_of\(pi/2\) should have shape \(2, 2\), got shape \(3,\)"),
+    (lambda q2: 1 / 0, _bounds_of(), r"calling M_of raised ZeroDivisionError"),
+    (lambda q2: np.array([[1.0, 2.0], [0.0, 1.0]]), _bounds_of(), r"should be symmetric"),
+    (_M_of(), _const({"m11": (2.0, 3.44)}), r"keys 'm11', 'm12', 'm22', got \['m11'\]"),
+    (_M_of(), _const(None), r"M_bounds_of\(-1.0472, 2.0944\) is None"),
+    (_M_of(), _bounds_of(full=True),
+     r"lower bound of M11, M_bounds_of\(-1.0472, 2.0944\)\['m11'\]\[0\], should be 2, got "
+     r"1.52 .* over all q2"),
+    (_M_of(), _bounds_of(interior=False),
+     r"upper bound of M11, .* should be 3.44, got 2.96 .* an end of the range"),
+    (_M_of(), _const({**EX1_RIGHT, "m12": (0.8, 0.08)}), r"\(lower, upper\), got lower 0.8 > upper"),
+    (_M_of(), _const({**EX1_RIGHT, "m22": (0.32, 0.4)}),
+     r"upper bound of M22, .* should be 0.32, got 0.4"),
 ], ids=["M_of-none", "bounds-none", "cos-term", "table2-arm", "shape", "raises", "asymmetric",
-        "keys", "full-range", "swapped", "m22"])
-def test_exercise1_rejects(M_of, bounds, match):
+        "keys", "returns-none", "full-range", "ends-only", "swapped", "m22"])
+def test_exercise1_rejects(M_of, bounds_of, match):
     with pytest.raises(ExerciseError, match=match):
-        ex.check_inertia_bounds(M_of, bounds)
+        ex.check_inertia_bounds(M_of, bounds_of)
+
+
+def test_exercise1_hidden_ranges_catch_typed_in_bounds():
+    """The notebook's bounds typed in as numbers pass the public test, not the hidden one."""
+    typed = _const(EX1_RIGHT)
+    ex.check_inertia_bounds(_M_of(), typed)
+    with pytest.raises(ExerciseError, match=r"Exercise 1: the lower bound of M11, "
+                                            r"M_bounds_of\(0.5, 2.5\)\['m11'\]\[0\], is not right"):
+        ex.check_inertia_bounds(_M_of(), typed, extra_ranges=ex.EX1_HIDDEN_RANGES, graded=True)
 
 
 def test_exercise_error_is_an_assertion_error():
@@ -225,47 +273,93 @@ A4 = ex.EX4_A
 P_RIGHT = ct.lyap(A4.T, np.eye(2))          # minimal-trace P: A^T P + P A = -I exactly
 
 
-def _gamma(P):
-    Q = -(A4.T @ P + P @ A4)
+def _gamma(P, A=A4):
+    Q = -(A.T @ P + P @ A)
     return np.linalg.eigvalsh(Q).min() / (2 * np.linalg.eigvalsh(P).max())
 
 
-def test_exercise4_accepts_the_picos_solution(capsys):
+def lyapunov_picos(A, eps):
     import picos as pc
 
-    A = pc.Constant("A", A4)
-    P = pc.SymmetricVariable("P", 2)
+    n = A.shape[0]
+    Ac = pc.Constant("A", A)
+    P = pc.SymmetricVariable("P", n)
     prob = pc.Problem()
     prob.set_objective("min", pc.trace(P))
-    prob.add_constraint(A.T * P + P * A << -pc.Constant(np.eye(2)))
-    prob.add_constraint(P >> ex.EX4_EPS * pc.Constant(np.eye(2)))
+    prob.add_constraint(Ac.T * P + P * Ac << -pc.Constant(np.eye(n)))
+    prob.add_constraint(P >> eps * pc.Constant(np.eye(n)))
     status = prob.solve(solver="cvxopt", primals=None).claimedStatus
-    assert status == "optimal"
     Pv = np.array(P.value)
+    return status, Pv, _gamma(Pv, A)
+
+
+def test_exercise4_accepts_the_picos_solution(capsys):
+    status, Pv, _ = lyapunov_picos(A4, ex.EX4_EPS)
+    assert status == "optimal"
     np.testing.assert_allclose(Pv, P_RIGHT, atol=1e-5)        # the LMI optimum is the Lyapunov P
-    ex.check_lyapunov_lmi(Pv, status, _gamma(Pv))
-    assert capsys.readouterr().out == "Exercise 4: correct\n"
+    ex.check_lyapunov_lmi(lyapunov_picos)
+    ex.check_lyapunov_lmi(lyapunov_picos, A=ex.EX4_HIDDEN_A, optimal=True)
+    assert capsys.readouterr().out == "Exercise 4: correct\n" * 2
+
+
+def test_exercise4_hidden_matrix_is_a_new_hurwitz_matrix():
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(ex.EX4_HIDDEN_A).real), [-3, -2, -1],
+                               rtol=1e-9)
+    assert ex.EX4_HIDDEN_A.shape != ex.EX4_A.shape
+
+
+def _answer(status="optimal", P=P_RIGHT, gamma=None):
+    def lyapunov_lmi(A, eps):
+        return status, P, _gamma(P) if gamma is None else gamma
+    return lyapunov_lmi
 
 
 P_WRONG = ct.lyap(A4, np.eye(2))             # solves A P + P A^T = -I: not a certificate for A
+LP, LQ = np.linalg.eigvalsh(P_RIGHT), np.linalg.eigvalsh(np.eye(2))  # Q = I at the optimum
 
 
-@pytest.mark.parametrize("P, status, gamma, match", [
-    (P_RIGHT, "infeasible", 0.1, r"lmi_status should be 'optimal'.* got 'infeasible'"),
-    (P_RIGHT, None, 0.1, r"lmi_status is None -- fill in the cell above"),
-    (None, "optimal", 0.1, r"P_lyap is None"),
-    (np.eye(3), "optimal", 0.1, r"P_lyap should have shape \(2, 2\), got shape \(3, 3\)"),
-    (np.array([[3.0, 1.0], [0.0, 1.5]]), "optimal", 0.1, r"P_lyap should be symmetric"),
-    (-P_RIGHT, "optimal", 0.1, r"P_lyap should be positive definite"),
-    (P_WRONG, "optimal", 0.1, r"A\^T P \+ P A should be negative definite.* lyap\(A.T, Q\)"),
-    (P_RIGHT, "optimal", None, r"gamma_bound is None"),
-    (P_RIGHT, "optimal", 0.5, r"gamma_bound should be lambda_min\(Q\) / \(2 lambda_max\(P\)\)"),
-    (P_RIGHT, "optimal", 1 / (2 * np.linalg.eigvalsh(P_RIGHT).min()), r"not the smallest"),
-], ids=["status", "status-none", "P-none", "shape", "asym", "negdef", "transposed", "gamma-none",
-        "gamma", "gamma-min"])
-def test_exercise4_rejects(P, status, gamma, match):
+@pytest.mark.parametrize("fn, match", [
+    (None, r"lyapunov_lmi is None -- fill in the cell above"),
+    (lambda A, eps: None, r"lyapunov_lmi\(A, 1e-06\) for A = .* is None"),
+    (lambda A, eps: (1, 2), r"should return a tuple \(status, P, gamma\), got tuple of length 2"),
+    (_answer(status="infeasible"), r"the status from .* should be 'optimal'.* got 'infeasible'"),
+    (_answer(status=None), r"the status from .* is None -- fill in the cell above"),
+    (_answer(P=np.eye(3), gamma=0.1), r"P from .* should have shape \(2, 2\), got shape \(3, 3\)"),
+    (_answer(P=np.array([[3.0, 1.0], [0.0, 1.5]]), gamma=0.1), r"P from .* should be symmetric"),
+    (_answer(P=-P_RIGHT, gamma=0.1), r"P from .* should be positive definite"),
+    (_answer(P=P_WRONG, gamma=0.1),
+     r"A\^T P \+ P A should be negative definite.* lyap\(A.T, Q\)"),
+    (_answer(gamma=None), None),
+    (_answer(gamma=0.5), r"gamma from .* should be lambda_min\(Q\) / \(2 lambda_max\(P\)\).*"
+                         r"eq. \(35\): lambda_min"),
+    (_answer(gamma=1 / (2 * LP.min())), r"not the smallest"),
+], ids=["none", "returns-none", "pair", "status", "status-none", "shape", "asym", "negdef",
+        "transposed", "right", "gamma", "gamma-min"])
+def test_exercise4_rejects(fn, match):
+    if match is None:
+        ex.check_lyapunov_lmi(fn)
+        return
     with pytest.raises(ExerciseError, match="Exercise 4: .*" + match):
-        ex.check_lyapunov_lmi(P, status, gamma)
+        ex.check_lyapunov_lmi(fn)
+
+
+def test_exercise4_without_the_factor_2_gets_the_factor_2_hint():
+    """gamma = lambda_min(Q) / lambda_max(P): right Q, right P, the 2 of eq. (35) left out."""
+    no_two = LQ.min() / LP.max()                               # 1 / 3.152 for P = lyap(A^T, I)
+    assert no_two == pytest.approx(2 * _gamma(P_RIGHT))
+    for graded in (False, True):
+        with pytest.raises(ExerciseError, match=r"Exercise 4: gamma from .* -- eq. \(35\) has a "
+                                                r"factor 2 in the denominator") as err:
+            ex.check_lyapunov_lmi(_answer(gamma=no_two), graded=graded)
+        assert "for your P" not in str(err.value)
+
+
+def test_exercise4_hidden_test_catches_a_P_typed_in_for_the_notebooks_A():
+    typed = _answer()                                    # right for EX4_A, whatever A it gets
+    ex.check_lyapunov_lmi(typed)
+    with pytest.raises(ExerciseError, match=r"P from lyapunov_lmi\(A, 1e-06\) for A = \[\[0, 1, "
+                                            r"0\].* should have shape \(3, 3\)"):
+        ex.check_lyapunov_lmi(typed, A=ex.EX4_HIDDEN_A, optimal=True, graded=True)
 
 
 def test_exercise4_matrix_is_hurwitz_and_the_wrong_P_is_positive_definite():
@@ -283,9 +377,9 @@ def traj():
     return ex.exercise5_trajectory(DS)
 
 
-def _h_min_by_loop(traj):
+def _h_min_by_loop(traj, kp=(5.0, 5.0), c=(5.0, 5.0), m_up=(14.0, 1.0)):
     """Condition (18) evaluated sample by sample with scalars (independent of the vector code)."""
-    m_up, m_lo, m12 = (14.0, 1.0), (10.0, 1.0), 2.0   # Table 2 over all q2 (SPEC)
+    m_lo, m12 = (10.0, 1.0), 2.0   # Table 2 over all q2 (SPEC)
     L = m2 = 1.0
     out = [0.0, 0.0]
     for k in range(traj.t.size):
@@ -295,17 +389,31 @@ def _h_min_by_loop(traj):
         f = (0.1 * w1 + 0.1 * np.sign(w1), 0.1 * w2 + 0.1 * np.sign(w2))
         for i in range(2):
             j = 1 - i
-            rhs = m_up[i] * (5.0 * abs(traj.de[k, i]) + abs(traj.ddqd[k, i])
+            rhs = m_up[i] * (c[i] * abs(traj.de[k, i]) + abs(traj.ddqd[k, i])
                              + (abs(n[i]) + abs(f[i]) + m12 * abs(traj.ddq[k, j])) / m_lo[i])
-            out[i] = max(out[i], rhs - 5.0 * abs(traj.e[k, i]))
+            out[i] = max(out[i], rhs - kp[i] * abs(traj.e[k, i]))
     return np.array(out)
+
+
+def _smallest(fn=_h_min_by_loop, **kw):
+    return lambda traj, kp, c: fn(traj, kp, c, **kw)
 
 
 def test_exercise5_accepts_and_matches_a_scalar_loop(traj, capsys):
     h = _h_min_by_loop(traj)
     np.testing.assert_allclose(h, [245.14, 31.30], atol=0.01)
-    ex.check_smallest_h(h, False, data=DS)  # h = 55 < 245: (18) fails in the reaching phase
-    assert capsys.readouterr().out == "Exercise 5: correct\n"
+    ex.check_smallest_h(_smallest(), False, data=DS)  # h = 55 < 245: (18) fails in the reaching phase
+    ex.check_smallest_h(_smallest(), False, data=DS, hidden=True)
+    assert capsys.readouterr().out == "Exercise 5: correct\n" * 2
+
+
+def test_exercise5_starts_off_the_reference_by_the_stated_offset(traj):
+    """q(0) = qd(0) + EX5_START_OFFSET, qd(0) = (o1, o2 + a2) of eq. (67), at rest."""
+    r = DS.reference
+    qd0 = np.array([r.o1, r.o2 + r.a2])
+    np.testing.assert_allclose(ex.exercise5_q0(DS), qd0 + ex.EX5_START_OFFSET, atol=1e-15)
+    np.testing.assert_allclose(traj.q[0], qd0 + ex.EX5_START_OFFSET, atol=1e-15)
+    np.testing.assert_allclose(traj.dq[0], 0.0, atol=0)
 
 
 def test_exercise5_trajectory_is_read_only_and_consistent(traj):
@@ -320,24 +428,53 @@ def test_exercise5_trajectory_is_read_only_and_consistent(traj):
     ("own_ddq", r"other joint's acceleration"),
     ("no_inverse", r"divided by m_ii\^-"),
     ("lower_outside", r"multiplied by the upper bound m_ii\^\+"),
+    ("no_upper", r"multiplied by m_ii\^\+ \(the factor in front is missing\)"),
 ])
 def test_exercise5_rejects_typical_mistakes(traj, variant, match):
     h = ex.h_min_condition18(traj, DS.plant, (5.0, 5.0), (5.0, 5.0), variant)
-    with pytest.raises(ExerciseError, match=r"Exercise 5: h_min\[\d\] \(joint \d\) \[N m\] should be .*"
-                                            + match):
-        ex.check_smallest_h(h, True, data=DS)
+    with pytest.raises(ExerciseError, match=r"Exercise 5: smallest_h\(traj, kp=\(5.0, 5.0\), "
+                                            r"c=\(5.0, 5.0\)\)\[\d\] \(joint \d\) \[N m\] "
+                                            r"should be .*" + match):
+        ex.check_smallest_h(_const(h), True, data=DS)
+
+
+def test_exercise5_without_the_upper_bound_factor_gets_that_hint(traj):
+    """The scalar loop with m_ii^+ = 1: the student left the factor in front of the bracket out.
+
+    Joint 1 differs (m11^+ = 14); joint 2's m22^+ is 1, so its value is right.
+    """
+    h = _h_min_by_loop(traj, m_up=(1.0, 1.0))
+    right = _h_min_by_loop(traj)
+    assert h[0] < right[0] / 5 and h[1] == pytest.approx(right[1], rel=1e-9)
+    for graded in (False, True):
+        with pytest.raises(ExerciseError, match=r"\[0\] \(joint 1\) .* -- the whole bracket of "
+                                                r"\(18\) is multiplied by m_ii\^\+ ") as err:
+            ex.check_smallest_h(_smallest(m_up=(1.0, 1.0)), False, data=DS, graded=graded)
+        assert "take the maximum over all samples" not in str(err.value)
+
+
+def test_exercise5_hidden_case_catches_typed_in_numbers(traj):
+    typed = _const(_h_min_by_loop(traj))
+    ex.check_smallest_h(typed, False, data=DS)
+    with pytest.raises(ExerciseError, match=r"smallest_h\(traj, kp=\(20.0, 2.0\), c=\(3.0, 8.0\)\) "
+                                            r"on a run from q\(0\) - qd\(0\) = \(0.08, -0.03\) "
+                                            r"rad\[0\] \(joint 1\) \[N m\] is not right"):
+        ex.check_smallest_h(typed, False, data=DS, hidden=True, graded=True)
 
 
 def test_exercise5_rejects_wrong_flag_and_shapes(traj):
     h = _h_min_by_loop(traj)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be False: the paper's h"):
-        ex.check_smallest_h(h, True, data=DS)
-    with pytest.raises(ExerciseError, match=r"h_min should have shape \(2,\), got shape \(\)"):
-        ex.check_smallest_h(36.0, True, data=DS)
-    with pytest.raises(ExerciseError, match=r"h_min\[0\] \(joint 1\) \[N m\] should be 245.14"):
-        ex.check_smallest_h(h * [1.01, 1.0], True, data=DS)
+        ex.check_smallest_h(_const(h), True, data=DS)
+    with pytest.raises(ExerciseError, match=r"smallest_h\(.*\) should have shape \(2,\), got "
+                                            r"shape \(\)"):
+        ex.check_smallest_h(_const(36.0), True, data=DS)
+    with pytest.raises(ExerciseError, match=r"\[0\] \(joint 1\) \[N m\] should be 245.14"):
+        ex.check_smallest_h(_const(h * [1.01, 1.0]), True, data=DS)
     with pytest.raises(ExerciseError, match=r"h_paper_enough should be True or False"):
-        ex.check_smallest_h(h, "yes", data=DS)
+        ex.check_smallest_h(_const(h), "yes", data=DS)
+    with pytest.raises(ExerciseError, match=r"smallest_h is still \.\.\. -- fill in"):
+        ex.check_smallest_h(..., ..., data=DS)
 
 
 # --------------------------------------------------------------------------------------------
@@ -378,12 +515,27 @@ def test_exercise6_rejects_phi(phi, match):
 
 def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
     rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6], data=DS))
-    with pytest.raises(ExerciseError, match=r"rms_choice, the max over both joints"):
+    with pytest.raises(ExerciseError, match=r"rms_choice, the max over both joints.* -- simulate"):
         ex.check_boundary_layer(0.6, rms * 1.05, chat, data=DS)
     with pytest.raises(ExerciseError, match=r"chat_choice, the max over both joints .* should be 738.7"):
         ex.check_boundary_layer(0.6, rms, chat / 2, data=DS)
     with pytest.raises(ExerciseError, match=r"chat_choice is None"):
         ex.check_boundary_layer(0.6, rms, None, data=DS)
+
+
+@pytest.mark.parametrize("graded", [False, True])
+def test_exercise6_rms_in_mrad_is_recognised_as_a_unit_slip(graded):
+    """RMS 1.67 mrad reported as 1.67 (mrad instead of rad): the factor 1000 is named."""
+    rms, chat = (a[0] for a in ex.boundary_layer_metrics([0.6], data=DS))
+    in_mrad = round(rms * 1e3, 2)                          # what a student prints and copies
+    assert 1.6 < in_mrad < 1.7
+    with pytest.raises(ExerciseError, match=r"Exercise 6: rms_choice, .* -- that is the RMS error "
+                                            r"in mrad: report it in rad") as err:
+        ex.check_boundary_layer(0.6, in_mrad, chat, data=DS, graded=graded)
+    assert ("should be" in str(err.value)) is not graded
+    with pytest.raises(ExerciseError, match=r"chat_choice, .* -- that is the chattering index in "
+                                            r"kN m/s"):
+        ex.check_boundary_layer(0.6, rms, chat / 1e3, data=DS, graded=graded)
 
 
 # --------------------------------------------------------------------------------------------
@@ -405,18 +557,22 @@ def test_exercise6_rejects_metrics_that_do_not_match_the_resimulation():
     (lambda: ex.boundary_layer_metrics(["a"], data=DS), r"phis must be a number or a 1-D sequence of "
                                                r"numbers > 0 \[rad/s\], got \['a'\]"),
     (lambda: ex.boundary_layer_metrics([[0.05, 0.1]], data=DS), r"phis must be .* got shape \(1, 2\)"),
-    (lambda: ex.check_inertia_bounds(_M_of(), {}, arm=3), "arm must be a Plant, got int"),
-    (lambda: ex.check_inertia_bounds(_M_of(), {}, q2_range=(1.0,)),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), arm=3), "arm must be a Plant, got int"),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), q2_range=(1.0,)),
      r"q2_range must be a pair \(low, high\)"),
-    (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, eps=-1.0),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_ranges=[(2.0, 1.0)]),
+     r"q2_range must be finite with low <= high"),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_points=-1),
+     r"extra_points must be an integer >= 0, got -1"),
+    (lambda: ex.check_lyapunov_lmi(lyapunov_picos, eps=-1.0),
      "eps must be a finite number > 0, got -1.0"),
-    (lambda: ex.check_lyapunov_lmi(np.eye(2), "optimal", 1.0, A=np.ones(3)),
+    (lambda: ex.check_lyapunov_lmi(lyapunov_picos, A=np.ones(3)),
      r"A must be a finite square matrix, got shape \(3,\)"),
-    (lambda: ex.check_smallest_h([1.0, 1.0], True, traj=3, data=DS), "traj must be a Trajectory"),
+    (lambda: ex.exercise5_trajectory(DS, law=3), "law must be a ProposedController, got int"),
 ], ids=["seed-neg", "seed-float", "rtol", "atol", "reference", "phis-str", "phis-2d", "arm",
-        "q2-range", "eps", "A-shape", "traj"])
+        "q2-range", "q2-order", "extra-points", "eps", "A-shape", "law"])
 def test_checker_arguments_are_validated(call, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         call()
 
 

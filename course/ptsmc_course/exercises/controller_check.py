@@ -11,6 +11,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import Controller
 from ptsmc_course.exercises.feedback import Feedback, close, fmt
 
@@ -42,15 +43,15 @@ def random_states(rng: np.random.Generator, n: int):
 
 def _check_options(n_checks, seed, rtol, atol, reference):
     if isinstance(n_checks, bool) or not isinstance(n_checks, int) or n_checks < 2:
-        raise ValueError(f"n_checks must be an integer >= 2, got {n_checks!r}")
+        raise InputError(f"n_checks must be an integer >= 2, got {n_checks!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
     for tol_name, tol in (("rtol", rtol), ("atol", atol)):
         if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating) \
                 or not (math.isfinite(tol) and tol >= 0):
-            raise ValueError(f"{tol_name} must be a finite number >= 0, got {tol!r}")
+            raise InputError(f"{tol_name} must be a finite number >= 0, got {tol!r}")
     if not (isinstance(reference, Controller) or callable(reference)):
-        raise ValueError(f"reference must be a Controller or a callable "
+        raise InputTypeError(f"reference must be a Controller or a callable "
                          f"(t, q, dq, qd, dqd, ddqd) -> tau, got {type(reference).__name__}")
 
 
@@ -88,7 +89,7 @@ def check_controller(fn: Callable, reference, *, n_checks: int = 200, seed: int 
     ExerciseError
         ``fn`` is a stub, not callable, raises, returns a wrong shape (the message names the
         expected shape), or a wrong torque.
-    ValueError
+    InputError
         A bad option (``n_checks`` < 2, a negative seed or tolerance, a bad ``reference``).
     """
     fb = Feedback(exercise, graded)

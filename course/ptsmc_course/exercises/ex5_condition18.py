@@ -7,15 +7,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ptsmc.errors import InputTypeError
+from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.plant import InertiaBounds, Plant
-from ptsmc_course.exercises.feedback import RTOL, Feedback, close
+from ptsmc_course.exercises.feedback import RTOL, Feedback, close, fmt
 from ptsmc_course.exercises.problems import proposed_gains
 
-__all__ = ["EX5_Q0", "Trajectory", "exercise5_trajectory", "h_min_condition18",
-           "check_smallest_h"]
+__all__ = ["EX5_START_OFFSET", "EX5_HIDDEN_OFFSET", "EX5_HIDDEN_LAW", "Trajectory",
+           "exercise5_q0", "exercise5_trajectory", "h_min_condition18", "check_smallest_h"]
 
-#: initial angles of the recorded closed loop [rad]: at rest, 0.05 rad off qd(0) = (0.3, 0.4)
-EX5_Q0 = (0.25, 0.45)
+#: where the recorded closed loop starts, q(0) - qd(0) [rad], at rest: 0.05 rad off the
+#: reference on each joint (in opposite directions), so that the error terms of (18) (kp |e|,
+#: c |e'|) are not negligible next to the reference's acceleration; q(0) itself is computed
+#: from the data set's reference (:func:`exercise5_q0`)
+EX5_START_OFFSET = (-0.05, 0.05)
+#: the autograder's hidden case, which the notebook never shows: another start and another law
+#: (a stiffer joint 1, a softer joint 2, other slopes) on the same arm and task
+EX5_HIDDEN_OFFSET = (0.08, -0.03)
+EX5_HIDDEN_LAW = ProposedController(kp=(20.0, 2.0), h=(80.0, 30.0), c=(3.0, 8.0), phi=0.05)
 
 
 @dataclass(frozen=True)
@@ -42,31 +51,56 @@ class Trajectory:
         return self.dqd - self.dq
 
 
-@functools.lru_cache(maxsize=4)
-def exercise5_trajectory(data) -> Trajectory:
-    """Simulate exercise 5's trajectory: proposed law (Remark 3), nominal scenario, 0-5 s, 10 ms.
+def exercise5_q0(data, offset=EX5_START_OFFSET) -> tuple[float, float]:
+    """Return exercise 5's initial angles [rad]: the reference at t = 0 plus ``offset``.
+
+    Parameters
+    ----------
+    data : ptsmc.problem.dataset.Dataset
+        Its ``nominal`` scenario gives the reference of eq. (67).
+    offset : pair of float
+        q(0) - qd(0) [rad] (default :data:`EX5_START_OFFSET`).
+
+    Returns
+    -------
+    tuple of float
+        (q1(0), q2(0)) [rad]; (0.25, 0.45) for the packaged data.
+    """
+    qd0, _, _ = data.scenario("nominal").reference(0.0)
+    return tuple(float(a + b) for a, b in zip(np.asarray(qd0, float), offset, strict=True))
+
+
+@functools.lru_cache(maxsize=8)
+def exercise5_trajectory(data, offset=EX5_START_OFFSET, law=None) -> Trajectory:
+    """Simulate exercise 5's trajectory: the proposed law, nominal scenario, 0-5 s, every 10 ms.
 
     Simulated with :func:`ptsmc.simulation.simulate.simulate` (RK4, dt = 1 ms) on the data
-    set's arm from rest at ``q0 = EX5_Q0`` (0.05 rad off the reference, so the kp |e| term of
-    (18) matters); accelerations from :meth:`Plant.forward_dynamics` with the recorded torque.
+    set's arm from rest at :func:`exercise5_q0` ``(data, offset)``; accelerations from
+    :meth:`Plant.forward_dynamics` with the recorded torque.
 
     Parameters
     ----------
     data : ptsmc.problem.dataset.Dataset
         Plant, proposed gains and the ``nominal`` scenario (with its reference).
+    offset : pair of float
+        q(0) - qd(0) [rad] (default :data:`EX5_START_OFFSET`).
+    law : ProposedController, optional
+        The law to simulate; default the data set's (Remark 3).
 
     Returns
     -------
     Trajectory
         Read-only arrays.
     """
-    from ptsmc.problem.controllers import ProposedController
     from ptsmc.simulation.rows import make_rows
     from ptsmc.simulation.simulate import simulate
 
     sc = data.scenario("nominal")
-    res = simulate(make_rows([ProposedController(**proposed_gains(data))], [sc], data.plant),
-                   record_every=10, q0=EX5_Q0, dq0=(0.0, 0.0))
+    ctrl = ProposedController(**proposed_gains(data)) if law is None else law
+    if not isinstance(ctrl, ProposedController):
+        raise InputTypeError(f"law must be a ProposedController, got {type(ctrl).__name__}")
+    res = simulate(make_rows([ctrl], [sc], data.plant), record_every=10,
+                   q0=exercise5_q0(data, offset), dq0=(0.0, 0.0))
     q, dq, tau = res.q[0], res.dq[0], res.tau[0]
     ddq = data.plant.forward_dynamics(q, dq, tau)
     qd, dqd, ddqd = sc.reference(res.t)
@@ -83,17 +117,19 @@ def _rhs(traj: Trajectory, plant: Plant, bounds: InertiaBounds, kp, c,
     ``variant`` names a typical mistake (for hints only), made by feeding
     :func:`ptsmc.analysis.theorem1.condition18_rhs` the wrong ingredient: ``no_kp`` (kp = 0),
     ``own_ddq`` (the joint's own acceleration as the coupling term), ``no_inverse`` (no
-    division by m_ii^-), ``lower_outside`` (m_ii^- in front of the bracket).
+    division by m_ii^-), ``lower_outside`` (m_ii^- in front of the bracket), ``no_upper`` (no
+    m_ii^+ in front of the bracket).
     """
     from ptsmc.analysis.theorem1 import condition18_rhs
 
     ddq = traj.ddq[:, ::-1] if variant == "own_ddq" else traj.ddq
-    if variant == "no_inverse":
-        bounds = InertiaBounds(m11=(1.0, bounds.m11[1]), m12=bounds.m12, m22=(1.0, bounds.m22[1]),
-                               q2_range=bounds.q2_range)
-    elif variant == "lower_outside":
-        bounds = InertiaBounds(m11=(bounds.m11[0],) * 2, m12=bounds.m12, m22=(bounds.m22[0],) * 2,
-                               q2_range=bounds.q2_range)
+    lo, hi = (bounds.m11[0], bounds.m22[0]), (bounds.m11[1], bounds.m22[1])
+    front, below = {"no_inverse": (hi, (1.0, 1.0)), "lower_outside": (lo, lo),
+                    "no_upper": ((1.0, 1.0), lo)}.get(variant, (hi, lo))
+    # condition18_rhs reads m_ii^+ (the factor in front) from the upper and m_ii^- (the divisor)
+    # from the lower ends of the diagonal bounds; m12 stays
+    bounds = InertiaBounds(m11=(below[0], front[0]), m12=bounds.m12, m22=(below[1], front[1]),
+                           q2_range=bounds.q2_range)
     return condition18_rhs(traj.q, traj.dq, ddq, traj.ddqd, traj.e, traj.de, plant=plant,
                            kp=(0.0, 0.0) if variant == "no_kp" else kp, c=c, bounds=bounds)
 
@@ -125,12 +161,36 @@ _HINTS = {
     "own_ddq": "the coupling term uses the other joint's acceleration q_j'', j != i",
     "no_inverse": "the coupling torques n_i + f_i + m_ij^+ |q_j''| are divided by m_ii^-",
     "lower_outside": "the bracket of (18) is multiplied by the upper bound m_ii^+",
+    "no_upper": "the whole bracket of (18) is multiplied by m_ii^+ (the factor in front is "
+                "missing)",
 }
 
 
-def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *, data,
+def _check_case(fb: Feedback, smallest_h, traj: Trajectory, plant: Plant, law, label: str):
+    """Compare ``smallest_h(traj, kp, c)`` with the package on one trajectory; return it."""
+    kp, c = tuple(float(v) for v in law.kp), tuple(float(v) for v in law.c)
+    call = f"smallest_h(traj, kp={kp}, c={c}){label}"
+    got = fb.array(call, fb.call("smallest_h", smallest_h, traj, kp, c, where=f"as {call}"),
+                   shape=(2,), expect="an array of shape (2,) [N m]")
+    want = h_min_condition18(traj, plant, kp, c)
+    for i in range(2):
+        if close(got[i], want[i]):
+            continue
+        hint = ("take the maximum over all samples of the right side minus kp_i |e_i|, and "
+                "at least 0")
+        for v, text in _HINTS.items():
+            alt = h_min_condition18(traj, plant, kp, c, v)[i]
+            if not close(alt, want[i]) and close(got[i], alt):
+                hint = text
+                break
+        fb.fail(f"{call}[{i}] (joint {i + 1}) [N m]", want=want[i], got=got[i],
+                hint=f"{hint} (rtol {RTOL:g})")
+    return want
+
+
+def check_smallest_h(smallest_h, h_paper_enough, *, data, hidden: bool = False,
                      graded: bool = False) -> None:
-    """Exercise 5: ``h_min`` is the smallest h (per joint) meeting condition (18) on ``traj``.
+    """Exercise 5: ``smallest_h(traj, kp, c)`` is the smallest h per joint meeting (18) on traj.
 
     Condition (18), with the Table 2 inertia bounds of Assumption 1 over all q2 and the Coriolis,
     friction and acceleration terms evaluated on the trajectory::
@@ -141,46 +201,39 @@ def check_smallest_h(h_min, h_paper_enough, traj: Trajectory | None = None, *, d
 
     Parameters
     ----------
-    h_min : array_like, shape (2,)
-        Smallest h_1, h_2 [N m] (the supremum of the strict inequality).
+    smallest_h : callable ``smallest_h(traj, kp, c) -> array_like, shape (2,)``
+        Smallest h_1, h_2 [N m] (the supremum of the strict inequality) on a
+        :class:`Trajectory` of the data set's arm, for the law's gains ``kp`` [N m/rad] and
+        ``c`` [1/s] (pairs).
     h_paper_enough : bool
-        Whether the paper's h (Remark 3) meets the condition on the whole trajectory.
-    traj : Trajectory, optional
-        Default :func:`exercise5_trajectory` ``(data)``.
+        Whether the paper's h (Remark 3) meets the condition on the notebook's trajectory.
     data : ptsmc.problem.dataset.Dataset
         The arm (its inertia bounds, N and F) and the proposed gains.
+    hidden : bool
+        Also check ``smallest_h`` on the hidden case (:data:`EX5_HIDDEN_OFFSET`,
+        :data:`EX5_HIDDEN_LAW`), the autograder's hidden test.
     graded : bool
         Graded mode: the hint, not the expected value.
 
     Raises
     ------
     ExerciseError
-        ``h_min`` off by more than rtol 1e-6, or a wrong ``h_paper_enough``.
+        A value off by more than rtol 1e-6, or a wrong ``h_paper_enough``.
     """
     fb = Feedback(5, graded)
-    traj = exercise5_trajectory(data) if traj is None else traj
-    if not isinstance(traj, Trajectory):
-        raise ValueError(f"traj must be a Trajectory (see exercise5_trajectory), got "
-                         f"{type(traj).__name__}")
     plant = data.plant
-    g = proposed_gains(data)
-    got = fb.array("h_min", h_min, shape=(2,), expect="an array of shape (2,) [N m]")
-    want = h_min_condition18(traj, plant, g["kp"], g["c"])
-    for i in range(2):
-        if close(got[i], want[i]):
-            continue
-        hint = "take the maximum over all samples of the right side minus kp_i |e_i|"
-        for v, text in _HINTS.items():
-            alt = h_min_condition18(traj, plant, g["kp"], g["c"], v)[i]
-            if not close(alt, want[i]) and close(got[i], alt):
-                hint = text
-                break
-        fb.fail(f"h_min[{i}] (joint {i + 1}) [N m]", want=want[i], got=got[i],
-                hint=f"{hint} (rtol {RTOL:g})")
+    fb.given("smallest_h", smallest_h, "a function smallest_h(traj, kp, c) returning 2 gains")
+    paper = ProposedController(**proposed_gains(data))
+    want = _check_case(fb, smallest_h, exercise5_trajectory(data), plant, paper, "")
+    if hidden:
+        traj = exercise5_trajectory(data, EX5_HIDDEN_OFFSET, EX5_HIDDEN_LAW)
+        _check_case(fb, smallest_h, traj, plant, EX5_HIDDEN_LAW,
+                    f" on a run from q(0) - qd(0) = {EX5_HIDDEN_OFFSET} rad")
     enough = fb.boolean("h_paper_enough", h_paper_enough)
-    truth = bool(np.all(np.asarray(g["h"]) > want))
+    truth = bool(np.all(np.asarray(paper.h) > want))
     if enough != truth:
         fb.fail("h_paper_enough", want=truth, got=enough,
-                why=f": the paper's h = {g['h']} vs the smallest h = {np.round(want, 6).tolist()} N m",
-                hint="compare the paper's h with your h_min, joint by joint")
+                why=f": the paper's h = {fmt(np.asarray(paper.h))} vs the smallest h = "
+                    f"{fmt(want)} N m",
+                hint="compare the paper's h with h_min, joint by joint")
     fb.ok()

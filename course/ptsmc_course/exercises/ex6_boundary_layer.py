@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ptsmc.errors import InputError
 from ptsmc_course.exercises.feedback import Feedback, close
 from ptsmc_course.exercises.problems import proposed_gains
 
@@ -18,6 +19,19 @@ EX6_CHATTERING_MAX = 1000.0
 EX6_SEED = 0
 #: tolerance between the student's reported metrics and the checker's re-simulation
 EX6_METRIC_RTOL = 0.02
+
+
+#: unit slips of the reported metrics: (factor on the right value, hint)
+_UNIT_SLIPS = {
+    "rms_choice": ((1e3, "that is the RMS error in mrad: report it in rad, as .metric('rms') "
+                         "gives it"),
+                   (1e-3, "that is the RMS error divided by 1000: report it in rad, as "
+                          ".metric('rms') gives it")),
+    "chat_choice": ((1e-3, "that is the chattering index in kN m/s: report it in N m/s, as "
+                           ".metric('chattering') gives it"),
+                    (1e3, "that is the chattering index times 1000: report it in N m/s, as "
+                          ".metric('chattering') gives it")),
+}
 
 
 def _controller(data, phi: float):
@@ -55,10 +69,10 @@ def boundary_layer_metrics(phis, seed: int = EX6_SEED, *, data) -> tuple[np.ndar
     try:
         arr = np.atleast_1d(np.asarray(phis, dtype=float))
     except (TypeError, ValueError):
-        raise ValueError(f"phis must be a number or a 1-D sequence of numbers > 0 [rad/s], "
+        raise InputError(f"phis must be a number or a 1-D sequence of numbers > 0 [rad/s], "
                          f"got {phis!r}") from None
     if arr.ndim != 1:
-        raise ValueError(f"phis must be a number or a 1-D sequence, got shape {arr.shape}")
+        raise InputError(f"phis must be a number or a 1-D sequence, got shape {arr.shape}")
     sc = data.scenario("noise")
     rms, chat = np.empty(arr.size), np.empty(arr.size)
     for k, phi in enumerate(float(p) for p in arr):
@@ -126,8 +140,12 @@ def check_boundary_layer(phi_choice, rms_choice, chat_choice, *, data, seed: int
                                     ("chat_choice", chat_choice, chat, "N m/s")):
         v = fb.scalar(name, value, unit)
         if not close(v, want, rtol=EX6_METRIC_RTOL):
+            hint = (f"simulate the 'noise' scenario with seed {EX6_SEED} and take "
+                    f".metric(...).max() over both joints")
+            for factor, slip in _UNIT_SLIPS[name]:
+                if close(v, factor * want, rtol=EX6_METRIC_RTOL):
+                    hint = slip
+                    break
             fb.fail(f"{name}, the max over both joints for phi = {phi:g} [{unit}],", want=want,
-                    got=v,
-                    hint=f"simulate the 'noise' scenario with seed {EX6_SEED} and take "
-                         f".metric(...).max() over both joints (rtol {EX6_METRIC_RTOL:g})")
+                    got=v, hint=f"{hint} (rtol {EX6_METRIC_RTOL:g})")
     fb.ok()

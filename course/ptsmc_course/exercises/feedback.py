@@ -24,6 +24,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ptsmc.errors import InputError
+
 __all__ = ["ExerciseError", "Feedback", "fmt", "close", "RTOL", "ATOL"]
 
 #: default relative tolerance of the numeric comparisons (stated in each exercise's text)
@@ -114,9 +116,9 @@ class Feedback:
 
     def __init__(self, number: int, graded: bool = False):
         if isinstance(number, bool) or not isinstance(number, int) or number < 1:
-            raise ValueError(f"number must be an integer >= 1, got {number!r}")
+            raise InputError(f"number must be an integer >= 1, got {number!r}")
         if not isinstance(graded, bool | np.bool_):
-            raise ValueError(f"graded must be True or False, got {graded!r}")
+            raise InputError(f"graded must be True or False, got {graded!r}")
         self.number = number
         self.graded = bool(graded)
 

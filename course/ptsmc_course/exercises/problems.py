@@ -7,6 +7,7 @@ as ``data``; nothing of the paper is typed here.
 
 from __future__ import annotations
 
+from ptsmc.errors import InputTypeError
 from ptsmc.problem.controllers import ProposedController
 
 __all__ = ["proposed_gains"]
@@ -26,7 +27,7 @@ def proposed_gains(data) -> dict:
     """
     ctrl = data.controller("proposed")
     if not isinstance(ctrl, ProposedController):
-        raise ValueError(f"the data set's 'proposed' controller is a {type(ctrl).__name__}, "
+        raise InputTypeError(f"the data set's 'proposed' controller is a {type(ctrl).__name__}, "
                          f"not a ProposedController")
     return {"kp": tuple(float(v) for v in ctrl.kp), "h": tuple(float(v) for v in ctrl.h),
             "c": tuple(float(v) for v in ctrl.c), "phi": float(ctrl.phi)}
