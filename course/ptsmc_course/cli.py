@@ -14,6 +14,7 @@ import importlib.util
 from pathlib import Path
 
 from ptsmc.cli.args import check_output
+from ptsmc.errors import InputError
 
 __all__ = ["register_edition", "register_book", "main"]
 
@@ -23,8 +24,9 @@ def _edition(args: argparse.Namespace) -> int:
 
     check_output(args.out, "--out", folder=True)
     if importlib.util.find_spec("otter") is None:
-        raise ValueError("otter-grader is not installed (python -m pip install ./course)")
-    paths = student_edition(args.src, args.out)
+        raise InputError("otter-grader is not installed (python -m pip install ./course)")
+    paths = student_edition(args.src, args.out, source=args.source,
+                            install_from=args.install_from)
     out = Path(args.out)
     n_student = sum(1 for p in paths if p.parent == out / "student")
     print(f"wrote {n_student} student notebook(s) to {out / 'student'} and "
@@ -36,8 +38,8 @@ def register_edition(subparsers) -> None:
     """Add the ``student-edition`` sub-command to an argparse ``subparsers`` object.
 
     Runs ``otter assign`` on every otter master notebook of ``--src`` (see
-    :mod:`ptsmc_course.edition`). It takes no ``--data``: it transforms notebooks and computes
-    nothing.
+    :mod:`ptsmc_course.edition`), with the wheels of ``--source`` in each autograder. It takes no
+    ``--data``: it transforms notebooks and computes nothing.
 
     Parameters
     ----------
@@ -49,6 +51,13 @@ def register_edition(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder (not the source folder)")
     p.add_argument("--src", default="notebooks",
                    help="solution-edition folder or notebook (default: ./notebooks)")
+    p.add_argument("--source", default=None,
+                   help="the ptsmc repository whose wheels the autograders install (default: the "
+                        "checkout the installed ptsmc comes from)")
+    p.add_argument("--install-from", default=None, metavar="PIP_ARGS",
+                   help="pip arguments that install ptsmc and the course; every student notebook "
+                        "then starts with a cell that installs them where they are missing "
+                        "(Colab)")
     p.set_defaults(func=_edition)
 
 
@@ -57,7 +66,7 @@ def _book(args: argparse.Namespace) -> int:
 
     check_output(args.out, "--out", folder=True)
     index = build_book(args.out, src=args.src, book=args.book, readme=args.readme,
-                       claims=args.claims)
+                       claims=args.claims, guide=args.guide, edition=args.edition)
     print(f"wrote the book to {args.out} (open {index})")
     return 0
 
@@ -65,8 +74,9 @@ def _book(args: argparse.Namespace) -> int:
 def register_book(subparsers) -> None:
     """Add the ``book`` sub-command to an argparse ``subparsers`` object.
 
-    Renders the notebooks from their stored outputs (no re-execution), the README and the claims
-    ledger with Sphinx + myst-nb; see :mod:`ptsmc_course.book`.
+    Renders the notebooks from their stored outputs (no re-execution), the README, the course
+    guide and the claims ledger with Sphinx + myst-nb; ``--edition student`` shows the exercise
+    notebooks as the student edition has them; see :mod:`ptsmc_course.book`.
 
     Parameters
     ----------
@@ -81,6 +91,11 @@ def register_book(subparsers) -> None:
     p.add_argument("--readme", default="README.md", help="README page (default: ./README.md)")
     p.add_argument("--claims", default="data/results/claims.txt",
                    help="claims ledger page (default: ./data/results/claims.txt)")
+    p.add_argument("--guide", default="course/README.md",
+                   help="course guide page (default: ./course/README.md)")
+    p.add_argument("--edition", choices=("instructor", "student"), default="instructor",
+                   help="instructor: the exercises with their solutions (default); student: the "
+                        "exercises as the student edition has them, no solution, no hidden test")
     p.set_defaults(func=_book)
 
 

@@ -338,8 +338,9 @@ def test_notebook_06_functions_follow_the_data(ds):
 def test_notebook_07_functions_follow_the_data(ds):
     traj = exercises.exercise5_trajectory(ds)
     np.testing.assert_allclose(traj.qd[0], hand_reference(0.0)[0], atol=1e-12)
-    # exercise 5 starts from rest at EX5_Q0: q''(0) = M(q0)^-1 tau(0) with the edited m1 and kp
-    q0 = np.array(exercises.EX5_Q0)
+    # exercise 5 starts from rest 0.05 rad off the reference: q''(0) = M(q0)^-1 tau(0) with the
+    # edited m1 and kp
+    q0 = np.array(exercises.exercise5_q0(ds))
     qd, dqd, _ = hand_reference(0.0)
     e = qd - q0
     tau0 = KP * e + 55.0 * np.clip((dqd + 5.0 * e) / 0.05, -1.0, 1.0)
