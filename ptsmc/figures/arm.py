@@ -17,14 +17,23 @@ __all__ = [
 ]
 
 
+#: the animation's width [in]: at the least resolution, ANIMATION_MIN_DPI, 480 px, readable in
+#: the book (the frames are PNG images of fixed size)
+ANIMATION_WIDTH = 4.8
+#: the least resolution of the animation's frames [dots per inch]
+ANIMATION_MIN_DPI = 100
+
+
 def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: float = 3.0,
-                  dpi: int = 64, title: str | None = None):
+                  dpi: int = ANIMATION_MIN_DPI, title: str | None = None):
     r"""Animate the arm of eq. (66) following the reference: a simulated row, frame by frame.
 
     Each frame draws the arm at the simulated q(t) (dark, solid), the arm at the desired qd(t) of
-    eq. (67) (light grey, under it) and the tip's path so far. Forward kinematics as in
-    :func:`schematic_figure`. Embed it in a notebook with ``HTML(anim.to_jshtml())``: it then plays
-    in a static view (GitHub, a static book) without a kernel.
+    eq. (67) (light grey, under it) and the tip's path so far; the legend sits under the axes,
+    clear of the arm. Forward kinematics as in :func:`schematic_figure`. Embed it in a notebook
+    with ``HTML(anim.to_jshtml())``: it then plays in a static view (GitHub, a static book)
+    without a kernel. The frames are :data:`ANIMATION_WIDTH` inches wide: 480 px at the least
+    resolution.
 
     Parameters
     ----------
@@ -39,7 +48,7 @@ def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: f
     t_end : float
         Last time shown [s], within the run.
     dpi : int
-        Resolution of the frames [dots per inch], 20-200.
+        Resolution of the frames [dots per inch], 100-200 (:data:`ANIMATION_MIN_DPI`).
     title : str, optional
         Figure title; default names the row.
 
@@ -64,8 +73,9 @@ def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: f
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) \
             or not 2 <= frames <= 200:
         raise InputError(f"frames must be an integer in [2, 200], got {frames!r}")
-    if isinstance(dpi, bool) or not isinstance(dpi, (int, np.integer)) or not 20 <= dpi <= 200:
-        raise InputError(f"dpi must be an integer in [20, 200], got {dpi!r}")
+    if isinstance(dpi, bool) or not isinstance(dpi, (int, np.integer)) \
+            or not ANIMATION_MIN_DPI <= dpi <= 200:
+        raise InputError(f"dpi must be an integer in [{ANIMATION_MIN_DPI}, 200], got {dpi!r}")
     if not (0.0 < float(t_end) <= float(result.t[-1])):
         raise InputError(f"t_end must be in (0, {float(result.t[-1]):g}] s, got {t_end!r}")
     t = result.t
@@ -83,7 +93,7 @@ def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: f
     qd = result.qd
     _, _, px, py = chain(q[: idx[-1] + 1])
     span = plant.L1 + plant.L2
-    fig = Figure(figsize=(4.2, 3.6), dpi=dpi, layout="constrained")
+    fig = Figure(figsize=(ANIMATION_WIDTH, 3.9), dpi=dpi, layout="constrained")
     ax = fig.subplots()
     ax.set_xlim(-0.15 * span, 1.05 * span)
     ax.set_ylim(-0.12 * span, 0.72 * span)
@@ -98,7 +108,8 @@ def arm_animation(plant: Plant, result, row: int = 0, frames: int = 16, t_end: f
     (trail,) = ax.plot([], [], "-", color=CONTROLLER_COLORS.get(
         result.rows[row].controller.name, "black"), linewidth=1.2, label="tip path")
     clock = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", fontsize=9)
-    ax.legend(loc="lower right", fontsize=7)
+    fig.legend(handles=[ghost, arm, trail], loc="outside lower center", ncols=3, fontsize=8,
+               frameon=False)
     fig.suptitle(title or result.rows[row].label, fontsize=10)
 
     def draw(k):

@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ptsmc.analysis.digital import Q2_GRID, RateSweep, StabilityLimit, discrete_poles, spectral_radii
+from ptsmc.errors import InputError
 from ptsmc.figures.style import CONTROLLER_COLORS
 from ptsmc.problem.controllers import CONTROLLER_LABELS, Controller
 from ptsmc.problem.plant import Plant
@@ -203,11 +204,13 @@ def rate_sweep_figure(sweeps: Sequence[RateSweep], limits: Sequence[StabilityLim
 
 
 def limit_cycle_figure(result, window: tuple[float, float], c: Sequence[float],
-                       phi: float | None = None, prediction: Mapping | None = None) -> Figure:
+                       phi: float | None = None, prediction: Mapping | None = None,
+                       prediction_joint: int = 2) -> Figure:
     """Plot s = e' + c e and the applied torque over a short window of one recorded run.
 
     ``phi`` draws the boundary layer +-phi on the s panels; ``prediction`` (from
-    :func:`ptsmc.analysis.digital.limit_cycle_prediction`) the predicted amplitude of s.
+    :func:`ptsmc.analysis.digital.limit_cycle_prediction`) the predicted amplitude of s on the
+    panel of ``prediction_joint``, the joint of the critical mode the prediction describes.
 
     Parameters
     ----------
@@ -221,11 +224,16 @@ def limit_cycle_figure(result, window: tuple[float, float], c: Sequence[float],
         Boundary layer [rad/s], drawn as +-phi.
     prediction : mapping, optional
         From :func:`ptsmc.analysis.digital.limit_cycle_prediction`.
+    prediction_joint : {1, 2}
+        The joint whose s the prediction describes (the fast mode's: 2 for the Table 2 arm,
+        whose fast mode is mostly the elbow).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    if prediction_joint not in (1, 2):
+        raise InputError(f"prediction_joint must be 1 or 2, got {prediction_joint!r}")
     t = result.t
     w = (t >= window[0]) & (t <= window[1])
     s = result.de[0] + np.asarray(c, float) * result.e[0]
@@ -239,10 +247,12 @@ def limit_cycle_figure(result, window: tuple[float, float], c: Sequence[float],
             for sign in (1, -1):
                 ax.axhline(sign * phi, color="0.5", ls="--", lw=0.9,
                            label="boundary layer +-phi" if sign > 0 else None)
-        if prediction is not None and np.isfinite(prediction.get("s_amplitude", np.nan)):
+        if prediction is not None and j == prediction_joint - 1 \
+                and np.isfinite(prediction.get("s_amplitude", np.nan)):
             for sign in (1, -1):
                 ax.axhline(sign * prediction["s_amplitude"], color="0.5", ls=":", lw=1.2,
                            label="describing function" if sign > 0 else None)
+            ax.legend(fontsize=8, loc="upper right")
         ax.set_ylabel(f"s{j + 1} [rad/s]")
         ax.grid(True, alpha=0.3)
         ax = axs[1, j]
@@ -250,5 +260,6 @@ def limit_cycle_figure(result, window: tuple[float, float], c: Sequence[float],
         ax.set_ylabel(f"applied tau{j + 1} [N m]")
         ax.set_xlabel(f"time after t = {window[0]:g} s [ms]")
         ax.grid(True, alpha=0.3)
-    axs[0, 0].legend(fontsize=8, loc="upper right")
+    if prediction is None or prediction_joint != 1:
+        axs[0, 0].legend(fontsize=8, loc="upper right")
     return fig

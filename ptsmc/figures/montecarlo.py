@@ -15,7 +15,7 @@ from ptsmc.analysis.robustness.montecarlo import PARAM_NAMES, PARAM_UNITS, Monte
 from ptsmc.analysis.robustness.sweep import GainSweep
 from ptsmc.figures.style import CONTROLLER_COLORS
 from ptsmc.problem.controllers import CONTROLLER_LABELS
-from ptsmc.simulation.metrics import METRIC_LABELS, metric_axis_label
+from ptsmc.simulation.metrics import METRIC_LABELS, METRIC_UNIT, metric_axis_label
 
 __all__ = ["distribution_figure", "sensitivity", "sensitivity_figure", "sweep_heatmaps",
            "phi_tradeoff_figure", "robustness_map_figure"]
@@ -192,8 +192,9 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
     matplotlib.figure.Figure
     """
     fig = Figure(figsize=(4.4 * len(metrics), 3.8), layout="constrained")
-    axs = fig.subplots(1, len(metrics), squeeze=False)[0]
-    for ax, m in zip(axs, metrics, strict=True):
+    fig.get_layout_engine().set(wspace=0.06)  # room between a colour bar's label and the next panel
+    axs = fig.subplots(1, len(metrics), squeeze=False, sharey=True)[0]
+    for k, (ax, m) in enumerate(zip(axs, metrics, strict=True)):
         v = sweep.metric(m)[phi_index]
         v = v.max(axis=-1) if joint is None else v[..., joint - 1]
         pos = v[np.isfinite(v) & (v > 0)]
@@ -203,8 +204,10 @@ def sweep_heatmaps(sweep: GainSweep, metrics=("rms", "chattering"), phi_index: i
         ax.set_xticks(range(sweep.h.size), [f"{x:g}" for x in sweep.h])
         ax.set_yticks(range(sweep.kp.size), [f"{x:g}" for x in sweep.kp])
         ax.set_xlabel(r"switching gain $h$ [N m]")
-        ax.set_ylabel(r"proportional gain $k_p$ [N m/rad]")
-        fig.colorbar(im, ax=ax, label=_label(m))
+        if k == 0:
+            ax.set_ylabel(r"proportional gain $k_p$ [N m/rad]")
+        ax.set_title(f"({'abcdefgh'[k]}) {METRIC_LABELS[m]}", fontsize=9, loc="left")
+        fig.colorbar(im, ax=ax, label=f"[{METRIC_UNIT[m]}]")
         if mark is not None and mark[0] in sweep.kp and mark[1] in sweep.h:
             a, b = mark
             ax.plot(list(sweep.h).index(b), list(sweep.kp).index(a), marker="*",
@@ -315,6 +318,7 @@ def robustness_map_figure(rmap, mark: tuple[float, float] | None = None,
     from matplotlib.colors import Normalize
 
     fig = Figure(figsize=(11.0, 3.9), layout="constrained")
+    fig.get_layout_engine().set(wspace=0.06)  # room between a colour bar's label and the next panel
     axs = fig.subplots(1, 3, sharey=True)
     fields = ((rmap.worst("rms"), "rms", "worst over streams"),
               (rmap.worst("chattering"), "chattering", "worst over streams"),
@@ -323,11 +327,11 @@ def robustness_map_figure(rmap, mark: tuple[float, float] | None = None,
         pos = v[np.isfinite(v) & (v > 0)]
         if m is None:
             norm = Normalize(0.0, max(float(np.nanmax(v)), 1e-12))
-            label = "RMS error: (max - min) / max [-]"
+            label = "(max - min) / max [-]"
             cmap = "cividis"
         else:
             norm = LogNorm(pos.min(), pos.max()) if pos.size and pos.max() > pos.min() else None
-            label = _label(m)
+            label = f"[{METRIC_UNIT[m]}]"
             cmap = "viridis"
         im = ax.pcolormesh(rmap.h, rmap.kp, v, norm=norm, cmap=cmap, shading="nearest")
         if rmap.h[0] > 0:  # a geometric grid of h reads best on a log axis

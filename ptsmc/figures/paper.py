@@ -33,7 +33,9 @@ Fig.    content                                                       files writ
 
 Figs. 2-5, 7, 8 (:func:`tracking_figure`) show (a) the position against the desired one, with a
 zoom of the first half second, where the controllers differ; (b) the tracking error of every
-controller on one symmetric-log axis (errors span decades across controllers); (c) one small
+controller on one linear axis in mrad over the run, and beside it the same errors after the first
+second on a linear axis of their own (the transient peaks would otherwise hide the steady state,
+which can be decades smaller); (c) one small
 torque panel per controller, each on its own scale, so PD-SMC's +-10 N m switching or the
 proposed law's +-55 N m band no longer hide the others. The paper plots 0-2.5 s or 0-5 s; here
 every tracking figure spans the simulated 0-5 s (``data/scenarios.toml``). Fig. 6
@@ -220,10 +222,11 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
     Figure
         Axes, in order: (a) position over the run, with the legend (a figure legend on top);
         (a) zoom of the first 0.2 s, where the controllers' transients differ; (b) the error
-        of every controller on one axis in mrad (symmetric-log, linear near 0, when the
-        controllers' errors differ by more than a factor 10); then per controller, in
-        ``controllers`` order, (c) its torque over the run, scaled to the torque after the
-        first 0.25 s (a larger initial peak is named in the panel title), and its torque zoom.
+        of every controller on one linear axis in mrad over the run; (b) zoom: the errors
+        after the first second (or the second half of a shorter run), linear, scaled to them;
+        then per controller, in ``controllers`` order, (c) its torque over the run, scaled to
+        the torque after the first 0.25 s (a larger initial peak is named in the panel title),
+        and its torque zoom.
 
     Raises
     ------
@@ -256,7 +259,8 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
                           height_ratios=[0.12, 1.3, 1.4] + [1.0] * n_ctrl)
     ax_q = fig.add_subplot(gs[1, 0])
     ax_qz = fig.add_subplot(gs[1, 1])
-    ax_e = fig.add_subplot(gs[2, :], sharex=ax_q)
+    ax_e = fig.add_subplot(gs[2, 0], sharex=ax_q)
+    ax_ez = fig.add_subplot(gs[2, 1])
     ax_tau, ax_tz = [], []
     for k in range(n_ctrl):
         ax_tau.append(fig.add_subplot(gs[3 + k, 0], sharex=ax_q))
@@ -281,23 +285,25 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
     ax_leg.legend(handles, labels, loc="center", ncol=len(order) + 1, fontsize="small",
                   frameon=False, handlelength=3.2, borderaxespad=0.0)
 
-    # (b) error, in mrad; symmetric log when the controllers differ by decades
+    # (b) error, in mrad, on linear axes: the run, and the part after the transient on its own
+    # scale (a symmetric-log axis would turn the sinusoids into square waves)
     late = tk >= min(1.0, t_last / 2)
     errs = [result.e[rows[c], keep, j] for c in order]
     peak_all = max(float(np.max(np.abs(y))) for y in errs)
-    late_peaks = [float(np.max(np.abs(y[late]))) for y in errs]
-    small = min((p for p in late_peaks if p > 0), default=peak_all)
+    peak_late = max(float(np.max(np.abs(y[late]))) for y in errs)
     for slot, (c, y) in enumerate(zip(order, errs, strict=True)):
         ax_e.plot(tk, y, **controller_style(c, y.size, slot))
-    ax_e.axhline(0.0, color="black", linewidth=0.6)
-    label = rf"$e_{n} = q_{{d{n}}} - q_{n}$ [mrad]"
-    if small > 0 and peak_all > 10 * small:
-        lin = 10.0 ** np.floor(np.log10(small))
-        ax_e.set_yscale("symlog", linthresh=lin, linscale=0.6)
-        label += "\n" + rf"symlog: linear within $\pm${lin * 1e3:g}"
-    ax_e.yaxis.set_major_formatter(FuncFormatter(_mrad))
-    ax_e.set_ylim(-1.3 * peak_all, 1.3 * peak_all)
-    ax_e.set_ylabel(label, fontsize=9)
+        ax_ez.plot(tk[late], y[late], **controller_style(c, int(late.sum()), slot))
+    for ax, peak in ((ax_e, peak_all), (ax_ez, peak_late)):
+        ax.axhline(0.0, color="black", linewidth=0.6)
+        ax.yaxis.set_major_formatter(FuncFormatter(_mrad))
+        if peak > 0:
+            ax.set_ylim(-1.3 * peak, 1.3 * peak)
+    ax_e.set_ylabel(rf"$e_{n} = q_{{d{n}}} - q_{n}$ [mrad]", fontsize=9)
+    ax_ez.set_xlim(float(tk[late][0]), t_last)
+    ax_ez.set_title(f"(b) zoom: after {tk[late][0]:g} s, own scale", fontsize=8, loc="left")
+    ax_ez.set_ylabel("[mrad]", fontsize=8)
+    ax_ez.tick_params(labelsize=7)
 
     # (c) one torque row per controller: the run and the zoom
     start = tk >= min(0.25, t_last / 2)
@@ -324,7 +330,7 @@ def tracking_figure(result, scenario: str, link: int, controllers: Sequence[str]
     ax_tz[0].set_title(f"(c) zoom: {z0:g}-{z1:g} s", fontsize=8, loc="left")
     ax_tau[-1].set_xlabel("time [s]")
     ax_tz[-1].set_xlabel("time [s]", fontsize=8)
-    for ax in [ax_q, ax_qz, ax_e, *ax_tau, *ax_tz]:
+    for ax in [ax_q, ax_qz, ax_e, ax_ez, *ax_tau, *ax_tz]:
         ax.grid(True, alpha=0.3)
     ax_q.set_title("(a)", loc="left", fontsize=9, fontweight="bold", pad=2)
     ax_e.set_title("(b)", loc="left", fontsize=9, fontweight="bold", pad=2)

@@ -205,3 +205,27 @@ def test_robustness_map_figure_draws_the_worst_stream(small_map):
     assert (star.get_xdata()[0], star.get_ydata()[0]) == (55.0, 5.0)
     assert fig.axes[0].get_xscale() == "log"  # h from 10 > 0
     assert all(ax.get_xlabel() == r"switching gain $h$ [N m]" for ax in fig.axes[:3])
+
+
+def _colourbar_labels_clear_of_the_next_panel(fig, panels):
+    """Each colour-bar label (drawn) ends at least 12 pt (a line of text) before the next panel."""
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    r = canvas.get_renderer()
+    bars = [ax for ax in fig.axes if ax not in panels]
+    assert len(bars) == len(panels)
+    for bar, nxt in zip(bars[:-1], panels[1:], strict=True):
+        label = bar.yaxis.label.get_window_extent(r)
+        assert "[" in bar.yaxis.label.get_text()                          # a unit
+        gap_pt = (nxt.get_tightbbox(r).x0 - label.x1) / fig.dpi * 72
+        assert gap_pt >= 12, (bar.yaxis.label.get_text(), gap_pt)
+
+
+def test_heatmap_colour_bar_labels_clear_of_the_next_panel(sweep):
+    fig = plots_mc.sweep_heatmaps(sweep, metrics=("rms", "chattering"), mark=(5.0, 55.0))
+    _colourbar_labels_clear_of_the_next_panel(fig, [a for a in fig.axes if a.get_xlabel()])
+
+
+def test_robustness_map_colour_bar_labels_clear_of_the_next_panel(small_map):
+    fig = plots_mc.robustness_map_figure(small_map, mark=(5.0, 55.0))
+    _colourbar_labels_clear_of_the_next_panel(fig, fig.axes[:3])

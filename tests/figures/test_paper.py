@@ -32,11 +32,11 @@ def _labelled(ax):
 
 
 def _panels(fig):
-    """(position, position zoom, error, [torque per controller], [torque zoom per controller])."""
+    """(position, its zoom, error, its zoom, [torque per controller], [torque zoom per controller])."""
     n_ctrl = len(COMPARED)
     axs = fig.axes
-    assert len(axs) == 3 + 2 * n_ctrl + 1  # + the legend row
-    return axs[0], axs[1], axs[2], axs[3:3 + 2 * n_ctrl:2], axs[4:4 + 2 * n_ctrl:2]
+    assert len(axs) == 4 + 2 * n_ctrl + 1  # + the legend row
+    return axs[0], axs[1], axs[2], axs[3], axs[4:4 + 2 * n_ctrl:2], axs[5:5 + 2 * n_ctrl:2]
 
 
 def _style(line):
@@ -49,7 +49,7 @@ def test_tracking_figures_draw_the_batch(batch, number):
     spec = plots.PAPER_FIGURES[number]
     fig = plots.paper_figure(number, batch, data=PAPER)
     assert isinstance(fig, Figure)
-    q, qz, e, taus, tzs = _panels(fig)
+    q, qz, e, ez, taus, tzs = _panels(fig)
     j = spec.link - 1
     for ax in (q, e, *taus):
         assert _labelled(ax), ax.get_ylabel()
@@ -68,9 +68,17 @@ def test_tracking_figures_draw_the_batch(batch, number):
         np.testing.assert_array_equal(by_label[controllers.CONTROLLER_LABELS[c]].get_ydata(),
                                       batch.q[i, :, j])
     assert qz.get_xlim() == pytest.approx((0.0, 0.2))
-    # (b): every controller's error on one axis
+    # (b): every controller's error on one axis, and after the first second on another
     errs = {ln.get_label(): ln for ln in e.get_lines() if not ln.get_label().startswith("_")}
     assert sorted(errs) == sorted(controllers.CONTROLLER_LABELS[c] for c in COMPARED)
+    late = batch.t >= 1.0
+    for c in COMPARED:
+        i = batch.index(c, spec.scenario)
+        np.testing.assert_array_equal(errs[controllers.CONTROLLER_LABELS[c]].get_ydata(),
+                                      batch.e[i, :, j])
+        (zl,) = [ln for ln in ez.get_lines() if ln.get_label() == controllers.CONTROLLER_LABELS[c]]
+        np.testing.assert_array_equal(zl.get_ydata(), batch.e[i, late, j])
+    assert ez.get_xlim() == pytest.approx((1.0, 5.0))
     # (c): one torque panel per controller, holding that controller's torque only
     for c, ax, axz in zip(COMPARED, taus, tzs, strict=True):
         i = batch.index(c, spec.scenario)
@@ -87,19 +95,31 @@ def test_tracking_figures_draw_the_batch(batch, number):
         assert axz.get_xlim() == pytest.approx((2.5, 2.6))
 
 
-def test_error_axis_is_symlog_only_when_errors_span_decades(batch):
-    q, qz, e, taus, tzs = _panels(plots.paper_figure(2, batch, data=PAPER))
-    assert e.get_yscale() == "symlog" and "linear within" in e.get_ylabel()
-    q, qz, e, taus, tzs = _panels(plots.paper_figure(4, batch, data=PAPER))
-    assert e.get_yscale() == "linear"  # under noise every error is a few mrad
+@pytest.mark.parametrize("number", [2, 7], ids=lambda n: f"fig{n}")
+def test_error_axes_are_linear_and_hold_every_peak(batch, number):
+    """Linear axes: a sinusoid stays a sinusoid and SMC's transient peak reads against CTC's."""
+    spec = plots.PAPER_FIGURES[number]
+    q, qz, e, ez, taus, tzs = _panels(plots.paper_figure(number, batch, data=PAPER))
+    assert e.get_yscale() == ez.get_yscale() == "linear"
+    j, late = spec.link - 1, batch.t >= 1.0
+    peaks = {c: np.abs(batch.e[batch.index(c, spec.scenario), :, j]).max() for c in COMPARED}
+    late_peaks = {c: np.abs(batch.e[batch.index(c, spec.scenario), late, j]).max()
+                  for c in COMPARED}
+    lo, hi = e.get_ylim()
+    assert hi == pytest.approx(1.3 * max(peaks.values())) and lo == pytest.approx(-hi)
+    lo, hi = ez.get_ylim()
+    assert hi == pytest.approx(1.3 * max(late_peaks.values())) and lo == pytest.approx(-hi)
+    if number == 2:  # model uncertainty, link 1: SMC's peak is several times CTC's (SPEC)
+        assert peaks["smc"] > 2 * peaks["ctc"]
+        assert peaks["ctc"] > 0.2 * e.get_ylim()[1]    # CTC's peak is a visible fraction too
 
 
 def test_one_distinct_style_per_controller_across_figures(batch):
     seen = {}
     for number in (2, 5, 8):
         fig = plots.paper_figure(number, batch, data=PAPER)
-        q, qz, e, taus, tzs = _panels(fig)
-        for ax in (q, qz, e, *taus):
+        q, qz, e, ez, taus, tzs = _panels(fig)
+        for ax in (q, qz, e, ez, *taus):
             for line in ax.get_lines():
                 lab = line.get_label()
                 if lab == "desired" or lab.startswith("_"):
@@ -123,7 +143,7 @@ def test_one_distinct_style_per_controller_across_figures(batch):
 
 def test_tracking_figure_zoom_window(batch):
     fig = plots.tracking_figure(batch, "noise", 1, zoom=(1.0, 1.05))
-    assert _panels(fig)[4][0].get_xlim() == pytest.approx((1.0, 1.05))
+    assert _panels(fig)[5][0].get_xlim() == pytest.approx((1.0, 1.05))
     with pytest.raises(InputError, match=r"zoom must be a window \(t0, t1\) inside \[0, 5\] s"):
         plots.tracking_figure(batch, "noise", 1, zoom=(4.9, 6.0))
 
@@ -268,7 +288,7 @@ def test_figures_step_is_registered():
 
 def test_arm_animation_frames_follow_the_simulation(batch, plant):
     row = batch.index("proposed", "nominal")
-    anim = arm.arm_animation(plant, batch, row=row, frames=5, t_end=2.0, dpi=30)
+    anim = arm.arm_animation(plant, batch, row=row, frames=5, t_end=2.0)
     fig = anim._fig
     ax = fig.axes[0]
     link = [ln for ln in ax.get_lines() if ln.get_label() == "simulated $q(t)$"][0]
@@ -283,11 +303,22 @@ def test_arm_animation_frames_follow_the_simulation(batch, plant):
     assert "t = 2.00 s" in [t.get_text() for t in ax.texts]
     html = anim.to_jshtml()
     assert html.count('"data:image/png;base64,') == 5
+    # readable in the book: at least 100 dpi and 480 px wide
+    assert fig.dpi >= 100 and fig.get_figwidth() * fig.dpi >= 480
+    import base64
+
+    frame = html.split('"data:image/png;base64,', 2)[1].split('"', 1)[0].replace("\\n", "")
+    with Image.open(io.BytesIO(base64.b64decode(frame))) as im:
+        assert im.size[0] >= 480
+    # the legend is outside the axes, where the arm cannot be
+    FigureCanvasAgg(fig).draw()
+    legend_box = fig.legends[0].get_window_extent()
+    assert not legend_box.overlaps(ax.get_window_extent())
 
 
 @pytest.mark.parametrize("kw, match", [({"row": 16}, r"row must be an index in \[0, 16\)"),
                                        ({"frames": 1}, r"frames must be an integer in \[2, 200\]"),
-                                       ({"dpi": 5}, r"dpi must be an integer in \[20, 200\]"),
+                                       ({"dpi": 72}, r"dpi must be an integer in \[100, 200\]"),
                                        ({"t_end": 6.0}, r"t_end must be in \(0, 5\] s")])
 def test_arm_animation_bad_input(batch, plant, kw, match):
     with pytest.raises(InputError, match=match):
