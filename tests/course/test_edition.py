@@ -277,8 +277,10 @@ def test_the_first_cell_finds_the_notebook_by_its_name(student_nb, edition):
     assert "notebook_grader('07_exercises')" in solutions.cells[0].source
 
 
-def test_notebook_grader_finds_a_renamed_notebook(edition, tmp_path):
+def test_notebook_grader_finds_a_renamed_notebook(edition, tmp_path, monkeypatch):
     import otter
+
+    monkeypatch.chdir(tmp_path)  # otter logs every grader it makes to ./.OTTER_LOG
 
     renamed = tmp_path / "07_exercises (copy of Jane).ipynb"
     renamed.write_bytes((edition / "student" / SOLUTION_NB.name).read_bytes())
@@ -290,9 +292,10 @@ def test_notebook_grader_finds_a_renamed_notebook(edition, tmp_path):
     assert notebook_grader("07_exercises", folder=tmp_path)._notebook == str(exact)
 
 
-def test_notebook_grader_without_the_notebook_says_so_in_one_line(tmp_path):
+def test_notebook_grader_without_the_notebook_says_so_in_one_line(tmp_path, monkeypatch):
     from ptsmc_course.exercises import ExerciseError
 
+    monkeypatch.chdir(tmp_path)
     grader = notebook_grader("07_exercises", folder=tmp_path)
     with pytest.raises(ExerciseError, match=r"^ex1: no notebook of the assignment '07_exercises' "
                                             r"in .* open the notebook from its own folder"):
