@@ -1,4 +1,5 @@
-"""Notebooks 01 and 06 read on their own: no internal documents, no stale comments, a map to ptsmc."""
+"""Notebooks read on their own: no internal documents, no development history, units in the
+tables, a map to ptsmc; notebook 08 frames its 1 kHz finding as an extension of the paper."""
 
 from __future__ import annotations
 
@@ -40,3 +41,37 @@ def test_notebook_06_runs_the_full_study_and_shows_the_explorer_statically():
               and "NBVAL_IGNORE_OUTPUT" not in c.source]
     assert static and any("image/png" in o.get("data", {}) for o in static[0].outputs), \
         "the explorer's initial figure must be stored as a static PNG output"
+
+
+HISTORY = re.compile(r"\bthe issue\b|issue's|\bissue \d|earlier version|previously|first measurement",
+                     re.IGNORECASE)
+
+
+@pytest.mark.parametrize("name", ["06_monte_carlo_robustness.ipynb", "07_exercises.ipynb",
+                                  "08_digital_implementation.ipynb"])
+def test_no_development_history(name):
+    for cell in _cells(name):
+        assert not HISTORY.search(cell.source), cell.source[:120]
+
+
+def test_notebook_06_tables_have_units_and_no_memory_section():
+    cells = _cells("06_monte_carlo_robustness.ipynb")
+    text = "\n".join(c.source for c in cells)
+    assert "tracemalloc" not in text and "peak memory" not in text
+    summary = [c for c in cells if c.cell_type == "code" and "res.summary()" in c.source][0]
+    out = "".join(o.get("text", "") for o in summary.outputs)
+    for head in ("rms p50 [rad]", "peak_tau p95 [N m]", "chattering p50 [N m/s]"):
+        assert head in out, head
+
+
+def test_notebook_08_frames_the_1khz_row_as_an_extension_finding():
+    cells = _cells("08_digital_implementation.ipynb")
+    md = "\n".join(c.source for c in cells if c.cell_type == "markdown")
+    assert "**extension finding**" in md and "not a refuted claim of the paper" in md
+    assert "stable, barely" not in md and "0.995" not in md   # the radius is computed, not typed
+    # the slow pole, the fast pole and the period margin are printed where they are explained
+    out = "\n".join(o.get("text", "") for c in cells if c.cell_type == "code" for o in c.outputs)
+    assert re.search(r"slowest pole 0\.99\d\d, e\^\(-c T\) = 0\.99\d\d", out)
+    assert re.search(r"fast pole -0\.\d+: modulus 0\.\d\d", out)
+    assert re.search(r"a period margin of \d+%", out)
+    assert re.search(r"describing function 0\.\d+ rad/s \([+-]\d+%\)", out)

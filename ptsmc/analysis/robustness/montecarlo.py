@@ -76,7 +76,7 @@ from ptsmc.problem.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.problem.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
-from ptsmc.simulation.metrics import METRIC_NAMES
+from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import BLOCK, simulate_arms, uniform_streams
 from ptsmc.simulation.steps import DEFAULT_DT, stable_step_limits
@@ -401,6 +401,8 @@ class MonteCarloResult:
     def summary(self, metrics=("rms", "peak_tau", "chattering")) -> str:
         """Tabulate the median and 95th percentile per controller (max over joints), 3 digits.
 
+        Each column header names the metric, its unit and the percentile.
+
         Parameters
         ----------
         metrics : sequence of str
@@ -410,8 +412,11 @@ class MonteCarloResult:
         -------
         str
         """
+        units = dict(zip(METRIC_NAMES, METRIC_UNITS, strict=True))
+        width = max(14, *(len(f"{m} p50 [{units[m]}]") for m in metrics))
         head = f"{'controller':<10} {'failed':>6} " + " ".join(
-            f"{m + ' p50':>14} {m + ' p95':>14}" for m in metrics)
+            f"{f'{m} p50 [{units[m]}]':>{width}} {f'{m} p95 [{units[m]}]':>{width}}"
+            for m in metrics)
         lines = [head, "-" * len(head)]
         for c in self.controllers:
             sel = self.select(c)
@@ -420,7 +425,7 @@ class MonteCarloResult:
                 v = self.metric(m, c).max(axis=1)
                 v = v[np.isfinite(v)]
                 p50, p95 = (np.percentile(v, [50, 95]) if v.size else (math.nan, math.nan))
-                cells.append(f"{p50:>14.3g} {p95:>14.3g}")
+                cells.append(f"{p50:>{width}.3g} {p95:>{width}.3g}")
             lines.append(f"{c:<10} {int(self.failed[sel].sum()):>6} " + " ".join(cells))
         return "\n".join(lines)
 
