@@ -1,6 +1,6 @@
 r"""Open every page of the built book in headless Chromium and check what a reader sees.
 
-    python book/browser_check.py BOOK_DIR [--screenshot PAGE.html:OUT.png]
+    python course/book/browser_check.py BOOK_DIR [--screenshot PAGE.html[#ANCHOR]:OUT.png ...]
 
 For each ``*.html`` page of ``BOOK_DIR`` (as written by ``python -m ptsmc book --out BOOK_DIR``)
 the page is loaded from a local HTTP server on 127.0.0.1 (inside a same-origin iframe of a small
@@ -12,8 +12,10 @@ harness page, so that its DOM can be read) and, after MathJax has typeset it, th
 - every resource the page loaded came from the local server (nothing from the internet), and the
   server answered every request (no 404).
 
-Chromium is Debian's ``chromium`` package; the script installs it with ``apt-get`` if it is
-missing (root). Exit status 0 when every page passes, 1 otherwise; one line per page.
+Each ``--screenshot`` (repeatable) saves what a reader sees of a page, scrolled to ``#ANCHOR``
+when one is given: a section's id, or ``img-N`` for the page's N-th image (from 0). Chromium is
+Debian's ``chromium`` package; the script installs it with ``apt-get`` if it is missing (root).
+Exit status 0 when every page passes, 1 otherwise; one line per page.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import urllib.parse
 from pathlib import Path
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -69,6 +72,18 @@ async function one(page) {
 </script></body></html>"""
 
 
+SHOT = r"""<!doctype html><html><head><meta charset="utf-8"><style>body{margin:0}</style></head>
+<body><iframe id="f" style="width:1280px;height:1600px;border:0"></iframe><script>
+const q = new URLSearchParams(location.search), f = document.getElementById("f");
+f.onload = () => setTimeout(() => {
+  const a = q.get("anchor") || "", d = f.contentDocument;
+  const el = a.startsWith("img-") ? d.images[parseInt(a.slice(4))] : a && d.getElementById(a);
+  if (el) f.contentWindow.scrollTo(0, el.getBoundingClientRect().top + f.contentWindow.scrollY);
+}, 3000);
+f.src = q.get("page");
+</script></body></html>"""
+
+
 def ensure_chromium() -> str:
     """Return the Chromium binary, installed with apt-get (Debian's ``chromium``) if missing."""
     for name in ("chromium", "chromium-browser"):
@@ -86,6 +101,7 @@ def ensure_chromium() -> str:
 
 
 def _server(root: Path, harness: str):
+    pages = {"/__check__.html": harness, "/__shot__.html": SHOT}
     missing: list[str] = []
 
     class Handler(http.server.SimpleHTTPRequestHandler):
@@ -93,8 +109,9 @@ def _server(root: Path, harness: str):
             super().__init__(*a, directory=str(root), **k)
 
         def do_GET(self):  # noqa: N802 -- the http.server API
-            if self.path.startswith("/__check__.html"):
-                data = harness.encode()
+            name = self.path.split("?", 1)[0]
+            if name in pages:
+                data = pages[name].encode()
                 self.send_response(200)
                 self.send_header("Content-Type", "text/html; charset=utf-8")
                 self.send_header("Content-Length", str(len(data)))
@@ -116,7 +133,7 @@ def _server(root: Path, harness: str):
     return httpd, missing
 
 
-def check(book: Path, timeout: float = 300.0, screenshot: tuple[str, Path] | None = None) -> list:
+def check(book: Path, timeout: float = 300.0, screenshots: list[tuple[str, Path]] = ()) -> list:
     """Run the browser check on every page of ``book``; return one result dict per page."""
     pages = sorted(p.name for p in book.glob("*.html") if p.name not in ("genindex.html",
                                                                            "search.html"))
@@ -131,11 +148,12 @@ def check(book: Path, timeout: float = 300.0, screenshot: tuple[str, Path] | Non
                    "--run-all-compositor-stages-before-draw", "--dump-dom",
                    f"{base}/__check__.html"]
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-            if screenshot:
-                page, png = screenshot
+            for page, png in screenshots:
+                name, _, anchor = page.partition("#")
+                url = f"{base}/__shot__.html?{urllib.parse.urlencode({'page': name, 'anchor': anchor})}"
                 subprocess.run([chromium, *FLAGS, f"--user-data-dir={profile}",
-                                "--window-size=1280,1600", "--virtual-time-budget=20000",
-                                f"--screenshot={png}", f"{base}/{page}"],
+                                "--window-size=1280,1600", "--virtual-time-budget=30000",
+                                f"--screenshot={png}", url],
                                capture_output=True, timeout=timeout)
     finally:
         httpd.shutdown()
@@ -173,13 +191,14 @@ def main(argv=None) -> int:
     """Check every page of a built book; print one line per page; return the exit status."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("book", type=Path, help="the built book folder")
-    p.add_argument("--screenshot", default=None, help="PAGE.html:OUT.png, one screenshot")
+    p.add_argument("--screenshot", action="append", default=[],
+                   help="PAGE.html[#ANCHOR]:OUT.png, a screenshot (repeatable)")
     args = p.parse_args(argv)
-    shot = None
-    if args.screenshot:
-        page, png = args.screenshot.split(":", 1)
-        shot = (page, Path(png).resolve())
-    results = check(args.book.resolve(), screenshot=shot)
+    shots = []
+    for item in args.screenshot:
+        page, png = item.split(":", 1)
+        shots.append((page, Path(png).resolve()))
+    results = check(args.book.resolve(), screenshots=shots)
     missing = sorted({m for m in (results[0]["missing"] if results else [])
                       if m != "/favicon.ico"})  # the browser asks for it; a book needs none
     failed = 0

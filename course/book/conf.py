@@ -5,7 +5,8 @@ Offline by construction: the notebooks are rendered from their stored outputs (m
 copy bundled in the ``sphinx-mathjax-offline`` package (copied into ``_static/mathjax``), and
 ipywidgets' JavaScript, which myst-nb would load from a CDN, is not loaded (the gain explorer's
 stored static figure is shown instead). ``ptsmc_course.book`` stages this folder together with
-the notebooks, the README and the claims ledger, and runs Sphinx on the staged copy.
+the notebooks, the README, the course guide and the claims ledger, and runs Sphinx on the staged
+copy.
 """
 
 project = "ptsmc"
@@ -32,6 +33,9 @@ html_theme_options = {
     "use_repository_button": False,
     "navigation_with_keys": False,
 }
+# the course's reading fixes: wide outputs, equations and tables scroll (_static/ptsmc.css)
+html_static_path = ["_static"]
+html_css_files = ["ptsmc.css"]
 html_last_updated_fmt = None
 html_copy_source = False
 html_show_sourcelink = False

@@ -1,31 +1,48 @@
 r"""The static HTML book of the notebooks, built offline from their stored outputs.
 
-``python -m ptsmc book --out DIR`` (see :mod:`ptsmc_course.cli`).
+``python -m ptsmc book --out DIR [--edition instructor|student]`` (see :mod:`ptsmc_course.cli`).
 
-The build stages a Sphinx source folder in a scratch directory: ``book/conf.py`` and
-``book/index.md`` of the repository (the toctree filled with the notebooks in reading order),
-the notebooks (copies: otter-grader's raw markup cells dropped and the CDN stylesheet of
-matplotlib's animation player unlinked, nothing else changed), ``README.md`` as a page and the
-claims ledger ``data/results/claims.txt`` as a page. Sphinx with myst-nb renders the stored
-outputs (``nb_execution_mode = "off"``: nothing is executed), MathJax 3 comes from the
-``sphinx-mathjax-offline`` package, and no step fetches anything: the result is checked for
-references to other hosts (:func:`external_references`) before it is copied into ``DIR``
-through :mod:`ptsmc._util.atomic` (every output checked against the inputs first, all files renamed into
-place together).
+The build stages a Sphinx source folder in a scratch directory: ``book/conf.py``, ``book/index.md``
+(the toctree filled with the notebooks in reading order) and ``book/_static`` of the repository,
+the notebooks (copies: otter-grader's raw markup cells dropped, the CDN stylesheet of matplotlib's
+animation player unlinked, the notebook's set-up lines (``%config``, ``%matplotlib``, nbval markers)
+taken out of the shown code, and the long assert-only Checks cells folded (``hide-input``); nothing
+else changed), ``README.md``, the course guide ``course/README.md`` and the claims ledger
+``data/results/claims.txt`` as a page of tables (:func:`ledger_markdown`).
+
+Two editions. ``instructor`` (the default) shows every notebook as stored, the exercise notebooks
+with their solutions and tests. ``student`` shows the exercise notebooks (the otter master
+notebooks) as the student edition has them (:func:`ptsmc_course.edition.student_notebook`:
+skeletons, public tests only, no solution line, no hidden test), with the stored outputs of their
+lesson cells, and every other notebook as stored; the build refuses if a solution or hidden-test
+line of a master notebook is in the built pages (:func:`leaked_in_pages`).
+
+Sphinx with myst-nb renders the stored outputs (``nb_execution_mode = "off"``: nothing is
+executed), MathJax 3 comes from the ``sphinx-mathjax-offline`` package, and no step fetches
+anything: the result is checked for references to other hosts (:func:`external_references`)
+before it is copied into ``DIR`` through :mod:`ptsmc._util.atomic` (every output checked against
+the inputs first, all files renamed into place together).
 """
 
 from __future__ import annotations
 
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 from ptsmc._util.atomic import check_outputs, staged_outputs, write_bytes_atomic, write_text_atomic
+from ptsmc.errors import InputError, SolverError
 
-__all__ = ["reading_order", "staged_notebook", "external_references",
-           "build_book"]
+__all__ = ["EDITIONS", "reading_order", "staged_notebook", "external_references", "ledger_markdown",
+           "leaked_in_pages", "build_book"]
+
+#: the book's editions
+EDITIONS = ("instructor", "student")
+# lines of a code cell that set the notebook up for its kernel or its tests, not for the reader
+_SETUP_LINE = re.compile(r"^\s*(%(config|matplotlib)\b|#\s*NBVAL_\w+)")
 
 _OTTER_MARKUP = re.compile(r"^\s*#\s*(ASSIGNMENT\s+CONFIG|(BEGIN|END)\s+(QUESTION|SOLUTION|TESTS))",
                            re.IGNORECASE)
@@ -54,20 +71,20 @@ def reading_order(folder: str | Path) -> list[Path]:
 
     Raises
     ------
-    ValueError
+    InputError
         The folder does not exist or holds no notebook, or two notebooks share a number.
     """
     folder = Path(folder)
     if not folder.is_dir():
-        raise ValueError(f"notebooks folder {str(folder)!r} not found")
+        raise InputError(f"notebooks folder {str(folder)!r} not found")
     nbs = sorted(p for p in folder.glob("*.ipynb") if not p.name.startswith("."))
     if not nbs:
-        raise ValueError(f"no notebooks (*.ipynb) in {str(folder)!r}")
+        raise InputError(f"no notebooks (*.ipynb) in {str(folder)!r}")
     by_number: dict[str, Path] = {}
     for p in nbs:
         number = p.name[:2]
         if number in by_number:
-            raise ValueError(f"two notebooks are numbered {number}: {by_number[number].name} and "
+            raise InputError(f"two notebooks are numbered {number}: {by_number[number].name} and "
                              f"{p.name}")
         by_number[number] = p
     return nbs
@@ -111,12 +128,71 @@ def external_references(html_dir: str | Path) -> list[str]:
     return sorted(set(found))
 
 
+def _reader_source(source: str) -> str:
+    """Drop the set-up lines (and the comments that explain them) from a cell's shown code."""
+    lines = source.splitlines()
+    keep = [True] * len(lines)
+    for i, line in enumerate(lines):
+        if _SETUP_LINE.match(line):
+            keep[i] = False
+            j = i - 1
+            while j >= 0 and lines[j].lstrip().startswith("#") and keep[j]:
+                keep[j] = False
+                j -= 1
+            j = i + 1  # the parenthesised remark that explains a marker, just below it
+            while j < len(lines) and lines[j].lstrip().startswith("# ("):
+                keep[j] = False
+                j += 1
+    return "\n".join(ln for ln, k in zip(lines, keep, strict=True) if k).strip("\n")
+
+
+def _is_checks_cell(source: str) -> bool:
+    """Tell a long cell of asserts: at least 8 code lines, half of them ``assert``."""
+    lines = [ln.strip() for ln in source.splitlines() if ln.strip() and not ln.strip().startswith("#")]
+    return len(lines) >= 8 and sum(ln.startswith("assert") for ln in lines) >= 0.5 * len(lines)
+
+
+def _prepare(nb):
+    """Make the reader's changes to a notebook node in place (see :func:`staged_notebook`)."""
+    nb.cells = [c for c in nb.cells if not (c.cell_type == "raw" and _OTTER_MARKUP.match(c.source))]
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        tags = cell.metadata.setdefault("tags", [])
+        shown = _reader_source(cell.source)
+        if shown != cell.source.strip("\n"):
+            cell.source = shown
+            if not shown and "remove-input" not in tags:
+                tags.append("remove-input")
+        if _is_checks_cell(cell.source) and "hide-input" not in tags:
+            tags.append("hide-input")
+        for out in cell.get("outputs", []):
+            html = out.get("data", {}).get("text/html")
+            if html is not None:
+                text = "".join(html) if isinstance(html, list) else html
+                out["data"]["text/html"] = _PLAYER_CSS.sub("", text)
+    return nb
+
+
+def _read(path: Path):
+    import nbformat
+
+    try:
+        return nbformat.read(path, as_version=4)
+    except Exception as exc:  # noqa: BLE001 -- nbformat raises several types for a broken file
+        raise InputError(f"{path}: not a readable notebook ({type(exc).__name__}: {exc})") \
+            from None
+
+
 def staged_notebook(path: str | Path) -> bytes:
     """Return the notebook as the book shows it.
 
-    Two changes to a copy, nothing else: otter-grader's raw markup cells are dropped, and the
-    CDN stylesheet link of matplotlib's animation player is removed from HTML outputs (the
-    theme's bundled Font Awesome draws its buttons), so the page loads nothing from outside.
+    Changes to a copy, nothing else: otter-grader's raw markup cells are dropped; the CDN
+    stylesheet link of matplotlib's animation player is removed from HTML outputs (the theme's
+    bundled Font Awesome draws its buttons), so the page loads nothing from outside; the set-up
+    lines of a code cell (``%config``, ``%matplotlib``, ``# NBVAL_...`` markers, and the comment
+    just above them) are taken out of the shown code, a cell left empty shows its outputs only
+    (``remove-input``); a long cell of asserts (the Checks cell) is folded (``hide-input``).
 
     Parameters
     ----------
@@ -130,54 +206,212 @@ def staged_notebook(path: str | Path) -> bytes:
     """
     import nbformat
 
-    path = Path(path)
-    try:
-        nb = nbformat.read(path, as_version=4)
-    except Exception as exc:  # noqa: BLE001 -- nbformat raises several types for a broken file
-        raise ValueError(f"{path}: not a readable notebook ({type(exc).__name__}: {exc})") \
-            from None
-    nb.cells = [c for c in nb.cells if not (c.cell_type == "raw" and _OTTER_MARKUP.match(c.source))]
-    for cell in nb.cells:
-        for out in cell.get("outputs", []):
-            html = out.get("data", {}).get("text/html")
-            if html is not None:
-                text = "".join(html) if isinstance(html, list) else html
-                out["data"]["text/html"] = _PLAYER_CSS.sub("", text)
-    return nbformat.writes(nb).encode()
+    return nbformat.writes(_prepare(_read(Path(path)))).encode()
 
 
-def _stage(src_dir: Path, book_dir: Path, readme: Path, claims: Path, stage: Path) -> list[str]:
+def _with_lesson_outputs(student, master):
+    """Give the student notebook's lesson cells the master's stored outputs (same source)."""
+    from ptsmc_course.edition import _blocks
+
+    stored: dict[str, list] = {}
+    for cell, block in _blocks(master):
+        if cell.cell_type == "code" and block is None:
+            stored.setdefault(cell.source, []).append(cell)
+    for cell in student.cells:
+        if cell.cell_type == "code" and stored.get(cell.source):
+            src = stored[cell.source].pop(0)
+            cell.outputs = src.get("outputs", [])
+            cell.execution_count = src.get("execution_count")
+    return student
+
+
+def _student_page(path: Path) -> bytes:
+    import nbformat
+
+    from ptsmc_course.edition import is_master_notebook, student_notebook
+
+    master = _read(path)
+    if not is_master_notebook(master):
+        return staged_notebook(path)
+    nb = _with_lesson_outputs(student_notebook(path), master)
+    # the first cell sets up the checks for a kernel; a reader of the book has none
+    nb.cells = [c for c in nb.cells if not (c.cell_type == "code"
+                                            and "notebook_grader(" in c.source)]
+    return nbformat.writes(_prepare(nb)).encode()
+
+
+def _label(key: str) -> str:
+    return "claim-" + re.sub(r"[^a-z0-9]+", "-", key.lower())
+
+
+def _cell_text(text: str) -> str:
+    return text.replace("|", "\\|").strip()
+
+
+_CLAIM = re.compile(r"^\[(?P<section>[^\]]+)\]\s+(?P<key>\S+):\s+(?P<verdict>[A-Z][A-Z \-]*?)"
+                    r"(?:\s+\((?P<runs>.*)\))?\s*$")
+
+
+def _ledger_blocks(text: str):
+    """Split the ledger text into claims (dicts) and the plain lines between them (str)."""
+    items: list = []
+    claim, pending = None, ""
+    for line in text.splitlines():
+        m = _CLAIM.match(line)
+        if m:
+            claim = {**m.groupdict(), "fields": [], "checks": []}
+            items.append(claim)
+            continue
+        if claim is not None and line.startswith("  ") and line.strip():
+            # format_ledger: two spaces, the label padded to 10 characters, the text; a
+            # continuation or a comparison line has no label
+            if line[2] != " ":
+                claim["fields"].append([line[2:12].strip(), line[12:].strip()])
+            elif re.search(r", holds \d+/\d+( \(.*\))?\s*$", line):
+                claim["checks"].append((pending + " " + line.strip()).strip())
+                pending = ""
+            elif claim["checks"]:  # a comparison wrapped over two lines
+                pending = (pending + " " + line.strip()).strip()
+            elif claim["fields"]:
+                claim["fields"][-1][1] += " " + line.strip()
+            continue
+        claim = None
+        if line.strip():
+            items.append(line.strip())
+    return items
+
+
+def ledger_markdown(text: str) -> str:
+    """Render the claims ledger (``format_ledger``'s text) as MyST markdown tables.
+
+    A table of every claim (section, name, verdict, runs), then for each claim a table of its
+    fields (claim, metric, criterion, note, ...) and one of its comparisons; lines outside the
+    claims (a heading of a list, the summary) are kept as paragraphs.
+
+    Parameters
+    ----------
+    text : str
+        The ledger as written to ``claims.txt``.
+
+    Returns
+    -------
+    str
+    """
+    items = _ledger_blocks(text)
+    claims = [c for c in items if isinstance(c, dict)]
+    out = ["| section | claim | verdict | runs |", "|---|---|---|---|"]
+    out += [f"| {_cell_text(c['section'])} | {{ref}}`{c['key']} <{_label(c['key'])}>` | "
+            f"**{_cell_text(c['verdict'])}** | {_cell_text(c['runs'] or '')} |" for c in claims]
+    out.append("")
+    for item in items:
+        if isinstance(item, str):
+            out += [_cell_text(item).replace("\\|", "|"), ""]
+            continue
+        out += [f"({_label(item['key'])})=", f"## [{item['section']}] {item['key']}: "
+                f"{item['verdict']}", ""]
+        if item["runs"]:
+            out += [f"Runs: {item['runs']}.", ""]
+        if item["fields"]:
+            out += ["| | |", "|---|---|"]
+            out += [f"| {name} | {_cell_text(value)} |" for name, value in item["fields"]]
+            out.append("")
+        if item["checks"]:
+            out += ["| comparison |", "|---|"] + [f"| {_cell_text(c)} |" for c in item["checks"]]
+            out.append("")
+    return "\n".join(out)
+
+
+#: files of the book folder that are not pages of the book
+_NOT_STAGED = ("index.md", "browser_check.py", "__pycache__", ".ipynb_checkpoints")
+
+
+def _stage(src_dir: Path, book_dir: Path, pages: dict[str, Path], claims: Path, stage: Path,
+           edition: str) -> list[str]:
     for name in ("conf.py", "index.md"):
         if not (book_dir / name).is_file():
-            raise ValueError(f"book sources: {str(book_dir / name)!r} not found")
+            raise InputError(f"book sources: {str(book_dir / name)!r} not found")
     docs = []
     for nb in reading_order(src_dir):
-        write_bytes_atomic(stage / nb.name, staged_notebook(nb))
+        page = _student_page(nb) if edition == "student" else staged_notebook(nb)
+        write_bytes_atomic(stage / nb.name, page)
         docs.append(nb.stem)
-    write_text_atomic(stage / "conf.py", (book_dir / "conf.py").read_text())
+    # the book folder as it is (conf.py, _static, pages of its own), the index filled in
+    for item in sorted(book_dir.iterdir()):
+        if item.name in _NOT_STAGED:
+            continue
+        if item.is_dir():
+            shutil.copytree(item, stage / item.name,
+                            ignore=shutil.ignore_patterns(*_NOT_STAGED[2:]))
+        else:
+            write_bytes_atomic(stage / item.name, item.read_bytes())
     index = (book_dir / "index.md").read_text()
     if "{notebooks}" not in index:
-        raise ValueError(f"{book_dir / 'index.md'}: no {{notebooks}} placeholder for the toctree")
-    write_text_atomic(stage / "index.md", index.replace("{notebooks}", "\n".join(docs)))
-    if not readme.is_file():
-        raise ValueError(f"README {str(readme)!r} not found")
-    write_text_atomic(stage / "readme.md", readme.read_text())
+        raise InputError(f"{book_dir / 'index.md'}: no {{notebooks}} placeholder for the toctree")
+    note = ("This is the **student edition**: the exercise notebooks are shown as students get "
+            "them, without solutions and hidden tests." if edition == "student" else
+            "This is the **instructor edition**: the exercise notebooks are shown with their "
+            "solutions and tests (`--edition student` builds the book without them).")
+    write_text_atomic(stage / "index.md", index.replace("{notebooks}", "\n".join(docs))
+                      .replace("{edition}", note))
+    for name, path in pages.items():
+        if not path.is_file():
+            raise InputError(f"{name} page {str(path)!r} not found")
+        write_text_atomic(stage / f"{name}.md", path.read_text())
     if not claims.is_file():
-        raise ValueError(f"claims ledger {str(claims)!r} not found; run python -m ptsmc reproduce")
-    ledger = claims.read_text()
-    fence = "`" * max(3, 1 + max((len(m) for m in re.findall(r"`+", ledger)), default=0))
+        raise InputError(f"claims ledger {str(claims)!r} not found; run python -m ptsmc reproduce")
     write_text_atomic(
         stage / "claims.md",
-        "# Claims ledger\n\nEach claim of the paper's sections 6-7 with the metric that tests it, "
-        "the measured values, the criterion and the verdict, as written by "
-        "`python -m ptsmc reproduce` to `data/results/claims.txt`.\n\n"
-        f"{fence}text\n{ledger}\n{fence}\n")
+        "# Claims ledger\n\nEach claim with the metric that tests it, the measured values, the "
+        "criterion and the verdict, as written by `python -m ptsmc reproduce` to "
+        "`data/results/claims.txt`.\n\n" + ledger_markdown(claims.read_text()) + "\n")
     return docs
 
 
+def _visible_text(html: str) -> str:
+    """Return a page's text as a reader sees it (no tags, entities decoded, spaces collapsed)."""
+    import html as html_mod
+
+    text = re.sub(r"<(script|style)\b.*?</\1>", " ", html, flags=re.S | re.I)
+    text = html_mod.unescape(re.sub(r"<[^>]+>", "", text))
+    return re.sub(r"\s+", " ", text)
+
+
+def leaked_in_pages(html_dir: str | Path, masters) -> list[str]:
+    """Solution and hidden-test lines of the master notebooks found in their built pages.
+
+    Parameters
+    ----------
+    html_dir : str or Path
+        The built book.
+    masters : iterable of Path
+        The otter master notebooks; each one's page is ``<stem>.html``.
+
+    Returns
+    -------
+    list of str
+        ``"page: line"`` for each line found; empty for a student edition that keeps them.
+    """
+    from ptsmc_course.edition import _blocks, hidden_test_lines, solution_lines
+
+    found = []
+    for path in masters:
+        nb = _read(Path(path))
+        page = Path(html_dir) / f"{Path(path).stem}.html"
+        text = _visible_text(page.read_text()) if page.is_file() else ""
+        # a secret line that the lesson itself also shows (``ds = load_dataset()``) is no leak
+        lesson = re.sub(r"\s+", " ", "\n".join(c.source for c, block in _blocks(nb)
+                                                if block is None))
+        for line in sorted(solution_lines(nb) | hidden_test_lines(nb)):
+            key = re.sub(r"\s+", " ", line).strip()
+            if key in text and key not in lesson:
+                found.append(f"{page.name}: {line}")
+    return found
+
+
 def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Path = "book",
-               readme: str | Path = "README.md",
-               claims: str | Path = "data/results/claims.txt") -> Path:
+               readme: str | Path = "README.md", claims: str | Path = "data/results/claims.txt",
+               guide: str | Path | None = "course/README.md",
+               edition: str = "instructor") -> Path:
     """Build the static HTML book into ``out``; return the path of its ``index.html``.
 
     Parameters
@@ -187,9 +421,14 @@ def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Pa
     src : str or Path
         The notebooks (rendered from their stored outputs, in :func:`reading_order`).
     book : str or Path
-        The book sources: ``conf.py`` and ``index.md`` (with a ``{notebooks}`` placeholder).
+        The book sources: ``conf.py``, ``index.md`` (with a ``{notebooks}`` placeholder and,
+        optionally, ``{edition}``), ``_static`` and any page of their own.
     readme, claims : str or Path
         The README and the claims ledger, each rendered as a page.
+    guide : str or Path or None
+        The course guide, a page (``course``); None: no such page.
+    edition : {"instructor", "student"}
+        See the module docstring.
 
     Returns
     -------
@@ -198,43 +437,57 @@ def build_book(out: str | Path, *, src: str | Path = "notebooks", book: str | Pa
 
     Raises
     ------
-    ValueError
-        A missing input, an ``out`` that is or holds an input folder, a Sphinx build that
-        fails, or a built page that references another host.
+    InputError
+        A missing input, an unknown edition, an ``out`` that is or holds an input folder, a
+        built page that references another host, or (student edition) a solution or
+        hidden-test line in a built page.
+    SolverError
+        The Sphinx build fails.
     """
+    from ptsmc_course.edition import is_master_notebook
+
+    if edition not in EDITIONS:
+        raise InputError(f"edition must be one of {', '.join(EDITIONS)}, got {edition!r}")
     out = Path(out)
     src_dir, book_dir = Path(src), Path(book)
     readme, claims = Path(readme), Path(claims)
+    pages = {"readme": readme, **({} if guide is None else {"course": Path(guide)})}
     if not str(out).strip():
-        raise ValueError("--out must name a folder")
+        raise InputError("--out must name a folder")
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {str(out)!r} exists and is not a folder")
+        raise InputError(f"--out {str(out)!r} exists and is not a folder")
     for name, folder in (("--src", src_dir), ("book sources", book_dir)):
         o, f = out.resolve(), folder.resolve()
         if o == f or f.is_relative_to(o):
-            raise ValueError(f"--out {str(out)!r} holds the {name} folder {str(folder)!r}; "
+            raise InputError(f"--out {str(out)!r} holds the {name} folder {str(folder)!r}; "
                              f"choose an empty folder elsewhere")
-    for file in (readme, claims):
+    for file in (*pages.values(), claims):
         if file.resolve().is_relative_to(out.resolve()):
-            raise ValueError(f"--out {str(out)!r} holds the input {str(file)!r}")
+            raise InputError(f"--out {str(out)!r} holds the input {str(file)!r}")
     with tempfile.TemporaryDirectory(prefix="ptsmc-book-") as tmp:
         stage, html, doctrees = Path(tmp) / "src", Path(tmp) / "html", Path(tmp) / "doctrees"
         stage.mkdir()
-        _stage(src_dir, book_dir, readme, claims, stage)
+        _stage(src_dir, book_dir, pages, claims, stage, edition)
         cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-d", str(doctrees),
                str(stage), str(html)]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             lines = [ln for ln in (proc.stderr or proc.stdout).splitlines() if ln.strip()]
-            raise ValueError(f"the Sphinx build failed: {lines[-1] if lines else 'no message'}")
+            raise SolverError(f"the Sphinx build failed: {lines[-1] if lines else 'no message'}")
         ext = external_references(html)
         if ext:
-            raise ValueError(f"the built book references {len(ext)} outside address(es), e.g. "
+            raise InputError(f"the built book references {len(ext)} outside address(es), e.g. "
                              f"{ext[0]}; it would not work offline")
+        if edition == "student":
+            masters = [p for p in reading_order(src_dir) if is_master_notebook(_read(p))]
+            leaks = leaked_in_pages(html, masters)
+            if leaks:
+                raise InputError(f"the student edition of the book shows {len(leaks)} solution "
+                                 f"or hidden-test line(s), e.g. {leaks[0]!r}")
         files = [f for f in sorted(html.rglob("*")) if f.is_file() and f.name != ".buildinfo"]
         outputs = [(out / f.relative_to(html), f) for f in files]
-        inputs = [*reading_order(src_dir), readme, claims, book_dir / "conf.py",
-                  book_dir / "index.md"]
+        inputs = [*reading_order(src_dir), *pages.values(), claims,
+                  *(f for f in book_dir.rglob("*") if f.is_file())]
         check_outputs([("--out", t) for t, _ in outputs], inputs=inputs, make_folders=True)
         for target, _ in outputs:
             target.parent.mkdir(parents=True, exist_ok=True)

@@ -1,8 +1,11 @@
-"""ptsmc_course.book: the static book has a page per notebook with all its figures, the README
-and the claims ledger, in reading order, and nothing that loads from another host.
+"""ptsmc_course.book: the static book has a page per notebook with all its figures, the course
+guide, the README and the claims ledger (as tables), in reading order, and nothing that loads from
+another host; the student edition shows the exercises without solutions and hidden tests.
 
-The build (``book`` fixture) takes about 15 s on 2 cores; the browser check of the same pages is
-``book/browser_check.py`` (headless Chromium, about 10 s, run by CI).
+The instructor build of the repository's notebooks (``book`` fixture) is the slow one; the
+student edition is built from a small master notebook (``student_book``). CI builds both
+editions of the whole book and opens every page in headless Chromium
+(``course/book/browser_check.py``).
 """
 
 from __future__ import annotations
@@ -13,9 +16,19 @@ from pathlib import Path
 import nbformat
 import pytest
 from helpers import ROOT_DIR
-from ptsmc_course.book import build_book, external_references, reading_order, staged_notebook
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_output, new_raw_cell
+from ptsmc_course.book import (
+    _visible_text,
+    build_book,
+    external_references,
+    leaked_in_pages,
+    ledger_markdown,
+    reading_order,
+    staged_notebook,
+)
 
 from ptsmc.cli.main import main
+from ptsmc.errors import InputError
 
 ROOT = ROOT_DIR
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -31,7 +44,8 @@ def _outputs(nb_path: Path, mime: str) -> list:
 def book(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("book")
     index = build_book(out, src=ROOT / "notebooks", book=ROOT / "course" / "book",
-                       readme=ROOT / "README.md", claims=ROOT / "data/results/claims.txt")
+                       readme=ROOT / "README.md", claims=ROOT / "data/results/claims.txt",
+                       guide=ROOT / "course" / "README.md")
     assert index == out / "index.html"
     return out
 
@@ -68,11 +82,19 @@ def test_pages_in_reading_order_and_reference_pages(book):
     toc = re.findall(r'href="(\d\d)_[a-z0-9_]+\.html"', index)
     order = sorted(p.name[:2] for p in NOTEBOOKS)     # numbered in reading order
     assert list(dict.fromkeys(toc)) == order
-    assert "href=\"readme.html\"" in index and "href=\"claims.html\"" in index
+    for page in ("course", "readme", "claims"):
+        assert f'href="{page}.html"' in index
+    assert "instructor edition" in index
     claims = (book / "claims.html").read_text()
     ledger = (ROOT / "data/results/claims.txt").read_text()
-    first = ledger.splitlines()[0].split(":")[0]  # "[6.1] unc_steady_state"
-    assert first in claims and ("SUPPORTED" in claims or "REFUTED" in claims)
+    keys = re.findall(r"^\[[^\]]+\] (\S+): ", ledger, re.M)
+    assert keys
+    # a table of every claim, each linking to its own section with its tables
+    assert claims.count("<table") >= 1 + len(keys)
+    for key in keys:
+        assert f'href="#claim-{key.replace("_", "-")}"' in claims, key
+    assert "<pre>" not in claims.split("<table", 1)[1]  # no text dump of the ledger
+    assert "Course guide" in (book / "course.html").read_text()
     assert "Quick start" in (book / "readme.html").read_text()
 
 
@@ -84,6 +106,18 @@ def test_book_is_offline(book):
     assert 'src="_static/mathjax/tex-chtml.js"' in page
     for page in book.glob("*.html"):
         assert "cdn.jsdelivr" not in page.read_text() and "unpkg.com" not in page.read_text()
+
+
+@pytest.mark.slow
+def test_set_up_lines_are_hidden_and_checks_folded(book):
+    for page in book.glob("[0-9][0-9]_*.html"):
+        text = page.read_text()
+        assert "%config InlineBackend" not in text and "NBVAL_IGNORE_OUTPUT" not in text, page
+    digital = (book / "08_digital_implementation.html").read_text()
+    assert "all checks passed" in digital                 # the Checks cell's output is shown
+    checks = digital.index("np.exp(-law.c[1]")
+    assert digital.rfind("<details", 0, checks) > digital.rfind("</details>", 0, checks)
+    assert (book / "_static" / "ptsmc.css").is_file() and 'href="_static/ptsmc.css' in digital
 
 
 @pytest.mark.slow
@@ -115,7 +149,7 @@ def test_reading_order_is_the_numbers_order(tmp_path):
 def test_reading_order_refuses_two_notebooks_with_one_number(tmp_path):
     (tmp_path / "01_a.ipynb").write_text("{}")
     (tmp_path / "01_b.ipynb").write_text("{}")
-    with pytest.raises(ValueError, match="two notebooks are numbered 01: 01_a.ipynb and 01_b"):
+    with pytest.raises(InputError, match="two notebooks are numbered 01: 01_a.ipynb and 01_b"):
         reading_order(tmp_path)
 
 
@@ -169,3 +203,127 @@ def test_staged_notebook_drops_otter_markup_and_the_players_cdn_stylesheet(tmp_p
     assert [c.source for c in staged.cells] == ["plain raw text stays", "anim"]
     html = staged.cells[1].outputs[0]["data"]["text/html"]
     assert "maxcdn" not in html and '<img id="_anim_imgabc123">' in html and "fa-play" in html
+
+
+# ---- the student edition, from a small master notebook --------------------------------------
+
+
+def _small_master(folder: Path) -> Path:
+    folder.mkdir()
+    cells = [
+        new_raw_cell("# ASSIGNMENT CONFIG\nname: 02_quiz\nexport_cell: false\ncheck_all_cell: "
+                     "false\nrun_tests: false\ngenerate: false\ntests:\n  ok_format: false"),
+        new_markdown_cell("# 02 · A quiz"),
+        new_code_cell("lesson = 6 * 7\nprint('the lesson prints', lesson)", execution_count=1,
+                      outputs=[new_output("stream", text="the lesson prints 42\n")]),
+        new_raw_cell("# BEGIN QUESTION\nname: q1\npoints: 1"),
+        new_markdown_cell("Set `answer` to the lesson's number."),
+        new_raw_cell("# BEGIN SOLUTION"),
+        new_code_cell("# a number\nanswer = lesson + 0  # SOLUTION"),
+        new_raw_cell("# END SOLUTION"),
+        new_raw_cell("# BEGIN TESTS"),
+        new_code_cell("def test_q1(answer):\n    assert answer == 42\n\n\ntest_q1(answer)"),
+        new_code_cell('""" # BEGIN TEST CONFIG\nhidden: true\n""" # END TEST CONFIG\n'
+                      "def test_q1_hidden(answer):\n    assert answer * 3 == 126\n\n\n"
+                      "test_q1_hidden(answer)"),
+        new_raw_cell("# END TESTS"),
+        new_raw_cell("# END QUESTION"),
+    ]
+    nb = new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    nbformat.write(nb, folder / "02_quiz.ipynb")
+    reading = new_notebook(cells=[new_markdown_cell("# 01 · Reading"), new_code_cell(
+        "print(1)", execution_count=1, outputs=[new_output("stream", text="1\n")])])
+    nbformat.write(reading, folder / "01_reading.ipynb")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def small_book(tmp_path_factory):
+    src = _small_master(tmp_path_factory.mktemp("small") / "notebooks")
+    out = tmp_path_factory.mktemp("student")
+    build_book(out, src=src, book=ROOT / "course" / "book", readme=ROOT / "README.md",
+               claims=ROOT / "data/results/claims.txt", guide=ROOT / "course" / "README.md",
+               edition="student")
+    return src, out
+
+
+@pytest.mark.slow
+def test_the_student_book_keeps_no_solution_and_no_hidden_test(small_book):
+    src, out = small_book
+    page = _visible_text((out / "02_quiz.html").read_text())
+    assert "lesson + 0" not in page and "answer * 3 == 126" not in page and "test_q1" not in page
+    assert "answer = ..." in page and 'grader.check("q1")' in page
+    assert "notebook_grader(" not in page                   # the kernel's set-up is not shown
+    assert "the lesson prints 42" in page                  # a lesson cell keeps its output
+    assert "1" in (out / "01_reading.html").read_text()
+    assert "student edition" in (out / "index.html").read_text()
+    assert leaked_in_pages(out, [src / "02_quiz.ipynb"]) == []
+
+
+def test_the_leak_check_reads_highlighted_code(tmp_path):
+    """A solution line split into highlighted tokens (as Sphinx writes code) is still found."""
+    src = _small_master(tmp_path / "notebooks")
+    (tmp_path / "02_quiz.html").write_text(
+        '<pre><span class="n">answer</span> <span class="o">=</span> <span class="n">lesson'
+        '</span> <span class="o">+</span> <span class="mi">0</span></pre>'
+        "<p>assert answer * 3 &#61;&#61; 126</p>")
+    found = leaked_in_pages(tmp_path, [src / "02_quiz.ipynb"])
+    assert found == ["02_quiz.html: answer = lesson + 0", "02_quiz.html: assert answer * 3 == 126"]
+
+
+def test_book_refuses_an_unknown_edition(tmp_path):
+    with pytest.raises(InputError, match="edition must be one of instructor, student, got 'tutor'"):
+        build_book(tmp_path / "out", edition="tutor")
+
+
+LEDGER = """[6.1] unc_steady_state: SUPPORTED (holds in 15 of 15 runs: 5 noise realisations)
+  claim     Under model uncertainty the steady-state tracking of the four controllers shows no
+            significant difference.
+  metric    RMS error after the transient [rad]
+  criterion every controller's RMS error < 0.001 rad (8 comparisons)
+            RMS CTC, link 1 [rad]: 6.32e-05 < 0.001, holds 15/15
+            |e| of CTC, link 2 [rad]: 5.46e-05 < 0.001, holds 15/15
+
+Extension findings (not claims of the paper)
+
+[Remark 3] remark3_1khz: NOT ESTABLISHED (holds in 0 of 1 runs: design (once))
+  claim     The gains of Remark 3 at 1 kHz.
+  note      the fast pole
+
+summary: 1 supported, 0 refuted
+"""
+
+
+def test_ledger_markdown_is_tables():
+    md = ledger_markdown(LEDGER)
+    lines = md.splitlines()
+    assert lines[:2] == ["| section | claim | verdict | runs |", "|---|---|---|---|"]
+    assert lines[2] == ("| 6.1 | {ref}`unc_steady_state <claim-unc-steady-state>` | **SUPPORTED** "
+                        "| holds in 15 of 15 runs: 5 noise realisations |")
+    assert "| **NOT ESTABLISHED** |" in lines[3]
+    assert ("| claim | Under model uncertainty the steady-state tracking of the four controllers "
+            "shows no significant difference. |") in lines
+    assert "| criterion | every controller's RMS error < 0.001 rad (8 comparisons) |" in lines
+    assert "| \\|e\\| of CTC, link 2 [rad]: 5.46e-05 < 0.001, holds 15/15 |" in lines
+    assert "Extension findings (not claims of the paper)" in lines
+    assert "(claim-remark3-1khz)=" in lines and "summary: 1 supported, 0 refuted" in lines
+    assert "| note | the fast pole |" in lines
+
+
+def test_staged_notebook_hides_set_up_lines_and_folds_the_checks(tmp_path):
+    asserts = "\n".join(f"assert x > {k}" for k in range(8))
+    nb = new_notebook(cells=[
+        new_code_cell("# the figures lay themselves out\n%config InlineBackend.x = 1\n"
+                      "%matplotlib inline\nimport numpy as np"),
+        new_code_cell("# NBVAL_IGNORE_OUTPUT\n# (a random id)\nshow()"),
+        new_code_cell("%matplotlib inline", outputs=[new_output("stream", text="shown\n")]),
+        new_code_cell("x = 9\n" + asserts + "\nprint('all checks passed')")])
+    nbformat.write(nb, tmp_path / "a.ipynb")
+    staged = nbformat.reads(staged_notebook(tmp_path / "a.ipynb").decode(), as_version=4)
+    assert [c.source for c in staged.cells[:3]] == ["import numpy as np", "show()", ""]
+    assert "remove-input" in staged.cells[2].metadata["tags"]
+    assert staged.cells[2].outputs[0]["text"] == "shown\n"            # the output stays
+    assert "hide-input" in staged.cells[3].metadata["tags"]
+    assert "hide-input" not in staged.cells[0].metadata.get("tags", [])
