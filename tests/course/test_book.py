@@ -115,8 +115,8 @@ def test_set_up_lines_are_hidden_and_checks_folded(book):
         assert "%config InlineBackend" not in text and "NBVAL_IGNORE_OUTPUT" not in text, page
     digital = (book / "08_digital_implementation.html").read_text()
     assert "all checks passed" in digital                 # the Checks cell's output is shown
-    checks = digital.index("np.exp(-law.c[1]")
-    assert digital.rfind("<details", 0, checks) > digital.rfind("</details>", 0, checks)
+    folded = [_visible_text(d) for d in re.findall(r"<details.*?</details>", digital, re.S)]
+    assert any("np.exp(-law.c[1] * 1e-3)" in d for d in folded)     # the Checks cell, folded
     assert (book / "_static" / "ptsmc.css").is_file() and 'href="_static/ptsmc.css' in digital
 
 
@@ -239,27 +239,22 @@ def _small_master(folder: Path) -> Path:
     return folder
 
 
-@pytest.fixture(scope="module")
-def small_book(tmp_path_factory):
-    src = _small_master(tmp_path_factory.mktemp("small") / "notebooks")
-    out = tmp_path_factory.mktemp("student")
-    build_book(out, src=src, book=ROOT / "course" / "book", readme=ROOT / "README.md",
-               claims=ROOT / "data/results/claims.txt", guide=ROOT / "course" / "README.md",
-               edition="student")
-    return src, out
+def test_the_student_page_keeps_no_solution_and_no_hidden_test(tmp_path):
+    """The staged page of the student edition (what Sphinx renders; CI builds both editions of
+    the whole book and opens them in a browser)."""
+    from ptsmc_course.book import _student_page
 
-
-@pytest.mark.slow
-def test_the_student_book_keeps_no_solution_and_no_hidden_test(small_book):
-    src, out = small_book
-    page = _visible_text((out / "02_quiz.html").read_text())
-    assert "lesson + 0" not in page and "answer * 3 == 126" not in page and "test_q1" not in page
-    assert "answer = ..." in page and 'grader.check("q1")' in page
-    assert "notebook_grader(" not in page                   # the kernel's set-up is not shown
-    assert "the lesson prints 42" in page                  # a lesson cell keeps its output
-    assert "1" in (out / "01_reading.html").read_text()
-    assert "student edition" in (out / "index.html").read_text()
-    assert leaked_in_pages(out, [src / "02_quiz.ipynb"]) == []
+    src = _small_master(tmp_path / "notebooks")
+    nb = nbformat.reads(_student_page(src / "02_quiz.ipynb").decode(), as_version=4)
+    text = "\n".join(c.source for c in nb.cells)
+    assert "lesson + 0" not in text and "answer * 3 == 126" not in text and "test_q1" not in text
+    assert "answer = ..." in text and 'grader.check("q1")' in text
+    assert "notebook_grader(" not in text                  # the kernel's set-up is not shown
+    assert "# BEGIN" not in text                           # no otter markup
+    lesson = [c for c in nb.cells if c.cell_type == "code" and "lesson = 6 * 7" in c.source]
+    assert lesson[0].outputs[0]["text"] == "the lesson prints 42\n"   # its stored output
+    reading = nbformat.reads(_student_page(src / "01_reading.ipynb").decode(), as_version=4)
+    assert reading.cells[1].outputs[0]["text"] == "1\n"
 
 
 def test_the_leak_check_reads_highlighted_code(tmp_path):

@@ -28,9 +28,9 @@ REMARK3 = {"kp": 5.0, "h": 55.0, "c": 5.0, "phi": 0.05}
 def test_update_returns_the_paper_layout_and_metrics(link):
     fig, m = explorer_update(**REMARK3, scenario="disturbance", link=link)
     assert isinstance(fig, Figure)
-    axs = fig.axes  # position, its zoom, error, then torque and its zoom per controller, legend
-    assert len(axs) == 3 + 2 * len(COMPARED) + 1
-    main = [axs[0], axs[2], *axs[3:-1:2]]
+    axs = fig.axes  # position, error and their zooms, then torque and its zoom per controller, legend
+    assert len(axs) == 4 + 2 * len(COMPARED) + 1
+    main = [axs[0], axs[2], *axs[4:-1:2]]
     assert all(f"_{link}" in ax.get_ylabel() and "[" in ax.get_ylabel() for ax in main)
     assert axs[-3].get_xlabel() == "time [s]"
     assert len(axs[0].get_lines()) == 1 + len(COMPARED)  # desired + the four controllers
