@@ -279,7 +279,10 @@ def manual_questions(nb) -> dict[str, float]:
 
 
 def source_root() -> Path:
-    """Return the repository the installed ``ptsmc`` comes from (to build the autograder's wheels).
+    """Return the repository to build the autograder's wheels from.
+
+    The checkout the installed ``ptsmc`` comes from (an editable install), else the working
+    folder when it is the repository (an instructor in a clone, with ``pip install .``).
 
     Returns
     -------
@@ -289,16 +292,16 @@ def source_root() -> Path:
     Raises
     ------
     InputError
-        ``ptsmc`` is installed from a wheel, not from a checkout of the repository.
+        Neither is a checkout of the repository.
     """
     import ptsmc
 
-    root = Path(ptsmc.__file__).resolve().parents[1]
-    if not _is_source(root):
-        raise InputError(f"ptsmc is installed from {root}, not from a checkout of the repository; "
-                         f"pass --source with the repository folder (the autograder needs its "
-                         f"wheels)")
-    return root
+    for root in (Path(ptsmc.__file__).resolve().parents[1], Path.cwd()):
+        if _is_source(root):
+            return root
+    raise InputError(f"neither the folder ptsmc is installed in nor the working folder "
+                     f"{str(Path.cwd())!r} is the ptsmc repository; pass --source with the "
+                     f"repository folder (the autograder needs its wheels)")
 
 
 def _is_source(root: Path) -> bool:
