@@ -250,6 +250,8 @@ def test_exercise3_poles_are_on_the_imaginary_axis():
 @pytest.mark.parametrize("A_new, poles, hurwitz, match", [
     (lambda kp: -A_new_right(kp), _poles(), False, r"the sign is flipped"),
     (lambda kp: A_new_right(kp).T, _poles(), False, r"that is the transpose"),
+    (lambda kp: np.block([[np.zeros((2, 2)), np.eye(2)], [np.diag(kp), np.zeros((2, 2))]]),
+     _poles(), False, r"the lower-left block is -Kp, not \+Kp"),
     (A_new_right, _poles()[:2], False, r"A_new_poles should have 4 entries"),
     (A_new_right, [np.zeros(4)] * 4, False, r"A_new_poles for kp = \(0.5, 0.5\) should be \+-j sqrt"),
     (A_new_right, [np.linalg.eigvals(A_new_right(kp)) - 0.1 for kp in ex.EX3_KP_GRID], False,
@@ -258,8 +260,8 @@ def test_exercise3_poles_are_on_the_imaginary_axis():
     (A_new_right, _poles(), "no", r"any_hurwitz should be True or False, got 'no'"),
     (A_new_right, None, False, r"A_new_poles is None -- fill in the cell above"),
     (A_new_right, _poles(), None, r"any_hurwitz is None"),
-], ids=["sign", "transpose", "count", "zeros", "shifted", "hurwitz", "not-bool", "poles-none",
-        "flag-none"])
+], ids=["sign", "transpose", "plus-kp", "count", "zeros", "shifted", "hurwitz", "not-bool",
+        "poles-none", "flag-none"])
 def test_exercise3_rejects(A_new, poles, hurwitz, match):
     with pytest.raises(ExerciseError, match="Exercise 3: .*" + match):
         ex.check_not_hurwitz(A_new, poles, hurwitz)

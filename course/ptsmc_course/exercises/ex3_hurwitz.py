@@ -83,8 +83,12 @@ def check_not_hurwitz(A_new, A_new_poles, any_hurwitz, kp_grid=EX3_KP_GRID, *,
         want = a_new(kp)
         if not close(got, want):
             hint = "x = (q, q'): rows 1-2 give q', rows 3-4 give q'' = -Kp q"
+            plus = want.copy()
+            plus[2:, :2] *= -1.0
             if close(got, -want):
                 hint = "the sign is flipped"
+            elif close(got, plus):
+                hint = "q'' = -Kp q: the lower-left block is -Kp, not +Kp"
             elif close(got, want.T):
                 hint = "that is the transpose: x = (q, q'), so rows 1-2 are q' and rows 3-4 q''"
             fb.fail(f"A_new({kp})", want=f"[[0, I], [-Kp, 0]] = {want.tolist()}",
