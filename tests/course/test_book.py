@@ -239,11 +239,26 @@ def _small_master(folder: Path) -> Path:
     return folder
 
 
-def test_the_student_page_keeps_no_solution_and_no_hidden_test(tmp_path):
+def _fake_assign(master, scratch):
+    """What otter assign writes for the small master (otter itself runs in test_edition and CI)."""
+    result = Path(scratch) / Path(master).stem
+    (result / "student").mkdir(parents=True)
+    nb = nbformat.read(master, as_version=4)
+    cells = [new_code_cell("# Initialize Otter\nimport otter\ngrader = otter.Notebook(\"02_quiz.ipynb\")"),
+             new_markdown_cell("# 02 · A quiz"),
+             new_code_cell("lesson = 6 * 7\nprint('the lesson prints', lesson)"),
+             new_markdown_cell("Set `answer` to the lesson's number."),
+             new_code_cell("# a number\nanswer = ..."), new_code_cell('grader.check("q1")')]
+    nbformat.write(new_notebook(cells=cells, metadata=nb.metadata), result / "student" / "02_quiz.ipynb")
+    return result
+
+
+def test_the_student_page_keeps_no_solution_and_no_hidden_test(tmp_path, monkeypatch):
     """The staged page of the student edition (what Sphinx renders; CI builds both editions of
-    the whole book and opens them in a browser)."""
+    the whole book with otter and opens them in a browser)."""
     from ptsmc_course.book import _student_page
 
+    monkeypatch.setattr("ptsmc_course.edition._otter_assign", _fake_assign)
     src = _small_master(tmp_path / "notebooks")
     nb = nbformat.reads(_student_page(src / "02_quiz.ipynb").decode(), as_version=4)
     text = "\n".join(c.source for c in nb.cells)
