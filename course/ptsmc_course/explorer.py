@@ -82,13 +82,13 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
 
     Raises
     ------
-    ValueError
+    InputError
         A gain out of range or not a number, an unknown scenario, ``link`` not 1 or 2. Gains
         stiffer than the 1 ms step allows (large h / phi) run with a finer step
         (:func:`ptsmc.montecarlo.auto_step`), named in the figure title.
     """
     if isinstance(link, bool) or link not in (1, 2):
-        raise ValueError(f"link must be 1 or 2, got {link!r}")
+        raise InputError(f"link must be 1 or 2, got {link!r}")
     sc = check_dataset(data).scenario(scenario)
     ctrl = ProposedController(kp=kp, h=h, c=c, phi=phi)
     gains = {"kp": ctrl.kp, "h": ctrl.h, "c": ctrl.c, "phi": ctrl.phi}
@@ -133,7 +133,7 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
         raise InputError(f"unknown scenario {scenario!r}; the explorer shows one of "
                          f"{', '.join(data.paper_scenarios)}")
     if isinstance(link, bool) or link not in (1, 2):
-        raise ValueError(f"link must be 1 or 2, got {link!r}")
+        raise InputError(f"link must be 1 or 2, got {link!r}")
     g = default_gains(data)
     style = {"description_width": "initial"}
 
