@@ -83,7 +83,7 @@ def test_pages_in_reading_order_and_reference_pages(book):
     toc = re.findall(r'href="(\d\d)_[a-z0-9_]+\.html"', index)
     order = sorted(p.name[:2] for p in NOTEBOOKS)     # numbered in reading order
     assert list(dict.fromkeys(toc)) == order
-    for page in ("course", "readme", "claims"):
+    for page in ("course/README", "readme", "docs/findings", "CHANGELOG", "claims"):
         assert f'href="{page}.html"' in index
     assert "instructor edition" in index
     claims = (book / "claims.html").read_text()

@@ -26,6 +26,7 @@ def _sphinx(tmp_path, docstring: str) -> subprocess.CompletedProcess:
     src = tmp_path / "src"
     src.mkdir()
     shutil.copy(BOOK / "conf.py", src / "conf.py")
+    shutil.copytree(BOOK / "_static", src / "_static")  # conf.py names its stylesheet
     (tmp_path / "widget_module.py").write_text(
         '"""Widgets."""\n\n__all__ = ["Widget"]\n\n\nclass Widget:\n    """A widget."""\n')
     (tmp_path / "stale_ref_module.py").write_text(f'"""{docstring}"""\n')
