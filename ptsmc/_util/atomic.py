@@ -45,7 +45,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO
 
-from ptsmc.errors import InputError, InputTypeError, OutputError
+from ptsmc.errors import DataError, InputError, InputTypeError, OutputError
 
 __all__ = [
     "atomic_write",
@@ -334,14 +334,29 @@ def data_package_folder() -> Path:
     """Return the folder of the data package ``ptsmc.data`` (the packaged data files).
 
     In an installed wheel it lies inside :func:`package_folder`; in a source checkout it is the
-    repository's ``data/``, beside the package.
+    repository's ``data/``, beside the package. A source checkout imported without an editable
+    install (``python -m ptsmc`` run from the repository root while a wheel is installed: the
+    checkout's ``ptsmc/`` comes first on the path, and its ``ptsmc.data`` is not mapped) finds
+    the same ``data/`` beside the package.
 
     Returns
     -------
     pathlib.Path
         Its real path.
+
+    Raises
+    ------
+    DataError
+        Neither the installed data package nor a checkout's ``data/`` is found.
     """
-    return Path(os.path.realpath(str(importlib.resources.files("ptsmc.data"))))
+    try:
+        return Path(os.path.realpath(str(importlib.resources.files("ptsmc.data"))))
+    except ModuleNotFoundError:
+        beside = package_folder().parent / "data"
+        if (beside / "__init__.py").is_file() and (beside / "plant.toml").is_file():
+            return Path(os.path.realpath(beside))
+        raise DataError(f"the packaged data (ptsmc.data) is not installed beside "
+                        f"{package_folder()}; reinstall ptsmc") from None
 
 
 def data_package_files() -> list[Path]:

@@ -12,6 +12,7 @@ import threading
 from pathlib import Path
 
 import pytest
+from helpers import ROOT_DIR
 
 from ptsmc._util import atomic as _io
 from ptsmc._util.atomic import (
@@ -24,7 +25,7 @@ from ptsmc._util.atomic import (
     write_bytes_atomic,
     write_text_atomic,
 )
-from ptsmc.errors import OutputError
+from ptsmc.errors import DataError, OutputError
 
 OLD = "old content\n"
 #: big enough that the writer's buffer is flushed many times: a torn file would show
@@ -721,3 +722,24 @@ def test_raise_on_signals_restores_the_previous_handlers():
             signal.sigtimedwait([], 0)  # let the handler run here
         assert info.value.code == 129
     assert {s: signal.getsignal(s) for s in _io.EXIT_SIGNALS} == before
+
+
+def test_a_checkout_without_the_data_mapping_finds_its_data(monkeypatch):
+    """``python -m ptsmc`` from the repository root with a wheel installed imports the checkout's
+    ptsmc/, whose ptsmc.data is not mapped: the checkout's data/ beside it is the data package."""
+    import importlib.resources
+
+    from ptsmc._util import atomic
+
+    real = importlib.resources.files
+
+    def unmapped(name):
+        if name == "ptsmc.data":
+            raise ModuleNotFoundError("No module named 'ptsmc.data'")
+        return real(name)
+
+    monkeypatch.setattr(importlib.resources, "files", unmapped)
+    assert atomic.data_package_folder() == (ROOT_DIR / "data").resolve()
+    monkeypatch.setattr(atomic, "package_folder", lambda: ROOT_DIR / "nowhere" / "ptsmc")
+    with pytest.raises(DataError, match="ptsmc.data"):
+        atomic.data_package_folder()
