@@ -22,13 +22,13 @@ import os
 import signal
 import sys
 
-from ptsmc.cli import lmi, montecarlo, reproduce, simulate
+from ptsmc.cli import design, lmi, montecarlo, reproduce, simulate
 from ptsmc.cli.args import Parser
 
 __all__ = ["main", "build_parser", "COMMANDS", "PLUGIN_GROUP", "plugin_commands"]
 
 #: the library's sub-command modules, in the order of ``--help``
-COMMANDS = (simulate, reproduce, lmi, montecarlo)
+COMMANDS = (simulate, reproduce, lmi, montecarlo, design)
 #: the entry-point group through which installed distributions add sub-commands
 PLUGIN_GROUP = "ptsmc.commands"
 
