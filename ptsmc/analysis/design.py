@@ -1128,5 +1128,5 @@ def _torque(law: ProposedController, problem: DesignProblem) -> Condition:
 
 
 def _over(need: float, limit: float) -> str:
-    return f"over by {need - limit:.3g} N m" if need > limit else \
+    return f"over by {need - limit:.4g} N m" if need > limit else \
         f"{limit - need:.3g} N m to spare"

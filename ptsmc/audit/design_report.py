@@ -51,7 +51,7 @@ from ptsmc.simulation.rows import Row
 from ptsmc.simulation.steps import DEFAULT_DT
 
 __all__ = ["GAINS_NAME", "design_for", "design_comparison", "rate_tradeoff", "gains_toml",
-           "companion_files", "write_design", "format_report", "report_json"]
+           "companion_files", "companion_plan", "write_design", "format_report", "report_json"]
 
 #: the name ``--data`` reads the gains from: the only name ``--out`` may give
 GAINS_NAME = "gains.toml"
@@ -425,8 +425,29 @@ def companion_files(folder) -> list[str]:
                     and folder != packaged_data_folder()]
 
 
-def _planned(out: Path, folder: Path) -> dict[str, bytes | None]:
-    """Companion name -> bytes to write (None: already there, identical). OutputError on a clash."""
+def companion_plan(out, folder) -> dict[str, bytes | None]:
+    """Plan the data folder's files beside ``out``: what to copy, and refuse a clash (before work).
+
+    Parameters
+    ----------
+    out : str or path-like
+        The gains file to write.
+    folder : str or path-like, optional
+        The data folder designed for (None: the packaged one).
+
+    Returns
+    -------
+    dict
+        File name -> its bytes to write, or None where ``out``'s folder already holds the same.
+
+    Raises
+    ------
+    OutputError
+        ``out``'s folder holds one of them with other content (the gains belong to the data
+        folder's arm and scenarios).
+    """
+    out = Path(out)
+    folder = packaged_data_folder() if folder is None else Path(folder)
     plan = {}
     for name in companion_files(folder):
         data = (folder / name).read_bytes()
@@ -478,7 +499,7 @@ def write_design(out, design: GainDesign, data: Dataset) -> list[Path]:
         raise OutputError(f"--out must name a file called {GAINS_NAME} (the file --data reads), "
                           f"got {str(out)!r}")
     folder = Path(data.folder)
-    plan = _planned(out, folder)
+    plan = companion_plan(out, folder)
     text = gains_toml(design, data)
     with tempfile.TemporaryDirectory(prefix="ptsmc-design-") as tmp:
         for name in companion_files(folder):

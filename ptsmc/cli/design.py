@@ -16,6 +16,7 @@ def _handler(args) -> int:
     from ptsmc.audit.design_report import (
         GAINS_NAME,
         companion_files,
+        companion_plan,
         design_comparison,
         design_for,
         format_report,
@@ -34,6 +35,7 @@ def _handler(args) -> int:
     for name in companion_files(folder):  # the data folder's other files go beside it
         check_output(str(Path(args.out).parent / name), f"--out (its {name})", inputs=inputs,
                      make_folders=True)
+    companion_plan(args.out, folder)      # refuses a folder that holds another arm's files
     if args.rate is not None and not (math.isfinite(args.rate) and args.rate > 0):
         raise UsageError(f"--rate must be a sample rate > 0 [Hz], got {args.rate!r}")
     if (args.rate is None) != (args.delay is None):
