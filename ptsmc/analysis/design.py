@@ -159,7 +159,7 @@ class DesignDefaults:
     gamma_rtol: float
     digits: int
     reasons: Mapping = field(default_factory=dict, compare=False, repr=False)
-    source: str = field(default="code", compare=False)
+    source: str = field(default="code", compare=False, repr=False)
 
     def __post_init__(self):
         s = object.__setattr__
@@ -919,9 +919,10 @@ def _kp_line_search(law, problem, defaults) -> tuple[tuple, str]:
         equal = worst >= (1.0 - defaults.gamma_rtol) * np.nanmax(worst)
     spread = (np.nanmax(worst) - np.nanmin(worst)) / np.nanmax(worst)
     if bool(equal[i_keep]):
+        bound = 10.0 ** math.ceil(math.log10(spread)) if spread > 0 else 0.0
         return law.kp, (f"kept at the data folder's {keep:g}: the LMI's line search over kp = "
                         f"{', '.join(f'{k:g}' for k in grid)} certifies equal gammas (they differ "
-                        f"by {spread:.2g} relative, below gamma_rtol = {defaults.gamma_rtol:g})")
+                        f"by less than {bound:g} relative; gamma_rtol = {defaults.gamma_rtol:g})")
     best = float(grid[int(np.nanargmax(worst))])
     return (best, best), (f"{best:g}: the LMI's line search certifies gamma {np.nanmax(worst):.4g} "
                           f"there against {worst[i_keep]:.4g} at the data folder's {keep:g}")

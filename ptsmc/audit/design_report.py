@@ -27,6 +27,7 @@ import numpy as np
 
 from ptsmc.analysis.design import (
     DESIGN_FILE,
+    DesignDefaults,
     GainDesign,
     arm_gain_margin,
     boundary_layer_certificates,
@@ -61,7 +62,8 @@ _METRICS = {"rms": ("RMS e", "mrad", 1e3), "peak_tau": ("peak |tau|", "N m", 1.0
 
 
 def design_for(data: Dataset, *, rate: float | None = None, delay: int | None = None,
-               error_box=None, torque_limit=None, certificate: bool = True) -> GainDesign:
+               error_box=None, torque_limit=None, defaults: DesignDefaults | None = None,
+               certificate: bool = True) -> GainDesign:
     """Design the gains of eq. (8) for a data folder's arm at the stated rate, delay and limits.
 
     Parameters
@@ -77,6 +79,9 @@ def design_for(data: Dataset, *, rate: float | None = None, delay: int | None = 
         ``[error_box]``.
     torque_limit : pair of float, optional
         Actuator limits [N m]; default none.
+    defaults : DesignDefaults, optional
+        The criteria, margins and grids; default the data folder's ``design.toml`` (or the
+        packaged one, :func:`ptsmc.analysis.design.load_design_defaults`).
     certificate : bool
         Compute the boundary-layer certificate.
 
@@ -92,7 +97,10 @@ def design_for(data: Dataset, *, rate: float | None = None, delay: int | None = 
         No gains meet every condition (one line: which, and by how much).
     """
     data = check_dataset(data)
-    defaults = load_design_defaults(data.folder)
+    if defaults is None:
+        defaults = load_design_defaults(data.folder)
+    elif not isinstance(defaults, DesignDefaults):
+        raise InputTypeError(f"defaults must be a DesignDefaults, got {type(defaults).__name__}")
     if error_box is None:
         th = Thresholds.from_data(data.folder)
         error_box = (th.e_max, th.de_max)
@@ -150,7 +158,8 @@ def design_comparison(data: Dataset, design: GainDesign, *, seed: int = 0) -> di
     differ from its own) the RMS error after the transient [rad], the peak torque [N m] and the
     chattering index [N m/s] (:func:`ptsmc.audit.evidence.filtered_variation` through the
     ``actuator_bandwidth`` of ``thresholds.toml``), per joint. Continuous scenarios run at
-    ``DEFAULT_DT``, sampled ones at ``control_period / DIGITAL_SUBSTEPS`` (as ``reproduce``).
+    ``DEFAULT_DT``, sampled ones at ``control_period / DIGITAL_SUBSTEPS`` (as ``reproduce``),
+    halved while either law's linear region needs a finer RK4 step.
 
     Parameters
     ----------
@@ -165,8 +174,8 @@ def design_comparison(data: Dataset, design: GainDesign, *, seed: int = 0) -> di
     dict
         JSON-ready: ``design`` (:meth:`GainDesign.to_dict`), ``paper`` (gains, conditions,
         certificates), ``arm_margin`` (law -> the q2-grid gain margin or None),
-        ``scenarios`` (name -> description), ``runs`` (scenario -> law -> metric -> [j1, j2],
-        and ``failed``), ``bandwidth`` [Hz].
+        ``scenarios`` (name -> description), ``runs`` (scenario -> ``dt``, the RK4 step used,
+        and law -> metric -> [j1, j2], and ``failed``), ``bandwidth`` [Hz].
     """
     from ptsmc.audit.evidence import filtered_variation
     from ptsmc.simulation.simulate import simulate
@@ -182,9 +191,8 @@ def design_comparison(data: Dataset, design: GainDesign, *, seed: int = 0) -> di
     scenarios = _scenarios_compared(data, design)
     for name, sc in scenarios.items():
         rows = [Row(sc.true_plant(data.plant), law, sc) for law in laws.values()]
-        dt = sc.control_period / DIGITAL_SUBSTEPS if sc.sampled else DEFAULT_DT
-        res = simulate(rows, dt=dt, seed=seed, record_every=1, on_failure="nan")
-        runs[name] = {}
+        res = simulate(rows, dt=_step(rows, sc), seed=seed, record_every=1, on_failure="nan")
+        runs[name] = {"dt": res.dt}
         for i, law_name in enumerate(laws):
             d = {m: res.metric(m)[i].tolist() for m in ("rms", "peak_tau")}
             d["chattering"] = (filtered_variation(res.tau[i], res.dt, bw).tolist()
@@ -203,6 +211,21 @@ def design_comparison(data: Dataset, design: GainDesign, *, seed: int = 0) -> di
             "arm_margin": arm,
             "scenarios": {n: sc.description for n, sc in scenarios.items()},
             "runs": runs, "bandwidth": bw, "seed": seed}
+
+
+def _step(rows, sc) -> float:
+    """Return the RK4 step of a compared run: ``reproduce``'s, halved while a law needs it.
+
+    ``reproduce`` runs DEFAULT_DT, or control_period / DIGITAL_SUBSTEPS when sampled; the data
+    folder's gains on a lighter arm than Table 2's are stiffer, and may need a finer step.
+    """
+    from ptsmc.simulation.steps import stable_step_limits
+
+    dt = sc.control_period / DIGITAL_SUBSTEPS if sc.sampled else DEFAULT_DT
+    limit = float(np.min(stable_step_limits(rows)))
+    while dt > limit:
+        dt /= 2.0
+    return dt
 
 
 def _measurement_notes(scenarios: dict, laws: dict) -> list[str]:
@@ -372,7 +395,7 @@ def gains_toml(design: GainDesign, data: Dataset) -> str:
             "# (ptsmc.analysis.design, docs/design_command.md) for the data folder "
             f"{Path(data.folder).name!r}:"]
     head += _wrap(p.describe() + ".")
-    head += _wrap(f"Defaults: {design.defaults.source}. Each value below names the condition or "
+    head += _wrap(f"Defaults: {_short(design.defaults.source)}. Each value below names the condition or "
                   "criterion that set it; the other tables are the data folder's.")
     units = {"kp": "N m/rad", "h": "N m", "c": "1/s", "phi": "rad/s"}
     body = ["[proposed]"]
@@ -522,6 +545,12 @@ def write_design(out, design: GainDesign, data: Dataset) -> list[Path]:
 # --------------------------------------------------------------------------------------------
 
 
+def _short(path: str) -> str:
+    """``folder/file`` of a path (the report names the file, not the machine's layout)."""
+    p = Path(path)
+    return f"{p.parent.name}/{p.name}" if p.parent.name else p.name
+
+
 def _g(x, digits: int = 4) -> str:
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
@@ -563,7 +592,7 @@ def format_report(report: dict) -> str:
     str
     """
     d, paper = report["design"], report["paper"]
-    lines = [f"ptsmc design: {d['problem']}", f"  defaults: {d['defaults']}", ""]
+    lines = [f"ptsmc design: {d['problem']}", f"  defaults: {_short(d['defaults'])}", ""]
     lines.append(f"{'gain':<14}{'paper (gains.toml)':<22}{'design':<22}set by")
     units = {"kp": "N m/rad", "h": "N m", "c": "1/s", "phi": "rad/s"}
     for k in ("kp", "h", "c", "phi"):
@@ -595,6 +624,7 @@ def format_report(report: dict) -> str:
     lines.append(f"{'scenario':<13}{'law':<8}" + "".join(
         f"{lab + ' [' + unit + ']':<24}" for lab, unit, _ in _METRICS.values()))
     for name, laws in report["runs"].items():
+        laws = {k: v for k, v in laws.items() if k != "dt"}
         for i, (law, m) in enumerate(laws.items()):
             cells = "".join(f"{_pair(m[k], f, 3):<24}" for k, (_, _, f) in _METRICS.items())
             fail = "  (failed: state left the simulator's bounds)" if m["failed"] else ""

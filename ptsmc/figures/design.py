@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 
 from ptsmc.errors import InputError
 from ptsmc.figures.style import CONTROLLER_STYLES
+from ptsmc.simulation.metrics import worse_of_joints
 
 __all__ = ["DESIGN_STYLE", "rate_tradeoff_figure"]
 
@@ -30,7 +31,7 @@ def rate_tradeoff_figure(study: Mapping, *, base_limit: float | None = None,
     """Tracking error, chattering and boundary layer against the sample rate, designed and given.
 
     (a) the RMS tracking error after the transient (worse joint) of the gains designed at each
-    rate and of the data folder's gains run at that rate; (b) their chattering index, link 1;
+    rate and of the data folder's gains run at that rate; (b) their chattering index, worse link;
     (c) the designed phi, filled where the sampled loop's gain margin set it, open where the
     simulator's RK4 step did. Logarithmic axes.
 
@@ -67,7 +68,7 @@ def rate_tradeoff_figure(study: Mapping, *, base_limit: float | None = None,
         kw = {"color": st["color"], "linestyle": st["linestyle"], "marker": st["marker"],
               "markerfacecolor": "white", "label": label}
         ax.plot(r[ok], 1e3 * np.asarray(study[who]["worse"])[ok], **kw)
-        cx.plot(r[ok], np.asarray(study[who]["chattering"])[ok, 0], **kw)
+        cx.plot(r[ok], worse_of_joints(study[who]["chattering"])[ok], **kw)
         if (~ok).any():
             for a in (ax, cx):
                 a.plot(r[~ok], np.full((~ok).sum(), a.get_ylim()[1]), "x", color=st["color"],
@@ -104,7 +105,7 @@ def rate_tradeoff_figure(study: Mapping, *, base_limit: float | None = None,
         a.set_xlabel(f"sample rate [Hz] ({delay})")
         a.grid(True, which="major", alpha=0.3)
     ax.set_ylabel("RMS error after the transient, worse joint [mrad]")
-    cx.set_ylabel("chattering index, link 1 [N m/s]")
+    cx.set_ylabel("chattering index, worse link [N m/s]")
     bx.set_ylabel(r"designed boundary layer $\phi$ [rad/s]")
     for a, t in zip((ax, cx, bx), ("(a) tracking error", "(b) chattering", "(c) boundary layer"),
                     strict=True):
