@@ -101,8 +101,8 @@ def register(subparsers) -> None:
                    metavar="T1,T2", help="actuator limits [N m] (default: none stated)")
     s.add_argument("--seed", type=int, default=0, help="noise seed of the compared runs")
     s.add_argument("--json", action="store_true", help="print the report as one JSON object")
-    s.add_argument("--out", required=True, metavar="DIR/gains.toml",
+    s.add_argument("--out", required=True, metavar="OUTDIR/gains.toml",
                    help="the gains file to write; the data folder's other files are copied "
-                        "beside it where missing, so that --data DIR runs the design")
+                        "beside it where missing, so that --data OUTDIR runs the design")
     add_data_option(s)
     s.set_defaults(func=_handler)
