@@ -336,7 +336,11 @@ class DesignProblem:
         lim = "no torque limit stated" if not np.all(np.isfinite(self.torque_limit)) else \
             f"torque limits {self.torque_limit[0]:g}, {self.torque_limit[1]:g} N m"
         return (f"{hw}; {lim}; error box |e| <= {self.e_max:g} rad, |e'| <= {self.de_max:g} "
-                f"rad/s; arms: {'; '.join(c.label for c in self.cases)}")
+                f"rad/s; arms: {'; '.join(_case_text(c) for c in self.cases)}")
+
+
+def _case_text(case: Case) -> str:
+    return case.label + (f" (|d| <= {case.d_max:g} N m)" if case.d_max > 0 else "")
 
 
 def design_problem(plant: Plant, reference: Reference, scenarios: Mapping[str, Scenario], *,

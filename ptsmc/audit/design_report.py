@@ -56,6 +56,9 @@ __all__ = ["GAINS_NAME", "design_for", "design_comparison", "rate_tradeoff", "ga
 
 #: the name ``--data`` reads the gains from: the only name ``--out`` may give
 GAINS_NAME = "gains.toml"
+#: the most RK4 steps a compared run may take (a rate of some 100 kHz would need more: it is
+#: left out of the report with a note, the design stands)
+_MAX_REPORT_STEPS = 2e6
 #: the comparison's metrics (per joint) and their display: name -> (label, unit, factor)
 _METRICS = {"rms": ("RMS e", "mrad", 1e3), "peak_tau": ("peak |tau|", "N m", 1.0),
             "chattering": ("chattering", "N m/s", 1.0)}
@@ -189,9 +192,16 @@ def design_comparison(data: Dataset, design: GainDesign, *, seed: int = 0) -> di
     bw = Thresholds.from_data(data.folder).actuator_bandwidth
     runs = {}
     scenarios = _scenarios_compared(data, design)
-    for name, sc in scenarios.items():
+    skipped = []
+    for name, sc in list(scenarios.items()):
         rows = [Row(sc.true_plant(data.plant), law, sc) for law in laws.values()]
-        res = simulate(rows, dt=_step(rows, sc), seed=seed, record_every=1, on_failure="nan")
+        dt = _step(rows, sc)
+        if sc.duration / dt > _MAX_REPORT_STEPS:
+            skipped.append(f"{name}: not simulated ({sc.duration / dt:.3g} RK4 steps at dt = "
+                           f"{dt:.3g} s, more than the report's {_MAX_REPORT_STEPS:.0e})")
+            del scenarios[name]
+            continue
+        res = simulate(rows, dt=dt, seed=seed, record_every=1, on_failure="nan")
         runs[name] = {"dt": res.dt}
         for i, law_name in enumerate(laws):
             d = {m: res.metric(m)[i].tolist() for m in ("rms", "peak_tau")}
@@ -201,7 +211,7 @@ def design_comparison(data: Dataset, design: GainDesign, *, seed: int = 0) -> di
             runs[name][law_name] = d
     arm = {n: None if p.rate is None else arm_gain_margin(law, p) for n, law in laws.items()}
     return {"design": design.to_dict(),
-            "notes": _measurement_notes(scenarios, laws),
+            "notes": skipped + _measurement_notes(scenarios, laws),
             "paper": {"gains": {"kp": list(paper.kp), "h": list(paper.h), "c": list(paper.c),
                                 "phi": paper.phi},
                       "conditions": [c.to_dict() for c in
@@ -241,7 +251,7 @@ def _measurement_notes(scenarios: dict, laws: dict) -> list[str]:
                 notes.append(f"{name}: one count of its {sc.encoder_counts}-count encoder, "
                              f"differenced at {1.0 / sc.control_period:g} Hz, is a velocity step "
                              f"of {q:.3g} rad/s, at least phi of the {' and '.join(hit)} gains: "
-                             "it moves s out of the layer")
+                             "it moves s out of the layer (no condition covers measurements)")
         if sc.noise_amplitude > 0:
             hit = [n for n, law in laws.items()
                    if (1.0 + max(law.c)) * sc.noise_amplitude > law.phi]
@@ -249,7 +259,8 @@ def _measurement_notes(scenarios: dict, laws: dict) -> list[str]:
                 ds = max((1.0 + max(laws[n].c)) * sc.noise_amplitude for n in hit)
                 notes.append(f"{name}: the feedback noise moves the measured s by up to (1 + c) "
                              f"A = {ds:.3g} rad/s, more than phi of the {' and '.join(hit)} "
-                             "gains: the torque jumps towards +-h")
+                             "gains: the torque jumps towards +-h (no condition covers "
+                             "measurements)")
     return notes
 
 
@@ -629,8 +640,7 @@ def format_report(report: dict) -> str:
             cells = "".join(f"{_pair(m[k], f, 3):<24}" for k, (_, _, f) in _METRICS.items())
             fail = "  (failed: state left the simulator's bounds)" if m["failed"] else ""
             lines.append(f"{name if i == 0 else '':<13}{law:<8}{cells}{fail}")
-    lines += [f"note: {n} (no condition of the design covers the measurements)"
-              for n in report["notes"]]
+    lines += [f"note: {n}" for n in report["notes"]]
     lines.append(f"  (per joint; RMS after the transient, chattering through a "
                  f"{_g(report['bandwidth'])} Hz actuator; "
                  + "; ".join(f"{n}: {desc}" for n, desc in report["scenarios"].items()

@@ -94,9 +94,10 @@ def test_the_report_states_each_condition_with_its_margin(written):
     assert not paper["reaching"]["holds"] and not paper["sampled"]["holds"]
     assert list(report["runs"]) == ["nominal", "uncertainty", "noise", "disturbance", "digital",
                                     "hardware"]
-    for runs in report["runs"].values():
-        assert set(runs) == {"paper", "design"}
-        assert all(not r["failed"] for r in runs.values())
+    for name, runs in report["runs"].items():
+        assert set(runs) == {"dt", "paper", "design"}
+        assert runs["dt"] == (2.5e-4 if name in ("digital", "hardware") else 1e-3)
+        assert not runs["paper"]["failed"] and not runs["design"]["failed"]
 
 
 def test_the_boundary_layer_certificate_is_below_the_ceiling_computed_here(written):
