@@ -323,3 +323,19 @@ def test_out_into_the_package_is_refused():
 
     status, _, err = _run("design", "--out", str(Path(ptsmc.__file__).parent / "gains.toml"))
     _one_line_error(status, err, "inside the installed ptsmc package")
+
+
+def test_a_run_too_long_for_the_report_is_left_out_with_a_note(monkeypatch):
+    import dataclasses
+
+    from ptsmc.analysis.design import load_design_defaults
+    from ptsmc.audit import design_report
+
+    quick = dataclasses.replace(load_design_defaults(), kp="keep", q2_points=5, dq_points=3)
+    d = design_report.design_for(PAPER, rate=1000.0, delay=1, defaults=quick, certificate=False)
+    monkeypatch.setattr(design_report, "_MAX_REPORT_STEPS", 4000)     # 5 s at 1 ms is 5000 steps
+    report = design_report.design_comparison(PAPER, d)
+    assert report["runs"] == {}
+    skipped = [n for n in report["notes"] if "not simulated" in n]
+    assert len(skipped) == 6 and skipped[0].startswith("nominal: not simulated (5e+03 RK4 steps")
+    assert "note: nominal: not simulated" in design_report.format_report(report)
