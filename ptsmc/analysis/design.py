@@ -48,6 +48,7 @@ one line naming the condition and by how much it fails; it never relaxes a condi
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Mapping
@@ -605,14 +606,23 @@ def inertia_box_grid(bounds: InertiaBounds, points: int) -> np.ndarray:
 
 def _sampled_arms(problem: DesignProblem, box_points: int):
     """F, G (P, 4, 4), (P, 4, 2) of the ZOH of the linearised arm at every box inertia of every case."""
+    return _box_zoh(tuple(case.plant for case in problem.cases), problem.period, box_points)
+
+
+@functools.lru_cache(maxsize=16)
+def _box_zoh(plants: tuple, period: float, box_points: int):
+    """Compute the ZOH of :func:`_sampled_arms` once per arms, rate and grid (checked repeatedly)."""
     Fs, Gs = [], []
-    for case in problem.cases:
-        M = inertia_box_grid(case.plant.inertia_bounds(), box_points)
-        V = np.diag([case.plant.v1, case.plant.v2])
-        F, G = zoh(closed_loop_matrix(M, np.zeros(2), V), input_matrix(M), problem.period)
+    for plant in plants:
+        M = inertia_box_grid(plant.inertia_bounds(), box_points)
+        V = np.diag([plant.v1, plant.v2])
+        F, G = zoh(closed_loop_matrix(M, np.zeros(2), V), input_matrix(M), period)
         Fs.append(F)
         Gs.append(G)
-    return np.concatenate(Fs), np.concatenate(Gs)
+    F, G = np.concatenate(Fs), np.concatenate(Gs)
+    F.flags.writeable = False
+    G.flags.writeable = False
+    return F, G
 
 
 def _radius(F, G, K, delay) -> np.ndarray:

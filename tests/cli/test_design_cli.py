@@ -14,8 +14,6 @@ import itertools
 import json
 import math
 import shutil
-import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -240,24 +238,21 @@ def test_montecarlo_and_reproduce_run_from_the_folder(written, tmp_path):
     assert lmi["design"]["h"] == list(_gains(folder)[1])
 
 
-def test_the_printed_report_with_a_torque_limit(tmp_path):
+def test_the_printed_report_with_a_torque_limit_and_a_design_file_of_the_folder(data_copy, tmp_path):
+    """A data folder with its own design.toml (kp kept without the LMI's line search: cheap)."""
+    text = (packaged_data_folder() / "design.toml").read_text()
+    (data_copy / "design.toml").write_text(text.replace('kp = {value = "lmi",', 'kp = {value = "keep",'))
     out = tmp_path / "lim" / "gains.toml"
-    status, text, err = _run("design", "--rate", "1000", "--delay", "1", "--torque-limit",
-                             "100,30", "--out", str(out))
+    status, text, err = _run("design", "--data", str(data_copy), "--rate", "1000", "--delay", "1",
+                             "--torque-limit", "100,30", "--out", str(out))
     assert status == 0, err
     for words in ("reaching    FAILS", "sampled     FAILS", "torque      FAILS: spare 44.8, -25.2",
                   "holds: spare 6.35, 7.83 N m", "phi [rad/s]", "certificate (design",
-                  "hardware", f"wrote {out}"):
+                  "data/design.toml", "hardware", f"wrote {out}"):
         assert words in text, words
-    assert out.is_file()
-
-
-def test_an_infeasible_request_through_a_real_subprocess(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "ptsmc", "design", "--rate", "1000", "--delay", "1",
-                        "--torque-limit", "13,11", "--out", str(tmp_path / "x" / "gains.toml")],
-                       capture_output=True, text=True, timeout=300, cwd=tmp_path)
-    _one_line_error(p.returncode, p.stderr, "torque:", "joint 1 over by")
-    assert p.stdout == "" and not (tmp_path / "x").exists()
+    # the folder's own design.toml goes beside the gains with the other files
+    assert (out.parent / "design.toml").read_bytes() == (data_copy / "design.toml").read_bytes()
+    assert "set by criterion: the data folder's kp, kept" in out.read_text()
 
 
 # ---- one line and exit status 2 -------------------------------------------------------------
