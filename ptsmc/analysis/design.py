@@ -836,26 +836,26 @@ def check_conditions(law: ProposedController, problem: DesignProblem,
     worst = [problem.cases[int(np.argmin([r.margin[j] for r in runs]))].label for j in range(2)]
     reach = Condition(
         "reaching", True, bool(np.all(slack >= eta)), slack, eta, "rad/s^2",
-        "reaching (signed M^-1 LP over the error box, every covered arm and disturbance): "
+        "reaching: the signed M^-1 LP over the error box, every covered arm and disturbance: "
         + "; ".join(f"joint {j + 1} rate {slack[j]:.4g} rad/s^2, asked {eta[j]:.4g} "
                     f"({_by(slack[j], eta[j])}; worst on {worst[j]})" for j in range(2)))
     torque = _torque(law, problem)
     if problem.rate is None:
         sampled = Condition("sampled", False, True, np.array(math.nan), np.array(math.nan), "",
-                            "sampled loop: no sample rate stated (the continuous-time law): "
+                            "sampled: no sample rate stated (the continuous-time law): "
                             "not asked")
     else:
         gm = box_gain_margin(law, problem, defaults.box_points)
         sampled = Condition(
             "sampled", True, gm >= defaults.gain_margin, np.array(gm),
             np.array(defaults.gain_margin), "",
-            f"sampled loop at {problem.rate:g} Hz, delay {problem.delay}, over the inertia box: "
-            f"gain margin {gm:.4g}, asked {defaults.gain_margin:g} "
+            f"sampled: the loop at {problem.rate:g} Hz, delay {problem.delay}, over the inertia "
+            f"box: gain margin {gm:.4g}, asked {defaults.gain_margin:g} "
             f"({_by(gm, defaults.gain_margin, '')})")
     limit = _step_limit(law, problem)
     step = Condition(
         "step", True, limit >= problem.step, np.array(limit / problem.step), np.array(1.0), "",
-        f"RK4 step: the simulator's {problem.step * 1e3:g} ms against the stability limit "
+        f"step: the simulator's RK4 step {problem.step * 1e3:g} ms against the stability limit "
         f"{limit * 1e3:.4g} ms of the linear region (limit / step = {limit / problem.step:.4g})")
     return [reach, torque, sampled, step]
 
