@@ -22,7 +22,8 @@ Simulation
 Analysis
     :func:`paper_lmi` (eq. 64-65 as stated), :func:`certify_boundary_layer` and
     :func:`design_boundary_layer` (the corrected LMI), :func:`condition18_grid` (Theorem 1,
-    eq. 18), :func:`monte_carlo` (perturbed arms).
+    eq. 18), :func:`monte_carlo` (perturbed arms), :func:`design_for` (certified gains for an arm
+    and its controller: ``python -m ptsmc design``).
 Reproduction
     :func:`paper_batch` (section 6's 16 closed loops), :func:`reproduce` (every artefact).
 Errors
@@ -67,6 +68,7 @@ _API = {
     "design_boundary_layer": "ptsmc.analysis.lmi.design",
     "condition18_grid": "ptsmc.analysis.theorem1",
     "monte_carlo": "ptsmc.analysis.robustness.montecarlo",
+    "design_for": "ptsmc.audit.design_report",
     "paper_batch": "ptsmc.audit.reproduce",
     "reproduce": "ptsmc.audit.reproduce",
     "PtsmcError": "ptsmc.errors",

@@ -6,7 +6,15 @@ import math
 import sys
 from pathlib import Path
 
-from ptsmc.cli.args import UsageError, add_data_option, check_output, data_inputs, pair_type
+from ptsmc.cli.args import (
+    UsageError,
+    add_data_option,
+    check_output,
+    data_inputs,
+    decimal,
+    pair_type,
+    whole,
+)
 
 __all__ = ["register"]
 
@@ -89,17 +97,17 @@ def register(subparsers) -> None:
                     "in the paper's scenarios and 'digital'. If no gains meet every condition, "
                     "one line says which fails and by how much (exit status 2). See "
                     "docs/design_command.md.")
-    s.add_argument("--rate", type=float, default=None, metavar="HZ",
+    s.add_argument("--rate", type=decimal, default=None, metavar="HZ",
                    help="sample rate of the controller [Hz] (ZOH); default: the continuous-time "
                         "law (needs --delay)")
-    s.add_argument("--delay", type=int, default=None, metavar="SAMPLES",
+    s.add_argument("--delay", type=whole, default=None, metavar="SAMPLES",
                    help="computation delay, 0 or 1 samples (needs --rate)")
     s.add_argument("--error-box", type=pair_type("--error-box"), default=None, metavar="E,EDOT",
                    help="error box |e| <= E [rad], |e'| <= EDOT [rad/s] (default: the data "
                         "folder's thresholds.toml [error_box])")
     s.add_argument("--torque-limit", type=pair_type("--torque-limit"), default=None,
                    metavar="T1,T2", help="actuator limits [N m] (default: none stated)")
-    s.add_argument("--seed", type=int, default=0, help="noise seed of the compared runs")
+    s.add_argument("--seed", type=whole, default=0, help="noise seed of the compared runs")
     s.add_argument("--json", action="store_true", help="print the report as one JSON object")
     s.add_argument("--out", required=True, metavar="OUTDIR/gains.toml",
                    help="the gains file to write; the data folder's other files are copied "
