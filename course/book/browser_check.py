@@ -2,7 +2,9 @@ r"""Open every page of the built book in headless Chromium and check what a read
 
     python course/book/browser_check.py BOOK_DIR [--screenshot PAGE.html[#ANCHOR]:OUT.png ...]
 
-For each ``*.html`` page of ``BOOK_DIR`` (as written by ``python -m ptsmc book --out BOOK_DIR``)
+For each ``*.html`` page of ``BOOK_DIR``, in its sub-folders too (the repository pages under
+``docs/``, the API reference under ``api/``; not Sphinx's own ``_static``, ``_sources``, index
+and search pages) (as written by ``python -m ptsmc book --out BOOK_DIR``)
 the page is loaded from a local HTTP server on 127.0.0.1 (inside a same-origin iframe of a small
 harness page, so that its DOM can be read) and, after MathJax has typeset it, the check asserts:
 
@@ -135,8 +137,9 @@ def _server(root: Path, harness: str):
 
 def check(book: Path, timeout: float = 300.0, screenshots: list[tuple[str, Path]] = ()) -> list:
     """Run the browser check on every page of ``book``; return one result dict per page."""
-    pages = sorted(p.name for p in book.glob("*.html") if p.name not in ("genindex.html",
-                                                                           "search.html"))
+    pages = sorted(p.relative_to(book).as_posix() for p in book.rglob("*.html")
+                   if p.name not in ("genindex.html", "search.html")
+                   and not any(part.startswith("_") for part in p.relative_to(book).parts))
     if not pages:
         raise SystemExit(f"no pages (*.html) in {book}")
     chromium = ensure_chromium()
