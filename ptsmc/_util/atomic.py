@@ -35,7 +35,6 @@ import contextlib
 import contextvars
 import errno
 import fnmatch
-import importlib.resources
 import os
 import signal
 import stat
@@ -341,6 +340,8 @@ def data_package_folder() -> Path:
     pathlib.Path
         Its real path.
     """
+    import importlib.resources  # here: the command line starts without it
+
     return Path(os.path.realpath(str(importlib.resources.files("ptsmc.data"))))
 
 

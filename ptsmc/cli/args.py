@@ -106,10 +106,15 @@ class Parser(argparse.ArgumentParser):
     "-" and a digit, ".digit", "inf" or "nan", so such an argument is a value (``--q0 -0.1,0.2``),
     parsed and checked by its option's type. Every option taking a value, and every flag, may be
     given once: ``--controller ctc --controller proposed`` is refused.
+
+    ``help_values``, a callable returning a dict, fills ``{NAME}`` fields of the option helps
+    when help is shown (:meth:`format_help`): the defaults shown are the library's own, imported
+    only then.
     """
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args, help_values=None, **kwargs):
         super().__init__(*args, **kwargs)
+        self._help_values = help_values
         self._negative_number_matcher = re.compile(r"^-(?:\.?\d|inf|nan)", re.IGNORECASE)
         self.register("action", None, _StoreOnce)
         self.register("action", "store", _StoreOnce)
@@ -130,6 +135,24 @@ class Parser(argparse.ArgumentParser):
         ns, rest = super().parse_known_args(args, namespace)
         ns.__dict__.pop("_options_given", None)
         return ns, rest
+
+    def format_help(self):
+        """Return the help text; ``{NAME}`` fields of option helps filled from ``help_values``.
+
+        A default that lives in a numerical module (``{DEFAULT_DT:g}``) is imported only when help
+        is shown, so building the parser, parsing and argument errors import none of them.
+
+        Returns
+        -------
+        str
+        """
+        if self._help_values is not None:
+            values = self._help_values()
+            for action in self._actions:
+                if isinstance(action.help, str) and "{" in action.help:
+                    action.help = action.help.format(**values)
+            self._help_values = None
+        return super().format_help()
 
     def error(self, message):
         """Raise :class:`UsageError` with argparse's message (instead of printing the usage).

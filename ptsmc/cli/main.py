@@ -14,6 +14,11 @@ this dispatcher. Other installed distributions add commands through the ``ptsmc.
 entry-point group (:data:`PLUGIN_GROUP`): each entry names a ``register(subparsers)`` function.
 The course (``ptsmc-course``: ``student-edition``, ``book``) is one; the library names none of
 them.
+
+Start-up imports only what the command needs: the command modules import nothing numerical when
+their parsers are built (the defaults a help text shows are imported when it is shown), each
+handler imports its own work, and the entry points are read only when the command is not one of
+the library's (``--help``, a plugin's command, a mistyped name).
 """
 
 from __future__ import annotations
@@ -62,16 +67,28 @@ def build_parser(commands=None, prog: str = "python -m ptsmc") -> argparse.Argum
     -------
     argparse.ArgumentParser
     """
+    return _parser(commands, prog, plugins=True)
+
+
+def _parser(commands, prog: str, plugins: bool) -> argparse.ArgumentParser:
+    """:func:`build_parser`; ``plugins=False``: the library's commands only (no entry point read)."""
     p = Parser(prog=prog,
                description="Reproduce and audit Mary & Kara (2016): P + sliding-mode control of a "
                            "2-link arm. Bad input is one line 'ptsmc: error: ...' and exit status "
                            f"2. See '{prog} COMMAND --help'.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     if commands is None:
-        commands = [m.register for m in COMMANDS] + plugin_commands()
+        commands = [m.register for m in COMMANDS] + (plugin_commands() if plugins else [])
     for register in commands:
         register(sub)
     return p
+
+
+def _library_parser(argv: list, prog: str) -> argparse.ArgumentParser | None:
+    """Return the library's commands' parser if ``argv`` starts with one of them, else None."""
+    p = _parser(None, prog, plugins=False)
+    sub = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
+    return p if argv and argv[0] in sub.choices else None
 
 
 def main(argv=None, *, commands=None, prog: str = "python -m ptsmc") -> int:
@@ -120,8 +137,11 @@ def _say(line: str) -> None:
 def _run(argv, commands, prog) -> int:
     from ptsmc.errors import PtsmcError
 
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = build_parser(commands, prog).parse_args(argv)
+        parser = (_library_parser(argv, prog) if commands is None else None) \
+            or build_parser(commands, prog)
+        args = parser.parse_args(argv)
         status = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return status

@@ -42,6 +42,14 @@ def _handler(args) -> int:
     return 0
 
 
+def _help_values() -> dict:
+    """Return the defaults the help shows (imported only when it is shown)."""
+    from ptsmc.analysis.robustness.distributed import CONNECT_TIMEOUT
+    from ptsmc.analysis.robustness.montecarlo import DEFAULT_CHUNK
+
+    return {"DEFAULT_CHUNK": DEFAULT_CHUNK, "CONNECT_TIMEOUT": CONNECT_TIMEOUT}
+
+
 def register(subparsers) -> None:
     """Add the ``montecarlo`` sub-command to an argparse ``subparsers`` object.
 
@@ -50,12 +58,11 @@ def register(subparsers) -> None:
     subparsers : argparse._SubParsersAction
         From ``ArgumentParser.add_subparsers``.
     """
-    from ptsmc.analysis.robustness.distributed import CONNECT_TIMEOUT
-    from ptsmc.analysis.robustness.montecarlo import DEFAULT_CHUNK
-    from ptsmc.problem.controllers import COMPARED, CONTROLLER_NAMES
+    from ptsmc.problem.names import COMPARED, CONTROLLER_NAMES
 
     p = subparsers.add_parser(
         "montecarlo", help="run the controllers on randomly perturbed arms, write metrics CSV",
+        help_values=_help_values,
         description="Each sample draws m1, m2, L1, L2, v1, v2, p1, p2 uniformly within +-spread "
                     "of the data's plant (Table 2); every controller runs on it; one CSV line per "
                     "(sample, controller). Same seed, byte-identical file, whatever --workers, "
@@ -72,14 +79,14 @@ def register(subparsers) -> None:
                    help="threads here (default: all cores), or worker processes with "
                         "--scheduler local")
     p.add_argument("--chunk", type=whole, default=None,
-                   help=f"samples per chunk (default {DEFAULT_CHUNK} here; planned from "
-                        f"--samples and the workers on Dask)")
+                   help="samples per chunk (default {DEFAULT_CHUNK} here; planned from "
+                        "--samples and the workers on Dask)")
     p.add_argument("--scheduler", default=None,
                    help="run the chunks on Dask: 'local' (a LocalCluster here) or a scheduler "
                         "address such as tcp://host:8786; same file, byte for byte")
     p.add_argument("--connect-timeout", type=decimal, default=None,
-                   help=f"seconds the whole connection to the Dask scheduler may take, handshake "
-                        f"included (with --scheduler; default {CONNECT_TIMEOUT:g})")
+                   help="seconds the whole connection to the Dask scheduler may take, handshake "
+                        "included (with --scheduler; default {CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--allow-large", action="store_true",
                    help="run even if the run is estimated beyond 1 h here "

@@ -42,6 +42,13 @@ def _handler(args) -> int:
     return 0
 
 
+def _help_values() -> dict:
+    """Return the defaults the help shows (imported only when it is shown)."""
+    from ptsmc.simulation.steps import DEFAULT_DT
+
+    return {"DEFAULT_DT": DEFAULT_DT}
+
+
 def register(subparsers) -> None:
     """Add the ``simulate`` sub-command to an argparse ``subparsers`` object.
 
@@ -50,14 +57,14 @@ def register(subparsers) -> None:
     subparsers : argparse._SubParsersAction
         From ``ArgumentParser.add_subparsers``.
     """
-    from ptsmc.problem.controllers import CONTROLLER_NAMES
-    from ptsmc.simulation.steps import DEFAULT_DT
+    from ptsmc.problem.names import CONTROLLER_NAMES
 
-    s = subparsers.add_parser("simulate", help="simulate one controller in one scenario, write a CSV")
+    s = subparsers.add_parser("simulate", help="simulate one controller in one scenario, write a CSV",
+                              help_values=_help_values)
     s.add_argument("--controller", required=True, choices=CONTROLLER_NAMES)
     add_scenario_option(s, required=True)
     s.add_argument("--duration", type=decimal, default=None, help="[s], default the scenario's")
-    s.add_argument("--dt", type=decimal, default=None, help=f"RK4 step [s], default {DEFAULT_DT:g}")
+    s.add_argument("--dt", type=decimal, default=None, help="RK4 step [s], default {DEFAULT_DT:g}")
     s.add_argument("--q0", type=pair_type("--q0"), default=None,
                    help="initial angles Q1,Q2 [rad], default the scenario's")
     s.add_argument("--dq0", type=pair_type("--dq0"), default=None,

@@ -30,6 +30,7 @@ from numba.extending import overload, register_jitable
 from ptsmc._util.validate import as_joint_array, check_keys, pair, positive_float
 from ptsmc.errors import InputError
 from ptsmc.problem.elementwise import sat, sgn
+from ptsmc.problem.names import COMPARED, CONTROLLER_NAMES  # every name; the paper's four
 from ptsmc.problem.plant import Plant, inverse_dynamics_from_trig
 
 __all__ = [
@@ -50,10 +51,6 @@ __all__ = [
     "sat",
 ]
 
-#: every controller name that gains.toml and the command line accept
-CONTROLLER_NAMES = ("proposed", "ctc", "smc", "pdsmc", "zero")
-#: the controllers compared in section 6, in the paper's order
-COMPARED = ("proposed", "ctc", "smc", "pdsmc")
 #: integer codes used by the compiled simulator
 CODES = {name: i for i, name in enumerate(CONTROLLER_NAMES)}
 #: the model-based laws: they carry a nominal model (a :class:`Plant`) and evaluate eq. (66),
