@@ -59,8 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._util.csvfile import float_repr
-from ptsmc._util.csvfile import write_csv as write_csv_file
+from ptsmc._util.csvfile import write_csv_columns
 from ptsmc._util.validate import (
     check_steps,
     default_workers,
@@ -77,6 +76,7 @@ from ptsmc.problem.plant import PLANT_FIELDS as PARAM_NAMES
 from ptsmc.problem.plant import PLANT_UNITS as PARAM_UNITS
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
+from ptsmc.simulation.floattext import float_rows
 from ptsmc.simulation.metrics import METRIC_NAMES, METRIC_UNITS, MetricTable, select_joint
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import BLOCK, MAX_BATCH_BYTES, simulate_arms, uniform_streams
@@ -756,8 +756,9 @@ def monte_carlo(samples: int, seed: int = 0, spread: float | None = None, *, dat
 def write_csv(result: MonteCarloResult, path) -> Path:
     """Write one line per (sample, controller): :meth:`MonteCarloResult.columns`.
 
-    Floats are written with ``repr`` (shortest exact round trip), so equal results give
-    byte-identical files. ``path`` is a file name (written atomically with
+    Floats are written as ``repr`` writes them (the shortest decimal that reads back to the same
+    double: :func:`ptsmc.simulation.floattext.float_rows`), so equal results give byte-identical
+    files. ``path`` is a file name (written atomically with
     :func:`ptsmc._util.atomic.atomic_write`, parent folders created) or an open text file
     (``sys.stdout``).
 
@@ -775,10 +776,8 @@ def write_csv(result: MonteCarloResult, path) -> Path:
     if not isinstance(result, MonteCarloResult):
         raise InputTypeError(f"result must be a MonteCarloResult, got {type(result).__name__}")
     cols = result.columns()
-    names = list(cols)
-    data = [cols[n].tolist() for n in names]
-    return write_csv_file(path if hasattr(path, "write") else Path(path), names,
-                          zip(*data, strict=True), float_repr)
+    return write_csv_columns(path if hasattr(path, "write") else Path(path), list(cols),
+                             [list(cols.values())], float_rows)
 
 
 @dataclass
@@ -853,10 +852,11 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float | None = No
 
     The file is the one :func:`write_csv` writes for ``monte_carlo(samples, seed, ...)``, byte for
     byte, whatever the chunking, the worker count or where the chunks ran (the same writer,
-    :func:`ptsmc._util.csvfile.write_csv`, fed chunk by chunk). Chunks are written in sample order as
-    they become available, so the memory does not grow with ``samples``; the file appears
-    (atomically) only when every chunk is written: an interrupt or a failure leaves the previous
-    file, or none.
+    :func:`ptsmc._util.csvfile.write_csv_columns`, fed chunk by chunk). Chunks are written in
+    sample order as they become available, each by a background thread while the next one is
+    simulated, so the memory does not grow with ``samples`` and the formatting is not added to
+    the simulation's time; the file appears (atomically) only when every chunk is written: an
+    interrupt or a failure leaves the previous file, or none.
 
     Parameters
     ----------
@@ -956,15 +956,15 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float | None = No
         stack.callback(parts.close)  # chunks in flight cancelled before the client closes
         first = next(parts)
         header = list(first.columns())
+        float_rows(np.zeros((1, 1)))  # the formatter compiled or loaded before the writer starts
 
-        def lines():
+        def blocks():
             for part in itertools.chain([first], parts):
                 summary.add(part)
-                cols = part.columns()
-                yield from zip(*[cols[n].tolist() for n in header], strict=True)
+                yield list(part.columns().values())
 
-        write_csv_file(path if hasattr(path, "write") else Path(path), header, lines(),
-                       float_repr, inputs=inputs)
+        write_csv_columns(path if hasattr(path, "write") else Path(path), header, blocks(),
+                          float_rows, inputs=inputs)
     return summary
 
 
