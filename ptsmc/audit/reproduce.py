@@ -19,15 +19,18 @@ solver's output is the same on every machine; the solver's matrices are not stor
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
-from ptsmc._util.atomic import check_outputs, staged_outputs, write_text_atomic
+from ptsmc._util.atomic import check_outputs, staged_outputs, write_bytes_atomic, write_text_atomic
+from ptsmc._util.validate import integer
 from ptsmc.errors import DataError, InputTypeError, OutputError, PtsmcError
-from ptsmc.figures.paper import PAPER_FIGURES, figures_step
+from ptsmc.figures.paper import PAPER_FIGURES, figures_step, save_paper_figures
 from ptsmc.problem.controllers import COMPARED
 from ptsmc.problem.dataset import Dataset, check_dataset, data_folder_inputs, load_dataset
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
@@ -203,6 +206,55 @@ STEP_OUTPUTS = {
     _digital_step: ["data/results/metrics_digital.csv"],
 }
 
+#: what the figure processes draw from: the batch, its data and seed (set in each process)
+_FIGURE_INPUT: dict = {}
+
+
+def _figure_process_init(result, data, seed: int) -> None:
+    """Give a figure process the batch it draws (inherited on fork, pickled on spawn)."""
+    _FIGURE_INPUT.update(result=result, data=data, seed=seed)
+
+
+def _render_figure(number: int) -> list[tuple[str, bytes]]:
+    """Render paper figure ``number`` in a figure process: (file name, bytes) per format.
+
+    The files are rendered by :func:`ptsmc.figures.paper.save_paper_figures` into a private
+    temporary folder and read back; the parent writes them among its staged outputs.
+    """
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="ptsmc-figure-") as tmp:
+        paths = save_paper_figures(_FIGURE_INPUT["result"], tmp, data=_FIGURE_INPUT["data"],
+                                   numbers=[number], seed=_FIGURE_INPUT["seed"])
+        return [(p.name, p.read_bytes()) for p in paths]
+
+
+def _start_figures(stack: contextlib.ExitStack, result, data, seed: int, processes: int) -> dict:
+    """Start rendering every paper figure in ``processes`` processes; return number -> future.
+
+    On POSIX the processes are forked from this one (the batch and the imported modules are
+    shared, nothing is re-imported); elsewhere they are spawned. A figure is the same bytes
+    whichever process draws it: matplotlib's Agg and PDF output depend only on the figure.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() and sys.platform != \
+        "darwin" else "spawn"
+    pool = ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context(method),
+                               initializer=_figure_process_init, initargs=(result, data, seed))
+    stack.callback(pool.shutdown, wait=True, cancel_futures=True)
+    return {n: pool.submit(_render_figure, n) for n in sorted(PAPER_FIGURES)}
+
+
+def _write_figures(futures: dict, root: Path) -> list[Path]:
+    """Write the figures drawn in the other processes (staged, as the figure step writes)."""
+    folder = Path(root) / "figures"
+    folder.mkdir(parents=True, exist_ok=True)
+    return [write_bytes_atomic(folder / name, data)
+            for n in sorted(futures) for name, data in futures[n].result()]
+
+
 def _progress_line(msg: str) -> None:
     """Progress on a terminal (stderr), so that stdout keeps only the results."""
     print(msg, file=sys.stderr, flush=True)
@@ -251,9 +303,12 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
         ``out/figures/`` are left as they are.
     processes : int or None
         Processes that compile the kernel when numba's cache does not hold it yet
-        (:func:`ptsmc.simulation.simulate.precompile`; None: 2 on a machine with two or more
-        CPUs). More than 1 starts a second interpreter, which re-imports a plain script's
-        ``__main__``: call it under ``if __name__ == "__main__":`` (the command line does).
+        (:func:`ptsmc.simulation.simulate.precompile`) and that draw the figures while this one
+        writes the tables, the LMI summary and the ledger (None: 2 on a machine with two or more
+        CPUs; 1: everything in this process). The figures are the same bytes either way. More
+        than 1 starts other interpreters (the figures' are forked on POSIX), which may re-import
+        a plain script's ``__main__``: call it under ``if __name__ == "__main__":`` (the command
+        line does).
 
     Returns
     -------
@@ -288,17 +343,26 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     tell = _progress_line if not quiet and sys.stderr.isatty() else (lambda msg: None)
     tell("reproduce: loading the compiled kernel (a fresh environment compiles it first: about "
          "11 s on two cores, 17 s on one)")
-    precompile(processes)
+    n_proc = min(2, os.cpu_count() or 1) if processes is None else \
+        integer(processes, "processes", 1)
+    precompile(n_proc)
     tell("reproduce: simulating the section 6 batch")
     t0 = time.perf_counter()
     result = paper_batch(data, seed=seed)
     say(f"simulated {len(result.rows)} closed loops x {result.t[-1]:g} s "
         f"(RK4, dt = {result.dt:g} s) in {time.perf_counter() - t0:.2f} s")
     try:
-        with staged_outputs() as written:
-            for k, step in enumerate(steps):
-                tell(f"reproduce: step {k + 1}/{len(steps)}: {step.__name__.strip('_')}")
-                step(result, data, root, say)
+        with contextlib.ExitStack() as stack:
+            # the figure processes start before the outputs are staged: they write nothing
+            drawn = _start_figures(stack, result, data, seed, n_proc) \
+                if figures_step in steps and n_proc > 1 else None
+            with staged_outputs() as written:
+                for k, step in enumerate(steps):
+                    tell(f"reproduce: step {k + 1}/{len(steps)}: {step.__name__.strip('_')}")
+                    if step is figures_step and drawn is not None:
+                        _write_figures(drawn, root)
+                    else:
+                        step(result, data, root, say)
     except PtsmcError as exc:
         if not written:  # failed before any rename: say so, keep the error's type
             exc.args = (f"{exc.args[0] if exc.args else exc}; no output was replaced "

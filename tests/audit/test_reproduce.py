@@ -129,6 +129,34 @@ def test_reproduce_writes_png_and_pdf_per_paper_figure(reproduced):
         assert head == b"\x89PNG\r\n\x1a\n" if p.suffix == ".png" else head.startswith(b"%PDF")
 
 
+def test_figures_drawn_in_other_processes_are_the_bytes_drawn_here(reproduced, paper_result,
+                                                                    dataset, tmp_path):
+    """The command line draws the figures in two forked processes; a figure is the same file,
+    byte for byte, drawn in this process (a schematic and a noise figure: the two kinds that
+    cost least)."""
+    root, written, _ = reproduced
+    assert any(p.parent == root / "figures" for p in written)
+    here = plots.save_paper_figures(paper_result, tmp_path, data=dataset, numbers=[1, 6])
+    assert len(here) == 4
+    for p in here:
+        assert p.read_bytes() == (root / "figures" / p.name).read_bytes(), p.name
+
+
+def test_reproduce_in_one_process_draws_the_figures_here(monkeypatch, tmp_path):
+    """``processes=1``: no figure process is started (the figure step runs here)."""
+    from ptsmc.audit import reproduce as rp
+
+    calls = []
+    monkeypatch.setattr(rp, "_start_figures", lambda *a: calls.append(a) or {})
+    monkeypatch.setattr(rp, "STEPS", [rp.figures_step])
+    monkeypatch.setattr(rp, "save_paper_figures", lambda *a, **k: [])
+    monkeypatch.setattr("ptsmc.figures.paper.save_paper_figures", lambda *a, **k: [])
+    rp.reproduce(out=tmp_path, quiet=True, processes=1)
+    assert calls == []
+    rp.reproduce(out=tmp_path, quiet=True, processes=2)
+    assert len(calls) == 1 and calls[0][-1] == 2
+
+
 def test_no_figures_writes_the_same_tables_and_leaves_the_figures(reproduced, tmp_path):
     """``reproduce --no-figures``: every table byte for byte as the full run's; a figure already
     in the folder is neither rewritten nor removed."""
