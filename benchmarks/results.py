@@ -63,9 +63,14 @@ def _version(module: str) -> str:
         return "not installed"
 
 
+def load_average() -> str:
+    """The 1, 5 and 15 minute load averages, as ``uptime`` prints them."""
+    return " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
+
+
 def machine() -> str:
     """One line: CPU, logical cores, load average, OS, Python, numpy and numba versions."""
-    load = " ".join(f"{x:.1f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
+    load = load_average()
     return (f"{_cpu_model()}, {os.cpu_count()} logical cores, load average {load} at the start; "
             f"{platform.system()} {platform.release()}; Python {platform.python_version()}, "
             f"numpy {_version('numpy')}, numba {_version('numba')}")
@@ -117,6 +122,7 @@ class Section:
 
     def write(self, to_file: bool = True, path: Path = RESULTS) -> None:
         """Print the section and, unless ``to_file`` is false, replace it in ``path``."""
+        self.text(f"Load average at the end: {load_average()}.")
         text = self.render()
         print("\n" + text)
         if to_file:

@@ -206,6 +206,8 @@ STEP_OUTPUTS = {
     _digital_step: ["data/results/metrics_digital.csv"],
 }
 
+#: the order in which the figure processes take the figures, by kind: the costly ones first
+_KIND_ORDER = {"tracking": 0, "noise": 1, "schematic": 2}
 #: what the figure processes draw from: the batch, its data and seed (set in each process)
 _FIGURE_INPUT: dict = {}
 
@@ -244,7 +246,10 @@ def _start_figures(stack: contextlib.ExitStack, result, data, seed: int, process
     pool = ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context(method),
                                initializer=_figure_process_init, initargs=(result, data, seed))
     stack.callback(pool.shutdown, wait=True, cancel_futures=True)
-    return {n: pool.submit(_render_figure, n) for n in sorted(PAPER_FIGURES)}
+    # the costly ones first (time series of 5001 points, then noise, then the schematic), so no
+    # process is left drawing a long figure alone at the end
+    order = sorted(PAPER_FIGURES, key=lambda n: (_KIND_ORDER.get(PAPER_FIGURES[n].kind, 0), n))
+    return {n: pool.submit(_render_figure, n) for n in order}
 
 
 def _write_figures(futures: dict, root: Path) -> list[Path]:
