@@ -92,6 +92,8 @@ from ptsmc.simulation._engine import cache, kernel
 with cache.cache_lock():
     print("locked", flush=True)
     kernel.compile_kernel({n}, locked=True)
+from ptsmc.simulation.floattext import float_rows
+float_rows([[0.5]])  # the CSV float formatter, under the lock again (the kernel's waiters first)
 print(f"{{time.perf_counter() - t0:.1f}}", flush=True)
 """
 

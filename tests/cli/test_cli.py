@@ -399,3 +399,49 @@ def test_the_record_of_options_given_is_not_part_of_the_arguments():
     ns = build_parser().parse_args(["simulate", "--controller", "ctc", "--scenario", "nominal",
                                     "--csv", "-"])
     assert not any(k.startswith("_") for k in vars(ns))
+
+
+_IMPORTS = """
+import sys
+from ptsmc.cli.main import main
+try:
+    status = main({argv!r})
+except SystemExit as exc:
+    status = exc.code
+heavy = sorted(m for m in ("numpy", "numba", "scipy", "matplotlib", "ptsmc_course")
+               if m in sys.modules)
+print(status, ",".join(heavy) or "-")
+"""
+
+
+@pytest.mark.parametrize("argv, status, loaded", [
+    (["--help"], 0, "ptsmc_course"),  # the plugins' commands are listed: their entry points read
+    (["simulate", "--controller", "bogus", "--scenario", "nominal", "--csv", "x.csv"], 2, "-"),
+    (["montecarlo", "--samples", "10"], 2, "-"),
+    (["lmi", "--eps", "1_0"], 2, "-"),
+    (["reproduce", "--bogus"], 2, "-"),
+    (["book"], 2, "ptsmc_course"),  # a plugin's command: its parser comes from the course
+])
+def test_parsing_imports_no_numerical_library(argv, status, loaded):
+    """Building the parser and refusing arguments import neither numpy nor numba (nor the course
+    unless its command or the full help is asked for)."""
+    out = subprocess.run([sys.executable, "-c", _IMPORTS.format(argv=argv)], capture_output=True,
+                         text=True, check=True).stdout.splitlines()[-1]
+    assert out.split() == [str(status), loaded]
+
+
+@pytest.mark.parametrize("command, option, name", [
+    ("simulate", "--dt", "DEFAULT_DT"), ("montecarlo", "--chunk", "DEFAULT_CHUNK"),
+    ("montecarlo", "--connect-timeout", "CONNECT_TIMEOUT"),
+])
+def test_help_shows_the_librarys_defaults(capsys, command, option, name):
+    from ptsmc.analysis.robustness import distributed, montecarlo
+    from ptsmc.simulation import steps
+
+    value = {"DEFAULT_DT": steps.DEFAULT_DT, "DEFAULT_CHUNK": montecarlo.DEFAULT_CHUNK,
+             "CONNECT_TIMEOUT": distributed.CONNECT_TIMEOUT}[name]
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    part = text[text.rindex(option + " "):]  # the option's help, after the usage line
+    assert f"default {value:g}" in part[:200] and "{" + name not in text

@@ -59,20 +59,21 @@ def test_every_decimal_exponent_and_the_notation_switch():
     _check(xs)
 
 
-@settings(max_examples=3000, deadline=None)
-@given(st.integers(0, 2**64 - 1))
-@example(0x8000000000000000)  # -0.0
-@example(1)                   # the smallest subnormal
-@example(0x000FFFFFFFFFFFFF)  # the largest subnormal
-@example(0x7FF0000000000001)  # a NaN
-def test_any_bit_pattern(u):
-    _check([_bits(u)])
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.integers(0, 2**64 - 1), min_size=1, max_size=50))
+@example([0x8000000000000000])  # -0.0
+@example([1])                   # the smallest subnormal
+@example([0x000FFFFFFFFFFFFF])  # the largest subnormal
+@example([0x7FF0000000000001])  # a NaN
+def test_any_bit_pattern(us):
+    _check([_bits(u) for u in us])
 
 
-@settings(max_examples=1000, deadline=None)
-@given(st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True))
-def test_any_float(x):
-    _check([x])
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True), min_size=1,
+                max_size=50))
+def test_any_float(xs):
+    _check(xs)
 
 
 @settings(max_examples=300, deadline=None)
