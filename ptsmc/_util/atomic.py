@@ -35,7 +35,6 @@ import contextlib
 import contextvars
 import errno
 import fnmatch
-import importlib.resources
 import os
 import signal
 import stat
@@ -349,6 +348,8 @@ def data_package_folder() -> Path:
     DataError
         Neither the installed data package nor a checkout's ``data/`` is found.
     """
+    import importlib.resources  # here: the command line starts without it
+
     try:
         return Path(os.path.realpath(str(importlib.resources.files("ptsmc.data"))))
     except ModuleNotFoundError:
