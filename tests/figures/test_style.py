@@ -33,13 +33,13 @@ def test_the_layout_is_solved_once_and_fixed_on_the_grid(batch, tmp_path):
     assert [ax.get_position().bounds for ax in fig.get_axes()] == before
 
 
-@pytest.mark.parametrize("number", [2, 6, 8])
-def test_a_figure_drawn_again_writes_the_same_pdf_bytes(batch, tmp_path, number):
+def test_a_figure_drawn_again_writes_the_same_pdf_bytes(batch, tmp_path):
     """The layout solver's positions may differ in the last bit from one solve to the next
-    (fig. 8 did in about one draw in three); the PDF writes them to ten digits."""
+    (fig. 8, the tallest layout, did in about one draw in three); the PDF writes them to ten
+    digits. Figs. 1 and 6 are drawn again in another process in test_reproduce.py."""
     pdfs = set()
     for k in range(5):
-        fig = plots.paper_figure(number, batch, data=PAPER)
+        fig = plots.paper_figure(8, batch, data=PAPER)
         pdfs.add(style.save_figure(fig, tmp_path / f"{k}.pdf").read_bytes())
     assert len(pdfs) == 1
 
