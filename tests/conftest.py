@@ -28,21 +28,25 @@ from ptsmc.simulation.rows import Row
 #: order, and the many short modules after them, so that neither worker is left with a long file
 #: at the end (``--no-loadscope-reorder`` in pyproject.toml keeps the order).
 _LONG_FILES = (
-    "notebooks/06_monte_carlo_robustness.ipynb",
-    "tests/course/test_edition.py",
     "tests/audit/test_reproduce.py",
-    "notebooks/02_scenario_simulations.ipynb",
     "tests/analysis/test_distributed.py",
+    "notebooks/02_scenario_simulations.ipynb",
+    "notebooks/06_monte_carlo_robustness.ipynb",
     "notebooks/08_digital_implementation.ipynb",
-    "notebooks/04_schur_complement_lmi.ipynb",
-    "tests/course/test_book.py",
+    "notebooks/09_gain_design.ipynb",
+    "tests/cli/test_design_cli.py",
+    "tests/course/test_edition.py",
     "tests/cli/test_cli.py",
-    "notebooks/05_hurwitz_and_gamma_verification.ipynb",
-    "notebooks/01_independent_joint_modelling.ipynb",
+    "tests/architecture/test_packaging.py",
     "tests/analysis/test_lmi.py",
-    "notebooks/07_exercises.ipynb",
+    "tests/figures/test_style.py",
+    "notebooks/01_independent_joint_modelling.ipynb",
+    "notebooks/05_hurwitz_and_gamma_verification.ipynb",
     "notebooks/03_lyapunov_proof_checks.ipynb",
     "tests/figures/test_paper.py",
+    "tests/simulation/test_simulate.py",
+    "notebooks/07_exercises.ipynb",
+    "tests/simulation/test_pylaw.py",
     "tests/simulation/test_precompile.py",
 )
 
