@@ -95,14 +95,24 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
         before the first row is read.
     """
     header = [str(h) for h in header]
-    if hasattr(path, "write"):  # an open text file: ``--csv -`` writes to sys.stdout
-        _write_rows(path, getattr(path, "name", "<stream>"), header, rows, float_format)
+    return _write_to(path, inputs, lambda fh, name: _write_rows(fh, name, header, rows,
+                                                                 float_format))
+
+
+def _write_to(path, inputs, write):
+    """Call ``write(fh, name)`` on the target; return it.
+
+    An open text file (``--csv -``: sys.stdout) is written as it is; a path is checked by
+    :func:`~ptsmc._util.atomic.check_target`, then replaced atomically.
+    """
+    if hasattr(path, "write"):
+        write(path, getattr(path, "name", "<stream>"))
         return path
     check_target(path, "path", inputs=inputs)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path, "w", newline="") as fh:
-        _write_rows(fh, path, header, rows, float_format)
+        write(fh, path)
     return path
 
 
@@ -251,15 +261,8 @@ def write_csv_columns(path: str | os.PathLike, header: Sequence[str], blocks: It
         The file cannot or must not be written, checked before the first block is computed.
     """
     header = [str(h) for h in header]
-    if hasattr(path, "write"):
-        _write_blocks(path, getattr(path, "name", "<stream>"), header, blocks, float_rows)
-        return path
-    check_target(path, "path", inputs=inputs)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_write(path, "w", newline="") as fh:
-        _write_blocks(fh, path, header, blocks, float_rows)
-    return path
+    return _write_to(path, inputs, lambda fh, name: _write_blocks(fh, name, header, blocks,
+                                                                   float_rows))
 
 
 def _write_blocks(fh, name, header, blocks, float_rows) -> None:
