@@ -7,7 +7,7 @@ files, never in code. A data folder holds three (:data:`DATA_FILES`):
 ``plant.toml``
     ``[plant]``: m1, m2, L1, L2, v1, v2, p1, p2 (Table 2).
 ``gains.toml``
-    One table per controller of :data:`ptsmc.problem.controllers.CONTROLLER_NAMES`, every gain
+    One table per controller of :data:`ptsmc.problem.names.CONTROLLER_NAMES`, every gain
     of its law and a ``reason`` string.
 ``scenarios.toml``
     ``[reference]`` (eq. 67: o1, o2, a1, a2, w), ``[defaults]`` shared by the scenarios, and one
@@ -465,7 +465,7 @@ def load_controllers(path: str | Path, model: Plant) -> dict[str, Controller]:
     Returns
     -------
     dict of str to Controller
-        In the order of :data:`~ptsmc.problem.controllers.CONTROLLER_NAMES`.
+        In the order of :data:`~ptsmc.problem.names.CONTROLLER_NAMES`.
 
     Raises
     ------
@@ -723,7 +723,7 @@ class Dataset:
     reference : Reference
         The desired trajectory, eq. (67).
     controllers : Mapping of str to Controller
-        Every law of :data:`~ptsmc.problem.controllers.CONTROLLER_NAMES` with its gains; the
+        Every law of :data:`~ptsmc.problem.names.CONTROLLER_NAMES` with its gains; the
         model-based ones (CTC, SMC) carry ``plant`` as their nominal model.
     scenarios : Mapping of str to Scenario
         Every scenario of ``scenarios.toml`` in the file's order, each with ``reference``: the

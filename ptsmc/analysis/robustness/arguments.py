@@ -18,7 +18,7 @@ def controller_names(names) -> tuple[str, ...]:
     Parameters
     ----------
     names : str or iterable of str
-        Names of :data:`ptsmc.problem.controllers.CONTROLLER_NAMES` (``"proposed,ctc"`` or
+        Names of :data:`ptsmc.problem.names.CONTROLLER_NAMES` (``"proposed,ctc"`` or
         ``["proposed", "ctc"]``).
 
     Returns
