@@ -2,12 +2,14 @@
 
 ``PAPER`` is the packaged dataset (Table 2, eq. (67), Remark 3, section 6). The ``*_with``
 builders make a law or scenario that differs from the paper's in the given fields only, so a test
-states what it changes and nothing of the paper is typed here.
+states what it changes and nothing of the paper is typed here. ``mentions`` is the ``match=`` of
+a ``pytest.raises``: the facts an error message must state, not its whole sentence.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 from ptsmc.problem.controllers import (
@@ -87,3 +89,29 @@ def data_file_with(name: str, table: str, key: str, value: str | None) -> str:
     if not done:
         raise KeyError(f"{name} has no key {key} in [{table}]")
     return "\n".join(out) + "\n"
+
+
+def mentions(*facts: str) -> str:
+    """A ``pytest.raises(..., match=...)`` pattern: the message states each of ``facts``.
+
+    Each fact is literal text (no regex), found anywhere in the message, in any order; a fact
+    that starts (ends) with a letter, digit or ``_`` must start (end) a word or number there, so
+    ``"t"`` is the argument ``t``, not the t of "must", and ``"0.5"`` is not part of ``0.55`` nor
+    ``"1"`` of ``1.5``. A test names what the message is for (the argument, file, table or key;
+    the allowed range; the bad value), so the wording can change but a message that stops naming
+    the argument fails::
+
+        with pytest.raises(InputError, match=mentions("m1", "> 0", "-2.0")):
+            plant_with(m1=-2.0)
+    """
+    if not facts:
+        raise ValueError("mentions() needs at least one fact")
+    looks = []
+    for fact in facts:
+        pattern = re.escape(fact)
+        if re.match(r"\w", fact):
+            pattern = r"(?<!\w)(?<!\d\.)" + pattern
+        if re.search(r"\w\Z", fact):
+            pattern += r"(?!\w|\.\d)"
+        looks.append(rf"(?=[\s\S]*?{pattern})")
+    return r"\A" + "".join(looks)
