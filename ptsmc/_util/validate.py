@@ -486,9 +486,14 @@ def table(value: Any, where: str) -> Mapping[str, Any]:
     Returns
     -------
     Mapping
+
+    Raises
+    ------
+    InputTypeError
+        ``value`` is not a mapping (a number, a list, a string).
     """
     if not isinstance(value, Mapping):
-        raise InputError(f"{where} must be a table, got {type(value).__name__} {value!r}")
+        raise InputTypeError(f"{where} must be a table, got {type(value).__name__} {value!r}")
     return value
 
 

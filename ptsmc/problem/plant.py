@@ -46,11 +46,12 @@ from ptsmc._util.validate import (
     as_joint_array,
     check_complete,
     check_keys,
+    finite_float,
     nonnegative_float,
     positive_float,
 )
 from ptsmc._util.validate import table as as_table
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.elementwise import sgn
 
 __all__ = [
@@ -807,14 +808,24 @@ class Plant:
         Returns
         -------
         InertiaBounds
+
+        Raises
+        ------
+        InputTypeError
+            ``q2_range`` is a string, or an end is not a number.
+        InputError
+            ``q2_range`` is not two values, an end is not finite, or low > high.
         """
-        try:
-            lo, hi = (float(v) for v in q2_range)
-        except (TypeError, ValueError):
+        if isinstance(q2_range, str | bytes):
+            raise InputTypeError(f"q2_range must be a pair (low, high) of numbers [rad], got the "
+                                 f"string {q2_range!r}")
+        ends = np.asarray(q2_range, dtype=object)
+        if ends.shape != (2,):
             raise InputError(f"q2_range must be a pair (low, high) of numbers [rad], "
-                             f"got {q2_range!r}") from None
-        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-            raise InputError(f"q2_range must be finite with low <= high, got {q2_range}")
+                             f"got {q2_range!r}")
+        lo, hi = (finite_float(v, f"q2_range[{i}]") for i, v in enumerate(ends))
+        if lo > hi:
+            raise InputError(f"q2_range must have low <= high, got ({lo}, {hi})")
         if hi - lo >= 2.0 * math.pi:  # a whole turn: cos q2 takes every value in [-1, 1]
             cands = [0.0, math.pi]
         else:  # the ends and the (at most three) multiples of pi between them

@@ -7,10 +7,11 @@ import math
 
 import numpy as np
 import pytest
-from helpers import data_file_with, plant_with
+from helpers import data_file_with, mentions, plant_with
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ptsmc.errors import DataError, InputError, InputTypeError
 from ptsmc.problem.dataset import load_plant
 from ptsmc.problem.plant import InertiaBounds, Plant
 
@@ -245,12 +246,12 @@ def test_gravity_is_kept_by_perturbed_and_frictionless(plant):
     np.testing.assert_array_equal(arm.packed(), [10, 1, 1, 1, 0.1, 0.1, 0.1, 0.1, G])
 
 
-@pytest.mark.parametrize("value, msg", [(-9.81, "gravity must be >= 0, got -9.81"),
-                                        (math.nan, "gravity must be finite, got nan"),
-                                        ("down", "gravity must be a number, got the string 'down'")],
+@pytest.mark.parametrize("value, exc, facts", [(-9.81, InputError, (">= 0", "-9.81")),
+                                               (math.nan, InputError, ("finite", "nan")),
+                                               ("down", InputTypeError, ("a number", "'down'"))],
                          ids=["negative", "nan", "str"])
-def test_plant_rejects_bad_gravity(value, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_plant_rejects_bad_gravity(value, exc, facts):
+    with pytest.raises(exc, match=mentions("gravity", *facts)):
         plant_with(gravity=value)
 
 
@@ -259,7 +260,7 @@ def test_toml_gravity_key(tmp_path):
     p.write_text(data_file_with("plant.toml", "plant", "gravity", "9.81"))
     assert load_plant(p).gravity == 9.81
     p.write_text(data_file_with("plant.toml", "plant", "gravity", None))
-    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: missing key\(s\) gravity"):
+    with pytest.raises(DataError, match=mentions("p.toml [plant]", "missing", "gravity")):
         load_plant(p)
 
 
@@ -304,28 +305,28 @@ def test_batched_equals_looped(plant, rng, gravity):
 # ---- bad input --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("field, value, msg", [
-    ("m1", 0.0, "m1 must be > 0, got 0.0"),
-    ("m2", -1.0, "m2 must be > 0, got -1.0"),
-    ("L1", -0.5, "L1 must be > 0, got -0.5"),
-    ("L2", 0, "L2 must be > 0, got 0.0"),
-    ("v1", -0.1, "v1 must be >= 0, got -0.1"),
-    ("v2", -1e-9, "v2 must be >= 0"),
-    ("p1", -0.1, "p1 must be >= 0, got -0.1"),
-    ("p2", -2.0, "p2 must be >= 0, got -2.0"),
-    ("m1", math.nan, "m1 must be finite, got nan"),
-    ("L2", math.inf, "L2 must be finite, got inf"),
-    ("v1", "fast", "v1 must be a number, got the string 'fast'"),
-    ("m2", True, "m2 must be a number, got True"),
+@pytest.mark.parametrize("field, value, exc, facts", [
+    ("m1", 0.0, InputError, ("> 0", "0.0")),
+    ("m2", -1.0, InputError, ("> 0", "-1.0")),
+    ("L1", -0.5, InputError, ("> 0", "-0.5")),
+    ("L2", 0, InputError, ("> 0", "0.0")),
+    ("v1", -0.1, InputError, (">= 0", "-0.1")),
+    ("v2", -1e-9, InputError, (">= 0", "-1e-09")),
+    ("p1", -0.1, InputError, (">= 0", "-0.1")),
+    ("p2", -2.0, InputError, (">= 0", "-2.0")),
+    ("m1", math.nan, InputError, ("finite", "nan")),
+    ("L2", math.inf, InputError, ("finite", "inf")),
+    ("v1", "fast", InputTypeError, ("a number", "'fast'")),
+    ("m2", True, InputTypeError, ("a number", "True")),
 ], ids=lambda x: str(x))
-def test_plant_rejects_bad_parameters(field, value, msg):
-    with pytest.raises(ValueError, match="^" + msg.replace("(", r"\(").replace(")", r"\)")):
+def test_plant_rejects_bad_parameters(field, value, exc, facts):
+    with pytest.raises(exc, match=mentions(field, *facts)):
         plant_with(**{field: value})
 
 
 def test_plant_rejects_numerically_singular_inertia():
     # det M(0) = m1 m2 L1^2 L2^2 = 1e-20 is lost to rounding next to M11 M22 = 4: M(0) = [[4, 2], [2, 1]]
-    with pytest.raises(ValueError, match="inertia matrix M\\(q\\) .* is not positive definite"):
+    with pytest.raises(InputError, match=mentions("M(q)", "m1=1e-20", "positive definite")):
         plant_with(m1=1e-20)
 
 
@@ -335,80 +336,85 @@ def test_plant_is_frozen(plant):
 
 
 def test_perturbed_rejects_bad_scales(plant):
-    with pytest.raises(ValueError, match="mass_scale must be > 0, got -1.0"):
+    with pytest.raises(InputError, match=mentions("mass_scale", "> 0", "-1.0")):
         plant.perturbed(mass_scale=-1)
-    with pytest.raises(ValueError, match="length_scale must be > 0, got 0.0"):
+    with pytest.raises(InputError, match=mentions("length_scale", "> 0", "0.0")):
         plant.perturbed(length_scale=0)
-    with pytest.raises(ValueError, match="friction_scale must be >= 0"):
+    with pytest.raises(InputError, match=mentions("friction_scale", ">= 0", "-0.5")):
         plant.perturbed(friction_scale=-0.5)
 
 
-@pytest.mark.parametrize("call, msg", [
-    (lambda p: p.mass_matrix([0.0, 1.0, 2.0]), r"q must have shape \(2,\) or \(N, 2\), got \(3,\)"),
-    (lambda p: p.mass_matrix([[0.0, np.nan]]), "q must be finite"),
-    (lambda p: p.coriolis([0.0, 0.0], np.zeros((3, 2))), "q and dq must have the same shape"),
-    (lambda p: p.friction([np.inf, 0.0]), "dq must be finite"),
-    (lambda p: p.forward_dynamics([0, 0], [0, 0], np.zeros((2, 2))), r"tau must have shape \(2,\)"),
+@pytest.mark.parametrize("call, facts", [
+    (lambda p: p.mass_matrix([0.0, 1.0, 2.0]), ("q", "(2,) or (N, 2)", "(3,)")),
+    (lambda p: p.mass_matrix([[0.0, np.nan]]), ("q", "finite", "nan")),
+    (lambda p: p.coriolis([0.0, 0.0], np.zeros((3, 2))), ("q and dq", "same shape", "(3, 2)")),
+    (lambda p: p.friction([np.inf, 0.0]), ("dq", "finite", "inf")),
+    (lambda p: p.forward_dynamics([0, 0], [0, 0], np.zeros((2, 2))), ("tau", "(2,)", "(2, 2)")),
     (lambda p: p.forward_dynamics([0, 0], [0, 0], [0, 0], np.zeros((1, 2))),
-     r"disturbance must have shape \(2,\)"),
-    (lambda p: p.forward_dynamics([0, 0], [0, 0], [0, np.nan]), "tau must be finite"),
-    (lambda p: p.kinetic_energy(np.zeros((2, 2)), np.zeros((3, 2))), "q and dq must have the same"),
+     ("disturbance", "(2,)", "(1, 2)")),
+    (lambda p: p.forward_dynamics([0, 0], [0, 0], [0, np.nan]), ("tau", "finite", "nan")),
+    (lambda p: p.kinetic_energy(np.zeros((2, 2)), np.zeros((3, 2))),
+     ("q and dq", "same shape", "(2, 2)", "(3, 2)")),
     (lambda p: p.coupling_torque([0.1, 0.2], [0, 0], [1.0, 2.0, 3.0]),
-     r"ddq must have shape \(2,\) or \(N, 2\), got \(3,\)"),
+     ("ddq", "(2,) or (N, 2)", "(3,)")),
     (lambda p: p.coupling_torque(np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((4, 2))),
-     r"ddq must have shape \(3, 2\) like q, got \(4, 2\)"),
-    (lambda p: p.coupling_torque([0, 0], np.zeros((2, 2)), [0, 0]), "q and dq must have the same"),
-    (lambda p: p.coupling_torque([0, 0], [0, 0], [np.nan, 0]), "ddq must be finite"),
-    (lambda p: p.inertia_bounds((1.0, 0.0)), "q2_range must be finite with low <= high"),
-    (lambda p: p.inertia_bounds((0.0, math.inf)), "q2_range must be finite"),
+     ("ddq", "(3, 2) like q", "(4, 2)")),
+    (lambda p: p.coupling_torque([0, 0], np.zeros((2, 2)), [0, 0]),
+     ("q and dq", "same shape", "(2, 2)")),
+    (lambda p: p.coupling_torque([0, 0], [0, 0], [np.nan, 0]), ("ddq", "finite", "nan")),
+    (lambda p: p.inertia_bounds((1.0, 0.0)), ("q2_range", "low <= high", "(1.0, 0.0)")),
+    (lambda p: p.inertia_bounds((0.0, math.inf)), ("q2_range[1]", "finite", "inf")),
 ], ids=["q-shape", "q-nan", "dq-shape", "dq-inf", "tau-shape", "d-shape", "tau-nan", "T-shape",
         "ddq-shape", "ddq-batch", "coupling-dq", "ddq-nan", "range-order", "range-inf"])
-def test_dynamics_reject_bad_arrays(plant, call, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_dynamics_reject_bad_arrays(plant, call, facts):
+    with pytest.raises(InputError, match=mentions(*facts)):
         call(plant)
 
 
 def test_from_dict_and_toml_bad_input(tmp_path):
-    with pytest.raises(ValueError, match=r"plant: unknown key\(s\) mass"):
+    with pytest.raises(InputError, match=mentions("plant", "unknown", "mass", "m1, m2")):
         Plant.from_dict({"mass": 1.0})
-    with pytest.raises(ValueError, match=r"plant: missing key\(s\) L1, L2, v1, v2, p1, p2"):
+    with pytest.raises(InputError, match=mentions("plant", "missing", "L1, L2, v1, v2, p1, p2")):
         Plant.from_dict({"m1": 1.0, "m2": 1.0})
     p = tmp_path / "p.toml"
     p.write_text(data_file_with("plant.toml", "plant", "m1", "2.0") + "L3 = 1.0\n")
-    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: unknown key\(s\) L3"):
+    with pytest.raises(DataError, match=mentions("p.toml [plant]", "unknown", "L3")):
         load_plant(p)
     p.write_text("[arm]\nm1 = 2.0\n")
-    with pytest.raises(ValueError, match=r"p\.toml: unknown key\(s\) arm"):
+    with pytest.raises(DataError, match=mentions("p.toml", "unknown", "arm", "allowed: plant")):
         load_plant(p)
     p.write_text("")
-    with pytest.raises(ValueError, match=r"p\.toml: missing table \[plant\]"):
+    with pytest.raises(DataError, match=mentions("p.toml", "missing", "[plant]")):
         load_plant(p)
     p.write_text(data_file_with("plant.toml", "plant", "m1", "-2.0"))
-    with pytest.raises(ValueError, match="m1 must be > 0, got -2.0"):
+    with pytest.raises(DataError, match=mentions("p.toml [plant]", "m1", "> 0", "-2.0")):
         load_plant(p)
     p.write_text("[plant\nm1 = 2.0\n")
-    with pytest.raises(ValueError, match="invalid TOML"):
+    with pytest.raises(DataError, match=mentions("p.toml", "invalid TOML")):
         load_plant(p)
     p.write_text("[plant]\nm1 = 2.0\nm2 = 0.5\n")   # the file must be complete: no silent defaults
-    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: missing key\(s\) L1, L2, v1, v2, p1, p2"):
+    with pytest.raises(DataError, match=mentions("p.toml [plant]", "missing",
+                                                 "L1, L2, v1, v2, p1, p2, gravity")):
         load_plant(p)
     p.write_text(data_file_with("plant.toml", "plant", "m2", "0.5"))
     assert load_plant(p) == plant_with(m2=0.5)
 
 
 def test_plant_rejects_an_overflowing_inertia_matrix():
-    with pytest.raises(ValueError, match=r"inertia matrix M\(q\) of .* overflows"):
+    with pytest.raises(InputError, match=mentions("M(q)", "m1=1e+308", "overflows")):
         plant_with(m1=1e308, m2=1e308, L1=1e200, L2=1e200)
 
 
-@pytest.mark.parametrize("q2_range, msg", [
-    ((0.0, 1.0, 2.0), r"q2_range must be a pair \(low, high\) of numbers \[rad\], got \(0.0, 1.0, 2.0\)"),
-    ("ab", r"q2_range must be a pair \(low, high\) of numbers \[rad\], got 'ab'"),
-    (3.0, r"q2_range must be a pair \(low, high\) of numbers \[rad\], got 3.0"),
-    ((math.nan, 1.0), "q2_range must be finite with low <= high"),
-], ids=["three", "str", "scalar", "nan"])
-def test_inertia_bounds_rejects_bad_ranges(plant, q2_range, msg):
-    with pytest.raises(ValueError, match=msg):
+@pytest.mark.parametrize("q2_range, exc, facts", [
+    ((0.0, 1.0, 2.0), InputError, ("q2_range", "(low, high)", "(0.0, 1.0, 2.0)")),
+    ("ab", InputTypeError, ("q2_range", "(low, high)", "'ab'")),
+    (("0", "1"), InputTypeError, ("q2_range[0]", "a number", "'0'")),
+    ((False, True), InputTypeError, ("q2_range[0]", "a number", "False")),
+    (3.0, InputError, ("q2_range", "(low, high)", "3.0")),
+    ((math.nan, 1.0), InputError, ("q2_range[0]", "finite", "nan")),
+], ids=["three", "str", "str-ends", "bool-ends", "scalar", "nan"])
+def test_inertia_bounds_rejects_bad_ranges(plant, q2_range, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         plant.inertia_bounds(q2_range)
 
 
@@ -422,12 +428,12 @@ def test_inertia_bounds_of_a_huge_range_is_the_full_turn(plant):
 def test_toml_value_errors_name_the_file_and_table(tmp_path):
     p = tmp_path / "p.toml"
     p.write_text(data_file_with("plant.toml", "plant", "m1", "-2.0"))
-    with pytest.raises(ValueError, match=r"p\.toml \[plant\]: m1 must be > 0, got -2.0"):
+    with pytest.raises(DataError, match=mentions("p.toml [plant]", "m1", "> 0", "-2.0")):
         load_plant(p)
     p.write_text("plant = 3\n")
-    with pytest.raises(ValueError, match=r"p\.toml \[plant\] must be a table, got int 3"):
+    with pytest.raises(DataError, match=mentions("p.toml [plant]", "a table", "int 3")):
         load_plant(p)
-    with pytest.raises(ValueError, match="plant must be a table, got list"):
+    with pytest.raises(InputTypeError, match=mentions("plant", "a table", "list")):
         Plant.from_dict([1, 2])
 
 
