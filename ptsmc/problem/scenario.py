@@ -48,7 +48,7 @@ from ptsmc._util.validate import (
     pair,
     positive_float,
 )
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.reference import Reference
 
@@ -144,19 +144,22 @@ class Scenario:
 
     def __post_init__(self):
         s = object.__setattr__
-        if not isinstance(self.name, str) or not self.name:
+        if not isinstance(self.name, str):
+            raise InputTypeError(f"name must be a non-empty string, got {self.name!r}")
+        if not self.name:
             raise InputError(f"name must be a non-empty string, got {self.name!r}")
         if not isinstance(self.reference, Reference):
-            raise InputError(f"reference must be a Reference, got {type(self.reference).__name__}")
+            raise InputTypeError(f"reference must be a Reference, got "
+                                 f"{type(self.reference).__name__}")
         if not isinstance(self.description, str):
-            raise InputError(f"description must be a string, got {self.description!r}")
+            raise InputTypeError(f"description must be a string, got {self.description!r}")
         s(self, "mass_scale", positive_float(self.mass_scale, "mass_scale"))
         s(self, "length_scale", positive_float(self.length_scale, "length_scale"))
         s(self, "noise_amplitude", nonnegative_float(self.noise_amplitude, "noise_amplitude"))
         s(self, "noise_hold", positive_float(self.noise_hold, "noise_hold"))
         if isinstance(self.noise_signals, str) or not isinstance(self.noise_signals, Iterable):
-            raise InputError(f"noise_signals must be a list of names from {NOISE_SIGNALS}, "
-                             f"got {self.noise_signals!r}")
+            raise InputTypeError(f"noise_signals must be a list of names from {NOISE_SIGNALS}, "
+                                 f"got {self.noise_signals!r}")
         sig = tuple(self.noise_signals)
         bad = [x for x in sig if x not in NOISE_SIGNALS]
         if bad or len(set(sig)) != len(sig):
@@ -191,18 +194,21 @@ class Scenario:
         s(self, "control_delay", _int_in(self.control_delay, "control_delay [samples]", (0, 1)))
         s(self, "torque_limit", _limits(self.torque_limit, "torque_limit"))
         counts = self.encoder_counts
-        if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts < 0:
-            raise InputError(f"encoder_counts must be an integer >= 0 (counts per turn; 0 = exact "
-                             f"positions), got {counts!r}")
+        what = "encoder_counts must be an integer >= 0 (counts per turn; 0 = exact positions)"
+        if not _is_integer(counts):
+            raise InputTypeError(f"{what}, got {counts!r}")
+        if counts < 0:
+            raise InputError(f"{what}, got {counts!r}")
         s(self, "encoder_counts", int(counts))
         if self.velocity_estimate not in VELOCITY_ESTIMATES:
             raise InputError(f"velocity_estimate must be one of {', '.join(VELOCITY_ESTIMATES)}, "
                              f"got {self.velocity_estimate!r}")
         fc = self.velocity_cutoff
-        if isinstance(fc, bool) or not isinstance(fc, int | float | np.floating | np.integer) \
-                or not fc > 0:
-            raise InputError(f"velocity_cutoff must be a number > 0 [Hz] (inf: no filter), "
-                             f"got {fc!r}")
+        what = "velocity_cutoff must be a number > 0 [Hz] (inf: no filter)"
+        if not _is_number(fc):
+            raise InputTypeError(f"{what}, got {fc!r}")
+        if not fc > 0:
+            raise InputError(f"{what}, got {fc!r}")
         s(self, "velocity_cutoff", float(fc))
         if self.control_period == 0.0:
             need = [f"{k} = {v!r}" for k, v, off in (
@@ -248,7 +254,7 @@ class Scenario:
             ``nominal`` with masses x ``mass_scale`` and lengths x ``length_scale``.
         """
         if not isinstance(nominal, Plant):
-            raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
+            raise InputTypeError(f"nominal must be a Plant, got {type(nominal).__name__}")
         if self.mass_scale == 1.0 and self.length_scale == 1.0:
             return nominal          # frozen: the same arm (saves a validation per Monte Carlo row)
         return nominal.perturbed(self.mass_scale, self.length_scale)
@@ -310,7 +316,7 @@ class Scenario:
         try:
             t = np.asarray(t, dtype=float)
         except (TypeError, ValueError):
-            raise InputError(f"t must be a finite number or 1-D array [s], got {t!r}") from None
+            raise InputTypeError(f"t must be a finite number or 1-D array [s], got {t!r}") from None
         if t.ndim > 1 or not np.all(np.isfinite(t)):
             raise InputError(f"t must be a finite number or 1-D array [s], got shape {t.shape}"
                              + ("" if t.ndim > 1 else f", values {t.tolist()}"))
@@ -318,9 +324,22 @@ class Scenario:
         return np.stack([d, d], -1)
 
 
+def _is_number(value) -> bool:
+    """Tell whether ``value`` is a real number (a string, None or a bool is not one)."""
+    return not isinstance(value, bool) and isinstance(value, int | float | np.floating | np.integer)
+
+
+def _is_integer(value) -> bool:
+    """Tell whether ``value`` is an integer (a bool is not one, nor the float ``4096.0``)."""
+    return not isinstance(value, bool) and isinstance(value, int | np.integer)
+
+
 def _int_in(value, name, allowed) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value not in allowed:
-        raise InputError(f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}")
+    what = f"{name} must be one of {', '.join(map(str, allowed))}"
+    if not _is_integer(value):
+        raise InputTypeError(f"{what}, got {value!r}")
+    if value not in allowed:
+        raise InputError(f"{what}, got {value!r}")
     return int(value)
 
 
@@ -332,8 +351,10 @@ def _limits(value, name) -> tuple:
                          f"got {value!r}")
     out = []
     for v in items:
-        if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer) \
-                or not v > 0:
+        if not _is_number(v):
+            raise InputTypeError(f"{name} must be > 0 per joint [N m] (inf: no limit), got "
+                                 f"{value!r}")
+        if not v > 0:
             raise InputError(f"{name} must be > 0 per joint [N m] (inf: no limit), got {value!r}")
         out.append(float(v))
     return tuple(out)

@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from helpers import PAPER, plant_with, reference_with, scenario_with
+from helpers import PAPER, mentions, plant_with, reference_with, scenario_with
 
+from ptsmc.errors import DataError, InputError, InputTypeError
 from ptsmc.problem.controllers import ZeroController
 from ptsmc.problem.dataset import load_scenarios
 from ptsmc.problem.scenario import NOISE_SIGNALS, SCENARIO_NAMES
@@ -124,36 +125,38 @@ def test_disturbance_amplitude_and_frequency(plant, scenarios):
     assert np.all(simulate(Row(fr, ZeroController(), scenarios["nominal"]), duration=0.1).dq == 0)
 
 
-@pytest.mark.parametrize("kw, msg", [
-    ({"mass_scale": 0}, "mass_scale must be > 0, got 0.0"),
-    ({"length_scale": -1.1}, "length_scale must be > 0"),
-    ({"noise_amplitude": -0.1}, "noise_amplitude must be >= 0"),
-    ({"noise_hold": 0.0}, "noise_hold must be > 0"),
-    ({"noise_signals": ("q1", "q3")}, "noise_signals must be distinct names"),
-    ({"noise_signals": ("q1", "q1")}, "noise_signals must be distinct names"),
-    ({"disturbance_amplitude": math.inf}, "disturbance_amplitude must be finite"),
-    ({"disturbance_frequency": -3.0}, "disturbance_frequency must be >= 0"),
-    ({"duration": 0.0}, "duration must be > 0"),
-    ({"q0": (0.1, math.nan)}, r"q0\[1\] must be finite"),
-    ({"dq0": (1, 2, 3)}, "dq0 must be a scalar or a pair"),
-    ({"transient": -1.0}, "transient must be >= 0"),
-    ({"transient": 5.0}, r"transient must be < duration \(5.0\), got 5.0"),
+@pytest.mark.parametrize("kw, facts", [
+    ({"mass_scale": 0}, ("mass_scale", "> 0", "0.0")),
+    ({"length_scale": -1.1}, ("length_scale", "> 0", "-1.1")),
+    ({"noise_amplitude": -0.1}, ("noise_amplitude", ">= 0", "-0.1")),
+    ({"noise_hold": 0.0}, ("noise_hold", "> 0", "0.0")),
+    ({"noise_signals": ("q1", "q3")}, ("noise_signals", "distinct", "'q3'")),
+    ({"noise_signals": ("q1", "q1")}, ("noise_signals", "distinct", "('q1', 'q1')")),
+    ({"disturbance_amplitude": math.inf}, ("disturbance_amplitude", "finite", "inf")),
+    ({"disturbance_frequency": -3.0}, ("disturbance_frequency", ">= 0", "-3.0")),
+    ({"duration": 0.0}, ("duration", "> 0", "0.0")),
+    ({"q0": (0.1, math.nan)}, ("q0[1]", "finite", "nan")),
+    ({"dq0": (1, 2, 3)}, ("dq0", "a pair", "(3,)")),
+    ({"transient": -1.0}, ("transient", ">= 0", "-1.0")),
+    ({"transient": 5.0}, ("transient", "< duration (5.0)", "got 5.0")),
 ], ids=lambda x: str(x))
-def test_scenario_rejects_bad_values(kw, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_scenario_rejects_bad_values(kw, facts):
+    with pytest.raises(InputError, match=mentions(*facts)):
         scenario_with("bad", **kw)
 
 
-@pytest.mark.parametrize("seed", [-1, 1.5, "1", True, None], ids=["neg", "float", "str", "bool", "None"])
-def test_noise_rejects_bad_seeds(scenarios, seed):
-    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+@pytest.mark.parametrize("seed, exc", [(-1, InputError), (1.5, InputTypeError), ("1", InputTypeError),
+                                       (True, InputTypeError), (None, InputTypeError)],
+                         ids=["neg", "float", "str", "bool", "None"])
+def test_noise_rejects_bad_seeds(scenarios, seed, exc):
+    with pytest.raises(exc, match=mentions("seed", "integer >= 0", repr(seed))):
         scenarios["noise"].noise(seed)
 
 
 def test_noise_rejects_bad_stream_and_duration(scenarios):
-    with pytest.raises(ValueError, match="stream must be an integer >= 0, got -2"):
+    with pytest.raises(InputError, match=mentions("stream", "integer >= 0", "-2")):
         scenarios["noise"].noise(0, stream=-2)
-    with pytest.raises(ValueError, match="duration must be > 0"):
+    with pytest.raises(InputError, match=mentions("duration", "> 0", "-1.0")):
         scenarios["noise"].noise(0, duration=-1.0)
 
 
@@ -179,43 +182,44 @@ def test_load_scenarios_bad_files(tmp_path):
     assert out["a"].duration == 2.0 and out["a"].noise_amplitude == 0.1   # defaults merged
     assert out["a"].reference == ref
     p.write_text("[defaults]\nduraton = 2.0\n")
-    with pytest.raises(ValueError, match=r"s\.toml \[defaults\]: unknown key\(s\) duraton"):
+    with pytest.raises(DataError, match=mentions("s.toml [defaults]", "unknown", "duraton",
+                                                 "duration")):
         load_scenarios(p, ref)
     p.write_text(DEFAULTS + "[a]\nnoise = 0.1\n")
-    with pytest.raises(ValueError, match=r"s\.toml \[a\]: unknown key\(s\) noise"):
+    with pytest.raises(DataError, match=mentions("s.toml [a]", "unknown", "noise",
+                                                 "noise_amplitude")):
         load_scenarios(p, ref)
     p.write_text("a = 1.0\n")
-    with pytest.raises(ValueError, match=r"s\.toml \[a\] must be a table, got float"):
+    with pytest.raises(DataError, match=mentions("s.toml [a]", "a table", "float 1.0")):
         load_scenarios(p, ref)
     p.write_text(DEFAULTS + table_a(mass_scale=-1.0))
-    with pytest.raises(ValueError, match=r"s\.toml \[a\]: mass_scale must be > 0"):
+    with pytest.raises(DataError, match=mentions("s.toml [a]", "mass_scale", "> 0", "-1.0")):
         load_scenarios(p, ref)
     p.write_text(DEFAULTS + table_a(q0="[0.1, 0.2, 0.3]"))
-    with pytest.raises(ValueError, match=r"\[a\]: q0 must be a scalar or a pair"):
+    with pytest.raises(DataError, match=mentions("s.toml [a]", "q0", "a pair", "(3,)")):
         load_scenarios(p, ref)
     p.write_text("[a\n")
-    with pytest.raises(ValueError, match="invalid TOML"):
+    with pytest.raises(DataError, match=mentions("s.toml", "invalid TOML")):
         load_scenarios(p, ref)
     # every scenario needs its initial state, duration, transient and noise hold: no default
     p.write_text("[defaults]\nduration = 2.0\n" + table_a(noise_amplitude=0.1))
-    with pytest.raises(ValueError, match=r"s\.toml \[a\]: missing key\(s\) noise_hold, noise_signals, "
-                                         r"q0, dq0, transient, control_period, control_delay, "
-                                         r"torque_limit, encoder_counts, velocity_estimate, "
-                                         r"velocity_cutoff \(give them in this table or in "
-                                         r"\[defaults\]; nothing is defaulted\)"):
+    with pytest.raises(DataError, match=mentions(
+            "s.toml [a]", "missing", "noise_hold, noise_signals, q0, dq0, transient, control_period, "
+            "control_delay, torque_limit, encoder_counts, velocity_estimate, velocity_cutoff",
+            "[defaults]", "nothing is defaulted")):
         load_scenarios(p, ref)
     # the reference of eq. (67) comes from the file when not given
     p.write_text(DEFAULTS + "[a]\n")
-    with pytest.raises(ValueError, match=r"s\.toml: missing table \[reference\]"):
+    with pytest.raises(DataError, match=mentions("s.toml", "missing", "[reference]")):
         load_scenarios(p)
     p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = 2.0\nw = 3.0\n"
                  + table_a())
     assert load_scenarios(p)["a"].reference == reference_with(o1=0.0, o2=0.0, a1=1.0, a2=2.0, w=3.0)
     p.write_text(DEFAULTS + "[reference]\no1 = 0.0\no2 = 0.0\na1 = 1.0\na2 = -2.0\nw = 3.0\n[a]\n")
-    with pytest.raises(ValueError, match=r"s\.toml \[reference\]: a2 must be >= 0, got -2.0"):
+    with pytest.raises(DataError, match=mentions("s.toml [reference]", "a2", ">= 0", "-2.0")):
         load_scenarios(p)
     p.write_text(DEFAULTS)
-    with pytest.raises(ValueError, match=r"s\.toml: no scenario"):
+    with pytest.raises(DataError, match=mentions("s.toml", "no scenario")):
         load_scenarios(p, ref)
 
 
@@ -225,39 +229,40 @@ def test_true_plant_scales(scenarios):
     np.testing.assert_allclose(t.as_array(), [4, 8, 0.25, 1, 1, 1, 1, 1])
 
 
-@pytest.mark.parametrize("kw, msg", [
-    ({"name": 3}, "name must be a non-empty string, got 3"),
-    ({"name": ""}, "name must be a non-empty string, got ''"),
-    ({"description": 5}, "description must be a string, got 5"),
-    ({"noise_signals": "q1"}, r"noise_signals must be a list of names from \('q1', .*got 'q1'"),
-    ({"noise_signals": 5}, "noise_signals must be a list of names from .*got 5"),
-    ({"noise_signals": None}, "noise_signals must be a list of names from .*got None"),
-    ({"noise_hold": 1e-300}, r"noise_hold = 1e-300 s gives 5e\+300 held samples over duration 5 s"),
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"name": 3}, InputTypeError, ("name", "string", "3")),
+    ({"name": ""}, InputError, ("name", "non-empty", "''")),
+    ({"description": 5}, InputTypeError, ("description", "string", "5")),
+    ({"noise_signals": "q1"}, InputTypeError, ("noise_signals", "('q1', 'q2', 'dq1', 'dq2')", "'q1'")),
+    ({"noise_signals": 5}, InputTypeError, ("noise_signals", "list of names", "5")),
+    ({"noise_signals": None}, InputTypeError, ("noise_signals", "list of names", "None")),
+    ({"noise_hold": 1e-300}, InputError, ("noise_hold", "5e+300", "10,000,000")),
 ], ids=["name-int", "name-empty", "description", "signals-str", "signals-int", "signals-None",
         "hold-tiny"])
-def test_scenario_rejects_bad_types(kw, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_scenario_rejects_bad_types(kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         scenario_with(**{"name": "bad", **kw})
 
 
 def test_scenario_methods_reject_bad_arguments(scenarios):
-    with pytest.raises(ValueError, match="nominal must be a Plant, got int"):
+    with pytest.raises(InputTypeError, match=mentions("nominal", "Plant", "int")):
         scenarios["uncertainty"].true_plant(3)
-    with pytest.raises(ValueError, match=r"t must be a finite number or 1-D array \[s\], got 'a'"):
+    with pytest.raises(InputTypeError, match=mentions("t", "1-D array [s]", "'a'")):
         scenarios["disturbance"].disturbance("a")
-    with pytest.raises(ValueError, match=r"t must be a finite number or 1-D array .*, values nan"):
+    with pytest.raises(InputError, match=mentions("t", "finite", "nan")):
         scenarios["disturbance"].disturbance(math.nan)
-    with pytest.raises(ValueError, match=r"held samples over 1e\+09 s; at most 10,000,000"):
+    with pytest.raises(InputError, match=mentions("noise_hold", "1e+09 s", "10,000,000")):
         scenarios["noise"].noise(0, duration=1e9)
 
 
 def test_load_scenarios_defaults_must_be_a_table(tmp_path):
     p = tmp_path / "s.toml"
     p.write_text("defaults = 3\n[a]\n")
-    with pytest.raises(ValueError, match=r"s\.toml \[defaults\] must be a table, got int 3"):
+    with pytest.raises(DataError, match=mentions("s.toml [defaults]", "a table", "int 3")):
         load_scenarios(p, PAPER.reference)
     p.write_text(DEFAULTS + table_a(noise_signals="'q1'"))
-    with pytest.raises(ValueError, match=r"s\.toml \[a\]: noise_signals must be a list of names"):
+    with pytest.raises(DataError, match=mentions("s.toml [a]", "noise_signals", "list of names",
+                                                 "'q1'")):
         load_scenarios(p, PAPER.reference)
 
 
@@ -293,31 +298,34 @@ def test_digital_keys_load_from_toml(tmp_path):
                                                         "difference", 50.0)
 
 
-@pytest.mark.parametrize("kw, msg", [
-    ({"control_period": -1e-3}, "control_period must be >= 0"),
-    ({"control_period": math.nan}, "control_period must be finite"),
-    ({"control_period": 6.0}, r"control_period must be <= duration \(5.0 s\), got 6.0"),
-    ({"control_period": 1e-12}, "control_period = 1e-12 s gives 5e\\+12 samples"),
-    ({"control_period": 1e-3, "control_delay": 2}, r"control_delay \[samples\] must be one of 0, 1, got 2"),
-    ({"control_period": 1e-3, "control_delay": True}, "control_delay .* must be one of 0, 1, got True"),
-    ({"control_period": 1e-3, "control_delay": 1.0}, "control_delay .* must be one of 0, 1, got 1.0"),
-    ({"control_delay": 1}, r"control_delay = 1 needs a sampled controller \(control_period > 0\)"),
-    ({"encoder_counts": 4096}, "encoder_counts = 4096 needs a sampled controller"),
-    ({"velocity_estimate": "difference"}, "velocity_estimate = 'difference' needs a sampled"),
-    ({"velocity_estimate": "kalman"}, "velocity_estimate must be one of true, difference, got 'kalman'"),
-    ({"encoder_counts": -1}, "encoder_counts must be an integer >= 0"),
-    ({"encoder_counts": 4096.0}, "encoder_counts must be an integer >= 0 .*got 4096.0"),
-    ({"torque_limit": (0.0, 10.0)}, r"torque_limit must be > 0 per joint \[N m\] \(inf: no limit\)"),
-    ({"torque_limit": (math.nan, 10.0)}, "torque_limit must be > 0 per joint"),
-    ({"torque_limit": (-math.inf, 10.0)}, "torque_limit must be > 0 per joint"),
-    ({"torque_limit": "big"}, "torque_limit must be > 0 per joint"),
-    ({"torque_limit": (1.0, 2.0, 3.0)}, "torque_limit must be a number or a pair"),
-    ({"velocity_cutoff": 0.0}, r"velocity_cutoff must be a number > 0 \[Hz\] \(inf: no filter\)"),
-    ({"velocity_cutoff": math.nan}, "velocity_cutoff must be a number > 0"),
-    ({"velocity_cutoff": "50"}, "velocity_cutoff must be a number > 0 .*got '50'"),
-    ({"control_period": 1e-3, "velocity_cutoff": 50.0},
-     "velocity_cutoff = 50 Hz filters the differenced velocity: it needs velocity_estimate"),
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"control_period": -1e-3}, InputError, ("control_period", ">= 0", "-0.001")),
+    ({"control_period": math.nan}, InputError, ("control_period", "finite", "nan")),
+    ({"control_period": 6.0}, InputError, ("control_period", "<= duration (5.0 s)", "6.0")),
+    ({"control_period": 1e-12}, InputError, ("control_period", "5e+12 samples", "10,000,000")),
+    ({"control_period": 1e-3, "control_delay": 2}, InputError, ("control_delay", "0, 1", "2")),
+    ({"control_period": 1e-3, "control_delay": True}, InputTypeError,
+     ("control_delay", "0, 1", "True")),
+    ({"control_period": 1e-3, "control_delay": 1.0}, InputTypeError,
+     ("control_delay", "0, 1", "1.0")),
+    ({"control_delay": 1}, InputError, ("control_delay = 1", "sampled", "control_period > 0")),
+    ({"encoder_counts": 4096}, InputError, ("encoder_counts = 4096", "control_period > 0")),
+    ({"velocity_estimate": "difference"}, InputError,
+     ("velocity_estimate = 'difference'", "control_period > 0")),
+    ({"velocity_estimate": "kalman"}, InputError, ("velocity_estimate", "true, difference", "'kalman'")),
+    ({"encoder_counts": -1}, InputError, ("encoder_counts", "integer >= 0", "-1")),
+    ({"encoder_counts": 4096.0}, InputTypeError, ("encoder_counts", "integer >= 0", "4096.0")),
+    ({"torque_limit": (0.0, 10.0)}, InputError, ("torque_limit", "> 0", "inf: no limit", "(0.0, 10.0)")),
+    ({"torque_limit": (math.nan, 10.0)}, InputError, ("torque_limit", "> 0", "(nan, 10.0)")),
+    ({"torque_limit": (-math.inf, 10.0)}, InputError, ("torque_limit", "> 0", "(-inf, 10.0)")),
+    ({"torque_limit": "big"}, InputTypeError, ("torque_limit", "> 0", "'big'")),
+    ({"torque_limit": (1.0, 2.0, 3.0)}, InputError, ("torque_limit", "a pair", "(1.0, 2.0, 3.0)")),
+    ({"velocity_cutoff": 0.0}, InputError, ("velocity_cutoff", "> 0 [Hz]", "inf: no filter", "0.0")),
+    ({"velocity_cutoff": math.nan}, InputError, ("velocity_cutoff", "> 0", "nan")),
+    ({"velocity_cutoff": "50"}, InputTypeError, ("velocity_cutoff", "> 0", "'50'")),
+    ({"control_period": 1e-3, "velocity_cutoff": 50.0}, InputError,
+     ("velocity_cutoff = 50 Hz", "velocity_estimate = 'difference'")),
 ], ids=lambda x: str(x))
-def test_digital_keys_reject_bad_values(kw, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_digital_keys_reject_bad_values(kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         scenario_with("bad", **kw)
