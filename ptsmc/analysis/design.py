@@ -181,7 +181,7 @@ class DesignDefaults:
         try:
             grid = tuple(float(v) for v in self.kp_grid)
         except (TypeError, ValueError):
-            raise InputError(f"kp_grid must be a list of numbers >= 0, got {self.kp_grid!r}") \
+            raise InputTypeError(f"kp_grid must be a list of numbers >= 0, got {self.kp_grid!r}") \
                 from None
         if not grid or not all(math.isfinite(v) and v >= 0 for v in grid):
             raise InputError(f"kp_grid must be a non-empty list of finite numbers >= 0, "

@@ -46,7 +46,7 @@ import control as ct
 import numpy as np
 
 from ptsmc._util.validate import finite_vector, positive_float
-from ptsmc.errors import InfeasibleError, InputError
+from ptsmc.errors import InfeasibleError, InputError, InputTypeError
 from ptsmc.problem.controllers import Controller, ProposedController
 from ptsmc.problem.linear import Q2_GRID, linear_loop, linearised_arm, zoh
 from ptsmc.problem.plant import Plant
@@ -94,13 +94,13 @@ _SCAN_RATIO = 1.25
 
 def _plant(plant) -> Plant:
     if not isinstance(plant, Plant):
-        raise InputError(f"plant must be a Plant, got {type(plant).__name__}")
+        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     return plant
 
 
 def _controller(controller) -> Controller:
     if not isinstance(controller, Controller):
-        raise InputError(f"controller must be a Controller, got {type(controller).__name__}")
+        raise InputTypeError(f"controller must be a Controller, got {type(controller).__name__}")
     return controller
 
 
@@ -114,7 +114,7 @@ def _q2(q2) -> float:
     try:
         x = float(q2)
     except (TypeError, ValueError):
-        raise InputError(f"q2 must be a finite angle [rad], got {q2!r}") from None
+        raise InputTypeError(f"q2 must be a finite angle [rad], got {q2!r}") from None
     if isinstance(q2, bool) or not math.isfinite(x):
         raise InputError(f"q2 must be a finite angle [rad], got {q2!r}")
     return x
@@ -567,7 +567,7 @@ def redesign_boundary_layer(plant: Plant, controller: ProposedController, period
     """
     plant = _plant(plant)
     if not isinstance(controller, ProposedController):
-        raise InputError(f"controller must be a ProposedController, got "
+        raise InputTypeError(f"controller must be a ProposedController, got "
                          f"{type(controller).__name__}")
     period, delay = positive_float(period, "period"), _delay(delay)
     gain_margin = positive_float(gain_margin, "gain_margin")
@@ -657,7 +657,7 @@ def limit_cycle_prediction(plant: Plant, controller: ProposedController, q2: flo
         Computation delay [samples].
     """
     if not isinstance(controller, ProposedController):
-        raise InputError(f"controller must be a ProposedController, got "
+        raise InputTypeError(f"controller must be a ProposedController, got "
                          f"{type(controller).__name__}")
     kappa = critical_gain_scale(plant, controller, q2, period, delay, sliding_only=True)
     grid = np.array([_q2(q2)])
@@ -778,7 +778,7 @@ def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Sce
         The sampled copy.
     """
     if not isinstance(scenario, Scenario):
-        raise InputError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     period, delay = positive_float(period, "period"), _delay(delay)
     name = f"{scenario.name}@{1.0 / period:.6g}Hz" + ("+d1" if delay else "")
     try:
@@ -907,7 +907,7 @@ def simulated_limit(sweep: RateSweep, factor: float = 10.0,
         (loud rate, quiet rate) [Hz].
     """
     if not isinstance(sweep, RateSweep):
-        raise InputError(f"sweep must be a RateSweep, got {type(sweep).__name__}")
+        raise InputTypeError(f"sweep must be a RateSweep, got {type(sweep).__name__}")
     factor = positive_float(factor, "factor")
     peak_factor = positive_float(peak_factor, "peak_factor")
     order = np.argsort(sweep.rates)[::-1]
@@ -1050,7 +1050,7 @@ def compare_designs(plant: Plant, laws: Mapping[str, ProposedController],
         raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
     for name, law in laws.items():
         if not isinstance(law, ProposedController):
-            raise InputError(f"laws[{name!r}] must be a ProposedController, got "
+            raise InputTypeError(f"laws[{name!r}] must be a ProposedController, got "
                              f"{type(law).__name__}")
     rows, keys = [], []
     for name, law in laws.items():
@@ -1109,7 +1109,7 @@ def hardware_study(plant: Plant, laws: Mapping[str, Controller],
     keys, rows = [], []
     for v, sc in variants.items():
         if not isinstance(sc, Scenario):
-            raise InputError(f"variants[{v!r}] must be a Scenario, got {type(sc).__name__}")
+            raise InputTypeError(f"variants[{v!r}] must be a Scenario, got {type(sc).__name__}")
         for name, law in laws.items():
             rows.append(Row(sc.true_plant(plant), _controller(law), sc))
             keys.append((v, name))

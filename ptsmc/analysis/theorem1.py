@@ -81,7 +81,8 @@ def _arrays(names_values, allow_same=True):
         try:
             arr = np.asarray(val, dtype=float)
         except (TypeError, ValueError):
-            raise InputError(f"{name} must be a numeric array of shape (T, 2) or (N, T, 2)") from None
+            raise InputTypeError(f"{name} must be a numeric array of shape (T, 2) or (N, T, 2), "
+                                 f"got {type(val).__name__}") from None
         if arr.ndim not in (1, 2, 3) or arr.shape[-1] != 2:
             raise InputError(f"{name} must have shape (2,), (T, 2) or (N, T, 2), got {arr.shape}")
         if not np.all(np.isfinite(arr)):

@@ -28,7 +28,7 @@ from numba import types
 from numba.extending import overload, register_jitable
 
 from ptsmc._util.validate import as_joint_array, check_keys, pair, positive_float
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.elementwise import sat, sgn
 from ptsmc.problem.plant import Plant, inverse_dynamics_from_trig
 
@@ -287,7 +287,7 @@ def _finite(x, name: str) -> np.ndarray:
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a finite number or array, got {x!r}") from None
+        raise InputTypeError(f"{name} must be a finite number or array, got {x!r}") from None
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
     return arr
@@ -419,7 +419,7 @@ class ComputedTorqueController(Controller):
         object.__setattr__(self, "kp", pair(self.kp, "kp", positive=True))
         object.__setattr__(self, "kv", pair(self.kv, "kv", positive=True))
         if not isinstance(self.model, Plant):
-            raise InputError(f"model must be a Plant, got {type(self.model).__name__}")
+            raise InputTypeError(f"model must be a Plant, got {type(self.model).__name__}")
 
     def packed(self):
         """See :meth:`Controller.packed`."""
@@ -463,7 +463,7 @@ class SlidingModeController(Controller):
         object.__setattr__(self, "k", pair(self.k, "k", nonnegative=True))
         object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
         if not isinstance(self.model, Plant):
-            raise InputError(f"model must be a Plant, got {type(self.model).__name__}")
+            raise InputTypeError(f"model must be a Plant, got {type(self.model).__name__}")
         with np.errstate(over="ignore", invalid="ignore"):
             _check_stiffness(self, *self.stiffness(0.0))
 
@@ -584,7 +584,7 @@ def make_controller(name: str, model: Plant | None = None, **gains) -> Controlle
     """
     check_keys(gains, gain_keys(name), f"gains of {name!r}")
     if model is not None and not isinstance(model, Plant):
-        raise InputError(f"model must be a Plant or None, got {type(model).__name__}")
+        raise InputTypeError(f"model must be a Plant or None, got {type(model).__name__}")
     if name in MODEL_BASED:
         if model is None:
             raise InputError(f"controller {name!r} is model based: give its nominal model (a Plant)")

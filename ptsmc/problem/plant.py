@@ -559,7 +559,7 @@ class Plant:
         try:
             q2 = np.asarray(q2, dtype=float)
         except (TypeError, ValueError):
-            raise InputError(f"q2 must be a finite number or array [rad], got {q2!r}") from None
+            raise InputTypeError(f"q2 must be a finite number or array [rad], got {q2!r}") from None
         if not np.all(np.isfinite(q2)):
             raise InputError(f"q2 must be finite, got {q2.tolist()}")
         m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q2)

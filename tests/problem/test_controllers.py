@@ -7,9 +7,18 @@ import math
 
 import numpy as np
 import pytest
-from helpers import PAPER, ctc_with, data_file_with, pdsmc_with, plant_with, proposed_with, smc_with
+from helpers import (
+    PAPER,
+    ctc_with,
+    data_file_with,
+    mentions,
+    pdsmc_with,
+    plant_with,
+    proposed_with,
+    smc_with,
+)
 
-from ptsmc.errors import InputError
+from ptsmc.errors import DataError, InputError, InputTypeError
 from ptsmc.problem.controllers import (
     CODES,
     CONTROLLER_NAMES,
@@ -167,102 +176,102 @@ def test_proposed_stiffness_by_hand():
 # ---- bad input --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("make, msg", [
-    (lambda: proposed_with(phi=0), "phi must be > 0, got 0.0"),
-    (lambda: proposed_with(kp=(-1, 5)), r"kp\[0\] must be >= 0, got -1.0"),
-    (lambda: proposed_with(c=(5, 0)), r"c\[1\] must be > 0, got 0.0"),
-    (lambda: proposed_with(h=(1, 2, 3)), "h must be a scalar or a pair"),
-    (lambda: proposed_with(h=math.nan), r"h\[0\] must be finite"),
-    (lambda: ctc_with(kv=(0, 1)), r"kv\[0\] must be > 0"),
-    (lambda: ctc_with(model="table2"), "model must be a Plant, got str"),
-    (lambda: smc_with(k=-1), r"k\[0\] must be >= 0"),
-    (lambda: smc_with(model=None), "model must be a Plant, got NoneType"),
-    (lambda: pdsmc_with(kd=(1, -1)), r"kd\[1\] must be >= 0"),
-    (lambda: make_controller("lqr"), "unknown controller 'lqr'; choose one of proposed, ctc"),
-    (lambda: make_controller("ctc", kd=3), r"gains of 'ctc': unknown key\(s\) kd"),
+@pytest.mark.parametrize("make, exc, facts", [
+    (lambda: proposed_with(phi=0), InputError, ("phi", "> 0", "0.0")),
+    (lambda: proposed_with(kp=(-1, 5)), InputError, ("kp[0]", ">= 0", "-1.0")),
+    (lambda: proposed_with(c=(5, 0)), InputError, ("c[1]", "> 0", "0.0")),
+    (lambda: proposed_with(h=(1, 2, 3)), InputError, ("h", "a pair", "(3,)")),
+    (lambda: proposed_with(h=math.nan), InputError, ("h[0]", "finite", "nan")),
+    (lambda: ctc_with(kv=(0, 1)), InputError, ("kv[0]", "> 0", "0.0")),
+    (lambda: ctc_with(model="table2"), InputTypeError, ("model", "Plant", "str")),
+    (lambda: smc_with(k=-1), InputError, ("k[0]", ">= 0", "-1.0")),
+    (lambda: smc_with(model=None), InputTypeError, ("model", "Plant", "NoneType")),
+    (lambda: pdsmc_with(kd=(1, -1)), InputError, ("kd[1]", ">= 0", "-1.0")),
+    (lambda: make_controller("lqr"), InputError,
+     ("controller", "'lqr'", "proposed, ctc, smc, pdsmc, zero")),
+    (lambda: make_controller("ctc", kd=3), InputError, ("'ctc'", "unknown", "kd", "kp, kv")),
 ], ids=["phi", "kp", "c", "h-shape", "h-nan", "kv", "ctc-model", "k", "smc-model", "kd", "name",
         "key"])
-def test_bad_gains(make, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_bad_gains(make, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         make()
 
 
 def test_torque_rejects_bad_arrays():
     c = PAPER.controllers["proposed"]
     z = np.zeros(2)
-    with pytest.raises(ValueError, match=r"dqd must have shape \(2,\) like q, got \(1, 2\)"):
+    with pytest.raises(InputError, match=mentions("dqd", "(2,) like q", "(1, 2)")):
         c.torque(0, z, z, z, np.zeros((1, 2)), z)
-    with pytest.raises(ValueError, match=r"qd must have shape \(2,\) or \(N, 2\), got \(3,\)"):
+    with pytest.raises(InputError, match=mentions("qd", "(2,) or (N, 2)", "(3,)")):
         c.torque(0, z, z, np.zeros(3), z, z)
-    with pytest.raises(ValueError, match="dq must be finite"):
+    with pytest.raises(InputError, match=mentions("dq", "finite", "[nan, 0.0]")):
         c.torque(0, z, [np.nan, 0], z, z, z)
 
 
 def test_load_controllers_bad_files(tmp_path):
     p = tmp_path / "g.toml"
     p.write_text("[proposed]\nkp = [5.0, 5.0]\nki = 1.0\n")
-    with pytest.raises(ValueError, match=r"g\.toml \[proposed\]: unknown key\(s\) ki"):
+    with pytest.raises(DataError, match=mentions("g.toml [proposed]", "unknown", "ki", "kp")):
         load_controllers(p, PAPER.plant)
     p.write_text("[lqr]\nq = 1.0\n")
-    with pytest.raises(ValueError, match=r"g\.toml: unknown key\(s\) lqr"):
+    with pytest.raises(DataError, match=mentions("g.toml", "unknown", "lqr", "proposed")):
         load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "ctc", "kp", "[400.0, -1.0]"))
-    with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: kp\[1\] must be > 0, got -1.0"):
+    with pytest.raises(DataError, match=mentions("g.toml [ctc]", "kp[1]", "> 0", "-1.0")):
         load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "ctc", "kp", "'high'"))
-    with pytest.raises(ValueError,
-                       match=r"\[ctc\]: kp must be a number or a pair of numbers, got the string"):
+    with pytest.raises(DataError, match=mentions("g.toml [ctc]", "kp", "a number", "'high'")):
         load_controllers(p, PAPER.plant)
     p.write_text("[ctc\n")
-    with pytest.raises(ValueError, match="invalid TOML"):
+    with pytest.raises(DataError, match=mentions("g.toml", "invalid TOML")):
         load_controllers(p, PAPER.plant)
     # the data file is complete: a missing table or gain is an error, not a silent default
     p.write_text("")
-    with pytest.raises(ValueError, match=r"g\.toml: missing table \[proposed\]"):
+    with pytest.raises(DataError, match=mentions("g.toml", "missing", "[proposed]")):
         load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "smc", "phi", None))
-    with pytest.raises(ValueError, match=r"g\.toml \[smc\]: missing key\(s\) phi"):
+    with pytest.raises(DataError, match=mentions("g.toml [smc]", "missing", "phi")):
         load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "pdsmc", "reason", None))
-    with pytest.raises(ValueError, match=r"g\.toml \[pdsmc\]: missing key\(s\) reason"):
+    with pytest.raises(DataError, match=mentions("g.toml [pdsmc]", "missing", "reason")):
         load_controllers(p, PAPER.plant)
     p.write_text(data_file_with("gains.toml", "proposed", "kp", "[6.0, 7.0]"))
     cs = load_controllers(p, model=plant_with(m1=3.0))
     assert cs["ctc"].model.m1 == 3.0 and cs["proposed"].kp == (6.0, 7.0)
 
 
-@pytest.mark.parametrize("make, msg", [
-    (lambda: make_controller(["ctc"]), r"unknown controller \['ctc'\]; choose one of proposed"),
-    (lambda: make_controller("proposed", model=3), "model must be a Plant or None, got int"),
-    (lambda: proposed_with(h=1e308, c=1e308, phi=1e-300),
-     r"boundary-layer stiffness kp \+ h c / phi, h / phi overflows"),
-    (lambda: smc_with(k=1e308, phi=1e-300),
-     "SlidingModeController: effective stiffness of the boundary layer overflows"),
+@pytest.mark.parametrize("make, exc, facts", [
+    (lambda: make_controller(["ctc"]), InputError, ("controller", "['ctc']", "proposed, ctc")),
+    (lambda: make_controller("proposed", model=3), InputTypeError, ("model", "Plant or None", "int")),
+    (lambda: proposed_with(h=1e308, c=1e308, phi=1e-300), InputError,
+     ("kp + h c / phi", "overflows", "h=[1e+308, 1e+308]", "phi=1e-300")),
+    (lambda: smc_with(k=1e308, phi=1e-300), InputError,
+     ("SlidingModeController", "overflows", "k=(1e+308, 1e+308)", "phi=1e-300")),
 ], ids=["name-list", "model-free-model", "proposed-overflow", "smc-overflow"])
-def test_bad_controller_arguments(make, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_bad_controller_arguments(make, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         make()
 
 
 def test_torque_and_stiffness_reject_non_finite_time_and_angle(controllers):
     z = np.zeros(2)
-    with pytest.raises(ValueError, match=r"t must be finite, got nan"):
+    with pytest.raises(InputError, match=mentions("t", "finite", "nan")):
         controllers["proposed"].torque(math.nan, z, z, z, z, z)
-    with pytest.raises(ValueError, match="t must be a finite number or array, got 'a'"):
+    with pytest.raises(InputTypeError, match=mentions("t", "number or array", "'a'")):
         controllers["proposed"].torque("a", z, z, z, z, z)
-    with pytest.raises(ValueError, match=r"q2 must be finite, got nan"):
+    with pytest.raises(InputError, match=mentions("q2", "finite", "nan")):
         controllers["ctc"].stiffness(math.nan)
-    with pytest.raises(ValueError, match="q2 must be a finite number or array, got 'a'"):
+    with pytest.raises(InputTypeError, match=mentions("q2", "number or array", "'a'")):
         controllers["pdsmc"].stiffness("a")
 
 
 def test_gains_file_tables_and_reasons_are_checked(tmp_path):
     p = tmp_path / "g.toml"
     p.write_text("proposed = 3\n")
-    with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table, got int 3"):
+    with pytest.raises(DataError, match=mentions("g.toml [proposed]", "a table", "int 3")):
         load_controllers(p, PAPER.plant)
-    with pytest.raises(ValueError, match=r"g\.toml \[proposed\] must be a table"):
+    with pytest.raises(DataError, match=mentions("g.toml [proposed]", "a table", "int 3")):
         load_gain_reasons(p)
     p.write_text(data_file_with("gains.toml", "ctc", "reason", "3"))
-    with pytest.raises(ValueError, match=r"g\.toml \[ctc\]: reason must be a string, got 3"):
+    with pytest.raises(DataError, match=mentions("g.toml [ctc]", "reason", "a string", "3")):
         load_controllers(p, PAPER.plant)

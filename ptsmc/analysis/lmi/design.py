@@ -38,7 +38,7 @@ import picos as pc
 from ptsmc._util.validate import nonnegative_float, positive_float
 from ptsmc.analysis.lmi.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
 from ptsmc.analysis.lmi.verify import check_certificate, gamma_ceiling, hurwitz_check, schur_block
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import boundary_layer_gains
 from ptsmc.problem.linear import closed_loop_matrix
 from ptsmc.problem.plant import InertiaBounds
@@ -202,7 +202,7 @@ def inertia_vertices(bounds: InertiaBounds) -> np.ndarray:
         contains singular inertias and no certificate can cover it).
     """
     if not isinstance(bounds, InertiaBounds):
-        raise InputError(f"bounds must be an InertiaBounds, got {type(bounds).__name__}")
+        raise InputTypeError(f"bounds must be an InertiaBounds, got {type(bounds).__name__}")
     out: list[np.ndarray] = []
     for a, m, d in itertools.product(sorted(set(bounds.m11)), sorted(set(bounds.m12)),
                                      sorted(set(bounds.m22))):
@@ -640,7 +640,7 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
     try:
         grid = np.asarray(kp_grid, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise InputError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
+        raise InputTypeError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
         raise InputError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
     keep = nonnegative_float(keep, "keep")

@@ -26,7 +26,7 @@ import control as ct
 import numpy as np
 
 from ptsmc._util.validate import integer, positive_float, square_matrix, symmetric_matrix
-from ptsmc.errors import InputError, SolverError
+from ptsmc.errors import InputError, InputTypeError, SolverError
 from ptsmc.problem.controllers import boundary_layer_gains
 from ptsmc.problem.linear import closed_loop_matrix
 
@@ -238,7 +238,7 @@ def _channel(B, n: int, name: str = "B") -> np.ndarray:
     try:
         arr = np.asarray(B, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a real numeric matrix") from None
+        raise InputTypeError(f"{name} must be a real numeric matrix, got {B!r}") from None
     if arr.ndim != 2 or arr.shape[0] != n or arr.shape[1] == 0:
         raise InputError(f"{name} must have shape ({n}, m) with m >= 1, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -253,7 +253,7 @@ def _output(W, n: int) -> np.ndarray:
     try:
         arr = np.asarray(W, dtype=float)
     except (TypeError, ValueError):
-        raise InputError("W must be a real numeric matrix") from None
+        raise InputTypeError(f"W must be a real numeric matrix, got {W!r}") from None
     if arr.ndim != 2 or arr.shape[1] != n or arr.shape[0] == 0:
         raise InputError(f"W must have shape (p, {n}) with p >= 1, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -590,7 +590,7 @@ def _perturbation(result, row, gains):
     integer(row, "row", 0, n - 1)
     missing = [k for k in ("kp", "h", "c", "phi") if not hasattr(gains, k)]
     if missing:
-        raise InputError(f"certificate must have attributes kp, h, c, phi; "
+        raise InputTypeError(f"certificate must have attributes kp, h, c, phi; "
                          f"{type(gains).__name__} lacks {', '.join(missing)}")
     q = result.q[row]
     ok = np.isfinite(result.x[row]).all(axis=1)
@@ -727,7 +727,7 @@ def ultimate_bound(result, row: int, certificate, t_late: float = 1.0) -> Ultima
     t_late = nonnegative_float(t_late, "t_late")
     for k in ("P", "gamma", "B", "W", "M_vertices"):
         if not hasattr(certificate, k):
-            raise InputError(f"certificate must have attribute {k}; "
+            raise InputTypeError(f"certificate must have attribute {k}; "
                              f"{type(certificate).__name__} lacks it")
     x, r, M = _perturbation(result, row, certificate)
     if not np.all(np.isfinite(x)):

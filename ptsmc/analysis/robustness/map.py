@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
@@ -132,7 +132,7 @@ def _grid(values, name: str) -> np.ndarray:
     try:
         a = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a 1-D sequence of numbers, got {values!r}") from None
+        raise InputTypeError(f"{name} must be a 1-D sequence of numbers, got {values!r}") from None
     if a.ndim != 1 or a.size == 0:
         raise InputError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
     if not np.all(np.isfinite(a)) or np.any(a < 0):
@@ -194,9 +194,9 @@ def robustness_map(nominal: Plant, scenario: Scenario, kp_values, h_values, *, p
         Bad grids, ``streams`` or ``seed``, more than ``MAX_ROWS`` loops, or invalid gains.
     """
     if not isinstance(nominal, Plant):
-        raise InputError(f"nominal must be a Plant, got {type(nominal).__name__}")
+        raise InputTypeError(f"nominal must be a Plant, got {type(nominal).__name__}")
     if not isinstance(scenario, Scenario):
-        raise InputError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     kp = _grid(kp_values, "kp_values")
     h = _grid(h_values, "h_values")
     streams = _count(streams, "streams")
