@@ -25,6 +25,7 @@ __all__ = [
     "nonnegative_float",
     "pair",
     "as_joint_array",
+    "finite_array",
     "square_matrix",
     "symmetric_matrix",
     "check_steps",
@@ -290,6 +291,49 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
         raise InputError(f"{name} must have shape {want}, got {arr.shape}")
     if not np.isfinite(arr).all():
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def finite_array(x: Any, name: str, *, what: str = "a finite number or array",
+                 max_ndim: int | None = None) -> np.ndarray:
+    """Return ``x`` as a float array with finite entries (times, angles: any shape).
+
+    Parameters
+    ----------
+    x : array_like
+        A number or an array of numbers (strings, bools and None are not numbers).
+    name : str
+        What the array is, for the error message.
+    what : str
+        What it must be, for the error message.
+    max_ndim : int, optional
+        Most dimensions allowed (1: a number or a 1-D array).
+
+    Returns
+    -------
+    ndarray of float
+
+    Raises
+    ------
+    InputTypeError
+        Not numbers (a string, a bool, None, a ragged list).
+    InputError
+        More than ``max_ndim`` dimensions, or an entry NaN or infinite.
+    """
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        arr = x  # the common case: nothing to convert
+    else:
+        try:
+            raw = np.asarray(x)
+        except (TypeError, ValueError):  # a ragged list
+            raw = None
+        if raw is None or raw.dtype.kind not in "iuf":
+            raise InputTypeError(f"{name} must be {what}, got {_short(x)}")
+        arr = raw.astype(float, copy=False)
+    if max_ndim is not None and arr.ndim > max_ndim:
+        raise InputError(f"{name} must be {what}, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InputError(f"{name} must be finite, got {_short(arr.tolist())}")
     return arr
 
 

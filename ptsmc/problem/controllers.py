@@ -27,7 +27,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload, register_jitable
 
-from ptsmc._util.validate import as_joint_array, check_keys, pair, positive_float
+from ptsmc._util.validate import as_joint_array, check_keys, finite_array, pair, positive_float
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.elementwise import sat, sgn
 from ptsmc.problem.plant import Plant, inverse_dynamics_from_trig
@@ -283,14 +283,8 @@ class Controller:
 
 
 def _finite(x, name: str) -> np.ndarray:
-    """``x`` as a float array, else ``ValueError`` naming ``name`` (NaN/inf rejected)."""
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a finite number or array, got {x!r}") from None
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {arr.tolist()}")
-    return arr
+    """``x`` as a float array of finite entries (see :func:`~ptsmc._util.validate.finite_array`)."""
+    return finite_array(x, name)
 
 
 def _check_stiffness(ctrl, kp_eff, kd_eff) -> None:

@@ -46,6 +46,7 @@ from ptsmc._util.validate import (
     as_joint_array,
     check_complete,
     check_keys,
+    finite_array,
     finite_float,
     nonnegative_float,
     positive_float,
@@ -556,12 +557,7 @@ class Plant:
         ndarray, shape ``q2.shape + (2, 2)``
             [kg m^2].
         """
-        try:
-            q2 = np.asarray(q2, dtype=float)
-        except (TypeError, ValueError):
-            raise InputTypeError(f"q2 must be a finite number or array [rad], got {q2!r}") from None
-        if not np.all(np.isfinite(q2)):
-            raise InputError(f"q2 must be finite, got {q2.tolist()}")
+        q2 = finite_array(q2, "q2", what="a finite number or array [rad]")
         m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q2)
         return _matrix(m11, m12, m12, m22)
 

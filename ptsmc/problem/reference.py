@@ -10,8 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba.extending import register_jitable
 
-from ptsmc._util.validate import finite_float, nonnegative_float
-from ptsmc.errors import InputError
+from ptsmc._util.validate import finite_array, finite_float, nonnegative_float
 
 __all__ = ["Reference", "REFERENCE_FIELDS", "reference_terms"]
 
@@ -93,12 +92,15 @@ class Reference:
         -------
         qd, dqd, ddqd : ndarray, shape (2,) or (T, 2)
             [rad], [rad/s], [rad/s^2].
+
+        Raises
+        ------
+        InputTypeError
+            ``t`` is not numbers (a string, None).
+        InputError
+            ``t`` has more than one dimension, or an entry is not finite.
         """
-        t = np.asarray(t, dtype=float)
-        if t.ndim > 1:
-            raise InputError(f"t must be a scalar or 1-D, got shape {t.shape}")
-        if not np.all(np.isfinite(t)):
-            raise InputError("t must be finite")
+        t = finite_array(t, "t", what="a number or a 1-D array [s]", max_ndim=1)
         r = reference_terms(self.o1, self.o2, self.a1, self.a2, self.w, t)
         return (np.stack(r[0:2], -1), np.stack(r[2:4], -1), np.stack(r[4:6], -1))
 

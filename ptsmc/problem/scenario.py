@@ -42,6 +42,7 @@ import numpy as np
 
 from ptsmc._util.validate import (
     MAX_STEPS,
+    finite_array,
     finite_float,
     nonnegative_float,
     nonnegative_int,
@@ -313,13 +314,7 @@ class Scenario:
         ndarray, shape (2,) or (T, 2)
             [N m].
         """
-        try:
-            t = np.asarray(t, dtype=float)
-        except (TypeError, ValueError):
-            raise InputTypeError(f"t must be a finite number or 1-D array [s], got {t!r}") from None
-        if t.ndim > 1 or not np.all(np.isfinite(t)):
-            raise InputError(f"t must be a finite number or 1-D array [s], got shape {t.shape}"
-                             + ("" if t.ndim > 1 else f", values {t.tolist()}"))
+        t = finite_array(t, "t", what="a finite number or 1-D array [s]", max_ndim=1)
         d = self.disturbance_amplitude * np.sin(self.disturbance_frequency * t)
         return np.stack([d, d], -1)
 

@@ -201,3 +201,17 @@ def test_matrix_validators():
     assert np.array_equal(P, P.T)
     with pytest.raises(InputError, match=mentions("P", "symmetric", "= 1")):
         validate.symmetric_matrix([[1.0, 2.0], [3.0, 4.0]], "P")
+
+
+def test_finite_array_takes_numbers_of_any_shape_and_refuses_the_rest():
+    assert validate.finite_array(2, "t").tolist() == 2.0
+    assert validate.finite_array(np.arange(6).reshape(2, 3), "t").dtype == np.float64
+    x = np.array([0.5, 1.5])
+    assert validate.finite_array(x, "t") is x
+    for bad in ("1.5", None, True, [1.0, "2"], [[1.0], [2.0, 3.0]], 1j):
+        with pytest.raises(InputTypeError, match=mentions("t", "a finite number or array", repr(bad))):
+            validate.finite_array(bad, "t")
+    with pytest.raises(InputError, match=mentions("t", "a number or a 1-D array", "(1, 2)")):
+        validate.finite_array([[0.0, 1.0]], "t", what="a number or a 1-D array", max_ndim=1)
+    with pytest.raises(InputError, match=mentions("t", "finite", "[0.0, inf]")):
+        validate.finite_array([0.0, math.inf], "t")

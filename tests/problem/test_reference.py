@@ -6,7 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from helpers import reference_with
+from helpers import mentions, reference_with
+
+from ptsmc.errors import InputError, InputTypeError
 
 
 def test_values_by_hand(reference):
@@ -58,21 +60,28 @@ def test_bounds(reference):
     assert np.all(np.abs(ddqd) <= b["ddqd"] + 1e-15)
 
 
-@pytest.mark.parametrize("kw, msg", [
-    ({"a1": -0.1}, "a1 must be >= 0, got -0.1"),
-    ({"w": -1.0}, "w must be >= 0, got -1.0"),
-    ({"o2": math.nan}, "o2 must be finite, got nan"),
-    ({"o1": "x"}, "o1 must be a number, got the string 'x'"),
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"a1": -0.1}, InputError, ("a1", ">= 0", "-0.1")),
+    ({"w": -1.0}, InputError, ("w", ">= 0", "-1.0")),
+    ({"o2": math.nan}, InputError, ("o2", "finite", "nan")),
+    ({"o1": "x"}, InputTypeError, ("o1", "a number", "'x'")),
 ], ids=["a1-negative", "w-negative", "o2-nan", "o1-str"])
-def test_rejects_bad_parameters(kw, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_rejects_bad_parameters(kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         reference_with(**kw)
 
 
 def test_rejects_bad_times(reference):
-    with pytest.raises(ValueError, match=r"t must be a scalar or 1-D, got shape \(2, 2\)"):
+    with pytest.raises(InputError, match=mentions("t", "1-D", "(2, 2)")):
         reference(np.zeros((2, 2)))
-    with pytest.raises(ValueError, match="t must be finite"):
+    with pytest.raises(InputError, match=mentions("t", "finite", "[0.0, nan]")):
         reference([0.0, math.nan])
-    with pytest.raises(ValueError, match="t must be finite"):
+    with pytest.raises(InputError, match=mentions("t", "finite", "inf")):
         reference(math.inf)
+
+
+@pytest.mark.parametrize("t", ["a", "1.5", None, True, [0.0, "1"], [[0.0, 1.0], [2.0]]],
+                         ids=["str", "numeric-str", "None", "bool", "str-item", "ragged"])
+def test_rejects_times_that_are_not_numbers(reference, t):
+    with pytest.raises(InputTypeError, match=mentions("t", "a number", repr(t))):
+        reference(t)
