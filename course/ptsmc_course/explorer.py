@@ -19,7 +19,7 @@ from __future__ import annotations
 from matplotlib.figure import Figure
 
 from ptsmc.analysis.robustness.sweep import compare_controllers
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.figures.paper import tracking_figure
 from ptsmc.problem.controllers import COMPARED, ProposedController
 from ptsmc.problem.dataset import Dataset, check_dataset
@@ -87,8 +87,7 @@ def explorer_update(kp: float, h: float, c: float, phi: float, scenario: str = "
         stiffer than the 1 ms step allows (large h / phi) run with a finer step
         (:func:`ptsmc.montecarlo.auto_step`), named in the figure title.
     """
-    if isinstance(link, bool) or link not in (1, 2):
-        raise InputError(f"link must be 1 or 2, got {link!r}")
+    _check_link(link)
     sc = check_dataset(data).scenario(scenario)
     ctrl = ProposedController(kp=kp, h=h, c=c, phi=phi)
     gains = {"kp": ctrl.kp, "h": ctrl.h, "c": ctrl.c, "phi": ctrl.phi}
@@ -132,8 +131,7 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
     if not isinstance(scenario, str) or scenario not in check_dataset(data).paper_scenarios:
         raise InputError(f"unknown scenario {scenario!r}; the explorer shows one of "
                          f"{', '.join(data.paper_scenarios)}")
-    if isinstance(link, bool) or link not in (1, 2):
-        raise InputError(f"link must be 1 or 2, got {link!r}")
+    _check_link(link)
     g = default_gains(data)
     style = {"description_width": "initial"}
 
@@ -168,3 +166,11 @@ def gain_explorer(data: Dataset, scenario: str = "disturbance", link: int = 1):
               f"peak |tau| = {m['peak_tau']:.4g} {METRIC_UNIT['peak_tau']}")
 
     return w.interactive(show, **controls)
+
+
+def _check_link(link) -> None:
+    """Refuse a link other than 1 or 2 (a bool or a float is a type error, as for every integer)."""
+    if isinstance(link, bool) or not isinstance(link, int):
+        raise InputTypeError(f"link must be 1 or 2, got {link!r}")
+    if link not in (1, 2):
+        raise InputError(f"link must be 1 or 2, got {link!r}")

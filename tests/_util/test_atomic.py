@@ -12,7 +12,7 @@ import threading
 from pathlib import Path
 
 import pytest
-from helpers import ROOT_DIR
+from helpers import ROOT_DIR, mentions
 
 from ptsmc._util import atomic as _io
 from ptsmc._util.atomic import (
@@ -25,7 +25,7 @@ from ptsmc._util.atomic import (
     write_bytes_atomic,
     write_text_atomic,
 )
-from ptsmc.errors import DataError, OutputError
+from ptsmc.errors import DataError, InputError, InputTypeError, OutputError
 
 OLD = "old content\n"
 #: big enough that the writer's buffer is flushed many times: a torn file would show
@@ -82,15 +82,15 @@ def test_exception_inside_the_block_keeps_the_old_file(tmp_path):
 
 
 def test_bad_arguments(tmp_path):
-    with pytest.raises(ValueError, match="mode must be 'w' or 'wb', got 'a'"):
+    with pytest.raises(InputError, match=mentions("mode", "'w' or 'wb'", "'a'")):
         with atomic_write(tmp_path / "x", "a"):
             pass
-    with pytest.raises(TypeError, match="path must be a non-empty str or path-like, got None"):
+    with pytest.raises(InputTypeError, match=mentions("path", "str or path-like", "None")):
         with atomic_write(None):
             pass
-    with pytest.raises(TypeError, match="text must be a str, got bytes"):
+    with pytest.raises(InputTypeError, match=mentions("text", "a str", "bytes")):
         write_text_atomic(tmp_path / "x", b"x")
-    with pytest.raises(TypeError, match="data must be bytes, got str"):
+    with pytest.raises(InputTypeError, match=mentions("data", "bytes", "str")):
         write_bytes_atomic(tmp_path / "x", "x")
     with pytest.raises(OutputError, match=r"missing/x\.txt: no such file or directory"):
         write_text_atomic(tmp_path / "missing" / "x.txt", "x")

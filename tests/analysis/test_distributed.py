@@ -19,11 +19,13 @@ import time
 
 import numpy as np
 import pytest
+from helpers import mentions
 
 from ptsmc.analysis.robustness import distributed as dist
 from ptsmc.analysis.robustness.montecarlo import monte_carlo, monte_carlo_csv, write_csv
 from ptsmc.analysis.robustness.sweep import gain_sweep
 from ptsmc.cli.main import main
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.dataset import load_dataset
 
 distributed = pytest.importorskip("distributed")
@@ -159,10 +161,12 @@ def test_plan_chunks():
     assert dist.plan_chunks(50, 2) == [(0, 50)]  # small runs: one chunk (MIN_CHUNK)
     sizes = {b - a for a, b in dist.plan_chunks(40_000, 2)}
     assert sizes == {5000}  # CHUNKS_PER_WORKER chunks per worker
-    with pytest.raises(ValueError, match="samples must be an integer >= 1, got 0"):
+    with pytest.raises(InputError, match=mentions("samples", "integer >= 1", "0")):
         dist.plan_chunks(0, 1)
-    with pytest.raises(ValueError, match="chunk must be an integer >= 1"):
+    with pytest.raises(InputTypeError, match=mentions("chunk", "integer >= 1", "1.5")):
         dist.plan_chunks(5, 1, 1.5)
+    with pytest.raises(InputTypeError, match=mentions("n_workers", "integer >= 1", "True")):
+        dist.plan_chunks(5, True)
 
 
 def test_no_dask_without_a_scheduler(tmp_path):

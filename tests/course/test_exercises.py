@@ -7,6 +7,7 @@ import math
 import control as ct
 import numpy as np
 import pytest
+from helpers import mentions
 from ptsmc_course import exercises as ex
 from ptsmc_course.exercises import ExerciseError
 
@@ -201,7 +202,7 @@ def test_check_controller_with_a_controller_and_a_callable(capsys):
 
 
 def test_check_controller_rejects_bad_arguments():
-    with pytest.raises(ValueError, match="n_checks must be an integer >= 2, got 1"):
+    with pytest.raises(InputError, match=mentions("n_checks", "integer >= 2", "1")):
         ex.check_controller(lambda *a: a[1], LAW, n_checks=1)
     with pytest.raises(ExerciseError, match="controller should be a function, got int"):
         ex.check_controller(3, LAW)
@@ -420,7 +421,7 @@ def test_exercise5_starts_off_the_reference_by_the_stated_offset(traj):
 
 def test_exercise5_trajectory_is_read_only_and_consistent(traj):
     assert traj.q.shape == traj.ddq.shape == (501, 2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):   # numpy's own error for a frozen array
         traj.q[0, 0] = 1.0
     np.testing.assert_allclose(traj.e, traj.qd - traj.q)
 
@@ -563,7 +564,7 @@ def test_exercise6_rms_in_mrad_is_recognised_as_a_unit_slip(graded):
     (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), q2_range=(1.0,)),
      r"q2_range must be a pair \(low, high\)"),
     (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_ranges=[(2.0, 1.0)]),
-     r"q2_range must be finite with low <= high"),
+     r"q2_range must have low <= high, got \(2.0, 1.0\)"),
     (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_points=-1),
      r"extra_points must be an integer >= 0, got -1"),
     (lambda: ex.check_lyapunov_lmi(lyapunov_picos, eps=-1.0),

@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from matplotlib.figure import Figure
 from ptsmc_course import explorer as xp
 from ptsmc_course.explorer import SLIDER_RANGES
 
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import COMPARED, CONTROLLER_LABELS
 from ptsmc.simulation.metrics import METRIC_NAMES
 
@@ -52,18 +53,19 @@ def test_update_metrics_follow_h():
     assert out[1]["peak_tau"] == pytest.approx(55.0, rel=0.01)  # saturated switching term
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"kp": -1.0}, r"kp\[0\] must be >= 0, got -1.0"),
-    ({"c": 0.0}, r"c\[0\] must be > 0, got 0.0"),
-    ({"phi": 0.0}, r"phi must be > 0, got 0.0"),
-    ({"h": "a"}, r"h must be a number or a pair of numbers, got the string 'a'"),
-    ({"scenario": "storm"}, r"unknown scenario 'storm'; choose one of nominal, uncertainty"),
-    ({"link": 3}, r"link must be 1 or 2, got 3"),
-    ({"link": True}, r"link must be 1 or 2, got True"),
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"kp": -1.0}, InputError, ("kp[0]", ">= 0", "-1.0")),
+    ({"c": 0.0}, InputError, ("c[0]", "> 0", "0.0")),
+    ({"phi": 0.0}, InputError, ("phi", "> 0", "0.0")),
+    ({"h": "a"}, InputTypeError, ("h", "a number", "'a'")),
+    ({"scenario": "storm"}, InputError, ("scenario", "'storm'", "nominal, uncertainty")),
+    ({"link": 3}, InputError, ("link", "1 or 2", "3")),
+    ({"link": True}, InputTypeError, ("link", "1 or 2", "True")),
+    ({"link": 1.0}, InputTypeError, ("link", "1 or 2", "1.0")),
 ])
-def test_update_bad_input(kw, match):
+def test_update_bad_input(kw, exc, facts):
     args = {**REMARK3, "scenario": "disturbance", "link": 1, **kw}
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(exc, match=mentions(*facts)):
         explorer_update(**args)
 
 
@@ -91,13 +93,14 @@ def test_widget_defaults_are_the_gains_file():
         assert not sliders[name].continuous_update
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"scenario": "storm"}, r"unknown scenario 'storm'"),
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"scenario": "storm"}, InputError, ("scenario", "'storm'", "nominal")),
     # the dropdown offers the paper's four: notebook 08's [digital] is not one of them
-    ({"scenario": "digital"}, r"unknown scenario 'digital'; the explorer shows one of nominal, "
-                              r"uncertainty, noise, disturbance$"),
-    ({"scenario": ["noise"]}, r"unknown scenario \['noise'\]"),
-    ({"link": 0}, r"link must be 1 or 2, got 0")])
-def test_widget_bad_input(kw, match):
-    with pytest.raises(ValueError, match=match):
+    ({"scenario": "digital"}, InputError,
+     ("scenario", "'digital'", "nominal, uncertainty, noise, disturbance")),
+    ({"scenario": ["noise"]}, InputError, ("scenario", "['noise']")),
+    ({"link": 0}, InputError, ("link", "1 or 2", "0"))])
+def test_widget_bad_input(kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)) as err:
         gain_explorer(**kw)
+    assert "digital" not in str(err.value).split(";")[-1]  # the four it shows, not [digital]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import QuadMesh
 from scipy.stats import spearmanr
@@ -91,7 +91,7 @@ def test_sweep_heatmaps_colour_the_sweep_and_mark_only_on_request(sweep):
 
 
 def test_unknown_metric_is_refused(run):
-    with pytest.raises(ValueError, match="unknown metric 'speed'"):
+    with pytest.raises(InputError, match=mentions("metric", "'speed'", "iae, ise")):
         plots_mc.distribution_figure(run, metrics=("speed",))
 
 

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from ptsmc_course import exercises, explorer
 
 from ptsmc.analysis import theorem1
@@ -198,12 +198,11 @@ def test_reproduce_without_the_digital_scenario_is_refused_before_any_work(tmp_p
 
 
 def test_unknown_names_are_refused(ds):
-    with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of nominal, "
-                                         "uncertainty, noise, disturbance, digital$"):
+    with pytest.raises(InputError, match=mentions("scenario", "'storm'", ", ".join(ds.scenarios))):
         ds.scenario("storm")
-    with pytest.raises(ValueError, match="unknown scenario 7; choose one of nominal"):
+    with pytest.raises(InputError, match=mentions("scenario", "7", "nominal")):
         ds.scenario(7)
-    with pytest.raises(ValueError, match="unknown controller 'lqr'; choose one of proposed"):
+    with pytest.raises(InputError, match=mentions("controller", "'lqr'", ", ".join(ds.controllers))):
         ds.controller("lqr")
 
 

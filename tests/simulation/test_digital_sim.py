@@ -16,8 +16,9 @@ import math
 
 import numpy as np
 import pytest
-from helpers import pdsmc_with, proposed_with
+from helpers import mentions, pdsmc_with, proposed_with
 
+from ptsmc.errors import InputError
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate, simulate_reference
 
@@ -170,7 +171,7 @@ def test_rows_of_different_sample_periods_share_a_block_and_match_their_rows_run
 
 def test_control_period_must_be_a_multiple_of_the_step(plant, controllers, scenarios):
     row = Row(plant, controllers["proposed"], _sc(scenarios, control_period=1.5e-3))
-    with pytest.raises(ValueError, match=r"control_period = 0.0015 s must be a whole multiple of "
-                                         r"the RK4 step dt = 0.001 s"):
+    with pytest.raises(InputError, match=mentions("row 0", "control_period = 0.0015 s",
+                                                  "whole multiple", "dt = 0.001 s")):
         simulate(row)
     assert simulate(row, dt=5e-4, duration=0.03).t.size == 61

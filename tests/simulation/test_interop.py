@@ -12,7 +12,9 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 import pytest
+from helpers import mentions
 
+from ptsmc.errors import InputTypeError
 from ptsmc.problem.controllers import ZeroController
 from ptsmc.simulation.interop import (
     REFERENCE_NAMES,
@@ -89,11 +91,11 @@ def test_disturbance_input_matches_the_disturbance_scenario(plant, scenarios):
     np.testing.assert_allclose(resp.outputs[:4].T, ours.x[0], atol=5e-6)
 
 
-@pytest.mark.parametrize("call, msg", [
-    (lambda: plant_system("arm"), "plant must be a Plant, got str"),
-    (lambda: controller_system(42), "controller must be a Controller, got int"),
-    (lambda: reference_system("eq67"), "reference must be a Reference, got str"),
+@pytest.mark.parametrize("call, facts", [
+    (lambda: plant_system("arm"), ("plant", "Plant", "str")),
+    (lambda: controller_system(42), ("controller", "Controller", "int")),
+    (lambda: reference_system("eq67"), ("reference", "Reference", "str")),
 ], ids=["plant", "controller", "reference"])
-def test_bad_input(call, msg):
-    with pytest.raises(ValueError, match=msg):
+def test_bad_input(call, facts):
+    with pytest.raises(InputTypeError, match=mentions(*facts)):
         call()

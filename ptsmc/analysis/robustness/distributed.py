@@ -35,6 +35,7 @@ import uuid
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from ptsmc._util.validate import integer
 from ptsmc.errors import InputError, PtsmcError
 
 __all__ = [
@@ -83,8 +84,10 @@ def plan_chunks(samples: int, n_workers: int, chunk: int | None = None) -> list[
 
     Raises
     ------
+    InputTypeError
+        ``samples``, ``n_workers`` or ``chunk`` is not an integer (a float, a bool).
     InputError
-        ``samples``, ``n_workers`` or ``chunk`` is not an integer >= 1.
+        ``samples``, ``n_workers`` or ``chunk`` is < 1.
     """
     samples = _positive_int(samples, "samples")
     n_workers = _positive_int(n_workers, "n_workers")
@@ -97,12 +100,7 @@ def plan_chunks(samples: int, n_workers: int, chunk: int | None = None) -> list[
 
 
 def _positive_int(value, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) and not hasattr(value, "__index__"):
-        raise InputError(f"{name} must be an integer >= 1, got {value!r}")
-    value = int(value)
-    if value < 1:
-        raise InputError(f"{name} must be an integer >= 1, got {value}")
-    return value
+    return integer(value, name, 1)
 
 
 @contextlib.contextmanager
