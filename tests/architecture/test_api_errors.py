@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import ast
 import io
+import re
 from pathlib import Path
 
 import pytest
-from helpers import PAPER, ROOT_DIR
+from helpers import PAPER, ROOT_DIR, mentions
 
 from ptsmc.errors import DataError, InputError, InputTypeError, PtsmcError
 from ptsmc.simulation.simulate import simulate, simulate_named, write_csv
@@ -22,35 +23,52 @@ def short():
 def test_input_type_error_is_both_type_and_value_error():
     assert issubclass(InputTypeError, TypeError) and issubclass(InputTypeError, ValueError)
     assert issubclass(InputTypeError, InputError)
+    with pytest.raises(TypeError):          # ``except TypeError`` catches a wrong type ...
+        simulate(None)
+    with pytest.raises(ValueError):         # ... and so does ``except ValueError``
+        simulate(None)
+
+
+def test_mentions_needs_every_fact_as_a_whole_word_or_number():
+    msg = "row 0: m1 must be > 0, got -2.0 (kg)"
+    assert re.match(mentions("m1", "> 0", "-2.0"), msg) and re.match(mentions("got -2.0", "row 0"), msg)
+    for missing in ("m2", ">= 0", "-2.5", "1", "2", "0.", "must be > 1", "["):
+        assert not re.match(mentions("m1", missing), msg), missing
+    assert re.match(mentions("(kg)", "m1"), msg)               # any order, literal text
+    assert not re.match(mentions("t"), "x must be finite")     # not the t of "must"
+    assert not re.match(mentions("0.5"), "got 0.55") and not re.match(mentions("1"), "got 1.5")
+    with pytest.raises(ValueError, match="at least one fact"):
+        mentions()
 
 
 @pytest.mark.parametrize("rows, got", [(None, "NoneType"), (5, "int"), ("abc", "str")])
 def test_simulate_wrong_rows_type(rows, got):
-    with pytest.raises(TypeError, match=f"rows must be a Row or a sequence of Row, got {got}$"):
+    with pytest.raises(InputTypeError, match=mentions("rows", "Row or a sequence of Row", got)):
         simulate(rows)
 
 
 def test_simulate_wrong_reference_type(short):
-    with pytest.raises(TypeError, match="reference must be a Reference, got int$"):
+    with pytest.raises(InputTypeError, match=mentions("reference", "Reference", "int")):
         simulate(short.rows[0], reference=5)
 
 
-@pytest.mark.parametrize("row, exc, msg", [
-    (99, ValueError, r"row must be < 1, got 99$"),
-    (-1, ValueError, r"row must be an integer >= 0, got -1$"),
-    (1.0, ValueError, r"row must be an integer >= 0, got 1\.0$"),
-    (True, ValueError, r"row must be an integer >= 0, got True$"),
+@pytest.mark.parametrize("row, exc, facts", [
+    (99, InputError, ("< 1", "99")),
+    (-1, InputError, ("integer >= 0", "-1")),
+    (1.0, InputTypeError, ("integer >= 0", "1.0")),
+    (True, InputTypeError, ("integer >= 0", "True")),
 ], ids=["too-large", "negative-not-wrapped", "float", "bool"])
-def test_write_csv_row_index(tmp_path, short, row, exc, msg):
-    with pytest.raises(exc, match=msg):
+def test_write_csv_row_index(tmp_path, short, row, exc, facts):
+    with pytest.raises(exc, match=mentions("row", *facts)):
         write_csv(tmp_path / "x.csv", short, row=row)
     assert not (tmp_path / "x.csv").exists()
 
 
 def test_write_csv_other_arguments(tmp_path, short):
-    with pytest.raises(TypeError, match="result must be a SimulationResult, got dict$"):
+    with pytest.raises(InputTypeError, match=mentions("result", "SimulationResult", "dict")):
         write_csv(tmp_path / "x.csv", {"t": []})
-    with pytest.raises(TypeError, match="path must be a file name or an open text file, got int"):
+    with pytest.raises(InputTypeError, match=mentions("path", "a file name or an open text file",
+                                                      "int")):
         write_csv(3, short)
     buf = io.StringIO()
     write_csv(buf, short)  # an open text file works, e.g. sys.stdout
