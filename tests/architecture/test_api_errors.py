@@ -23,9 +23,9 @@ def short():
 def test_input_type_error_is_both_type_and_value_error():
     assert issubclass(InputTypeError, TypeError) and issubclass(InputTypeError, ValueError)
     assert issubclass(InputTypeError, InputError)
-    with pytest.raises(TypeError):          # ``except TypeError`` catches a wrong type ...
+    with pytest.raises(TypeError, match=mentions("rows")):  # ``except TypeError`` catches a wrong type ...
         simulate(None)
-    with pytest.raises(ValueError):         # ... and so does ``except ValueError``
+    with pytest.raises(ValueError, match=mentions("rows")):  # ... and so does ``except ValueError``
         simulate(None)
 
 

@@ -388,7 +388,7 @@ def test_thresholds_and_comparison_validation():
         Thresholds(**{**_values(TH), "significant": 1.0})
     with pytest.raises(InputError, match="negligible_error must be a finite number"):
         Thresholds(**{**_values(TH), "negligible_error": float("nan")})
-    with pytest.raises(TypeError, match="missing"):                  # no defaults in code
+    with pytest.raises(TypeError, match="missing .*negligible_error"):  # no defaults in code
         Thresholds()
     with pytest.raises(InputError, match="op must be one of"):
         Comparison("x", 1.0, "==", 1.0)
