@@ -502,10 +502,13 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
         streams = np.zeros(n_arms, np.int64)
     else:
         s = np.asarray(noise_streams)
-        if s.shape != (n_arms,) or not np.issubdtype(s.dtype, np.integer) or \
-                (s.size and int(s.min()) < 0):
-            raise InputError(f"noise_streams must be integers >= 0 of shape ({n_arms},), got "
-                             f"{s.dtype} of shape {s.shape}")
+        what = f"noise_streams must be integers >= 0 of shape ({n_arms},)"
+        if not np.issubdtype(s.dtype, np.integer):
+            raise InputTypeError(f"{what}, got {s.dtype} of shape {s.shape}")
+        if s.shape != (n_arms,):
+            raise InputError(f"{what}, got {s.dtype} of shape {s.shape}")
+        if s.size and int(s.min()) < 0:
+            raise InputError(f"{what}, got {int(s.min())} for arm {int(s.argmin())}")
         streams = s.astype(np.int64)
     duration, dt, q0, dq0, seed, workers = _run_options(
         scenario.duration if duration is None else duration, dt, q0, dq0, seed, on_failure, workers)

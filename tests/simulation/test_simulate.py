@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import PAPER, ctc_with, scenario_with
+from helpers import PAPER, ctc_with, mentions, scenario_with
 
 from ptsmc.audit.reproduce import paper_batch
 from ptsmc.errors import DataError, InputError, InputTypeError, OutputError, SimulationError
@@ -390,50 +390,51 @@ def test_on_failure_nan_marks_the_row(plant, proposed_row, record_every):
 # ---- bad input ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kw, msg", [
-    ({"duration": 0.0}, "duration must be > 0, got 0.0"),
-    ({"duration": math.nan}, "duration must be finite"),
-    ({"dt": 0.0}, "dt must be > 0, got 0.0"),
-    ({"dt": -1e-3}, "dt must be > 0"),
-    ({"dt": math.inf}, "dt must be finite"),
-    ({"dt": 0.5, "duration": 0.1}, r"dt must be <= duration \(0.1 s\), got 0.5"),
-    ({"dt": 3e-4, "duration": 1.0}, r"duration \(1.0 s\) must be a whole number of steps"),
-    ({"q0": (0.1, 0.2, 0.3)}, "q0 must be a scalar or a pair"),
-    ({"dq0": (0.0, math.nan)}, r"dq0\[1\] must be finite"),
-    ({"record_every": -1}, "record_every must be an integer >= 0, got -1"),
-    ({"record_every": 1.5}, "record_every must be an integer >= 0, got 1.5"),
-    ({"record_every": True}, "record_every must be an integer >= 0, got True"),
-    ({"on_failure": "ignore"}, "on_failure must be 'raise' or 'nan', got 'ignore'"),
-    ({"workers": 0}, "workers must be an integer in 1.."),
-    ({"workers": 10_000}, "workers must be an integer in 1.."),
-    ({"workers": 1.0}, "workers must be an integer in 1.."),
-    ({"seed": -1}, "seed must be an integer >= 0, got -1"),
-    ({"seed": 2.5}, "seed must be an integer >= 0, got 2.5"),
-    ({"dt": 1e-300}, r"duration / dt = 5 / 1e-300 = 5e\+300 RK4 steps; at most 10,000,000 allowed"),
-    ({"duration": 1e9}, r"duration / dt = 1e\+09 / 0.001 = 1e\+12 RK4 steps"),
-    ({"seed": "7"}, "seed must be an integer >= 0, got '7'"),
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"duration": 0.0}, InputError, ("duration", "> 0", "0.0")),
+    ({"duration": math.nan}, InputError, ("duration", "finite", "nan")),
+    ({"dt": 0.0}, InputError, ("dt", "> 0", "0.0")),
+    ({"dt": -1e-3}, InputError, ("dt", "> 0", "-0.001")),
+    ({"dt": math.inf}, InputError, ("dt", "finite", "inf")),
+    ({"dt": 0.5, "duration": 0.1}, InputError, ("dt", "<= duration (0.1 s)", "0.5")),
+    ({"dt": 3e-4, "duration": 1.0}, InputError, ("duration (1.0 s)", "whole number of steps",
+                                                 "dt = 0.0003 s")),
+    ({"q0": (0.1, 0.2, 0.3)}, InputError, ("q0", "a pair", "(3,)")),
+    ({"dq0": (0.0, math.nan)}, InputError, ("dq0[1]", "finite", "nan")),
+    ({"record_every": -1}, InputError, ("record_every", "integer >= 0", "-1")),
+    ({"record_every": 1.5}, InputTypeError, ("record_every", "integer >= 0", "1.5")),
+    ({"record_every": True}, InputTypeError, ("record_every", "integer >= 0", "True")),
+    ({"on_failure": "ignore"}, InputError, ("on_failure", "'raise' or 'nan'", "'ignore'")),
+    ({"workers": 0}, InputError, ("workers", "integer in 1..", "0")),
+    ({"workers": 10_000}, InputError, ("workers", "integer in 1..", "10000")),
+    ({"workers": 1.0}, InputTypeError, ("workers", "integer in 1..", "1.0")),
+    ({"seed": -1}, InputError, ("seed", "integer >= 0", "-1")),
+    ({"seed": 2.5}, InputTypeError, ("seed", "integer >= 0", "2.5")),
+    ({"dt": 1e-300}, InputError, ("duration / dt", "5e+300", "10,000,000")),
+    ({"duration": 1e9}, InputError, ("duration / dt", "1e+12", "10,000,000")),
+    ({"seed": "7"}, InputTypeError, ("seed", "integer >= 0", "'7'")),
 ], ids=lambda x: str(x))
-def test_simulate_rejects_bad_arguments(proposed_row, kw, msg):
-    with pytest.raises(InputError, match=msg):
+def test_simulate_rejects_bad_arguments(proposed_row, kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         simulate(proposed_row, **kw)
 
 
 def test_simulate_rejects_bad_rows(proposed_row, plant, controllers, scenarios):
-    with pytest.raises(InputError, match="rows must contain at least one Row"):
+    with pytest.raises(InputError, match=mentions("rows", "at least one Row")):
         simulate([])
-    with pytest.raises(InputError, match=r"rows\[1\] must be a Row, got str"):
+    with pytest.raises(InputTypeError, match=mentions("rows[1]", "a Row", "str")):
         simulate([proposed_row, "row"])
     short = scenario_with("short", duration=1.0, transient=0.5)
-    with pytest.raises(InputError, match=r"rows have different durations \[1.0, 5.0\]; pass duration="):
+    with pytest.raises(InputError, match=mentions("durations", "[1.0, 5.0]", "duration=")):
         simulate([proposed_row, Row(plant, controllers["proposed"], short)])
     quick = scenario_with("quick-transient", transient=0.5)
-    with pytest.raises(InputError, match=r"rows have different metric transients \[0.5, 1.0\] s"):
+    with pytest.raises(InputError, match=mentions("transients", "[0.5, 1.0] s")):
         simulate([proposed_row, Row(plant, controllers["proposed"], quick)])
     slow = scenario_with("slow-noise", noise_amplitude=0.01, noise_hold=0.02)
-    with pytest.raises(InputError, match=r"rows of one batch must share noise_hold, got \[0.01, 0.02\]"):
+    with pytest.raises(InputError, match=mentions("noise_hold", "[0.01, 0.02]")):
         simulate([Row(plant, controllers["proposed"], scenarios["noise"]),
                   Row(plant, controllers["proposed"], slow)])
-    with pytest.raises(InputError, match="row must be a Row, got int"):
+    with pytest.raises(InputTypeError, match=mentions("row", "a Row", "int")):
         simulate_reference(3)
 
 
@@ -471,41 +472,44 @@ def test_simulate_arms_names_the_exploding_row(plant, controllers, scenarios):
     assert failed.tolist() == [False, True] and np.isnan(metrics[1]).all()
 
 
-@pytest.mark.parametrize("arms, kw, msg", [
-    ("arm", {}, r"arms must be an array of numbers of shape \(A, 9\), got str"),
-    (np.ones((2, 8)), {}, r"arms must have shape \(A, 9\) with A >= 1 \(columns m1, m2, L1, L2, "
-                          r"v1, v2, p1, p2, gravity\), got shape \(2, 8\)"),
-    (np.ones((0, 9)), {}, r"got shape \(0, 9\)"),
-    (np.r_[0.0, np.ones(8)][None], {}, r"arms\[0, 0\] \(m1\) must be > 0, got 0.0"),
-    (np.r_[np.ones(8), -9.81][None], {}, r"arms\[0, 8\] \(gravity\) must be >= 0, got -9.81"),
-    (np.r_[np.ones(5), np.nan, np.ones(3)][None], {}, r"arms\[0, 5\] \(v2\) must be finite"),
-    (np.r_[1.0, 1.0, 1e200, np.ones(6)][None], {}, r"arms\[0\]: inertia matrix M\(q\) .* is not finite and "
-                                          r"positive definite"),
-    (np.ones((1, 9)), {"controllers": []}, "controllers must contain at least one Controller"),
-    (np.ones((1, 9)), {"controllers": ["pd"]}, r"controllers\[0\] must be a Controller, got str"),
-    (np.ones((1, 9)), {"scenario": "nominal"}, "scenario must be a Scenario, got str"),
-    (np.ones((2, 9)), {"noise_streams": [0]}, r"noise_streams must be integers >= 0 of shape "
-                                              r"\(2,\), got int64 of shape \(1,\)"),
-    (np.ones((1, 9)), {"noise_streams": [-1]}, "noise_streams must be integers >= 0"),
-    (np.ones((1, 9)), {"noise_streams": [0.5]}, r"got float64 of shape \(1,\)"),
-    (np.ones((1, 9)), {"on_failure": "ignore"}, "on_failure must be 'raise' or 'nan'"),
-    (np.ones((1, 9)), {"dt": 3e-4, "duration": 1.0}, "must be a whole number of steps"),
+@pytest.mark.parametrize("arms, kw, exc, facts", [
+    ("arm", {}, InputTypeError, ("arms", "array of numbers", "(A, 9)", "str")),
+    (np.ones((2, 8)), {}, InputError,
+     ("arms", "(A, 9)", "m1, m2, L1, L2, v1, v2, p1, p2, gravity", "(2, 8)")),
+    (np.ones((0, 9)), {}, InputError, ("arms", "A >= 1", "(0, 9)")),
+    (np.r_[0.0, np.ones(8)][None], {}, InputError, ("arms[0, 0] (m1)", "> 0", "0.0")),
+    (np.r_[np.ones(8), -9.81][None], {}, InputError, ("arms[0, 8] (gravity)", ">= 0", "-9.81")),
+    (np.r_[np.ones(5), np.nan, np.ones(3)][None], {}, InputError, ("arms[0, 5] (v2)", "finite",
+                                                                   "nan")),
+    (np.r_[1.0, 1.0, 1e200, np.ones(6)][None], {}, InputError,
+     ("arms[0]", "M(q)", "1e+200", "positive definite")),
+    (np.ones((1, 9)), {"controllers": []}, InputError, ("controllers", "at least one Controller")),
+    (np.ones((1, 9)), {"controllers": ["pd"]}, InputTypeError, ("controllers[0]", "Controller", "str")),
+    (np.ones((1, 9)), {"scenario": "nominal"}, InputTypeError, ("scenario", "Scenario", "str")),
+    (np.ones((2, 9)), {"noise_streams": [0]}, InputError, ("noise_streams", "(2,)", "(1,)")),
+    (np.ones((1, 9)), {"noise_streams": [-1]}, InputError, ("noise_streams", ">= 0", "-1", "arm 0")),
+    (np.ones((1, 9)), {"noise_streams": [0.5]}, InputTypeError, ("noise_streams", "integers",
+                                                                 "float64")),
+    (np.ones((1, 9)), {"on_failure": "ignore"}, InputError, ("on_failure", "'raise' or 'nan'",
+                                                             "'ignore'")),
+    (np.ones((1, 9)), {"dt": 3e-4, "duration": 1.0}, InputError, ("duration (1.0 s)",
+                                                                  "whole number of steps")),
 ], ids=["type", "columns", "empty", "mass", "gravity", "nan", "overflow", "no-laws", "law-type",
         "scenario", "streams-shape", "streams-negative", "streams-float", "on-failure", "steps"])
-def test_simulate_arms_rejects_bad_input(controllers, scenarios, arms, kw, msg):
+def test_simulate_arms_rejects_bad_input(controllers, scenarios, arms, kw, exc, facts):
     args = {"controllers": [controllers["zero"]], "scenario": scenarios["nominal"], **kw}
-    with pytest.raises(InputError, match=msg):
+    with pytest.raises(exc, match=mentions(*facts)):
         simulate_arms(arms, args.pop("controllers"), args.pop("scenario"), **args)
 
 
-@pytest.mark.parametrize("kw, msg", [
-    ({"plant": "arm"}, "plant must be a Plant, got str"),
-    ({"controller": None}, "controller must be a Controller, got NoneType"),
-    ({"scenario": {"name": "x"}}, "scenario must be a Scenario, got dict"),
+@pytest.mark.parametrize("kw, facts", [
+    ({"plant": "arm"}, ("plant", "Plant", "str")),
+    ({"controller": None}, ("controller", "Controller", "NoneType")),
+    ({"scenario": {"name": "x"}}, ("scenario", "Scenario", "dict")),
 ], ids=["plant", "controller", "scenario"])
-def test_row_validates(plant, scenarios, kw, msg):
+def test_row_validates(plant, scenarios, kw, facts):
     args = {"plant": plant, "controller": PROPOSED, "scenario": scenarios["nominal"], **kw}
-    with pytest.raises(InputError, match=msg):
+    with pytest.raises(InputTypeError, match=mentions(*facts)):
         Row(**args)
 
 
