@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 import pytest
-from helpers import PAPER, data_file_with, proposed_with
+from helpers import PAPER, data_file_with, mentions, proposed_with
 
 from ptsmc._util.validate import default_workers
 from ptsmc.analysis.robustness import montecarlo as mc
@@ -313,8 +313,7 @@ def test_auto_step_halves_the_default_until_stable():
         k = math.log2(DEFAULT_DT / dt)
         assert k == int(k) and k >= 1                       # the 1 ms grid stays on the grid
         assert dt <= 0.8 * stable_step_limits(rows).min() < 2 * dt / 0.8 * 1.0001
-    with pytest.raises(InputError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
-                                         r"more than 10,000,000 RK4 steps"):
+    with pytest.raises(InputError, match=mentions("(proposed/nominal)", "dt <", "10,000,000")):
         auto_step([Row(PAPER.plant, proposed_with(h=1e6, phi=1e-6), nom)], 5.0)
 
 
@@ -435,11 +434,11 @@ def test_concat_rejects_bad_parts(zero_chunks):
         MonteCarloResult.concat(3)
     with pytest.raises(InputError, match="parts must all be MonteCarloResult, got int"):
         MonteCarloResult.concat([first, 3])
-    with pytest.raises(InputError, match=r"a part starting at sample 1 follows one ending at "
-                                         r"sample 1 \(overlap\)"):
+    with pytest.raises(InputError, match=mentions("starting at sample 1", "ending at sample 1",
+                                                  "overlap")):
         MonteCarloResult.concat([first, overlapping])
-    with pytest.raises(InputError, match=r"starting at sample 3 follows one ending at sample 1 "
-                                         r"\(gap\)"):
+    with pytest.raises(InputError, match=mentions("starting at sample 3", "ending at sample 1",
+                                                  "gap")):
         MonteCarloResult.concat([gapped, first])
     joined = MonteCarloResult.concat([gapped, run_chunk(0, 2, 3, controllers="zero",
                                                         duration=DUR), first])
@@ -495,9 +494,9 @@ def test_estimate_run_by_hand():
     assert not est.too_large
     big = mc.estimate_run(10**12, 4, 5.0, 1e-3, workers=1)
     assert big.too_large
-    with pytest.raises(InputError, match=r"run too large: 4,000,000,000,000 closed loops x 5,000 "
-                                         r"RK4 steps: estimated .* days on 1 worker\(s\) and .* TiB "
-                                         r"of memory; the limit is 1 h and 4 GiB \(pass x to run it anyway"):
+    with pytest.raises(InputError, match=mentions("too large", "4,000,000,000,000 closed loops",
+                                                  "5,000 RK4 steps", "days", "TiB", "1 h", "4 GiB",
+                                                  "pass x")):
         mc.check_run_size(big, flag="x")
     mc.check_run_size(big, allow_large=True)  # asked for: no error
 
