@@ -105,7 +105,9 @@ def _controller(controller) -> Controller:
 
 
 def _delay(delay) -> int:
-    if isinstance(delay, bool) or delay not in (0, 1):
+    if isinstance(delay, bool) or not isinstance(delay, int | np.integer):
+        raise InputTypeError(f"delay must be 0 or 1 (samples), got {delay!r}")
+    if delay not in (0, 1):
         raise InputError(f"delay must be 0 or 1 (samples), got {delay!r}")
     return int(delay)
 
@@ -744,7 +746,9 @@ def velocity_quantum(counts: int, period: float) -> float:
     float
         The velocity quantum [rad/s].
     """
-    if isinstance(counts, bool) or not isinstance(counts, int | np.integer) or counts <= 0:
+    if isinstance(counts, bool) or not isinstance(counts, int | np.integer):
+        raise InputTypeError(f"counts must be a positive integer (counts per turn), got {counts!r}")
+    if counts <= 0:
         raise InputError(f"counts must be a positive integer (counts per turn), got {counts!r}")
     return 2.0 * math.pi / (int(counts) * positive_float(period, "period"))
 

@@ -13,13 +13,13 @@ import math
 
 import numpy as np
 import pytest
-from helpers import data_file_with
+from helpers import data_file_with, mentions
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from ptsmc.analysis import digital as dg
 from ptsmc.audit import claims_digital
-from ptsmc.errors import InfeasibleError, InputError
+from ptsmc.errors import InfeasibleError, InputError, InputTypeError
 from ptsmc.problem.controllers import ZeroController
 from ptsmc.problem.dataset import packaged_data_folder
 
@@ -253,36 +253,46 @@ def test_velocity_quantum():
 # ---- bad input ---------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"period": 0.0}, "period"), ({"period": -1e-3}, "period"), ({"period": math.nan}, "period"),
-    ({"period": True}, "period"), ({"period": "1ms"}, "period"), ({"delay": 2}, "delay"),
-    ({"delay": True}, "delay"), ({"q2": math.inf}, "q2"), ({"q2": "x"}, "q2"),
-    ({"plant": "arm"}, "plant"), ({"controller": 3}, "controller"),
-])
-def test_bad_input(plant, controllers, kwargs, match):
+@pytest.mark.parametrize("kwargs, exc, facts", [
+    ({"period": 0.0}, InputError, ("period", "> 0", "0.0")),
+    ({"period": -1e-3}, InputError, ("period", "> 0", "-0.001")),
+    ({"period": math.nan}, InputError, ("period", "finite", "nan")),
+    ({"period": True}, InputTypeError, ("period", "a number", "True")),
+    ({"period": "1ms"}, InputTypeError, ("period", "a number", "'1ms'")),
+    ({"delay": 2}, InputError, ("delay", "0 or 1", "2")),
+    ({"delay": True}, InputTypeError, ("delay", "0 or 1", "True")),
+    ({"delay": 1.0}, InputTypeError, ("delay", "0 or 1", "1.0")),
+    ({"q2": math.inf}, InputError, ("q2", "finite", "inf")),
+    ({"q2": "x"}, InputTypeError, ("q2", "finite angle", "'x'")),
+    ({"plant": "arm"}, InputTypeError, ("plant", "Plant", "str")),
+    ({"controller": 3}, InputTypeError, ("controller", "Controller", "int")),
+], ids=lambda x: str(x))
+def test_bad_input(plant, controllers, kwargs, exc, facts):
     args = {"plant": plant, "controller": controllers["proposed"], "q2": 0.4, "period": 1e-3,
             "delay": 0} | kwargs
-    with pytest.raises(InputError, match=match):
+    with pytest.raises(exc, match=mentions(*facts)):
         dg.discrete_closed_loop(**args)
 
 
 def test_bad_input_elsewhere(plant, controllers):
     p = controllers["proposed"]
-    with pytest.raises(InputError, match="q2_grid"):
+    with pytest.raises(InputError, match=mentions("q2_grid", "non-empty", "[]")):
         dg.largest_stable_period(plant, p, 0, [])
-    with pytest.raises(InputError, match="q2_grid"):
+    with pytest.raises(InputError, match=mentions("q2_grid", "finite", "[0.0, nan]")):
         dg.largest_stable_period(plant, p, 0, [0.0, math.nan])
-    with pytest.raises(InputError, match="gain_margin"):
+    with pytest.raises(InputError, match=mentions("gain_margin", ">= 1", "0.5")):
         dg.redesign_boundary_layer(plant, p, 1e-3, gain_margin=0.5)
-    with pytest.raises(InputError, match="ProposedController"):
+    with pytest.raises(InputTypeError, match=mentions("controller", "ProposedController",
+                                                      "SlidingModeController")):
         dg.redesign_boundary_layer(plant, controllers["smc"], 1e-3)
-    with pytest.raises(InputError, match="ProposedController"):
+    with pytest.raises(InputTypeError, match=mentions("controller", "ProposedController",
+                                                      "ComputedTorqueController")):
         dg.limit_cycle_prediction(plant, controllers["ctc"], 0.4, 1e-3)
-    with pytest.raises(InputError, match="amplitude"):
+    with pytest.raises(InputError, match=mentions("amplitude", "positive", "[1.0, 0.0]")):
         dg.saturation_describing_function([1.0, 0.0])
-    with pytest.raises(InputError, match="counts"):
+    with pytest.raises(InputError, match=mentions("counts", "positive integer", "0")):
         dg.velocity_quantum(0, 1e-3)
-    with pytest.raises(InputError, match="counts"):
+    with pytest.raises(InputTypeError, match=mentions("counts", "positive integer", "2.5")):
         dg.velocity_quantum(2.5, 1e-3)
     t = np.arange(100) * 1e-3
     with pytest.raises(InputError, match="uniformly"):
