@@ -11,7 +11,7 @@ from helpers import mentions
 from ptsmc_course import exercises as ex
 from ptsmc_course.exercises import ExerciseError
 
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.dataset import load_dataset
 
@@ -546,36 +546,39 @@ def test_exercise6_rms_in_mrad_is_recognised_as_a_unit_slip(graded):
 # --------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda: ex.check_controller(LAW.torque, LAW, seed=-1),
-     "seed must be an integer >= 0, got -1"),
-    (lambda: ex.check_controller(LAW.torque, LAW, seed=1.5),
-     "seed must be an integer >= 0, got 1.5"),
-    (lambda: ex.check_controller(LAW.torque, LAW, rtol=-1.0),
-     "rtol must be a finite number >= 0, got -1.0"),
-    (lambda: ex.check_controller(LAW.torque, LAW,
-                                 atol=math.nan), "atol must be a finite number >= 0, got nan"),
-    (lambda: ex.check_controller(LAW.torque, 3),
-     r"reference must be a Controller or a callable .*got int"),
-    (lambda: ex.boundary_layer_metrics(["a"], data=DS), r"phis must be a number or a 1-D sequence of "
-                                               r"numbers > 0 \[rad/s\], got \['a'\]"),
-    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]], data=DS), r"phis must be .* got shape \(1, 2\)"),
-    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), arm=3), "arm must be a Plant, got int"),
-    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), q2_range=(1.0,)),
-     r"q2_range must be a pair \(low, high\)"),
-    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_ranges=[(2.0, 1.0)]),
-     r"q2_range must have low <= high, got \(2.0, 1.0\)"),
-    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_points=-1),
-     r"extra_points must be an integer >= 0, got -1"),
-    (lambda: ex.check_lyapunov_lmi(lyapunov_picos, eps=-1.0),
-     "eps must be a finite number > 0, got -1.0"),
-    (lambda: ex.check_lyapunov_lmi(lyapunov_picos, A=np.ones(3)),
-     r"A must be a finite square matrix, got shape \(3,\)"),
-    (lambda: ex.exercise5_trajectory(DS, law=3), "law must be a ProposedController, got int"),
+@pytest.mark.parametrize("call, exc, facts", [
+    (lambda: ex.check_controller(LAW.torque, LAW, seed=-1), InputError,
+     ("seed", "integer >= 0", "-1")),
+    (lambda: ex.check_controller(LAW.torque, LAW, seed=1.5), InputTypeError,
+     ("seed", "integer >= 0", "1.5")),
+    (lambda: ex.check_controller(LAW.torque, LAW, rtol=-1.0), InputError,
+     ("rtol", ">= 0", "-1.0")),
+    (lambda: ex.check_controller(LAW.torque, LAW, atol=math.nan), InputError,
+     ("atol", ">= 0", "nan")),
+    (lambda: ex.check_controller(LAW.torque, 3), InputTypeError,
+     ("reference", "Controller or a callable", "int")),
+    (lambda: ex.boundary_layer_metrics(["a"], data=DS), InputError,
+     ("phis", "> 0 [rad/s]", "['a']")),
+    (lambda: ex.boundary_layer_metrics([[0.05, 0.1]], data=DS), InputError,
+     ("phis", "1-D", "(1, 2)")),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), arm=3), InputTypeError,
+     ("arm", "Plant", "int")),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), q2_range=(1.0,)), InputError,
+     ("q2_range", "(low, high)", "(1.0,)")),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_ranges=[(2.0, 1.0)]), InputError,
+     ("q2_range", "low <= high", "(2.0, 1.0)")),
+    (lambda: ex.check_inertia_bounds(_M_of(), _bounds_of(), extra_points=-1), InputError,
+     ("extra_points", "integer >= 0", "-1")),
+    (lambda: ex.check_lyapunov_lmi(lyapunov_picos, eps=-1.0), InputError,
+     ("eps", "> 0", "-1.0")),
+    (lambda: ex.check_lyapunov_lmi(lyapunov_picos, A=np.ones(3)), InputError,
+     ("A", "square matrix", "(3,)")),
+    (lambda: ex.exercise5_trajectory(DS, law=3), InputError,
+     ("law", "ProposedController", "int")),
 ], ids=["seed-neg", "seed-float", "rtol", "atol", "reference", "phis-str", "phis-2d", "arm",
         "q2-range", "q2-order", "extra-points", "eps", "A-shape", "law"])
-def test_checker_arguments_are_validated(call, match):
-    with pytest.raises(InputError, match=match):
+def test_checker_arguments_are_validated(call, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         call()
 
 

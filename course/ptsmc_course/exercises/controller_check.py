@@ -11,6 +11,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from ptsmc._util.validate import integer, nonnegative_int
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import Controller
 from ptsmc_course.exercises.feedback import Feedback, close, fmt
@@ -42,10 +43,8 @@ def random_states(rng: np.random.Generator, n: int):
 
 
 def _check_options(n_checks, seed, rtol, atol, reference):
-    if isinstance(n_checks, bool) or not isinstance(n_checks, int) or n_checks < 2:
-        raise InputError(f"n_checks must be an integer >= 2, got {n_checks!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+    integer(n_checks, "n_checks", 2)
+    nonnegative_int(seed, "seed")
     for tol_name, tol in (("rtol", rtol), ("atol", atol)):
         if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating) \
                 or not (math.isfinite(tol) and tol >= 0):
