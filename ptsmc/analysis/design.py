@@ -396,7 +396,9 @@ def design_problem(plant: Plant, reference: Reference, scenarios: Mapping[str, S
         if delay is None:
             raise InputError("rate needs delay (0 or 1 samples): the computation delay is a "
                              "property of the controller, not defaulted")
-        if isinstance(delay, bool) or delay not in (0, 1):
+        if isinstance(delay, bool) or not isinstance(delay, int | np.integer):
+            raise InputTypeError(f"delay must be 0 or 1 (samples), got {delay!r}")
+        if delay not in (0, 1):
             raise InputError(f"delay must be 0 or 1 (samples), got {delay!r}")
         delay = int(delay)
     lim = (math.inf, math.inf) if torque_limit is None else \

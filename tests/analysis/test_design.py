@@ -18,11 +18,11 @@ import re
 import control as ct
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from scipy.optimize import linprog
 
 from ptsmc.analysis import design as dz
-from ptsmc.errors import DataError, InfeasibleError, InputError
+from ptsmc.errors import DataError, InfeasibleError, InputError, InputTypeError
 from ptsmc.problem.dataset import packaged_data_folder
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate, simulate_reference
@@ -380,43 +380,58 @@ def test_on_the_stated_hardware_the_design_settles_and_the_paper_gains_oscillate
 # ---- bad input ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"rate": 0.0}, r"rate"), ({"rate": -5.0}, r"rate"), ({"rate": math.nan}, r"rate"),
-    ({"rate": math.inf}, r"rate"), ({"rate": "fast"}, r"rate"),
-    ({"delay": 2}, r"delay must be 0 or 1"), ({"delay": True}, r"delay must be 0 or 1"),
-    ({"delay": None}, r"rate needs delay"), ({"rate": None, "delay": 1}, r"needs a sample rate"),
-    ({"error_box": (0.0, 0.5)}, r"error_box\[0\]"), ({"error_box": (0.05, math.nan)}, r"error_box\[1\]"),
-    ({"error_box": (0.05, 0.5, 1.0)}, r"error_box"), ({"torque_limit": (0.0, 5.0)}, r"torque_limit\[0\]"),
-    ({"torque_limit": (5.0, -1.0)}, r"torque_limit\[1\]"), ({"cover": "all"}, r"cover"),
-])
-def test_bad_problems_name_the_argument(kw, match):
-    with pytest.raises(InputError, match=match):
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"rate": 0.0}, InputError, ("rate", "> 0", "0.0")),
+    ({"rate": -5.0}, InputError, ("rate", "> 0", "-5.0")),
+    ({"rate": math.nan}, InputError, ("rate", "finite", "nan")),
+    ({"rate": math.inf}, InputError, ("rate", "finite", "inf")),
+    ({"rate": "fast"}, InputTypeError, ("rate", "a number", "'fast'")),
+    ({"delay": 2}, InputError, ("delay", "0 or 1", "2")),
+    ({"delay": True}, InputTypeError, ("delay", "0 or 1", "True")),
+    ({"delay": 1.0}, InputTypeError, ("delay", "0 or 1", "1.0")),
+    ({"delay": None}, InputError, ("rate needs delay", "0 or 1")),
+    ({"rate": None, "delay": 1}, InputError, ("delay = 1", "sample rate")),
+    ({"error_box": (0.0, 0.5)}, InputError, ("error_box[0]", "> 0", "0.0")),
+    ({"error_box": (0.05, math.nan)}, InputError, ("error_box[1]", "finite", "nan")),
+    ({"error_box": (0.05, 0.5, 1.0)}, InputError, ("error_box", "a pair", "(3,)")),
+    ({"torque_limit": (0.0, 5.0)}, InputError, ("torque_limit[0]", "> 0", "0.0")),
+    ({"torque_limit": (5.0, -1.0)}, InputError, ("torque_limit[1]", "> 0", "-1.0")),
+    ({"cover": "all"}, InputError, ("cover", "'scenarios' or 'nominal'", "'all'")),
+], ids=lambda x: str(x))
+def test_bad_problems_name_the_argument(kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         _problem(**kw)
 
 
 def test_bad_arguments_of_the_design_name_their_type():
     p = _problem()
-    with pytest.raises(InputError, match="problem must be a DesignProblem"):
+    with pytest.raises(InputTypeError, match=mentions("problem", "DesignProblem", "str")):
         dz.design_gains("p", BASE, DEFAULTS)
-    with pytest.raises(InputError, match="base must be a ProposedController"):
+    with pytest.raises(InputTypeError, match=mentions("base", "ProposedController",
+                                                      "ComputedTorqueController")):
         dz.design_gains(p, PAPER.controllers["ctc"], DEFAULTS)
-    with pytest.raises(InputError, match="defaults must be a DesignDefaults"):
+    with pytest.raises(InputTypeError, match=mentions("defaults", "DesignDefaults", "dict")):
         dz.design_gains(p, BASE, {})
-    with pytest.raises(InputError, match="law must be a ProposedController"):
+    with pytest.raises(InputTypeError, match=mentions("law", "ProposedController",
+                                                      "SlidingModeController")):
         dz.check_conditions(PAPER.controllers["smc"], p, DEFAULTS)
-    with pytest.raises(InputError, match="needs a sample rate"):
+    with pytest.raises(InputError, match=mentions("sample rate", "problem.rate is None")):
         dz.box_gain_margin(BASE, _problem(rate=None, delay=None), 3)
 
 
-@pytest.mark.parametrize("field, value, match", [
-    ("c", "free", r"c must be 'keep'"), ("kp", -1.0, r"kp\[0\]"), ("cover", "some", r"cover"),
-    ("reach_time", 0.0, r"reach_time"), ("gain_margin", 0.5, r"gain_margin must be >= 1"),
-    ("box_points", 1, r"box_points"), ("digits", 1, r"digits"), ("kp_grid", [], r"kp_grid"),
-    ("kp_grid", [1.0, -2.0], r"kp_grid"), ("gamma_rtol", 1.0, r"gamma_rtol"),
-    ("phi_continuous", 0.0, r"phi_continuous"),
-])
-def test_bad_defaults_name_the_key(field, value, match):
-    with pytest.raises(InputError, match=match):
+@pytest.mark.parametrize("field, value, facts", [
+    ("c", "free", ("c", "'keep' or a number", "'free'")), ("kp", -1.0, ("kp[0]", ">= 0", "-1.0")),
+    ("cover", "some", ("cover", "'scenarios' or 'nominal'", "'some'")),
+    ("reach_time", 0.0, ("reach_time", "> 0", "0.0")),
+    ("gain_margin", 0.5, ("gain_margin", ">= 1", "0.5")),
+    ("box_points", 1, ("box_points", "2..1001", "1")), ("digits", 1, ("digits", "2..17", "1")),
+    ("kp_grid", [], ("kp_grid", "non-empty", "[]")),
+    ("kp_grid", [1.0, -2.0], ("kp_grid", ">= 0", "[1.0, -2.0]")),
+    ("gamma_rtol", 1.0, ("gamma_rtol", "[0, 1)", "1.0")),
+    ("phi_continuous", 0.0, ("phi_continuous", "> 0", "0.0")),
+], ids=lambda x: str(x))
+def test_bad_defaults_name_the_key(field, value, facts):
+    with pytest.raises(InputError, match=mentions(*facts)):
         dataclasses.replace(DEFAULTS, **{field: value})
 
 
