@@ -6,12 +6,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 
 from ptsmc.analysis.lmi import design as lmi_design
 from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.lmi import verify
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.simulation.result import SimulationResult
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate
@@ -192,8 +192,8 @@ def test_perturbation_ratio_bad_input(linear_case, controllers):
         verify.perturbation_ratio(res, 1, law)
     with pytest.raises(InputError, match=r"row must be an integer in 0..0, got True"):
         verify.perturbation_ratio(res, True, law)
-    with pytest.raises(InputError, match="certificate must have attributes kp, h, c, phi; "
-                                         "ComputedTorqueController lacks h, c, phi"):
+    with pytest.raises(InputTypeError, match=mentions("certificate", "kp, h, c, phi",
+                                                      "ComputedTorqueController lacks h, c, phi")):
         verify.perturbation_ratio(res, 0, controllers["ctc"])
     empty = simulate(row, record_every=0)
     with pytest.raises(InputError, match="result has no recorded trajectories"):
@@ -243,7 +243,7 @@ def test_schur_block_with_a_channel_by_hand():
 def test_ultimate_bound_bad_input(linear_case, controllers):
     row, t, q, dq, ddq, _ = linear_case
     res = _hand_built_result(row, t, q, dq, ddq)
-    with pytest.raises(InputError, match="certificate must have attribute P"):
+    with pytest.raises(InputTypeError, match=mentions("certificate", "attribute P")):
         verify.ultimate_bound(res, 0, controllers["proposed"])
 
 
