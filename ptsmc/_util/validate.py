@@ -183,12 +183,13 @@ def finite_vector(value: Any, name: str, what: str = "numbers") -> np.ndarray:
     InputError
         Empty, or a value that is NaN or infinite.
     """
-    if isinstance(value, str | bytes):
-        raise InputTypeError(f"{name} must be a sequence of {what}, got {_short(value)}")
     try:
-        out = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a sequence of {what}, got {_short(value)}") from None
+        raw = None if isinstance(value, str | bytes) else np.asarray(value)
+    except (TypeError, ValueError):  # a ragged list
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":  # strings, bools, None: not numbers
+        raise InputTypeError(f"{name} must be a sequence of {what}, got {_short(value)}")
+    out = raw.astype(float).reshape(-1)
     if out.size == 0 or not np.all(np.isfinite(out)):
         raise InputError(f"{name} must be a non-empty sequence of finite {what}, got "
                          f"{_short(out.tolist())}")

@@ -743,3 +743,17 @@ def test_a_checkout_without_the_data_mapping_finds_its_data(monkeypatch):
     monkeypatch.setattr(atomic, "package_folder", lambda: ROOT_DIR / "nowhere" / "ptsmc")
     with pytest.raises(DataError, match="ptsmc.data"):
         atomic.data_package_folder()
+
+
+def test_staged_outputs_blocks_do_not_nest():
+    with staged_outputs():
+        with pytest.raises(InputError, match=mentions("staged_outputs", "nested")):
+            with staged_outputs():
+                pass
+
+
+def test_an_output_option_names_a_file_and_a_folder_without_nul(tmp_path):
+    with pytest.raises(OutputError, match=mentions("--csv", "a file", "int 3")):
+        check_output_file(3, "--csv")
+    with pytest.raises(OutputError, match=mentions("--out", "NUL")):
+        check_output_folder(str(tmp_path) + "/a\0b", "--out")

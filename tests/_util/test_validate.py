@@ -215,3 +215,18 @@ def test_finite_array_takes_numbers_of_any_shape_and_refuses_the_rest():
         validate.finite_array([[0.0, 1.0]], "t", what="a number or a 1-D array", max_ndim=1)
     with pytest.raises(InputError, match=mentions("t", "finite", "[0.0, inf]")):
         validate.finite_array([0.0, math.inf], "t")
+
+
+@pytest.mark.parametrize("bad", ["0.1", ["0.1", "0.2"], [True, False], [[0.1], [0.2, 0.3]], None],
+                         ids=["str", "str-items", "bools", "ragged", "None"])
+def test_finite_vector_refuses_what_is_not_numbers(bad):
+    with pytest.raises(InputTypeError, match=mentions("g", "a sequence of angles", repr(bad))):
+        validate.finite_vector(bad, "g", "angles")
+    assert validate.finite_vector([[0.1, 0.2]], "g").tolist() == [0.1, 0.2]
+    with pytest.raises(InputError, match=mentions("g", "non-empty", "[]")):
+        validate.finite_vector([], "g")
+
+
+def test_square_matrix_refuses_a_non_numeric_matrix():
+    with pytest.raises(InputTypeError, match=mentions("A", "real numeric matrix")):
+        validate.square_matrix([["a", "b"], ["c", "d"]], "A")

@@ -469,3 +469,21 @@ def test_an_empty_reason_is_refused(tmp_path):
 def test_the_packaged_defaults_are_read_where_a_folder_has_none(tmp_path):
     assert dz.load_design_defaults(tmp_path) == dz.load_design_defaults()
     assert dz.load_design_defaults(tmp_path).source.endswith("design.toml")
+
+
+def test_the_problem_and_the_grids_name_a_wrong_argument():
+    kw = {"error_box": (0.05, 0.5), "rate": 1000.0, "delay": 1}
+    with pytest.raises(InputTypeError, match=mentions("plant", "Plant", "str")):
+        dz.design_problem("arm", PAPER.reference, PAPER.paper_scenarios, **kw)
+    with pytest.raises(InputTypeError, match=mentions("reference", "Reference", "NoneType")):
+        dz.design_problem(PAPER.plant, None, PAPER.paper_scenarios, **kw)
+    with pytest.raises(InputError, match=mentions("scenarios", "non-empty")):
+        dz.design_problem(PAPER.plant, PAPER.reference, {}, **kw)
+    with pytest.raises(InputTypeError, match=mentions("scenarios['x']", "Scenario", "int")):
+        dz.design_problem(PAPER.plant, PAPER.reference, {"x": 3}, **kw)
+    with pytest.raises(InputTypeError, match=mentions("bounds", "InertiaBounds", "tuple")):
+        dz.inertia_box_grid((10.0, 14.0), 3)
+    with pytest.raises(InputError, match=mentions("condition", "'sampled' or 'step'", "'torque'")):
+        dz.thinnest_phi(BASE, _problem(), DEFAULTS, "torque")
+    with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers", "3")):
+        dataclasses.replace(DEFAULTS, kp_grid=3)

@@ -550,3 +550,32 @@ def test_torque_limits_follow_their_stated_rule(dataset):
     assert np.all(lim < np.asarray(dataset.controllers["proposed"].h))
     assert sc.control_period == 1e-3 and sc.control_delay == 1
     assert sc.encoder_counts == 2**16 and sc.velocity_estimate == "difference"
+
+
+def test_every_study_names_a_wrong_argument(plant, controllers, scenarios):
+    p = controllers["proposed"]
+    with pytest.raises(InputError, match=mentions("periods", "positive finite", "[0.001, -1.0]")):
+        dg.spectral_radii(plant, p, [1e-3, -1.0])
+    with pytest.raises(InputError, match=mentions("t and y", "finite")):
+        dg.oscillation(np.arange(10) * 1e-3, np.r_[np.zeros(9), np.nan])
+    with pytest.raises(InputTypeError, match=mentions("scenario", "Scenario", "str")):
+        dg.sampled("nominal", 1e-3)
+    with pytest.raises(InputError, match=mentions("unknown Scenario field", "sample_rate")):
+        dg.sampled(scenarios["nominal"], 1e-3, sample_rate=5)
+    with pytest.raises(InputError, match=mentions("multiples", "integers >= 1", "0")):
+        dg.rate_sweep(plant, p, scenarios["nominal"], [1, 0], 1e-3)
+    with pytest.raises(InputError, match=mentions("multiples", "empty")):
+        dg.rate_sweep(plant, p, scenarios["nominal"], [], 1e-3)
+    with pytest.raises(InputTypeError, match=mentions("sweep", "RateSweep", "dict")):
+        dg.simulated_limit({})
+    with pytest.raises(InputError, match=mentions("substeps", "integer >= 1", "0")):
+        dg.limit_cycle_run(plant, p, scenarios["nominal"], 1e-3, 1, substeps=0)
+    with pytest.raises(InputError, match=mentions("substeps", "integer >= 1", "0")):
+        dg.compare_designs(plant, {"paper": p}, scenarios, 1e-3, substeps=0)
+    with pytest.raises(InputTypeError, match=mentions("laws['ctc']", "ProposedController",
+                                                      "ComputedTorqueController")):
+        dg.compare_designs(plant, {"ctc": controllers["ctc"]}, scenarios, 1e-3)
+    with pytest.raises(InputTypeError, match=mentions("variants['x']", "Scenario", "int")):
+        dg.hardware_study(plant, {"paper": p}, {"x": 3}, 1e-4)
+    with pytest.raises(InputError, match=mentions("sliding_only", "ProposedController")):
+        dg.critical_gain_scale(plant, controllers["ctc"], 0.4, 1e-3, sliding_only=True)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 
 from ptsmc.analysis.lmi import design as lmi_design
 from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.lmi import verify
 from ptsmc.analysis.lmi.verify import check_certificate, is_hurwitz
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.plant import InertiaBounds
 
 LAW = PAPER.controllers["proposed"]
@@ -536,3 +536,23 @@ def test_standard_lmi_at_interior_points_agrees(certificate, plant, rng):
         gamma_m = s / np.sqrt(float(beta.value))
         assert gamma_m == pytest.approx(ceil, rel=1e-2)
         assert certificate.gamma < gamma_m <= ceil * (1 + 1e-3)
+
+
+def test_the_lmi_builders_name_a_wrong_argument():
+    with pytest.raises(InputError, match=mentions("M", "(2, 2) or (V, 2, 2)", "(3,)")):
+        lmi_design.closed_loop_A(np.ones(3), (5, 5), (55, 55), (5, 5), 0.05)
+    bounds = PAPER.plant.inertia_bounds()
+    with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers", "'fast'")):
+        lmi_design.design_boundary_layer((55, 55), (5, 5), 0.05, bounds, kp_grid="fast", keep=0.5)
+    with pytest.raises(InputError, match=mentions("kp_structure=True", "needs kp")):
+        lmi_paper.paper_lmi(kp_structure=True, kp=None)
+    with pytest.raises(InputError, match=mentions("Q", "positive definite", "-1")):
+        verify.gamma_bound(np.eye(2), np.diag([1.0, -1.0]))
+    with pytest.raises(InputTypeError, match=mentions("B", "real numeric matrix", "'x'")):
+        verify.hinf_norm(-np.eye(2), "x")
+    with pytest.raises(InputError, match=mentions("B", "finite")):
+        verify.hinf_norm(-np.eye(2), np.array([[np.nan], [1.0]]))
+    with pytest.raises(InputTypeError, match=mentions("W", "real numeric matrix", "'x'")):
+        verify.hinf_norm(-np.eye(2), None, "x")
+    with pytest.raises(InputError, match=mentions("W", "finite")):
+        verify.hinf_norm(-np.eye(2), None, np.array([[np.inf, 1.0]]))

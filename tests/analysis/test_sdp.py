@@ -6,10 +6,11 @@ import time
 
 import picos as pc
 import pytest
+from helpers import mentions
 
 from ptsmc.analysis.lmi import paper as lmi_paper
 from ptsmc.analysis.lmi import sdp
-from ptsmc.errors import InputError, SolverError
+from ptsmc.errors import InputError, InputTypeError, SolverError
 
 
 def _free_x_problem(eps: float) -> pc.Problem:
@@ -111,3 +112,8 @@ def test_lmi_options_are_validated_before_any_solve(monkeypatch, capsys, args, m
     assert main(["lmi", "--eps", "0.1", *args] if "--eps" not in args else ["lmi", *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("ptsmc: error: ") and msg in err, err
+
+
+def test_the_solver_is_named_by_a_string():
+    with pytest.raises(InputTypeError, match=mentions("solver", "a string", "3")):
+        sdp.check_solver(3)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import mentions
 
 from ptsmc.analysis import theorem1 as th
 from ptsmc.audit.ledger import Thresholds
@@ -328,3 +329,20 @@ def test_reaching_time_hand_computed():
     assert np.isinf(th.reaching_time(t, np.full((4, 2), 1.0), 0.05)).all()
     with pytest.raises(InputError, match="phi must be > 0"):
         th.reaching_time(t, s, 0.0)
+
+
+def test_bounds_and_arrays_name_a_wrong_argument(plant):
+    with pytest.raises(InputTypeError, match=mentions("bounds", "InertiaBounds", "dict")):
+        th.coupling_radius(plant, [0.0], bounds={})
+    bad = InertiaBounds(m11=(0.0, 14.0), m12=(0.0, 2.0), m22=(1.0, 1.0), q2_range=(-3.0, 3.0))
+    with pytest.raises(InputError, match=mentions("bounds", "m11^-, m22^- > 0", "0.0")):
+        th.coupling_radius(plant, [0.0], bounds=bad)
+    with pytest.raises(InputError, match=mentions("q2", "1-D", "(1, 1)")):
+        th.coupling_radius(plant, [[0.0]])
+    with pytest.raises(InputError, match=mentions("M and a", "finite")):
+        th.least_reaching_gain([[[1.0, 0.0], [0.0, 1.0]]], [[np.nan, 1.0]])
+    state = {k: np.zeros((3, 2)) for k in ("q", "dq", "ddq", "ddqd", "e", "de")}
+    with pytest.raises(InputTypeError, match=mentions("q", "numeric array", "str")):
+        th.condition18_rhs(**{**state, "q": "abc"}, plant=plant, kp=(5, 5), c=(5, 5))
+    with pytest.raises(InputError, match=mentions("dq", "like q", "(4, 2)")):
+        th.condition18_rhs(**{**state, "dq": np.zeros((4, 2))}, plant=plant, kp=(5, 5), c=(5, 5))
