@@ -636,3 +636,21 @@ def test_monte_carlo_csv_refuses_an_option_that_would_be_ignored(tmp_path, kw, m
         mc.monte_carlo_csv(tmp_path / "x.csv", 2, data=PAPER, controllers="zero", duration=DUR,
                            **kw)
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_a_result_names_an_unknown_controller_or_parameter(small_run, tmp_path):
+    known = ", ".join(small_run.controllers)
+    with pytest.raises(InputError, match=mentions("controller", "'lqr'", known)):
+        small_run.select("lqr")
+    with pytest.raises(InputError, match=mentions("parameter", "'m3'", "m1")):
+        small_run.param("m3")
+    with pytest.raises(InputTypeError, match=mentions("allow_large", "True or False", "'yes'")):
+        mc.monte_carlo_csv(tmp_path / "x.csv", 2, data=PAPER, controllers="zero", duration=DUR,
+                           allow_large="yes")
+
+
+def test_controller_names_are_distinct():
+    from ptsmc.analysis.robustness.arguments import controller_names
+    assert controller_names("proposed,ctc") == ("proposed", "ctc")
+    with pytest.raises(InputError, match=mentions("controllers", "distinct", "ctc, ctc")):
+        controller_names("ctc,ctc")

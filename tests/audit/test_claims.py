@@ -3,11 +3,13 @@ chattering index, and the real ledger checked against hand derivations."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 
 import numpy as np
 import pytest
+from helpers import mentions
 
 from ptsmc.audit import evidence
 from ptsmc.audit import ledger as claims
@@ -587,3 +589,46 @@ def test_ledger_runs_bad_input(plant, controllers, scenarios):
         evidence.ledger_runs(plant, controllers, scenarios, refinements=(1, 1))
     with pytest.raises(InputError, match="ledger_runs needs pdsmc"):
         evidence.ledger_runs(plant, {k: v for k, v in controllers.items() if k != "pdsmc"}, scenarios)
+
+
+def test_the_ledger_names_what_is_wrong_with_its_arguments():
+    with pytest.raises(InputError, match=mentions("'k'", "evaluate and criterion", "callable")):
+        spec("k", evaluate=3)
+    with pytest.raises(InputError, match=mentions("'k'", "note", "callable or None")):
+        spec("k", note="a note")
+    with pytest.raises(InputTypeError, match=mentions("registry", "ClaimSpec")):
+        claims.build_ledger([Evidence(make_view())], registry={"k": 3}, thresholds=TH)
+    with pytest.raises(InputTypeError, match=mentions("reasons", "a mapping", "list")):
+        Thresholds(**{**_values(TH), "reasons": []})
+    led = claims.build_ledger([Evidence(make_view())], registry=paper_registry(), thresholds=TH)
+    with pytest.raises(InputError, match=mentions("kind", "paper, extension", "'all'")):
+        claims.verdict_counts(led, kind="all")
+
+
+def test_paper_ledger_takes_runs_or_their_arguments_not_both(plant, controllers, scenarios, reference):
+    from ptsmc.audit.claims import paper_ledger
+    with pytest.raises(InputError, match=mentions("runs", "ledger_runs", "not both", "n_seeds")):
+        paper_ledger(plant, controllers, scenarios, reference, runs=[], n_seeds=2)
+
+
+def test_digital_extras_name_a_wrong_argument(plant, controllers, scenarios):
+    from ptsmc.audit.claims_digital import ledger_extras
+    law = controllers["proposed"]
+    with pytest.raises(InputTypeError, match=mentions("controller", "ProposedController",
+                                                      "ComputedTorqueController")):
+        ledger_extras(plant, controllers["ctc"], scenarios["digital"])
+    with pytest.raises(InputTypeError, match=mentions("scenario", "Scenario", "str")):
+        ledger_extras(plant, law, "digital")
+    no_delay = dataclasses.replace(scenarios["digital"], control_delay=0)
+    with pytest.raises(InputError, match=mentions("'digital'", "control_delay >= 1", "0")):
+        ledger_extras(plant, law, no_delay)
+
+
+def test_the_lmi_report_names_a_wrong_argument(plant, controllers):
+    from ptsmc.audit.lmi_report import lmi_record, lmi_summary
+    with pytest.raises(InputTypeError, match=mentions("law", "ProposedController", "str")):
+        lmi_summary("proposed", plant)
+    with pytest.raises(InputTypeError, match=mentions("plant", "Plant", "str")):
+        lmi_summary(controllers["proposed"], "arm")
+    with pytest.raises(InputError, match=mentions("out", "lmi_summary", "paper_free_X")):
+        lmi_record({"paper": {}})

@@ -12,7 +12,7 @@ from scipy.stats import spearmanr
 from ptsmc.analysis.robustness.map import RobustnessMap, robustness_map
 from ptsmc.analysis.robustness.montecarlo import PARAM_NAMES, monte_carlo
 from ptsmc.analysis.robustness.sweep import gain_sweep
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.figures import montecarlo as plots_mc
 from ptsmc.problem.controllers import COMPARED, CONTROLLER_LABELS, ProposedController
 from ptsmc.simulation.metrics import METRIC_NAMES
@@ -229,3 +229,13 @@ def test_heatmap_colour_bar_labels_clear_of_the_next_panel(sweep):
 def test_robustness_map_colour_bar_labels_clear_of_the_next_panel(small_map):
     fig = plots_mc.robustness_map_figure(small_map, mark=(5.0, 55.0))
     _colourbar_labels_clear_of_the_next_panel(fig, fig.axes[:3])
+
+
+def test_robustness_map_names_a_wrong_argument(plant, scenarios):
+    kw = {"phi": 0.05, "c": (5.0, 5.0), "streams": 1}
+    with pytest.raises(InputTypeError, match=mentions("nominal", "Plant", "str")):
+        robustness_map("arm", scenarios["noise"], [5.0], [55.0], **kw)
+    with pytest.raises(InputTypeError, match=mentions("scenario", "Scenario", "str")):
+        robustness_map(plant, "noise", [5.0], [55.0], **kw)
+    with pytest.raises(InputTypeError, match=mentions("a 1-D sequence of numbers", "'fast'")):
+        robustness_map(plant, scenarios["noise"], "fast", [55.0], **kw)

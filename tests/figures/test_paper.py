@@ -8,7 +8,7 @@ import os
 import matplotlib
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
@@ -323,3 +323,10 @@ def test_arm_animation_frames_follow_the_simulation(batch, plant):
 def test_arm_animation_bad_input(batch, plant, kw, match):
     with pytest.raises(InputError, match=match):
         arm.arm_animation(plant, batch, **kw)
+
+
+def test_arm_animation_needs_recorded_trajectories(plant, proposed_row):
+    from ptsmc.simulation.simulate import simulate
+    metrics_only = simulate(proposed_row, duration=0.01, record_every=0)
+    with pytest.raises(InputError, match=mentions("no recorded trajectories", "record_every >= 1")):
+        arm.arm_animation(plant, metrics_only)

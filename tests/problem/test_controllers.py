@@ -275,3 +275,8 @@ def test_gains_file_tables_and_reasons_are_checked(tmp_path):
     p.write_text(data_file_with("gains.toml", "ctc", "reason", "3"))
     with pytest.raises(DataError, match=mentions("g.toml [ctc]", "reason", "a string", "3")):
         load_controllers(p, PAPER.plant)
+
+
+def test_make_controller_names_a_missing_gain():
+    with pytest.raises(InputError, match=mentions("'proposed'", "missing", "phi")):
+        make_controller("proposed", kp=5.0, h=55.0, c=5.0)

@@ -446,3 +446,11 @@ def test_the_input_files_of_a_data_folder(tmp_path):
     assert set(data_package_files()) <= set(packaged)
     assert packaged_data_folder() / "__init__.py" in packaged   # the package's own file
     assert not any(p.is_dir() for p in packaged)                 # results/ stays writable
+
+
+def test_data_file_and_load_controllers_name_a_wrong_argument(tmp_path):
+    from ptsmc.problem.dataset import data_file, load_controllers
+    with pytest.raises(InputError, match=mentions("name", "'plant.toml'")):
+        data_file(tmp_path, "plant.toml")
+    with pytest.raises(InputTypeError, match=mentions("model", "Plant", "str")):
+        load_controllers(packaged_data_folder() / "gains.toml", "arm")

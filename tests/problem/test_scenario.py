@@ -329,3 +329,8 @@ def test_digital_keys_load_from_toml(tmp_path):
 def test_digital_keys_reject_bad_values(kw, exc, facts):
     with pytest.raises(exc, match=mentions(*facts)):
         scenario_with("bad", **kw)
+
+
+def test_a_scenario_needs_a_reference():
+    with pytest.raises(InputTypeError, match=mentions("reference", "Reference", "str")):
+        scenario_with("bad", reference="eq67")

@@ -9,7 +9,7 @@ import re
 import tomllib
 
 import pytest
-from helpers import data_file_with
+from helpers import data_file_with, mentions
 
 from ptsmc.cli.main import main
 from ptsmc.errors import DataError
@@ -336,3 +336,20 @@ def test_the_spread_default_comes_from_the_data(folder):
     unc = load_dataset().scenario("uncertainty")
     assert packaged.spread == pytest.approx(unc.mass_scale - 1) == pytest.approx(
         unc.length_scale - 1)
+
+
+_GOOD = {"min": 0.0, "max": 1.0, "unit": "kg", "reason": "a real arm"}
+
+
+@pytest.mark.parametrize("doc, facts", [
+    ({"plant": 3}, ("b.toml [plant]", "a table", "int")),
+    ({"plant": {"m1": 3}}, ("b.toml [plant] m1", "{min, max, unit, reason}", "int")),
+    ({"plant": {"m1": {**_GOOD, "min": "0"}}}, ("b.toml [plant] m1 min", "a number", "str")),
+    ({"plant": {"m1": {**_GOOD, "max": 10**400}}}, ("b.toml [plant] m1 max", "too large")),
+    ({"plant": {"m1": {**_GOOD, "max": float("nan")}}}, ("b.toml [plant] m1 max", "nan")),
+    ({"plant": {"m1": {**_GOOD, "unit": 3}}}, ("b.toml [plant] m1 unit", "a string")),
+    ({"gains": 3}, ("b.toml [gains]", "one table per controller")),
+], ids=["table", "bound", "str", "huge", "nan", "unit", "gains"])
+def test_a_bad_bounds_document_names_the_file_table_and_key(doc, facts):
+    with pytest.raises(DataError, match=mentions(*facts)):
+        parse_bounds(doc, "b.toml")

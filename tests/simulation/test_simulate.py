@@ -728,3 +728,15 @@ def test_write_csv_refuses_the_package_and_its_data(tmp_path):
             write_csv(target, res)
         assert {p: p.read_bytes() for p in data.iterdir() if p.is_file()} == before
     assert write_csv(tmp_path / "new" / "ok.csv", res).is_file()   # folders are still created
+
+
+def test_a_batch_shares_one_reference_and_takes_a_sequence_of_laws(proposed_row, plant, tmp_path):
+    other = scenario_with("other-reference", reference=dataclasses.replace(PAPER.reference, w=2.0))
+    with pytest.raises(InputError, match=mentions("different references", "w=2.0", "reference=")):
+        simulate([proposed_row, Row(plant, proposed_row.controller, other)])
+    with pytest.raises(InputTypeError, match=mentions("controllers", "a sequence of Controller")):
+        simulate_arms(plant.packed()[None], proposed_row.controller, proposed_row.scenario)
+    metrics_only = simulate(proposed_row, duration=0.01, record_every=0)
+    with pytest.raises(InputError, match=mentions("no recorded trajectory", "record_every=0")):
+        write_csv(tmp_path / "x.csv", metrics_only)
+    assert not (tmp_path / "x.csv").exists()
