@@ -443,10 +443,7 @@ def load_reference(path: str | Path) -> Reference:
     except ValueError as exc:
         raise _data_error(f"{path} [reference]", exc) from None
     _plausible(tab, path, "reference", f"{path} [reference]")
-    try:
-        return ref
-    except ValueError as exc:
-        raise _data_error(f"{path} [reference]", exc) from None
+    return ref
 
 
 def load_controllers(path: str | Path, model: Plant) -> dict[str, Controller]:

@@ -22,7 +22,7 @@ from helpers import PAPER, mentions
 from scipy.optimize import linprog
 
 from ptsmc.analysis import design as dz
-from ptsmc.errors import DataError, InfeasibleError, InputError, InputTypeError
+from ptsmc.errors import DataError, InfeasibleError, InputError, InputTypeError, OutputError
 from ptsmc.problem.dataset import packaged_data_folder
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate, simulate_reference
@@ -487,3 +487,22 @@ def test_the_problem_and_the_grids_name_a_wrong_argument():
         dz.thinnest_phi(BASE, _problem(), DEFAULTS, "torque")
     with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers", "3")):
         dataclasses.replace(DEFAULTS, kp_grid=3)
+
+
+def test_a_design_file_without_a_table_is_a_data_error(tmp_path):
+    (tmp_path / dz.DESIGN_FILE).write_text("")
+    with pytest.raises(DataError, match=mentions(dz.DESIGN_FILE, "missing table")):
+        dz.load_design_defaults(tmp_path)
+
+
+def test_the_design_report_names_a_wrong_argument(tmp_path):
+    from ptsmc.audit import design_report as dr
+    with pytest.raises(InputTypeError, match=mentions("defaults", "DesignDefaults", "dict")):
+        dr.design_for(PAPER, rate=1000.0, delay=1, defaults={})
+    with pytest.raises(InputTypeError, match=mentions("design", "GainDesign", "str")):
+        dr.design_comparison(PAPER, "design")
+    with pytest.raises(InputTypeError, match=mentions("design", "GainDesign", "str")):
+        dr.rate_tradeoff(PAPER, "design", [1000.0])
+    with pytest.raises(OutputError, match=mentions("--out", dr.GAINS_NAME, "other.toml")):
+        dr.write_design(tmp_path / "other.toml", None, PAPER)
+    assert not (tmp_path / "other.toml").exists()

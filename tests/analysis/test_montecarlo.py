@@ -24,7 +24,7 @@ from ptsmc.analysis.robustness.montecarlo import (
     write_csv,
 )
 from ptsmc.cli.main import main
-from ptsmc.errors import InputError, InputTypeError, OutputError
+from ptsmc.errors import DataError, InputError, InputTypeError, OutputError
 from ptsmc.problem.controllers import COMPARED
 from ptsmc.problem.dataset import DATA_FILES, load_dataset, packaged_data_folder
 from ptsmc.problem.plant import Plant
@@ -654,3 +654,10 @@ def test_controller_names_are_distinct():
     assert controller_names("proposed,ctc") == ("proposed", "ctc")
     with pytest.raises(InputError, match=mentions("controllers", "distinct", "ctc, ctc")):
         controller_names("ctc,ctc")
+
+
+def test_a_binary_file_is_not_a_montecarlo_csv(tmp_path):
+    p = tmp_path / "x.csv"
+    p.write_bytes(b"\xff\xfe\x00binary")
+    with pytest.raises(DataError, match=mentions("x.csv", "not a ptsmc montecarlo CSV")):
+        read_csv(p)

@@ -346,3 +346,9 @@ def test_bounds_and_arrays_name_a_wrong_argument(plant):
         th.condition18_rhs(**{**state, "q": "abc"}, plant=plant, kp=(5, 5), c=(5, 5))
     with pytest.raises(InputError, match=mentions("dq", "like q", "(4, 2)")):
         th.condition18_rhs(**{**state, "dq": np.zeros((4, 2))}, plant=plant, kp=(5, 5), c=(5, 5))
+
+
+def test_condition18_runs_needs_recorded_trajectories(proposed_row):
+    res = simulate(proposed_row, duration=0.01, record_every=0)
+    with pytest.raises(InputError, match=mentions("no recorded trajectories", "record_every >= 1")):
+        th.condition18_runs(res, controller="proposed")

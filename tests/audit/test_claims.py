@@ -632,3 +632,9 @@ def test_the_lmi_report_names_a_wrong_argument(plant, controllers):
         lmi_summary(controllers["proposed"], "arm")
     with pytest.raises(InputError, match=mentions("out", "lmi_summary", "paper_free_X")):
         lmi_record({"paper": {}})
+
+
+def test_a_claim_that_returns_no_comparison_is_an_error():
+    reg = {"k": spec("k", evaluate=lambda e, th: [])}
+    with pytest.raises(InputError, match=mentions("'k'", "no comparison")):
+        claims.build_ledger([Evidence(make_view())], registry=reg, thresholds=TH)

@@ -330,3 +330,9 @@ def test_arm_animation_needs_recorded_trajectories(plant, proposed_row):
     metrics_only = simulate(proposed_row, duration=0.01, record_every=0)
     with pytest.raises(InputError, match=mentions("no recorded trajectories", "record_every >= 1")):
         arm.arm_animation(plant, metrics_only)
+
+
+def test_the_rate_tradeoff_figure_names_what_its_study_lacks():
+    from ptsmc.figures.design import rate_tradeoff_figure
+    with pytest.raises(InputError, match=mentions("study", "rate_tradeoff", "rates, phi")):
+        rate_tradeoff_figure({"design": None, "base": None, "set_by_phi": None})
