@@ -430,9 +430,9 @@ def zero_chunks():
 
 def test_concat_rejects_bad_parts(zero_chunks):
     first, overlapping, gapped = zero_chunks
-    with pytest.raises(InputError, match="parts must be a sequence of MonteCarloResult, got int"):
+    with pytest.raises(InputTypeError, match=mentions("parts", "MonteCarloResult", "int")):
         MonteCarloResult.concat(3)
-    with pytest.raises(InputError, match="parts must all be MonteCarloResult, got int"):
+    with pytest.raises(InputTypeError, match=mentions("parts", "all be MonteCarloResult", "int")):
         MonteCarloResult.concat([first, 3])
     with pytest.raises(InputError, match=mentions("starting at sample 1", "ending at sample 1",
                                                   "overlap")):
@@ -661,3 +661,10 @@ def test_a_binary_file_is_not_a_montecarlo_csv(tmp_path):
     p.write_bytes(b"\xff\xfe\x00binary")
     with pytest.raises(DataError, match=mentions("x.csv", "not a ptsmc montecarlo CSV")):
         read_csv(p)
+
+
+def test_concat_refuses_consecutive_parts_of_different_runs(zero_chunks):
+    first = zero_chunks[0]                                   # seed 0, samples 0..1
+    other_seed = run_chunk(1, 2, 3, controllers="zero", duration=DUR)
+    with pytest.raises(InputError, match=mentions("different runs", "seed")):
+        MonteCarloResult.concat([first, other_seed])

@@ -377,8 +377,10 @@ def _replace(key, new):
     (_replace("sensitive", 'sensitive = {value = 10, unit = "", reason = "why", note = "n"}'),
      r"\[thresholds\] sensitive: unknown key\(s\) note"),
     (_replace("sensitive", "sensitive = 10"), r"\[thresholds\] sensitive must be a table"),
+    (_replace("sensitive", 'sensitive = {value = 10, unit = 3, reason = "why"}'),
+     r"\[thresholds\] sensitive: unit must be a string, got 3"),
 ], ids=["missing", "unknown-table", "empty-reason", "ratio-1", "negative-box", "string",
-        "no-unit", "extra-key", "bare-number"])
+        "no-unit", "extra-key", "bare-number", "unit-number"])
 def test_a_bad_thresholds_file_is_a_data_error_naming_it(tmp_path, edit, match):
     folder = _write(tmp_path, edit)
     with pytest.raises(DataError, match=match):
