@@ -13,8 +13,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from ptsmc._util.validate import joint
 from ptsmc.analysis.digital import Q2_GRID, RateSweep, StabilityLimit, discrete_poles, spectral_radii
-from ptsmc.errors import InputError
 from ptsmc.figures.style import CONTROLLER_COLORS
 from ptsmc.problem.controllers import CONTROLLER_LABELS, Controller
 from ptsmc.problem.plant import Plant
@@ -251,8 +251,7 @@ def limit_cycle_figure(result, window: tuple[float, float], c: Sequence[float],
     -------
     matplotlib.figure.Figure
     """
-    if prediction_joint not in (1, 2):
-        raise InputError(f"prediction_joint must be 1 or 2, got {prediction_joint!r}")
+    prediction_joint = joint(prediction_joint, "prediction_joint")
     t = result.t
     w = (t >= window[0]) & (t <= window[1])
     s = result.de[0] + np.asarray(c, float) * result.e[0]

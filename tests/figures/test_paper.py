@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from ptsmc.audit.reproduce import paper_batch
-from ptsmc.errors import InputError, OutputError
+from ptsmc.errors import InputError, InputTypeError, OutputError
 from ptsmc.figures import arm, lmi, style
 from ptsmc.figures import paper as plots
 from ptsmc.problem import controllers
@@ -336,3 +336,11 @@ def test_the_rate_tradeoff_figure_names_what_its_study_lacks():
     from ptsmc.figures.design import rate_tradeoff_figure
     with pytest.raises(InputError, match=mentions("study", "rate_tradeoff", "rates, phi")):
         rate_tradeoff_figure({"design": None, "base": None, "set_by_phi": None})
+
+
+@pytest.mark.parametrize("joint, exc", [(0, InputError), (3, InputError), (True, InputTypeError),
+                                        (2.0, InputTypeError)], ids=["0", "3", "bool", "float"])
+def test_the_limit_cycle_figure_names_a_bad_prediction_joint(joint, exc):
+    from ptsmc.figures.digital import limit_cycle_figure
+    with pytest.raises(exc, match=mentions("prediction_joint", "1 or 2", repr(joint))):
+        limit_cycle_figure(None, (1.0, 2.0), (5.0, 5.0), prediction_joint=joint)
