@@ -25,6 +25,7 @@ __all__ = [
     "nonnegative_float",
     "pair",
     "as_joint_array",
+    "finite_array",
     "square_matrix",
     "symmetric_matrix",
     "check_steps",
@@ -182,12 +183,13 @@ def finite_vector(value: Any, name: str, what: str = "numbers") -> np.ndarray:
     InputError
         Empty, or a value that is NaN or infinite.
     """
-    if isinstance(value, str | bytes):
-        raise InputTypeError(f"{name} must be a sequence of {what}, got {_short(value)}")
     try:
-        out = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a sequence of {what}, got {_short(value)}") from None
+        raw = None if isinstance(value, str | bytes) else np.asarray(value)
+    except (TypeError, ValueError):  # a ragged list
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":  # strings, bools, None: not numbers
+        raise InputTypeError(f"{name} must be a sequence of {what}, got {_short(value)}")
+    out = raw.astype(float).reshape(-1)
     if out.size == 0 or not np.all(np.isfinite(out)):
         raise InputError(f"{name} must be a non-empty sequence of finite {what}, got "
                          f"{_short(out.tolist())}")
@@ -290,6 +292,49 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
         raise InputError(f"{name} must have shape {want}, got {arr.shape}")
     if not np.isfinite(arr).all():
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def finite_array(x: Any, name: str, *, what: str = "a finite number or array",
+                 max_ndim: int | None = None) -> np.ndarray:
+    """Return ``x`` as a float array with finite entries (times, angles: any shape).
+
+    Parameters
+    ----------
+    x : array_like
+        A number or an array of numbers (strings, bools and None are not numbers).
+    name : str
+        What the array is, for the error message.
+    what : str
+        What it must be, for the error message.
+    max_ndim : int, optional
+        Most dimensions allowed (1: a number or a 1-D array).
+
+    Returns
+    -------
+    ndarray of float
+
+    Raises
+    ------
+    InputTypeError
+        Not numbers (a string, a bool, None, a ragged list).
+    InputError
+        More than ``max_ndim`` dimensions, or an entry NaN or infinite.
+    """
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        arr = x  # the common case: nothing to convert
+    else:
+        try:
+            raw = np.asarray(x)
+        except (TypeError, ValueError):  # a ragged list
+            raw = None
+        if raw is None or raw.dtype.kind not in "iuf":
+            raise InputTypeError(f"{name} must be {what}, got {_short(x)}")
+        arr = raw.astype(float, copy=False)
+    if max_ndim is not None and arr.ndim > max_ndim:
+        raise InputError(f"{name} must be {what}, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InputError(f"{name} must be finite, got {_short(arr.tolist())}")
     return arr
 
 
@@ -486,9 +531,14 @@ def table(value: Any, where: str) -> Mapping[str, Any]:
     Returns
     -------
     Mapping
+
+    Raises
+    ------
+    InputTypeError
+        ``value`` is not a mapping (a number, a list, a string).
     """
     if not isinstance(value, Mapping):
-        raise InputError(f"{where} must be a table, got {type(value).__name__} {value!r}")
+        raise InputTypeError(f"{where} must be a table, got {type(value).__name__} {value!r}")
     return value
 
 

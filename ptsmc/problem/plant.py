@@ -46,11 +46,13 @@ from ptsmc._util.validate import (
     as_joint_array,
     check_complete,
     check_keys,
+    finite_array,
+    finite_float,
     nonnegative_float,
     positive_float,
 )
 from ptsmc._util.validate import table as as_table
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.elementwise import sgn
 
 __all__ = [
@@ -555,12 +557,7 @@ class Plant:
         ndarray, shape ``q2.shape + (2, 2)``
             [kg m^2].
         """
-        try:
-            q2 = np.asarray(q2, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"q2 must be a finite number or array [rad], got {q2!r}") from None
-        if not np.all(np.isfinite(q2)):
-            raise InputError(f"q2 must be finite, got {q2.tolist()}")
+        q2 = finite_array(q2, "q2", what="a finite number or array [rad]")
         m11, m12, m22 = inertia_terms(self.m1, self.m2, self.L1, self.L2, q2)
         return _matrix(m11, m12, m12, m22)
 
@@ -807,14 +804,24 @@ class Plant:
         Returns
         -------
         InertiaBounds
+
+        Raises
+        ------
+        InputTypeError
+            ``q2_range`` is a string, or an end is not a number.
+        InputError
+            ``q2_range`` is not two values, an end is not finite, or low > high.
         """
-        try:
-            lo, hi = (float(v) for v in q2_range)
-        except (TypeError, ValueError):
+        if isinstance(q2_range, str | bytes):
+            raise InputTypeError(f"q2_range must be a pair (low, high) of numbers [rad], got the "
+                                 f"string {q2_range!r}")
+        ends = np.asarray(q2_range, dtype=object)
+        if ends.shape != (2,):
             raise InputError(f"q2_range must be a pair (low, high) of numbers [rad], "
-                             f"got {q2_range!r}") from None
-        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-            raise InputError(f"q2_range must be finite with low <= high, got {q2_range}")
+                             f"got {q2_range!r}")
+        lo, hi = (finite_float(v, f"q2_range[{i}]") for i, v in enumerate(ends))
+        if lo > hi:
+            raise InputError(f"q2_range must have low <= high, got ({lo}, {hi})")
         if hi - lo >= 2.0 * math.pi:  # a whole turn: cos q2 takes every value in [-1, 1]
             cands = [0.0, math.pi]
         else:  # the ends and the (at most three) multiples of pi between them

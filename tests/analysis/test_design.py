@@ -18,11 +18,11 @@ import re
 import control as ct
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from scipy.optimize import linprog
 
 from ptsmc.analysis import design as dz
-from ptsmc.errors import DataError, InfeasibleError, InputError
+from ptsmc.errors import DataError, InfeasibleError, InputError, InputTypeError, OutputError
 from ptsmc.problem.dataset import packaged_data_folder
 from ptsmc.simulation.rows import Row
 from ptsmc.simulation.simulate import simulate, simulate_reference
@@ -380,43 +380,58 @@ def test_on_the_stated_hardware_the_design_settles_and_the_paper_gains_oscillate
 # ---- bad input ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"rate": 0.0}, r"rate"), ({"rate": -5.0}, r"rate"), ({"rate": math.nan}, r"rate"),
-    ({"rate": math.inf}, r"rate"), ({"rate": "fast"}, r"rate"),
-    ({"delay": 2}, r"delay must be 0 or 1"), ({"delay": True}, r"delay must be 0 or 1"),
-    ({"delay": None}, r"rate needs delay"), ({"rate": None, "delay": 1}, r"needs a sample rate"),
-    ({"error_box": (0.0, 0.5)}, r"error_box\[0\]"), ({"error_box": (0.05, math.nan)}, r"error_box\[1\]"),
-    ({"error_box": (0.05, 0.5, 1.0)}, r"error_box"), ({"torque_limit": (0.0, 5.0)}, r"torque_limit\[0\]"),
-    ({"torque_limit": (5.0, -1.0)}, r"torque_limit\[1\]"), ({"cover": "all"}, r"cover"),
-])
-def test_bad_problems_name_the_argument(kw, match):
-    with pytest.raises(InputError, match=match):
+@pytest.mark.parametrize("kw, exc, facts", [
+    ({"rate": 0.0}, InputError, ("rate", "> 0", "0.0")),
+    ({"rate": -5.0}, InputError, ("rate", "> 0", "-5.0")),
+    ({"rate": math.nan}, InputError, ("rate", "finite", "nan")),
+    ({"rate": math.inf}, InputError, ("rate", "finite", "inf")),
+    ({"rate": "fast"}, InputTypeError, ("rate", "a number", "'fast'")),
+    ({"delay": 2}, InputError, ("delay", "0 or 1", "2")),
+    ({"delay": True}, InputTypeError, ("delay", "0 or 1", "True")),
+    ({"delay": 1.0}, InputTypeError, ("delay", "0 or 1", "1.0")),
+    ({"delay": None}, InputError, ("rate needs delay", "0 or 1")),
+    ({"rate": None, "delay": 1}, InputError, ("delay = 1", "sample rate")),
+    ({"error_box": (0.0, 0.5)}, InputError, ("error_box[0]", "> 0", "0.0")),
+    ({"error_box": (0.05, math.nan)}, InputError, ("error_box[1]", "finite", "nan")),
+    ({"error_box": (0.05, 0.5, 1.0)}, InputError, ("error_box", "a pair", "(3,)")),
+    ({"torque_limit": (0.0, 5.0)}, InputError, ("torque_limit[0]", "> 0", "0.0")),
+    ({"torque_limit": (5.0, -1.0)}, InputError, ("torque_limit[1]", "> 0", "-1.0")),
+    ({"cover": "all"}, InputError, ("cover", "'scenarios' or 'nominal'", "'all'")),
+], ids=lambda x: str(x))
+def test_bad_problems_name_the_argument(kw, exc, facts):
+    with pytest.raises(exc, match=mentions(*facts)):
         _problem(**kw)
 
 
 def test_bad_arguments_of_the_design_name_their_type():
     p = _problem()
-    with pytest.raises(InputError, match="problem must be a DesignProblem"):
+    with pytest.raises(InputTypeError, match=mentions("problem", "DesignProblem", "str")):
         dz.design_gains("p", BASE, DEFAULTS)
-    with pytest.raises(InputError, match="base must be a ProposedController"):
+    with pytest.raises(InputTypeError, match=mentions("base", "ProposedController",
+                                                      "ComputedTorqueController")):
         dz.design_gains(p, PAPER.controllers["ctc"], DEFAULTS)
-    with pytest.raises(InputError, match="defaults must be a DesignDefaults"):
+    with pytest.raises(InputTypeError, match=mentions("defaults", "DesignDefaults", "dict")):
         dz.design_gains(p, BASE, {})
-    with pytest.raises(InputError, match="law must be a ProposedController"):
+    with pytest.raises(InputTypeError, match=mentions("law", "ProposedController",
+                                                      "SlidingModeController")):
         dz.check_conditions(PAPER.controllers["smc"], p, DEFAULTS)
-    with pytest.raises(InputError, match="needs a sample rate"):
+    with pytest.raises(InputError, match=mentions("sample rate", "problem.rate is None")):
         dz.box_gain_margin(BASE, _problem(rate=None, delay=None), 3)
 
 
-@pytest.mark.parametrize("field, value, match", [
-    ("c", "free", r"c must be 'keep'"), ("kp", -1.0, r"kp\[0\]"), ("cover", "some", r"cover"),
-    ("reach_time", 0.0, r"reach_time"), ("gain_margin", 0.5, r"gain_margin must be >= 1"),
-    ("box_points", 1, r"box_points"), ("digits", 1, r"digits"), ("kp_grid", [], r"kp_grid"),
-    ("kp_grid", [1.0, -2.0], r"kp_grid"), ("gamma_rtol", 1.0, r"gamma_rtol"),
-    ("phi_continuous", 0.0, r"phi_continuous"),
-])
-def test_bad_defaults_name_the_key(field, value, match):
-    with pytest.raises(InputError, match=match):
+@pytest.mark.parametrize("field, value, facts", [
+    ("c", "free", ("c", "'keep' or a number", "'free'")), ("kp", -1.0, ("kp[0]", ">= 0", "-1.0")),
+    ("cover", "some", ("cover", "'scenarios' or 'nominal'", "'some'")),
+    ("reach_time", 0.0, ("reach_time", "> 0", "0.0")),
+    ("gain_margin", 0.5, ("gain_margin", ">= 1", "0.5")),
+    ("box_points", 1, ("box_points", "2..1001", "1")), ("digits", 1, ("digits", "2..17", "1")),
+    ("kp_grid", [], ("kp_grid", "non-empty", "[]")),
+    ("kp_grid", [1.0, -2.0], ("kp_grid", ">= 0", "[1.0, -2.0]")),
+    ("gamma_rtol", 1.0, ("gamma_rtol", "[0, 1)", "1.0")),
+    ("phi_continuous", 0.0, ("phi_continuous", "> 0", "0.0")),
+], ids=lambda x: str(x))
+def test_bad_defaults_name_the_key(field, value, facts):
+    with pytest.raises(InputError, match=mentions(*facts)):
         dataclasses.replace(DEFAULTS, **{field: value})
 
 
@@ -454,3 +469,40 @@ def test_an_empty_reason_is_refused(tmp_path):
 def test_the_packaged_defaults_are_read_where_a_folder_has_none(tmp_path):
     assert dz.load_design_defaults(tmp_path) == dz.load_design_defaults()
     assert dz.load_design_defaults(tmp_path).source.endswith("design.toml")
+
+
+def test_the_problem_and_the_grids_name_a_wrong_argument():
+    kw = {"error_box": (0.05, 0.5), "rate": 1000.0, "delay": 1}
+    with pytest.raises(InputTypeError, match=mentions("plant", "Plant", "str")):
+        dz.design_problem("arm", PAPER.reference, PAPER.paper_scenarios, **kw)
+    with pytest.raises(InputTypeError, match=mentions("reference", "Reference", "NoneType")):
+        dz.design_problem(PAPER.plant, None, PAPER.paper_scenarios, **kw)
+    with pytest.raises(InputError, match=mentions("scenarios", "non-empty")):
+        dz.design_problem(PAPER.plant, PAPER.reference, {}, **kw)
+    with pytest.raises(InputTypeError, match=mentions("scenarios['x']", "Scenario", "int")):
+        dz.design_problem(PAPER.plant, PAPER.reference, {"x": 3}, **kw)
+    with pytest.raises(InputTypeError, match=mentions("bounds", "InertiaBounds", "tuple")):
+        dz.inertia_box_grid((10.0, 14.0), 3)
+    with pytest.raises(InputError, match=mentions("condition", "'sampled' or 'step'", "'torque'")):
+        dz.thinnest_phi(BASE, _problem(), DEFAULTS, "torque")
+    with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers", "3")):
+        dataclasses.replace(DEFAULTS, kp_grid=3)
+
+
+def test_a_design_file_without_a_table_is_a_data_error(tmp_path):
+    (tmp_path / dz.DESIGN_FILE).write_text("")
+    with pytest.raises(DataError, match=mentions(dz.DESIGN_FILE, "missing table")):
+        dz.load_design_defaults(tmp_path)
+
+
+def test_the_design_report_names_a_wrong_argument(tmp_path):
+    from ptsmc.audit import design_report as dr
+    with pytest.raises(InputTypeError, match=mentions("defaults", "DesignDefaults", "dict")):
+        dr.design_for(PAPER, rate=1000.0, delay=1, defaults={})
+    with pytest.raises(InputTypeError, match=mentions("design", "GainDesign", "str")):
+        dr.design_comparison(PAPER, "design")
+    with pytest.raises(InputTypeError, match=mentions("design", "GainDesign", "str")):
+        dr.rate_tradeoff(PAPER, "design", [1000.0])
+    with pytest.raises(OutputError, match=mentions("--out", dr.GAINS_NAME, "other.toml")):
+        dr.write_design(tmp_path / "other.toml", None, PAPER)
+    assert not (tmp_path / "other.toml").exists()

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 import pytest
-from helpers import PAPER, data_file_with, proposed_with
+from helpers import PAPER, data_file_with, mentions, proposed_with
 
 from ptsmc._util.validate import default_workers
 from ptsmc.analysis.robustness import montecarlo as mc
@@ -24,7 +24,7 @@ from ptsmc.analysis.robustness.montecarlo import (
     write_csv,
 )
 from ptsmc.cli.main import main
-from ptsmc.errors import InputError, InputTypeError, OutputError
+from ptsmc.errors import DataError, InputError, InputTypeError, OutputError
 from ptsmc.problem.controllers import COMPARED
 from ptsmc.problem.dataset import DATA_FILES, load_dataset, packaged_data_folder
 from ptsmc.problem.plant import Plant
@@ -313,8 +313,7 @@ def test_auto_step_halves_the_default_until_stable():
         k = math.log2(DEFAULT_DT / dt)
         assert k == int(k) and k >= 1                       # the 1 ms grid stays on the grid
         assert dt <= 0.8 * stable_step_limits(rows).min() < 2 * dt / 0.8 * 1.0001
-    with pytest.raises(InputError, match=r"the stiffest row \(proposed/nominal\) needs dt < .* "
-                                         r"more than 10,000,000 RK4 steps"):
+    with pytest.raises(InputError, match=mentions("(proposed/nominal)", "dt <", "10,000,000")):
         auto_step([Row(PAPER.plant, proposed_with(h=1e6, phi=1e-6), nom)], 5.0)
 
 
@@ -431,15 +430,15 @@ def zero_chunks():
 
 def test_concat_rejects_bad_parts(zero_chunks):
     first, overlapping, gapped = zero_chunks
-    with pytest.raises(InputError, match="parts must be a sequence of MonteCarloResult, got int"):
+    with pytest.raises(InputTypeError, match=mentions("parts", "MonteCarloResult", "int")):
         MonteCarloResult.concat(3)
-    with pytest.raises(InputError, match="parts must all be MonteCarloResult, got int"):
+    with pytest.raises(InputTypeError, match=mentions("parts", "all be MonteCarloResult", "int")):
         MonteCarloResult.concat([first, 3])
-    with pytest.raises(InputError, match=r"a part starting at sample 1 follows one ending at "
-                                         r"sample 1 \(overlap\)"):
+    with pytest.raises(InputError, match=mentions("starting at sample 1", "ending at sample 1",
+                                                  "overlap")):
         MonteCarloResult.concat([first, overlapping])
-    with pytest.raises(InputError, match=r"starting at sample 3 follows one ending at sample 1 "
-                                         r"\(gap\)"):
+    with pytest.raises(InputError, match=mentions("starting at sample 3", "ending at sample 1",
+                                                  "gap")):
         MonteCarloResult.concat([gapped, first])
     joined = MonteCarloResult.concat([gapped, run_chunk(0, 2, 3, controllers="zero",
                                                         duration=DUR), first])
@@ -495,9 +494,9 @@ def test_estimate_run_by_hand():
     assert not est.too_large
     big = mc.estimate_run(10**12, 4, 5.0, 1e-3, workers=1)
     assert big.too_large
-    with pytest.raises(InputError, match=r"run too large: 4,000,000,000,000 closed loops x 5,000 "
-                                         r"RK4 steps: estimated .* days on 1 worker\(s\) and .* TiB "
-                                         r"of memory; the limit is 1 h and 4 GiB \(pass x to run it anyway"):
+    with pytest.raises(InputError, match=mentions("too large", "4,000,000,000,000 closed loops",
+                                                  "5,000 RK4 steps", "days", "TiB", "1 h", "4 GiB",
+                                                  "pass x")):
         mc.check_run_size(big, flag="x")
     mc.check_run_size(big, allow_large=True)  # asked for: no error
 
@@ -637,3 +636,35 @@ def test_monte_carlo_csv_refuses_an_option_that_would_be_ignored(tmp_path, kw, m
         mc.monte_carlo_csv(tmp_path / "x.csv", 2, data=PAPER, controllers="zero", duration=DUR,
                            **kw)
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_a_result_names_an_unknown_controller_or_parameter(small_run, tmp_path):
+    known = ", ".join(small_run.controllers)
+    with pytest.raises(InputError, match=mentions("controller", "'lqr'", known)):
+        small_run.select("lqr")
+    with pytest.raises(InputError, match=mentions("parameter", "'m3'", "m1")):
+        small_run.param("m3")
+    with pytest.raises(InputTypeError, match=mentions("allow_large", "True or False", "'yes'")):
+        mc.monte_carlo_csv(tmp_path / "x.csv", 2, data=PAPER, controllers="zero", duration=DUR,
+                           allow_large="yes")
+
+
+def test_controller_names_are_distinct():
+    from ptsmc.analysis.robustness.arguments import controller_names
+    assert controller_names("proposed,ctc") == ("proposed", "ctc")
+    with pytest.raises(InputError, match=mentions("controllers", "distinct", "ctc, ctc")):
+        controller_names("ctc,ctc")
+
+
+def test_a_binary_file_is_not_a_montecarlo_csv(tmp_path):
+    p = tmp_path / "x.csv"
+    p.write_bytes(b"\xff\xfe\x00binary")
+    with pytest.raises(DataError, match=mentions("x.csv", "not a ptsmc montecarlo CSV")):
+        read_csv(p)
+
+
+def test_concat_refuses_consecutive_parts_of_different_runs(zero_chunks):
+    first = zero_chunks[0]                                   # seed 0, samples 0..1
+    other_seed = run_chunk(1, 2, 3, controllers="zero", duration=DUR)
+    with pytest.raises(InputError, match=mentions("different runs", "seed")):
+        MonteCarloResult.concat([first, other_seed])

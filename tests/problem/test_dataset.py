@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import PAPER
+from helpers import PAPER, mentions
 from ptsmc_course import exercises, explorer
 
 from ptsmc.analysis import theorem1
@@ -198,12 +198,11 @@ def test_reproduce_without_the_digital_scenario_is_refused_before_any_work(tmp_p
 
 
 def test_unknown_names_are_refused(ds):
-    with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of nominal, "
-                                         "uncertainty, noise, disturbance, digital$"):
+    with pytest.raises(InputError, match=mentions("scenario", "'storm'", ", ".join(ds.scenarios))):
         ds.scenario("storm")
-    with pytest.raises(ValueError, match="unknown scenario 7; choose one of nominal"):
+    with pytest.raises(InputError, match=mentions("scenario", "7", "nominal")):
         ds.scenario(7)
-    with pytest.raises(ValueError, match="unknown controller 'lqr'; choose one of proposed"):
+    with pytest.raises(InputError, match=mentions("controller", "'lqr'", ", ".join(ds.controllers))):
         ds.controller("lqr")
 
 
@@ -447,3 +446,11 @@ def test_the_input_files_of_a_data_folder(tmp_path):
     assert set(data_package_files()) <= set(packaged)
     assert packaged_data_folder() / "__init__.py" in packaged   # the package's own file
     assert not any(p.is_dir() for p in packaged)                 # results/ stays writable
+
+
+def test_data_file_and_load_controllers_name_a_wrong_argument(tmp_path):
+    from ptsmc.problem.dataset import data_file, load_controllers
+    with pytest.raises(InputError, match=mentions("name", "'plant.toml'")):
+        data_file(tmp_path, "plant.toml")
+    with pytest.raises(InputTypeError, match=mentions("model", "Plant", "str")):
+        load_controllers(packaged_data_folder() / "gains.toml", "arm")
