@@ -386,6 +386,22 @@ def _integrate(tables, n: int, dt: float, n_steps: int, transient: float, stride
 ARM_FIELDS = PLANT_TOML_FIELDS
 
 
+def _arm_table(arms, name: str = "arms") -> np.ndarray:
+    """Return ``arms`` as a float array of shape (A, 9), A >= 1; its values unchecked.
+
+    A float array is not copied, so that a batch too large is refused before any copy.
+    """
+    try:
+        a = np.asarray(arms, dtype=float)
+    except (TypeError, ValueError):
+        raise InputTypeError(f"{name} must be an array of numbers of shape (A, "
+                             f"{len(ARM_FIELDS)}), got {type(arms).__name__}") from None
+    if a.ndim != 2 or a.shape[1] != len(ARM_FIELDS) or a.shape[0] == 0:
+        raise InputError(f"{name} must have shape (A, {len(ARM_FIELDS)}) with A >= 1 (columns "
+                         f"{', '.join(ARM_FIELDS)}), got shape {a.shape}")
+    return a
+
+
 def check_arms(arms, name: str = "arms") -> np.ndarray:
     """Validate an array of plants as :class:`Plant` validates one (the batch form of Plant).
 
@@ -410,14 +426,7 @@ def check_arms(arms, name: str = "arms") -> np.ndarray:
         Wrong shape, a value out of its range (the message names the arm, the field and the
         value), or an arm whose inertia matrix M(q) overflows or is not positive definite.
     """
-    try:
-        a = np.ascontiguousarray(arms, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be an array of numbers of shape (A, "
-                             f"{len(ARM_FIELDS)}), got {type(arms).__name__}") from None
-    if a.ndim != 2 or a.shape[1] != len(ARM_FIELDS) or a.shape[0] == 0:
-        raise InputError(f"{name} must have shape (A, {len(ARM_FIELDS)}) with A >= 1 (columns "
-                         f"{', '.join(ARM_FIELDS)}), got shape {a.shape}")
+    a = np.ascontiguousarray(_arm_table(arms, name))
     positive = np.zeros(len(ARM_FIELDS), bool)
     positive[:4] = True                           # m1, m2, L1, L2
     bad = ~np.isfinite(a) | np.where(positive, a <= 0, a < 0)
@@ -491,7 +500,7 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
     SimulationError
         A row exploded and ``on_failure="raise"``.
     """
-    arms = check_arms(arms)
+    arms = _arm_table(arms)              # the shape; the values once the size is allowed
     if isinstance(controllers, Controller):
         raise InputTypeError("controllers must be a sequence of Controller, got Controller")
     ctrls = _nonempty_list(controllers, Controller, "controllers", "a sequence of Controller")
@@ -516,6 +525,7 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
     n = n_arms * nc
     _check_batch_size(n, n_steps, 0, n if scenario.noise_amplitude > 0 else 0,
                       int(duration / scenario.noise_hold) + 2, allow_large)
+    arms = check_arms(arms)
     ctrl_of = np.tile(np.arange(nc), n_arms)
 
     def label(i):

@@ -701,7 +701,8 @@ def test_a_batch_too_large_is_refused_before_it_starts(proposed_row):
                                          r"recorded samples each\) need about 4.49 GiB, more "
                                          r"than the 4 GiB allowed \(record_every=0 keeps metrics"):
         simulate(rows)
-    huge = np.tile(proposed_row.plant.packed(), (4_000_000, 1))   # metrics only: 4.5 GiB too
+    arm = proposed_row.plant.packed()
+    huge = np.broadcast_to(arm, (4_000_000, arm.size))              # metrics only: 4.5 GiB too
     with pytest.raises(InputError, match=r"batch too large: 4,000,000 rows .*\(metrics only\)"):
         simulate_arms(huge, [proposed_row.controller], proposed_row.scenario)
 
