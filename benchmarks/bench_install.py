@@ -1,13 +1,15 @@
-"""Size and install time of the library alone and of the full pinned set, each in a fresh venv.
+"""Size and install time of the library alone, a student's set and the full pinned set.
 
 Usage::
 
     python benchmarks/bench_install.py [--cache] [--no-write]     # from the repository root
 
-Two installs, each into a new virtual environment made with the Python running this script:
+Three installs, each into a new virtual environment made with the Python running this script:
 
 * base: ``python -m pip install .``, the library alone (its dependencies from pyproject.toml,
   current releases: numpy, scipy, control, picos, cvxopt, matplotlib, numba, tqdm);
+* course: ``python -m pip install -e . -e ./course``, what a student needs (the course guide's
+  line: the library, Jupyter, the widgets, otter-grader, sympy; current releases);
 * full: ``python -m pip install -r environment.txt``, the quick start's first line (every pin:
   the library, the course, Jupyter, the test tools, the book).
 
@@ -34,6 +36,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 SETS = {
     "base (`python -m pip install .`)": ["."],
+    "course (`python -m pip install -e . -e ./course`)": ["-e", ".", "-e", "./course"],
     "full (`python -m pip install -r environment.txt`)": ["-r", "environment.txt"],
 }
 
@@ -77,7 +80,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cache", action="store_true", help="use pip's cache (default: off)")
     add_write_option(ap)
     args = ap.parse_args(argv)
-    sec = Section("bench_install.py", "install size and time, the library alone and the full set",
+    sec = Section("bench_install.py", "install size and time: the library alone, a student's set, the full set",
                   argv if argv is not None else sys.argv[1:])
     body, pips = [], set()
     for label, pip_args in SETS.items():

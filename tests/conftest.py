@@ -131,9 +131,20 @@ def pytest_configure(config):
 
     The compile is what the workers' first simulations wait for; the priority only counts against
     other processes, so once it has finished the workers run as before (their notebook kernels and
-    subprocesses inherit it too)."""
-    import os
+    subprocesses inherit it too).
 
+    In every process of the run, SIGINT and SIGHUP get the dispositions a terminal gives: a shell
+    that starts the suite in the background without job control (``nohup``, ``cmd &`` in a
+    script) hands both over ignored, every process started from here would inherit that, and the
+    tests that press Ctrl-C or hang up on a command would wait for it in vain.
+    """
+    import os
+    import signal
+
+    for sig, handler in ((signal.SIGINT, signal.default_int_handler),
+                         (signal.SIGHUP, signal.SIG_DFL)):
+        if signal.getsignal(sig) == signal.SIG_IGN:
+            signal.signal(sig, handler)
     if hasattr(config, "workerinput") and hasattr(os, "nice"):
         os.nice(5)
 
