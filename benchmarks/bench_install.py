@@ -80,7 +80,8 @@ def main(argv=None) -> int:
     ap.add_argument("--cache", action="store_true", help="use pip's cache (default: off)")
     add_write_option(ap)
     args = ap.parse_args(argv)
-    sec = Section("bench_install.py", "install size and time: the library alone, a student's set, the full set",
+    sec = Section("bench_install.py",
+                  "install size and time: the library alone, a student's set, the full set",
                   argv if argv is not None else sys.argv[1:])
     body, pips = [], set()
     for label, pip_args in SETS.items():
