@@ -20,6 +20,7 @@ from ptsmc.errors import InputError, InputTypeError
 
 __all__ = [
     "MAX_STEPS",
+    "instance",
     "finite_float",
     "positive_float",
     "nonnegative_float",
@@ -40,6 +41,32 @@ __all__ = [
 
 #: most RK4 steps one simulation may take (duration / dt): 10,000 s at the default 1 ms step
 MAX_STEPS = 10_000_000
+
+
+def instance(value: Any, cls: type, name: str) -> Any:
+    """Return ``value`` if it is a ``cls`` (a Plant, a Controller, a Scenario, ...).
+
+    Parameters
+    ----------
+    value : object
+    cls : type
+        The class it must be an instance of.
+    name : str
+        The argument's name, for the message.
+
+    Returns
+    -------
+    object
+        ``value``.
+
+    Raises
+    ------
+    InputTypeError
+        ``value`` is not a ``cls``: "NAME must be a CLS, got TYPE".
+    """
+    if not isinstance(value, cls):
+        raise InputTypeError(f"{name} must be a {cls.__name__}, got {type(value).__name__}")
+    return value
 
 
 def finite_float(value: Any, name: str) -> float:

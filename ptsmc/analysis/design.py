@@ -57,7 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._util.validate import check_complete, check_keys, integer, pair, positive_float, table
+from ptsmc._util.validate import check_complete, check_keys, instance, integer, pair, positive_float, table
 from ptsmc.analysis.theorem1 import reaching_lp
 from ptsmc.errors import DataError, InfeasibleError, InputError, InputTypeError, LMIInfeasible
 from ptsmc.problem.controllers import ProposedController, boundary_layer_gains
@@ -381,8 +381,7 @@ def design_problem(plant: Plant, reference: Reference, scenarios: Mapping[str, S
     InputError
         A value out of range, a delay without a rate or a rate without a delay, no scenario.
     """
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    instance(plant, Plant, "plant")
     if not isinstance(reference, Reference):
         raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     e_max, de_max = pair(error_box, "error_box", positive=True)
@@ -409,9 +408,7 @@ def design_problem(plant: Plant, reference: Reference, scenarios: Mapping[str, S
         raise InputError(f"cover must be 'scenarios' or 'nominal', got {cover!r}")
     groups: dict = {}
     for name, sc in scenarios.items():
-        if not isinstance(sc, Scenario):
-            raise InputTypeError(f"scenarios[{name!r}] must be a Scenario, got "
-                                 f"{type(sc).__name__}")
+        instance(sc, Scenario, f"scenarios[{name!r}]")
         if cover == "nominal":
             groups.setdefault(plant, ([], 0.0, sc))
             continue

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ptsmc._util.validate import finite_vector, positive_float
+from ptsmc._util.validate import finite_vector, instance, positive_float
 from ptsmc.errors import InfeasibleError, InputError, InputTypeError
 from ptsmc.problem.controllers import Controller, ProposedController
 from ptsmc.problem.linear import Q2_GRID, linear_loop, linearised_arm, zoh
@@ -93,15 +93,11 @@ _SCAN_RATIO = 1.25
 
 
 def _plant(plant) -> Plant:
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
-    return plant
+    return instance(plant, Plant, "plant")
 
 
 def _controller(controller) -> Controller:
-    if not isinstance(controller, Controller):
-        raise InputTypeError(f"controller must be a Controller, got {type(controller).__name__}")
-    return controller
+    return instance(controller, Controller, "controller")
 
 
 def _delay(delay) -> int:
@@ -781,8 +777,7 @@ def sampled(scenario: Scenario, period: float, delay: int = 0, **changes) -> Sce
     Scenario
         The sampled copy.
     """
-    if not isinstance(scenario, Scenario):
-        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    instance(scenario, Scenario, "scenario")
     period, delay = positive_float(period, "period"), _delay(delay)
     name = f"{scenario.name}@{1.0 / period:.6g}Hz" + ("+d1" if delay else "")
     try:
@@ -1112,8 +1107,7 @@ def hardware_study(plant: Plant, laws: Mapping[str, Controller],
     plant = _plant(plant)
     keys, rows = [], []
     for v, sc in variants.items():
-        if not isinstance(sc, Scenario):
-            raise InputTypeError(f"variants[{v!r}] must be a Scenario, got {type(sc).__name__}")
+        instance(sc, Scenario, f"variants[{v!r}]")
         for name, law in laws.items():
             rows.append(Row(sc.true_plant(plant), _controller(law), sc))
             keys.append((v, name))

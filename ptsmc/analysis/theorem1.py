@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ptsmc._util.validate import integer, pair, positive_float
+from ptsmc._util.validate import instance, integer, pair, positive_float
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.plant import InertiaBounds, Plant
 from ptsmc.problem.reference import Reference
@@ -97,8 +97,7 @@ def _arrays(names_values, allow_same=True):
 
 
 def _bounds(plant: Plant, bounds: InertiaBounds | None) -> InertiaBounds:
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    instance(plant, Plant, "plant")
     b = plant.inertia_bounds() if bounds is None else bounds
     if not isinstance(b, InertiaBounds):
         raise InputTypeError(f"bounds must be an InertiaBounds, got {type(b).__name__}")
@@ -236,8 +235,7 @@ def _grid_states(ref: Reference, e_max: float, de_max: float, q2_points: int, dq
 
 
 def _grid_args(plant, reference, e_max, de_max, q2_points, dq_points):
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    instance(plant, Plant, "plant")
     if not isinstance(reference, Reference):
         raise InputTypeError(f"reference must be a Reference, got {type(reference).__name__}")
     e_max = positive_float(e_max, "e_max")

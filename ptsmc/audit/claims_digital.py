@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ptsmc._util.validate import finite_vector
+from ptsmc._util.validate import finite_vector, instance
 from ptsmc.analysis.digital import Q2_GRID, discrete_poles, largest_stable_period, spectral_radii
 from ptsmc.audit.ledger import ClaimSpec, Comparison
 from ptsmc.errors import InputError, InputTypeError
@@ -74,8 +74,7 @@ def ledger_extras(plant: Plant, controller: ProposedController, scenario: Scenar
     if not isinstance(controller, ProposedController):
         raise InputTypeError(f"controller must be a ProposedController, got "
                              f"{type(controller).__name__}")
-    if not isinstance(scenario, Scenario):
-        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    instance(scenario, Scenario, "scenario")
     if not scenario.sampled:
         raise InputError(f"scenario {scenario.name!r} must be sampled (control_period > 0), got "
                          f"control_period = {scenario.control_period!r}")

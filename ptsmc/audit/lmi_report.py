@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from ptsmc._util.validate import instance
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.plant import Plant
@@ -90,8 +91,7 @@ def lmi_summary(law: ProposedController, plant: Plant, eps: float = 1e-6,
 
     if not isinstance(law, ProposedController):
         raise InputTypeError(f"law must be a ProposedController, got {type(law).__name__}")
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    instance(plant, Plant, "plant")
     eps = check_eps(eps)  # every option checked before the first solve
     solver = check_solver(solver)
     bounds = plant.inertia_bounds()

@@ -27,7 +27,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload, register_jitable
 
-from ptsmc._util.validate import as_joint_array, check_keys, finite_array, pair, positive_float
+from ptsmc._util.validate import as_joint_array, check_keys, finite_array, instance, pair, positive_float
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.elementwise import sat, sgn
 from ptsmc.problem.names import COMPARED, CONTROLLER_NAMES  # every name; the paper's four
@@ -409,8 +409,7 @@ class ComputedTorqueController(Controller):
     def __post_init__(self):
         object.__setattr__(self, "kp", pair(self.kp, "kp", positive=True))
         object.__setattr__(self, "kv", pair(self.kv, "kv", positive=True))
-        if not isinstance(self.model, Plant):
-            raise InputTypeError(f"model must be a Plant, got {type(self.model).__name__}")
+        instance(self.model, Plant, "model")
 
     def packed(self):
         """See :meth:`Controller.packed`."""
@@ -453,8 +452,7 @@ class SlidingModeController(Controller):
         object.__setattr__(self, "c", pair(self.c, "c", positive=True))
         object.__setattr__(self, "k", pair(self.k, "k", nonnegative=True))
         object.__setattr__(self, "phi", positive_float(self.phi, "phi"))
-        if not isinstance(self.model, Plant):
-            raise InputTypeError(f"model must be a Plant, got {type(self.model).__name__}")
+        instance(self.model, Plant, "model")
         with np.errstate(over="ignore", invalid="ignore"):
             _check_stiffness(self, *self.stiffness(0.0))
 

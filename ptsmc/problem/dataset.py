@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from ptsmc._util.atomic import data_package_files, data_package_folder
-from ptsmc._util.validate import check_complete, check_keys, finite_float, table
+from ptsmc._util.validate import check_complete, check_keys, finite_float, instance, table
 from ptsmc.errors import DataError, InputError, InputTypeError
 from ptsmc.problem.controllers import CONTROLLER_NAMES, Controller, gain_keys, make_controller
 from ptsmc.problem.plant import PLANT_TOML_FIELDS, Plant
@@ -472,8 +472,7 @@ def load_controllers(path: str | Path, model: Plant) -> dict[str, Controller]:
         Missing or unknown table or key, a reason that is not a non-empty string, a gain out of
         range.
     """
-    if not isinstance(model, Plant):
-        raise InputTypeError(f"model must be a Plant, got {type(model).__name__}")
+    instance(model, Plant, "model")
     doc = read_toml(path)
     try:
         check_keys(doc, CONTROLLER_NAMES, str(path))

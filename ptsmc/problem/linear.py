@@ -26,7 +26,8 @@ import math
 import numpy as np
 from scipy.linalg import expm
 
-from ptsmc.errors import InputError, InputTypeError
+from ptsmc._util.validate import instance
+from ptsmc.errors import InputError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.plant import Plant
 
@@ -157,8 +158,7 @@ def linear_loop(plant: Plant, controller: Controller, q2) -> np.ndarray:
     InputError
         A non-finite angle.
     """
-    if not isinstance(controller, Controller):
-        raise InputTypeError(f"controller must be a Controller, got {type(controller).__name__}")
+    instance(controller, Controller, "controller")
     kp, kd = controller.stiffness(q2)
     return closed_loop_matrix(_plant(plant).mass_matrix_q2(q2), kp, kd + _viscous(plant))
 
@@ -223,9 +223,7 @@ def _matrices(a, name: str) -> np.ndarray:
 
 
 def _plant(plant) -> Plant:
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
-    return plant
+    return instance(plant, Plant, "plant")
 
 
 def _viscous(plant: Plant) -> np.ndarray:

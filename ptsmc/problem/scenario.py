@@ -44,6 +44,7 @@ from ptsmc._util.validate import (
     MAX_STEPS,
     finite_array,
     finite_float,
+    instance,
     nonnegative_float,
     nonnegative_int,
     pair,
@@ -254,8 +255,7 @@ class Scenario:
         Plant
             ``nominal`` with masses x ``mass_scale`` and lengths x ``length_scale``.
         """
-        if not isinstance(nominal, Plant):
-            raise InputTypeError(f"nominal must be a Plant, got {type(nominal).__name__}")
+        instance(nominal, Plant, "nominal")
         if self.mass_scale == 1.0 and self.length_scale == 1.0:
             return nominal          # frozen: the same arm (saves a validation per Monte Carlo row)
         return nominal.perturbed(self.mass_scale, self.length_scale)

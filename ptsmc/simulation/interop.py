@@ -30,6 +30,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from ptsmc._util.validate import instance
 from ptsmc.errors import InputTypeError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.plant import Plant
@@ -71,8 +72,7 @@ def plant_system(plant: Plant, *, disturbance: bool = False, name: str = "plant"
     control.NonlinearIOSystem
         Inputs ``tau1, tau2`` (+ ``d1, d2``), states and outputs ``q1, q2, dq1, dq2``.
     """
-    if not isinstance(plant, Plant):
-        raise InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    instance(plant, Plant, "plant")
     inputs = TORQUE_NAMES + (DISTURBANCE_NAMES if disturbance else ())
 
     def update(t, x, u, params):
@@ -103,8 +103,7 @@ def controller_system(controller: Controller, *, name: str | None = None) -> ct.
         No states; inputs ``q1, q2, dq1, dq2`` (measured) and ``qd1, qd2, dqd1, dqd2, ddqd1,
         ddqd2`` (reference), outputs ``tau1, tau2`` = ``controller.torque(t, q, dq, qd, dqd, ddqd)``.
     """
-    if not isinstance(controller, Controller):
-        raise InputTypeError(f"controller must be a Controller, got {type(controller).__name__}")
+    instance(controller, Controller, "controller")
 
     def output(t, x, u, params):
         u = np.asarray(u, dtype=float)

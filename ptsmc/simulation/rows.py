@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from ptsmc._util.validate import nonnegative_int
+from ptsmc._util.validate import instance, nonnegative_int
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.plant import Plant
@@ -40,13 +40,9 @@ class Row:
     noise_stream: int = 0
 
     def __post_init__(self):
-        if not isinstance(self.plant, Plant):
-            raise InputTypeError(f"plant must be a Plant, got {type(self.plant).__name__}")
-        if not isinstance(self.controller, Controller):
-            raise InputTypeError(f"controller must be a Controller, got "
-                                 f"{type(self.controller).__name__}")
-        if not isinstance(self.scenario, Scenario):
-            raise InputTypeError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
+        instance(self.plant, Plant, "plant")
+        instance(self.controller, Controller, "controller")
+        instance(self.scenario, Scenario, "scenario")
         object.__setattr__(self, "noise_stream", nonnegative_int(self.noise_stream, "noise_stream"))
 
     @property
@@ -82,8 +78,7 @@ def make_rows(controllers, scenarios, nominal: Plant) -> list[Row]:
     InputError
         ``controllers`` or ``scenarios`` empty.
     """
-    if not isinstance(nominal, Plant):
-        raise InputTypeError(f"nominal must be a Plant, got {type(nominal).__name__}")
+    instance(nominal, Plant, "nominal")
     cs = _objects(controllers, Controller, "controllers")
     ss = _objects(scenarios, Scenario, "scenarios")
     return [Row(sc.true_plant(nominal), c, sc) for c in cs for sc in ss]

@@ -37,6 +37,7 @@ from ptsmc._util.csvfile import write_csv as write_csv_file
 from ptsmc._util.validate import (
     check_steps,
     default_workers,
+    instance,
     integer,
     nonnegative_int,
     pair,
@@ -504,8 +505,7 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
     if isinstance(controllers, Controller):
         raise InputTypeError("controllers must be a sequence of Controller, got Controller")
     ctrls = _nonempty_list(controllers, Controller, "controllers", "a sequence of Controller")
-    if not isinstance(scenario, Scenario):
-        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    instance(scenario, Scenario, "scenario")
     n_arms, nc = arms.shape[0], len(ctrls)
     if noise_streams is None:
         streams = np.zeros(n_arms, np.int64)

@@ -230,3 +230,17 @@ def test_finite_vector_refuses_what_is_not_numbers(bad):
 def test_square_matrix_refuses_a_non_numeric_matrix():
     with pytest.raises(InputTypeError, match=mentions("A", "real numeric matrix")):
         validate.square_matrix([["a", "b"], ["c", "d"]], "A")
+
+
+def test_instance_returns_the_value_or_names_the_argument_and_both_types():
+    from helpers import PAPER
+
+    from ptsmc.problem.plant import Plant
+
+    assert validate.instance(PAPER.plant, Plant, "plant") is PAPER.plant
+    with pytest.raises(InputTypeError, match=mentions("nominal", "must be a Plant", "got dict")):
+        validate.instance({"m1": 1.0}, Plant, "nominal")
+    # a subclass is an instance; the class itself is not
+    assert validate.instance(True, int, "flag") is True
+    with pytest.raises(InputTypeError, match=mentions("arm", "must be a Plant", "got type")):
+        validate.instance(Plant, Plant, "arm")

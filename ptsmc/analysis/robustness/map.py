@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ptsmc._util.validate import instance
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.plant import Plant
@@ -193,10 +194,8 @@ def robustness_map(nominal: Plant, scenario: Scenario, kp_values, h_values, *, p
     InputError
         Bad grids, ``streams`` or ``seed``, more than ``MAX_ROWS`` loops, or invalid gains.
     """
-    if not isinstance(nominal, Plant):
-        raise InputTypeError(f"nominal must be a Plant, got {type(nominal).__name__}")
-    if not isinstance(scenario, Scenario):
-        raise InputTypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    instance(nominal, Plant, "nominal")
+    instance(scenario, Scenario, "scenario")
     kp = _grid(kp_values, "kp_values")
     h = _grid(h_values, "h_values")
     streams = _count(streams, "streams")

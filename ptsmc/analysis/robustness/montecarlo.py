@@ -64,6 +64,7 @@ from ptsmc._util.validate import (
     check_steps,
     default_workers,
     finite_float,
+    instance,
     integer,
     positive_float,
 )
@@ -132,8 +133,7 @@ def _spread(value, data: Dataset | None = None) -> float:
 
 
 def _plant(nominal, name: str = "nominal") -> Plant:
-    if not isinstance(nominal, Plant):
-        raise InputTypeError(f"{name} must be a Plant, got {type(nominal).__name__}")
+    instance(nominal, Plant, f"{name}")
     return nominal
 
 
