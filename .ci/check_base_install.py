@@ -5,7 +5,8 @@ Usage::
     python .ci/check_base_install.py OUT [--not-installed]
 
 Runs ``simulate``, ``lmi``, ``montecarlo`` and ``reproduce --no-figures --out OUT`` in this process
-(through :func:`ptsmc.cli.main.main`, as ``python -m ptsmc`` does), then fails if any of Jupyter,
+(through :func:`ptsmc.cli.main.main`, as ``python -m ptsmc`` does) and a gain sweep from Python
+(:func:`ptsmc.analysis.robustness.sweep.gain_sweep`, no scheduler), then fails if any of Jupyter,
 IPython, ipywidgets, nbformat, Sphinx, myst-nb, otter-grader, Dask or sympy was imported. With
 ``--not-installed`` it also fails if any of them is installed at all: the check for an environment
 made by ``pip install`` of the wheel alone, where the library's dependencies must not pull them in.
@@ -53,6 +54,10 @@ def main(argv: list[str]) -> int:
         if status != 0:
             print(f"python -m ptsmc {' '.join(cmd)}: exit status {status}", file=sys.stderr)
             return 1
+    from ptsmc.analysis.robustness.sweep import gain_sweep
+    from ptsmc.problem.dataset import load_dataset
+
+    gain_sweep([5.0], [55.0], data=load_dataset(), duration=0.05)   # Dask only with a scheduler
     loaded = sorted({m.split(".")[0] for m in sys.modules} & set(FORBIDDEN))
     if loaded:
         print(f"the library's commands imported {', '.join(loaded)}", file=sys.stderr)
@@ -62,7 +67,7 @@ def main(argv: list[str]) -> int:
         if present:
             print(f"installed with the library alone: {', '.join(present)}", file=sys.stderr)
             return 1
-    print(f"simulate, lmi, montecarlo, reproduce --no-figures: ran, importing none of "
+    print(f"simulate, lmi, montecarlo, reproduce --no-figures, gain_sweep: ran, importing none of "
           f"{len(FORBIDDEN)} course/notebook/book/cluster modules")
     return 0
 

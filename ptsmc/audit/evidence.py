@@ -92,13 +92,16 @@ def _filtered_tv(tau, a):
     The recurrence runs along time, vectorised over rows and joints, with the arithmetic of the
     docstring of :func:`filtered_variation` in that order (``tau_k + (y_k - tau_k) a``).
     """
-    y = tau[:, 0, :].copy()
-    tv = np.zeros_like(y)
-    for k in range(tau.shape[1] - 1):
-        tk = tau[:, k, :]
-        y_new = tk + (y - tk) * a
-        tv += np.abs(y_new - y)
-        y = y_new
+    by_time = np.ascontiguousarray(np.moveaxis(tau, 1, 0))   # (T, n, J): one block per step
+    y = by_time[0].copy()
+    tv, y_new, step = np.zeros_like(y), np.empty_like(y), np.empty_like(y)
+    for tk in by_time[:-1]:      # in place: no array made per step
+        np.subtract(y, tk, out=y_new)
+        y_new *= a
+        y_new += tk
+        np.subtract(y_new, y, out=step)
+        tv += np.abs(step, out=step)
+        y, y_new = y_new, y
     return tv
 
 

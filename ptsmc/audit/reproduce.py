@@ -30,7 +30,7 @@ from pathlib import Path
 from ptsmc._util.atomic import check_outputs, staged_outputs, write_bytes_atomic, write_text_atomic
 from ptsmc._util.validate import integer
 from ptsmc.errors import DataError, InputTypeError, OutputError, PtsmcError
-from ptsmc.figures.paper import PAPER_FIGURES, figures_step, save_paper_figures
+from ptsmc.figures.catalogue import FIGURE_FORMATS, PAPER_FIGURES
 from ptsmc.problem.controllers import COMPARED
 from ptsmc.problem.dataset import Dataset, check_dataset, data_folder_inputs, load_dataset
 from ptsmc.simulation.metrics import format_table, write_metrics_csv
@@ -38,8 +38,8 @@ from ptsmc.simulation.rows import make_rows
 from ptsmc.simulation.simulate import precompile, simulate
 from ptsmc.simulation.steps import DEFAULT_DT
 
-__all__ = ["reproduce", "paper_batch", "digital_batch", "source_checkout", "STEPS",
-           "DIGITAL_SCENARIO", "DIGITAL_SUBSTEPS"]
+__all__ = ["reproduce", "paper_batch", "digital_batch", "source_checkout", "figures_step",
+           "STEPS", "DIGITAL_SCENARIO", "DIGITAL_SUBSTEPS"]
 
 #: the scenario of ``scenarios.toml`` whose table reproduce writes beside the paper's
 DIGITAL_SCENARIO = "digital"
@@ -194,6 +194,34 @@ def _claims_step(result, data, root: Path, say):
     return [path]
 
 
+def figures_step(result, data, root: Path, say) -> list[Path]:
+    """Write every paper figure into ``root/figures/``, one file per format (a ``reproduce`` step).
+
+    Draws :data:`~ptsmc.figures.catalogue.PAPER_FIGURES` by
+    :func:`ptsmc.figures.paper.save_paper_figures` in the formats of
+    :data:`~ptsmc.figures.catalogue.FIGURE_FORMATS`; matplotlib is imported here, so that
+    ``reproduce --no-figures`` runs without it.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The section 6 batch.
+    data : Dataset
+        The data it was simulated from.
+    root : pathlib.Path
+        Output root.
+    say : callable
+        Progress printer (unused: the paths are reported by ``reproduce``).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from ptsmc.figures.paper import save_paper_figures
+
+    return save_paper_figures(result, Path(root) / "figures", data=data)
+
+
 #: steps run after the batch: ``step(result, data, root, say) -> list of written paths``
 STEPS = [_metrics_step, _lmi_step, _claims_step, figures_step, _digital_step]
 
@@ -202,7 +230,8 @@ STEP_OUTPUTS = {
     _metrics_step: ["data/results/metrics.csv"],
     _lmi_step: ["data/results/lmi.json"],
     _claims_step: ["data/results/claims.txt"],
-    figures_step: [f"figures/{f.filename}" for f in PAPER_FIGURES.values()],
+    figures_step: [f"figures/{f.stem}.{ext}" for f in PAPER_FIGURES.values()
+                   for ext in FIGURE_FORMATS],
     _digital_step: ["data/results/metrics_digital.csv"],
 }
 
@@ -224,6 +253,8 @@ def _render_figure(number: int) -> list[tuple[str, bytes]]:
     temporary folder and read back; the parent writes them among its staged outputs.
     """
     import tempfile
+
+    from ptsmc.figures.paper import save_paper_figures
 
     with tempfile.TemporaryDirectory(prefix="ptsmc-figure-") as tmp:
         paths = save_paper_figures(_FIGURE_INPUT["result"], tmp, data=_FIGURE_INPUT["data"],
@@ -303,7 +334,7 @@ def reproduce(out=None, quiet: bool = False, seed: int = 0,
     data : Dataset, optional
         Default the packaged data (:func:`ptsmc.problem.dataset.load_dataset`).
     figures : bool
-        False: skip :func:`~ptsmc.figures.paper.figures_step` (the tables, LMI summary and ledger
+        False: skip :func:`figures_step` (the tables, LMI summary and ledger
         only, in about a fifth of the time; ``reproduce --no-figures``). The figures already in
         ``out/figures/`` are left as they are.
     processes : int or None

@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import textwrap
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -57,10 +56,10 @@ from matplotlib.patches import Arc
 from matplotlib.ticker import FuncFormatter
 
 from ptsmc.errors import InputError
+from ptsmc.figures.catalogue import FIGURE_FORMATS, PAPER_FIGURES
 from ptsmc.figures.style import (
     DESIRED_STYLE,
     DRAW_ORDER,
-    FIGURE_FORMATS,
     LINE_WIDTH,
     SCREEN_DPI,
     controller_style,
@@ -73,9 +72,6 @@ from ptsmc.problem.scenario import Scenario
 
 __all__ = [
     "DESIRED_STYLE",
-    "PaperFigure",
-    "PAPER_FIGURES",
-    "FIGURE_FORMATS",
     "controller_style",
     "tracking_figure",
     "noise_figure",
@@ -83,81 +79,11 @@ __all__ = [
     "paper_figure",
     "save_figure",
     "save_paper_figures",
-    "figures_step",
 ]
 
 
 
 
-
-
-@dataclass(frozen=True)
-class PaperFigure:
-    """One figure of the paper: what it shows and the file stem ``reproduce`` writes it under.
-
-    Attributes
-    ----------
-    number : int
-        The paper's figure number.
-    kind : {"tracking", "noise", "schematic"}
-        Which function draws it.
-    scenario : str
-        Scenario name of ``data/scenarios.toml`` (``""`` for the schematic).
-    link : int
-        1 or 2 (0 when not per link).
-    stem : str
-        File name without extension (``reproduce`` adds one per :data:`FIGURE_FORMATS`).
-    what : str
-        What it shows: the figure's title.
-    """
-
-    number: int
-    kind: str
-    scenario: str
-    link: int
-    stem: str
-    what: str
-
-    @property
-    def filename(self) -> str:
-        """The PNG file name (``stem + ".png"``)."""
-        return f"{self.stem}.png"
-
-    @property
-    def title(self) -> str:
-        """The figure title: what is shown (no figure number)."""
-        return self.what
-
-    @property
-    def caption(self) -> str:
-        """The caption printed under the figure: the paper's figure number and the content."""
-        if self.kind == "tracking":
-            return (f"Fig. {self.number} (Mary & Kara 2016): position (a), tracking error (b) and "
-                    f"torque (c) of link {self.link}, {self.what.split(': ', 1)[-1]}.")
-        if self.kind == "noise":
-            return (f"Fig. {self.number} (Mary & Kara 2016): a noise signal; here the noise model "
-                    "of data/scenarios.toml, with its statistics.")
-        return (f"Fig. {self.number} (Mary & Kara 2016): schematic of the 2-DOF manipulator on the "
-                "horizontal plane, drawn from Table 2.")
-
-
-def _track(n, scenario, link, what):
-    return PaperFigure(n, "tracking", scenario, link, f"fig{n:02d}_{scenario}_link{link}",
-                       f"Link {link}: {what}")
-
-
-#: Fig. number -> :class:`PaperFigure` (the mapping of the module docstring)
-PAPER_FIGURES: dict[int, PaperFigure] = {
-    1: PaperFigure(1, "schematic", "", 0, "fig01_schematic",
-                   "2-link arm on the horizontal plane"),
-    2: _track(2, "uncertainty", 1, "model uncertainty"),
-    3: _track(3, "uncertainty", 2, "model uncertainty"),
-    4: _track(4, "noise", 1, "feedback noise"),
-    5: _track(5, "noise", 2, "feedback noise"),
-    6: PaperFigure(6, "noise", "noise", 0, "fig06_noise_signal", "Feedback noise"),
-    7: _track(7, "disturbance", 1, "external disturbance"),
-    8: _track(8, "disturbance", 2, "external disturbance"),
-}
 
 
 # --------------------------------------------------------------------------------------------
@@ -643,29 +569,6 @@ def save_paper_figures(result, folder, *, data, numbers: Sequence[int] | None = 
             if k == 0:  # the layout is in inches: solved once, kept for the other formats
                 fig.set_layout_engine("none")
     return out
-
-
-def figures_step(result, data, root: Path, say) -> list[Path]:
-    """Write every paper figure into ``root/figures/`` as PNG and PDF (a ``reproduce`` step).
-
-    Parameters
-    ----------
-    result : SimulationResult
-        The section 6 batch.
-    data : Dataset
-        The data it was simulated from.
-    root : pathlib.Path
-        Output root.
-    say : callable
-        Progress printer (unused: the paths are reported by ``reproduce``).
-
-    Returns
-    -------
-    list of pathlib.Path
-    """
-    return save_paper_figures(result, Path(root) / "figures", data=data)
-
-
 
 
 # --------------------------------------------------------------------------------------------

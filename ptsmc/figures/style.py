@@ -27,7 +27,6 @@ __all__ = [
     "CONTROLLER_STYLES",
     "CONTROLLER_COLORS",
     "DESIRED_STYLE",
-    "FIGURE_FORMATS",
     "controller_style",
     "freeze_layout",
     "LAYOUT_GRID",
@@ -55,8 +54,6 @@ DESIRED_STYLE: dict = {"color": "0.72", "linestyle": "-", "linewidth": 3.2, "lab
                        "zorder": 1}
 
 
-#: the formats ``save_paper_figures`` writes: a 300-dpi raster and a vector file
-FIGURE_FORMATS = ("png", "pdf")
 #: drawing order of the compared laws: the proposed law on top
 DRAW_ORDER = ("ctc", "smc", "pdsmc", "proposed")
 #: line width of a controller's curve [pt]
@@ -120,7 +117,13 @@ def freeze_layout(fig: Figure) -> None:
     """
     engine = fig.get_layout_engine()
     if engine is not None and not isinstance(engine, PlaceHolderLayoutEngine):
-        fig.draw_without_rendering()
+        # what Figure.draw does before it draws the artists: solve the layout, then place the
+        # located axes and fit fixed-aspect ones into their boxes (drawing the artists too, as
+        # draw_without_rendering does, adds nothing to the layout and a tenth to a figure's cost)
+        engine.execute(fig)
+        for ax in fig.get_axes():
+            locator = ax.get_axes_locator()
+            ax.apply_aspect(locator(ax, fig._get_renderer()) if locator else None)
         fig.set_layout_engine("none")  # None, or a placeholder that lays out nothing
     for ax in fig.get_axes():
         if ax.get_axes_locator() is None:  # located axes (insets) follow their parent

@@ -169,22 +169,6 @@ def test_plan_chunks():
         dist.plan_chunks(5, True)
 
 
-def test_no_dask_without_a_scheduler(tmp_path):
-    code = (
-        "import sys\n"
-        "from ptsmc.analysis.robustness.montecarlo import monte_carlo_csv\n"
-        "from ptsmc.analysis.robustness.sweep import gain_sweep\n"
-        "from ptsmc.problem.dataset import load_dataset\n"
-        "d = load_dataset()\n"
-        f"monte_carlo_csv({str(tmp_path / 'a.csv')!r}, 2, data=d, duration=0.05, progress=False)\n"
-        "gain_sweep([5.0], [55.0], data=d, duration=0.05)\n"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed'))\n"
-        "assert not bad, bad\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=300)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-
-
 def test_robustness_map_on_dask_equals_one_batch(client):
     from ptsmc.analysis.robustness.map import robustness_map
 
@@ -258,14 +242,15 @@ KINDS = ["silent", "http", "proxy", "close"]
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_a_listener_that_is_no_dask_scheduler_is_one_line_within_the_timeout(tmp_path, kind):
-    """Before: a silent listener or an HTTP server hung the command for good (Dask bounds the TCP
-    connect, not its handshake), and a proxy's reply ended in 'out of memory (Unable to allocate
-    3.07 EiB)'. The subprocess is bounded by its own timeout."""
+    """A silent listener or an HTTP server does not hang the command (Dask bounds the TCP connect,
+    not its handshake: the command bounds the handshake too), and a proxy's reply is not read as a
+    message size (which Dask answers with 'out of memory (Unable to allocate 3.07 EiB)'). The
+    subprocess is bounded by its own timeout."""
     out = tmp_path / "x.csv"
     with _listener(kind) as address:
         proc = subprocess.run([sys.executable, "-m", "ptsmc", "montecarlo", "--samples", "4",
                                "--seed", "0", "--quiet", "--scheduler", address,
-                               "--connect-timeout", "2", "--csv", str(out)],
+                               "--connect-timeout", "1", "--csv", str(out)],
                               capture_output=True, text=True, timeout=90)
     assert proc.returncode == 2, proc.stderr
     assert proc.stdout == ""

@@ -41,8 +41,9 @@ def test_both_distributions_carry_the_bsd_3_clause_license():
 
 
 def test_the_library_commands_import_no_course_notebook_or_book_tool(tmp_path):
-    """simulate, lmi, montecarlo and reproduce run without Jupyter, Sphinx, otter, Dask or sympy
-    (all installed here, so an import of any of them would show)."""
+    """simulate, lmi, montecarlo and reproduce, and a gain sweep without a scheduler, run without
+    Jupyter, Sphinx, otter, Dask or sympy (all installed here, so an import of any of them would
+    show)."""
     import subprocess
     import sys
 

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from helpers import ROOT_DIR
 
+from ptsmc.audit.reproduce import output_paths
 from ptsmc.figures import paper as plots
-from ptsmc.figures import style
+from ptsmc.figures.catalogue import FIGURE_FORMATS, PAPER_FIGURES
 from ptsmc.problem.controllers import COMPARED
 
 
@@ -121,8 +122,10 @@ def test_reproduce_writes_png_and_pdf_per_paper_figure(reproduced):
     root, written, _ = reproduced        # the session's one reproduce run
     paths = [p for p in written if p.parent == root / "figures"]
     names = sorted(p.name for p in paths)
-    assert names == sorted(f"{s.stem}.{ext}" for s in plots.PAPER_FIGURES.values()
-                           for ext in style.FIGURE_FORMATS)
+    assert names == sorted(f"{s.stem}.{ext}" for s in PAPER_FIGURES.values()
+                           for ext in FIGURE_FORMATS)
+    # every file written was checked before the run (output_paths lists both formats)
+    assert sorted(paths) == sorted(p for p in output_paths(root) if p.parent == root / "figures")
     assert len(names) == 16 and "fig02_uncertainty_link1.pdf" in names
     for p in paths:
         head = p.read_bytes()[:8]
@@ -149,32 +152,11 @@ def test_reproduce_in_one_process_draws_the_figures_here(monkeypatch, tmp_path):
     calls = []
     monkeypatch.setattr(rp, "_start_figures", lambda *a: calls.append(a) or {})
     monkeypatch.setattr(rp, "STEPS", [rp.figures_step])
-    monkeypatch.setattr(rp, "save_paper_figures", lambda *a, **k: [])
     monkeypatch.setattr("ptsmc.figures.paper.save_paper_figures", lambda *a, **k: [])
     rp.reproduce(out=tmp_path, quiet=True, processes=1)
     assert calls == []
     rp.reproduce(out=tmp_path, quiet=True, processes=2)
     assert len(calls) == 1 and calls[0][-1] == 2
-
-
-def test_no_figures_writes_the_same_tables_and_leaves_the_figures(reproduced, tmp_path):
-    """``reproduce --no-figures``: every table byte for byte as the full run's; a figure already
-    in the folder is neither rewritten nor removed."""
-    from ptsmc.cli.main import main
-
-    root, paths, _ = reproduced
-    old = tmp_path / "figures" / "fig01_schematic.png"
-    old.parent.mkdir()
-    old.write_bytes(b"an earlier figure")
-    assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--no-figures"]) == 0
-    tables = sorted(p.relative_to(root) for p in paths if p.parent.name == "results")
-    assert len(tables) == 4
-    assert sorted(p.relative_to(tmp_path) for p in (tmp_path / "data").rglob("*")
-                  if p.is_file()) == tables
-    for rel in tables:
-        assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
-    assert [p.name for p in old.parent.iterdir()] == [old.name]
-    assert old.read_bytes() == b"an earlier figure"
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
@@ -237,11 +219,12 @@ def extra_data(tmp_path_factory):
 
 def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_data, tmp_path,
                                                               dataset, paper_result):
-    """With two more scenarios in scenarios.toml: every table reproduce writes (metrics, LMI,
-    ledger, the digital table) is the same byte for byte, and every paper figure draws the same:
-    each artist's data, text, style and limits (:func:`_drawing`), which is all that ``savefig``
-    renders (the same drawing renders to the same bytes:
-    ``test_plots.py::test_save_figure_png_300_dpi_pdf_vector_and_reproducible``). Comparing the
+    """With two more scenarios in scenarios.toml, ``reproduce --no-figures`` writes every table
+    (metrics, LMI, ledger, the digital table) byte for byte as the full run on the packaged data
+    did, and a figure already in the folder is neither rewritten nor removed. Every paper figure
+    draws the same: each artist's data, text, style and limits (:func:`_drawing`), which is all
+    that ``savefig`` renders (the same drawing renders to the same bytes: ``tests/figures/
+    test_paper.py::test_save_figure_png_300_dpi_pdf_vector_and_reproducible``). Comparing the
     drawings is much cheaper than a second 300-dpi rendering."""
     from ptsmc.audit.reproduce import paper_batch
     from ptsmc.cli.main import main
@@ -252,14 +235,20 @@ def test_a_scenario_added_to_the_data_changes_no_paper_output(reproduced, extra_
     assert list(ds.scenarios) == ["aaa_first", *SCENARIO_NAMES, "digital", "zzz_last"]
     assert list(ds.paper_scenarios) == list(SCENARIO_NAMES)
     root, paths, _ = reproduced
+    old = tmp_path / "figures" / "fig01_schematic.png"
+    old.parent.mkdir()
+    old.write_bytes(b"an earlier figure")
     assert main(["reproduce", "--out", str(tmp_path), "--quiet", "--data", str(extra_data),
                  "--no-figures"]) == 0
-    mine = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    mine = sorted(p.relative_to(tmp_path) for p in (tmp_path / "data").rglob("*") if p.is_file())
     assert mine == sorted(p.relative_to(root) for p in paths if p.parent.name != "figures")
+    assert len(mine) == 4
     for rel in mine:
         assert (tmp_path / rel).read_bytes() == (root / rel).read_bytes(), rel
-    batch = paper_batch(ds, seed=0)  # what reproduce's figure step draws (plots.figures_step)
-    for n in plots.PAPER_FIGURES:
+    assert [p.name for p in old.parent.iterdir()] == [old.name]
+    assert old.read_bytes() == b"an earlier figure"
+    batch = paper_batch(ds, seed=0)  # what reproduce's figure step draws (rp.figures_step)
+    for n in PAPER_FIGURES:
         assert _drawing(plots.paper_figure(n, batch, data=ds)) == _drawing(
             plots.paper_figure(n, paper_result, data=dataset)), f"Fig. {n}"
 

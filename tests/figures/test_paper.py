@@ -17,6 +17,7 @@ from ptsmc.audit.reproduce import paper_batch
 from ptsmc.errors import InputError, InputTypeError, OutputError
 from ptsmc.figures import arm, lmi, style
 from ptsmc.figures import paper as plots
+from ptsmc.figures.catalogue import PAPER_FIGURES
 from ptsmc.problem import controllers
 from ptsmc.problem.controllers import COMPARED
 
@@ -46,7 +47,7 @@ def _style(line):
 
 @pytest.mark.parametrize("number", [2, 3, 4, 5, 7, 8], ids=lambda n: f"fig{n}")
 def test_tracking_figures_draw_the_batch(batch, number):
-    spec = plots.PAPER_FIGURES[number]
+    spec = PAPER_FIGURES[number]
     fig = plots.paper_figure(number, batch, data=PAPER)
     assert isinstance(fig, Figure)
     q, qz, e, ez, taus, tzs = _panels(fig)
@@ -98,7 +99,7 @@ def test_tracking_figures_draw_the_batch(batch, number):
 @pytest.mark.parametrize("number", [2, 7], ids=lambda n: f"fig{n}")
 def test_error_axes_are_linear_and_hold_every_peak(batch, number):
     """Linear axes: a sinusoid stays a sinusoid and SMC's transient peak reads against CTC's."""
-    spec = plots.PAPER_FIGURES[number]
+    spec = PAPER_FIGURES[number]
     q, qz, e, ez, taus, tzs = _panels(plots.paper_figure(number, batch, data=PAPER))
     assert e.get_yscale() == ez.get_yscale() == "linear"
     j, late = spec.link - 1, batch.t >= 1.0
@@ -283,7 +284,10 @@ def test_save_paper_figures_order_and_formats(batch, tmp_path):
 def test_figures_step_is_registered():
     from ptsmc.audit import reproduce
 
-    assert plots.figures_step in reproduce.STEPS
+    assert reproduce.figures_step in reproduce.STEPS
+    assert reproduce.STEP_OUTPUTS[reproduce.figures_step] == [
+        f"figures/{spec.stem}.{ext}" for spec in PAPER_FIGURES.values()
+        for ext in ("png", "pdf")]
 
 
 def test_arm_animation_frames_follow_the_simulation(batch, plant):

@@ -33,6 +33,22 @@ def test_the_layout_is_solved_once_and_fixed_on_the_grid(batch, tmp_path):
     assert [ax.get_position().bounds for ax in fig.get_axes()] == before
 
 
+@pytest.mark.parametrize("number", [1, 2])
+def test_the_layout_solved_without_drawing_is_the_layout_a_draw_solves(batch, number):
+    """freeze_layout solves the layout and places the axes without drawing the artists; a full
+    draw (matplotlib's draw_without_rendering, which lays out first) puts every axes, the
+    zoom insets of Fig. 2 and the equal-aspect arm of Fig. 1 included, at the same place."""
+    import numpy as np
+
+    fig, drawn = (plots.paper_figure(number, batch, data=PAPER) for _ in range(2))
+    style.freeze_layout(fig)
+    drawn.draw_without_rendering()
+    got = np.array([ax.get_position(original=False).bounds for ax in fig.get_axes()])
+    want = np.array([ax.get_position(original=False).bounds for ax in drawn.get_axes()])
+    assert len(got) == len(want) >= 1
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+
+
 def test_a_figure_drawn_again_writes_the_same_pdf_bytes(batch, tmp_path):
     """The layout solver's positions may differ in the last bit from one solve to the next
     (fig. 8, the tallest layout, did in about one draw in three); the PDF writes them to ten

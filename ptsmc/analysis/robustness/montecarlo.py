@@ -677,6 +677,32 @@ def _progress_enabled(progress) -> bool:
     return bool(progress) and sys.stderr.isatty()
 
 
+class _NoBar:
+    """What :func:`_progress_bar` gives when nothing is shown: a bar whose updates do nothing."""
+
+    def update(self, n: int) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        return False
+
+
+def _progress_bar(samples: int, name: str, progress):
+    """Return a tqdm bar on stderr over ``samples`` when progress is shown, else a :class:`_NoBar`.
+
+    Progress is shown as :func:`_progress_enabled` says; without it tqdm is not imported, so a
+    run without a terminal starts sooner.
+    """
+    if not _progress_enabled(progress):
+        return _NoBar()
+    from tqdm.auto import tqdm
+
+    return tqdm(total=samples, unit="sample", desc=f"monte carlo ({name})", file=sys.stderr)
+
+
 def monte_carlo(samples: int, seed: int = 0, spread: float | None = None, *, data: Dataset,
                 controllers: Sequence[str] | str = COMPARED, scenario: str | Scenario = "nominal",
                 workers: int | None = None, chunk: int = DEFAULT_CHUNK, progress: bool | None = None,
@@ -739,11 +765,8 @@ def monte_carlo(samples: int, seed: int = 0, spread: float | None = None, *, dat
     nominal = data.plant
     table = data.controllers
     _check_step(nominal, spread, [table[n] for n in names], sc, dt)
-    from tqdm.auto import tqdm
-
     parts = []
-    with tqdm(total=samples, unit="sample", disable=not _progress_enabled(progress),
-              desc=f"monte carlo ({sc.name})", file=sys.stderr) as bar:
+    with _progress_bar(samples, sc.name, progress) as bar:
         for start in range(0, samples, chunk):
             stop = min(samples, start + chunk)
             parts.append(run_chunk(seed, start, stop, data=data, spread=spread, controllers=names,
@@ -937,8 +960,6 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float | None = No
     fn = functools.partial(_chunk_task, seed=seed, data=data, spread=spread, controllers=names,
                            scenario=sc, workers=workers if local else 1, dt=dt,
                            duration=duration)
-    from tqdm.auto import tqdm
-
     with contextlib.ExitStack() as stack:
         if not local and client is None:
             client = stack.enter_context(dist.connect(
@@ -948,9 +969,7 @@ def monte_carlo_csv(path, samples: int, seed: int = 0, spread: float | None = No
             ranges = dist.plan_chunks(samples, 1, chunk or DEFAULT_CHUNK)
         else:
             ranges = dist.plan_chunks(samples, dist.n_workers_of(client), chunk)
-        bar = stack.enter_context(tqdm(total=samples, unit="sample",
-                                       disable=not _progress_enabled(progress),
-                                       desc=f"monte carlo ({sc.name})", file=sys.stderr))
+        bar = stack.enter_context(_progress_bar(samples, sc.name, progress))
         parts = dist.map_ordered(fn, ranges, client=client, key="ptsmc-mc",
                                  on_done=lambda a, b: bar.update(b - a))
         stack.callback(parts.close)  # chunks in flight cancelled before the client closes
