@@ -481,7 +481,7 @@ def schematic_figure(plant: Plant, reference: Reference, q=None, title: str | No
 
 
 def paper_figure(number: int, result=None, *, data, seed: int = 0) -> Figure:
-    """Paper figure ``number`` (1-8, see :data:`PAPER_FIGURES`), its caption under it.
+    """Paper figure ``number`` (1-8, :data:`~ptsmc.figures.catalogue.PAPER_FIGURES`), captioned.
 
     Parameters
     ----------
@@ -548,7 +548,7 @@ def save_paper_figures(result, folder, *, data, numbers: Sequence[int] | None = 
     data : Dataset
         For Figs. 1 and 6 (see :func:`paper_figure`).
     numbers : sequence of int, optional
-        Figure numbers; default all of :data:`PAPER_FIGURES`.
+        Figure numbers; default all of :data:`~ptsmc.figures.catalogue.PAPER_FIGURES`.
     seed : int
         The batch's noise seed (Fig. 6).
     formats : sequence of {"png", "pdf", "svg"}
