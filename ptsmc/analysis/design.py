@@ -57,7 +57,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ptsmc._util.validate import check_complete, check_keys, instance, integer, pair, positive_float, table
+from ptsmc._util.validate import (
+    check_complete,
+    check_keys,
+    finite_vector,
+    instance,
+    integer,
+    pair,
+    positive_float,
+    table,
+)
 from ptsmc.analysis.theorem1 import reaching_lp
 from ptsmc.errors import DataError, InfeasibleError, InputError, InputTypeError, LMIInfeasible
 from ptsmc.problem.controllers import ProposedController, boundary_layer_gains
@@ -178,15 +187,13 @@ class DesignDefaults:
         for name in ("q2_points", "dq_points", "box_points"):
             s(self, name, integer(getattr(self, name), name, 2, 1001))
         s(self, "digits", integer(self.digits, "digits", 2, 17))
-        try:
-            grid = tuple(float(v) for v in self.kp_grid)
-        except (TypeError, ValueError):
-            raise InputTypeError(f"kp_grid must be a list of numbers >= 0, got {self.kp_grid!r}") \
-                from None
-        if not grid or not all(math.isfinite(v) and v >= 0 for v in grid):
+        grid = finite_vector(self.kp_grid, "kp_grid", "numbers >= 0")   # no strings, no bools
+        if np.ndim(self.kp_grid) != 1:
+            raise InputTypeError(f"kp_grid must be a list of numbers >= 0, got {self.kp_grid!r}")
+        if np.any(grid < 0):
             raise InputError(f"kp_grid must be a non-empty list of finite numbers >= 0, "
                              f"got {self.kp_grid!r}")
-        s(self, "kp_grid", grid)
+        s(self, "kp_grid", tuple(grid.tolist()))
         rt = float(self.gamma_rtol) if isinstance(self.gamma_rtol, int | float) and \
             not isinstance(self.gamma_rtol, bool) else math.nan
         if not 0.0 <= rt < 1.0:

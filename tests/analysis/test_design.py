@@ -487,6 +487,9 @@ def test_the_problem_and_the_grids_name_a_wrong_argument():
         dz.thinnest_phi(BASE, _problem(), DEFAULTS, "torque")
     with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers", "3")):
         dataclasses.replace(DEFAULTS, kp_grid=3)
+    for grid in (["0", "5"], [True, False], "05", [[0.0, 5.0]]):   # not read as numbers
+        with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers")):
+            dataclasses.replace(DEFAULTS, kp_grid=grid)
 
 
 def test_a_design_file_without_a_table_is_a_data_error(tmp_path):

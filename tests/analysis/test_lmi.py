@@ -446,6 +446,10 @@ def test_design_bad_grid(plant):
     with pytest.raises(InputError, match="keep must be >= 0"):
         lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
                                          kp_grid=(1.0,), keep=-1.0)
+    for grid in (("5",), (True,), "5"):   # strings and bools are not read as numbers
+        with pytest.raises(InputTypeError, match=mentions("kp_grid", "numbers")):
+            lmi_design.design_boundary_layer(LAW.h, LAW.c, LAW.phi, plant.inertia_bounds(),
+                                             kp_grid=grid, keep=5.0)
 
 
 def test_json_summary_shape():

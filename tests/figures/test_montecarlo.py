@@ -239,3 +239,6 @@ def test_robustness_map_names_a_wrong_argument(plant, scenarios):
         robustness_map(plant, "noise", [5.0], [55.0], **kw)
     with pytest.raises(InputTypeError, match=mentions("a 1-D sequence of numbers", "'fast'")):
         robustness_map(plant, scenarios["noise"], "fast", [55.0], **kw)
+    for grid in (["5"], [True], "5"):     # strings and bools are not read as numbers
+        with pytest.raises(InputTypeError, match=mentions("kp_values", "1-D sequence of numbers")):
+            robustness_map(plant, scenarios["noise"], grid, [55.0], **kw)

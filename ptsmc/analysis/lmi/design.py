@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ptsmc._util.validate import nonnegative_float, positive_float
+from ptsmc._util.validate import finite_vector, nonnegative_float, positive_float
 from ptsmc.analysis.lmi.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
 from ptsmc.analysis.lmi.verify import check_certificate, gamma_ceiling, hurwitz_check, schur_block
 from ptsmc.errors import InputError, InputTypeError
@@ -637,11 +637,8 @@ def design_boundary_layer(h, c, phi: float, bounds: InertiaBounds,
         Empty or invalid grid or keep, gamma_rtol outside [0, 1), or invalid h, c, phi, eps,
         solver.
     """
-    try:
-        grid = np.asarray(kp_grid, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"kp_grid must be a sequence of numbers, got {kp_grid!r}") from None
-    if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
+    grid = finite_vector(kp_grid, "kp_grid")   # no strings, no bools; not empty
+    if np.any(grid < 0):
         raise InputError(f"kp_grid must be a non-empty sequence of finite values >= 0, got {kp_grid!r}")
     keep = nonnegative_float(keep, "keep")
     if keep not in grid:

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ptsmc._util.validate import instance
-from ptsmc.errors import InputError, InputTypeError
+from ptsmc._util.validate import finite_array, instance
+from ptsmc.errors import InputError
 from ptsmc.problem.controllers import ProposedController
 from ptsmc.problem.plant import Plant
 from ptsmc.problem.scenario import Scenario
@@ -130,10 +130,7 @@ class RobustnessMap(MetricTable):
 
 
 def _grid(values, name: str) -> np.ndarray:
-    try:
-        a = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a 1-D sequence of numbers, got {values!r}") from None
+    a = finite_array(values, name, what="a 1-D sequence of numbers")   # no strings, no bools
     if a.ndim != 1 or a.size == 0:
         raise InputError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
     if not np.all(np.isfinite(a)) or np.any(a < 0):
