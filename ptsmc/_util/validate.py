@@ -26,6 +26,7 @@ __all__ = [
     "nonnegative_float",
     "pair",
     "as_joint_array",
+    "number_array",
     "finite_array",
     "square_matrix",
     "symmetric_matrix",
@@ -322,6 +323,44 @@ def as_joint_array(x: Any, name: str, *, allow_batch: bool = True) -> np.ndarray
     return arr
 
 
+def number_array(value: Any, name: str, what: str = "numbers") -> np.ndarray:
+    """Return ``value`` as a float array of its shape, refusing what is not numbers.
+
+    Python and numpy integers and floats, and arrays of them, are numbers; strings, bytes, bools,
+    None, ragged lists and other objects are not (``np.asarray(value, dtype=float)`` would read
+    ``"5"`` and ``True`` as numbers). NaN and inf pass: the caller checks finiteness, with its
+    own words, where it must. A float64 ndarray is returned as it is (not copied).
+
+    Parameters
+    ----------
+    value : array_like
+        A number or an array of numbers.
+    name : str
+        What the value is, for the error message.
+    what : str
+        What it must be, for the error message (e.g. ``"a 1-D array of numbers"``).
+
+    Returns
+    -------
+    ndarray of float
+        The shape of ``value``.
+
+    Raises
+    ------
+    InputTypeError
+        Not numbers: "NAME must be WHAT, got VALUE".
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value  # the common case: nothing to convert
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # a ragged list
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":  # strings, bytes, bools, None, objects
+        raise InputTypeError(f"{name} must be {what}, got {_short(value)}")
+    return raw.astype(float, copy=False)
+
+
 def finite_array(x: Any, name: str, *, what: str = "a finite number or array",
                  max_ndim: int | None = None) -> np.ndarray:
     """Return ``x`` as a float array with finite entries (times, angles: any shape).
@@ -348,16 +387,7 @@ def finite_array(x: Any, name: str, *, what: str = "a finite number or array",
     InputError
         More than ``max_ndim`` dimensions, or an entry NaN or infinite.
     """
-    if type(x) is np.ndarray and x.dtype == np.float64:
-        arr = x  # the common case: nothing to convert
-    else:
-        try:
-            raw = np.asarray(x)
-        except (TypeError, ValueError):  # a ragged list
-            raw = None
-        if raw is None or raw.dtype.kind not in "iuf":
-            raise InputTypeError(f"{name} must be {what}, got {_short(x)}")
-        arr = raw.astype(float, copy=False)
+    arr = number_array(x, name, what)
     if max_ndim is not None and arr.ndim > max_ndim:
         raise InputError(f"{name} must be {what}, got shape {arr.shape}")
     if not np.isfinite(arr).all():
@@ -380,11 +410,15 @@ def square_matrix(A: Any, name: str, n: int | None = None) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n, n)
+
+    Raises
+    ------
+    InputTypeError
+        Not numbers (strings, bools, None, a ragged list).
+    InputError
+        Not square, not of size ``n``, or an entry NaN or infinite.
     """
-    try:
-        arr = np.asarray(A, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a real numeric matrix") from None
+    arr = number_array(A, name, "a real numeric matrix")
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
         raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
     if n is not None and arr.shape[0] != n:

@@ -230,6 +230,28 @@ def test_finite_vector_refuses_what_is_not_numbers(bad):
 def test_square_matrix_refuses_a_non_numeric_matrix():
     with pytest.raises(InputTypeError, match=mentions("A", "real numeric matrix")):
         validate.square_matrix([["a", "b"], ["c", "d"]], "A")
+    for bad in ([["1", "0"], ["0", "1"]], [[True, False], [False, True]]):
+        with pytest.raises(InputTypeError, match=mentions("A", "real numeric matrix", repr(bad))):
+            validate.square_matrix(bad, "A")
+
+
+def test_number_array_keeps_the_shape_and_lets_nan_and_inf_through():
+    x = np.array([[0.5, np.nan], [np.inf, -1.0]])
+    assert validate.number_array(x, "t") is x                        # not copied
+    assert validate.number_array(3, "t").shape == ()
+    out = validate.number_array(np.arange(6, dtype=np.int32).reshape(2, 3), "t")
+    assert out.dtype == np.float64 and out.tolist() == [[0, 1, 2], [3, 4, 5]]
+    assert validate.number_array(np.float32(0.25), "t").tolist() == 0.25
+    assert validate.number_array([1, 2.5], "t").tolist() == [1.0, 2.5]
+
+
+@pytest.mark.parametrize("bad", ["5", b"5", ["1", "2"], True, [True, False], np.bool_(True), None,
+                                 [[1.0], [2.0, 3.0]], [1.0, None], 1j],
+                         ids=["str", "bytes", "str-items", "bool", "bools", "numpy-bool", "None",
+                              "ragged", "None-item", "complex"])
+def test_number_array_refuses_what_is_not_numbers(bad):
+    with pytest.raises(InputTypeError, match=mentions("t", "a 1-D array of numbers", repr(bad))):
+        validate.number_array(bad, "t", "a 1-D array of numbers")
 
 
 def test_instance_returns_the_value_or_names_the_argument_and_both_types():
