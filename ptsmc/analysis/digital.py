@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ptsmc._util.validate import finite_vector, instance, positive_float
+from ptsmc._util.validate import finite_vector, instance, number_array, positive_float
 from ptsmc.errors import InfeasibleError, InputError, InputTypeError
 from ptsmc.problem.controllers import Controller, ProposedController
 from ptsmc.problem.linear import Q2_GRID, linear_loop, linearised_arm, zoh
@@ -280,10 +280,17 @@ def spectral_radii(plant: Plant, controller: Controller, periods, delay: int = 0
     -------
     ndarray, shape (P, Q)
         Per period and angle.
+
+    Raises
+    ------
+    InputTypeError
+        ``periods`` not numbers (a string, a bool, None), or a wrong plant or controller.
+    InputError
+        A period not positive and finite, an empty grid, or a delay other than 0 or 1.
     """
     plant, controller, delay = _plant(plant), _controller(controller), _delay(delay)
     grid = finite_vector(q2_grid, "q2_grid", "angles [rad]")
-    T = np.asarray(periods, dtype=float).reshape(-1)
+    T = number_array(periods, "periods", "numbers (sample periods [s])").reshape(-1)
     if T.size == 0 or not np.all(np.isfinite(T)) or np.any(T <= 0):
         raise InputError(f"periods must be positive finite sample periods [s], got {T.tolist()}")
     K = _gains(controller, grid)
@@ -615,8 +622,15 @@ def saturation_describing_function(amplitude) -> np.ndarray:
     -------
     ndarray
         N(a), in (0, 1].
+
+    Raises
+    ------
+    InputTypeError
+        ``amplitude`` not numbers (a string, a bool, None).
+    InputError
+        An amplitude not positive and finite.
     """
-    a = np.asarray(amplitude, dtype=float)
+    a = number_array(amplitude, "amplitude", "a number or an array of numbers")
     if not np.all(np.isfinite(a)) or np.any(a <= 0):
         raise InputError(f"amplitude must be positive and finite, got {a.tolist()}")
     r = np.minimum(1.0, 1.0 / a)
@@ -699,8 +713,17 @@ def oscillation(t, y, t_from: float | None = None) -> dict[str, float]:
     -------
     dict
         ``amplitude`` (unit of y), ``frequency`` [Hz] (FFT peak), ``frequency_crossings`` [Hz].
+
+    Raises
+    ------
+    InputTypeError
+        ``t`` or ``y`` not numbers (a string, a bool, None).
+    InputError
+        Not 1-D of equal length >= 8, not finite, ``t`` not uniformly spaced, or fewer than 8
+        samples after ``t_from``.
     """
-    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    t = number_array(t, "t", "a 1-D array of numbers (times [s])")
+    y = number_array(y, "y", "a 1-D array of numbers")
     if t.ndim != 1 or y.shape != t.shape or t.size < 8:
         raise InputError(f"t and y must be 1-D of equal length >= 8, got {t.shape} and {y.shape}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):

@@ -558,6 +558,17 @@ def test_every_study_names_a_wrong_argument(plant, controllers, scenarios):
         dg.spectral_radii(plant, p, [1e-3, -1.0])
     with pytest.raises(InputError, match=mentions("t and y", "finite")):
         dg.oscillation(np.arange(10) * 1e-3, np.r_[np.zeros(9), np.nan])
+    for bad in ("5", ["1e-3", "2e-3"], True, [True, False]):   # strings and bools are not numbers
+        with pytest.raises(InputTypeError, match=mentions("periods", "numbers", repr(bad))):
+            dg.spectral_radii(plant, p, bad)
+        with pytest.raises(InputTypeError, match=mentions("amplitude", "numbers", repr(bad))):
+            dg.saturation_describing_function(bad)
+    t = np.arange(10) * 1e-3
+    for bad in (t.astype(str), [True] * 10, None):
+        with pytest.raises(InputTypeError, match=mentions("t", "numbers")):
+            dg.oscillation(bad, t)
+        with pytest.raises(InputTypeError, match=mentions("y", "numbers")):
+            dg.oscillation(t, bad)
     with pytest.raises(InputTypeError, match=mentions("scenario", "Scenario", "str")):
         dg.sampled("nominal", 1e-3)
     with pytest.raises(InputError, match=mentions("unknown Scenario field", "sample_rate")):
