@@ -473,6 +473,15 @@ def test_sweep_and_compare_bad_input(call, match):
         call()
 
 
+@pytest.mark.parametrize("bad", ["5", ["1", "2"], True, [True, False]],
+                         ids=["str", "str-items", "bool", "bools"])
+def test_gain_sweep_refuses_strings_and_bools(bad):
+    for grids, name in (((bad, [55.0]), "kp_values"), (([5.0], bad), "h_values"),
+                        (([5.0], [55.0], bad), "phi_values")):
+        with pytest.raises(InputTypeError, match=mentions(name, "numbers", repr(bad))):
+            gain_sweep(*grids)
+
+
 def test_cli_checks_the_csv_path_before_running(tmp_path, capsys):
     assert main(["montecarlo", "--samples", "2", "--seed", "0", "--csv", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

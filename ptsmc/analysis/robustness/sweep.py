@@ -17,6 +17,7 @@ from ptsmc._util.validate import (
     check_keys,
     check_steps,
     integer,
+    number_array,
     pair,
     positive_float,
 )
@@ -75,11 +76,7 @@ class GainSweep(MetricTable):
 
 
 def _values(v, name) -> np.ndarray:
-    try:
-        a = np.atleast_1d(np.asarray(v, dtype=float))
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a non-empty 1-D sequence of numbers, got {v!r}") \
-            from None
+    a = np.atleast_1d(number_array(v, name, "a non-empty 1-D sequence of numbers"))
     if a.ndim != 1 or a.size == 0:
         raise InputError(f"{name} must be a non-empty 1-D sequence, got shape {a.shape}")
     if not np.all(np.isfinite(a)) or np.any(a < 0):
@@ -133,8 +130,8 @@ def gain_sweep(kp_values, h_values, phi_values=None, *, data: Dataset, c=None,
     Raises
     ------
     InputTypeError, InputError
-        Bad grids, unknown scenario, or a grid point whose stiffness h/phi needs a smaller dt
-        (the message names the row).
+        Bad grids (a string or a bool is not a number: InputTypeError), unknown scenario, or
+        a grid point whose stiffness h/phi needs a smaller dt (the message names the row).
     """
     law = check_dataset(data).controller("proposed")
     kp = _values(kp_values, "kp_values")
