@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ptsmc._util.validate import instance, integer, pair, positive_float
+from ptsmc._util.validate import instance, integer, number_array, pair, positive_float
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.plant import InertiaBounds, Plant
 from ptsmc.problem.reference import Reference
@@ -79,8 +79,8 @@ def _arrays(names_values, allow_same=True):
     out = []
     for name, val in names_values:
         try:
-            arr = np.asarray(val, dtype=float)
-        except (TypeError, ValueError):
+            arr = number_array(val, name)
+        except InputTypeError:  # a string, a bool, None, a ragged list
             raise InputTypeError(f"{name} must be a numeric array of shape (T, 2) or (N, T, 2), "
                                  f"got {type(val).__name__}") from None
         if arr.ndim not in (1, 2, 3) or arr.shape[-1] != 2:
@@ -139,6 +139,13 @@ def condition18_rhs(q, dq, ddq, ddqd, e, de, *, plant: Plant, kp, c,
     -------
     ndarray, same shape as ``q``
         Per sample and joint: h_i must exceed this value [N m].
+
+    Raises
+    ------
+    InputTypeError
+        An array that is not numbers (a string, a bool, None), or a wrong plant or bounds.
+    InputError
+        Arrays of other shapes, non-finite, or a gain out of range.
     """
     b = _bounds(plant, bounds)
     shape, (q, dq, ddq, ddqd, e, de) = _arrays(
@@ -203,6 +210,11 @@ def condition18_trajectory(q, dq, ddq, qd, dqd, ddqd, *, h, kp, c, plant: Plant,
     Returns
     -------
     Condition18Result
+
+    Raises
+    ------
+    InputTypeError, InputError
+        As :func:`condition18_rhs` (an array of strings or bools is an InputTypeError).
     """
     shape, _ = _arrays([("q", q), ("dq", dq), ("ddq", ddq), ("qd", qd), ("dqd", dqd),
                         ("ddqd", ddqd)])
@@ -361,9 +373,16 @@ def coupling_radius(plant: Plant, q2, *, bounds: InertiaBounds | None = None) ->
     -------
     dict
         ``q2`` (S,), ``exact`` (S,), ``paper`` (S,) spectral radii, ``closed_form`` (S,).
+
+    Raises
+    ------
+    InputTypeError
+        ``q2`` not numbers (a string, a bool, None), or a wrong plant or bounds.
+    InputError
+        ``q2`` not a finite 1-D array, or bounds with m11^- or m22^- <= 0.
     """
     b = _bounds(plant, bounds)
-    q2 = np.atleast_1d(np.asarray(q2, dtype=float))
+    q2 = np.atleast_1d(number_array(q2, "q2", "a 1-D array of numbers [rad]"))
     if q2.ndim != 1 or not np.all(np.isfinite(q2)):
         raise InputError(f"q2 must be a finite 1-D array [rad], got shape {q2.shape}")
     qq = np.stack([np.zeros_like(q2), q2], -1)
@@ -443,9 +462,16 @@ def equal_gain_coefficients(plant: Plant, q2) -> np.ndarray:
     -------
     ndarray, shape (S, 2)
         ``(W11 - |W12|, W22 - |W21|)`` [1/(kg m^2)].
+
+    Raises
+    ------
+    InputTypeError
+        ``q2`` not numbers (a string, a bool, None), or ``plant`` not a Plant.
+    InputError
+        ``q2`` not a finite 1-D array.
     """
     _bounds(plant, None)
-    q2 = np.atleast_1d(np.asarray(q2, dtype=float))
+    q2 = np.atleast_1d(number_array(q2, "q2", "a 1-D array of numbers [rad]"))
     if q2.ndim != 1 or not np.all(np.isfinite(q2)):
         raise InputError(f"q2 must be a finite 1-D array [rad], got shape {q2.shape}")
     W = np.linalg.inv(plant.mass_matrix(np.stack([np.zeros_like(q2), q2], -1)))
@@ -473,11 +499,18 @@ def least_reaching_gain(M, a) -> np.ndarray:
     -------
     ndarray, shape (2,)
         The least h [N m]; ``inf`` if the LP is infeasible (never for positive definite M).
+
+    Raises
+    ------
+    InputTypeError
+        ``M`` or ``a`` not numbers (a string, a bool, None, a ragged list).
+    InputError
+        Shapes that do not fit, non-finite entries, or an M not positive definite.
     """
     from scipy.optimize import linprog
 
-    M = np.asarray(M, dtype=float)
-    a = np.asarray(a, dtype=float)
+    M = number_array(M, "M", "an array of numbers of shape (S, 2, 2)")
+    a = number_array(a, "a", "an array of numbers of shape (S, 2)")
     if M.ndim != 3 or M.shape[1:] != (2, 2) or a.shape != (M.shape[0], 2):
         raise InputError(f"M must have shape (S, 2, 2) and a shape (S, 2), got {M.shape}, {a.shape}")
     if not (np.all(np.isfinite(M)) and np.all(np.isfinite(a))):
@@ -657,6 +690,13 @@ def sliding_derivative(e, de, dde, c) -> tuple[np.ndarray, np.ndarray, np.ndarra
     Returns
     -------
     s, sdot, vdot : ndarray, same shape
+
+    Raises
+    ------
+    InputTypeError
+        An array that is not numbers (a string, a bool, None).
+    InputError
+        Arrays of other shapes, non-finite, or a slope c not > 0.
     """
     shape, (e, de, dde) = _arrays([("e", e), ("de", de), ("dde", dde)])
     c = np.array(pair(c, "c", positive=True))
@@ -702,6 +742,11 @@ def reaching_check(e, de, dde, c, phi: float) -> ReachingCheck:
     -------
     ReachingCheck
         NaN entries where a joint has no sample outside the layer (nothing to check).
+
+    Raises
+    ------
+    InputTypeError, InputError
+        As :func:`sliding_derivative`, or ``phi`` not a number > 0.
     """
     phi = positive_float(phi, "phi")
     s, _, vd = sliding_derivative(e, de, dde, c)
@@ -732,10 +777,17 @@ def reaching_time(t, s, phi: float) -> np.ndarray:
     -------
     ndarray, shape (2,)
         ``inf`` for a joint that never enters the layer.
+
+    Raises
+    ------
+    InputTypeError
+        ``t`` or ``s`` not numbers (a string, a bool, None), or ``phi`` not a number.
+    InputError
+        ``phi`` not > 0.
     """
     phi = positive_float(phi, "phi")
-    t = np.asarray(t, float)
-    s = np.asarray(s, float).reshape(t.size, -1)
+    t = number_array(t, "t", "an array of numbers (times [s])")
+    s = number_array(s, "s", "an array of numbers [rad/s]").reshape(t.size, -1)
     inside = np.abs(s) <= phi
     return np.array([t[np.argmax(inside[:, j])] if inside[:, j].any() else np.inf
                      for j in range(s.shape[1])])

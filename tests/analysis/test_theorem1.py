@@ -344,6 +344,31 @@ def test_bounds_and_arrays_name_a_wrong_argument(plant):
     state = {k: np.zeros((3, 2)) for k in ("q", "dq", "ddq", "ddqd", "e", "de")}
     with pytest.raises(InputTypeError, match=mentions("q", "numeric array", "str")):
         th.condition18_rhs(**{**state, "q": "abc"}, plant=plant, kp=(5, 5), c=(5, 5))
+    for bad, got in (("5", "str"), ([["1", "2"]], "list"), (True, "bool"), ([[True, False]], "list"),
+                     (np.zeros((3, 2), bool), "ndarray")):   # strings and bools are not numbers
+        with pytest.raises(InputTypeError, match=mentions("q", "numeric array", got)):
+            th.condition18_rhs(**{**state, "q": bad}, plant=plant, kp=(5, 5), c=(5, 5))
+        with pytest.raises(InputTypeError, match=mentions("dde", "numeric array", got)):
+            th.reaching_check(state["e"], state["de"], bad, (5, 5), 0.1)
+        with pytest.raises(InputTypeError, match=mentions("ddqd", "numeric array", got)):
+            th.condition18_trajectory(*[state["q"]] * 5, bad, h=(1, 1), kp=(5, 5), c=(5, 5),
+                                      plant=plant)
+    for bad in ("5", ["0.1", "0.2"], True, [True, False]):
+        with pytest.raises(InputTypeError, match=mentions("q2", "numbers", repr(bad))):
+            th.coupling_radius(plant, bad)
+        with pytest.raises(InputTypeError, match=mentions("q2", "numbers", repr(bad))):
+            th.equal_gain_coefficients(plant, bad)
+        with pytest.raises(InputTypeError, match=mentions("t", "numbers", repr(bad))):
+            th.reaching_time(bad, np.zeros((2, 2)), 0.1)
+        with pytest.raises(InputTypeError, match=mentions("s", "numbers", repr(bad))):
+            th.reaching_time([0.0, 0.1], bad, 0.1)
+    M, a = [[[1.0, 0.0], [0.0, 1.0]]], [[1.0, 1.0]]
+    for bad in ([[["1", "0"], ["0", "1"]]], [[[True, False], [False, True]]], "5", None):
+        with pytest.raises(InputTypeError, match=mentions("M", "numbers", repr(bad))):
+            th.least_reaching_gain(bad, a)
+    for bad in ([["1", "1"]], [[True, True]], "5", None):
+        with pytest.raises(InputTypeError, match=mentions("a", "numbers", repr(bad))):
+            th.least_reaching_gain(M, bad)
     with pytest.raises(InputError, match=mentions("dq", "like q", "(4, 2)")):
         th.condition18_rhs(**{**state, "dq": np.zeros((4, 2))}, plant=plant, kp=(5, 5), c=(5, 5))
 
