@@ -26,7 +26,7 @@ import math
 import numpy as np
 from scipy.linalg import expm
 
-from ptsmc._util.validate import instance
+from ptsmc._util.validate import instance, number_array
 from ptsmc.errors import InputError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.plant import Plant
@@ -59,6 +59,8 @@ def closed_loop_matrix(M, K, D) -> np.ndarray:
 
     Raises
     ------
+    InputTypeError
+        A matrix that is not numbers (a string, a bool, None, a ragged list).
     InputError
         Shapes that do not fit, or non-finite entries.
     """
@@ -90,6 +92,8 @@ def input_matrix(M) -> np.ndarray:
 
     Raises
     ------
+    InputTypeError
+        ``M`` not numbers (a string, a bool, None, a ragged list).
     InputError
         A shape other than (..., 2, 2), or non-finite entries.
     """
@@ -187,11 +191,13 @@ def zoh(A, B, period) -> tuple[np.ndarray, np.ndarray]:
 
     Raises
     ------
+    InputTypeError
+        ``A``, ``B`` or ``period`` not numbers (a string, a bool, None, a ragged list).
     InputError
         Shapes that do not fit, non-finite entries, or a period that is not positive and finite.
     """
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
+    A = number_array(A, "A", "an array of numbers of shape (..., n, n)")
+    B = number_array(B, "B", "an array of numbers of shape (..., n, m)")
     if A.ndim < 2 or A.shape[-1] != A.shape[-2]:
         raise InputError(f"A must have shape (..., n, n), got {A.shape}")
     n = A.shape[-1]
@@ -199,7 +205,7 @@ def zoh(A, B, period) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"B must have shape (..., {n}, m) like A {A.shape}, got {B.shape}")
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
         raise InputError("A and B must be finite")
-    T = np.asarray(period, dtype=float)
+    T = number_array(period, "period", "a number or an array of numbers [s]")
     if not (np.all(np.isfinite(T)) and np.all(T > 0)):
         raise InputError(f"period must be positive and finite [s], got {T.tolist()}")
     shape = np.broadcast_shapes(A.shape[:-2], B.shape[:-2], T.shape)
@@ -213,7 +219,7 @@ def zoh(A, B, period) -> tuple[np.ndarray, np.ndarray]:
 
 def _matrices(a, name: str) -> np.ndarray:
     """Return ``a`` as float matrices of shape (..., 2, 2); a shape (2,) is a diagonal."""
-    a = np.asarray(a, dtype=float)
+    a = number_array(a, name, "an array of numbers of shape (..., 2, 2) or (2,)")
     a = np.diag(a) if a.shape == (2,) else a
     if a.ndim < 2 or a.shape[-2:] != (2, 2):
         raise InputError(f"{name} must have shape (..., 2, 2), got {a.shape}")

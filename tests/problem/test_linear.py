@@ -12,7 +12,7 @@ import math
 import control as ct
 import numpy as np
 import pytest
-from helpers import plant_with
+from helpers import mentions, plant_with
 
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.linear import (
@@ -150,6 +150,20 @@ def test_zoh_batches_over_matrices_and_periods(plant):
 def test_zoh_rejects_bad_input(args, match):
     with pytest.raises(InputError, match=match):
         zoh(*args)
+
+
+@pytest.mark.parametrize("bad", ["5", [["1", "0"], ["0", "1"]], True, [[True, False], [False, True]],
+                                 None], ids=["str", "str-items", "bool", "bools", "None"])
+def test_linear_matrices_refuse_strings_and_bools(bad):
+    A, B = np.eye(2), np.ones((2, 1))
+    for args, name in (((bad, B, 1e-3), "A"), ((A, bad, 1e-3), "B"), ((A, B, bad), "period")):
+        with pytest.raises(InputTypeError, match=mentions(name, "numbers", repr(bad))):
+            zoh(*args)
+    for args, name in (((bad, A, A), "M"), ((A, bad, A), "K"), ((A, A, bad), "D")):
+        with pytest.raises(InputTypeError, match=mentions(name, "numbers", repr(bad))):
+            closed_loop_matrix(*args)
+    with pytest.raises(InputTypeError, match=mentions("M", "numbers", repr(bad))):
+        input_matrix(bad)
 
 
 @pytest.mark.parametrize("call, err, match", [
