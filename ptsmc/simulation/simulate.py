@@ -40,6 +40,7 @@ from ptsmc._util.validate import (
     instance,
     integer,
     nonnegative_int,
+    number_array,
     pair,
     positive_float,
 )
@@ -390,11 +391,11 @@ ARM_FIELDS = PLANT_TOML_FIELDS
 def _arm_table(arms, name: str = "arms") -> np.ndarray:
     """Return ``arms`` as a float array of shape (A, 9), A >= 1; its values unchecked.
 
-    A float array is not copied, so that a batch too large is refused before any copy.
+    A float64 array is not copied, so that a batch too large is refused before any copy.
     """
     try:
-        a = np.asarray(arms, dtype=float)
-    except (TypeError, ValueError):
+        a = number_array(arms, name)
+    except InputTypeError:  # a string, a bool, None, a ragged list
         raise InputTypeError(f"{name} must be an array of numbers of shape (A, "
                              f"{len(ARM_FIELDS)}), got {type(arms).__name__}") from None
     if a.ndim != 2 or a.shape[1] != len(ARM_FIELDS) or a.shape[0] == 0:
@@ -422,7 +423,7 @@ def check_arms(arms, name: str = "arms") -> np.ndarray:
     Raises
     ------
     InputTypeError
-        Not numbers.
+        Not numbers (a string, a bool, None, a ragged list).
     InputError
         Wrong shape, a value out of its range (the message names the arm, the field and the
         value), or an arm whose inertia matrix M(q) overflows or is not positive definite.
@@ -495,7 +496,8 @@ def simulate_arms(arms, controllers, scenario: Scenario, *, noise_streams=None,
     Raises
     ------
     InputTypeError, InputError
-        Bad arms, controllers, scenario or noise streams; other arguments as :func:`simulate`.
+        Bad arms (strings or bools: InputTypeError), controllers, scenario or noise streams;
+        other arguments as :func:`simulate`.
     DataError
         ``q0`` or ``dq0`` outside the plausibility bounds.
     SimulationError

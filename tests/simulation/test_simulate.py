@@ -474,6 +474,9 @@ def test_simulate_arms_names_the_exploding_row(plant, controllers, scenarios):
 
 @pytest.mark.parametrize("arms, kw, exc, facts", [
     ("arm", {}, InputTypeError, ("arms", "array of numbers", "(A, 9)", "str")),
+    ([["1"] * 9], {}, InputTypeError, ("arms", "array of numbers", "(A, 9)", "list")),
+    (np.ones((1, 9), bool), {}, InputTypeError, ("arms", "array of numbers", "(A, 9)", "ndarray")),
+    (True, {}, InputTypeError, ("arms", "array of numbers", "(A, 9)", "bool")),
     (np.ones((2, 8)), {}, InputError,
      ("arms", "(A, 9)", "m1, m2, L1, L2, v1, v2, p1, p2, gravity", "(2, 8)")),
     (np.ones((0, 9)), {}, InputError, ("arms", "A >= 1", "(0, 9)")),
@@ -494,8 +497,9 @@ def test_simulate_arms_names_the_exploding_row(plant, controllers, scenarios):
                                                              "'ignore'")),
     (np.ones((1, 9)), {"dt": 3e-4, "duration": 1.0}, InputError, ("duration (1.0 s)",
                                                                   "whole number of steps")),
-], ids=["type", "columns", "empty", "mass", "gravity", "nan", "overflow", "no-laws", "law-type",
-        "scenario", "streams-shape", "streams-negative", "streams-float", "on-failure", "steps"])
+], ids=["type", "str-items", "bools", "bool", "columns", "empty", "mass", "gravity", "nan",
+        "overflow", "no-laws", "law-type", "scenario", "streams-shape", "streams-negative",
+        "streams-float", "on-failure", "steps"])
 def test_simulate_arms_rejects_bad_input(controllers, scenarios, arms, kw, exc, facts):
     args = {"controllers": [controllers["zero"]], "scenario": scenarios["nominal"], **kw}
     with pytest.raises(exc, match=mentions(*facts)):
