@@ -35,6 +35,7 @@ import numpy as np
 
 from ptsmc._util.csvfile import float_g, write_csv
 from ptsmc._util.validate import joint as check_joint
+from ptsmc._util.validate import number_array
 from ptsmc.errors import InputError
 
 __all__ = ["METRIC_NAMES", "METRIC_UNITS", "METRIC_UNIT", "METRIC_LABELS", "metric_axis_label", "N_METRICS",
@@ -110,12 +111,14 @@ def trajectory_metrics(t, e, tau, transient: float) -> np.ndarray:
 
     Raises
     ------
+    InputTypeError
+        ``t``, ``e`` or ``tau`` not numbers (a string, a bool, None, a ragged list).
     InputError
         Shapes that do not fit, or a grid that does not start at 0 and increase.
     """
-    t = np.asarray(t, dtype=float)
-    e = np.asarray(e, dtype=float)
-    tau = np.asarray(tau, dtype=float)
+    t = number_array(t, "t", "a 1-D array of numbers (times [s])")
+    e = number_array(e, "e", "an array of numbers of shape (..., K + 1, 2)")
+    tau = number_array(tau, "tau", "an array of numbers of shape (..., K + 1, 2)")
     if t.ndim != 1 or t.size < 2 or t[0] != 0.0 or not np.all(np.diff(t) > 0):
         raise InputError(f"t must be an increasing grid from 0 with at least two points, got "
                          f"shape {t.shape}")

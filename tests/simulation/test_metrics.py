@@ -13,9 +13,9 @@ import math
 
 import numpy as np
 import pytest
-from helpers import reference_with
+from helpers import mentions, reference_with
 
-from ptsmc.errors import InputError
+from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import CONTROLLER_NAMES
 from ptsmc.simulation.metrics import (
     METRIC_NAMES,
@@ -119,6 +119,15 @@ def test_the_definition_by_hand():
 def test_the_definition_rejects_bad_input(args, match):
     with pytest.raises(InputError, match=match):
         trajectory_metrics(*args)
+
+
+@pytest.mark.parametrize("bad", ["5", [["1", "2"], ["3", "4"]], True, [[True, False], [False, True]],
+                                 None], ids=["str", "str-items", "bool", "bools", "None"])
+def test_the_definition_refuses_strings_and_bools(bad):
+    t, x = np.array([0.0, 0.1]), np.zeros((2, 2))
+    for args, name in (((bad, x, x), "t"), ((t, bad, x), "e"), ((t, x, bad), "tau")):
+        with pytest.raises(InputTypeError, match=mentions(name, "numbers", repr(bad))):
+            trajectory_metrics(*args, 0.0)
 
 
 def _every_law_in_every_scenario(plant, dataset, scenarios):
