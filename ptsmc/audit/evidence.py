@@ -19,6 +19,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ptsmc._util.validate import number_array
 from ptsmc.audit.ledger import Evidence, RunView, Thresholds
 from ptsmc.errors import InputError, InputTypeError
 from ptsmc.problem.controllers import COMPARED, PDSMCController, ProposedController
@@ -68,10 +69,12 @@ def filtered_variation(tau, dt: float, bandwidth: float) -> np.ndarray:
 
     Raises
     ------
+    InputTypeError
+        ``tau`` not numbers (a string, a bool, None, a ragged list).
     InputError
         A bad shape, a non-finite torque, or ``dt`` / ``bandwidth`` not a finite number > 0.
     """
-    tau = np.asarray(tau, dtype=float)
+    tau = number_array(tau, "tau", "an array of numbers of shape (..., K + 1, 2)")
     if tau.ndim < 2 or tau.shape[-1] != 2 or tau.shape[-2] < 2:
         raise InputError(f"tau must have shape (..., K + 1, 2) with K >= 1, got {tau.shape}")
     if not np.all(np.isfinite(tau)):

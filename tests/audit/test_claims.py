@@ -466,6 +466,9 @@ def test_filtered_variation_bad_input():
         evidence.filtered_variation(np.zeros((3, 2)), 1e-3, 0.0)
     with pytest.raises(InputError, match="tau must be finite"):
         evidence.filtered_variation(np.full((3, 2), np.nan), 1e-3, 50.0)
+    for bad in ("5", [["1", "2"], ["3", "4"]], True, [[True, False], [False, True]], None):
+        with pytest.raises(InputTypeError, match=mentions("tau", "numbers", repr(bad))):
+            evidence.filtered_variation(bad, 1e-3, 50.0)
 
 
 def test_recovery_time():
