@@ -560,3 +560,14 @@ def test_the_lmi_builders_name_a_wrong_argument():
         verify.hinf_norm(-np.eye(2), None, "x")
     with pytest.raises(InputError, match=mentions("W", "finite")):
         verify.hinf_norm(-np.eye(2), None, np.array([[np.inf, 1.0]]))
+    for bad in ("5", [["1", "0"], ["0", "1"]], True, [[True, False], [False, True]]):
+        with pytest.raises(InputTypeError, match=mentions("B", "numeric matrix", repr(bad))):
+            verify.hinf_norm(-np.eye(2), bad)
+        with pytest.raises(InputTypeError, match=mentions("W", "numeric matrix", repr(bad))):
+            verify.hinf_norm(-np.eye(2), None, bad)
+        with pytest.raises(InputTypeError, match=mentions("A", "numeric matrix", repr(bad))):
+            verify.hinf_norm(bad)
+        with pytest.raises(InputTypeError, match=mentions("P", "numeric matrix", repr(bad))):
+            verify.gamma_bound(bad, np.eye(2))
+        with pytest.raises(InputTypeError, match=mentions("M", "numbers", repr(bad))):
+            lmi_design.closed_loop_A(bad, (5, 5), (55, 55), (5, 5), 0.05)

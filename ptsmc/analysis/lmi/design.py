@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import picos as pc
 
-from ptsmc._util.validate import finite_vector, nonnegative_float, positive_float
+from ptsmc._util.validate import finite_vector, nonnegative_float, number_array, positive_float
 from ptsmc.analysis.lmi.sdp import LMIInfeasible, check_eps, check_solver, gain_pair, solve, variable_value
 from ptsmc.analysis.lmi.verify import check_certificate, gamma_ceiling, hurwitz_check, schur_block
 from ptsmc.errors import InputError, InputTypeError
@@ -224,9 +224,16 @@ def closed_loop_A(M, kp, h, c, phi) -> np.ndarray:
     Returns
     -------
     ndarray, shape (4, 4) or (V, 4, 4)
+
+    Raises
+    ------
+    InputTypeError
+        ``M`` not numbers (a string, a bool, None, a ragged list).
+    InputError
+        ``M`` of another shape, or gains out of range.
     """
     _, Kt, Kd = boundary_layer_matrices(kp, h, c, phi)
-    M = np.asarray(M, dtype=float)
+    M = number_array(M, "M", "an array of numbers of shape (2, 2) or (V, 2, 2)")
     if M.shape[-2:] != (2, 2) or M.ndim not in (2, 3):
         raise InputError(f"M must have shape (2, 2) or (V, 2, 2), got {M.shape}")
     return closed_loop_matrix(M, Kt, Kd)

@@ -25,7 +25,13 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ptsmc._util.validate import integer, positive_float, square_matrix, symmetric_matrix
+from ptsmc._util.validate import (
+    integer,
+    number_array,
+    positive_float,
+    square_matrix,
+    symmetric_matrix,
+)
 from ptsmc.errors import InputError, InputTypeError, SolverError
 from ptsmc.problem.controllers import boundary_layer_gains
 from ptsmc.problem.linear import closed_loop_matrix
@@ -218,6 +224,8 @@ def gamma_bound(P, Q) -> float:
 
     Raises
     ------
+    InputTypeError
+        ``P`` or ``Q`` not numbers (a string, a bool, None, a ragged list).
     InputError
         Not symmetric, not positive definite, NaN, or mismatched sizes.
     """
@@ -235,10 +243,7 @@ def _channel(B, n: int, name: str = "B") -> np.ndarray:
     """Input matrix ``B`` (n x m, default the identity) as a finite float array."""
     if B is None:
         return np.eye(n)
-    try:
-        arr = np.asarray(B, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a real numeric matrix, got {B!r}") from None
+    arr = number_array(B, name, "a real numeric matrix")
     if arr.ndim != 2 or arr.shape[0] != n or arr.shape[1] == 0:
         raise InputError(f"{name} must have shape ({n}, m) with m >= 1, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -250,10 +255,7 @@ def _output(W, n: int) -> np.ndarray:
     """State weighting ``W`` (p x n, default the identity) as a finite float array."""
     if W is None:
         return np.eye(n)
-    try:
-        arr = np.asarray(W, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"W must be a real numeric matrix, got {W!r}") from None
+    arr = number_array(W, "W", "a real numeric matrix")
     if arr.ndim != 2 or arr.shape[1] != n or arr.shape[0] == 0:
         raise InputError(f"W must have shape (p, {n}) with p >= 1, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -318,6 +320,8 @@ def hinf_norm(A, B=None, W=None, rtol: float = 1e-9, max_iter: int = 60) -> Hinf
 
     Raises
     ------
+    InputTypeError
+        ``A``, ``B`` or ``W`` not numbers (a string, a bool, None, a ragged list).
     InputError
         ``A`` not Hurwitz, bad shapes, non-finite input, or no convergence in ``max_iter``.
     """
