@@ -37,7 +37,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ptsmc._util.validate import check_steps, nonnegative_int, pair, positive_float
+from ptsmc._util.validate import check_steps, nonnegative_int, number_array, pair, positive_float
 from ptsmc.errors import InputError, InputTypeError, SimulationError
 from ptsmc.problem.controllers import Controller
 from ptsmc.problem.elementwise import clip
@@ -106,16 +106,17 @@ class PythonLaw(Controller):
         Raises
         ------
         InputTypeError
-            The function returned something that is not numbers.
+            The function returned something that is not numbers (strings, bools, None).
         InputError
             The function returned another shape than ``q``'s.
         """
         out = self.function(t, q, dq, qd, dqd, ddqd)
         try:
-            tau = np.asarray(out, dtype=float)
-        except (TypeError, ValueError):
+            tau = number_array(out, "tau")
+        except InputTypeError:  # strings, bools, None, a ragged list
+            of = f" of {out.dtype}" if isinstance(out, np.ndarray) else ""
             raise InputTypeError(f"{self.name}: the law must return numbers (torques [N m]), "
-                                 f"got {type(out).__name__}") from None
+                                 f"got {type(out).__name__}{of}") from None
         if tau.shape != np.shape(q):
             raise InputError(f"{self.name}: the law returned shape {tau.shape} for inputs of "
                              f"shape {np.shape(q)}")

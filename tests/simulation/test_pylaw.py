@@ -141,6 +141,10 @@ def _zero(t, q, dq, qd, dqd, ddqd):
      r"python law: the law returned shape \(1, 1\) for inputs of shape \(1, 2\)"),
     (lambda p, s: [Row(p, PythonLaw(lambda t, q, dq, qd, dqd, ddqd: "tau"), s["nominal"])],
      {"duration": 0.01}, InputTypeError, r"the law must return numbers"),
+    (lambda p, s: [Row(p, PythonLaw(lambda t, q, dq, qd, dqd, ddqd: q >= 0), s["nominal"])],
+     {"duration": 0.01}, InputTypeError, r"the law must return numbers .*got ndarray of bool"),
+    (lambda p, s: [Row(p, PythonLaw(lambda t, q, dq, qd, dqd, ddqd: q.astype(str)), s["nominal"])],
+     {"duration": 0.01}, InputTypeError, r"the law must return numbers .*got ndarray of <U"),
 ])
 def test_bad_input_is_refused(plant, scenarios, make, kw, err, match):
     with pytest.raises(err, match=match):
