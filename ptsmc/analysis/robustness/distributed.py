@@ -144,7 +144,10 @@ def connect(scheduler: str, n_workers: int | None = None,
 
     A local cluster's worker processes are started with SIGINT blocked, so that Ctrl-C in a
     terminal (sent to the whole process group) reaches this process alone, which stops the
-    cluster; its workers log errors only (``silence_logs``), not the warnings of cancelled tasks.
+    cluster. Its workers log critical errors only (``silence_logs``): not the warnings of
+    cancelled tasks, nor the error a worker logs when its heartbeat finds the scheduler already
+    gone, as it may when the cluster stops on Ctrl-C. A task's failure still reaches the client,
+    as its exception.
     """
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise InputError(f"scheduler must be 'local' or a scheduler address such as "
@@ -192,7 +195,7 @@ def _local_cluster(n_workers: int):
         old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                            dashboard_address=":0", silence_logs=logging.ERROR)
+                            dashboard_address=":0", silence_logs=logging.CRITICAL)
     finally:
         if mask:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
