@@ -44,6 +44,8 @@ import peers
 from results import Section, add_write_option
 
 PY = [sys.executable, "-m", "ptsmc"]
+#: rows of the scalar C reference run at the start and at the end: the machine's speed then
+SPEED_ROWS = 1000
 
 
 def wall(cmd, env=None) -> float:
@@ -253,12 +255,21 @@ def main(argv=None) -> int:
     print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
     sec = Section("bench_command.py", "the commands as a user runs them, against the peers",
                   argv if argv is not None else sys.argv[1:])
+    speed = peers.c_rate(args.rk4, SPEED_ROWS)
+    if speed is not None:
+        sec.text(f"The machine's speed, `limit_rk4.c` on {SPEED_ROWS:,} rows: {speed:.3g} "
+                 "trajectory-steps/s at the start (on a shared host it drifts: compare the ratios "
+                 "of one table, measured back to back).")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         montecarlo_table(args, sec, tmp)
         output_table(sec)
         startup_table(args, sec, tmp)
         reproduce_table(args, sec, tmp)
+    speed = peers.c_rate(args.rk4, SPEED_ROWS)
+    if speed is not None:
+        sec.text(f"`limit_rk4.c` on {SPEED_ROWS:,} rows at the end: {speed:.3g} "
+                 "trajectory-steps/s.")
     sec.write(args.write)
     return 0
 
